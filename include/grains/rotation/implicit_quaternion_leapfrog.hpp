@@ -35,6 +35,10 @@
 // becomes ω(n+1) = ω(n) + ½ Δt [ω̇(n) + ω̇(n+1)] in the body frame: the trapezoidal rule, which is
 // conjugate to the implicit midpoint rule and so keeps the free body's quadratic invariants
 // (energy, |L|²) to O(Δt²) without drift. It needs no square root, so the drift vectorises.
+// Since q̇(n+½) is then always ½ q ⊗ (0, ν), the scheme stores ν itself (three numbers, not
+// four): step 1 is ω_pred = ν, Eqs. 21–22 projected on the tangent space are ν ← ν + Δt ω̇(n)
+// (q* ⊗ q = 1; the radial part of q̈, −¼ |ω|² q, is the part the drift drops), and the drift
+// needs no quaternion velocity. Same scheme, same iterates, about a fifth fewer operations.
 // The other treatments are there to measure the trap: none (the paper as printed), renormalize
 // (normalise q alone, the common practice) and project_velocity (normalise q and remove the
 // radial part of q̇(n) from q̇(n+½)).
@@ -60,7 +64,7 @@ namespace grains {
 
 /// How the fixed point of steps 2–4 is ended.
 enum class IterationMode {
-  tolerance,  ///< iterate until |Δω| ≤ tolerance |ω| for every body, at most max_iterations
+  tolerance,  ///< iterate until the estimated error of ω ≤ tolerance |ω| for every body, at most max_iterations
   fixed,      ///< exactly fixed_iterations; bodies still above tolerance are reported
 };
 
@@ -72,15 +76,19 @@ enum class NormTreatment {
   project_velocity,   ///< q /= |q| after Eq. 24 and the radial part of q̇(n) removed from q̇(n+½)
 };
 
-/// The scheme's own state across steps: q̇(n+½) of every body [1/s].
+/// The scheme's own state across steps, per body: with NormTreatment::cayley_drift the body-frame
+/// half-step velocity ν(n+½) = 2 vec(q* ⊗ q̇(n+½)) [rad/s] in v*; with the other treatments the
+/// quaternion velocity q̇(n+½) [1/s] in d* (its radial part is not zero there).
 struct QuaternionRateState {
+  AlignedVector<double> vx, vy, vz;
   AlignedVector<double> d0, d1, d2, d3;
+  std::size_t size() const { return vx.empty() ? d0.size() : vx.size(); }
 };
 
 struct ImplicitQuaternionLeapfrog {
   static constexpr std::string_view name = "iqa";
 
-  double tolerance = 1e-12;            ///< relative change of ω_b between iterates that ends the loop [1]
+  double tolerance = 1e-12;            ///< estimated relative error of ω_b that ends the loop [1]
   std::size_t max_iterations = 20;     ///< cap in IterationMode::tolerance; hitting it is reported
   IterationMode mode = IterationMode::tolerance;
   std::size_t fixed_iterations = 3;    ///< count in IterationMode::fixed
@@ -109,14 +117,9 @@ struct ImplicitQuaternionLeapfrog {
     validate();
     require_dt(dt, "initialize");
     const std::size_t n = b.size;
-    state.d0.assign(n, 0.0);
-    state.d1.assign(n, 0.0);
-    state.d2.assign(n, 0.0);
-    state.d3.assign(n, 0.0);
-    double* d0 = state.d0.data();
-    double* d1 = state.d1.data();
-    double* d2 = state.d2.data();
-    double* d3 = state.d3.data();
+    const bool tangent = norm == NormTreatment::cayley_drift;
+    for (auto* v : {&state.vx, &state.vy, &state.vz}) v->assign(tangent ? n : 0, 0.0);
+    for (auto* v : {&state.d0, &state.d1, &state.d2, &state.d3}) v->assign(tangent ? 0 : n, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
       // The scheme's invariant is |q| = 1 at whole steps; start there.
       rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
@@ -125,17 +128,24 @@ struct ImplicitQuaternionLeapfrog {
       const rot::Vec3 w{b.wx[i], b.wy[i], b.wz[i]};
       const rot::Vec3 tb = rot::rotate_inverse(q, {b.tx[i], b.ty[i], b.tz[i]});
       const rot::Vec3 wd = euler_rhs(w, tb, b.ix[i], b.iy[i], b.iz[i]);
-      const rot::Quat qd = 0.5 * rot::mul(q, 0.0, w);
-      const rot::Quat qdd = 0.5 * rot::mul(q, -0.5 * rot::dot(w, w), wd);
-      const rot::Quat half = qd + (0.5 * dt) * qdd;
-      d0[i] = half.w; d1[i] = half.x; d2[i] = half.y; d3[i] = half.z;
+      if (tangent) {
+        // ν(½) = 2 vec(q* ⊗ q̇(½)) with q̇(½) = q̇(0) + ½ Δt q̈(0): ω(0) + ½ Δt ω̇(0).
+        state.vx[i] = w.x + 0.5 * dt * wd.x;
+        state.vy[i] = w.y + 0.5 * dt * wd.y;
+        state.vz[i] = w.z + 0.5 * dt * wd.z;
+      } else {
+        const rot::Quat qd = 0.5 * rot::mul(q, 0.0, w);
+        const rot::Quat qdd = 0.5 * rot::mul(q, -0.5 * rot::dot(w, w), wd);
+        const rot::Quat half = qd + (0.5 * dt) * qdd;
+        state.d0[i] = half.w; state.d1[i] = half.x; state.d2[i] = half.y; state.d3[i] = half.z;
+      }
     }
   }
 
   void pre_force(const RotationBatch& b, double dt) {
     require_state(b, "pre_force");
     switch (norm) {
-      case NormTreatment::cayley_drift: drift<NormTreatment::cayley_drift>(b, dt); break;
+      case NormTreatment::cayley_drift: drift_tangent(b, dt); break;
       case NormTreatment::none: drift<NormTreatment::none>(b, dt); break;
       case NormTreatment::renormalize: drift<NormTreatment::renormalize>(b, dt); break;
       case NormTreatment::project_velocity: drift<NormTreatment::project_velocity>(b, dt); break;
@@ -146,12 +156,16 @@ struct ImplicitQuaternionLeapfrog {
     require_state(b, "post_force");
     const bool fixed = mode == IterationMode::fixed;
     switch (norm) {
+      case NormTreatment::cayley_drift:
+        return fixed ? kick<true, Rate::tangent>(b, dt) : kick<false, Rate::tangent>(b, dt);
       case NormTreatment::none:
-        return fixed ? kick<true, false, false>(b, dt) : kick<false, false, false>(b, dt);
+        return fixed ? kick<true, Rate::quaternion_any>(b, dt)
+                     : kick<false, Rate::quaternion_any>(b, dt);
       case NormTreatment::project_velocity:
-        return fixed ? kick<true, true, true>(b, dt) : kick<false, true, true>(b, dt);
+        return fixed ? kick<true, Rate::quaternion_projected>(b, dt)
+                     : kick<false, Rate::quaternion_projected>(b, dt);
       default:
-        return fixed ? kick<true, false, true>(b, dt) : kick<false, false, true>(b, dt);
+        return fixed ? kick<true, Rate::quaternion>(b, dt) : kick<false, Rate::quaternion>(b, dt);
     }
   }
 
@@ -191,10 +205,10 @@ struct ImplicitQuaternionLeapfrog {
                                   ": dt must be positive and finite, got " + std::to_string(dt));
   }
   void require_state(const RotationBatch& b, const char* where) const {
-    if (state.d0.size() != b.size)
+    if (state.size() != b.size)
       throw std::logic_error(std::string("grains::ImplicitQuaternionLeapfrog::") + where +
                              ": the batch has " + std::to_string(b.size) + " bodies but the "
-                             "scheme was initialised for " + std::to_string(state.d0.size()) +
+                             "scheme was initialised for " + std::to_string(state.size()) +
                              "; call initialize(batch, dt) after adding bodies");
   }
 
@@ -203,96 +217,140 @@ struct ImplicitQuaternionLeapfrog {
             (tb.z + (ix - iy) * w.x * w.y) / iz};
   }
 
+  // What the kick starts from and updates: ν (cayley_drift), or q̇ with a unit q (renormalize),
+  // any q (none), or a unit q and the radial part of q̇(n) removed (project_velocity).
+  enum class Rate { tangent, quaternion, quaternion_any, quaternion_projected };
+
   // Steps 1–5 for blocks of Block bodies: every inner loop has a fixed trip count and no exit
-  // per body, so it vectorises; the loop over iterations stops per block. Unit: |q| = 1 is kept
-  // by the norm treatment, so R(q)ᵀ needs no division.
-  template <bool Fixed, bool Project, bool Unit>
+  // per body, so it vectorises; the loop over iterations stops per block, when every body of the
+  // block meets the stopping test. The first iteration is done in the set-up loop.
+  //
+  // Stopping test (Hairer & Wanner, Solving ODEs II, 2nd ed., Springer 1996, sect. IV.8, eqs.
+  // 8.10–8.12): the fixed point contracts by θ_k = |Δ_k| / |Δ_{k−1}| per iteration, so the error
+  // of iterate k is at most θ_k / (1 − θ_k) |Δ_k|; iterate k is accepted when that estimate is
+  // ≤ tolerance |ω_1|. Squared and without a square root, with (x + y)² ≤ 2 (x² + y²):
+  //     |Δ_k|² (|Δ_k|² + tol² |ω_1|²) ≤ ½ tol² |ω_1|² |Δ_{k−1}|²,
+  // a sufficient condition, never met while the iteration does not contract (θ ≥ 1) and met by
+  // an exact fixed point (Δ_k = 0); the first iterate (no θ yet) passes only if Δ_1 = 0. It
+  // estimates the error itself, where a test on |Δ_k| alone bounds it only after one more
+  // iteration. NaN fails every comparison, so it counts as not converged. (|ω_1| stands for
+  // |ω_k|: they differ by a relative O(Δt |ω̇| / |ω|), immaterial in a tolerance.)
+  template <bool Fixed, Rate R>
   RotationReport kick(const RotationBatch& b, double dt) const {
     constexpr std::size_t Block = 32;
+    constexpr bool tangent = R == Rate::tangent;
     const std::size_t n = b.size;
     const std::size_t cap = Fixed ? fixed_iterations : max_iterations;
     const double tol2 = tolerance * tolerance;
     const double half_dt = 0.5 * dt;
-    double* d0 = const_cast<double*>(state.d0.data());
-    double* d1 = const_cast<double*>(state.d1.data());
-    double* d2 = const_cast<double*>(state.d2.data());
-    double* d3 = const_cast<double*>(state.d3.data());
+    QuaternionRateState& st = const_cast<QuaternionRateState&>(state);
     std::size_t count_sum = 0, count_max = 0, bad = 0;
     for (std::size_t s = 0; s < n; s += Block) {
       const std::size_t m = std::min(Block, n - s);
-      alignas(64) double px[Block], py[Block], pz[Block];  // ω_pred
-      alignas(64) double ax[Block], ay[Block], az[Block];  // τ_b / I
-      alignas(64) double gx[Block], gy[Block], gz[Block];  // gyroscopic coefficients
-      alignas(64) double h[Block];                         // ½ Δt |q|²
+      // The map is ω ← c + e ∘ (ω_y ω_z, ω_z ω_x, ω_x ω_y): c = ω_pred + h τ_b / I and
+      // e = h (I_y − I_z, I_z − I_x, I_x − I_y) / I, with h = ½ Δt |q|².
+      alignas(64) double cx[Block], cy[Block], cz[Block];
+      alignas(64) double ex[Block], ey[Block], ez[Block];
       alignas(64) double wx[Block], wy[Block], wz[Block];  // current iterate
-      alignas(64) double ex[Block], ey[Block], ez[Block];  // ω̇ at the previous iterate
-      alignas(64) std::int64_t count[Block];
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t i = s + j;
-        const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
-        const rot::Quat qd{d0[i], d1[i], d2[i], d3[i]};
-        const rot::Vec3 t{b.tx[i], b.ty[i], b.tz[i]};
-        const rot::Vec3 tb = Unit ? rot::rotate_inverse(q, t) : rot::rotate_inverse_any(q, t);
-        const rot::Vec3 wp = 2.0 * rot::vec_conj_mul(q, qd);
-        const double ix = b.ix[i], iy = b.iy[i], iz = b.iz[i];
-        // One division for the three reciprocals (divisions bound this loop); the product of
-        // the moments stays far inside double range for any grain (1e-90 for I ~ 1e-30).
-        const double r = 1.0 / (ix * iy * iz);
-        const double rx = iy * iz * r, ry = iz * ix * r, rz = ix * iy * r;
-        px[j] = wp.x; py[j] = wp.y; pz[j] = wp.z;
-        ax[j] = tb.x * rx; ay[j] = tb.y * ry; az[j] = tb.z * rz;
-        gx[j] = (iy - iz) * rx; gy[j] = (iz - ix) * ry; gz[j] = (ix - iy) * rz;
-        h[j] = half_dt * rot::dot(q, q);
-        wx[j] = wp.x; wy[j] = wp.y; wz[j] = wp.z;
-        count[j] = 1;
-      }
-      std::size_t k = 0;
-      for (;;) {
-        ++k;
-        std::int64_t unconverged = 0;
-        for (std::size_t j = 0; j < m; ++j) {
-          const double fx = ax[j] + gx[j] * wy[j] * wz[j];
-          const double fy = ay[j] + gy[j] * wz[j] * wx[j];
-          const double fz = az[j] + gz[j] * wx[j] * wy[j];
-          const double nx = px[j] + h[j] * fx;
-          const double ny = py[j] + h[j] * fy;
-          const double nz = pz[j] + h[j] * fz;
-          const double r2 = (nx - wx[j]) * (nx - wx[j]) + (ny - wy[j]) * (ny - wy[j]) +
-                            (nz - wz[j]) * (nz - wz[j]);
-          const double w2 = nx * nx + ny * ny + nz * nz;
-          // Written so that a NaN counts as not converged.
-          const std::int64_t u = !(r2 <= tol2 * w2);
-          count[j] += u;
-          unconverged += u;
-          ex[j] = fx; ey[j] = fy; ez[j] = fz;
-          wx[j] = nx; wy[j] = ny; wz[j] = nz;
-        }
-        if (k >= cap || (!Fixed && unconverged == 0)) break;
-      }
+      alignas(64) double r2[Block];                        // |Δ_k|² of the last iteration
+      alignas(64) double t2[Block];                        // ½ tol² |ω_1|²
+      std::int64_t unconverged = 0;
       GRAINS_VECTORIZE_LOOP
       for (std::size_t j = 0; j < m; ++j) {
         const std::size_t i = s + j;
         const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
-        const rot::Quat old{d0[i], d1[i], d2[i], d3[i]};
-        const rot::Vec3 w{wx[j], wy[j], wz[j]};
-        const rot::Quat qdd = 0.5 * rot::mul(q, -0.5 * rot::dot(w, w), {ex[j], ey[j], ez[j]});
-        rot::Quat nw = old + dt * qdd;
-        if constexpr (Project) {
-          const double n2 = rot::dot(q, q);
-          const double r = rot::dot(q, 0.5 * (old + nw)) / n2;
-          nw = nw - r * q;
+        const rot::Vec3 t{b.tx[i], b.ty[i], b.tz[i]};
+        const rot::Vec3 tb = R == Rate::quaternion_any ? rot::rotate_inverse_any(q, t)
+                                                       : rot::rotate_inverse(q, t);
+        rot::Vec3 wp;
+        double h = half_dt;
+        if constexpr (tangent) {
+          wp = {st.vx[i], st.vy[i], st.vz[i]};
+        } else {
+          wp = 2.0 * rot::vec_conj_mul(q, {st.d0[i], st.d1[i], st.d2[i], st.d3[i]});
+          h *= rot::dot(q, q);
         }
-        d0[i] = nw.w; d1[i] = nw.x; d2[i] = nw.y; d3[i] = nw.z;
+        const double ix = b.ix[i], iy = b.iy[i], iz = b.iz[i];
+        // One division for the three reciprocals (divisions bound this loop); the product of
+        // the moments stays far inside double range for any grain (1e-90 for I ~ 1e-30).
+        const double r = h / (ix * iy * iz);
+        const double rx = iy * iz * r, ry = iz * ix * r, rz = ix * iy * r;
+        cx[j] = wp.x + tb.x * rx; cy[j] = wp.y + tb.y * ry; cz[j] = wp.z + tb.z * rz;
+        ex[j] = (iy - iz) * rx; ey[j] = (iz - ix) * ry; ez[j] = (ix - iy) * rz;
+        // Iteration 1, from ω_pred.
+        const double nx = cx[j] + ex[j] * wp.y * wp.z;
+        const double ny = cy[j] + ey[j] * wp.z * wp.x;
+        const double nz = cz[j] + ez[j] * wp.x * wp.y;
+        const double dx = nx - wp.x, dy = ny - wp.y, dz = nz - wp.z;
+        r2[j] = dx * dx + dy * dy + dz * dz;
+        t2[j] = 0.5 * tol2 * (nx * nx + ny * ny + nz * nz);
+        unconverged += !(r2[j] <= 0.0);
+        wx[j] = nx; wy[j] = ny; wz[j] = nz;
+      }
+      // Iterations 2.., with the stopping test, or (Fixed, before the last) without it.
+      auto iterate = [&](auto test) {
+        constexpr bool Test = decltype(test)::value;
+        std::int64_t u = 0;
+        GRAINS_VECTORIZE_LOOP
+        for (std::size_t j = 0; j < m; ++j) {
+          const double nx = cx[j] + ex[j] * wy[j] * wz[j];
+          const double ny = cy[j] + ey[j] * wz[j] * wx[j];
+          const double nz = cz[j] + ez[j] * wx[j] * wy[j];
+          if constexpr (Test) {
+            const double dx = nx - wx[j], dy = ny - wy[j], dz = nz - wz[j];
+            const double c2 = dx * dx + dy * dy + dz * dz;
+            u += !(c2 * (c2 + 2.0 * t2[j]) <= t2[j] * r2[j]);
+            r2[j] = c2;
+          }
+          wx[j] = nx; wy[j] = ny; wz[j] = nz;
+        }
+        return u;
+      };
+      std::size_t k = 1;
+      if constexpr (Fixed) {
+        for (; k + 1 < cap; ++k) iterate(std::false_type{});
+        if (k < cap) {
+          unconverged = iterate(std::true_type{});
+          ++k;
+        }
+      } else {
+        for (; k < cap && unconverged != 0; ++k) unconverged = iterate(std::true_type{});
+      }
+      GRAINS_VECTORIZE_LOOP
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::size_t i = s + j;
+        const rot::Vec3 w{wx[j], wy[j], wz[j]};
+        // h ω̇ at the accepted iterate (Eq. 14), which Eq. 21 pairs with it.
+        const rot::Vec3 hwd{cx[j] + ex[j] * w.y * w.z, cy[j] + ey[j] * w.z * w.x,
+                            cz[j] + ez[j] * w.x * w.y};
+        if constexpr (tangent) {
+          // ν ← ν + Δt ω̇ = 2 (ω_pred + h ω̇) − ν, with h = ½ Δt.
+          st.vx[i] = 2.0 * hwd.x - st.vx[i];
+          st.vy[i] = 2.0 * hwd.y - st.vy[i];
+          st.vz[i] = 2.0 * hwd.z - st.vz[i];
+        } else {
+          // ω̇ = (Φ(ω) − ω_pred) / h: absolute rounding ~ ulp(|ω|) / h, so Δt ω̇ below is
+          // rounded like q̇ itself (these treatments exist to be measured, not to be fast).
+          const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
+          const rot::Quat old{st.d0[i], st.d1[i], st.d2[i], st.d3[i]};
+          const rot::Vec3 wp = 2.0 * rot::vec_conj_mul(q, old);
+          const double h = half_dt * rot::dot(q, q);
+          const rot::Vec3 wd = (1.0 / h) * (hwd - wp);
+          const rot::Quat qdd = 0.5 * rot::mul(q, -0.5 * rot::dot(w, w), wd);
+          rot::Quat nw = old + dt * qdd;
+          if constexpr (R == Rate::quaternion_projected) {
+            const double n2 = rot::dot(q, q);
+            const double r = rot::dot(q, 0.5 * (old + nw)) / n2;
+            nw = nw - r * q;
+          }
+          st.d0[i] = nw.w; st.d1[i] = nw.x; st.d2[i] = nw.y; st.d3[i] = nw.z;
+        }
         b.wx[i] = w.x; b.wy[i] = w.y; b.wz[i] = w.z;
       }
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t c = static_cast<std::size_t>(count[j]);
-        const bool failed = c > cap;
-        bad += failed;
-        const std::size_t used = Fixed ? cap : std::min(c, cap);
-        count_sum += used;
-        count_max = std::max(count_max, used);
-      }
+      // Every body of a block takes the block's iterations: that is what it costs.
+      bad += static_cast<std::size_t>(unconverged);
+      count_sum += k * m;
+      count_max = std::max(count_max, k);
     }
     RotationReport report;
     report.mean_iterations = n ? static_cast<double>(count_sum) / static_cast<double>(n) : 0.0;
@@ -301,6 +359,31 @@ struct ImplicitQuaternionLeapfrog {
     return report;
   }
 
+  // Eq. 24 with the Cayley chord along ν, in the tangent representation (header comment).
+  void drift_tangent(const RotationBatch& b, double dt) {
+    const std::size_t n = b.size;
+    const double* vx = state.vx.data();
+    const double* vy = state.vy.data();
+    const double* vz = state.vz.data();
+    const double c = 0.25 * dt;
+    GRAINS_VECTORIZE_LOOP
+    for (std::size_t i = 0; i < n; ++i) {
+      // |q(n)| = 1 is the invariant (initialize normalises; this map keeps it to rounding).
+      const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
+      const rot::Vec3 nu{vx[i], vy[i], vz[i]};
+      const rot::Vec3 u = c * nu;
+      const double a = rot::dot(u, u);
+      rot::Quat qn = (1.0 / (1.0 + a)) * rot::mul(q, 1.0 - a, 2.0 * u);
+      // The Cayley map is unit to rounding, but rounding has a bias that would let |q| drift
+      // linearly; one Newton step towards |q| = 1 (no square root) removes it.
+      qn = (0.5 * (3.0 - rot::dot(qn, qn))) * qn;
+      b.q0[i] = qn.w; b.q1[i] = qn.x; b.q2[i] = qn.y; b.q3[i] = qn.z;
+      // Step 1 of the next post_force, ω_pred = ν: the estimate the forces see.
+      b.wx[i] = nu.x; b.wy[i] = nu.y; b.wz[i] = nu.z;
+    }
+  }
+
+  // Eq. 24 as printed, then the reference norm treatments.
   template <NormTreatment Norm>
   void drift(const RotationBatch& b, double dt) {
     const std::size_t n = b.size;
@@ -311,30 +394,12 @@ struct ImplicitQuaternionLeapfrog {
     GRAINS_VECTORIZE_LOOP
     for (std::size_t i = 0; i < n; ++i) {
       const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
-      rot::Quat qd{d0[i], d1[i], d2[i], d3[i]};
-      rot::Quat qn;
-      rot::Vec3 w;
-      if constexpr (Norm == NormTreatment::cayley_drift) {
-        // |q(n)| = 1 is the invariant (initialize normalises; this map keeps it to rounding).
-        const rot::Vec3 nu = 2.0 * rot::vec_conj_mul(q, qd);
-        const rot::Vec3 u = (0.25 * dt) * nu;
-        const double a = rot::dot(u, u);
-        qn = (1.0 / (1.0 + a)) * rot::mul(q, 1.0 - a, 2.0 * u);
-        // The Cayley map is unit to rounding, but rounding has a bias that would let |q| drift
-        // linearly and, through ω_pred ∝ |q|², ω quadratically; one Newton step towards
-        // |q| = 1 (no square root) removes it.
-        qn = (0.5 * (3.0 - rot::dot(qn, qn))) * qn;
-        qd = 0.5 * rot::mul(qn, 0.0, nu);
-        w = nu;
-      } else {
-        qn = q + dt * qd;
-        if constexpr (Norm != NormTreatment::none) qn = (1.0 / std::sqrt(rot::dot(qn, qn))) * qn;
-      }
+      const rot::Quat qd{d0[i], d1[i], d2[i], d3[i]};
+      rot::Quat qn = q + dt * qd;
+      if constexpr (Norm != NormTreatment::none) qn = (1.0 / std::sqrt(rot::dot(qn, qn))) * qn;
       // Step 1 of the next post_force: the estimate the forces see.
-      if constexpr (Norm != NormTreatment::cayley_drift)
-        w = (2.0 / rot::dot(qn, qn)) * rot::vec_conj_mul(qn, qd);
+      const rot::Vec3 w = (2.0 / rot::dot(qn, qn)) * rot::vec_conj_mul(qn, qd);
       b.q0[i] = qn.w; b.q1[i] = qn.x; b.q2[i] = qn.y; b.q3[i] = qn.z;
-      d0[i] = qd.w; d1[i] = qd.x; d2[i] = qd.y; d3[i] = qd.z;
       b.wx[i] = w.x; b.wy[i] = w.y; b.wz[i] = w.z;
     }
   }
