@@ -319,23 +319,22 @@ struct ImplicitQuaternionLeapfrog {
       GRAINS_VECTORIZE_LOOP
       for (std::size_t j = 0; j < m; ++j) {
         const std::size_t i = s + j;
+        // The accepted iterate ω_k = ω_pred + h ω̇(ω_{k−1}); Eq. 22 takes that same ω̇, as the
+        // paper's loop does (it differs from ω̇(ω_k) by less than the tolerance).
         const rot::Vec3 w{wx[j], wy[j], wz[j]};
-        // h ω̇ at the accepted iterate (Eq. 14), which Eq. 21 pairs with it.
-        const rot::Vec3 hwd{cx[j] + ex[j] * w.y * w.z, cy[j] + ey[j] * w.z * w.x,
-                            cz[j] + ez[j] * w.x * w.y};
         if constexpr (tangent) {
-          // ν ← ν + Δt ω̇ = 2 (ω_pred + h ω̇) − ν, with h = ½ Δt.
-          st.vx[i] = 2.0 * hwd.x - st.vx[i];
-          st.vy[i] = 2.0 * hwd.y - st.vy[i];
-          st.vz[i] = 2.0 * hwd.z - st.vz[i];
+          // ν ← ν + Δt ω̇ = 2 ω_k − ν (h = ½ Δt): so ω(n) = ½ [ν(n−½) + ν(n+½)], Eq. 23, exactly.
+          st.vx[i] = 2.0 * w.x - st.vx[i];
+          st.vy[i] = 2.0 * w.y - st.vy[i];
+          st.vz[i] = 2.0 * w.z - st.vz[i];
         } else {
-          // ω̇ = (Φ(ω) − ω_pred) / h: absolute rounding ~ ulp(|ω|) / h, so Δt ω̇ below is
+          // ω̇ = (ω_k − ω_pred) / h: absolute rounding ~ ulp(|ω|) / h, so Δt ω̇ below is
           // rounded like q̇ itself (these treatments exist to be measured, not to be fast).
           const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
           const rot::Quat old{st.d0[i], st.d1[i], st.d2[i], st.d3[i]};
           const rot::Vec3 wp = 2.0 * rot::vec_conj_mul(q, old);
           const double h = half_dt * rot::dot(q, q);
-          const rot::Vec3 wd = (1.0 / h) * (hwd - wp);
+          const rot::Vec3 wd = (1.0 / h) * (w - wp);
           const rot::Quat qdd = 0.5 * rot::mul(q, -0.5 * rot::dot(w, w), wd);
           rot::Quat nw = old + dt * qdd;
           if constexpr (R == Rate::quaternion_projected) {
