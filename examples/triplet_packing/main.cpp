@@ -34,7 +34,6 @@
 #include <vector>
 
 #include <grains/analysis/bond_orientational.hpp>
-#include <grains/analysis/cell_list.hpp>
 #include <grains/analysis/coordination.hpp>
 #include <grains/analysis/energy_ratio.hpp>
 #include <grains/analysis/force_ratios.hpp>
@@ -388,81 +387,30 @@ Sample measure(const Sim& sim, const grains::analysis::AxisBox& box) {
   return s;
 }
 
-/// Per-body vector sums of the normal contact forces (Eq. 5, with damping and the clamp at zero;
-/// sphere-sphere and sphere-wall), recomputed from the public state with the law's own kernel.
-/// The simulation does not expose its per-contact forces, and its body forces mix in the
-/// tangential, gravity and long-range parts; the normal part is what ζ_n asks for.
+/// Per-body vector sums of the normal contact forces (Eq. 5 with its damping, sphere-sphere and
+/// sphere-wall) of the last force evaluation, from the simulation's contact list.
 template <class Sim>
-std::array<std::vector<double>, 3> normal_force_sums(const Sim& sim, const HertzMindlin& law,
-                                                     const grains::analysis::AxisBox& box) {
-  const auto& S = sim.spheres();
-  const auto& B = sim.bodies();
-  const auto kernel = law.prepared();
+std::array<std::vector<double>, 3> normal_force_sums(const Sim& sim) {
   std::array<std::vector<double>, 3> f;
-  for (auto& c : f) c.assign(B.size(), 0.0);
-  double rmax = 0.0;
-  for (std::size_t s = 0; s < S.size(); ++s) rmax = std::max(rmax, S.radius[s]);
-  const auto contact_velocity = [&](std::uint32_t body, const Eigen::Vector3d& cp) {
-    return Eigen::Vector3d(B.velocity(body) + B.omega_world(body).cross(cp - B.position(body)));
-  };
-  const auto add = [&](std::uint32_t body, const Eigen::Vector3d& v) {
-    f[0][body] += v.x();
-    f[1][body] += v.y();
-    f[2][body] += v.z();
-  };
-  const grains::analysis::CellList cells(std::span(S.x.data(), S.size()), std::span(S.y.data(), S.size()),
-                                         std::span(S.z.data(), S.size()), 2.0 * rmax);
-  for (std::size_t a = 0; a < S.size(); ++a) {
-    cells.for_each_within(S.x[a], S.y[a], S.z[a], [&](std::size_t b, double, double, double, double r2) {
-      if (b <= a || S.owner[a] == S.owner[b]) return;
-      const double rs = S.radius[a] + S.radius[b];
-      if (r2 >= rs * rs) return;
-      const double dist = std::sqrt(r2);
-      const Eigen::Vector3d n = (S.position(a) - S.position(b)) / dist;
-      const double overlap = rs - dist;
-      const Eigen::Vector3d cp = S.position(b) + n * (S.radius[b] - 0.5 * overlap);
-      const std::uint32_t I = S.owner[a], J = S.owner[b];
-      HertzMindlin::History h{};
-      const grains::ContactPoint p{n, overlap, S.radius[a] * S.radius[b] / rs,
-                                   1.0 / (B.inv_mass[I] + B.inv_mass[J]),
-                                   contact_velocity(I, cp) - contact_velocity(J, cp)};
-      const Eigen::Vector3d fn = kernel.force(p, h, sim.time_step()).force.dot(n) * n;
-      add(I, fn);
-      add(J, -fn);
-    });
-  }
-  const BoxWalls walls{box.lo, box.hi};
-  for (const grains::Plane& pl : walls.planes())
-    for (std::size_t s = 0; s < S.size(); ++s) {
-      const double dist = pl.signed_distance(S.position(s));
-      if (dist >= S.radius[s]) continue;
-      const double overlap = S.radius[s] - dist;
-      const Eigen::Vector3d cp = S.position(s) - pl.normal * (S.radius[s] - 0.5 * overlap);
-      const std::uint32_t I = S.owner[s];
-      HertzMindlin::History h{};
-      const grains::ContactPoint p{pl.normal, overlap, S.radius[s], B.mass[I], contact_velocity(I, cp)};
-      add(I, kernel.force(p, h, sim.time_step()).force.dot(pl.normal) * pl.normal);
-    }
+  for (auto& c : f) c.assign(sim.body_count(), 0.0);
+  sim.for_each_contact([&](const grains::ContactView& c) {
+    const Eigen::Vector3d fn = c.normal_force() * c.normal;
+    for (int k = 0; k < 3; ++k) f[k][c.body_i] += fn[k];
+    if (!c.wall)
+      for (int k = 0; k < 3; ++k) f[k][c.body_j] -= fn[k];
+  });
   return f;
 }
 
-/// Per-body vector sums of the Eq. 9 forces, from the potential's public force(r, m) over all body
-/// pairs within the cut-off.
-std::array<std::vector<double>, 3> long_range_force_sums(const grains::BodyArrays& B,
-                                                         const CoarseLennardJones& lj) {
+/// Per-body Eq. 9 forces of the last force evaluation.
+template <class Sim>
+std::array<std::vector<double>, 3> long_range_force_sums(const Sim& sim) {
   std::array<std::vector<double>, 3> f;
-  for (auto& c : f) c.assign(B.size(), 0.0);
-  const grains::analysis::CellList cells(std::span(B.x.data(), B.size()), std::span(B.y.data(), B.size()),
-                                         std::span(B.z.data(), B.size()), lj.cutoff());
-  for (std::size_t i = 0; i < B.size(); ++i)
-    cells.for_each_within(B.x[i], B.y[i], B.z[i], [&](std::size_t j, double dx, double dy, double dz, double r2) {
-      if (j == i) return;
-      const double r = std::sqrt(r2);
-      const double fr = lj.force(r, 3.0);  // > 0 repels; d = x_j - x_i points to the partner
-      f[0][i] -= fr * dx / r;
-      f[1][i] -= fr * dy / r;
-      f[2][i] -= fr * dz / r;
-    });
+  for (auto& c : f) c.assign(sim.body_count(), 0.0);
+  for (std::size_t i = 0; i < sim.body_count(); ++i) {
+    const Eigen::Vector3d fi = sim.long_range_force(i);
+    for (int k = 0; k < 3; ++k) f[k][i] = fi[k];
+  }
   return f;
 }
 
@@ -535,9 +483,19 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress) {
   const auto start = clock::now();
   auto last_print = start;
   std::size_t steps_at_print = 0;
+  // The rotation scheme's fixed-point iterations, sampled at the last step of every output row.
+  double iterations_sum = 0.0;
+  std::size_t iterations_samples = 0, iterations_max = 0, not_converged = 0;
   while (sim.step_count() < total_steps) {
     const std::size_t n = std::min(steps_per_row, total_steps - sim.step_count());
     sim.run(n);
+    {
+      const grains::RotationReport& r = sim.last_rotation_report();
+      iterations_sum += r.mean_iterations;
+      ++iterations_samples;
+      iterations_max = std::max(iterations_max, r.max_iterations);
+      not_converged += r.not_converged;
+    }
     s = measure(sim, box);
     write_row(s);
     if (s.K_over_U < o.relax_threshold) {
@@ -605,12 +563,12 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress) {
                                        grains::analysis::bond_correlation(x, y, z, order, bulk, {}));
   }
   const std::span bx(B.x.data(), nb), by(B.y.data(), nb), bz(B.z.data(), nb), bm(B.mass.data(), nb);
-  const auto fn = normal_force_sums(sim, sim.template policy<HertzMindlin>(), box);
+  const auto fn = normal_force_sums(sim);
   const auto zeta_n = grains::analysis::force_ratios_in_region(fn[0], fn[1], fn[2], bm, gravity_g, bx, by,
                                                                bz, s.region);
   std::vector<double> zeta_lj(zeta_n.size(), 0.0);
   if constexpr (Sim::has_long_range) {
-    const auto fl = long_range_force_sums(B, sim.template policy<CoarseLennardJones>());
+    const auto fl = long_range_force_sums(sim);
     zeta_lj = grains::analysis::force_ratios_in_region(fl[0], fl[1], fl[2], bm, gravity_g, bx, by, bz,
                                                        s.region);
   }
@@ -643,6 +601,9 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress) {
          << "dt " << dt << " s, steps " << sim.step_count() << ", end time " << sim.time() << " s\n"
          << "wall time " << wall << " s, " << f.values.back() << " ns per triplet-step\n"
          << "neighbour-list rebuilds " << sim.rebuild_count() << "\n"
+         << "rotation fixed point (sampled at the last step of each output row): mean "
+         << (iterations_samples ? iterations_sum / double(iterations_samples) : 0.0)
+         << " iterations per body, max " << iterations_max << ", bodies not converged " << not_converged << "\n"
          << "relaxed (K/U < " << o.relax_threshold << " for " << o.relax_hold << " s) "
          << (std::isnan(relaxed_at) ? std::string("never") : "from t = " + std::to_string(relaxed_at) + " s") << "\n"
          << bulk_note << "\n"

@@ -81,6 +81,30 @@ auto prepared_kernel(const C& c) {
   else return c;
 }
 
+/// Where two primary spheres touch: the unit normal from b to a, the overlap [m] and the contact
+/// point in the middle of the overlap [m]; d = x_a − x_b (|d|² = d2 < (r_a + r_b)²).
+struct ContactGeometry {
+  Eigen::Vector3d normal;
+  Eigen::Vector3d point;
+  double overlap;
+};
+[[gnu::always_inline]] inline ContactGeometry sphere_pair_geometry(double dx, double dy, double dz,
+                                                                   double d2, double rs, double rb,
+                                                                   double xb, double yb, double zb) {
+  const double dist = std::sqrt(d2);
+  const Eigen::Vector3d n(dx / dist, dy / dist, dz / dist);
+  const double overlap = rs - dist;
+  const double to_contact = rb - 0.5 * overlap;
+  return {n, Eigen::Vector3d(xb + n.x() * to_contact, yb + n.y() * to_contact, zb + n.z() * to_contact),
+          overlap};
+}
+/// The contact point of a sphere (centre x, radius r) overlapping a plane with inward normal n.
+[[gnu::always_inline]] inline Eigen::Vector3d wall_contact_point(const Eigen::Vector3d& x,
+                                                                 const Eigen::Vector3d& n, double r,
+                                                                 double overlap) {
+  return x - n * (r - 0.5 * overlap);
+}
+
 /// What a scene with a contact law stores: the law's prepared kernel, the history beside the pair
 /// list, the merge buffers (capacity kept, so steady-state rebuilds allocate nothing), wall state.
 template <class Law, bool Walls>
@@ -92,11 +116,13 @@ struct ContactState {
   std::vector<SpherePair> keys;       ///< the pair list the history belongs to
   std::vector<History> history;
   std::vector<std::uint8_t> active;
+  std::vector<Eigen::Vector3d> force;  ///< on sphere i's body at the last evaluation, where active [N]
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   std::vector<Plane> planes;
   std::vector<History> wall_history;  ///< [plane * spheres + sphere]
   std::vector<std::uint8_t> wall_active;
+  std::vector<Eigen::Vector3d> wall_force;  ///< [plane * spheres + sphere], where active [N]
   std::vector<std::uint32_t> wall_candidates;  ///< spheres within reach of plane k: [offsets[k], offsets[k+1])
   std::vector<std::size_t> wall_offsets;
   bool wall_list = false;  ///< candidates valid (rebuilt with the neighbour list's skin)
@@ -142,6 +168,22 @@ struct LongRangeState {
 };
 struct NoLongRangeState {};
 }  // namespace detail
+
+/// One contact as the last force evaluation saw it (Simulation::for_each_contact).
+struct ContactView {
+  static constexpr std::uint32_t no_body = 0xffffffffu;
+  std::uint32_t body_i;    ///< body the force acts on
+  std::uint32_t body_j;    ///< the other body (it gets −force), or no_body for a wall contact
+  std::uint32_t sphere_i;  ///< primary sphere of body_i
+  std::uint32_t sphere_j;  ///< primary sphere of body_j, or the wall's plane index
+  bool wall;               ///< sphere-wall contact
+  Eigen::Vector3d normal;  ///< unit, from j (or the wall) towards i
+  Eigen::Vector3d point;   ///< contact point, the middle of the overlap [m]
+  double overlap;          ///< [m]
+  Eigen::Vector3d force;   ///< on body_i, at the contact point [N]
+  /// Component along the normal [N], > 0 pushes i away from j (Eq. 5 with its damping).
+  double normal_force() const { return force.dot(normal); }
+};
 
 /// Energies of the scene at the current time [J]. total() is conserved up to the integrator's
 /// error (see docs/contacts.md for the stated tolerance); long_range_jumps is the energy the
@@ -334,6 +376,7 @@ class Simulation {
               p.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
         contact_.keys = p;
         contact_.history.assign(p.size(), History{});
+        contact_.force.assign(p.size(), Eigen::Vector3d::Zero());
         contact_.active.assign(p.size(), 0);
       }
       if (!accept_overlaps_) check_no_initial_overlap();
@@ -408,14 +451,49 @@ class Simulation {
   /// Neighbour-list rebuilds so far (the first build included).
   std::size_t rebuild_count() const noexcept { return rebuilds_; }
 
+  /// Calls visit(const ContactView&) for every contact of the last force evaluation (sphere-sphere
+  /// pairs, then sphere-wall contacts), with the force the step applied; the geometry is that of
+  /// the current positions, which the evaluation used. Allocates nothing. Call after initialize().
+  template <class Visit>
+  void for_each_contact(Visit&& visit) const requires has_contact_law {
+    require_initialized("for_each_contact");
+    const auto& c = contact_;
+    const auto& S = spheres_;
+    const auto pairs = pair_list();
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      if (!c.active[p]) continue;
+      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+      const double dx = S.x[a] - S.x[b], dy = S.y[a] - S.y[b], dz = S.z[a] - S.z[b];
+      const detail::ContactGeometry g = detail::sphere_pair_geometry(
+          dx, dy, dz, dx * dx + dy * dy + dz * dz, S.radius[a] + S.radius[b], S.radius[b], S.x[b],
+          S.y[b], S.z[b]);
+      visit(ContactView{S.owner[a], S.owner[b], a, b, false, g.normal, g.point, g.overlap, c.force[p]});
+    }
+    if constexpr (has_boundary) {
+      const std::size_t ns = S.size();
+      for (std::size_t k = 0; k < c.planes.size(); ++k)
+        for (std::size_t s = 0; s < ns; ++s) {
+          if (!c.wall_active[k * ns + s]) continue;
+          const Plane& pl = c.planes[k];
+          const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
+          visit(ContactView{S.owner[s], ContactView::no_body, static_cast<std::uint32_t>(s),
+                            static_cast<std::uint32_t>(k), true, pl.normal,
+                            detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap),
+                            overlap, c.wall_force[k * ns + s]});
+        }
+    }
+  }
+
+  /// The long-range force on body i at the last force evaluation [N] (world frame).
+  Eigen::Vector3d long_range_force(std::size_t i) const requires has_long_range {
+    require_initialized("long_range_force");
+    return {lr_.fx[i], lr_.fy[i], lr_.fz[i]};
+  }
+
   /// Energies now. With contacts or a long-range potential the stored energies come from the last
   /// force evaluation, so call it after initialize() (or a step).
   EnergyReport energy() const {
-    if constexpr (has_contact_law || has_long_range) {
-      if (!initialized_)
-        throw std::logic_error("grains::Simulation::energy: call initialize() (or step()) first; the "
-                               "contact and long-range energies come from a force evaluation");
-    }
+    if constexpr (has_contact_law || has_long_range) require_initialized("energy");
     EnergyReport e;
     for (std::size_t i = 0; i < bodies_.size(); ++i) {
       e.kinetic_translation += 0.5 * bodies_.mass[i] *
@@ -549,6 +627,14 @@ class Simulation {
     if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
   }
 
+  /// What reads the last force evaluation needs one.
+  void require_initialized(const char* where) const {
+    if (!initialized_)
+      throw std::logic_error(std::string("grains::Simulation::") + where + ": call initialize() "
+                             "(or step()) first; it reads the last force evaluation (contact and "
+                             "long-range forces and energies)");
+  }
+
   /// A faster impact than the step was checked for: check again at that speed.
   void recheck_speed(double speed) {
     if constexpr (has_contact_law) {
@@ -677,6 +763,7 @@ class Simulation {
     const auto pairs = neighbors().pairs();
     c.keys.assign(pairs.begin(), pairs.end());
     c.history.assign(pairs.size(), History{});
+    c.force.assign(pairs.size(), Eigen::Vector3d::Zero());
     c.active.assign(pairs.size(), 0);
     std::size_t k = 0;
     for (std::size_t p = 0; p < pairs.size() && k < c.saved_keys.size(); ++p) {
@@ -724,6 +811,7 @@ class Simulation {
     BodyArrays& B = bodies_;
     History* __restrict hist = c.history.data();
     std::uint8_t* __restrict act = c.active.data();
+    Eigen::Vector3d* __restrict forces = c.force.data();
     double elastic = 0.0, damping = 0.0, friction = 0.0;
     std::size_t count = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -738,12 +826,11 @@ class Simulation {
         }
         continue;
       }
-      const double dist = std::sqrt(d2);
-      const Eigen::Vector3d n(dx / dist, dy / dist, dz / dist);
-      const double overlap = rs - dist;
-      const double to_contact = rad[b] - 0.5 * overlap;
-      const Eigen::Vector3d cp(sx[b] + n.x() * to_contact, sy[b] + n.y() * to_contact,
-                               sz[b] + n.z() * to_contact);
+      const detail::ContactGeometry g =
+          detail::sphere_pair_geometry(dx, dy, dz, d2, rs, rad[b], sx[b], sy[b], sz[b]);
+      const Eigen::Vector3d& n = g.normal;
+      const Eigen::Vector3d& cp = g.point;
+      const double overlap = g.overlap;
       const std::uint32_t I = own[a], J = own[b];
       const Eigen::Vector3d ri = cp - B.position(I), rj = cp - B.position(J);
       const Eigen::Vector3d vrel = B.velocity(I) + B.omega_world(I).cross(ri) - B.velocity(J) -
@@ -756,6 +843,7 @@ class Simulation {
       const ContactPoint point{n, overlap, rad[a] * rad[b] / rs,
                                1.0 / (B.inv_mass[I] + B.inv_mass[J]), vrel};
       const ContactForce f = c.kernel.force(point, hist[p], dt_);
+      forces[p] = f.force;
       B.add_force(I, f.force);
       B.add_force(J, -f.force);
       B.add_torque(I, ri.cross(f.force));
@@ -776,6 +864,7 @@ class Simulation {
     const auto& planes = boundary().planes();
     c.planes.assign(std::ranges::begin(planes), std::ranges::end(planes));
     c.wall_history.assign(spheres_.size() * c.planes.size(), History{});
+    c.wall_force.assign(spheres_.size() * c.planes.size(), Eigen::Vector3d::Zero());
     c.wall_active.assign(spheres_.size() * c.planes.size(), 0);
     for (std::size_t k = 0; k < c.planes.size(); ++k)
       for (std::size_t s = 0; s < spheres_.size(); ++s) {
@@ -830,6 +919,7 @@ class Simulation {
       const double nx = pl.normal.x(), ny = pl.normal.y(), nz = pl.normal.z(), off = pl.offset;
       History* __restrict hist = c.wall_history.data() + k * ns;
       std::uint8_t* __restrict act = c.wall_active.data() + k * ns;
+      Eigen::Vector3d* __restrict forces = c.wall_force.data() + k * ns;
       const std::size_t first = c.wall_list ? c.wall_offsets[k] : 0;
       const std::size_t last = c.wall_list ? c.wall_offsets[k + 1] : ns;
       for (std::size_t m = first; m < last; ++m) {
@@ -843,7 +933,7 @@ class Simulation {
           continue;
         }
         const double overlap = rad[s] - dist;
-        const Eigen::Vector3d cp = spheres_.position(s) - pl.normal * (rad[s] - 0.5 * overlap);
+        const Eigen::Vector3d cp = detail::wall_contact_point(spheres_.position(s), pl.normal, rad[s], overlap);
         const std::uint32_t I = spheres_.owner[s];
         const Eigen::Vector3d ri = cp - B.position(I);
         const Eigen::Vector3d vrel = B.velocity(I) + B.omega_world(I).cross(ri);
@@ -854,6 +944,7 @@ class Simulation {
         }
         const ContactPoint point{pl.normal, overlap, rad[s], B.mass[I], vrel};
         const ContactForce f = c.kernel.force(point, hist[s], dt_);
+        forces[s] = f.force;
         B.add_force(I, f.force);
         B.add_torque(I, ri.cross(f.force));
         elastic += f.elastic_energy;

@@ -142,3 +142,30 @@ TEST_CASE("linked cells with many rebuilds give bit for bit the all-pairs trajec
     REQUIRE(cells.bodies().omega_world(b) == all.bodies().omega_world(b));
   }
 }
+
+TEST_CASE("long_range_force: each body feels Eq. 9 of its partner, equal and opposite",
+          "[step][long-range]") {
+  // Three spheres about 2.5 R_eff apart (inside the window), the outer pair about 5 R_eff apart
+  // (outside; the middle one bent off the line): each outer sphere feels only the middle one,
+  // which feels the reaction of both.
+  const SolidSphere ball{1e-7};
+  const CoarseLennardJones lj{.epsilon = 1e-20, .effective_radius = r_eff};
+  Simulation<SolidSphere, CoarseLennardJones> sim{lj};
+  for (int k = 0; k < 3; ++k) sim.add_particle(ball, {2.5 * r_eff * k, 0.1 * r_eff * k * k, 0});
+  CHECK_THROWS_WITH(sim.long_range_force(0), grains_test::contains("initialize()"));
+  sim.set_time_step(1e-9);
+  sim.initialize();
+  const Eigen::Vector3d x0 = sim.bodies().position(0), x1 = sim.bodies().position(1),
+                        x2 = sim.bodies().position(2);
+  // force(r, m) > 0 repels, along the line from the partner.
+  const auto on = [&](const Eigen::Vector3d& xi, const Eigen::Vector3d& xj) {
+    const Eigen::Vector3d d = xi - xj;
+    return Eigen::Vector3d(lj.force(d.norm(), 1.0) * d.normalized());
+  };
+  const Eigen::Vector3d f0 = on(x0, x1), f2 = on(x2, x1);
+  REQUIRE(f0.norm() > 0.0);
+  CHECK((sim.long_range_force(0) - f0).norm() <= 1e-12 * f0.norm());
+  CHECK((sim.long_range_force(2) - f2).norm() <= 1e-12 * f2.norm());
+  CHECK((sim.long_range_force(1) + f0 + f2).norm() <= 1e-12 * f0.norm());
+  CHECK((x2 - x0).norm() > lj.cutoff());
+}

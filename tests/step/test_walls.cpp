@@ -149,3 +149,60 @@ TEST_CASE("particles outside the walls or overlapping at the start are refused",
   REQUIRE_THROWS_WITH((BoxWalls{.lower = {0, 0, 0}, .upper = {1, -1, 1}}.validate()),
                       grains_test::contains("upper must exceed lower"));
 }
+
+TEST_CASE("for_each_contact: two spheres stacked on the floor carry m g and 2 m g", "[step][walls]") {
+  // At rest, the Eq. 5 damping vanishes and statics fixes every normal force: the upper sphere
+  // pushes on the lower with its weight, the floor carries both. Friction and damping on, so the
+  // stack must settle first; an off-axis start makes the contacts oblique while it does.
+  const double r = 1e-3, g = 9.81;
+  const SolidSphere ball{r, 2500};
+  Simulation<SolidSphere, HertzMindlin, BoxWalls, Gravity> sim{
+      soft(0.5, 0.3), BoxWalls{.lower = {-0.01, -0.01, 0.0}, .upper = {0.01, 0.01, 0.02}},
+      Gravity{{0, 0, -g}}};
+  sim.add_particle(ball, {0, 0, r * 1.001});
+  sim.add_particle(ball, {0, 0, 3.01 * r});
+  sim.set_expected_impact_speed(0.1);
+  sim.set_time_step(sim.time_step_limit().max_dt);
+  sim.run(static_cast<std::size_t>(0.5 / sim.time_step()));
+  const double w = ball.mass() * g;
+  int pairs = 0, walls = 0;
+  std::array<Eigen::Vector3d, 2> total{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  sim.for_each_contact([&](const ContactView& c) {
+    total[c.body_i] += c.force;
+    if (c.wall) {
+      ++walls;
+      CHECK(c.body_i == 0);
+      CHECK(c.body_j == ContactView::no_body);
+      CHECK(c.normal.z() == 1.0);
+      CHECK(c.normal_force() == Approx(2 * w).epsilon(1e-6));
+      // The middle of the overlap: the sphere reaches δ below the wall plane z = 0.
+      CHECK(c.point.z() == Approx(-0.5 * c.overlap).epsilon(1e-12));
+    } else {
+      ++pairs;
+      total[c.body_j] -= c.force;
+      // The pair's normal points from j to i; the force on i pushes it away from j.
+      const double up = c.body_i == 1 ? 1.0 : -1.0;
+      CHECK(up * c.normal.z() == Approx(1.0).epsilon(1e-9));
+      CHECK(c.normal_force() == Approx(w).epsilon(1e-6));
+      CHECK(c.overlap > 0.0);
+    }
+  });
+  CHECK(pairs == 1);
+  CHECK(walls == 1);
+  CHECK(pairs == static_cast<int>(sim.contact_count()));
+  CHECK(walls == static_cast<int>(sim.wall_contact_count()));
+  // The contact forces are all the non-gravity force the bodies feel.
+  for (int i = 0; i < 2; ++i) {
+    INFO("body " << i);
+    CHECK((total[i] - (sim.bodies().force(i) + Eigen::Vector3d(0, 0, w))).norm() <= 1e-9 * w);
+  }
+}
+
+TEST_CASE("contact and long-range accessors refuse a simulation that has not evaluated forces",
+          "[step][validation]") {
+  Simulation<SolidSphere, HertzMindlin, BoxWalls> sim{
+      soft(0.5, 0.3), BoxWalls{.lower = {-0.01, -0.01, 0.0}, .upper = {0.01, 0.01, 0.02}}};
+  sim.add_particle(SolidSphere{1e-3, 2500}, {0, 0, 0.005});
+  CHECK_THROWS_WITH(sim.for_each_contact([](const ContactView&) {}),
+                    grains_test::contains("initialize()"));
+}
