@@ -157,10 +157,8 @@ void BM_RotationIsotropic(benchmark::State& state) {
     b.set_omega_world(i, b.orientation(i) * b.omega_body(i));
   }
   for (auto _ : state) {
-    grains::rot::isotropic_kick(b, 0.5 * dt);
-    grains::rot::isotropic_drift(b, dt);
-    grains::rot::isotropic_kick(b, 0.5 * dt);
-    grains::rot::isotropic_sync_body_omega(b);
+    grains::rot::isotropic_kick_drift(b, 0.5 * dt, dt);
+    grains::rot::isotropic_kick_sync(b, 0.5 * dt);
     benchmark::DoNotOptimize(b.q0.data());
     benchmark::ClobberMemory();
   }

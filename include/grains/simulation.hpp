@@ -408,7 +408,7 @@ class Simulation {
     if constexpr (has_rotation_integrator) {
       rotation().pre_force(rotation_batch(), dt_);
     } else {
-      rot::isotropic_drift(bodies_, dt_);
+      rot::isotropic_kick_drift(bodies_, 0.5 * dt_, dt_);
     }
     drift(dt_);
     place_spheres();
@@ -420,7 +420,10 @@ class Simulation {
       last_rotation_report_ = rotation().post_force(rotation_batch(), dt_);
       update_world_omega();
     } else if constexpr (has_contact_law) {
-      sync_body_omega();  // torques changed the world omega; keep the body-frame copy in step
+      // Torques changed the world omega; keep the body-frame copy in step.
+      rot::isotropic_kick_sync(bodies_, 0.5 * dt_);
+    } else {
+      rot::isotropic_kick(bodies_, 0.5 * dt_);
     }
     time_ += dt_;
     ++step_count_;
@@ -683,11 +686,9 @@ class Simulation {
       vy[i] += h * im[i] * fy[i];
       vz[i] += h * im[i] * fz[i];
     }
-    // Isotropic bodies: I omega' = tau in the world frame, no gyroscopic term, no iteration.
-    if constexpr (!has_rotation_integrator) rot::isotropic_kick(bodies_, h);
+    // Isotropic bodies (I omega' = tau in the world frame, no gyroscopic term, no iteration) are
+    // kicked in the same pass as their turn (first half) or their body-frame update (second).
   }
-
-  void sync_body_omega() { rot::isotropic_sync_body_omega(bodies_); }
 
   void drift(double h) {
     const std::size_t n = bodies_.size();

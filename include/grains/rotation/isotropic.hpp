@@ -12,7 +12,8 @@
 
 namespace grains::rot {
 
-/// ω_world += h τ_world / I for every body (isotropic: ix is the moment) [rad/s].
+/// ω_world += h τ_world / I for every body (isotropic: ix is the moment) [rad/s]; without
+/// torques from anything but fields, the body-frame copy is left for the next drift to set.
 inline void isotropic_kick(BodyArrays& b, double h) {
   double *wx = b.owx.data(), *wy = b.owy.data(), *wz = b.owz.data();
   const double *tx = b.tx.data(), *ty = b.ty.data(), *tz = b.tz.data(), *I = b.ix.data();
@@ -50,16 +51,23 @@ GRAINS_INLINE double even_cos(double t) {
   return even_series(t, c);
 }
 
-/// Turns every body by the exact exponential of its world ω over h, and sets the body-frame ω.
-inline void isotropic_drift(BodyArrays& b, double h) {
+/// Kicks the world ω by h τ / I (Kick), then turns every body by the exact exponential of its
+/// world ω over dt, and sets the body-frame ω: one pass over the bodies.
+template <bool Kick>
+void isotropic_turn(BodyArrays& b, double h, double dt) {
   const std::size_t n = b.size();
   GRAINS_VECTORIZE_LOOP
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 w{b.owx[i], b.owy[i], b.owz[i]};
-    // Half angle x = ½ |ω| h. cos x and sin(x)/x are even, so they are computed from x² alone
+    Vec3 w{b.owx[i], b.owy[i], b.owz[i]};
+    if constexpr (Kick) {
+      const double s = h / b.ix[i];
+      w = w + s * Vec3{b.tx[i], b.ty[i], b.tz[i]};
+      b.owx[i] = w.x; b.owy[i] = w.y; b.owz[i] = w.z;
+    }
+    // Half angle x = ½ |ω| dt. cos x and sin(x)/x are even, so they are computed from x² alone
     // (no square root, which would keep the loop scalar): Taylor series at y = x / 32, then five
     // doublings, cos 2y = 1 − 2 y² sinc² y and sinc 2y = sinc y cos y.
-    double y2 = (0.25 / 1024.0) * h * h * dot(w, w);
+    double y2 = (0.25 / 1024.0) * dt * dt * dot(w, w);
     double sinc = even_sinc(y2), cosx = even_cos(y2);
     for (int d = 0; d < 5; ++d) {
       const double c2 = 1.0 - 2.0 * y2 * sinc * sinc;
@@ -67,7 +75,7 @@ inline void isotropic_drift(BodyArrays& b, double h) {
       cosx = c2;
       y2 *= 4.0;
     }
-    const double k = 0.5 * h * sinc;
+    const double k = 0.5 * dt * sinc;
     const Quat dq{cosx, k * w.x, k * w.y, k * w.z};
     Quat q = mul(dq, Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]});
     // dq and q are unit to rounding; one Newton step towards |q| = 1 stops the rounding drift.
@@ -78,13 +86,21 @@ inline void isotropic_drift(BodyArrays& b, double h) {
   }
 }
 
-/// Body-frame ω from the world ω (after a kick changed the latter).
-inline void isotropic_sync_body_omega(BodyArrays& b) {
+/// Turns every body by the exact exponential of its world ω over h, and sets the body-frame ω.
+inline void isotropic_drift(BodyArrays& b, double h) { isotropic_turn<false>(b, 0.0, h); }
+
+/// The first half of a step: ω_world += h τ / I, then the turn over dt (one pass).
+inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) { isotropic_turn<true>(b, h, dt); }
+
+/// The second half kick, ω_world += h τ / I, and the body-frame ω from it (one pass).
+inline void isotropic_kick_sync(BodyArrays& b, double h) {
   const std::size_t n = b.size();
   GRAINS_VECTORIZE_LOOP
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 wb = rotate_inverse(Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]},
-                                   Vec3{b.owx[i], b.owy[i], b.owz[i]});
+    const double s = h / b.ix[i];
+    const Vec3 w{b.owx[i] + s * b.tx[i], b.owy[i] + s * b.ty[i], b.owz[i] + s * b.tz[i]};
+    b.owx[i] = w.x; b.owy[i] = w.y; b.owz[i] = w.z;
+    const Vec3 wb = rotate_inverse(Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]}, w);
     b.wx[i] = wb.x; b.wy[i] = wb.y; b.wz[i] = wb.z;
   }
 }
