@@ -8,12 +8,12 @@
 //
 // Method: cubic cells of edge h >= (2 max r + margin) / k, k the subdivision (2 max r + margin is
 // the longest pair distance that can qualify), so every partner of a point lies within k cells
-// along each axis. Points are counting-sorted by cell (cell index ix + nx (iy + ny iz)), and their
-// coordinates copied in that order, so the cells ix-k..ix+k of one (iy, iz) row are one contiguous
-// range: (2k+1)^2 unit-stride scans per point (9 for k = 1) instead of (2k+1)^3 scattered ones.
-// The box is the bounding box of the current points (no fixed domain); when it is so large or so
-// sparse that there would be more than max_cells_per_point k^3 cells per point, h is enlarged
-// (still correct, only more candidates).
+// along each axis. The points are binned by grains::CellBinning (core/cell_binning.hpp: counting
+// sort by cell, coordinates copied in that order), so the cells ix-k..ix+k of one (iy, iz) row are
+// one contiguous range: (2k+1)^2 unit-stride scans per point (9 for k = 1) instead of (2k+1)^3
+// scattered ones. The box is the bounding box of the current points (no fixed domain); when it is
+// so large or so sparse that there would be more than max_cells_per_point k^3 cells per point, h
+// is enlarged (still correct, only more candidates).
 // All buffers are members and only grow, so a rebuild allocates nothing once sizes have settled.
 #include <algorithm>
 #include <cmath>
@@ -26,6 +26,7 @@
 
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/cell_binning.hpp>
 
 namespace grains {
 
@@ -67,56 +68,35 @@ class CellList {
                                   "and >= 0, got " + std::to_string(margin));
     if (n < 2) return;
 
-    double lo[3], hi[3], rmax;
-    bounds(p, lo, hi, rmax, who);
+    double lo[3], hi[3];
+    CellBinning::bounds(p.x, p.y, p.z, n, lo, hi, who);
+    const double rmax = max_reach(p, who);
     const double reach_max = 2.0 * rmax + margin;
     if (!(reach_max > 0.0)) return;  // zero reach: |d| < 0 never holds
     const std::size_t k = static_cast<std::size_t>(subdivision_);
-    double h = reach_max / static_cast<double>(k);  // cell edge; k h >= reach_max stays true
-
-    std::size_t dims[3];
-    grid_dims(lo, hi, static_cast<double>(n * k * k * k), h, dims);
-    const std::size_t nx = dims[0], ny = dims[1], nz = dims[2];
-    const std::size_t ncell = nx * ny * nz;
-    const double inv_h = 1.0 / h;
-
-    cell_of_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t ix = cell_coord(p.x[i], lo[0], inv_h, nx);
-      const std::size_t iy = cell_coord(p.y[i], lo[1], inv_h, ny);
-      const std::size_t iz = cell_coord(p.z[i], lo[2], inv_h, nz);
-      cell_of_[i] = static_cast<std::uint32_t>(ix + nx * (iy + ny * iz));
-    }
-
-    // Counting sort, stable: inside a cell the points keep ascending index.
-    cell_start_.assign(ncell + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_[i] + 1];
-    for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    order_.resize(n);
-    sx_.resize(n);
-    sy_.resize(n);
-    sz_.resize(n);
+    // Cell edge h ≥ reach_max / k, so every partner lies within k cells along each axis.
+    grid_.bin(p.x, p.y, p.z, n, lo, hi, reach_max / static_cast<double>(k),
+              max_cells_per_point * static_cast<double>(k * k * k));
+    const std::size_t nx = grid_.dims(0), ny = grid_.dims(1), nz = grid_.dims(2);
+    const double* const sx = grid_.sx();
+    const double* const sy = grid_.sy();
+    const double* const sz = grid_.sz();
+    const std::uint32_t* const order = grid_.order_data();
     sr_.resize(n);
     sg_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t q = fill_[cell_of_[i]]++;
-      order_[q] = static_cast<std::uint32_t>(i);
-      sx_[q] = p.x[i];
-      sy_[q] = p.y[i];
-      sz_[q] = p.z[i];
+    for (std::size_t q = 0; q < n; ++q) {
+      const std::uint32_t i = order[q];
       sr_[q] = p.radius ? p.radius[i] : p.uniform_radius;
-      sg_[q] = p.group ? p.group[i] : static_cast<std::uint32_t>(i);
+      sg_[q] = p.group ? p.group[i] : i;
     }
     local_.resize(n);  // at most n - 1 partners per point
 
     // Scan in index order so that the output is sorted by i; the j found for one i come from up to
     // nine rows and are sorted in a small local buffer (a few tens of entries).
     for (std::size_t i = 0; i < n; ++i) {
-      // Recomputed rather than decoded from cell_of_: three multiplies beat three 64-bit divisions.
-      const std::size_t ix = cell_coord(p.x[i], lo[0], inv_h, nx);
-      const std::size_t iy = cell_coord(p.y[i], lo[1], inv_h, ny);
-      const std::size_t iz = cell_coord(p.z[i], lo[2], inv_h, nz);
+      const std::size_t ix = grid_.coord(p.x[i], 0);
+      const std::size_t iy = grid_.coord(p.y[i], 1);
+      const std::size_t iz = grid_.coord(p.z[i], 2);
       const std::size_t x0 = ix > k ? ix - k : 0, x1 = std::min(ix + k, nx - 1);
       const std::size_t y0 = iy > k ? iy - k : 0, y1 = std::min(iy + k, ny - 1);
       const std::size_t z0 = iz > k ? iz - k : 0, z1 = std::min(iz + k, nz - 1);
@@ -129,13 +109,13 @@ class CellList {
       for (std::size_t cz = z0; cz <= z1; ++cz)
         for (std::size_t cy = y0; cy <= y1; ++cy) {
           const std::size_t row = nx * (cy + ny * cz);
-          const std::uint32_t q0 = cell_start_[row + x0], q1 = cell_start_[row + x1 + 1];
+          const std::uint32_t q0 = grid_.cell_start(row + x0), q1 = grid_.cell_start(row + x1 + 1);
           for (std::uint32_t q = q0; q < q1; ++q) {
-            const double dx = sx_[q] - xi, dy = sy_[q] - yi, dz = sz_[q] - zi;
+            const double dx = sx[q] - xi, dy = sy[q] - yi, dz = sz[q] - zi;
             const double reach = ri + sr_[q];
             // Branch-free append: the slot is written always and kept only if the pair qualifies.
-            found[nfound] = order_[q];
-            nfound += (order_[q] > ui) & (sg_[q] != gi) & (dx * dx + dy * dy + dz * dz < reach * reach);
+            found[nfound] = order[q];
+            nfound += (order[q] > ui) & (sg_[q] != gi) & (dx * dx + dy * dy + dz * dz < reach * reach);
           }
         }
       if (nfound > 1) std::sort(found, found + nfound);
@@ -143,35 +123,13 @@ class CellList {
     }
   }
 
-  /// Cells of the last build along x, y, z (for diagnostics and tests).
-  std::size_t cell_count() const noexcept { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
+  /// Cells of the last build (for diagnostics and tests).
+  std::size_t cell_count() const noexcept { return grid_.cell_count(); }
 
  private:
-  static std::size_t cell_coord(double v, double lo, double inv_h, std::size_t n) {
-    const auto c = static_cast<std::size_t>((v - lo) * inv_h);
-    return c < n ? c : n - 1;
-  }
-
-  static void bounds(const PointSet& p, double lo[3], double hi[3], double& rmax, const char* who) {
-    lo[0] = hi[0] = p.x[0];
-    lo[1] = hi[1] = p.y[0];
-    lo[2] = hi[2] = p.z[0];
-    // v - v is 0 for finite v and NaN otherwise; one sum finds any non-finite coordinate.
-    double nonfinite = 0.0;
-    for (std::size_t i = 0; i < p.n; ++i) {
-      lo[0] = std::min(lo[0], p.x[i]);
-      hi[0] = std::max(hi[0], p.x[i]);
-      lo[1] = std::min(lo[1], p.y[i]);
-      hi[1] = std::max(hi[1], p.y[i]);
-      lo[2] = std::min(lo[2], p.z[i]);
-      hi[2] = std::max(hi[2], p.z[i]);
-      nonfinite += (p.x[i] - p.x[i]) + (p.y[i] - p.y[i]) + (p.z[i] - p.z[i]);
-    }
-    if (!(nonfinite == 0.0))
-      throw std::invalid_argument(std::string(who) +
-                                  ": a position is not finite (NaN or infinite); the state has "
-                                  "diverged, check the time step and the input");
-    rmax = p.uniform_radius;
+  /// Largest per-point reach r_i [m]; a negative or non-finite one is refused.
+  static double max_reach(const PointSet& p, const char* who) {
+    double rmax = p.uniform_radius;
     if (p.radius) {
       rmax = 0.0;
       double bad = 0.0;
@@ -184,27 +142,12 @@ class CellList {
     } else if (!(rmax >= 0.0) || !std::isfinite(rmax)) {
       throw std::invalid_argument(std::string(who) + ": the reach must be finite and >= 0");
     }
+    return rmax;
   }
 
-  /// Cells per axis for edge h, enlarging h until there are at most max_cells_per_point n cells.
-  static void grid_dims(const double lo[3], const double hi[3], double n, double& h,
-                        std::size_t dims[3]) {
-    const double limit = std::max(125.0, max_cells_per_point * n);
-    for (;;) {
-      double total = 1.0;
-      for (int d = 0; d < 3; ++d) total *= std::floor((hi[d] - lo[d]) / h) + 1.0;
-      if (total <= limit) break;
-      h *= std::max(1.01, std::cbrt(total / limit));
-    }
-    for (int d = 0; d < 3; ++d) dims[d] = static_cast<std::size_t>(std::floor((hi[d] - lo[d]) / h)) + 1;
-  }
-
-  AlignedVector<std::uint32_t> cell_of_;     ///< cell of each point, input order
-  AlignedVector<std::uint32_t> cell_start_;  ///< first sorted slot of each cell; size ncell + 1
-  AlignedVector<std::uint32_t> fill_;
-  AlignedVector<std::uint32_t> order_;       ///< input index of each sorted slot
-  AlignedVector<double> sx_, sy_, sz_, sr_;  ///< coordinates and reach in cell order
-  AlignedVector<std::uint32_t> sg_;          ///< group in cell order
+  CellBinning grid_;
+  AlignedVector<double> sr_;         ///< reach in cell order
+  AlignedVector<std::uint32_t> sg_;  ///< group in cell order
   AlignedVector<std::uint32_t> local_;
   int subdivision_ = 1;
 };
