@@ -253,6 +253,29 @@ TEST_CASE("fixed-count mode reports bodies that did not reach the tolerance", "[
   CHECK(run2.last_report().max_iterations == 2);
 }
 
+TEST_CASE("fixed-count mode flags a body exactly when tolerance mode would iterate on",
+          "[rotation]") {
+  // One step from the same state: tolerance mode stops after K iterations, so its test failed
+  // after K - 1; a fixed count of K - 1 must report the body, a fixed count of K must not.
+  for (const double wdt : {0.01, 0.1, 0.4}) {
+    const Eigen::Vector3d I(1.0, 2.0, 3.0), w0 = Eigen::Vector3d(1.0, 0.5, 0.3).normalized();
+    RigidBodyRun<ImplicitQuaternionLeapfrog> tol(ImplicitQuaternionLeapfrog{.max_iterations = 50}, wdt);
+    tol.add_body(I, w0, grains_test::generic_orientation());
+    tol.step();
+    const std::size_t K = tol.last_report().max_iterations;
+    INFO("|omega| dt = " << wdt << ": tolerance mode took " << K << " iterations");
+    REQUIRE(tol.last_report().not_converged == 0);
+    REQUIRE(K >= 3);
+    for (const std::size_t count : {K - 1, K}) {
+      RigidBodyRun<ImplicitQuaternionLeapfrog> fixed(
+          ImplicitQuaternionLeapfrog{.mode = IterationMode::fixed, .fixed_iterations = count}, wdt);
+      fixed.add_body(I, w0, grains_test::generic_orientation());
+      fixed.step();
+      CHECK(fixed.last_report().not_converged == (count < K ? 1u : 0u));
+    }
+  }
+}
+
 TEST_CASE("the implicit leapfrog gives each body of a batch its single-body result",
           "[rotation]") {
   // 37 bodies cross the 32-body blocks of the iteration; every body must come out as if alone,

@@ -49,11 +49,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/aligned_vector.hpp>
@@ -287,34 +289,45 @@ struct ImplicitQuaternionLeapfrog {
         unconverged += !(r2[j] <= 0.0);
         wx[j] = nx; wy[j] = ny; wz[j] = nz;
       }
-      // Iterations 2.., with the stopping test, or (Fixed, before the last) without it.
-      auto iterate = [&](auto test) {
-        constexpr bool Test = decltype(test)::value;
+      // Iterations 2..: Step::test records |Δ_k|² and applies the stopping test, Step::record
+      // only records it (the iteration before a fixed count's last), Step::plain neither.
+      enum class Step { plain, record, test };
+      auto iterate = [&](auto step) {
+        constexpr Step S = decltype(step)::value;
         std::int64_t u = 0;
         GRAINS_VECTORIZE_LOOP
         for (std::size_t j = 0; j < m; ++j) {
           const double nx = cx[j] + ex[j] * wy[j] * wz[j];
           const double ny = cy[j] + ey[j] * wz[j] * wx[j];
           const double nz = cz[j] + ez[j] * wx[j] * wy[j];
-          if constexpr (Test) {
+          if constexpr (S != Step::plain) {
             const double dx = nx - wx[j], dy = ny - wy[j], dz = nz - wz[j];
             const double c2 = dx * dx + dy * dy + dz * dz;
-            u += !(c2 * (c2 + 2.0 * t2[j]) <= t2[j] * r2[j]);
+            if constexpr (S == Step::test) u += !(c2 * (c2 + 2.0 * t2[j]) <= t2[j] * r2[j]);
             r2[j] = c2;
           }
           wx[j] = nx; wy[j] = ny; wz[j] = nz;
         }
         return u;
       };
+      using Plain = std::integral_constant<Step, Step::plain>;
+      using Record = std::integral_constant<Step, Step::record>;
+      using Test = std::integral_constant<Step, Step::test>;
       std::size_t k = 1;
       if constexpr (Fixed) {
-        for (; k + 1 < cap; ++k) iterate(std::false_type{});
+        // The same test as tolerance mode at the same iterate, so a body is reported exactly
+        // when tolerance mode would have iterated on.
+        for (; k + 2 < cap; ++k) iterate(Plain{});
+        if (k + 1 < cap) {
+          iterate(Record{});
+          ++k;
+        }
         if (k < cap) {
-          unconverged = iterate(std::true_type{});
+          unconverged = iterate(Test{});
           ++k;
         }
       } else {
-        for (; k < cap && unconverged != 0; ++k) unconverged = iterate(std::true_type{});
+        for (; k < cap && unconverged != 0; ++k) unconverged = iterate(Test{});
       }
       GRAINS_VECTORIZE_LOOP
       for (std::size_t j = 0; j < m; ++j) {
