@@ -150,19 +150,23 @@ struct HertzMindlin {
         const Eigen::Vector3d vt = p.relative_velocity + vn * n;
         s += dt * vt;
         const double s_max = slide_factor * d;
+        // Off the dependency chain: 1 / s_max needs only the overlap, so it is ready when |s| is.
+        const double inv_s_max = 1.0 / s_max;
         const double limit = mu * fn;
-        double len = s.norm();
-        if (len >= s_max) {  // gross sliding: Coulomb force, the displacement held at the limit
+        const double len2 = s.squaredNorm();
+        const double len = std::sqrt(len2);
+        if (len2 >= s_max * s_max) {  // gross sliding: Coulomb force, the displacement held at the limit
           if (len > 0.0) s *= s_max / len;
           u_t = 0.6 * limit * s_max;
-          ft = len > 0.0 ? Eigen::Vector3d(-limit / s_max * s) : Eigen::Vector3d::Zero();
+          ft = len > 0.0 ? Eigen::Vector3d(-limit * inv_s_max * s) : Eigen::Vector3d::Zero();
         } else {
-          const double w = 1.0 - len / s_max;
+          // w and 1/len are independent, so the square root and the division overlap.
+          const double w = 1.0 - len * inv_s_max;
+          const double inv_len = len > 0.0 ? 1.0 / len : 0.0;
           const double w_half = std::sqrt(w);
           const double spring = limit * (1.0 - w * w_half);
           u_t = limit * (len - 0.4 * s_max * (1.0 - w * w * w_half));
-          ft = (len > 0.0 ? Eigen::Vector3d(-spring / len * s) : Eigen::Vector3d::Zero()) -
-               tangential_damping * c * vt;
+          ft = (-spring * inv_len) * s - tangential_damping * c * vt;
           const double f2 = ft.squaredNorm();
           if (f2 > limit * limit) ft *= limit / std::sqrt(f2);  // damping may not exceed Coulomb
         }
