@@ -986,11 +986,21 @@ class Simulation {
     std::fill(lr_.fy.begin(), lr_.fy.end(), 0.0);
     std::fill(lr_.fz.begin(), lr_.fz.end(), 0.0);
     double energy = 0.0;
+    // A potential that offers pair_kernel(m) is evaluated from r² (no square root per pair).
+    const auto kernel = [&] {
+      if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
+      else return 0;
+    }();
     for (const auto& p : pairs) {
       const double dx = B.x[p.i] - B.x[p.j], dy = B.y[p.i] - B.y[p.j], dz = B.z[p.i] - B.z[p.j];
       const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= rc2 || r2 == 0.0) continue;
-      const LongRangePair lp = pot.pair(std::sqrt(r2), m);
+      LongRangePair lp;
+      if constexpr (requires { kernel.pair_r2(r2); }) {
+        lp = kernel.pair_r2(r2);  // zero force beyond the cut-off, no branch
+      } else {
+        if (r2 >= rc2 || r2 == 0.0) continue;
+        lp = pot.pair(std::sqrt(r2), m);
+      }
       fx[p.i] += lp.force_over_r * dx;
       fy[p.i] += lp.force_over_r * dy;
       fz[p.i] += lp.force_over_r * dz;

@@ -173,3 +173,34 @@ TEST_CASE("LJ rejects bad parameters with clear errors", "[longrange][errors]") 
                       contains("effective_radius"));
   REQUIRE_NOTHROW(CoarseLennardJones{.epsilon = 0.0, .effective_radius = 3e-7}.validate());
 }
+
+TEST_CASE("Eq. 9's pair kernel from r^2 gives pair(r, m) to rounding", "[long-range]") {
+  const grains::CoarseLennardJones lj{.epsilon = 2.5e-20, .effective_radius = 3.15e-7};
+  for (const double m : {1.0, 3.0}) {
+    const auto k = lj.pair_kernel(m);
+    for (int i = 0; i <= 400; ++i) {
+      // 0.5 to 3.5 R_eff, stepping over both edges of the window (not onto them).
+      const double r = (0.5 + 3.0 * (i + 0.37) / 400.0) * lj.effective_radius;
+      const grains::LongRangePair a = lj.pair(r, m), b = k.pair_r2(r * r);
+      INFO("m = " << m << ", r / R_eff = " << r / lj.effective_radius);
+      CHECK(b.force_over_r == Approx(a.force_over_r).epsilon(1e-13).margin(0.0));
+      CHECK(b.energy == Approx(a.energy).epsilon(1e-13).margin(1e-13 * std::abs(k.energy_inner)));
+    }
+  }
+}
+
+TEST_CASE("Eq. 9's pair kernel: beyond the cut-off nothing, inside 2 R_eff and at r = 0 the constant V",
+          "[long-range]") {
+  const grains::CoarseLennardJones lj{.epsilon = 2.5e-20, .effective_radius = 3.15e-7};
+  const auto k = lj.pair_kernel(3.0);
+  const double R = lj.effective_radius;
+  for (const double r : {3.0 * R, 3.2 * R, 10.0 * R}) {
+    CHECK(k.pair_r2(r * r).force_over_r == 0.0);
+    CHECK(k.pair_r2(r * r).energy == 0.0);
+  }
+  for (const double r : {0.0, 1e-3 * R, R, 2.0 * R}) {
+    CHECK(k.pair_r2(r * r).force_over_r == 0.0);
+    CHECK(k.pair_r2(r * r).energy == lj.energy(2.0 * R, 3.0));
+  }
+  CHECK(lj.energy(2.0 * R, 3.0) < 0.0);
+}

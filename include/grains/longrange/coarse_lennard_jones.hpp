@@ -68,6 +68,41 @@ struct CoarseLennardJones {
     return {in_window(r) ? raw_force(r, m) / r : 0.0, energy(r, m)};
   }
 
+  /// Eq. 9 for the pair loop of a simulation whose particles have m spheres each: the same force
+  /// and energy as pair(r, m), from r² and cached constants (no square root, one division).
+  struct PairKernel {
+    double inner2 = 0.0;        ///< (2 R_eff)² [m²]
+    double cutoff2 = 0.0;       ///< (3 R_eff)² [m²]
+    double sigma2 = 0.0;        ///< σ² [m²]
+    double force_coef = 0.0;    ///< m 24 ε / σ² [N/m]
+    double energy_coef = 0.0;   ///< m 4 ε [J]
+    double energy_cut = 0.0;    ///< m U(3 R_eff) [J]
+    double energy_inner = 0.0;  ///< V for r ≤ 2 R_eff: m [U(2 R_eff) − U(3 R_eff)] [J]
+    /// F/r = m 24 ε / σ² · s² (2 s¹² − s⁶) and V = m [U(r) − U(3 R_eff)] with s² = σ² / r², for
+    /// any r² ≥ 0 (r² = 0 counts as inside 2 R_eff). Branch-free: in a packed bed a pair is inside
+    /// the window, inside 2 R_eff or beyond the cut-off about equally often, and mispredicted
+    /// branches would cost more than the arithmetic.
+    LongRangePair pair_r2(double r2) const noexcept {
+      const double s2 = sigma2 / r2;
+      const double s6 = s2 * s2 * s2;
+      const bool in = (r2 > inner2) & (r2 < cutoff2);
+      const double f = force_coef * s2 * (2.0 * s6 * s6 - s6);
+      const double e = energy_coef * (s6 * s6 - s6) - energy_cut;
+      return {in ? f : 0.0, in ? e : (r2 < cutoff2 ? energy_inner : 0.0)};
+    }
+  };
+  PairKernel pair_kernel(double m) const noexcept {
+    PairKernel k;
+    k.inner2 = inner_radius() * inner_radius();
+    k.cutoff2 = cutoff() * cutoff();
+    k.sigma2 = sigma() * sigma();
+    k.force_coef = m * 24.0 * epsilon / k.sigma2;
+    k.energy_coef = m * 4.0 * epsilon;
+    k.energy_cut = m * lj(cutoff());
+    k.energy_inner = energy(inner_radius(), m);
+    return k;
+  }
+
   /// The largest force discontinuity |F| at either edge of the window [N].
   double max_force_jump(double m) const noexcept {
     return std::fabs(raw_force(inner_radius(), m));
