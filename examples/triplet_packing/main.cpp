@@ -396,7 +396,7 @@ std::array<std::vector<double>, 3> normal_force_sums(const Sim& sim) {
   sim.for_each_contact([&](const grains::ContactView& c) {
     const Eigen::Vector3d fn = c.normal_force() * c.normal;
     for (int k = 0; k < 3; ++k) f[k][c.body_i] += fn[k];
-    if (!c.wall)
+    if (!c.wall())
       for (int k = 0; k < 3; ++k) f[k][c.body_j] -= fn[k];
   });
   return f;

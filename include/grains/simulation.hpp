@@ -176,13 +176,14 @@ struct ContactView {
   std::uint32_t body_j;    ///< the other body (it gets −force), or no_body for a wall contact
   std::uint32_t sphere_i;  ///< primary sphere of body_i
   std::uint32_t sphere_j;  ///< primary sphere of body_j, or the wall's plane index
-  bool wall;               ///< sphere-wall contact
   Eigen::Vector3d normal;  ///< unit, from j (or the wall) towards i
   Eigen::Vector3d point;   ///< contact point, the middle of the overlap [m]
   double overlap;          ///< [m]
   Eigen::Vector3d force;   ///< on body_i, at the contact point [N]
   /// Component along the normal [N], > 0 pushes i away from j (Eq. 5 with its damping).
   double normal_force() const { return force.dot(normal); }
+  /// A sphere-wall contact (there is no body j).
+  bool wall() const { return body_j == no_body; }
 };
 
 /// Energies of the scene at the current time [J]. total() is conserved up to the integrator's
@@ -470,7 +471,7 @@ class Simulation {
       const detail::ContactGeometry g = detail::sphere_pair_geometry(
           dx, dy, dz, dx * dx + dy * dy + dz * dz, S.radius[a] + S.radius[b], S.radius[b], S.x[b],
           S.y[b], S.z[b]);
-      visit(ContactView{S.owner[a], S.owner[b], a, b, false, g.normal, g.point, g.overlap, c.force[p]});
+      visit(ContactView{S.owner[a], S.owner[b], a, b, g.normal, g.point, g.overlap, c.force[p]});
     }
     if constexpr (has_boundary) {
       const std::size_t ns = S.size();
@@ -480,7 +481,7 @@ class Simulation {
           const Plane& pl = c.planes[k];
           const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
           visit(ContactView{S.owner[s], ContactView::no_body, static_cast<std::uint32_t>(s),
-                            static_cast<std::uint32_t>(k), true, pl.normal,
+                            static_cast<std::uint32_t>(k), pl.normal,
                             detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap),
                             overlap, c.wall_force[k * ns + s]});
         }

@@ -75,7 +75,7 @@ TEST_CASE("the isotropic drift is the exact exponential for turns up to 64 rad",
     const Eigen::Vector3d w = Eigen::Vector3d(0.3, -0.7, 0.2).normalized() * angle;
     b.set_omega_world(0, w);
     b.set_orientation(0, q0);
-    rot::isotropic_drift(b, 1.0);
+    rot::isotropic_kick_drift(b, 0.0, 1.0);  // no kick: the turn alone
     const Eigen::Quaterniond exact = Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized())) * q0;
     // Rounding grows with the number of half-turns folded into the series (five doublings).
     REQUIRE(b.orientation(0).angularDistance(exact) <= 64 * 2.2e-16 * std::max(1.0, angle));

@@ -169,7 +169,7 @@ TEST_CASE("for_each_contact: two spheres stacked on the floor carry m g and 2 m 
   std::array<Eigen::Vector3d, 2> total{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   sim.for_each_contact([&](const ContactView& c) {
     total[c.body_i] += c.force;
-    if (c.wall) {
+    if (c.wall()) {
       ++walls;
       CHECK(c.body_i == 0);
       CHECK(c.body_j == ContactView::no_body);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/time_step_limit.hpp>
@@ -50,37 +51,49 @@ inline void half_kick_body_frame(const RotationBatch& b, double dt) {
   }
 }
 
+/// The step bound set by the fastest body: max_dt = max_rotation_per_step / max_i rate(i), with
+/// rate(i) [rad/s] the scheme's rate of body i; `term` names the bound and `what` the rate in the
+/// detail line. No rotating body: no limit.
+template <class Rate>
+TimeStepLimit fastest_rate_limit(const RotationBatch& b, double max_rotation_per_step,
+                                 std::string term, std::string_view what, Rate&& rate) {
+  double worst = 0.0;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < b.size; ++i) {
+    const double r = rate(i);
+    if (r > worst) {
+      worst = r;
+      at = i;
+    }
+  }
+  TimeStepLimit limit;
+  limit.term = std::move(term) + " <= " + std::to_string(max_rotation_per_step) + " rad";
+  if (worst > 0.0) {
+    limit.max_dt = max_rotation_per_step / worst;
+    std::ostringstream os;
+    os << "body " << at << " has " << what << " = " << worst << " rad/s";
+    limit.detail = os.str();
+  } else {
+    limit.detail = "no body rotates";
+  }
+  return limit;
+}
+
 /// The step bound of schemes that divide body angular momentum by each moment (ω_k = π_k / I_k):
 /// splitting or rotation errors can feed any part of π into π_k, so the rate that sets the error
 /// is the fastest free rotor's, not |ω|. Torque-free, π_k² ≤ min(|π|², 2E I_k), so the rate is
 /// bounded by min(|π|, √(2E I_min)) / I_min (≥ |ω|, and ≫ |ω| for a needle).
 inline TimeStepLimit free_rotor_rate_limit(const RotationBatch& b, double max_rotation_per_step,
                                            std::string_view scheme) {
-  double worst = 0.0;
-  std::size_t at = 0;
-  for (std::size_t i = 0; i < b.size; ++i) {
-    const double px = b.ix[i] * b.wx[i], py = b.iy[i] * b.wy[i], pz = b.iz[i] * b.wz[i];
-    const double imin = std::min({b.ix[i], b.iy[i], b.iz[i]});
-    const double p = std::sqrt(px * px + py * py + pz * pz);
-    const double e2 = px * b.wx[i] + py * b.wy[i] + pz * b.wz[i];
-    const double rate = std::min(p, std::sqrt(e2 * imin)) / imin;
-    if (rate > worst) {
-      worst = rate;
-      at = i;
-    }
-  }
-  TimeStepLimit limit;
-  limit.term = "rotation (" + std::string(scheme) + "): fastest free-rotor rate * dt <= " +
-               std::to_string(max_rotation_per_step) + " rad";
-  if (worst > 0.0) {
-    limit.max_dt = max_rotation_per_step / worst;
-    std::ostringstream os;
-    os << "body " << at << " has min(|I omega|, sqrt(2 E I_min)) / I_min = " << worst << " rad/s";
-    limit.detail = os.str();
-  } else {
-    limit.detail = "no body rotates";
-  }
-  return limit;
+  return fastest_rate_limit(
+      b, max_rotation_per_step, "rotation (" + std::string(scheme) + "): fastest free-rotor rate * dt",
+      "min(|I omega|, sqrt(2 E I_min)) / I_min", [&](std::size_t i) {
+        const double px = b.ix[i] * b.wx[i], py = b.iy[i] * b.wy[i], pz = b.iz[i] * b.wz[i];
+        const double imin = std::min({b.ix[i], b.iy[i], b.iz[i]});
+        const double p = std::sqrt(px * px + py * py + pz * pz);
+        const double e2 = px * b.wx[i] + py * b.wy[i] + pz * b.wz[i];
+        return std::min(p, std::sqrt(e2 * imin)) / imin;
+      });
 }
 
 }  // namespace grains::rot

@@ -11,7 +11,6 @@
 // ω(n+1)); post_force does nothing. No state of its own.
 #include <cmath>
 #include <cstddef>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -54,27 +53,11 @@ struct ExplicitEuler {
   RotationReport post_force(const RotationBatch&, double) const { return {}; }
 
   TimeStepLimit time_step_limit(const RotationBatch& b) const {
-    double worst = 0.0;
-    std::size_t at = 0;
-    for (std::size_t i = 0; i < b.size; ++i) {
-      const double w = std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] + b.wz[i] * b.wz[i]);
-      if (w > worst) {
-        worst = w;
-        at = i;
-      }
-    }
-    TimeStepLimit limit;
-    limit.term = "rotation (explicit Euler): |omega| dt <= " +
-                 std::to_string(max_rotation_per_step) + " rad";
-    if (worst > 0.0) {
-      limit.max_dt = max_rotation_per_step / worst;
-      std::ostringstream os;
-      os << "body " << at << " has |omega| = " << worst << " rad/s";
-      limit.detail = os.str();
-    } else {
-      limit.detail = "no body rotates";
-    }
-    return limit;
+    return rot::fastest_rate_limit(b, max_rotation_per_step, "rotation (explicit Euler): |omega| dt",
+                                   "|omega|", [&](std::size_t i) {
+                                     return std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] +
+                                                      b.wz[i] * b.wz[i]);
+                                   });
   }
 };
 

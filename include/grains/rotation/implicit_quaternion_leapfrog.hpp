@@ -51,7 +51,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -60,6 +59,7 @@
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <grains/rotation/batch_common.hpp>
 #include <grains/rotation/quaternion_math.hpp>
 
 namespace grains {
@@ -174,30 +174,15 @@ struct ImplicitQuaternionLeapfrog {
   TimeStepLimit time_step_limit(const RotationBatch& b) const {
     // Rate that sets both the rotation per step and the fixed point's contraction: |ω| times the
     // largest gyroscopic coefficient |I_j − I_k| / I_i (≤ 1 for any physical body), at least 1.
-    double worst = 0.0;
-    std::size_t at = 0;
-    for (std::size_t i = 0; i < b.size; ++i) {
-      const double w = std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] + b.wz[i] * b.wz[i]);
-      const double g = std::max({1.0, std::abs(b.iy[i] - b.iz[i]) / b.ix[i],
-                                 std::abs(b.iz[i] - b.ix[i]) / b.iy[i],
-                                 std::abs(b.ix[i] - b.iy[i]) / b.iz[i]});
-      if (w * g > worst) {
-        worst = w * g;
-        at = i;
-      }
-    }
-    TimeStepLimit limit;
-    limit.term = "rotation (implicit quaternion leapfrog): |omega| dt * gyroscopic factor <= " +
-                 std::to_string(max_rotation_per_step) + " rad";
-    if (worst > 0.0) {
-      limit.max_dt = max_rotation_per_step / worst;
-      std::ostringstream os;
-      os << "body " << at << " has |omega| * max(1, |I_j - I_k| / I_i) = " << worst << " rad/s";
-      limit.detail = os.str();
-    } else {
-      limit.detail = "no body rotates";
-    }
-    return limit;
+    return rot::fastest_rate_limit(
+        b, max_rotation_per_step,
+        "rotation (implicit quaternion leapfrog): |omega| dt * gyroscopic factor",
+        "|omega| * max(1, |I_j - I_k| / I_i)", [&](std::size_t i) {
+          const double w = std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] + b.wz[i] * b.wz[i]);
+          return w * std::max({1.0, std::abs(b.iy[i] - b.iz[i]) / b.ix[i],
+                               std::abs(b.iz[i] - b.ix[i]) / b.iy[i],
+                               std::abs(b.ix[i] - b.iy[i]) / b.iz[i]});
+        });
   }
 
  private:

@@ -12,19 +12,20 @@
 
 namespace grains::rot {
 
-/// ω_world += h τ_world / I for every body (isotropic: ix is the moment) [rad/s]; without
-/// torques from anything but fields, the body-frame copy is left for the next drift to set.
+/// ω_world += h τ_world / I of body i (isotropic: ix is the moment) [rad/s]; returns the new ω.
+GRAINS_INLINE Vec3 kick_world_omega(BodyArrays& b, std::size_t i, double h) {
+  const double s = h / b.ix[i];
+  const Vec3 w{b.owx[i] + s * b.tx[i], b.owy[i] + s * b.ty[i], b.owz[i] + s * b.tz[i]};
+  b.owx[i] = w.x; b.owy[i] = w.y; b.owz[i] = w.z;
+  return w;
+}
+
+/// The kick alone, for every body; without torques from anything but fields the body-frame copy
+/// is left for the next turn to set.
 inline void isotropic_kick(BodyArrays& b, double h) {
-  double *wx = b.owx.data(), *wy = b.owy.data(), *wz = b.owz.data();
-  const double *tx = b.tx.data(), *ty = b.ty.data(), *tz = b.tz.data(), *I = b.ix.data();
   const std::size_t n = b.size();
   GRAINS_VECTORIZE_LOOP
-  for (std::size_t i = 0; i < n; ++i) {
-    const double s = h / I[i];
-    wx[i] += s * tx[i];
-    wy[i] += s * ty[i];
-    wz[i] += s * tz[i];
-  }
+  for (std::size_t i = 0; i < n; ++i) kick_world_omega(b, i, h);
 }
 
 /// 1 + Σ_k c[k] t^(k+1) by Horner's rule.
@@ -51,19 +52,13 @@ GRAINS_INLINE double even_cos(double t) {
   return even_series(t, c);
 }
 
-/// Kicks the world ω by h τ / I (Kick), then turns every body by the exact exponential of its
-/// world ω over dt, and sets the body-frame ω: one pass over the bodies.
-template <bool Kick>
-void isotropic_turn(BodyArrays& b, double h, double dt) {
+/// The first half of a step: ω_world += h τ / I, then every body turns by the exact exponential of
+/// its world ω over dt and gets its body-frame ω (one pass over the bodies; h = 0: the turn alone).
+inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) {
   const std::size_t n = b.size();
   GRAINS_VECTORIZE_LOOP
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 w{b.owx[i], b.owy[i], b.owz[i]};
-    if constexpr (Kick) {
-      const double s = h / b.ix[i];
-      w = w + s * Vec3{b.tx[i], b.ty[i], b.tz[i]};
-      b.owx[i] = w.x; b.owy[i] = w.y; b.owz[i] = w.z;
-    }
+    const Vec3 w = kick_world_omega(b, i, h);
     // Half angle x = ½ |ω| dt. cos x and sin(x)/x are even, so they are computed from x² alone
     // (no square root, which would keep the loop scalar): Taylor series at y = x / 32, then five
     // doublings, cos 2y = 1 − 2 y² sinc² y and sinc 2y = sinc y cos y.
@@ -86,20 +81,12 @@ void isotropic_turn(BodyArrays& b, double h, double dt) {
   }
 }
 
-/// Turns every body by the exact exponential of its world ω over h, and sets the body-frame ω.
-inline void isotropic_drift(BodyArrays& b, double h) { isotropic_turn<false>(b, 0.0, h); }
-
-/// The first half of a step: ω_world += h τ / I, then the turn over dt (one pass).
-inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) { isotropic_turn<true>(b, h, dt); }
-
 /// The second half kick, ω_world += h τ / I, and the body-frame ω from it (one pass).
 inline void isotropic_kick_sync(BodyArrays& b, double h) {
   const std::size_t n = b.size();
   GRAINS_VECTORIZE_LOOP
   for (std::size_t i = 0; i < n; ++i) {
-    const double s = h / b.ix[i];
-    const Vec3 w{b.owx[i] + s * b.tx[i], b.owy[i] + s * b.ty[i], b.owz[i] + s * b.tz[i]};
-    b.owx[i] = w.x; b.owy[i] = w.y; b.owz[i] = w.z;
+    const Vec3 w = kick_world_omega(b, i, h);
     const Vec3 wb = rotate_inverse(Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]}, w);
     b.wx[i] = wb.x; b.wy[i] = wb.y; b.wz[i] = wb.z;
   }
