@@ -1,10 +1,13 @@
 // ns per Hertz-Mindlin contact evaluation (the law alone, history included), on a batch of
-// contacts with varied overlaps, normals and velocities; both damping modes.
+// contacts with varied overlaps, normals and velocities; both damping modes; one contact per call
+// (force) and SIMD lanes in blocks of 64 (force_lanes, what the simulation calls).
 #include <benchmark/benchmark.h>
 
+#include <grains/contact/contact_block.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -42,8 +45,53 @@ void BM_HertzMindlinForce(benchmark::State& state) {
                                                      benchmark::Counter::kInvert);
 }
 
+/// The same contacts through the lane-wise kernel, in blocks of 64 as the simulation calls it,
+/// with the history moved into columns and back as the simulation does.
+template <bool Eq5>
+void BM_HertzMindlinLanes(benchmark::State& state) {
+  const std::size_t n = 4096, block = 64;
+  grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3};
+  if (Eq5) law.gamma_n = 1e-9;
+  else law.restitution = 0.5;
+  const auto k = law.prepared();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> in[9], out[6];
+  for (auto& a : in) a.resize(n);
+  for (auto& a : out) a.resize(n);
+  std::vector<grains::HertzMindlin::History> hist(n);
+  auto blk = std::make_unique<grains::detail::ContactBlock<grains::HertzMindlin::Prepared, grains::HertzMindlin::History>>();
+  for (std::size_t i = 0; i < n; ++i) {  // the draws of BM_HertzMindlinForce, in its order
+    const Eigen::Vector3d nrm = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    in[0][i] = nrm.x(); in[1][i] = nrm.y(); in[2][i] = nrm.z();
+    in[3][i] = 1e-10 * (1.1 + u(rng)); in[4][i] = 7e-8; in[5][i] = 3e-17;
+    const Eigen::Vector3d v = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.01;
+    in[6][i] = v.x(); in[7][i] = v.y(); in[8][i] = v.z();
+  }
+  double sink = 0.0;
+  for (auto _ : state) {
+    for (std::size_t b = 0; b < n; b += block) {
+      const grains::ContactLanes lanes{block, &in[0][b], &in[1][b], &in[2][b], &in[3][b], &in[4][b],
+                                       &in[5][b], &in[6][b], &in[7][b], &in[8][b], &out[0][b], &out[1][b],
+                                       &out[2][b], &out[3][b], &out[4][b], &out[5][b], blk->columns, blk->stride};
+      for (std::size_t i = 0; i < block; ++i) blk->set_history(i, hist[b + i]);  // as the simulation
+      k.force_lanes(lanes, 1e-9);
+      for (std::size_t i = 0; i < block; ++i) blk->get_history(i, hist[b + i]);
+    }
+    sink += out[0][n - 1] + out[3][0];
+    benchmark::DoNotOptimize(sink);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  state.counters["per_contact"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
+                                                     benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 BENCHMARK_TEMPLATE(BM_HertzMindlinForce, false)->Name("HertzMindlin/restitution");
 BENCHMARK_TEMPLATE(BM_HertzMindlinForce, true)->Name("HertzMindlin/gamma_n");
+BENCHMARK_TEMPLATE(BM_HertzMindlinLanes, false)->Name("HertzMindlinLanes/restitution");
+BENCHMARK_TEMPLATE(BM_HertzMindlinLanes, true)->Name("HertzMindlinLanes/gamma_n");
 BENCHMARK_MAIN();

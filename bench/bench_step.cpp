@@ -5,9 +5,12 @@
 //
 // Dilute cloud: triplets on a cubic lattice of pitch 2 um, random orientations, random velocities
 // of 0.02 m/s, gravity 9.81 m/s^2. Packed bed: the same at pitch 0.6 um in a box 8 layers high,
-// settled once per size under a strong gravity (2e5 m/s^2, so that it packs in 3e4 steps; the
-// per-step cost does not depend on g) and timed under that gravity. The counters report contacts
-// (sphere-sphere + wall) per triplet, so the density can be compared with the paper's bed.
+// 3000 triplets settled once under a strong gravity (2e5 m/s^2, so that it packs in 3e4 steps; the
+// per-step cost does not depend on g) and timed under that gravity; larger beds are copies of it
+// side by side. Counters: contacts (sphere-sphere + wall) per triplet, sphere contacts per triplet
+// as LAMMPS counts them (2 x touching sphere pairs of different triplets / N), so the density can
+// be compared with the paper's bed and LAMMPS's, and the heap bytes per triplet of the packed
+// simulation.
 #include <benchmark/benchmark.h>
 
 #include "../tests/step/particles.hpp"
@@ -19,7 +22,11 @@
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
 
+#include <malloc.h>
+
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <map>
 #include <memory>
 #include <random>
@@ -106,47 +113,88 @@ std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t 
 
 using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::LinkedCells, grains::BoxWalls, grains::Gravity>;
 
-/// The packed bed of n triplets, settled once and kept for all benchmarks of that size.
+constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
+
+/// The packed bed of n triplets (a multiple of bed_tile): one bed of bed_tile triplets settled
+/// once, and for larger n copies of it side by side in x and y (the walls between copies removed;
+/// every sphere was at least its radius from them, so copies do not overlap). Kept for all
+/// benchmarks of that size.
 const Layout& packed(std::size_t n) {
   static std::map<std::size_t, Layout> cache;
   auto it = cache.find(n);
   if (it != cache.end()) return it->second;
-  Layout L = layout(n, 0.6e-6, 8);
-  for (auto& v : L.v) v.setZero();
-  auto sim = make<Plain>(L, strong_g, false, 30000);
-  for (std::size_t i = 0; i < L.x.size(); ++i) {
-    L.x[i] = sim->bodies().position(i);
-    L.q[i] = sim->bodies().orientation(i);
-    L.v[i] = sim->bodies().velocity(i);
+  if (n % bed_tile != 0) throw std::invalid_argument("bench_step: packed beds come in multiples of 3000 triplets");
+  if (n == bed_tile) {
+    Layout L = layout(n, 0.6e-6, 8);
+    for (auto& v : L.v) v.setZero();
+    auto sim = make<Plain>(L, strong_g, false, 30000);
+    for (std::size_t i = 0; i < L.x.size(); ++i) {
+      L.x[i] = sim->bodies().position(i);
+      L.q[i] = sim->bodies().orientation(i);
+      L.v[i] = sim->bodies().velocity(i);
+    }
+    return cache.emplace(n, std::move(L)).first->second;
   }
+  const Layout& tile = packed(bed_tile);
+  const std::size_t copies = n / bed_tile;
+  std::size_t tx = static_cast<std::size_t>(std::sqrt(static_cast<double>(copies)));
+  while (copies % tx != 0) --tx;
+  const std::size_t ty = copies / tx;
+  Layout L;
+  L.box = Eigen::Vector3d(tile.box.x() * static_cast<double>(tx), tile.box.y() * static_cast<double>(ty), tile.box.z());
+  for (std::size_t a = 0; a < tx; ++a)
+    for (std::size_t b = 0; b < ty; ++b)
+      for (std::size_t i = 0; i < bed_tile; ++i) {
+        L.x.push_back(tile.x[i] + Eigen::Vector3d(tile.box.x() * static_cast<double>(a), tile.box.y() * static_cast<double>(b), 0));
+        L.q.push_back(tile.q[i]);
+        L.v.push_back(tile.v[i]);
+      }
   return cache.emplace(n, std::move(L)).first->second;
+}
+
+/// Bytes the allocator holds now (glibc mallinfo2: in-use heap plus mmapped blocks).
+double heap_bytes() {
+  const struct mallinfo2 m = mallinfo2();
+  return static_cast<double>(m.uordblks + m.hblkhd);
 }
 
 using Cohesive = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::CoarseLennardJones,
                                     grains::LinkedCells, grains::BoxWalls, grains::Gravity>;
 
 template <class Sim>
-void run_steps(benchmark::State& state, Sim& sim) {
+void run_steps(benchmark::State& state, Sim& sim, double heap_before = -1.0) {
   const std::size_t before = sim.rebuild_count();
   for (auto _ : state) sim.step();
   const double n = static_cast<double>(sim.body_count());
   state.counters["per_triplet_step"] = benchmark::Counter(
       n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["contacts_per_triplet"] = (sim.contact_count() + sim.wall_contact_count()) / n;
+  // As LAMMPS's compute contact/atom summed over atoms: both spheres of every touching pair of
+  // different triplets count.
+  state.counters["sphere_contacts_per_triplet"] = 2.0 * static_cast<double>(sim.contact_count()) / n;
+  if (heap_before >= 0.0) state.counters["bytes_per_triplet"] = (heap_bytes() - heap_before) / n;
   state.counters["rebuilds_per_1000_steps"] =
       1000.0 * static_cast<double>(sim.rebuild_count() - before) / static_cast<double>(state.iterations());
 }
 
+/// Warm-up steps before timing: 2000, fewer for the largest scenes (at most about 6e8 triplet-steps).
+std::size_t warm_steps(std::size_t n, std::size_t steps) { return std::max<std::size_t>(20, std::min(steps, 600'000'000 / n)); }
+
 void BM_StepDilute(benchmark::State& state) {
-  auto sim = make<Plain>(layout(static_cast<std::size_t>(state.range(0)), 2e-6), 9.81, false, 2000);
+  const auto n = static_cast<std::size_t>(state.range(0));
+  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000));
   run_steps(state, *sim);
 }
 void BM_StepPacked(benchmark::State& state) {
-  auto sim = make<Plain>(packed(static_cast<std::size_t>(state.range(0))), strong_g, true, 200);
-  run_steps(state, *sim);
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const Layout& L = packed(n);
+  const double heap = heap_bytes();
+  auto sim = make<Plain>(L, strong_g, true, warm_steps(n, 200));
+  run_steps(state, *sim, heap);
 }
 void BM_StepPackedLongRange(benchmark::State& state) {
-  auto sim = make<Cohesive>(packed(static_cast<std::size_t>(state.range(0))), strong_g, true, 200,
+  const auto n = static_cast<std::size_t>(state.range(0));
+  auto sim = make<Cohesive>(packed(n), strong_g, true, warm_steps(n, 200),
                             grains::CoarseLennardJones{.epsilon = lj_epsilon_zeta10(), .effective_radius = r_eff});
   run_steps(state, *sim);
 }
@@ -164,8 +212,8 @@ void BM_NeighborRebuild(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_StepDilute)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepDilute)->Arg(3000)->Arg(30000)->Arg(300000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NeighborRebuild)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -38,10 +38,12 @@
 #include <algorithm>
 
 #include <grains/concepts.hpp>
+#include <grains/contact/contact_block.hpp>
 #include <grains/core/policy_pack.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/isotropic.hpp>
+#include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
 
 namespace grains {
@@ -117,6 +119,12 @@ struct ContactState {
   std::vector<History> history;
   std::vector<std::uint8_t> active;
   std::vector<Eigen::Vector3d> force;  ///< on sphere i's body at the last evaluation, where active [N]
+  AlignedVector<double> reach;         ///< r_i + r_j of each listed pair [m]
+  AlignedVector<double> reff;          ///< R* = r_i r_j / (r_i + r_j) [m]
+  AlignedVector<double> meff;          ///< m* = m_I m_J / (m_I + m_J) [kg]
+  std::vector<std::uint32_t> touching; ///< list (or candidate) indices of this step's contacts
+  std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
+  std::vector<ContactBlock<Kernel, History>> block = std::vector<ContactBlock<Kernel, History>>(1);
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   std::vector<Plane> planes;
@@ -317,7 +325,7 @@ class Simulation {
     min_density_ = std::min(min_density_, shape.mass() / volume);
     min_mass_ = std::min(min_mass_, shape.mass());
     max_reach_ = std::max(max_reach_, reach);
-    place_spheres();
+    place_spheres(b, b + 1);  // this body only: adding N particles costs O(N)
     return b;
   }
 
@@ -379,6 +387,7 @@ class Simulation {
         contact_.history.assign(p.size(), History{});
         contact_.force.assign(p.size(), Eigen::Vector3d::Zero());
         contact_.active.assign(p.size(), 0);
+        pair_constants();
       }
       if (!accept_overlaps_) check_no_initial_overlap();
     }
@@ -703,22 +712,43 @@ class Simulation {
   }
 
   void update_world_omega() {
-    for (std::size_t i = 0; i < bodies_.size(); ++i)
-      bodies_.set_omega_world(i, bodies_.orientation(i) * bodies_.omega_body(i));
+    const std::size_t n = bodies_.size();
+    BodyArrays& B = bodies_;
+    const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
+    const double *wx = B.wx.data(), *wy = B.wy.data(), *wz = B.wz.data();
+    double *ox = B.owx.data(), *oy = B.owy.data(), *oz = B.owz.data();
+    GRAINS_VECTORIZE_LOOP
+    for (std::size_t i = 0; i < n; ++i) {
+      const rot::Vec3 w = rot::rotate({q0[i], q1[i], q2[i], q3[i]}, {wx[i], wy[i], wz[i]});
+      ox[i] = w.x;
+      oy[i] = w.y;
+      oz[i] = w.z;
+    }
   }
 
-  void place_spheres() {
+  /// Primary-sphere world positions of bodies [first, last) from their (x, q).
+  void place_spheres(std::size_t first, std::size_t last) {
     constexpr std::size_t N = spheres_per_body;
-    for (std::size_t b = 0; b < bodies_.size(); ++b) {
-      const Eigen::Matrix3d R = bodies_.orientation(b).toRotationMatrix();
+    const BodyArrays& B = bodies_;
+    const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
+    const double *x = B.x.data(), *y = B.y.data(), *z = B.z.data();
+    const double *bx = spheres_.bx.data(), *by = spheres_.by.data(), *bz = spheres_.bz.data();
+    double *sx = spheres_.x.data(), *sy = spheres_.y.data(), *sz = spheres_.z.data();
+    GRAINS_VECTORIZE_LOOP
+    for (std::size_t b = first; b < last; ++b) {
+      const rot::Quat q{q0[b], q1[b], q2[b], q3[b]};
       for (std::size_t k = 0; k < N; ++k) {
         const std::size_t s = b * N + k;
-        const Eigen::Vector3d p = bodies_.position(b) + R * spheres_.body_offset(s);
-        spheres_.x[s] = p.x();
-        spheres_.y[s] = p.y();
-        spheres_.z[s] = p.z();
+        const rot::Vec3 p = rot::rotate(q, {bx[s], by[s], bz[s]});
+        sx[s] = x[b] + p.x;
+        sy[s] = y[b] + p.y;
+        sz[s] = z[b] + p.z;
       }
     }
+  }
+  /// Every sphere, and the world angular velocities the contacts use.
+  void place_spheres() {
+    place_spheres(0, bodies_.size());
     if constexpr (has_rotation_integrator) update_world_omega();
   }
 
@@ -767,6 +797,7 @@ class Simulation {
     c.history.assign(pairs.size(), History{});
     c.force.assign(pairs.size(), Eigen::Vector3d::Zero());
     c.active.assign(pairs.size(), 0);
+    pair_constants();
     std::size_t k = 0;
     for (std::size_t p = 0; p < pairs.size() && k < c.saved_keys.size(); ++p) {
       if (p > 0 && !key_less(pairs[p - 1], pairs[p]))
@@ -802,63 +833,121 @@ class Simulation {
     }
   }
 
+  /// What the contact pass needs of each listed pair and never changes while it is listed.
+  void pair_constants() {
+    auto& c = contact_;
+    const std::size_t n = c.keys.size();
+    c.reach.resize(n);
+    c.reff.resize(n);
+    c.meff.resize(n);
+    for (std::size_t p = 0; p < n; ++p) {
+      const std::uint32_t a = c.keys[p].i, b = c.keys[p].j;
+      const double ra = spheres_.radius[a], rb = spheres_.radius[b];
+      c.reach[p] = ra + rb;
+      c.reff[p] = ra * rb / (ra + rb);
+      c.meff[p] = 1.0 / (bodies_.inv_mass[spheres_.owner[a]] + bodies_.inv_mass[spheres_.owner[b]]);
+    }
+    if (c.touching.size() < n) {
+      c.touching.resize(n);
+      c.was_active.resize(n);
+    }
+  }
+
+  /// Sphere-sphere contacts: the listed pairs that touch are found in one branch-free pass, then
+  /// evaluated a block at a time (contact/contact_block.hpp). The history of a contact that
+  /// ended is left as it was and ignored: a contact that starts gets History{}.
   void sphere_contacts() {
     auto& c = contact_;
     const auto pairs = pair_list();
     const double* __restrict sx = spheres_.x.data();
     const double* __restrict sy = spheres_.y.data();
     const double* __restrict sz = spheres_.z.data();
+    const double* __restrict reach = c.reach.data();
+    std::uint8_t* __restrict act = c.active.data();
+    std::uint32_t* __restrict touch = c.touching.data();
+    std::uint8_t* __restrict was = c.was_active.data();
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+      const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
+      const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
+      touch[n] = static_cast<std::uint32_t>(p);
+      was[n] = act[p];
+      act[p] = t;
+      n += t;
+    }
     const double* __restrict rad = spheres_.radius.data();
     const std::uint32_t* __restrict own = spheres_.owner.data();
     BodyArrays& B = bodies_;
     History* __restrict hist = c.history.data();
-    std::uint8_t* __restrict act = c.active.data();
     Eigen::Vector3d* __restrict forces = c.force.data();
+    auto& blk = c.block[0];
     double elastic = 0.0, damping = 0.0, friction = 0.0;
-    std::size_t count = 0;
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
-      const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
-      const double rs = rad[a] + rad[b];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 >= rs * rs) {
-        if (act[p]) {
-          act[p] = 0;
-          hist[p] = History{};
-        }
-        continue;
+    for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
+      const std::size_t m = std::min(blk.capacity, n - k0);
+      for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t p = touch[k0 + k];
+        const std::uint32_t a = pairs[p].i, b = pairs[p].j, I = own[a], J = own[b];
+        blk.dx[k] = sx[a] - sx[b];
+        blk.dy[k] = sy[a] - sy[b];
+        blk.dz[k] = sz[a] - sz[b];
+        blk.reach[k] = reach[p];
+        blk.radius_b[k] = rad[b];
+        blk.reff[k] = c.reff[p];
+        blk.meff[k] = c.meff[p];
+        blk.rix[k] = sx[b] - B.x[I];
+        blk.riy[k] = sy[b] - B.y[I];
+        blk.riz[k] = sz[b] - B.z[I];
+        blk.rjx[k] = sx[b] - B.x[J];
+        blk.rjy[k] = sy[b] - B.y[J];
+        blk.rjz[k] = sz[b] - B.z[J];
+        blk.vx[k] = B.vx[I] - B.vx[J];
+        blk.vy[k] = B.vy[I] - B.vy[J];
+        blk.vz[k] = B.vz[I] - B.vz[J];
+        blk.wix[k] = B.owx[I];
+        blk.wiy[k] = B.owy[I];
+        blk.wiz[k] = B.owz[I];
+        blk.wjx[k] = B.owx[J];
+        blk.wjy[k] = B.owy[J];
+        blk.wjz[k] = B.owz[J];
+        blk.set_history(k, was[k0 + k] ? hist[p] : History{});
       }
-      const detail::ContactGeometry g =
-          detail::sphere_pair_geometry(dx, dy, dz, d2, rs, rad[b], sx[b], sy[b], sz[b]);
-      const Eigen::Vector3d& n = g.normal;
-      const Eigen::Vector3d& cp = g.point;
-      const double overlap = g.overlap;
-      const std::uint32_t I = own[a], J = own[b];
-      const Eigen::Vector3d ri = cp - B.position(I), rj = cp - B.position(J);
-      const Eigen::Vector3d vrel = B.velocity(I) + B.omega_world(I).cross(ri) - B.velocity(J) -
-                                   B.omega_world(J).cross(rj);
-      if (!act[p]) {
-        act[p] = 1;
-        const double vn = -vrel.dot(n);
-        if (vn > speed_tolerance * c.checked_speed) recheck_speed(vn);
+      blk.sphere_geometry(m);
+      blk.evaluate(c.kernel, m, dt_);
+      blk.torques(m);
+      // Scalars only: an Eigen vector built here from two stored lanes is reloaded as one packet,
+      // which the store buffer cannot forward (measured: a quarter of the pass).
+      for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t p = touch[k0 + k];
+        const std::uint32_t I = own[pairs[p].i], J = own[pairs[p].j];
+        if (!was[k0 + k] && blk.approach[k] > speed_tolerance * c.checked_speed) recheck_speed(blk.approach[k]);
+        blk.get_history(k, hist[p]);
+        const double fx = blk.fx[k], fy = blk.fy[k], fz = blk.fz[k];
+        double* fp = forces[p].data();
+        fp[0] = fx;
+        fp[1] = fy;
+        fp[2] = fz;
+        B.fx[I] += fx;
+        B.fy[I] += fy;
+        B.fz[I] += fz;
+        B.fx[J] -= fx;
+        B.fy[J] -= fy;
+        B.fz[J] -= fz;
+        B.tx[I] += blk.rix[k];
+        B.ty[I] += blk.riy[k];
+        B.tz[I] += blk.riz[k];
+        B.tx[J] += blk.rjx[k];
+        B.ty[J] += blk.rjy[k];
+        B.tz[J] += blk.rjz[k];
+        elastic += blk.elastic[k];
+        damping += blk.damping[k];
+        friction += blk.friction[k];
       }
-      const ContactPoint point{n, overlap, rad[a] * rad[b] / rs,
-                               1.0 / (B.inv_mass[I] + B.inv_mass[J]), vrel};
-      const ContactForce f = c.kernel.force(point, hist[p], dt_);
-      forces[p] = f.force;
-      B.add_force(I, f.force);
-      B.add_force(J, -f.force);
-      B.add_torque(I, ri.cross(f.force));
-      B.add_torque(J, -rj.cross(f.force));
-      elastic += f.elastic_energy;
-      damping += f.damping_dissipated;
-      friction += f.friction_dissipated;
-      ++count;
     }
     c.elastic = elastic;
     c.damping += damping;
     c.friction += friction;
-    c.contacts = count;
+    c.contacts = n;
   }
 
   void init_walls() {
@@ -906,6 +995,8 @@ class Simulation {
     c.wall_list = true;
   }
 
+  /// Sphere-wall contacts, plane by plane: the candidates that touch, then blocks as for pairs
+  /// (R* = r, m* = m_I, the plane's normal).
   void wall_contacts() {
     auto& c = contact_;
     BodyArrays& B = bodies_;
@@ -914,6 +1005,8 @@ class Simulation {
     const double* __restrict sy = spheres_.y.data();
     const double* __restrict sz = spheres_.z.data();
     const double* __restrict rad = spheres_.radius.data();
+    const std::uint32_t* __restrict own = spheres_.owner.data();
+    auto& blk = c.block[0];
     double elastic = 0.0, damping = 0.0, friction = 0.0;
     std::size_t count = 0;
     for (std::size_t k = 0; k < np; ++k) {
@@ -924,36 +1017,70 @@ class Simulation {
       Eigen::Vector3d* __restrict forces = c.wall_force.data() + k * ns;
       const std::size_t first = c.wall_list ? c.wall_offsets[k] : 0;
       const std::size_t last = c.wall_list ? c.wall_offsets[k + 1] : ns;
-      for (std::size_t m = first; m < last; ++m) {
-        const std::size_t s = c.wall_list ? c.wall_candidates[m] : m;
-        const double dist = nx * sx[s] + ny * sy[s] + nz * sz[s] - off;
-        if (dist >= rad[s]) {
-          if (act[s]) {
-            act[s] = 0;
-            hist[s] = History{};
-          }
-          continue;
-        }
-        const double overlap = rad[s] - dist;
-        const Eigen::Vector3d cp = detail::wall_contact_point(spheres_.position(s), pl.normal, rad[s], overlap);
-        const std::uint32_t I = spheres_.owner[s];
-        const Eigen::Vector3d ri = cp - B.position(I);
-        const Eigen::Vector3d vrel = B.velocity(I) + B.omega_world(I).cross(ri);
-        if (!act[s]) {
-          act[s] = 1;
-          const double vn = -vrel.dot(pl.normal);
-          if (vn > speed_tolerance * c.checked_speed) recheck_speed(vn);
-        }
-        const ContactPoint point{pl.normal, overlap, rad[s], B.mass[I], vrel};
-        const ContactForce f = c.kernel.force(point, hist[s], dt_);
-        forces[s] = f.force;
-        B.add_force(I, f.force);
-        B.add_torque(I, ri.cross(f.force));
-        elastic += f.elastic_energy;
-        damping += f.damping_dissipated;
-        friction += f.friction_dissipated;
-        ++count;
+      if (c.touching.size() < last - first) {
+        c.touching.resize(last - first);
+        c.was_active.resize(last - first);
       }
+      std::uint32_t* __restrict touch = c.touching.data();
+      std::uint8_t* __restrict was = c.was_active.data();
+      std::size_t n = 0;
+      for (std::size_t m = first; m < last; ++m) {
+        const std::uint32_t s = c.wall_list ? c.wall_candidates[m] : static_cast<std::uint32_t>(m);
+        const bool t = nx * sx[s] + ny * sy[s] + nz * sz[s] - off < rad[s];
+        touch[n] = s;
+        was[n] = act[s];
+        act[s] = t;
+        n += t;
+      }
+      for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
+        const std::size_t m = std::min(blk.capacity, n - k0);
+        for (std::size_t q = 0; q < m; ++q) {
+          const std::uint32_t s = touch[k0 + q], I = own[s];
+          const double overlap = rad[s] - (nx * sx[s] + ny * sy[s] + nz * sz[s] - off);
+          const double to_contact = rad[s] - 0.5 * overlap;
+          const double ax = sx[s] - B.x[I] - nx * to_contact, ay = sy[s] - B.y[I] - ny * to_contact,
+                       az = sz[s] - B.z[I] - nz * to_contact;
+          const double wx = B.owx[I], wy = B.owy[I], wz = B.owz[I];
+          const double ux = B.vx[I] + (wy * az - wz * ay), uy = B.vy[I] + (wz * ax - wx * az),
+                       uz = B.vz[I] + (wx * ay - wy * ax);
+          blk.nx[q] = nx;
+          blk.ny[q] = ny;
+          blk.nz[q] = nz;
+          blk.overlap[q] = overlap;
+          blk.reff[q] = rad[s];
+          blk.meff[q] = B.mass[I];
+          blk.vx[q] = ux;
+          blk.vy[q] = uy;
+          blk.vz[q] = uz;
+          blk.rix[q] = ax;
+          blk.riy[q] = ay;
+          blk.riz[q] = az;
+          blk.approach[q] = -(ux * nx + uy * ny + uz * nz);
+          blk.set_history(q, was[k0 + q] ? hist[s] : History{});
+        }
+        blk.evaluate(c.kernel, m, dt_);
+        blk.torques(m);
+        for (std::size_t q = 0; q < m; ++q) {
+          const std::uint32_t s = touch[k0 + q], I = own[s];
+          if (!was[k0 + q] && blk.approach[q] > speed_tolerance * c.checked_speed) recheck_speed(blk.approach[q]);
+          blk.get_history(q, hist[s]);
+          const double fx = blk.fx[q], fy = blk.fy[q], fz = blk.fz[q];
+          double* fp = forces[s].data();
+          fp[0] = fx;
+          fp[1] = fy;
+          fp[2] = fz;
+          B.fx[I] += fx;
+          B.fy[I] += fy;
+          B.fz[I] += fz;
+          B.tx[I] += blk.rix[q];
+          B.ty[I] += blk.riy[q];
+          B.tz[I] += blk.riz[q];
+          elastic += blk.elastic[q];
+          damping += blk.damping[q];
+          friction += blk.friction[q];
+        }
+      }
+      count += n;
     }
     c.elastic += elastic;
     c.damping += damping;

@@ -2,7 +2,10 @@
 // ContactLaw: the force between two touching primary spheres of different bodies (or a sphere and a
 // plane wall), with a per-contact history slot and the time step the law tolerates.
 #include <Eigen/Core>
+#include <array>
+#include <bit>
 #include <concepts>
+#include <cstddef>
 #include <type_traits>
 
 #include <grains/core/time_step_limit.hpp>
@@ -25,6 +28,70 @@ struct ContactForce {
   double elastic_energy = 0.0;       ///< energy stored in the contact now [J]
   double damping_dissipated = 0.0;   ///< work of the normal damping force over the last step [J], >= 0
   double friction_dissipated = 0.0;  ///< tangential work over the last step not stored elastically [J]
+};
+
+/// Many contacts at once, as structure of arrays (lane k is one contact), for a law's lane-wise
+/// kernel: the same quantities as ContactPoint and ContactForce. The simulation fills the inputs
+/// for a block of touching contacts, the kernel writes the outputs; no pointer aliases another.
+struct ContactLanes {
+  std::size_t size = 0;                            ///< number of contacts (lanes)
+  const double* nx = nullptr;                      ///< unit normal, from partner j towards sphere i
+  const double* ny = nullptr;
+  const double* nz = nullptr;
+  const double* overlap = nullptr;                 ///< [m], > 0
+  const double* effective_radius = nullptr;        ///< R* [m]
+  const double* effective_mass = nullptr;          ///< m* [kg]
+  const double* vx = nullptr;                      ///< relative velocity v_i - v_j at the contact point [m/s]
+  const double* vy = nullptr;
+  const double* vz = nullptr;
+  double* fx = nullptr;                            ///< force on sphere i [N]
+  double* fy = nullptr;
+  double* fz = nullptr;
+  double* elastic_energy = nullptr;                ///< [J], as ContactForce
+  double* damping_dissipated = nullptr;            ///< [J]
+  double* friction_dissipated = nullptr;           ///< [J]
+  /// The contacts' histories as columns, read and updated in place: the double at byte offset o
+  /// of lane k's History is history[o / sizeof(double) * history_stride + k] (stride 1 and one
+  /// lane: the History object itself).
+  double* history = nullptr;
+  std::size_t history_stride = 0;
+};
+
+/// A History the lane-wise path stores as columns: doubles only (so that std::bit_cast to an
+/// array of doubles is its list of fields).
+template <class History>
+concept DoublesOnly = std::is_trivially_copyable_v<History> && std::is_standard_layout_v<History> &&
+                      sizeof(History) % sizeof(double) == 0 && alignof(History) == alignof(double);
+
+/// Column index of a History field (its place among the doubles of DoublesOnly<H>).
+template <class H>
+  requires DoublesOnly<H>
+constexpr std::size_t history_field_index(double H::*field) {
+  constexpr std::size_t n = sizeof(H) / sizeof(double);
+  H h{};
+  h.*field = 1.0;
+  const auto a = std::bit_cast<std::array<double, n>>(h);
+  H zero{};
+  const auto z = std::bit_cast<std::array<double, n>>(zero);
+  for (std::size_t i = 0; i < n; ++i)
+    if (a[i] != z[i]) return i;
+  return n;
+}
+
+/// Lane k's value of History field Field in c.history (Field = &History::member).
+template <auto Field>
+double* history_column(const ContactLanes& c, std::size_t k) {
+  constexpr std::size_t f = history_field_index(Field);
+  return c.history + f * c.history_stride + k;
+}
+
+/// A prepared kernel may evaluate a block of contacts in one call, written as a kernel the
+/// compiler keeps in SIMD registers; the simulation then calls it instead of force(). Its answer
+/// for each lane must be the one force() gives for that contact alone. Its History holds doubles
+/// only (ContactLanes::history).
+template <class K, class History>
+concept LaneContactKernel = DoublesOnly<History> && requires(const K& k, const ContactLanes& lanes, double dt) {
+  k.force_lanes(lanes, dt);
 };
 
 /// The scales that set how fast contacts are: the extreme spheres and bodies, the fastest impact.

@@ -38,7 +38,10 @@
 // the trapezoid of the damping force over the step's normal displacement; the friction term is the
 // tangential work (trapezoid) minus the change of U_t, i.e. sliding plus what Eq. 7 does not store.
 #include <Eigen/Core>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -48,6 +51,7 @@
 #include <grains/concepts/contact_law.hpp>
 #include <grains/contact/restitution_damping.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <grains/core/simd.hpp>
 
 namespace grains {
 
@@ -68,7 +72,7 @@ struct HertzMindlin {
     double damping = 0.0;     ///< normal damping force of the last step [N]
     double tangential_energy = 0.0;  ///< U_t of the last step [J]
     double approach_speed = 0.0;     ///< v_n of the last step [m/s]
-    bool started = false;            ///< false on the contact's first step
+    double started = 0.0;            ///< 0 on the contact's first step, then 1
   };
 
   void validate() const {
@@ -113,77 +117,148 @@ struct HertzMindlin {
     double tangential_damping = 0.0;  ///< c_t / c_n
     bool eq5 = false;
 
-    // Inlined into the contact loop: out of line, the call spilled the Eigen temporaries and the
-    // two square-root chains (overlap, tangential length) could not overlap with the loop's work.
-    [[gnu::always_inline]] inline ContactForce force(const ContactPoint& p, History& h, double dt) const {
-      const Eigen::Vector3d& n = p.normal;
-      const double d = p.overlap;
-      const double a = std::sqrt(p.effective_radius * d);  // contact radius [m]
-      const double f_el = hertz * a * d;
-      const double vn = -p.relative_velocity.dot(n);
+    /// Lane-wise evaluation of a block of contacts (the simulation's contact pass): one kernel
+    /// without branches, instantiated for SIMD lanes and for the remainder lane by lane. Every
+    /// quantity of both the sticking and the sliding regime is computed and the regime selects;
+    /// the damping mode and whether there is friction are fixed per call.
+    void force_lanes(const ContactLanes& c, double dt) const {
+      modes([&]<bool Eq5, bool Friction>() {
+        simd::lanewise(c.size, [&]<class V>(std::size_t k) { lane<V, Eq5, Friction>(c, k, dt); });
+      });
+    }
+
+    /// One contact alone: the lane kernel on one lane.
+    ContactForce force(const ContactPoint& p, History& h, double dt) const {
+      const double nx = p.normal.x(), ny = p.normal.y(), nz = p.normal.z();
+      const double vx = p.relative_velocity.x(), vy = p.relative_velocity.y(), vz = p.relative_velocity.z();
+      ContactForce out;
+      double fx, fy, fz;
+      auto columns = std::bit_cast<std::array<double, sizeof(History) / sizeof(double)>>(h);
+      const ContactLanes one{1, &nx, &ny, &nz, &p.overlap, &p.effective_radius, &p.effective_mass,
+                             &vx, &vy, &vz, &fx, &fy, &fz, &out.elastic_energy,
+                             &out.damping_dissipated, &out.friction_dissipated, columns.data(), 1};
+      modes([&]<bool Eq5, bool Friction>() { lane<double, Eq5, Friction>(one, 0, dt); });
+      h = std::bit_cast<History>(columns);
+      out.force = Eigen::Vector3d(fx, fy, fz);
+      return out;
+    }
+
+   private:
+    /// f.template operator()<Eq5, Friction>() for this law's damping mode and friction.
+    template <class F>
+    [[gnu::always_inline]] inline void modes(F&& f) const {
+      if (eq5) {
+        if (mu > 0.0) f.template operator()<true, true>();
+        else f.template operator()<true, false>();
+      } else {
+        if (mu > 0.0) f.template operator()<false, true>();
+        else f.template operator()<false, false>();
+      }
+    }
+
+    /// Contacts k ... k + width<V> - 1.
+    template <class V, bool Eq5, bool Friction>
+    [[gnu::always_inline]] inline void lane(const ContactLanes& c, std::size_t k, double dt) const {
+      using simd::load, simd::store, simd::select, simd::sqrt;
+      // This contact's history, updated in place.
+      double* const h_started = history_column<&History::started>(c, k);
+      double* const h_approach_speed = history_column<&History::approach_speed>(c, k);
+      double* const h_damping = history_column<&History::damping>(c, k);
+      double* const h_dtx = history_column<&History::dtx>(c, k);
+      double* const h_dty = history_column<&History::dty>(c, k);
+      double* const h_dtz = history_column<&History::dtz>(c, k);
+      double* const h_ftx = history_column<&History::ftx>(c, k);
+      double* const h_fty = history_column<&History::fty>(c, k);
+      double* const h_ftz = history_column<&History::ftz>(c, k);
+      double* const h_tangential_energy = history_column<&History::tangential_energy>(c, k);
+      const V nx = load<V>(c.nx + k), ny = load<V>(c.ny + k), nz = load<V>(c.nz + k);
+      const V d = load<V>(c.overlap + k);
+      const V vx = load<V>(c.vx + k), vy = load<V>(c.vy + k), vz = load<V>(c.vz + k);
+      const V a = sqrt(load<V>(c.effective_radius + k) * d);  // contact radius [m]
+      const V f_el = hertz * a * d;
+      const V vn = -(vx * nx + vy * ny + vz * nz);
       // The simulation hands over the half-step velocity v(t - dt/2); the damping force belongs
       // to v(t), extrapolated linearly from the last two half steps (second order; the lagged
       // velocity alone makes the restitution first-order wrong in dt).
-      const double vn_now = h.started ? 1.5 * vn - 0.5 * h.approach_speed : vn;
-      h.approach_speed = vn;
-      h.started = true;
-      const double c = eq5 ? gamma_e * a : tsuji * std::sqrt(p.effective_mass * a);
-      double fn = f_el + c * vn_now;
-      if (fn < 0.0) fn = 0.0;
-      const double f_d = fn - f_el;
-
-      ContactForce out;
-      out.damping_dissipated = 0.5 * (h.damping + f_d) * vn * dt;
-      h.damping = f_d;
-      double u_t = 0.0;
-      Eigen::Vector3d ft = Eigen::Vector3d::Zero();
-      if (mu > 0.0) {
-        const Eigen::Vector3d ft_old(h.ftx, h.fty, h.ftz);
-        Eigen::Vector3d s(h.dtx, h.dty, h.dtz);
-        const double sn = s.dot(n);
-        s -= sn * n;
-        const double proj2 = s.squaredNorm();
-        // Keep the length: scale by sqrt(1 + x), x = sn^2 / proj2, which the normal's turn per
-        // step keeps tiny; the series is exact to rounding for x < 1e-5, else the square root.
-        const double x = proj2 > 0.0 ? sn * sn / proj2 : 0.0;
-        s *= x < 1e-5 ? 1.0 + x * (0.5 - 0.125 * x) : std::sqrt(1.0 + x);
-        const Eigen::Vector3d vt = p.relative_velocity + vn * n;
-        s += dt * vt;
-        const double s_max = slide_factor * d;
-        // Off the dependency chain: 1 / s_max needs only the overlap, so it is ready when |s| is.
-        const double inv_s_max = 1.0 / s_max;
-        const double limit = mu * fn;
-        const double len2 = s.squaredNorm();
-        const double len = std::sqrt(len2);
-        if (len2 >= s_max * s_max) {  // gross sliding: Coulomb force, the displacement held at the limit
-          if (len > 0.0) s *= s_max / len;
-          u_t = 0.6 * limit * s_max;
-          ft = len > 0.0 ? Eigen::Vector3d(-limit * inv_s_max * s) : Eigen::Vector3d::Zero();
-        } else {
-          // w and 1/len are independent, so the square root and the division overlap.
-          const double w = 1.0 - len * inv_s_max;
-          const double inv_len = len > 0.0 ? 1.0 / len : 0.0;
-          const double w_half = std::sqrt(w);
-          const double spring = limit * (1.0 - w * w_half);
-          u_t = limit * (len - 0.4 * s_max * (1.0 - w * w * w_half));
-          ft = (-spring * inv_len) * s - tangential_damping * c * vt;
-          const double f2 = ft.squaredNorm();
-          if (f2 > limit * limit) ft *= limit / std::sqrt(f2);  // damping may not exceed Coulomb
-        }
-        const double work = 0.5 * (ft_old + ft).dot(p.relative_velocity) * dt;
-        out.friction_dissipated = -work - (u_t - h.tangential_energy);
-        h.tangential_energy = u_t;
-        h.dtx = s.x();
-        h.dty = s.y();
-        h.dtz = s.z();
-        h.ftx = ft.x();
-        h.fty = ft.y();
-        h.ftz = ft.z();
+      const V vn_now = select(load<V>(h_started) != 0.0, 1.5 * vn - 0.5 * load<V>(h_approach_speed), vn);
+      store(h_approach_speed, vn);
+      store(h_started, V(1.0));
+      V cd;
+      if constexpr (Eq5) cd = gamma_e * a;
+      else cd = tsuji * sqrt(load<V>(c.effective_mass + k) * a);
+      const V fn_raw = f_el + cd * vn_now;
+      const V fn = select(fn_raw < 0.0, V(0.0), fn_raw);
+      const V f_d = fn - f_el;
+      store(c.damping_dissipated + k, V(0.5 * (load<V>(h_damping) + f_d) * vn * dt));
+      store(h_damping, f_d);
+      V u_t(0.0), ftx(0.0), fty(0.0), ftz(0.0);
+      if constexpr (Friction) {
+        // History into the current tangent plane, its length kept: scale by sqrt(1 + x),
+        // x = sn^2 / proj2, which the normal's turn per step keeps tiny (the series is exact to
+        // rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0 means s = 0,
+        // which no scale changes.
+        const V hx = load<V>(h_dtx), hy = load<V>(h_dty), hz = load<V>(h_dtz);
+        const V sn = hx * nx + hy * ny + hz * nz;
+        V sx = hx - sn * nx, sy = hy - sn * ny, sz = hz - sn * nz;
+        const V proj2 = sx * sx + sy * sy + sz * sz;
+        const V x = sn * sn / select(proj2 > 0.0, proj2, V(1.0));
+        const auto small_turn = x < 1e-5;
+        V turn = 1.0 + x * (0.5 - 0.125 * x);
+        if (!simd::all(small_turn)) [[unlikely]]
+          turn = select(small_turn, turn, sqrt(1.0 + x));
+        const V vtx = vx + vn * nx, vty = vy + vn * ny, vtz = vz + vn * nz;
+        sx = sx * turn + dt * vtx;
+        sy = sy * turn + dt * vty;
+        sz = sz * turn + dt * vtz;
+        const V s_max = slide_factor * d;
+        const V inv_s_max = 1.0 / s_max;
+        const V limit = mu * fn;
+        const V len2 = sx * sx + sy * sy + sz * sz;
+        const V len = sqrt(len2);
+        const auto sliding = len2 >= s_max * s_max;  // then len >= s_max > 0
+        // Sticking: Eq. 7 plus the tangential damping, capped at Coulomb (w = 0 while sliding
+        // only keeps the unused root real).
+        const V w = select(sliding, V(0.0), 1.0 - len * inv_s_max);
+        const V inv_len = select(len > 0.0, 1.0 / select(len > 0.0, len, V(1.0)), V(0.0));
+        const V w_half = sqrt(w);
+        const V spring = limit * (1.0 - w * w_half) * inv_len;
+        const V u_stick = limit * (len - 0.4 * s_max * (1.0 - w * w * w_half));
+        const V damp = tangential_damping * cd;
+        const V gx = -spring * sx - damp * vtx, gy = -spring * sy - damp * vty, gz = -spring * sz - damp * vtz;
+        const V g2 = gx * gx + gy * gy + gz * gz;
+        const auto capped = g2 > limit * limit;
+        V cap(1.0);
+        if (simd::any(capped)) cap = select(capped, limit / sqrt(select(capped, g2, V(1.0))), V(1.0));
+        // Gross sliding: the displacement held at the limit, the Coulomb force along it.
+        const V hold = select(sliding, s_max * inv_len, V(1.0));
+        sx *= hold;
+        sy *= hold;
+        sz *= hold;
+        const V slide = -limit * inv_s_max;
+        ftx = select(sliding, slide * sx, cap * gx);
+        fty = select(sliding, slide * sy, cap * gy);
+        ftz = select(sliding, slide * sz, cap * gz);
+        u_t = select(sliding, 0.6 * limit * s_max, u_stick);
+        const V work = 0.5 * ((load<V>(h_ftx) + ftx) * vx + (load<V>(h_fty) + fty) * vy +
+                              (load<V>(h_ftz) + ftz) * vz) * dt;
+        store(c.friction_dissipated + k, V(-work - (u_t - load<V>(h_tangential_energy))));
+        store(h_tangential_energy, u_t);
+        store(h_dtx, sx);
+        store(h_dty, sy);
+        store(h_dtz, sz);
+        store(h_ftx, ftx);
+        store(h_fty, fty);
+        store(h_ftz, ftz);
+      } else {
+        store(c.friction_dissipated + k, V(0.0));
       }
-      out.force = fn * n + ft;
-      out.elastic_energy = 0.4 * f_el * d + u_t;
-      return out;
+      store(c.fx + k, V(fn * nx + ftx));
+      store(c.fy + k, V(fn * ny + fty));
+      store(c.fz + k, V(fn * nz + ftz));
+      store(c.elastic_energy + k, V(0.4 * f_el * d + u_t));
     }
+
+   public:
   };
 
   Prepared prepared() const {

@@ -9,24 +9,7 @@
 #include <cmath>
 #include <cstdint>
 
-// Loops over the structure-of-arrays storage write several arrays that the compiler cannot prove
-// distinct, and the alias checks it would need exceed its budget, so it would not vectorise them.
-// Every batch array of grains is its own allocation: tell the compiler so on those loops.
-#if defined(__clang__)
-#define GRAINS_VECTORIZE_LOOP _Pragma("clang loop vectorize(assume_safety)")
-#elif defined(__GNUC__)
-#define GRAINS_VECTORIZE_LOOP _Pragma("GCC ivdep")
-#else
-#define GRAINS_VECTORIZE_LOOP
-#endif
-
-// The batch loops vectorise only if every helper they call is inlined; the sincos and rotor
-// bodies are large enough that GCC's inliner would otherwise keep them as scalar calls.
-#if defined(__GNUC__)
-#define GRAINS_INLINE [[gnu::always_inline]] inline
-#else
-#define GRAINS_INLINE inline
-#endif
+#include <grains/core/vectorize.hpp>
 
 namespace grains::rot {
 
