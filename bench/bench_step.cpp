@@ -26,6 +26,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 #include <map>
 #include <memory>
@@ -115,6 +118,38 @@ using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::Lin
 
 constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
 
+// GRAINS_BENCH_BED=file keeps the settled bed in a file (written when missing, read when
+// present), so that alternated runs of two builds time the same bed and skip the settling.
+const char* bed_file() { return std::getenv("GRAINS_BENCH_BED"); }
+bool load_bed(Layout& L) {
+  if (!bed_file()) return false;
+  std::ifstream in(bed_file(), std::ios::binary);
+  std::uint64_t n = 0;
+  if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n != bed_tile) return false;
+  L.x.resize(n);
+  L.v.resize(n);
+  L.q.resize(n);
+  in.read(reinterpret_cast<char*>(L.box.data()), 3 * sizeof(double));
+  for (std::size_t i = 0; i < n; ++i) {
+    in.read(reinterpret_cast<char*>(L.x[i].data()), 3 * sizeof(double));
+    in.read(reinterpret_cast<char*>(L.v[i].data()), 3 * sizeof(double));
+    in.read(reinterpret_cast<char*>(L.q[i].coeffs().data()), 4 * sizeof(double));
+  }
+  return static_cast<bool>(in);
+}
+void save_bed(const Layout& L) {
+  if (!bed_file()) return;
+  std::ofstream out(bed_file(), std::ios::binary);
+  const std::uint64_t n = L.x.size();
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(L.box.data()), 3 * sizeof(double));
+  for (std::size_t i = 0; i < n; ++i) {
+    out.write(reinterpret_cast<const char*>(L.x[i].data()), 3 * sizeof(double));
+    out.write(reinterpret_cast<const char*>(L.v[i].data()), 3 * sizeof(double));
+    out.write(reinterpret_cast<const char*>(L.q[i].coeffs().data()), 4 * sizeof(double));
+  }
+}
+
 /// The packed bed of n triplets (a multiple of bed_tile): one bed of bed_tile triplets settled
 /// once, and for larger n copies of it side by side in x and y (the walls between copies removed;
 /// every sphere was at least its radius from them, so copies do not overlap). Kept for all
@@ -125,13 +160,17 @@ const Layout& packed(std::size_t n) {
   if (it != cache.end()) return it->second;
   if (n % bed_tile != 0) throw std::invalid_argument("bench_step: packed beds come in multiples of 3000 triplets");
   if (n == bed_tile) {
-    Layout L = layout(n, 0.6e-6, 8);
-    for (auto& v : L.v) v.setZero();
-    auto sim = make<Plain>(L, strong_g, false, 30000);
-    for (std::size_t i = 0; i < L.x.size(); ++i) {
-      L.x[i] = sim->bodies().position(i);
-      L.q[i] = sim->bodies().orientation(i);
-      L.v[i] = sim->bodies().velocity(i);
+    Layout L;
+    if (!load_bed(L)) {
+      L = layout(n, 0.6e-6, 8);
+      for (auto& v : L.v) v.setZero();
+      auto sim = make<Plain>(L, strong_g, false, 30000);
+      for (std::size_t i = 0; i < L.x.size(); ++i) {
+        L.x[i] = sim->bodies().position(i);
+        L.q[i] = sim->bodies().orientation(i);
+        L.v[i] = sim->bodies().velocity(i);
+      }
+      save_bed(L);
     }
     return cache.emplace(n, std::move(L)).first->second;
   }

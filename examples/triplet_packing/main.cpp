@@ -437,15 +437,22 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? std::numeric_limits<double>::quiet_NaN() : s / double(v.size());
 }
 
+/// The scene of realization k, built (not initialised).
 template <class Sim>
-Final run_realization(const Options& o, int k, double dt, Progress& progress) {
+Sim build_scene(const Options& o, int k) {
+  Sim sim = make_simulation<Sim>(o);
+  place_triplets(sim, o, static_cast<std::uint64_t>(k));
+  return sim;
+}
+
+/// Runs realization k on `sim` (its built scene, initialised here unless already).
+template <class Sim>
+Final run_realization(const Options& o, int k, double dt, Progress& progress, Sim sim) {
   using clock = std::chrono::steady_clock;
   const fs::path dir = o.realizations > 1 ? o.out / ("realization_" + std::to_string(k)) : o.out;
   fs::create_directories(dir);
   const auto box = container(o);
 
-  Sim sim = make_simulation<Sim>(o);
-  place_triplets(sim, o, static_cast<std::uint64_t>(k));
   sim.set_time_step(dt);
   sim.initialize();
 
@@ -616,10 +623,9 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress) {
   return f;
 }
 
+/// The step for the scene (realization 0's, which is then run, so no scene is built twice).
 template <class Sim>
-double choose_time_step(const Options& o, grains::TimeStepLimit& limit) {
-  Sim sim = make_simulation<Sim>(o);
-  place_triplets(sim, o, 0);
+double choose_time_step(const Options& o, Sim& sim, grains::TimeStepLimit& limit) {
   limit = sim.time_step_limit();
   const double dt = o.dt ? *o.dt : round_down_2(limit.max_dt);
   sim.set_time_step(dt);
@@ -631,8 +637,10 @@ template <class Sim>
 int run_all(const Options& o) {
   double dt = 0.0;
   grains::TimeStepLimit limit;
+  std::optional<Sim> first;
   try {
-    dt = choose_time_step<Sim>(o, limit);
+    first.emplace(build_scene<Sim>(o, 0));
+    dt = choose_time_step<Sim>(o, *first, limit);
   } catch (const grains::UnsafeTimeStep& e) {
     std::fprintf(stderr, "%s: error: %s\n  (set --dt below the limit, or damp with --restitution)\n",
                  program, e.what());
@@ -671,7 +679,8 @@ int run_all(const Options& o) {
   auto worker = [&] {
     for (int k = next++; k < R; k = next++) {
       try {
-        finals[k] = run_realization<Sim>(o, k, dt, progress);
+        finals[k] = run_realization<Sim>(o, k, dt, progress,
+                                         k == 0 ? std::move(*first) : build_scene<Sim>(o, k));
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }

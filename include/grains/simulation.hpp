@@ -128,12 +128,16 @@ struct ContactState {
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   std::vector<Plane> planes;
-  std::vector<History> wall_history;  ///< [plane * spheres + sphere]
-  std::vector<std::uint8_t> wall_active;
-  std::vector<Eigen::Vector3d> wall_force;  ///< [plane * spheres + sphere], where active [N]
-  std::vector<std::uint32_t> wall_candidates;  ///< spheres within reach of plane k: [offsets[k], offsets[k+1])
+  // Sphere-wall state beside the candidate list: the spheres within reach of plane k are
+  // wall_candidates[wall_offsets[k] ... wall_offsets[k+1]), ascending; every sphere until the
+  // neighbour list's skin is known. Memory goes with the spheres near walls, not spheres x planes.
+  std::vector<std::uint32_t> wall_candidates;
   std::vector<std::size_t> wall_offsets;
-  bool wall_list = false;  ///< candidates valid (rebuilt with the neighbour list's skin)
+  std::vector<History> wall_history;        ///< [candidate]
+  std::vector<std::uint8_t> wall_active;    ///< [candidate]
+  std::vector<Eigen::Vector3d> wall_force;  ///< [candidate], where active [N]
+  std::vector<std::uint64_t> saved_wall_keys;  ///< plane * spheres + sphere of live wall contacts
+  std::vector<History> saved_wall_history;
   double elastic = 0.0;          ///< stored now [J]
   double damping = 0.0;          ///< dissipated so far [J]
   double friction = 0.0;         ///< dissipated so far [J]
@@ -389,6 +393,10 @@ class Simulation {
         contact_.active.assign(p.size(), 0);
         pair_constants();
       }
+      if constexpr (has_boundary) {
+        // Without a neighbour list's skin, every sphere is a candidate of every plane.
+        if (contact_.wall_offsets.empty()) rebuild_wall_candidates(std::numeric_limits<double>::infinity());
+      }
       if (!accept_overlaps_) check_no_initial_overlap();
     }
     if constexpr (has_long_range) {
@@ -483,16 +491,15 @@ class Simulation {
       visit(ContactView{S.owner[a], S.owner[b], a, b, g.normal, g.point, g.overlap, c.force[p]});
     }
     if constexpr (has_boundary) {
-      const std::size_t ns = S.size();
       for (std::size_t k = 0; k < c.planes.size(); ++k)
-        for (std::size_t s = 0; s < ns; ++s) {
-          if (!c.wall_active[k * ns + s]) continue;
+        for (std::size_t m = c.wall_offsets[k]; m < c.wall_offsets[k + 1]; ++m) {
+          if (!c.wall_active[m]) continue;
+          const std::uint32_t s = c.wall_candidates[m];
           const Plane& pl = c.planes[k];
           const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
-          visit(ContactView{S.owner[s], ContactView::no_body, static_cast<std::uint32_t>(s),
-                            static_cast<std::uint32_t>(k), pl.normal,
+          visit(ContactView{S.owner[s], ContactView::no_body, s, static_cast<std::uint32_t>(k), pl.normal,
                             detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap),
-                            overlap, c.wall_force[k * ns + s]});
+                            overlap, c.wall_force[m]});
         }
     }
   }
@@ -916,7 +923,20 @@ class Simulation {
       blk.evaluate(c.kernel, m, dt_);
       blk.torques(m);
       // Scalars only: an Eigen vector built here from two stored lanes is reloaded as one packet,
-      // which the store buffer cannot forward (measured: a quarter of the pass).
+      // which the store buffer cannot forward (measured: a quarter of the pass). The list is
+      // sorted by sphere i, so body I's contacts come in runs: its force and torque are summed
+      // in registers over the run (adding to memory per contact chains each on the last store).
+      std::uint32_t run = m > 0 ? own[pairs[touch[k0]].i] : 0;
+      double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
+      const auto flush = [&] {
+        B.fx[run] += ax;
+        B.fy[run] += ay;
+        B.fz[run] += az;
+        B.tx[run] += bx;
+        B.ty[run] += by;
+        B.tz[run] += bz;
+        ax = ay = az = bx = by = bz = 0.0;
+      };
       for (std::size_t k = 0; k < m; ++k) {
         const std::uint32_t p = touch[k0 + k];
         const std::uint32_t I = own[pairs[p].i], J = own[pairs[p].j];
@@ -927,15 +947,19 @@ class Simulation {
         fp[0] = fx;
         fp[1] = fy;
         fp[2] = fz;
-        B.fx[I] += fx;
-        B.fy[I] += fy;
-        B.fz[I] += fz;
+        if (I != run) {
+          flush();
+          run = I;
+        }
+        ax += fx;
+        ay += fy;
+        az += fz;
+        bx += blk.rix[k];
+        by += blk.riy[k];
+        bz += blk.riz[k];
         B.fx[J] -= fx;
         B.fy[J] -= fy;
         B.fz[J] -= fz;
-        B.tx[I] += blk.rix[k];
-        B.ty[I] += blk.riy[k];
-        B.tz[I] += blk.riz[k];
         B.tx[J] += blk.rjx[k];
         B.ty[J] += blk.rjy[k];
         B.tz[J] += blk.rjz[k];
@@ -943,6 +967,7 @@ class Simulation {
         damping += blk.damping[k];
         friction += blk.friction[k];
       }
+      if (m > 0) flush();
     }
     c.elastic = elastic;
     c.damping += damping;
@@ -954,9 +979,10 @@ class Simulation {
     auto& c = contact_;
     const auto& planes = boundary().planes();
     c.planes.assign(std::ranges::begin(planes), std::ranges::end(planes));
-    c.wall_history.assign(spheres_.size() * c.planes.size(), History{});
-    c.wall_force.assign(spheres_.size() * c.planes.size(), Eigen::Vector3d::Zero());
-    c.wall_active.assign(spheres_.size() * c.planes.size(), 0);
+    c.wall_history.clear();
+    c.wall_active.clear();
+    c.wall_candidates.clear();
+    c.wall_offsets.clear();  // the candidates come with the first neighbour list (its skin)
     for (std::size_t k = 0; k < c.planes.size(); ++k)
       for (std::size_t s = 0; s < spheres_.size(); ++s) {
         const double d = c.planes[k].signed_distance(spheres_.position(s));
@@ -972,27 +998,46 @@ class Simulation {
       }
   }
 
-  /// The spheres within r + skin of each plane; with the neighbour list's skin the Verlet argument
-  /// holds for walls too (a sphere moves less than skin / 2 between rebuilds, a wall not at all),
-  /// so the wall loop visits only these until the next rebuild.
+  /// The spheres within r + skin of each plane (every sphere for an infinite skin); with the
+  /// neighbour list's skin the Verlet argument holds for walls too (a sphere moves less than
+  /// skin / 2 between rebuilds, a wall not at all), so the wall loop visits only these until the
+  /// next rebuild. Live contacts keep their history: old and new lists are both sorted by
+  /// (plane, sphere), so one merge pairs them, as for the sphere pairs.
   void rebuild_wall_candidates(double skin) {
     auto& c = contact_;
     const std::size_t ns = spheres_.size(), np = c.planes.size();
+    c.saved_wall_keys.clear();
+    c.saved_wall_history.clear();
+    for (std::size_t k = 0; k + 1 < c.wall_offsets.size(); ++k)
+      for (std::size_t m = c.wall_offsets[k]; m < c.wall_offsets[k + 1]; ++m)
+        if (c.wall_active[m]) {
+          c.saved_wall_keys.push_back(std::uint64_t{k} * ns + c.wall_candidates[m]);
+          c.saved_wall_history.push_back(c.wall_history[m]);
+        }
     c.wall_candidates.clear();
     c.wall_offsets.assign(1, 0);
     for (std::size_t k = 0; k < np; ++k) {
       const Plane& pl = c.planes[k];
-      for (std::size_t s = 0; s < ns; ++s) {
-        if (pl.signed_distance(spheres_.position(s)) < spheres_.radius[s] + skin) {
+      for (std::size_t s = 0; s < ns; ++s)
+        if (pl.signed_distance(spheres_.position(s)) < spheres_.radius[s] + skin)
           c.wall_candidates.push_back(static_cast<std::uint32_t>(s));
-        } else if (c.wall_active[k * ns + s]) {
-          c.wall_active[k * ns + s] = 0;
-          c.wall_history[k * ns + s] = History{};
-        }
-      }
       c.wall_offsets.push_back(c.wall_candidates.size());
     }
-    c.wall_list = true;
+    const std::size_t n = c.wall_candidates.size();
+    c.wall_history.assign(n, History{});
+    c.wall_active.assign(n, 0);
+    c.wall_force.assign(n, Eigen::Vector3d::Zero());
+    std::size_t q = 0;
+    for (std::size_t k = 0; k < np; ++k)
+      for (std::size_t m = c.wall_offsets[k]; m < c.wall_offsets[k + 1] && q < c.saved_wall_keys.size(); ++m) {
+        const std::uint64_t key = std::uint64_t{k} * ns + c.wall_candidates[m];
+        while (q < c.saved_wall_keys.size() && c.saved_wall_keys[q] < key) ++q;
+        if (q < c.saved_wall_keys.size() && c.saved_wall_keys[q] == key) {
+          c.wall_history[m] = c.saved_wall_history[q];
+          c.wall_active[m] = 1;
+          ++q;
+        }
+      }
   }
 
   /// Sphere-wall contacts, plane by plane: the candidates that touch, then blocks as for pairs
@@ -1000,7 +1045,7 @@ class Simulation {
   void wall_contacts() {
     auto& c = contact_;
     BodyArrays& B = bodies_;
-    const std::size_t ns = spheres_.size(), np = c.planes.size();
+    const std::size_t np = c.planes.size();
     const double* __restrict sx = spheres_.x.data();
     const double* __restrict sy = spheres_.y.data();
     const double* __restrict sz = spheres_.z.data();
@@ -1012,11 +1057,11 @@ class Simulation {
     for (std::size_t k = 0; k < np; ++k) {
       const Plane& pl = c.planes[k];
       const double nx = pl.normal.x(), ny = pl.normal.y(), nz = pl.normal.z(), off = pl.offset;
-      History* __restrict hist = c.wall_history.data() + k * ns;
-      std::uint8_t* __restrict act = c.wall_active.data() + k * ns;
-      Eigen::Vector3d* __restrict forces = c.wall_force.data() + k * ns;
-      const std::size_t first = c.wall_list ? c.wall_offsets[k] : 0;
-      const std::size_t last = c.wall_list ? c.wall_offsets[k + 1] : ns;
+      const std::size_t first = c.wall_offsets[k], last = c.wall_offsets[k + 1];
+      History* __restrict hist = c.wall_history.data() + first;
+      std::uint8_t* __restrict act = c.wall_active.data() + first;
+      Eigen::Vector3d* __restrict forces = c.wall_force.data() + first;
+      const std::uint32_t* __restrict cand = c.wall_candidates.data() + first;
       if (c.touching.size() < last - first) {
         c.touching.resize(last - first);
         c.was_active.resize(last - first);
@@ -1024,18 +1069,18 @@ class Simulation {
       std::uint32_t* __restrict touch = c.touching.data();
       std::uint8_t* __restrict was = c.was_active.data();
       std::size_t n = 0;
-      for (std::size_t m = first; m < last; ++m) {
-        const std::uint32_t s = c.wall_list ? c.wall_candidates[m] : static_cast<std::uint32_t>(m);
+      for (std::size_t m = 0; m < last - first; ++m) {
+        const std::uint32_t s = cand[m];
         const bool t = nx * sx[s] + ny * sy[s] + nz * sz[s] - off < rad[s];
-        touch[n] = s;
-        was[n] = act[s];
-        act[s] = t;
+        touch[n] = static_cast<std::uint32_t>(m);
+        was[n] = act[m];
+        act[m] = t;
         n += t;
       }
       for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
-        const std::size_t m = std::min(blk.capacity, n - k0);
-        for (std::size_t q = 0; q < m; ++q) {
-          const std::uint32_t s = touch[k0 + q], I = own[s];
+        const std::size_t size = std::min(blk.capacity, n - k0);
+        for (std::size_t q = 0; q < size; ++q) {
+          const std::uint32_t m = touch[k0 + q], s = cand[m], I = own[s];
           const double overlap = rad[s] - (nx * sx[s] + ny * sy[s] + nz * sz[s] - off);
           const double to_contact = rad[s] - 0.5 * overlap;
           const double ax = sx[s] - B.x[I] - nx * to_contact, ay = sy[s] - B.y[I] - ny * to_contact,
@@ -1056,16 +1101,16 @@ class Simulation {
           blk.riy[q] = ay;
           blk.riz[q] = az;
           blk.approach[q] = -(ux * nx + uy * ny + uz * nz);
-          blk.set_history(q, was[k0 + q] ? hist[s] : History{});
+          blk.set_history(q, was[k0 + q] ? hist[m] : History{});
         }
-        blk.evaluate(c.kernel, m, dt_);
-        blk.torques(m);
-        for (std::size_t q = 0; q < m; ++q) {
-          const std::uint32_t s = touch[k0 + q], I = own[s];
+        blk.evaluate(c.kernel, size, dt_);
+        blk.torques(size);
+        for (std::size_t q = 0; q < size; ++q) {
+          const std::uint32_t m = touch[k0 + q], I = own[cand[m]];
           if (!was[k0 + q] && blk.approach[q] > speed_tolerance * c.checked_speed) recheck_speed(blk.approach[q]);
-          blk.get_history(q, hist[s]);
+          blk.get_history(q, hist[m]);
           const double fx = blk.fx[q], fy = blk.fy[q], fz = blk.fz[q];
-          double* fp = forces[s].data();
+          double* fp = forces[m].data();
           fp[0] = fx;
           fp[1] = fy;
           fp[2] = fz;
@@ -1119,23 +1164,71 @@ class Simulation {
       if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
       else return 0;
     }();
-    for (const auto& p : pairs) {
-      const double dx = B.x[p.i] - B.x[p.j], dy = B.y[p.i] - B.y[p.j], dz = B.z[p.i] - B.z[p.j];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      LongRangePair lp;
-      if constexpr (requires { kernel.pair_r2(r2); }) {
-        lp = kernel.pair_r2(r2);  // zero force beyond the cut-off, no branch
-      } else {
-        if (r2 >= rc2 || r2 == 0.0) continue;
-        lp = pot.pair(std::sqrt(r2), m);
+    if constexpr (requires { kernel.pair_r2(1.0); }) {
+      // Blocks: the pair law in a loop the compiler vectorises (gathers, no square root, no
+      // branch, no call), then the forces added in list order (the sums do not depend on the
+      // block or the vector width).
+      constexpr std::size_t cap = 256;
+      alignas(64) double ex[cap], ey[cap], ez[cap], fr[cap], en[cap];
+      const double* __restrict x = B.x.data();
+      const double* __restrict y = B.y.data();
+      const double* __restrict z = B.z.data();
+      for (std::size_t p0 = 0; p0 < pairs.size(); p0 += cap) {
+        const std::size_t n = std::min(cap, pairs.size() - p0);
+        const auto* __restrict pr = pairs.data() + p0;
+        GRAINS_VECTORIZE_LOOP
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::uint32_t i = pr[k].i, j = pr[k].j;
+          const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+          const LongRangePair lp = kernel.pair_r2(dx * dx + dy * dy + dz * dz);  // 0 beyond the cut-off
+          ex[k] = dx;
+          ey[k] = dy;
+          ez[k] = dz;
+          fr[k] = lp.force_over_r;
+          en[k] = lp.energy;
+        }
+        // The list is sorted by i: the force on i is summed in registers over its run of pairs
+        // (adding to fx[i] pair by pair would chain every pair on the last one's store).
+        std::uint32_t run = n > 0 ? pr[0].i : 0;
+        double ax = 0.0, ay = 0.0, az = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::uint32_t i = pr[k].i, j = pr[k].j;
+          if (i != run) {
+            fx[run] += ax;
+            fy[run] += ay;
+            fz[run] += az;
+            ax = ay = az = 0.0;
+            run = i;
+          }
+          const double gx = fr[k] * ex[k], gy = fr[k] * ey[k], gz = fr[k] * ez[k];
+          ax += gx;
+          ay += gy;
+          az += gz;
+          fx[j] -= gx;
+          fy[j] -= gy;
+          fz[j] -= gz;
+          energy += en[k];
+        }
+        if (n > 0) {
+          fx[run] += ax;
+          fy[run] += ay;
+          fz[run] += az;
+        }
       }
-      fx[p.i] += lp.force_over_r * dx;
-      fy[p.i] += lp.force_over_r * dy;
-      fz[p.i] += lp.force_over_r * dz;
-      fx[p.j] -= lp.force_over_r * dx;
-      fy[p.j] -= lp.force_over_r * dy;
-      fz[p.j] -= lp.force_over_r * dz;
-      energy += lp.energy;
+    } else {
+      for (const auto& p : pairs) {
+        const double dx = B.x[p.i] - B.x[p.j], dy = B.y[p.i] - B.y[p.j], dz = B.z[p.i] - B.z[p.j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= rc2 || r2 == 0.0) continue;
+        const LongRangePair lp = pot.pair(std::sqrt(r2), m);
+        fx[p.i] += lp.force_over_r * dx;
+        fy[p.i] += lp.force_over_r * dy;
+        fz[p.i] += lp.force_over_r * dz;
+        fx[p.j] -= lp.force_over_r * dx;
+        fy[p.j] -= lp.force_over_r * dy;
+        fz[p.j] -= lp.force_over_r * dz;
+        energy += lp.energy;
+      }
     }
     for (std::size_t i = 0; i < B.size(); ++i) {
       B.fx[i] += fx[i];
