@@ -107,6 +107,11 @@ struct ContactGeometry {
   return x - n * (r - 0.5 * overlap);
 }
 
+struct BodyIndexPair {
+  std::uint32_t i;
+  std::uint32_t j;
+};
+
 /// What a scene with a contact law stores: the law's prepared kernel, the history beside the pair
 /// list, the merge buffers (capacity kept, so steady-state rebuilds allocate nothing), wall state.
 template <class Law, bool Walls>
@@ -122,6 +127,7 @@ struct ContactState {
   AlignedVector<double> reach;         ///< r_i + r_j of each listed pair [m]
   AlignedVector<double> reff;          ///< R* = r_i r_j / (r_i + r_j) [m]
   AlignedVector<double> meff;          ///< m* = m_I m_J / (m_I + m_J) [kg]
+  std::vector<BodyIndexPair> bodies_of;  ///< owners (I, J) of each listed pair
   std::vector<std::uint32_t> touching; ///< list (or candidate) indices of this step's contacts
   std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
   std::vector<ContactBlock<Kernel, History>> block = std::vector<ContactBlock<Kernel, History>>(1);
@@ -164,10 +170,6 @@ concept keeps_body_list = requires(N& n, const N& cn, const BodyArrays& b, doubl
   cn.body_pairs();
 };
 
-struct BodyIndexPair {
-  std::uint32_t i;
-  std::uint32_t j;
-};
 
 /// What a scene with a long-range potential stores (the body-pair list when the neighbour search
 /// has none, the long-range force of the last evaluation per body for the jump bookkeeping).
@@ -847,12 +849,15 @@ class Simulation {
     c.reach.resize(n);
     c.reff.resize(n);
     c.meff.resize(n);
+    c.bodies_of.resize(n);
     for (std::size_t p = 0; p < n; ++p) {
       const std::uint32_t a = c.keys[p].i, b = c.keys[p].j;
       const double ra = spheres_.radius[a], rb = spheres_.radius[b];
+      const std::uint32_t I = spheres_.owner[a], J = spheres_.owner[b];
       c.reach[p] = ra + rb;
       c.reff[p] = ra * rb / (ra + rb);
-      c.meff[p] = 1.0 / (bodies_.inv_mass[spheres_.owner[a]] + bodies_.inv_mass[spheres_.owner[b]]);
+      c.meff[p] = 1.0 / (bodies_.inv_mass[I] + bodies_.inv_mass[J]);
+      c.bodies_of[p] = {I, J};
     }
     if (c.touching.size() < n) {
       c.touching.resize(n);
@@ -884,7 +889,7 @@ class Simulation {
       n += t;
     }
     const double* __restrict rad = spheres_.radius.data();
-    const std::uint32_t* __restrict own = spheres_.owner.data();
+    const detail::BodyIndexPair* __restrict owners = c.bodies_of.data();
     BodyArrays& B = bodies_;
     History* __restrict hist = c.history.data();
     Eigen::Vector3d* __restrict forces = c.force.data();
@@ -892,32 +897,56 @@ class Simulation {
     double elastic = 0.0, damping = 0.0, friction = 0.0;
     for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
       const std::size_t m = std::min(blk.capacity, n - k0);
+      const std::uint32_t* __restrict tk = touch + k0;
+      // Gathers in three loops, each with few live pointers (one loop spilled them).
       for (std::size_t k = 0; k < m; ++k) {
-        const std::uint32_t p = touch[k0 + k];
-        const std::uint32_t a = pairs[p].i, b = pairs[p].j, I = own[a], J = own[b];
+        const std::uint32_t p = tk[k], a = pairs[p].i, b = pairs[p].j;
         blk.dx[k] = sx[a] - sx[b];
         blk.dy[k] = sy[a] - sy[b];
         blk.dz[k] = sz[a] - sz[b];
-        blk.reach[k] = reach[p];
+        blk.rix[k] = sx[b];
+        blk.riy[k] = sy[b];
+        blk.riz[k] = sz[b];
         blk.radius_b[k] = rad[b];
+        blk.reach[k] = reach[p];
         blk.reff[k] = c.reff[p];
         blk.meff[k] = c.meff[p];
-        blk.rix[k] = sx[b] - B.x[I];
-        blk.riy[k] = sy[b] - B.y[I];
-        blk.riz[k] = sz[b] - B.z[I];
-        blk.rjx[k] = sx[b] - B.x[J];
-        blk.rjy[k] = sy[b] - B.y[J];
-        blk.rjz[k] = sz[b] - B.z[J];
-        blk.vx[k] = B.vx[I] - B.vx[J];
-        blk.vy[k] = B.vy[I] - B.vy[J];
-        blk.vz[k] = B.vz[I] - B.vz[J];
-        blk.wix[k] = B.owx[I];
-        blk.wiy[k] = B.owy[I];
-        blk.wiz[k] = B.owz[I];
-        blk.wjx[k] = B.owx[J];
-        blk.wjy[k] = B.owy[J];
-        blk.wjz[k] = B.owz[J];
-        blk.set_history(k, was[k0 + k] ? hist[p] : History{});
+      }
+      {
+        const double* __restrict x = B.x.data();
+        const double* __restrict y = B.y.data();
+        const double* __restrict z = B.z.data();
+        const double* __restrict vx = B.vx.data();
+        const double* __restrict vy = B.vy.data();
+        const double* __restrict vz = B.vz.data();
+        for (std::size_t k = 0; k < m; ++k) {
+          const auto [I, J] = owners[tk[k]];
+          blk.rjx[k] = blk.rix[k] - x[J];
+          blk.rjy[k] = blk.riy[k] - y[J];
+          blk.rjz[k] = blk.riz[k] - z[J];
+          blk.rix[k] -= x[I];
+          blk.riy[k] -= y[I];
+          blk.riz[k] -= z[I];
+          blk.vx[k] = vx[I] - vx[J];
+          blk.vy[k] = vy[I] - vy[J];
+          blk.vz[k] = vz[I] - vz[J];
+        }
+      }
+      {
+        const double* __restrict wx = B.owx.data();
+        const double* __restrict wy = B.owy.data();
+        const double* __restrict wz = B.owz.data();
+        for (std::size_t k = 0; k < m; ++k) {
+          const std::uint32_t p = tk[k];
+          const auto [I, J] = owners[p];
+          blk.wix[k] = wx[I];
+          blk.wiy[k] = wy[I];
+          blk.wiz[k] = wz[I];
+          blk.wjx[k] = wx[J];
+          blk.wjy[k] = wy[J];
+          blk.wjz[k] = wz[J];
+          blk.set_history(k, was[k0 + k] ? hist[p] : History{});
+        }
       }
       blk.sphere_geometry(m);
       blk.evaluate(c.kernel, m, dt_);
@@ -926,48 +955,56 @@ class Simulation {
       // which the store buffer cannot forward (measured: a quarter of the pass). The list is
       // sorted by sphere i, so body I's contacts come in runs: its force and torque are summed
       // in registers over the run (adding to memory per contact chains each on the last store).
-      std::uint32_t run = m > 0 ? own[pairs[touch[k0]].i] : 0;
+      double* __restrict fx = B.fx.data();
+      double* __restrict fy = B.fy.data();
+      double* __restrict fz = B.fz.data();
+      double* __restrict tx = B.tx.data();
+      double* __restrict ty = B.ty.data();
+      double* __restrict tz = B.tz.data();
+      std::uint32_t run = owners[tk[0]].i;
       double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
-      const auto flush = [&] {
-        B.fx[run] += ax;
-        B.fy[run] += ay;
-        B.fz[run] += az;
-        B.tx[run] += bx;
-        B.ty[run] += by;
-        B.tz[run] += bz;
-        ax = ay = az = bx = by = bz = 0.0;
-      };
       for (std::size_t k = 0; k < m; ++k) {
-        const std::uint32_t p = touch[k0 + k];
-        const std::uint32_t I = own[pairs[p].i], J = own[pairs[p].j];
+        const std::uint32_t p = tk[k];
+        const auto [I, J] = owners[p];
         if (!was[k0 + k] && blk.approach[k] > speed_tolerance * c.checked_speed) recheck_speed(blk.approach[k]);
         blk.get_history(k, hist[p]);
-        const double fx = blk.fx[k], fy = blk.fy[k], fz = blk.fz[k];
+        const double gx = blk.fx[k], gy = blk.fy[k], gz = blk.fz[k];
         double* fp = forces[p].data();
-        fp[0] = fx;
-        fp[1] = fy;
-        fp[2] = fz;
+        fp[0] = gx;
+        fp[1] = gy;
+        fp[2] = gz;
         if (I != run) {
-          flush();
+          fx[run] += ax;
+          fy[run] += ay;
+          fz[run] += az;
+          tx[run] += bx;
+          ty[run] += by;
+          tz[run] += bz;
+          ax = ay = az = bx = by = bz = 0.0;
           run = I;
         }
-        ax += fx;
-        ay += fy;
-        az += fz;
+        ax += gx;
+        ay += gy;
+        az += gz;
         bx += blk.rix[k];
         by += blk.riy[k];
         bz += blk.riz[k];
-        B.fx[J] -= fx;
-        B.fy[J] -= fy;
-        B.fz[J] -= fz;
-        B.tx[J] += blk.rjx[k];
-        B.ty[J] += blk.rjy[k];
-        B.tz[J] += blk.rjz[k];
+        fx[J] -= gx;
+        fy[J] -= gy;
+        fz[J] -= gz;
+        tx[J] += blk.rjx[k];
+        ty[J] += blk.rjy[k];
+        tz[J] += blk.rjz[k];
         elastic += blk.elastic[k];
         damping += blk.damping[k];
         friction += blk.friction[k];
       }
-      if (m > 0) flush();
+      fx[run] += ax;
+      fy[run] += ay;
+      fz[run] += az;
+      tx[run] += bx;
+      ty[run] += by;
+      tz[run] += bz;
     }
     c.elastic = elastic;
     c.damping += damping;
