@@ -41,6 +41,7 @@
 #include <grains/contact/contact_block.hpp>
 #include <grains/core/policy_pack.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <grains/core/vectorize.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/quaternion_math.hpp>
@@ -898,9 +899,14 @@ class Simulation {
     for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
       const std::size_t m = std::min(blk.capacity, n - k0);
       const std::uint32_t* __restrict tk = touch + k0;
-      // Gathers in three loops, each with few live pointers (one loop spilled them).
+      // Gathers in three loops, each with few live pointers (one loop spilled them). The history
+      // and force slots are fetched ahead: the history array is the largest the pass reads, and
+      // waiting on it cost a tenth of the pass.
       for (std::size_t k = 0; k < m; ++k) {
         const std::uint32_t p = tk[k], a = pairs[p].i, b = pairs[p].j;
+        prefetch(&hist[p]);
+        prefetch(reinterpret_cast<const char*>(&hist[p]) + sizeof(History) - 1);
+        prefetch(&forces[p]);
         blk.dx[k] = sx[a] - sx[b];
         blk.dy[k] = sy[a] - sy[b];
         blk.dz[k] = sz[a] - sz[b];

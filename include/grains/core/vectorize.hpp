@@ -19,3 +19,15 @@
 #else
 #define GRAINS_INLINE inline
 #endif
+
+namespace grains {
+/// Asks for the cache line holding p ahead of its use (no effect where the compiler offers no
+/// prefetch builtin).
+inline void prefetch(const void* p) {
+#if defined(__GNUC__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
+}
+}  // namespace grains

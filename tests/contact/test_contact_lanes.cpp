@@ -1,0 +1,182 @@
+// The lane-wise Hertz-Mindlin kernel against the law one contact at a time, and the simulation's
+// lane path against its contact-by-contact path for a law without a lane kernel.
+#include "grains_test.hpp"
+#include "step/particles.hpp"
+
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/simulation.hpp>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace grains;
+
+namespace {
+
+/// |a - b| within rel of the larger magnitude (or of `scale` when both are tiny).
+bool close(double a, double b, double rel, double scale) {
+  return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), scale});
+}
+
+/// HertzMindlin seen through force() only: its prepared kernel without the lane kernel.
+struct ContactByContact {
+  HertzMindlin law;
+  using History = HertzMindlin::History;
+  struct Kernel {
+    HertzMindlin::Prepared k;
+    ContactForce force(const ContactPoint& p, History& h, double dt) const { return k.force(p, h, dt); }
+  };
+  void validate() const { law.validate(); }
+  Kernel prepared() const { return {law.prepared()}; }
+  ContactForce force(const ContactPoint& p, History& h, double dt) const { return law.force(p, h, dt); }
+  TimeStepLimit time_step_limit(const ContactScale& s) const { return law.time_step_limit(s); }
+};
+static_assert(ContactLaw<ContactByContact>);
+static_assert(!LaneContactKernel<ContactByContact::Kernel, ContactByContact::History>);
+static_assert(LaneContactKernel<HertzMindlin::Prepared, HertzMindlin::History>);
+
+/// A paper triplet at x with orientation q lies within its 0.75 um lattice cell (so none overlaps
+/// another or a wall at the start).
+bool fits(const Eigen::Quaterniond& q, const Eigen::Vector3d& x, const Eigen::Vector3d& box) {
+  for (const auto& s : test::PaperTriplet{}.body_spheres()) {
+    const Eigen::Vector3d c = q * s.center;
+    if ((c.array().abs() + s.radius).maxCoeff() >= 0.375e-6) return false;
+    const Eigen::Vector3d w = x + c;
+    if ((w.array() - s.radius).minCoeff() <= 0.0 || (box - w).minCoeff() <= s.radius) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("the lane kernel gives every contact of a block what force() gives it alone",
+          "[contact][lanes]") {
+  // 61 contacts (not a multiple of any lane width) through several steps, so that histories of
+  // every regime meet the kernel: new contacts, sticking, gross sliding, capped damping, a fast
+  // turn of the normal (x >= 1e-5), and overlaps over two decades.
+  for (const bool eq5 : {false, true})
+    for (const double mu : {0.0, 0.3}) {
+      HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = mu};
+      if (eq5) law.gamma_n = 2e-9;
+      else law.restitution = 0.5;
+      const auto k = law.prepared();
+      const std::size_t n = 61;
+      const double dt = 1e-9;
+      std::mt19937 rng(7);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      std::vector<HertzMindlin::History> alone(n), lanes(n);
+      std::vector<double> d(n);
+      for (int step = 0; step < 6; ++step) {
+        std::vector<double> nx(n), ny(n), nz(n), r(n), m(n), vx(n), vy(n), vz(n);
+        std::vector<double> fx(n), fy(n), fz(n), el(n), dd(n), fd(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const Eigen::Vector3d nn = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+          nx[i] = nn.x(); ny[i] = nn.y(); nz[i] = nn.z();
+          d[i] = 1e-11 * std::pow(100.0, 0.5 * (1.0 + u(rng)));
+          r[i] = 1e-7 * (1.5 + u(rng));
+          m[i] = 3e-17 * (1.5 + u(rng));
+          const double speed = i % 3 == 0 ? 1e-4 : 0.05;  // slow contacts stick, fast ones slide
+          vx[i] = speed * u(rng); vy[i] = speed * u(rng); vz[i] = speed * u(rng);
+        }
+        constexpr std::size_t fields = sizeof(HertzMindlin::History) / sizeof(double);
+        std::vector<double> columns(fields * n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto v = std::bit_cast<std::array<double, fields>>(lanes[i]);
+          for (std::size_t f = 0; f < fields; ++f) columns[f * n + i] = v[f];
+        }
+        const ContactLanes c{n, nx.data(), ny.data(), nz.data(), d.data(), r.data(), m.data(),
+                             vx.data(), vy.data(), vz.data(), fx.data(), fy.data(), fz.data(),
+                             el.data(), dd.data(), fd.data(), columns.data(), n};
+        k.force_lanes(c, dt);
+        for (std::size_t i = 0; i < n; ++i) {
+          std::array<double, fields> v;
+          for (std::size_t f = 0; f < fields; ++f) v[f] = columns[f * n + i];
+          lanes[i] = std::bit_cast<HertzMindlin::History>(v);
+          const ContactPoint p{Eigen::Vector3d(nx[i], ny[i], nz[i]), d[i], r[i], m[i],
+                               Eigen::Vector3d(vx[i], vy[i], vz[i])};
+          const ContactForce f = law.force(p, alone[i], dt);
+          INFO("eq5 " << eq5 << " mu " << mu << " step " << step << " contact " << i);
+          const double fs = f.force.norm();
+          REQUIRE(close(fx[i], f.force.x(), 1e-12, fs));
+          REQUIRE(close(fy[i], f.force.y(), 1e-12, fs));
+          REQUIRE(close(fz[i], f.force.z(), 1e-12, fs));
+          const double es = std::abs(f.elastic_energy) + std::abs(f.damping_dissipated) + std::abs(f.friction_dissipated);
+          REQUIRE(close(el[i], f.elastic_energy, 1e-12, es));
+          REQUIRE(close(dd[i], f.damping_dissipated, 1e-12, es));
+          REQUIRE(close(fd[i], f.friction_dissipated, 1e-10, es));
+          const double ss = std::hypot(alone[i].dtx, alone[i].dty, alone[i].dtz);
+          REQUIRE(close(lanes[i].dtx, alone[i].dtx, 1e-12, ss));
+          REQUIRE(close(lanes[i].dty, alone[i].dty, 1e-12, ss));
+          REQUIRE(close(lanes[i].dtz, alone[i].dtz, 1e-12, ss));
+          REQUIRE(lanes[i].started == alone[i].started);
+        }
+      }
+      // The contacts went through both regimes (else the comparison tested one branch).
+      std::size_t sliding = 0, sticking = 0;
+      const double slide = mu * (2.0 - 0.3) / (2.0 * (1.0 - 0.3));
+      for (std::size_t i = 0; i < n; ++i) {
+        const double s = std::hypot(alone[i].dtx, alone[i].dty, alone[i].dtz);
+        if (mu > 0.0) (s < slide * d[i] * (1.0 - 1e-9) ? sticking : sliding) += 1;
+      }
+      if (mu > 0.0) {
+        CHECK(sliding > 0);
+        CHECK(sticking > 0);
+      }
+    }
+}
+
+TEST_CASE("a bed through the lane kernel follows the contact-by-contact path",
+          "[contact][lanes][step]") {
+  // 36 paper triplets on a close lattice with random velocities under a strong gravity: they
+  // collide at once and pile up on the floor. The same scene with a law that offers only
+  // force() (the simulation then calls it per contact).
+  using test::PaperTriplet;
+  const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+  const Eigen::Vector3d box(2.25e-6, 2.25e-6, 4e-6);
+  auto place = [&](auto& sim) {
+    std::mt19937 rng(3);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < 36; ++i) {
+      const Eigen::Vector3d x(0.375e-6 + 0.75e-6 * (i % 3), 0.375e-6 + 0.75e-6 * ((i / 3) % 3), 0.4e-6 + 0.75e-6 * (i / 9));
+      Eigen::Quaterniond q;
+      do {  // an orientation that fits the lattice cell
+        q = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
+      } while (!fits(q, x, box));
+      sim.add_particle(PaperTriplet{}, x, q, Eigen::Vector3d(g(rng), g(rng), g(rng) - 1.0));
+    }
+    sim.set_expected_impact_speed(6.0);
+    sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+  };
+  Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity> a{
+      law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = box}, Gravity{{0, 0, -2e5}}};
+  Simulation<PaperTriplet, ContactByContact, LinkedCells, BoxWalls, Gravity> b{
+      ContactByContact{law}, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = box}, Gravity{{0, 0, -2e5}}};
+  place(a);
+  place(b);
+  std::size_t most = 0;
+  for (int chunk = 0; chunk < 7; ++chunk) {
+    a.run(5000);
+    b.run(5000);
+    most = std::max(most, a.contact_count());
+    REQUIRE(a.contact_count() == b.contact_count());
+    REQUIRE(a.wall_contact_count() == b.wall_contact_count());
+  }
+  CHECK(most >= 15);  // contacts formed (and the walls were reached) while comparing
+  CHECK(a.wall_contact_count() > 0);
+  // Rounding may differ (vector and scalar code contract multiply-adds differently), and a
+  // granular pile amplifies a difference about tenfold every 5000 steps here (measured: 4e-19 m
+  // after 2e4 steps, 6e-14 m after 4e4); after 3.5e4 steps it must still be rounding, far below
+  // the overlaps (~1e-10 m) that set the forces, which a wrong force would reach within steps.
+  double dx = 0.0;
+  for (std::size_t i = 0; i < a.body_count(); ++i)
+    dx = std::max(dx, (a.bodies().position(i) - b.bodies().position(i)).norm());
+  INFO("largest position difference " << dx << " m, at most " << most << " contacts");
+  REQUIRE(dx <= 1e-12);
+  const EnergyReport ea = a.energy(), eb = b.energy();
+  REQUIRE(close(ea.total(), eb.total(), 1e-9, 0.0));
+  REQUIRE(close(ea.dissipated(), eb.dissipated(), 1e-9, 0.0));
+}
