@@ -11,3 +11,11 @@ if(GRAINS_BUILD_EXAMPLES)
   add_test(NAME collision_tool_unsafe_dt
            COMMAND sh -c "$<TARGET_FILE:collision> --gamma-n 5e-4 --dt 1e-9 2>&1 >/dev/null | grep -q 'damping limit.*use dt <=' && { $<TARGET_FILE:collision> --gamma-n 5e-4 --dt 1e-9 2>/dev/null; test $? -eq 3; }")
 endif()
+
+# The same lane tests with grains::simd::Double = double (the path of a standard library without
+# std::experimental::simd): one lane at a time must give the same answers. No precompiled header
+# (it was built without the definition).
+add_executable(test_contact_lanes_scalar test_contact_lanes.cpp)
+grains_test_settings(test_contact_lanes_scalar)
+target_compile_definitions(test_contact_lanes_scalar PRIVATE GRAINS_NO_SIMD)
+add_test(NAME test_contact_lanes_scalar COMMAND test_contact_lanes_scalar)

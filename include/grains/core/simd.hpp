@@ -59,14 +59,20 @@ inline constexpr std::size_t width = [] {
 /// V from width<V> consecutive doubles at p.
 template <class V>
 [[gnu::always_inline]] inline V load(const double* p) {
-  if constexpr (std::is_same_v<V, double>) return *p;
-  else return V(p, std::experimental::element_aligned);
+#if GRAINS_SIMD_TS
+  if constexpr (!std::is_same_v<V, double>) return V(p, std::experimental::element_aligned);
+  else
+#endif
+    return *p;
 }
 /// Writes the lanes of v to width<V> consecutive doubles at p.
 template <class V>
 [[gnu::always_inline]] inline void store(double* p, const V& v) {
-  if constexpr (std::is_same_v<V, double>) *p = v;
-  else v.copy_to(p, std::experimental::element_aligned);
+#if GRAINS_SIMD_TS
+  if constexpr (!std::is_same_v<V, double>) v.copy_to(p, std::experimental::element_aligned);
+  else
+#endif
+    *p = v;
 }
 /// V whose lane i is f(i): a gather from any layout (an array of structs, an index list).
 template <class V, class F>
@@ -86,9 +92,11 @@ template <class V, class F>
 template <class F>
 [[gnu::always_inline]] inline void lanewise(std::size_t n, F&& f) {
   constexpr std::size_t w = width<Double>;
-  const std::size_t full = n / w * w;
-  if constexpr (w > 1)
+  std::size_t full = 0;
+  if constexpr (w > 1) {
+    full = n / w * w;
     for (std::size_t k = 0; k < full; k += w) f.template operator()<Double>(k);
+  }
   for (std::size_t k = full; k < n; ++k) f.template operator()<double>(k);
 }
 
