@@ -13,13 +13,28 @@
 
 namespace {
 
+/// The paper's material with either damping mode, prepared.
 template <bool Eq5>
-void BM_HertzMindlinForce(benchmark::State& state) {
-  const std::size_t n = 4096;
+grains::HertzMindlin::Prepared kernel() {
   grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3};
   if (Eq5) law.gamma_n = 1e-9;
   else law.restitution = 0.5;
-  const auto k = law.prepared();
+  return law.prepared();
+}
+
+/// ns per contact, from the iterations of n contacts.
+void per_contact(benchmark::State& state, std::size_t n) {
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  // Seconds per contact (printed with an SI prefix: "5n" = 5 ns).
+  state.counters["per_contact"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
+                                                     benchmark::Counter::kInvert);
+}
+
+template <bool Eq5>
+void BM_HertzMindlinForce(benchmark::State& state) {
+  const std::size_t n = 4096;
+  const auto k = kernel<Eq5>();
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<grains::ContactPoint> pts(n);
@@ -38,11 +53,7 @@ void BM_HertzMindlinForce(benchmark::State& state) {
     benchmark::DoNotOptimize(sink);
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
-  // Seconds per contact (printed with an SI prefix: "5n" = 5 ns).
-  state.counters["per_contact"] =
-      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
-                                                     benchmark::Counter::kInvert);
+  per_contact(state, n);
 }
 
 /// The same contacts through the lane-wise kernel, in blocks of 64 as the simulation calls it,
@@ -50,10 +61,7 @@ void BM_HertzMindlinForce(benchmark::State& state) {
 template <bool Eq5>
 void BM_HertzMindlinLanes(benchmark::State& state) {
   const std::size_t n = 4096, block = 64;
-  grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3};
-  if (Eq5) law.gamma_n = 1e-9;
-  else law.restitution = 0.5;
-  const auto k = law.prepared();
+  const auto k = kernel<Eq5>();
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<double> in[9], out[6];
@@ -82,10 +90,7 @@ void BM_HertzMindlinLanes(benchmark::State& state) {
     benchmark::DoNotOptimize(sink);
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
-  state.counters["per_contact"] =
-      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
-                                                     benchmark::Counter::kInvert);
+  per_contact(state, n);
 }
 
 }  // namespace

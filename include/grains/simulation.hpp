@@ -866,6 +866,21 @@ class Simulation {
     }
   }
 
+  /// After the law, for lane k of a block: the impact-speed check at a contact's first step, its
+  /// history back beside the list, its force kept for for_each_contact (stored as scalars: an
+  /// Eigen vector built from two stored lanes is reloaded as one packet, which the store buffer
+  /// cannot forward; measured: a quarter of the pass).
+  template <class Block>
+  [[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was, History& h,
+                                                  Eigen::Vector3d& f) {
+    if (!was && blk.approach[k] > speed_tolerance * contact_.checked_speed) recheck_speed(blk.approach[k]);
+    blk.get_history(k, h);
+    double* out = f.data();
+    out[0] = blk.fx[k];
+    out[1] = blk.fy[k];
+    out[2] = blk.fz[k];
+  }
+
   /// Sphere-sphere contacts: the listed pairs that touch are found in one branch-free pass, then
   /// evaluated a block at a time (contact/contact_block.hpp). The history of a contact that
   /// ended is left as it was and ignored: a contact that starts gets History{}.
@@ -957,44 +972,36 @@ class Simulation {
       blk.sphere_geometry(m);
       blk.evaluate(c.kernel, m, dt_);
       blk.torques(m);
-      // Scalars only: an Eigen vector built here from two stored lanes is reloaded as one packet,
-      // which the store buffer cannot forward (measured: a quarter of the pass). The list is
-      // sorted by sphere i, so body I's contacts come in runs: its force and torque are summed
-      // in registers over the run (adding to memory per contact chains each on the last store).
+      // The list is sorted by sphere i, so body I's contacts come in runs: its force and torque
+      // are summed in registers over the run (adding to memory per contact chains each on the
+      // last store).
       double* __restrict fx = B.fx.data();
       double* __restrict fy = B.fy.data();
       double* __restrict fz = B.fz.data();
       double* __restrict tx = B.tx.data();
       double* __restrict ty = B.ty.data();
       double* __restrict tz = B.tz.data();
-      std::uint32_t run = owners[tk[0]].i;
       double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
       for (std::size_t k = 0; k < m; ++k) {
         const std::uint32_t p = tk[k];
         const auto [I, J] = owners[p];
-        if (!was[k0 + k] && blk.approach[k] > speed_tolerance * c.checked_speed) recheck_speed(blk.approach[k]);
-        blk.get_history(k, hist[p]);
+        keep_contact(blk, k, was[k0 + k], hist[p], forces[p]);
         const double gx = blk.fx[k], gy = blk.fy[k], gz = blk.fz[k];
-        double* fp = forces[p].data();
-        fp[0] = gx;
-        fp[1] = gy;
-        fp[2] = gz;
-        if (I != run) {
-          fx[run] += ax;
-          fy[run] += ay;
-          fz[run] += az;
-          tx[run] += bx;
-          ty[run] += by;
-          tz[run] += bz;
-          ax = ay = az = bx = by = bz = 0.0;
-          run = I;
-        }
         ax += gx;
         ay += gy;
         az += gz;
         bx += blk.rix[k];
         by += blk.riy[k];
         bz += blk.riz[k];
+        if (k + 1 == m || owners[tk[k + 1]].i != I) {  // the end of body I's run
+          fx[I] += ax;
+          fy[I] += ay;
+          fz[I] += az;
+          tx[I] += bx;
+          ty[I] += by;
+          tz[I] += bz;
+          ax = ay = az = bx = by = bz = 0.0;
+        }
         fx[J] -= gx;
         fy[J] -= gy;
         fz[J] -= gz;
@@ -1005,12 +1012,6 @@ class Simulation {
         damping += blk.damping[k];
         friction += blk.friction[k];
       }
-      fx[run] += ax;
-      fy[run] += ay;
-      fz[run] += az;
-      tx[run] += bx;
-      ty[run] += by;
-      tz[run] += bz;
     }
     c.elastic = elastic;
     c.damping += damping;
@@ -1150,13 +1151,8 @@ class Simulation {
         blk.torques(size);
         for (std::size_t q = 0; q < size; ++q) {
           const std::uint32_t m = touch[k0 + q], I = own[cand[m]];
-          if (!was[k0 + q] && blk.approach[q] > speed_tolerance * c.checked_speed) recheck_speed(blk.approach[q]);
-          blk.get_history(q, hist[m]);
+          keep_contact(blk, q, was[k0 + q], hist[m], forces[m]);
           const double fx = blk.fx[q], fy = blk.fy[q], fz = blk.fz[q];
-          double* fp = forces[m].data();
-          fp[0] = fx;
-          fp[1] = fy;
-          fp[2] = fz;
           B.fx[I] += fx;
           B.fy[I] += fy;
           B.fz[I] += fz;
