@@ -14,6 +14,7 @@
 
 #include <grains/concepts/contact_law.hpp>
 #include <grains/core/simd.hpp>
+#include <grains/core/vectorize.hpp>
 
 namespace grains::detail {
 
@@ -96,7 +97,7 @@ struct ContactBlock {
     store(approach + k, V(-(ux * n_x + uy * n_y + uz * n_z)));
   }
 
-  void sphere_geometry(std::size_t n) { simd::lanewise(n, [this]<class V>(std::size_t k) { sphere_geometry<V>(k); }); }
+  GRAINS_NOINLINE void sphere_geometry(std::size_t n) { simd::lanewise(n, [this]<class V>(std::size_t k) { sphere_geometry<V>(k); }); }
 
   /// Torques of lanes k ...: the arms become r_i x f and -(r_j x f) [N m] (for a wall contact the
   /// second pair of arms is unused).
@@ -114,10 +115,10 @@ struct ContactBlock {
     store(rjz + k, V(by * f_x - bx * f_y));
   }
 
-  void torques(std::size_t n) { simd::lanewise(n, [this]<class V>(std::size_t k) { torques<V>(k); }); }
+  GRAINS_NOINLINE void torques(std::size_t n) { simd::lanewise(n, [this]<class V>(std::size_t k) { torques<V>(k); }); }
 
   /// The law over lanes 0 ... n-1: its lane-wise kernel, else force() contact by contact.
-  void evaluate(const Kernel& kernel, std::size_t n, double dt) {
+  GRAINS_NOINLINE void evaluate(const Kernel& kernel, std::size_t n, double dt) {
     if constexpr (lane_kernel) {
       kernel.force_lanes(lanes(n), dt);
     } else {

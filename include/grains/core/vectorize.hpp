@@ -20,6 +20,15 @@
 #define GRAINS_INLINE inline
 #endif
 
+// A lane kernel kept out of line: inlined into the contact pass, it made that function large
+// enough that GCC spilled its gather and scatter loops (measured: the packed step 1.5-1.8 times
+// slower, depending on which other code GCC chose to inline).
+#if defined(__GNUC__)
+#define GRAINS_NOINLINE [[gnu::noinline]]
+#else
+#define GRAINS_NOINLINE
+#endif
+
 namespace grains {
 /// Asks for the cache line holding p ahead of its use (no effect where the compiler offers no
 /// prefetch builtin).
