@@ -13,7 +13,8 @@
 // stored and its pass is removed at compile time (if constexpr), so leaving it out costs nothing.
 // Contact forces act at the contact point (the middle of the overlap), so each contact gives both
 // bodies a force and a torque (world frame, about their centres of mass); the contact-point
-// velocity uses the world angular velocities owx, owy, owz. The contact loop allocates nothing,
+// velocity uses the world angular velocities owx, owy, owz. The contact pass runs in blocks of
+// SIMD lanes (contact/contact_block.hpp; docs/design.md, "The contact pass"). It allocates nothing,
 // calls nothing virtually and looks nothing up by hash; history sits beside the pair list.
 // Time-step safety: initialize() refuses a step any policy does not tolerate (UnsafeTimeStep names
 // the term, its value and a safe step); during the run every new contact's impact speed is

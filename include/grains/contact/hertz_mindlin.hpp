@@ -37,6 +37,9 @@
 // (U_t = mu |F_n| [s - 2/5 dt_max (1 - (1 - s/dt_max)^{5/2})], s = |dt|). Damping work per step is
 // the trapezoid of the damping force over the step's normal displacement; the friction term is the
 // tangential work (trapezoid) minus the change of U_t, i.e. sliding plus what Eq. 7 does not store.
+// Evaluation: one branch-free kernel (both regimes computed, the regime selects), run by the
+// simulation over blocks of contacts in SIMD lanes (Prepared::force_lanes) and by force() on one
+// lane, so a single contact and a block get the same physics code.
 #include <Eigen/Core>
 #include <array>
 #include <bit>
