@@ -3,7 +3,7 @@
 // small enough to stay in the L1 cache, reused every step (no allocation per contact or step).
 //
 // A pass over contacts runs, per block: gather (body and sphere state by index, the history of
-// each contact into contiguous slots), geometry in SIMD lanes, the law in SIMD lanes
+// each contact into columns), geometry in SIMD lanes, the law in SIMD lanes
 // (ContactLaw's lane-wise kernel, or its force() contact by contact when it offers none), then a
 // scatter in the contacts' list order (history back, forces and torques onto the bodies, energy
 // sums), so the result does not depend on the block or lane width.
@@ -25,8 +25,8 @@ struct ContactBlock {
   static constexpr bool lane_kernel = LaneContactKernel<Kernel, History>;
   static constexpr std::size_t fields = lane_kernel ? sizeof(History) / sizeof(double) : 0;
 
-  // Gathered state. Sphere pairs: d = x_a - x_b, arms start as x_b - X_I and x_b - X_J and become
-  // the contact point's arms; `reach` is r_a + r_b, `radius_b` is r_b.
+  // Gathered state [m]. Sphere pairs: d = x_a - x_b, arms start as x_b - X_I and x_b - X_J and
+  // become the contact point's arms (then the torques [N m]); `reach` is r_a + r_b, `radius_b` r_b.
   alignas(64) double dx[capacity], dy[capacity], dz[capacity];
   alignas(64) double reach[capacity], radius_b[capacity];
   alignas(64) double wix[capacity], wiy[capacity], wiz[capacity];  ///< world omega of body I [rad/s]
