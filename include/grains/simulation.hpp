@@ -85,22 +85,18 @@ auto prepared_kernel(const C& c) {
   else return c;
 }
 
-/// Where two primary spheres touch: the unit normal from b to a, the overlap [m] and the contact
-/// point in the middle of the overlap [m]; d = x_a − x_b (|d|² = d2 < (r_a + r_b)²).
+/// Where two primary spheres touch (ContactView): the normal, the contact point and the overlap
+/// by the step's own formula (pair_geometry), from the sphere positions.
 struct ContactGeometry {
   Eigen::Vector3d normal;
   Eigen::Vector3d point;
   double overlap;
 };
-[[gnu::always_inline]] inline ContactGeometry sphere_pair_geometry(double dx, double dy, double dz,
-                                                                   double d2, double rs, double rb,
-                                                                   double xb, double yb, double zb) {
-  const double dist = std::sqrt(d2);
-  const Eigen::Vector3d n(dx / dist, dy / dist, dz / dist);
-  const double overlap = rs - dist;
-  const double to_contact = rb - 0.5 * overlap;
-  return {n, Eigen::Vector3d(xb + n.x() * to_contact, yb + n.y() * to_contact, zb + n.z() * to_contact),
-          overlap};
+inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t a, std::uint32_t b) {
+  const PairGeometry<double> g = pair_geometry<double>(s.x[a] - s.x[b], s.y[a] - s.y[b], s.z[a] - s.z[b],
+                                                       s.radius[a] + s.radius[b], s.radius[b]);
+  const Eigen::Vector3d n(g.nx, g.ny, g.nz);
+  return {n, s.position(b) + n * g.to_contact, g.overlap};
 }
 /// The contact point of a sphere (centre x, radius r) overlapping a plane with inward normal n.
 [[gnu::always_inline]] inline Eigen::Vector3d wall_contact_point(const Eigen::Vector3d& x,
@@ -488,10 +484,7 @@ class Simulation {
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       if (!c.active[p]) continue;
       const std::uint32_t a = pairs[p].i, b = pairs[p].j;
-      const double dx = S.x[a] - S.x[b], dy = S.y[a] - S.y[b], dz = S.z[a] - S.z[b];
-      const detail::ContactGeometry g = detail::sphere_pair_geometry(
-          dx, dy, dz, dx * dx + dy * dy + dz * dz, S.radius[a] + S.radius[b], S.radius[b], S.x[b],
-          S.y[b], S.z[b]);
+      const detail::ContactGeometry g = detail::sphere_pair_geometry(S, a, b);
       visit(ContactView{S.owner[a], S.owner[b], a, b, g.normal, g.point, g.overlap, c.force[p]});
     }
     if constexpr (has_boundary) {

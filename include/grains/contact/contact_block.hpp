@@ -18,6 +18,23 @@
 
 namespace grains::detail {
 
+/// Where two primary spheres touch, for d = x_a - x_b (|d| < r_a + r_b = reach): the unit normal
+/// from b to a, the overlap [m] and the distance from b's centre along the normal to the contact
+/// point in the middle of the overlap [m]. One formula for the step's lanes (V = simd::Double)
+/// and for single contacts (V = double).
+template <class V>
+struct PairGeometry {
+  V nx, ny, nz, overlap, to_contact;
+};
+template <class V>
+[[gnu::always_inline]] inline PairGeometry<V> pair_geometry(const V& dx, const V& dy, const V& dz,
+                                                            const V& reach, const V& radius_b) {
+  const V dist = simd::sqrt(dx * dx + dy * dy + dz * dz);
+  const V inv = 1.0 / dist;
+  const V ov = reach - dist;
+  return {dx * inv, dy * inv, dz * inv, ov, V(radius_b - 0.5 * ov)};
+}
+
 template <class Kernel, class History>
 struct ContactBlock {
   static constexpr std::size_t capacity = 64;  ///< contacts per block (a multiple of any lane width)
@@ -76,12 +93,9 @@ struct ContactBlock {
   template <class V>
   [[gnu::always_inline]] inline void sphere_geometry(std::size_t k) {
     using simd::load, simd::store;
-    const V ex = load<V>(dx + k), ey = load<V>(dy + k), ez = load<V>(dz + k);
-    const V dist = simd::sqrt(ex * ex + ey * ey + ez * ez);
-    const V inv = 1.0 / dist;
-    const V n_x = ex * inv, n_y = ey * inv, n_z = ez * inv;
-    const V ov = load<V>(reach + k) - dist;
-    const V t = load<V>(radius_b + k) - 0.5 * ov;
+    const PairGeometry<V> g = pair_geometry<V>(load<V>(dx + k), load<V>(dy + k), load<V>(dz + k),
+                                               load<V>(reach + k), load<V>(radius_b + k));
+    const V n_x = g.nx, n_y = g.ny, n_z = g.nz, ov = g.overlap, t = g.to_contact;
     const V ax = load<V>(rix + k) + n_x * t, ay = load<V>(riy + k) + n_y * t, az = load<V>(riz + k) + n_z * t;
     const V bx = load<V>(rjx + k) + n_x * t, by = load<V>(rjy + k) + n_y * t, bz = load<V>(rjz + k) + n_z * t;
     const V ix = load<V>(wix + k), iy = load<V>(wiy + k), iz = load<V>(wiz + k);

@@ -74,19 +74,6 @@ template <class V>
 #endif
     *p = v;
 }
-/// V whose lane i is f(i): a gather from any layout (an array of structs, an index list).
-template <class V, class F>
-[[gnu::always_inline]] inline V gather(F&& f) {
-  if constexpr (std::is_same_v<V, double>) return f(std::size_t{0});
-  else return V([&](auto i) { return f(std::size_t(i)); });
-}
-/// Calls f(i, lane i of v) for every lane: a scatter to any layout.
-template <class V, class F>
-[[gnu::always_inline]] inline void scatter(const V& v, F&& f) {
-  if constexpr (std::is_same_v<V, double>) f(std::size_t{0}, v);
-  else
-    for (std::size_t i = 0; i < V::size(); ++i) f(i, double(v[i]));
-}
 /// f.template operator()<V>(k) for k = 0 ... n-1: whole SIMD registers first (V = Double, k a
 /// multiple of its width), then the rest one lane at a time (V = double).
 template <class F>
