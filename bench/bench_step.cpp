@@ -102,10 +102,12 @@ Layout layout(std::size_t n, double pitch, int layers = 0) {
 constexpr double strong_g = 2e5;  // [m/s^2] packs the bed in ~3e4 steps
 
 template <class Sim, class... P>
-std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t warm, P... extra) {
+std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t warm,
+                          grains::BodyOrder order, P... extra) {
   auto sim = std::make_unique<Sim>(law, extra..., grains::LinkedCells{},
                                    grains::BoxWalls{.lower = {0, 0, 0}, .upper = L.box},
                                    grains::Gravity{{0, 0, -g}});
+  sim->set_body_order(order);
   for (std::size_t i = 0; i < L.x.size(); ++i) sim->add_particle(PaperTriplet{}, L.x[i], L.q[i], L.v[i]);
   sim->accept_initial_overlaps(overlaps);
   sim->set_expected_impact_speed(2.0);
@@ -164,7 +166,7 @@ const Layout& packed(std::size_t n) {
     if (!load_bed(L)) {
       L = layout(n, 0.6e-6, 8);
       for (auto& v : L.v) v.setZero();
-      auto sim = make<Plain>(L, strong_g, false, 30000);
+      auto sim = make<Plain>(L, strong_g, false, 30000, grains::BodyOrder::as_added);
       for (std::size_t i = 0; i < L.x.size(); ++i) {
         L.x[i] = sim->bodies().position(i);
         L.q[i] = sim->bodies().orientation(i);
@@ -221,24 +223,56 @@ std::size_t warm_steps(std::size_t n, std::size_t steps) { return std::max<std::
 
 void BM_StepDilute(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000));
+  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000), grains::BodyOrder::space_filling);
+  run_steps(state, *sim);
+}
+/// The dilute cloud stored in lattice order (rows, then layers), as added.
+void BM_StepDiluteAsAdded(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000), grains::BodyOrder::as_added);
   run_steps(state, *sim);
 }
 void BM_StepPacked(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const Layout& L = packed(n);
   const double heap = heap_bytes();
-  auto sim = make<Plain>(L, strong_g, true, warm_steps(n, 200));
+  auto sim = make<Plain>(L, strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling);
   run_steps(state, *sim, heap);
+}
+/// The packed bed with its triplets added in a random order (as random insertion gives them), to
+/// show what the body order costs and what the library's reordering recovers: second argument 0
+/// stores them as added, 1 along the space-filling curve (the default).
+const Layout& shuffled(std::size_t n) {
+  static std::map<std::size_t, Layout> cache;
+  if (auto it = cache.find(n); it != cache.end()) return it->second;
+  const Layout& L = packed(n);
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), std::mt19937(7));
+  Layout S;
+  S.box = L.box;
+  for (const std::size_t i : order) {
+    S.x.push_back(L.x[i]);
+    S.q.push_back(L.q[i]);
+    S.v.push_back(L.v[i]);
+  }
+  return cache.emplace(n, std::move(S)).first->second;
+}
+void BM_StepPackedShuffled(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto order = state.range(1) ? grains::BodyOrder::space_filling : grains::BodyOrder::as_added;
+  auto sim = make<Plain>(shuffled(n), strong_g, true, warm_steps(n, 200), order);
+  run_steps(state, *sim);
 }
 void BM_StepPackedLongRange(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto sim = make<Cohesive>(packed(n), strong_g, true, warm_steps(n, 200),
+  auto sim = make<Cohesive>(packed(n), strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling,
                             grains::CoarseLennardJones{.epsilon = lj_epsilon_zeta10(), .effective_radius = r_eff});
   run_steps(state, *sim);
 }
 void BM_NeighborRebuild(benchmark::State& state) {
-  auto sim = make<Plain>(packed(static_cast<std::size_t>(state.range(0))), strong_g, true, 0);
+  auto sim = make<Plain>(packed(static_cast<std::size_t>(state.range(0))), strong_g, true, 0,
+                         grains::BodyOrder::space_filling);
   grains::LinkedCells cells;
   for (auto _ : state) {
     cells.rebuild(sim->spheres(), 0.0);
@@ -253,6 +287,8 @@ void BM_NeighborRebuild(benchmark::State& state) {
 
 BENCHMARK(BM_StepDilute)->Arg(3000)->Arg(30000)->Arg(300000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepDiluteAsAdded)->Arg(30000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepPackedShuffled)->ArgsProduct({{3000, 30000, 300000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NeighborRebuild)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

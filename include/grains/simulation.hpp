@@ -47,6 +47,7 @@
 #include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <grains/state/body_order.hpp>
 
 namespace grains {
 
@@ -330,7 +331,21 @@ class Simulation {
     min_mass_ = std::min(min_mass_, shape.mass());
     max_reach_ = std::max(max_reach_, reach);
     place_spheres(b, b + 1);  // this body only: adding N particles costs O(N)
+    if (!order_.empty()) {  // after an initialize() that threw: the new body keeps its place
+      order_.push_back(static_cast<std::uint32_t>(b));
+      rank_.push_back(static_cast<std::uint32_t>(b));
+    }
+    ++stamp_;
     return b;
+  }
+
+  /// How bodies are stored in memory (default: along a space-filling curve, sorted at
+  /// initialize()). Indices the API hands out and takes are always the add_particle() indices.
+  void set_body_order(BodyOrder order) {
+    if (initialized_)
+      throw std::logic_error("grains::Simulation::set_body_order: the order is chosen at initialize(); "
+                             "call set_body_order before it");
+    body_order_ = order;
   }
 
   /// Sets the time step [s]; checked against every policy's limit at initialize().
@@ -374,6 +389,7 @@ class Simulation {
       throw std::logic_error("grains::Simulation::initialize: call set_time_step(dt) first");
     if constexpr (has_contact_law) contact_.checked_speed = expected_impact_speed();
     check_time_step();
+    if (body_order_ == BodyOrder::space_filling && order_.empty()) sort_bodies();
     place_spheres();
     if constexpr (has_contact_law) {
       if constexpr (has_boundary) init_walls();
@@ -417,6 +433,7 @@ class Simulation {
       rotation().initialize(rotation_batch(), dt_);
     }
     initialized_ = true;
+    ++stamp_;
   }
 
   /// Advances the scene by one time step.
@@ -445,6 +462,7 @@ class Simulation {
     }
     time_ += dt_;
     ++step_count_;
+    ++stamp_;
     if (step_count_ % check_interval == 0) run_checks();
   }
 
@@ -456,8 +474,20 @@ class Simulation {
   double time_step() const noexcept { return dt_; }       ///< [s]
   std::size_t step_count() const noexcept { return step_count_; }
   std::size_t body_count() const noexcept { return bodies_.size(); }
-  const BodyArrays& bodies() const noexcept { return bodies_; }
-  const SphereArrays& spheres() const noexcept { return spheres_; }
+  /// The bodies, indexed as add_particle() numbered them. With BodyOrder::space_filling this is a
+  /// copy in that order, refreshed at the first call after each step (O(N)); keep the reference
+  /// for the loop, not the call per element.
+  const BodyArrays& bodies() const {
+    if (order_.empty()) return bodies_;
+    refresh_user_view();
+    return user_bodies_;
+  }
+  /// The primary spheres, body b's at b * spheres_per_body ... (add_particle() numbering).
+  const SphereArrays& spheres() const {
+    if (order_.empty()) return spheres_;
+    refresh_user_view();
+    return user_spheres_;
+  }
   const RotationReport& last_rotation_report() const noexcept { return last_rotation_report_; }
   /// Sphere-sphere contacts at the last force evaluation.
   std::size_t contact_count() const noexcept {
@@ -485,7 +515,8 @@ class Simulation {
       if (!c.active[p]) continue;
       const std::uint32_t a = pairs[p].i, b = pairs[p].j;
       const detail::ContactGeometry g = detail::sphere_pair_geometry(S, a, b);
-      visit(ContactView{S.owner[a], S.owner[b], a, b, g.normal, g.point, g.overlap, c.force[p]});
+      visit(ContactView{user_body(S.owner[a]), user_body(S.owner[b]), user_sphere(a), user_sphere(b),
+                        g.normal, g.point, g.overlap, c.force[p]});
     }
     if constexpr (has_boundary) {
       for (std::size_t k = 0; k < c.planes.size(); ++k)
@@ -494,7 +525,8 @@ class Simulation {
           const std::uint32_t s = c.wall_candidates[m];
           const Plane& pl = c.planes[k];
           const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
-          visit(ContactView{S.owner[s], ContactView::no_body, s, static_cast<std::uint32_t>(k), pl.normal,
+          visit(ContactView{user_body(S.owner[s]), ContactView::no_body, user_sphere(s),
+                            static_cast<std::uint32_t>(k), pl.normal,
                             detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap),
                             overlap, c.wall_force[m]});
         }
@@ -504,7 +536,11 @@ class Simulation {
   /// The long-range force on body i at the last force evaluation [N] (world frame).
   Eigen::Vector3d long_range_force(std::size_t i) const requires has_long_range {
     require_initialized("long_range_force");
-    return {lr_.fx[i], lr_.fy[i], lr_.fz[i]};
+    if (i >= bodies_.size())
+      throw std::out_of_range("grains::Simulation::long_range_force: body " + std::to_string(i) +
+                              " does not exist (" + std::to_string(bodies_.size()) + " bodies)");
+    const std::size_t b = order_.empty() ? i : rank_[i];
+    return {lr_.fx[b], lr_.fy[b], lr_.fz[b]};
   }
 
   /// Energies now. With contacts or a long-range potential the stored energies come from the last
@@ -690,6 +726,31 @@ class Simulation {
                          b.tz.data(), b.ix.data(), b.iy.data(), b.iz.data()};
   }
 
+  /// Stores the bodies along the space-filling curve (before anything per body or per contact
+  /// exists beside them); order_[k] is the add_particle() index of stored body k, rank_ its inverse.
+  void sort_bodies() {
+    order_ = space_filling_order(bodies_);
+    bool identity = true;
+    for (std::size_t k = 0; k < order_.size(); ++k) identity = identity && order_[k] == k;
+    if (identity) {
+      order_.clear();
+      return;
+    }
+    reorder_bodies(bodies_, spheres_, order_, spheres_per_body);
+    rank_.resize(order_.size());
+    for (std::size_t k = 0; k < order_.size(); ++k) rank_[order_[k]] = static_cast<std::uint32_t>(k);
+  }
+  std::uint32_t user_body(std::uint32_t b) const { return order_.empty() ? b : order_[b]; }
+  std::uint32_t user_sphere(std::uint32_t s) const {
+    constexpr auto N = static_cast<std::uint32_t>(spheres_per_body);
+    return order_.empty() ? s : order_[s / N] * N + s % N;
+  }
+  void refresh_user_view() const {
+    if (user_view_stamp_ == stamp_) return;
+    user_order(bodies_, spheres_, order_, spheres_per_body, user_bodies_, user_spheres_);
+    user_view_stamp_ = stamp_;
+  }
+
   void kick(double h) {
     const std::size_t n = bodies_.size();
     const double* im = bodies_.inv_mass.data();
@@ -828,9 +889,9 @@ class Simulation {
       if (d < r) {
         std::ostringstream os;
         os.precision(6);
-        os << "grains::Simulation::initialize: particles " << spheres_.owner[p.i] << " and "
-           << spheres_.owner[p.j] << " overlap at the start (primary spheres " << p.i << " and "
-           << p.j << ": centre distance " << d << " m < sum of radii " << r
+        os << "grains::Simulation::initialize: particles " << user_body(spheres_.owner[p.i]) << " and "
+           << user_body(spheres_.owner[p.j]) << " overlap at the start (primary spheres "
+           << user_sphere(p.i) << " and " << user_sphere(p.j) << ": centre distance " << d << " m < sum of radii " << r
            << " m); place particles without overlap";
         throw std::invalid_argument(os.str());
       }
@@ -1027,8 +1088,8 @@ class Simulation {
         if (d < (accept_overlaps_ ? 0.0 : spheres_.radius[s])) {
           std::ostringstream os;
           os.precision(6);
-          os << "grains::Simulation::initialize: particle " << spheres_.owner[s] << " (primary sphere "
-             << s << ") " << (d < 0.0 ? "lies outside" : "overlaps") << " wall " << k
+          os << "grains::Simulation::initialize: particle " << user_body(spheres_.owner[s])
+             << " (primary sphere " << user_sphere(s) << ") " << (d < 0.0 ? "lies outside" : "overlaps") << " wall " << k
              << " at the start (distance " << d << " m from the plane, radius " << spheres_.radius[s]
              << " m); place every sphere inside the walls without overlap";
           throw std::invalid_argument(os.str());
@@ -1289,6 +1350,13 @@ class Simulation {
   [[no_unique_address]] long_range_state_type lr_;
   RotationReport last_rotation_report_;
   std::optional<double> expected_speed_;
+  BodyOrder body_order_ = BodyOrder::space_filling;
+  std::vector<std::uint32_t> order_;  ///< add_particle() index of stored body k; empty: the same
+  std::vector<std::uint32_t> rank_;   ///< stored place of body i (the inverse of order_)
+  std::uint64_t stamp_ = 0;           ///< changes whenever the state does
+  mutable std::uint64_t user_view_stamp_ = ~std::uint64_t{0};
+  mutable BodyArrays user_bodies_;    ///< bodies() in add_particle() order, when order_ is not empty
+  mutable SphereArrays user_spheres_;
   double min_radius_ = std::numeric_limits<double>::infinity();
   double max_radius_ = 0.0;
   double min_mass_ = std::numeric_limits<double>::infinity();

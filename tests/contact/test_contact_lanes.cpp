@@ -2,6 +2,7 @@
 // lane path against its contact-by-contact path for a law without a lane kernel.
 #include "grains_test.hpp"
 #include "step/particles.hpp"
+#include "step/pile.hpp"
 
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
@@ -38,18 +39,6 @@ struct ContactByContact {
 static_assert(ContactLaw<ContactByContact>);
 static_assert(!LaneContactKernel<ContactByContact::Kernel, ContactByContact::History>);
 static_assert(LaneContactKernel<HertzMindlin::Prepared, HertzMindlin::History>);
-
-/// A paper triplet at x with orientation q lies within its 0.75 um lattice cell (so none overlaps
-/// another or a wall at the start).
-bool fits(const Eigen::Quaterniond& q, const Eigen::Vector3d& x, const Eigen::Vector3d& box) {
-  for (const auto& s : test::PaperTriplet{}.body_spheres()) {
-    const Eigen::Vector3d c = q * s.center;
-    if ((c.array().abs() + s.radius).maxCoeff() >= 0.375e-6) return false;
-    const Eigen::Vector3d w = x + c;
-    if ((w.array() - s.radius).minCoeff() <= 0.0 || (box - w).minCoeff() <= s.radius) return false;
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -136,21 +125,8 @@ TEST_CASE("a bed through the lane kernel follows the contact-by-contact path",
   // force() (the simulation then calls it per contact).
   using test::PaperTriplet;
   const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
-  const Eigen::Vector3d box(2.25e-6, 2.25e-6, 4e-6);
-  auto place = [&](auto& sim) {
-    std::mt19937 rng(3);
-    std::normal_distribution<double> g;
-    for (int i = 0; i < 36; ++i) {
-      const Eigen::Vector3d x(0.375e-6 + 0.75e-6 * (i % 3), 0.375e-6 + 0.75e-6 * ((i / 3) % 3), 0.4e-6 + 0.75e-6 * (i / 9));
-      Eigen::Quaterniond q;
-      do {  // an orientation that fits the lattice cell
-        q = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
-      } while (!fits(q, x, box));
-      sim.add_particle(PaperTriplet{}, x, q, Eigen::Vector3d(g(rng), g(rng), g(rng) - 1.0));
-    }
-    sim.set_expected_impact_speed(6.0);
-    sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
-  };
+  const Eigen::Vector3d box = test::pile_box(36);
+  auto place = [](auto& sim) { test::place_pile(sim, 36); };
   Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity> a{
       law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = box}, Gravity{{0, 0, -2e5}}};
   Simulation<PaperTriplet, ContactByContact, LinkedCells, BoxWalls, Gravity> b{

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <array>
 #include <cstdint>
 
 #include <grains/core/aligned_vector.hpp>
@@ -27,11 +28,24 @@ struct BodyArrays {
 
   std::size_t size() const noexcept { return x.size(); }
 
+  /// Every per-body array (for passes that treat them alike: resize, reorder, save).
+  std::array<AlignedVector<double>*, 27> arrays() {
+    return {&x, &y, &z, &vx, &vy, &vz, &q0, &q1, &q2, &q3, &wx, &wy, &wz, &owx, &owy, &owz,
+            &fx, &fy, &fz, &tx, &ty, &tz, &mass, &inv_mass, &ix, &iy, &iz};
+  }
+  std::array<const AlignedVector<double>*, 27> arrays() const {
+    auto a = const_cast<BodyArrays*>(this)->arrays();
+    std::array<const AlignedVector<double>*, 27> c;
+    for (std::size_t k = 0; k < a.size(); ++k) c[k] = a[k];
+    return c;
+  }
+  template <class F>
+  void for_each_array(F&& f) {
+    for (auto* a : arrays()) f(*a);
+  }
+
   void resize(std::size_t n) {
-    for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &q1, &q2, &q3, &wx, &wy, &wz, &owx, &owy, &owz, &fx,
-                    &fy, &fz, &tx, &ty, &tz, &mass, &inv_mass, &ix, &iy, &iz})
-      a->resize(n, 0.0);
-    q0.resize(n, 1.0);
+    for (auto* a : arrays()) a->resize(n, a == &q0 ? 1.0 : 0.0);
   }
 
   Eigen::Vector3d position(std::size_t i) const { return {x[i], y[i], z[i]}; }
@@ -68,8 +82,15 @@ struct SphereArrays {
   AlignedVector<std::uint32_t> owner;  ///< index of the owning body
 
   std::size_t size() const noexcept { return x.size(); }
+  /// Every per-sphere array of doubles (all but owner).
+  std::array<AlignedVector<double>*, 7> double_arrays() { return {&x, &y, &z, &bx, &by, &bz, &radius}; }
+  std::array<const AlignedVector<double>*, 7> double_arrays() const { return {&x, &y, &z, &bx, &by, &bz, &radius}; }
+  template <class F>
+  void for_each_double_array(F&& f) {
+    for (auto* a : double_arrays()) f(*a);
+  }
   void resize(std::size_t n) {
-    for (auto* a : {&x, &y, &z, &bx, &by, &bz, &radius}) a->resize(n, 0.0);
+    for (auto* a : double_arrays()) a->resize(n, 0.0);
     owner.resize(n, 0);
   }
   Eigen::Vector3d position(std::size_t s) const { return {x[s], y[s], z[s]}; }

@@ -1,0 +1,65 @@
+#pragma once
+// A pile scene for the step tests: paper triplets on a close lattice of 0.75 um cells (3 x 3 per
+// layer) with random orientations and velocities, so that they collide at once and pile up on the
+// floor under a strong gravity.
+#include "step/particles.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <vector>
+
+namespace grains::test {
+
+/// A paper triplet at x with orientation q lies within its 0.75 um lattice cell (so none overlaps
+/// another or a wall at the start).
+inline bool fits_cell(const Eigen::Quaterniond& q, const Eigen::Vector3d& x, const Eigen::Vector3d& box) {
+  for (const auto& s : PaperTriplet{}.body_spheres()) {
+    const Eigen::Vector3d c = q * s.center;
+    if ((c.array().abs() + s.radius).maxCoeff() >= 0.375e-6) return false;
+    const Eigen::Vector3d w = x + c;
+    if ((w.array() - s.radius).minCoeff() <= 0.0 || (box - w).minCoeff() <= s.radius) return false;
+  }
+  return true;
+}
+
+/// The box of a pile of `count` triplets (3 x 3 per layer, room above for count / 9 layers).
+inline Eigen::Vector3d pile_box(int count) { return {2.25e-6, 2.25e-6, 1.0e-6 + 0.75e-6 * ((count + 8) / 9)}; }
+
+/// Adds `count` triplets to sim (lattice cell k gets a random orientation that fits it and a
+/// velocity of about 1 m/s plus 1 m/s downwards), in the order `order` names the cells (cells in
+/// lattice order when empty), and sets the expected impact speed and half the safe step.
+template <class Sim>
+void place_pile(Sim& sim, int count, std::vector<int> order = {}) {
+  const Eigen::Vector3d box = pile_box(count);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  std::vector<Eigen::Vector3d> x(count), v(count);
+  std::vector<Eigen::Quaterniond> q(count);
+  for (int i = 0; i < count; ++i) {
+    x[i] = Eigen::Vector3d(0.375e-6 + 0.75e-6 * (i % 3), 0.375e-6 + 0.75e-6 * ((i / 3) % 3), 0.4e-6 + 0.75e-6 * (i / 9));
+    do {  // an orientation that fits the lattice cell
+      q[i] = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
+    } while (!fits_cell(q[i], x[i], box));
+    v[i] = Eigen::Vector3d(g(rng), g(rng), g(rng) - 1.0);
+  }
+  if (order.empty()) {
+    order.resize(count);
+    std::iota(order.begin(), order.end(), 0);
+  }
+  for (const int i : order) sim.add_particle(PaperTriplet{}, x[i], q[i], v[i]);
+  sim.set_expected_impact_speed(6.0);
+  sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+}
+
+/// A random order of n cells (fixed seed).
+inline std::vector<int> shuffled_cells(int n, unsigned seed = 11) {
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
+  return order;
+}
+
+}  // namespace grains::test
