@@ -10,6 +10,7 @@ option(GRAINS_BUILD_BENCHMARKS "Build the grains benchmarks (needs Google Benchm
 option(GRAINS_WERROR "Treat warnings as errors in grains' own targets" OFF)
 option(GRAINS_NATIVE "Compile grains' own executables with -march=native" ON)
 option(GRAINS_SANITIZE "Build grains' own executables with AddressSanitizer + UBSan" OFF)
+option(GRAINS_OPENMP "Run each Simulation's passes on OpenMP threads when the compiler has OpenMP" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -20,6 +21,16 @@ target_include_directories(grains INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(grains INTERFACE Eigen3::Eigen)
+# OpenMP is optional: without it (or with GRAINS_OPENMP=OFF) every Simulation runs serially
+# through the same code, with the same results (include/grains/core/parallel.hpp).
+set(GRAINS_USES_OPENMP 0)
+if(GRAINS_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(grains INTERFACE OpenMP::OpenMP_CXX)
+    set(GRAINS_USES_OPENMP 1)
+  endif()
+endif()
 
 # Flags for grains' own executables (tests, examples, benchmarks); never propagated to users.
 add_library(grains_project_options INTERFACE)

@@ -35,6 +35,9 @@ function(grains_add_test name)
     target_precompile_headers(${name} REUSE_FROM grains_test_pch)
   endif()
   add_test(NAME ${name} COMMAND ${name})
+  # Tests run side by side (ctest -j): each runs its simulations on one thread unless it asks
+  # for more (test_threads does).
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
 endfunction()
 
 # Each area of the library keeps its tests in its own folder.
@@ -110,3 +113,15 @@ add_test(NAME consumer_add_subdirectory
                                  -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
                  --test-command grains_consumer)
 set_tests_properties(consumer_add_subdirectory PROPERTIES LABELS build)
+# A consumer whose build has no OpenMP (GRAINS_OPENMP=OFF: the same as a compiler without it):
+# the library still builds and runs, serially, and refuses more than one thread.
+add_test(NAME consumer_no_openmp
+         COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer/add_subdirectory
+                 ${CMAKE_CURRENT_BINARY_DIR}/consumer-no-openmp
+                 --build-generator ${CMAKE_GENERATOR}
+                 --build-options -DGRAINS_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DGRAINS_OPENMP=OFF
+                                 -DGRAINS_BUILD_TESTS=OFF -DGRAINS_BUILD_EXAMPLES=OFF
+                                 -DGRAINS_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 --test-command grains_consumer no-openmp)
+set_tests_properties(consumer_no_openmp PROPERTIES LABELS build)

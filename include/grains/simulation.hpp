@@ -40,6 +40,7 @@
 
 #include <grains/concepts.hpp>
 #include <grains/contact/contact_block.hpp>
+#include <grains/core/parallel.hpp>
 #include <grains/core/policy_pack.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/core/vectorize.hpp>
@@ -111,12 +112,55 @@ struct BodyIndexPair {
   std::uint32_t j;
 };
 
+/// What each evaluated contact leaves for the bodies' gather, per touching contact: the force on
+/// body I [N] and the torques on I and J about their centres [N m], world frame.
+struct ContactOutputs {
+  AlignedVector<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
+  void reserve(std::size_t n) {
+    if (fx.size() >= n) return;
+    for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz, &tjx, &tjy, &tjz}) a->resize(n);
+  }
+};
+/// What a block of contacts sums: energies [J] and the fastest first impact [m/s].
+struct BlockSums {
+  double elastic = 0.0, damping = 0.0, friction = 0.0, fastest_new = 0.0;
+};
+
+/// first[b] .. first[b + 1]: as many entries as owner(k) == b has, counted (first[0] = 0).
+template <class Owner>
+void count_owners(std::size_t entries, std::size_t owners, Owner owner, std::vector<std::uint32_t>& first) {
+  first.assign(owners + 1, 0);
+  for (std::size_t k = 0; k < entries; ++k) ++first[owner(k) + 1];
+  for (std::size_t b = 0; b < owners; ++b) first[b + 1] += first[b];
+}
+/// first[b] .. first[b + 1]: the entries of the list owned by b, where owner(k) ascends with k.
+template <class Owner>
+void runs_of(std::size_t entries, std::size_t owners, Owner owner, std::vector<std::uint32_t>& first) {
+  for (std::size_t k = 1; k < entries; ++k)
+    if (owner(k) < owner(k - 1))
+      throw std::logic_error("grains::Simulation: a pair list is not sorted by its first index; each "
+                             "body's pairs must form one run");
+  count_owners(entries, owners, owner, first);
+}
+/// The entries of a list grouped by owner(k) (counting sort, so ascending within each group):
+/// group b is index[first[b] .. first[b + 1]).
+template <class Owner>
+void group_by(std::size_t entries, std::size_t owners, Owner owner, std::vector<std::uint32_t>& first,
+              std::vector<std::uint32_t>& index, std::vector<std::uint32_t>& fill) {
+  count_owners(entries, owners, owner, first);
+  fill.assign(first.begin(), first.end() - 1);
+  index.resize(entries);
+  for (std::size_t k = 0; k < entries; ++k) index[fill[owner(k)]++] = static_cast<std::uint32_t>(k);
+}
+
 /// What a scene with a contact law stores: the law's prepared kernel, the history beside the pair
 /// list, the merge buffers (capacity kept, so steady-state rebuilds allocate nothing), wall state.
 template <class Law, bool Walls>
 struct ContactState {
   using History = typename Law::History;
   using Kernel = decltype(prepared_kernel(std::declval<const Law&>()));
+  using Block = ContactBlock<Kernel, History>;
+  static constexpr std::size_t touch_chunk = 4096;  ///< listed pairs per piece of the touch test
   Kernel kernel{};
   std::vector<SpherePair> own_pairs;  ///< all pairs, when the scene has no neighbour search
   std::vector<SpherePair> keys;       ///< the pair list the history belongs to
@@ -128,8 +172,14 @@ struct ContactState {
   AlignedVector<double> meff;          ///< m* = m_I m_J / (m_I + m_J) [kg]
   std::vector<BodyIndexPair> bodies_of;  ///< owners (I, J) of each listed pair
   std::vector<std::uint32_t> touching; ///< list (or candidate) indices of this step's contacts
-  std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
-  std::vector<ContactBlock<Kernel, History>> block = std::vector<ContactBlock<Kernel, History>>(1);
+  std::vector<std::uint8_t> was_active;  ///< [pair] whether it touched at the last evaluation
+  std::vector<std::uint32_t> slot_of;    ///< [pair] its place in touching, where active
+  std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
+  std::vector<std::uint32_t> i_first;    ///< [body + 1] pairs whose sphere i it owns: a run of the list
+  std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
+  std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
+  std::vector<BlockSums> block_sums;
+  ContactOutputs out;
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   std::vector<Plane> planes;
@@ -141,6 +191,8 @@ struct ContactState {
   std::vector<History> wall_history;        ///< [candidate]
   std::vector<std::uint8_t> wall_active;    ///< [candidate]
   std::vector<Eigen::Vector3d> wall_force;  ///< [candidate], where active [N]
+  std::vector<std::uint32_t> wall_touching;  ///< candidates of one plane that touch it now
+  std::vector<std::uint8_t> wall_was;        ///< whether each of them touched at the last evaluation
   std::vector<std::uint64_t> saved_wall_keys;  ///< plane * spheres + sphere of live wall contacts
   std::vector<History> saved_wall_history;
   double elastic = 0.0;          ///< stored now [J]
@@ -174,7 +226,11 @@ concept keeps_body_list = requires(N& n, const N& cn, const BodyArrays& b, doubl
 /// has none, the long-range force of the last evaluation per body for the jump bookkeeping).
 struct LongRangeState {
   std::vector<BodyIndexPair> own_pairs;
-  AlignedVector<double> fx, fy, fz;
+  AlignedVector<double> fx, fy, fz;  ///< on each body at the last evaluation [N]
+  AlignedVector<double> gx, gy, gz;  ///< on body i of each listed pair [N]
+  std::vector<double> block_energy;  ///< [J] per block of pairs
+  std::vector<std::uint32_t> i_first, j_first, j_pairs, j_fill;  ///< the pairs of each body
+  bool groups_stale = true;          ///< the pair list changed since i_first ... were built
   double energy = 0.0;  ///< V now [J]
   double work = 0.0;    ///< work of the long-range forces on the bodies so far [J]
   double energy0 = 0.0; ///< V at t0 [J]
@@ -348,6 +404,14 @@ class Simulation {
     body_order_ = order;
   }
 
+  /// Threads the simulation's passes run on. 0 (the default) is OpenMP's default team size, which
+  /// honours OMP_NUM_THREADS (else all cores); 1 runs serially. The trajectory, the energies and
+  /// every reported number are the same to the bit for any count (docs/design.md, "Threads").
+  /// More than one thread in a program compiled without OpenMP is refused.
+  void set_threads(int threads) { threads_ = parallel::resolve_threads(threads, "grains::Simulation::set_threads"); }
+  /// The thread count in use.
+  int threads() const noexcept { return threads_; }
+
   /// Sets the time step [s]; checked against every policy's limit at initialize().
   void set_time_step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt))
@@ -441,7 +505,7 @@ class Simulation {
     if (!initialized_) initialize();
     kick(0.5 * dt_);
     if constexpr (has_rotation_integrator) {
-      rotation().pre_force(rotation_batch(), dt_);
+      rotation_pre_force();
     } else {
       rot::isotropic_kick_drift(bodies_, 0.5 * dt_, dt_);
     }
@@ -452,7 +516,7 @@ class Simulation {
     if constexpr (has_long_range) long_range_work_half();
     kick(0.5 * dt_);
     if constexpr (has_rotation_integrator) {
-      last_rotation_report_ = rotation().post_force(rotation_batch(), dt_);
+      last_rotation_report_ = rotation_post_force();
       update_world_omega();
     } else if constexpr (has_contact_law) {
       // Torques changed the world omega; keep the body-frame copy in step.
@@ -719,6 +783,43 @@ class Simulation {
     }
   }
 
+  /// The rotation scheme's pre_force on slices of rotation_slice bodies, on all threads.
+  void rotation_pre_force() {
+    const std::size_t slices = (bodies_.size() + rotation_slice - 1) / rotation_slice;
+    parallel::for_each_index(threads_, slices, [&](std::size_t k, int) {
+      rotation().pre_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
+    });
+  }
+  /// Its post_force likewise; the slices' reports combined in slice order.
+  RotationReport rotation_post_force() {
+    const std::size_t n = bodies_.size(), slices = (n + rotation_slice - 1) / rotation_slice;
+    rotation_reports_.resize(slices);
+    parallel::for_each_index(threads_, slices, [&](std::size_t k, int) {
+      rotation_reports_[k] = rotation().post_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
+    });
+    RotationReport r;
+    double iterations = 0.0;
+    for (std::size_t k = 0; k < slices; ++k) {
+      const RotationReport& s = rotation_reports_[k];
+      iterations += s.mean_iterations * static_cast<double>(std::min(rotation_slice, n - k * rotation_slice));
+      r.max_iterations = std::max(r.max_iterations, s.max_iterations);
+      r.not_converged += s.not_converged;
+    }
+    r.mean_iterations = n ? iterations / static_cast<double>(n) : 0.0;
+    return r;
+  }
+  /// Bodies [first, first + count) (clipped to the scene) as a rotation batch.
+  RotationBatch rotation_batch(std::size_t first, std::size_t count) const {
+    RotationBatch b = rotation_batch();
+    const std::size_t k = std::min(first, b.size);
+    count = std::min(count, b.size - k);
+    for (double** p : {&b.q0, &b.q1, &b.q2, &b.q3, &b.wx, &b.wy, &b.wz}) *p += k;
+    for (const double** p : {&b.tx, &b.ty, &b.tz, &b.ix, &b.iy, &b.iz}) *p += k;
+    b.size = count;
+    b.first = k;
+    return b;
+  }
+
   RotationBatch rotation_batch() const {
     auto& b = const_cast<BodyArrays&>(bodies_);
     return RotationBatch{b.size(), b.q0.data(), b.q1.data(), b.q2.data(), b.q3.data(),
@@ -752,38 +853,43 @@ class Simulation {
   }
 
   void kick(double h) {
-    const std::size_t n = bodies_.size();
     const double* im = bodies_.inv_mass.data();
     const double *fx = bodies_.fx.data(), *fy = bodies_.fy.data(), *fz = bodies_.fz.data();
     double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      vx[i] += h * im[i] * fx[i];
-      vy[i] += h * im[i] * fy[i];
-      vz[i] += h * im[i] * fz[i];
-    }
+    parallel::for_ranges(threads_, bodies_.size(), 8, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t i = b; i < e; ++i) {
+        vx[i] += h * im[i] * fx[i];
+        vy[i] += h * im[i] * fy[i];
+        vz[i] += h * im[i] * fz[i];
+      }
+    });
     // Isotropic bodies (I omega' = tau in the world frame, no gyroscopic term, no iteration) are
     // kicked in the same pass as their turn (first half) or their body-frame update (second).
   }
 
   void drift(double h) {
-    const std::size_t n = bodies_.size();
     double *x = bodies_.x.data(), *y = bodies_.y.data(), *z = bodies_.z.data();
     const double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      x[i] += h * vx[i];
-      y[i] += h * vy[i];
-      z[i] += h * vz[i];
-    }
+    parallel::for_ranges(threads_, bodies_.size(), 8, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t i = b; i < e; ++i) {
+        x[i] += h * vx[i];
+        y[i] += h * vy[i];
+        z[i] += h * vz[i];
+      }
+    });
   }
 
   void update_world_omega() {
-    const std::size_t n = bodies_.size();
+    parallel::for_ranges(threads_, bodies_.size(), 8,
+                         [&](std::size_t b, std::size_t e, int) { update_world_omega(b, e); });
+  }
+  void update_world_omega(std::size_t first, std::size_t last) {
     BodyArrays& B = bodies_;
     const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
     const double *wx = B.wx.data(), *wy = B.wy.data(), *wz = B.wz.data();
     double *ox = B.owx.data(), *oy = B.owy.data(), *oz = B.owz.data();
     GRAINS_VECTORIZE_LOOP
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = first; i < last; ++i) {
       const rot::Vec3 w = rot::rotate({q0[i], q1[i], q2[i], q3[i]}, {wx[i], wy[i], wz[i]});
       ox[i] = w.x;
       oy[i] = w.y;
@@ -813,7 +919,8 @@ class Simulation {
   }
   /// Every sphere, and the world angular velocities the contacts use.
   void place_spheres() {
-    place_spheres(0, bodies_.size());
+    parallel::for_ranges(threads_, bodies_.size(), 8,
+                         [&](std::size_t b, std::size_t e, int) { place_spheres(b, e); });
     if constexpr (has_rotation_integrator) update_world_omega();
   }
 
@@ -915,59 +1022,122 @@ class Simulation {
       c.meff[p] = 1.0 / (bodies_.inv_mass[I] + bodies_.inv_mass[J]);
       c.bodies_of[p] = {I, J};
     }
-    if (c.touching.size() < n) {
-      c.touching.resize(n);
-      c.was_active.resize(n);
-    }
+    if (c.touching.size() < n) c.touching.resize(n);
+    c.was_active.resize(n);
+    c.slot_of.resize(n);
+    const std::size_t nb = bodies_.size();
+    detail::runs_of(n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
+    detail::group_by(n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
   }
 
-  /// After the law, for lane k of a block: the impact-speed check at a contact's first step, its
-  /// history back beside the list, its force kept for for_each_contact (stored as scalars: an
-  /// Eigen vector built from two stored lanes is reloaded as one packet, which the store buffer
-  /// cannot forward; measured: a quarter of the pass).
+  /// After the law, for lane k of a block: its history back beside the list, its force kept for
+  /// for_each_contact (stored as scalars: an Eigen vector built from two stored lanes is reloaded
+  /// as one packet, which the store buffer cannot forward; measured: a quarter of the pass), its
+  /// force and torques in the contact outputs, and the impact speed of a contact's first step
+  /// (checked after the pass, in recheck_new_contacts).
   template <class Block>
   [[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was, History& h,
-                                                  Eigen::Vector3d& f) {
-    if (!was && blk.approach[k] > speed_tolerance * contact_.checked_speed) recheck_speed(blk.approach[k]);
+                                                  Eigen::Vector3d& f, detail::ContactOutputs& out,
+                                                  std::size_t slot, double& fastest_new) {
+    if (!was) fastest_new = std::max(fastest_new, blk.approach[k]);
     blk.get_history(k, h);
-    double* out = f.data();
-    out[0] = blk.fx[k];
-    out[1] = blk.fy[k];
-    out[2] = blk.fz[k];
+    double* kept = f.data();
+    kept[0] = blk.fx[k];
+    kept[1] = blk.fy[k];
+    kept[2] = blk.fz[k];
+    out.fx[slot] = blk.fx[k];
+    out.fy[slot] = blk.fy[k];
+    out.fz[slot] = blk.fz[k];
+    out.tix[slot] = blk.rix[k];
+    out.tiy[slot] = blk.riy[k];
+    out.tiz[slot] = blk.riz[k];
+    out.tjx[slot] = blk.rjx[k];
+    out.tjy[slot] = blk.rjy[k];
+    out.tjz[slot] = blk.rjz[k];
   }
 
-  /// Sphere-sphere contacts: the listed pairs that touch are found in one branch-free pass, then
-  /// evaluated a block at a time (contact/contact_block.hpp). The history of a contact that
-  /// ended is left as it was and ignored: a contact that starts gets History{}.
+  /// The energies of the blocks summed in block order, and the fastest first impact checked.
+  void finish_blocks(std::size_t blocks, double& elastic, double& damping, double& friction) {
+    auto& c = contact_;
+    double fastest = 0.0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      elastic += c.block_sums[b].elastic;
+      damping += c.block_sums[b].damping;
+      friction += c.block_sums[b].friction;
+      fastest = std::max(fastest, c.block_sums[b].fastest_new);
+    }
+    if (fastest > speed_tolerance * c.checked_speed) recheck_speed(fastest);
+  }
+
+  /// Scratch for `blocks` blocks of contacts on threads_ threads, outputs for `contacts`.
+  void reserve_blocks(std::size_t blocks, std::size_t contacts) {
+    auto& c = contact_;
+    if (c.block.size() < static_cast<std::size_t>(threads_)) c.block.resize(threads_);
+    if (c.block_sums.size() < blocks) c.block_sums.resize(blocks);
+    c.out.reserve(contacts);
+  }
+
+  /// Sphere-sphere contacts in three passes, each on all threads, none writing what another
+  /// reads: (1) the listed pairs that touch, in list order (a branch-free test per chunk of the
+  /// list, then the chunks' touching pairs placed at their offsets); (2) blocks of 64 touching
+  /// pairs through the law (contact/contact_block.hpp), each contact writing its own force and
+  /// torques; (3) each body sums its own contacts in list order (as sphere i's owner, then as
+  /// sphere j's). Energies are summed per block, then over blocks in order. So the result is the
+  /// same for any thread count. The history of a contact that ended is left as it was and
+  /// ignored: a contact that starts gets History{}.
   void sphere_contacts() {
     auto& c = contact_;
     const auto pairs = pair_list();
+    const std::size_t np = pairs.size();
     const double* __restrict sx = spheres_.x.data();
     const double* __restrict sy = spheres_.y.data();
     const double* __restrict sz = spheres_.z.data();
     const double* __restrict reach = c.reach.data();
     std::uint8_t* __restrict act = c.active.data();
+    std::uint8_t* __restrict prev = c.was_active.data();
+    constexpr std::size_t chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
+    const std::size_t chunks = (np + chunk - 1) / chunk;
+    c.chunk_touching.resize(chunks + 1);
+    parallel::for_each_index(threads_, chunks, [&](std::size_t q, int) {
+      const std::size_t p1 = std::min(np, (q + 1) * chunk);
+      std::uint32_t count = 0;
+      for (std::size_t p = q * chunk; p < p1; ++p) {
+        const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+        const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
+        const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
+        prev[p] = act[p];
+        act[p] = t;
+        count += t;
+      }
+      c.chunk_touching[q + 1] = count;
+    });
+    c.chunk_touching[0] = 0;
+    for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
+    const std::size_t n = c.chunk_touching[chunks];
     std::uint32_t* __restrict touch = c.touching.data();
-    std::uint8_t* __restrict was = c.was_active.data();
-    std::size_t n = 0;
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
-      const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
-      const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
-      touch[n] = static_cast<std::uint32_t>(p);
-      was[n] = act[p];
-      act[p] = t;
-      n += t;
-    }
+    std::uint32_t* __restrict slot_of = c.slot_of.data();
+    parallel::for_each_index(threads_, chunks, [&](std::size_t q, int) {
+      std::uint32_t k = c.chunk_touching[q];
+      const std::size_t p1 = std::min(np, (q + 1) * chunk);
+      for (std::size_t p = q * chunk; p < p1; ++p) {
+        if (act[p]) {
+          touch[k] = static_cast<std::uint32_t>(p);
+          slot_of[p] = k++;
+        }
+      }
+    });
+
+    constexpr std::size_t bs = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
+    const std::size_t blocks = (n + bs - 1) / bs;
+    reserve_blocks(blocks, n);
     const double* __restrict rad = spheres_.radius.data();
     const detail::BodyIndexPair* __restrict owners = c.bodies_of.data();
     BodyArrays& B = bodies_;
     History* __restrict hist = c.history.data();
     Eigen::Vector3d* __restrict forces = c.force.data();
-    auto& blk = c.block[0];
-    double elastic = 0.0, damping = 0.0, friction = 0.0;
-    for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
-      const std::size_t m = std::min(blk.capacity, n - k0);
+    parallel::for_each_index(threads_, blocks, [&](std::size_t bi, int thread) {
+      auto& blk = c.block[thread];
+      const std::size_t k0 = bi * bs, m = std::min(bs, n - k0);
       const std::uint32_t* __restrict tk = touch + k0;
       // Gathers in three loops, each with few live pointers (one loop spilled them). The history
       // and force slots are fetched ahead: the history array is the largest the pass reads, and
@@ -1021,53 +1191,63 @@ class Simulation {
           blk.wjx[k] = wx[J];
           blk.wjy[k] = wy[J];
           blk.wjz[k] = wz[J];
-          blk.set_history(k, was[k0 + k] ? hist[p] : History{});
+          blk.set_history(k, prev[p] ? hist[p] : History{});
         }
       }
       blk.sphere_geometry(m);
       blk.evaluate(c.kernel, m, dt_);
       blk.torques(m);
-      // The list is sorted by sphere i, so body I's contacts come in runs: its force and torque
-      // are summed in registers over the run (adding to memory per contact chains each on the
-      // last store).
-      double* __restrict fx = B.fx.data();
-      double* __restrict fy = B.fy.data();
-      double* __restrict fz = B.fz.data();
-      double* __restrict tx = B.tx.data();
-      double* __restrict ty = B.ty.data();
-      double* __restrict tz = B.tz.data();
-      double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
+      detail::BlockSums sums;
       for (std::size_t k = 0; k < m; ++k) {
         const std::uint32_t p = tk[k];
-        const auto [I, J] = owners[p];
-        keep_contact(blk, k, was[k0 + k], hist[p], forces[p]);
-        const double gx = blk.fx[k], gy = blk.fy[k], gz = blk.fz[k];
-        ax += gx;
-        ay += gy;
-        az += gz;
-        bx += blk.rix[k];
-        by += blk.riy[k];
-        bz += blk.riz[k];
-        if (k + 1 == m || owners[tk[k + 1]].i != I) {  // the end of body I's run
-          fx[I] += ax;
-          fy[I] += ay;
-          fz[I] += az;
-          tx[I] += bx;
-          ty[I] += by;
-          tz[I] += bz;
-          ax = ay = az = bx = by = bz = 0.0;
-        }
-        fx[J] -= gx;
-        fy[J] -= gy;
-        fz[J] -= gz;
-        tx[J] += blk.rjx[k];
-        ty[J] += blk.rjy[k];
-        tz[J] += blk.rjz[k];
-        elastic += blk.elastic[k];
-        damping += blk.damping[k];
-        friction += blk.friction[k];
+        keep_contact(blk, k, prev[p], hist[p], forces[p], c.out, k0 + k, sums.fastest_new);
+        sums.elastic += blk.elastic[k];
+        sums.damping += blk.damping[k];
+        sums.friction += blk.friction[k];
       }
-    }
+      c.block_sums[bi] = sums;
+    });
+    double elastic = 0.0, damping = 0.0, friction = 0.0;
+    finish_blocks(blocks, elastic, damping, friction);
+
+    // Each body gathers its contacts: as the owner of sphere i (its run of the list), then as the
+    // owner of sphere j (the pairs that name it, ascending).
+    const detail::ContactOutputs& out = c.out;
+    const std::uint32_t* __restrict ifirst = c.i_first.data();
+    const std::uint32_t* __restrict jfirst = c.j_first.data();
+    const std::uint32_t* __restrict jpairs = c.j_pairs.data();
+    parallel::for_ranges(threads_, B.size(), 8, [&](std::size_t b0, std::size_t b1, int) {
+      for (std::size_t I = b0; I < b1; ++I) {
+        double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+        for (std::uint32_t p = ifirst[I]; p < ifirst[I + 1]; ++p) {
+          if (!act[p]) continue;
+          const std::uint32_t k = slot_of[p];
+          fx += out.fx[k];
+          fy += out.fy[k];
+          fz += out.fz[k];
+          tx += out.tix[k];
+          ty += out.tiy[k];
+          tz += out.tiz[k];
+        }
+        for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
+          const std::uint32_t p = jpairs[q];
+          if (!act[p]) continue;
+          const std::uint32_t k = slot_of[p];
+          fx -= out.fx[k];
+          fy -= out.fy[k];
+          fz -= out.fz[k];
+          tx += out.tjx[k];
+          ty += out.tjy[k];
+          tz += out.tjz[k];
+        }
+        B.fx[I] += fx;
+        B.fy[I] += fy;
+        B.fz[I] += fz;
+        B.tx[I] += tx;
+        B.ty[I] += ty;
+        B.tz[I] += tz;
+      }
+    });
     c.elastic = elastic;
     c.damping += damping;
     c.friction += friction;
@@ -1150,7 +1330,7 @@ class Simulation {
     const double* __restrict sz = spheres_.z.data();
     const double* __restrict rad = spheres_.radius.data();
     const std::uint32_t* __restrict own = spheres_.owner.data();
-    auto& blk = c.block[0];
+    constexpr std::size_t bs = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
     double elastic = 0.0, damping = 0.0, friction = 0.0;
     std::size_t count = 0;
     for (std::size_t k = 0; k < np; ++k) {
@@ -1161,12 +1341,12 @@ class Simulation {
       std::uint8_t* __restrict act = c.wall_active.data() + first;
       Eigen::Vector3d* __restrict forces = c.wall_force.data() + first;
       const std::uint32_t* __restrict cand = c.wall_candidates.data() + first;
-      if (c.touching.size() < last - first) {
-        c.touching.resize(last - first);
-        c.was_active.resize(last - first);
+      if (c.wall_touching.size() < last - first) {
+        c.wall_touching.resize(last - first);
+        c.wall_was.resize(last - first);
       }
-      std::uint32_t* __restrict touch = c.touching.data();
-      std::uint8_t* __restrict was = c.was_active.data();
+      std::uint32_t* __restrict touch = c.wall_touching.data();
+      std::uint8_t* __restrict was = c.wall_was.data();
       std::size_t n = 0;
       for (std::size_t m = 0; m < last - first; ++m) {
         const std::uint32_t s = cand[m];
@@ -1176,8 +1356,11 @@ class Simulation {
         act[m] = t;
         n += t;
       }
-      for (std::size_t k0 = 0; k0 < n; k0 += blk.capacity) {
-        const std::size_t size = std::min(blk.capacity, n - k0);
+      const std::size_t blocks = (n + bs - 1) / bs;
+      reserve_blocks(blocks, n);
+      parallel::for_each_index(threads_, blocks, [&](std::size_t bi, int thread) {
+        auto& blk = c.block[thread];
+        const std::size_t k0 = bi * bs, size = std::min(bs, n - k0);
         for (std::size_t q = 0; q < size; ++q) {
           const std::uint32_t m = touch[k0 + q], s = cand[m], I = own[s];
           const double overlap = rad[s] - (nx * sx[s] + ny * sy[s] + nz * sz[s] - off);
@@ -1204,20 +1387,27 @@ class Simulation {
         }
         blk.evaluate(c.kernel, size, dt_);
         blk.torques(size);
+        detail::BlockSums sums;
         for (std::size_t q = 0; q < size; ++q) {
-          const std::uint32_t m = touch[k0 + q], I = own[cand[m]];
-          keep_contact(blk, q, was[k0 + q], hist[m], forces[m]);
-          const double fx = blk.fx[q], fy = blk.fy[q], fz = blk.fz[q];
-          B.fx[I] += fx;
-          B.fy[I] += fy;
-          B.fz[I] += fz;
-          B.tx[I] += blk.rix[q];
-          B.ty[I] += blk.riy[q];
-          B.tz[I] += blk.riz[q];
-          elastic += blk.elastic[q];
-          damping += blk.damping[q];
-          friction += blk.friction[q];
+          const std::uint32_t m = touch[k0 + q];
+          keep_contact(blk, q, was[k0 + q], hist[m], forces[m], c.out, k0 + q, sums.fastest_new);
+          sums.elastic += blk.elastic[q];
+          sums.damping += blk.damping[q];
+          sums.friction += blk.friction[q];
         }
+        c.block_sums[bi] = sums;
+      });
+      finish_blocks(blocks, elastic, damping, friction);
+      // Few spheres touch a wall: their bodies take the forces in candidate order, on one thread.
+      const detail::ContactOutputs& out = c.out;
+      for (std::size_t q = 0; q < n; ++q) {
+        const std::uint32_t I = own[cand[touch[q]]];
+        B.fx[I] += out.fx[q];
+        B.fy[I] += out.fy[q];
+        B.fz[I] += out.fz[q];
+        B.tx[I] += out.tix[q];
+        B.ty[I] += out.tiy[q];
+        B.tz[I] += out.tiz[q];
       }
       count += n;
     }
@@ -1232,13 +1422,20 @@ class Simulation {
   auto body_pair_list() {
     if constexpr (has_body_list) {
       auto& nb = neighbors();
-      if (nb.bodies_need_rebuild(bodies_)) nb.rebuild_bodies(bodies_, long_range().cutoff());
+      if (nb.bodies_need_rebuild(bodies_)) {
+        nb.rebuild_bodies(bodies_, long_range().cutoff());
+        lr_.groups_stale = true;
+      }
       return std::span(nb.body_pairs());
     } else {
       return std::span<const detail::BodyIndexPair>(lr_.own_pairs);
     }
   }
 
+  /// Long-range pair forces in two passes on all threads: blocks of 256 listed body pairs through
+  /// the pair law (gathers, no square root, no branch, no call: the loop vectorises), each pair
+  /// writing its own force; then each body sums its pairs in list order (as i, then as j). The
+  /// energy is summed per block, then over blocks in order: the same for any thread count.
   void long_range_forces() {
     const auto pairs = body_pair_list();
     const auto& pot = long_range();
@@ -1246,89 +1443,85 @@ class Simulation {
     const double rc2 = rc * rc;
     const double m = double(spheres_per_body);
     BodyArrays& B = bodies_;
-    double* __restrict fx = lr_.fx.data();
-    double* __restrict fy = lr_.fy.data();
-    double* __restrict fz = lr_.fz.data();
-    std::fill(lr_.fx.begin(), lr_.fx.end(), 0.0);
-    std::fill(lr_.fy.begin(), lr_.fy.end(), 0.0);
-    std::fill(lr_.fz.begin(), lr_.fz.end(), 0.0);
-    double energy = 0.0;
+    const std::size_t np = pairs.size(), nb = B.size();
+    if (lr_.groups_stale) {
+      detail::runs_of(np, nb, [&](std::size_t p) { return pairs[p].i; }, lr_.i_first);
+      detail::group_by(np, nb, [&](std::size_t p) { return pairs[p].j; }, lr_.j_first, lr_.j_pairs, lr_.j_fill);
+      lr_.groups_stale = false;
+    }
+    for (auto* a : {&lr_.gx, &lr_.gy, &lr_.gz}) a->resize(np);
+    constexpr std::size_t cap = 256;
+    const std::size_t blocks = (np + cap - 1) / cap;
+    lr_.block_energy.resize(blocks);
     // A potential that offers pair_kernel(m) is evaluated from r² (no square root per pair).
     const auto kernel = [&] {
       if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
       else return 0;
     }();
-    if constexpr (requires { kernel.pair_r2(1.0); }) {
-      // Blocks: the pair law in a loop the compiler vectorises (gathers, no square root, no
-      // branch, no call), then the forces added in list order (the sums do not depend on the
-      // block or the vector width).
-      constexpr std::size_t cap = 256;
-      alignas(64) double ex[cap], ey[cap], ez[cap], fr[cap], en[cap];
-      const double* __restrict x = B.x.data();
-      const double* __restrict y = B.y.data();
-      const double* __restrict z = B.z.data();
-      for (std::size_t p0 = 0; p0 < pairs.size(); p0 += cap) {
-        const std::size_t n = std::min(cap, pairs.size() - p0);
-        const auto* __restrict pr = pairs.data() + p0;
+    const double* __restrict x = B.x.data();
+    const double* __restrict y = B.y.data();
+    const double* __restrict z = B.z.data();
+    double* __restrict gx = lr_.gx.data();
+    double* __restrict gy = lr_.gy.data();
+    double* __restrict gz = lr_.gz.data();
+    parallel::for_each_index(threads_, blocks, [&](std::size_t bi, int) {
+      const std::size_t p0 = bi * cap, n = std::min(cap, np - p0);
+      const auto* __restrict pr = pairs.data() + p0;
+      alignas(64) double en[cap];
+      if constexpr (requires { kernel.pair_r2(1.0); }) {
         GRAINS_VECTORIZE_LOOP
         for (std::size_t k = 0; k < n; ++k) {
           const std::uint32_t i = pr[k].i, j = pr[k].j;
           const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
           const LongRangePair lp = kernel.pair_r2(dx * dx + dy * dy + dz * dz);  // 0 beyond the cut-off
-          ex[k] = dx;
-          ey[k] = dy;
-          ez[k] = dz;
-          fr[k] = lp.force_over_r;
+          gx[p0 + k] = lp.force_over_r * dx;
+          gy[p0 + k] = lp.force_over_r * dy;
+          gz[p0 + k] = lp.force_over_r * dz;
           en[k] = lp.energy;
         }
-        // The list is sorted by i: the force on i is summed in registers over its run of pairs
-        // (adding to fx[i] pair by pair would chain every pair on the last one's store).
-        std::uint32_t run = n > 0 ? pr[0].i : 0;
-        double ax = 0.0, ay = 0.0, az = 0.0;
+      } else {
         for (std::size_t k = 0; k < n; ++k) {
           const std::uint32_t i = pr[k].i, j = pr[k].j;
-          if (i != run) {
-            fx[run] += ax;
-            fy[run] += ay;
-            fz[run] += az;
-            ax = ay = az = 0.0;
-            run = i;
-          }
-          const double gx = fr[k] * ex[k], gy = fr[k] * ey[k], gz = fr[k] * ez[k];
-          ax += gx;
-          ay += gy;
-          az += gz;
-          fx[j] -= gx;
-          fy[j] -= gy;
-          fz[j] -= gz;
-          energy += en[k];
-        }
-        if (n > 0) {
-          fx[run] += ax;
-          fy[run] += ay;
-          fz[run] += az;
+          const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const LongRangePair lp = r2 >= rc2 || r2 == 0.0 ? LongRangePair{} : pot.pair(std::sqrt(r2), m);
+          gx[p0 + k] = lp.force_over_r * dx;
+          gy[p0 + k] = lp.force_over_r * dy;
+          gz[p0 + k] = lp.force_over_r * dz;
+          en[k] = lp.energy;
         }
       }
-    } else {
-      for (const auto& p : pairs) {
-        const double dx = B.x[p.i] - B.x[p.j], dy = B.y[p.i] - B.y[p.j], dz = B.z[p.i] - B.z[p.j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= rc2 || r2 == 0.0) continue;
-        const LongRangePair lp = pot.pair(std::sqrt(r2), m);
-        fx[p.i] += lp.force_over_r * dx;
-        fy[p.i] += lp.force_over_r * dy;
-        fz[p.i] += lp.force_over_r * dz;
-        fx[p.j] -= lp.force_over_r * dx;
-        fy[p.j] -= lp.force_over_r * dy;
-        fz[p.j] -= lp.force_over_r * dz;
-        energy += lp.energy;
+      double e = 0.0;
+      for (std::size_t k = 0; k < n; ++k) e += en[k];
+      lr_.block_energy[bi] = e;
+    });
+    double energy = 0.0;
+    for (std::size_t b = 0; b < blocks; ++b) energy += lr_.block_energy[b];
+    const std::uint32_t* __restrict ifirst = lr_.i_first.data();
+    const std::uint32_t* __restrict jfirst = lr_.j_first.data();
+    const std::uint32_t* __restrict jpairs = lr_.j_pairs.data();
+    parallel::for_ranges(threads_, nb, 8, [&](std::size_t b0, std::size_t b1, int) {
+      for (std::size_t i = b0; i < b1; ++i) {
+        double ax = 0.0, ay = 0.0, az = 0.0;
+        for (std::uint32_t p = ifirst[i]; p < ifirst[i + 1]; ++p) {
+          ax += gx[p];
+          ay += gy[p];
+          az += gz[p];
+        }
+        for (std::uint32_t q = jfirst[i]; q < jfirst[i + 1]; ++q) {
+          const std::uint32_t p = jpairs[q];
+          ax -= gx[p];
+          ay -= gy[p];
+          az -= gz[p];
+        }
+        lr_.fx[i] = ax;
+        lr_.fy[i] = ay;
+        lr_.fz[i] = az;
+        B.fx[i] += ax;
+        B.fy[i] += ay;
+        B.fz[i] += az;
       }
-    }
-    for (std::size_t i = 0; i < B.size(); ++i) {
-      B.fx[i] += fx[i];
-      B.fy[i] += fy[i];
-      B.fz[i] += fz[i];
-    }
+    });
     lr_.energy = energy;
   }
 
@@ -1349,8 +1542,10 @@ class Simulation {
   [[no_unique_address]] contact_state_type contact_;
   [[no_unique_address]] long_range_state_type lr_;
   RotationReport last_rotation_report_;
+  std::vector<RotationReport> rotation_reports_;  ///< per slice of the last post_force
   std::optional<double> expected_speed_;
   BodyOrder body_order_ = BodyOrder::space_filling;
+  int threads_ = parallel::default_threads();
   std::vector<std::uint32_t> order_;  ///< add_particle() index of stored body k; empty: the same
   std::vector<std::uint32_t> rank_;   ///< stored place of body i (the inverse of order_)
   std::uint64_t stamp_ = 0;           ///< changes whenever the state does

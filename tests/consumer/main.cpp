@@ -1,13 +1,15 @@
 // A consumer of grains, built against the installed package and through add_subdirectory: the
 // README's short example (a sphere in free fall) checked against the analytic answer, and the
-// paper's triplet volume through the public API.
+// paper's triplet volume through the public API; built without OpenMP, the refusal of threads.
 #include <grains/analysis.hpp>
 #include <grains/grains.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <stdexcept>
 
-int main() {
+int main(int argc, char** argv) {
   using namespace grains;
   Simulation<Sphere, Gravity> sim{Gravity{.acceleration = {0, 0, -9.81}}};
   sim.add_particle(Sphere(1e-6, 2500.0), {0, 0, 1e-3});
@@ -22,5 +24,16 @@ int main() {
   std::printf("triplet volume = %.6g m^3 (paper: 39.85e-21 m^3)\n", clump.volume());
   const bool ok = std::abs(z - expected) <= 1e-12 * 1e-3 &&
                   std::abs(clump.volume() - 39.85e-21) <= 0.01e-21;
-  return ok ? 0 : 1;
+  // Built without OpenMP (argument "no-openmp"): one thread, and more are refused.
+  bool threads_ok = true;
+  if (argc > 1 && std::strcmp(argv[1], "no-openmp") == 0) {
+    threads_ok = !parallel::available && sim.threads() == 1;
+    try {
+      sim.set_threads(2);
+      threads_ok = false;
+    } catch (const std::invalid_argument& e) {
+      std::printf("set_threads(2) refused: %s\n", e.what());
+    }
+  }
+  return ok && threads_ok ? 0 : 1;
 }

@@ -54,6 +54,27 @@ void place_pile(Sim& sim, int count, std::vector<int> order = {}) {
   sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
 }
 
+/// Adds `count` triplets overlapping on a lattice of 0.45 um cells (3 x 3 per layer, from 0.6 um),
+/// with random orientations and velocities of about 1 m/s, in the order `order` names the cells:
+/// at t0 many contacts, which push the triplets apart while gravity packs them again. Accepts
+/// the initial overlaps and sets the expected impact speed and half the safe step.
+template <class Sim>
+void place_jammed(Sim& sim, int count, const std::vector<int>& order) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  std::vector<Eigen::Vector3d> x(count), v(count);
+  std::vector<Eigen::Quaterniond> q(count);
+  for (int i = 0; i < count; ++i) {
+    x[i] = Eigen::Vector3d(0.6e-6 + 0.45e-6 * (i % 3), 0.6e-6 + 0.45e-6 * ((i / 3) % 3), 0.6e-6 + 0.45e-6 * (i / 9));
+    q[i] = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
+    v[i] = Eigen::Vector3d(g(rng), g(rng), g(rng));
+  }
+  for (const int i : order) sim.add_particle(PaperTriplet{}, x[i], q[i], v[i]);
+  sim.accept_initial_overlaps(true);
+  sim.set_expected_impact_speed(6.0);
+  sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+}
+
 /// A random order of n cells (fixed seed).
 inline std::vector<int> shuffled_cells(int n, unsigned seed = 11) {
   std::vector<int> order(n);

@@ -91,20 +91,10 @@ TEST_CASE("the API numbers bodies as add_particle did, whatever the storage orde
   const auto order = test::shuffled_cells(n);
   Pile a = pile(n), b = pile(n);
   a.set_body_order(BodyOrder::as_added);
-  std::mt19937 rng(5);
-  std::normal_distribution<double> g;
-  for (const int i : order) {
-    const Eigen::Vector3d x(0.6e-6 + 0.45e-6 * (i % 3), 0.6e-6 + 0.45e-6 * ((i / 3) % 3), 0.6e-6 + 0.45e-6 * (i / 9));
-    const Eigen::Quaterniond q(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
-    const Eigen::Vector3d v(g(rng), g(rng), g(rng));
-    for (Pile* s : {&a, &b}) s->add_particle(PaperTriplet{}, x, q, v);
-  }
-  for (Pile* s : {&a, &b}) {
-    s->accept_initial_overlaps(true);
-    s->set_expected_impact_speed(6.0);
-    s->set_time_step(0.5 * s->time_step_limit().max_dt);
-    s->initialize();
-  }
+  test::place_jammed(a, n, order);
+  test::place_jammed(b, n, order);
+  a.initialize();
+  b.initialize();
   REQUIRE_THROWS_WITH(b.set_body_order(BodyOrder::as_added), grains_test::contains("before"));
   REQUIRE(a.contact_count() == b.contact_count());
   REQUIRE(a.contact_count() >= 20);

@@ -25,7 +25,16 @@ struct RotationBatch {
   const double* ix = nullptr;  ///< principal moments [kg m^2]
   const double* iy = nullptr;
   const double* iz = nullptr;
+  /// Where the batch starts among the bodies the scheme was initialised with: a scheme that keeps
+  /// its own per-body state reads it at first + i. Simulation hands pre_force and post_force
+  /// slices of rotation_slice bodies (one per thread at a time; initialize gets the whole scene).
+  std::size_t first = 0;
 };
+
+/// Bodies per slice of a rotation batch: slices start at multiples of it, whatever the thread
+/// count, so a scheme that works in blocks (of a size dividing it) groups bodies the same way on
+/// any number of threads.
+inline constexpr std::size_t rotation_slice = 512;
 
 /// What an iterating scheme tells about its last post_force call (zeros for explicit schemes).
 struct RotationReport {

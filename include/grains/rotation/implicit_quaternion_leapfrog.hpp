@@ -192,11 +192,22 @@ struct ImplicitQuaternionLeapfrog {
                                   ": dt must be positive and finite, got " + std::to_string(dt));
   }
   void require_state(const RotationBatch& b, const char* where) const {
-    if (state.size() != b.size)
+    if (b.first + b.size > state.size())
       throw std::logic_error(std::string("grains::ImplicitQuaternionLeapfrog::") + where +
-                             ": the batch has " + std::to_string(b.size) + " bodies but the "
-                             "scheme was initialised for " + std::to_string(state.size()) +
+                             ": the batch reaches body " + std::to_string(b.first + b.size) +
+                             " but the scheme was initialised for " + std::to_string(state.size()) +
                              "; call initialize(batch, dt) after adding bodies");
+  }
+
+  /// The scheme's state of the batch's bodies (a batch may be a slice of the scene, from b.first).
+  struct RateView {
+    double *vx, *vy, *vz, *d0, *d1, *d2, *d3;
+  };
+  RateView view(const RotationBatch& b) const {
+    auto at = [&](const AlignedVector<double>& v) {
+      return v.empty() ? nullptr : const_cast<double*>(v.data()) + b.first;
+    };
+    return {at(state.vx), at(state.vy), at(state.vz), at(state.d0), at(state.d1), at(state.d2), at(state.d3)};
   }
 
   static rot::Vec3 euler_rhs(rot::Vec3 w, rot::Vec3 tb, double ix, double iy, double iz) {
@@ -230,7 +241,7 @@ struct ImplicitQuaternionLeapfrog {
     const std::size_t cap = Fixed ? fixed_iterations : max_iterations;
     const double tol2 = tolerance * tolerance;
     const double half_dt = 0.5 * dt;
-    QuaternionRateState& st = const_cast<QuaternionRateState&>(state);
+    const RateView st = view(b);
     std::size_t count_sum = 0, count_max = 0, bad = 0;
     for (std::size_t s = 0; s < n; s += Block) {
       const std::size_t m = std::min(Block, n - s);
@@ -359,9 +370,10 @@ struct ImplicitQuaternionLeapfrog {
   // Eq. 24 with the Cayley chord along ν, in the tangent representation (header comment).
   void drift_tangent(const RotationBatch& b, double dt) {
     const std::size_t n = b.size;
-    const double* vx = state.vx.data();
-    const double* vy = state.vy.data();
-    const double* vz = state.vz.data();
+    const RateView sv = view(b);
+    const double* vx = sv.vx;
+    const double* vy = sv.vy;
+    const double* vz = sv.vz;
     const double c = 0.25 * dt;
     GRAINS_VECTORIZE_LOOP
     for (std::size_t i = 0; i < n; ++i) {
@@ -384,10 +396,11 @@ struct ImplicitQuaternionLeapfrog {
   template <NormTreatment Norm>
   void drift(const RotationBatch& b, double dt) {
     const std::size_t n = b.size;
-    double* d0 = state.d0.data();
-    double* d1 = state.d1.data();
-    double* d2 = state.d2.data();
-    double* d3 = state.d3.data();
+    const RateView sv = view(b);
+    double* d0 = sv.d0;
+    double* d1 = sv.d1;
+    double* d2 = sv.d2;
+    double* d3 = sv.d3;
     GRAINS_VECTORIZE_LOOP
     for (std::size_t i = 0; i < n; ++i) {
       const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};

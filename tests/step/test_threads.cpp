@@ -1,0 +1,141 @@
+// One simulation on several threads gives the trajectory of one thread, to the bit: positions,
+// velocities, orientations, angular velocities, forces and torques of every body, every contact
+// with its force (the tangential part is the contact history), and the energy report, after
+// thousands of steps with contacts forming and breaking, walls, and Eq. 9 on.
+#include "grains_test.hpp"
+#include "step/pile.hpp"
+
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/core/parallel.hpp>
+#include <grains/longrange/coarse_lennard_jones.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/simulation.hpp>
+
+#include <memory>
+#include <set>
+#include <utility>
+#include <vector>
+
+using namespace grains;
+using test::PaperTriplet;
+
+namespace {
+const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+
+/// Everything a run shows, as bytes: every body array, every contact as for_each_contact gives
+/// it, the energy report, the contact counts and the rotation report.
+template <class Sim>
+std::vector<unsigned char> fingerprint(const Sim& s) {
+  std::vector<unsigned char> out;
+  auto put = [&](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    out.insert(out.end(), c, c + n);
+  };
+  for (const auto* a : s.bodies().arrays()) put(a->data(), a->size() * sizeof(double));
+  for (const auto* a : s.spheres().double_arrays()) put(a->data(), a->size() * sizeof(double));
+  s.for_each_contact([&](const ContactView& c) {
+    put(&c.body_i, sizeof c.body_i);
+    put(&c.body_j, sizeof c.body_j);
+    put(&c.sphere_i, sizeof c.sphere_i);
+    put(&c.sphere_j, sizeof c.sphere_j);
+    put(c.force.data(), 3 * sizeof(double));
+    put(c.point.data(), 3 * sizeof(double));
+    put(&c.overlap, sizeof c.overlap);
+  });
+  const EnergyReport e = s.energy();
+  for (const double v : {e.kinetic_translation, e.kinetic_rotation, e.field_potential, e.elastic, e.long_range,
+                         e.dissipated_damping, e.dissipated_friction, e.long_range_jumps})
+    put(&v, sizeof v);
+  for (const std::size_t v : {s.contact_count(), s.wall_contact_count(), s.rebuild_count(),
+                              s.last_rotation_report().max_iterations, s.last_rotation_report().not_converged})
+    put(&v, sizeof v);
+  put(&s.last_rotation_report().mean_iterations, sizeof(double));
+  return out;
+}
+
+/// The sphere pairs (and sphere-wall pairs) in contact.
+template <class Sim>
+std::set<std::pair<std::uint32_t, std::uint32_t>> touching(const Sim& s) {
+  std::set<std::pair<std::uint32_t, std::uint32_t>> t;
+  s.for_each_contact([&](const ContactView& c) { t.insert({c.sphere_i, c.wall() ? ~c.sphere_j : c.sphere_j}); });
+  return t;
+}
+
+/// Runs `make()` on 1, 2 and 3 threads for `chunks` x `steps` steps; the fingerprints must be
+/// equal at the start and after every chunk, and on the way at least `min_changes` contacts must
+/// have formed and as many ended.
+template <class Make>
+void require_same_on_any_thread_count(Make make, int chunks, std::size_t steps, std::size_t min_changes) {
+  auto one = make(1), two = make(2), three = make(3);
+  REQUIRE(one->threads() == 1);
+  REQUIRE(two->threads() == 2);
+  REQUIRE(three->threads() == 3);
+  for (auto* s : {one.get(), two.get(), three.get()}) s->initialize();
+  std::size_t formed = 0, ended = 0;
+  auto before = touching(*one);
+  const std::size_t at_start = before.size();
+  for (int k = 0; k <= chunks; ++k) {
+    if (k > 0) {
+      for (auto* s : {one.get(), two.get(), three.get()}) s->run(steps);
+      const auto now = touching(*one);
+      for (const auto& c : now) formed += before.count(c) == 0;
+      for (const auto& c : before) ended += now.count(c) == 0;
+      before = now;
+    }
+    const auto f1 = fingerprint(*one);
+    REQUIRE(f1 == fingerprint(*two));
+    REQUIRE(f1 == fingerprint(*three));
+  }
+  INFO("contacts at the start " << at_start << ", formed " << formed << ", ended " << ended);
+  REQUIRE(formed >= min_changes);
+  REQUIRE(ended >= min_changes);
+  REQUIRE(one->wall_contact_count() + at_start > 0);
+}
+}  // namespace
+
+TEST_CASE("a pile gives the same bits on 1, 2 and 3 threads", "[threads][step]") {
+  if (!parallel::available) {
+    WARN("compiled without OpenMP: one thread only");
+    return;
+  }
+  // 600 triplets: two rotation slices, several pieces of the touch test, many contact blocks.
+  using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
+  const int n = 600;
+  auto make = [&](int threads) {
+    auto s = std::make_unique<Pile>(law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                                    Gravity{{0, 0, -2e5}});
+    s->set_threads(threads);
+    test::place_jammed(*s, n, test::shuffled_cells(n));
+    return s;
+  };
+  require_same_on_any_thread_count(make, 4, 1500, 100);
+}
+
+TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads", "[threads][step][longrange]") {
+  if (!parallel::available) {
+    WARN("compiled without OpenMP: one thread only");
+    return;
+  }
+  using Cohesive = Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+  const int n = 90;
+  auto make = [&](int threads) {
+    auto s = std::make_unique<Cohesive>(law, CoarseLennardJones{.epsilon = 2e-20, .effective_radius = 3.15e-7},
+                                        LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                                        Gravity{{0, 0, -2e5}});
+    s->set_threads(threads);
+    test::place_jammed(*s, n, test::shuffled_cells(n));
+    return s;
+  };
+  require_same_on_any_thread_count(make, 4, 2500, 20);
+}
+
+TEST_CASE("thread counts are checked", "[threads]") {
+  using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
+  Pile s{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(9)}, Gravity{{0, 0, -9.81}}};
+  REQUIRE_THROWS_WITH(s.set_threads(-1), grains_test::contains(">= 0"));
+  s.set_threads(0);
+  REQUIRE(s.threads() == parallel::default_threads());
+  if (!parallel::available) REQUIRE_THROWS_WITH(s.set_threads(2), grains_test::contains("without OpenMP"));
+}
