@@ -214,6 +214,8 @@ void run_steps(benchmark::State& state, Sim& sim, double heap_before = -1.0) {
   // different triplets count.
   state.counters["sphere_contacts_per_triplet"] = 2.0 * static_cast<double>(sim.contact_count()) / n;
   if (heap_before >= 0.0) state.counters["bytes_per_triplet"] = (heap_bytes() - heap_before) / n;
+  // The simulation's own threads (OMP_NUM_THREADS; Google Benchmark's `threads` stays 1).
+  state.counters["omp_threads"] = sim.threads();
   state.counters["rebuilds_per_1000_steps"] =
       1000.0 * static_cast<double>(sim.rebuild_count() - before) / static_cast<double>(state.iterations());
 }
@@ -285,10 +287,10 @@ void BM_NeighborRebuild(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_StepDilute)->Arg(3000)->Arg(30000)->Arg(300000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StepDiluteAsAdded)->Arg(30000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StepPackedShuffled)->ArgsProduct({{3000, 30000, 300000}, {0, 1}})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepDilute)->Arg(3000)->Arg(30000)->Arg(300000)->Arg(1000000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepDiluteAsAdded)->Arg(30000)->Arg(1000000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepPackedShuffled)->ArgsProduct({{3000, 30000, 300000}, {0, 1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_NeighborRebuild)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

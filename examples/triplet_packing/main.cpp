@@ -34,6 +34,7 @@
 #include <vector>
 
 #include <grains/analysis/bond_orientational.hpp>
+#include <grains/core/parallel.hpp>
 #include <grains/analysis/coordination.hpp>
 #include <grains/analysis/energy_ratio.hpp>
 #include <grains/analysis/force_ratios.hpp>
@@ -127,8 +128,10 @@ Time stepping
 Runs and output
   --seed N              seed of realization 0; realization k uses (N, k).       default 1
   --realizations R      independent realizations (random orientations).        default 1
-  --threads T           realizations run concurrently (results do not depend on T).
-                        default min(R, hardware threads)
+  --threads T           threads in all (results do not depend on T): min(R, T) realizations
+                        run side by side, each on T / min(R, T) threads (rounded down), so one
+                        realization gets all T. default: the hardware threads (OMP_NUM_THREADS
+                        if set)
   --out DIR             output folder (one subfolder per realization when R > 1). default triplet_out
   --output-interval S   [s] between rows of series.csv.         default end-time/400, >= 1e-6
   --snapshot-interval S [s] between VTU snapshots (0: first and last only).    default end-time/10
@@ -650,18 +653,24 @@ int run_all(const Options& o) {
     return 2;
   }
   const int R = o.realizations;
-  const int threads = std::max(1, std::min(R, o.threads ? *o.threads
-                                                        : int(std::max(1u, std::thread::hardware_concurrency()))));
+  const int total = o.threads ? *o.threads : grains::parallel::default_threads();
+  const int threads = std::max(1, std::min(R, total));  // realizations side by side
+  const int per_simulation = std::max(1, total / threads);
+  if (per_simulation > 1 && !grains::parallel::available) {
+    std::fprintf(stderr, "%s: error: --threads %d asks for %d threads per realization, but this build has "
+                 "no OpenMP; rebuild with OpenMP or use --threads %d\n", program, total, per_simulation, threads);
+    return 2;
+  }
   const std::size_t nb = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
   std::fprintf(stderr,
                "%s: %zu triplets (%d x %d x %d cells), epsilon = %g zJ (%g J)%s, %s, friction %g, "
-               "dt = %.3g s, end time %.3g s%s, %d realization(s) on %d thread(s) -> %s\n",
+               "dt = %.3g s, end time %.3g s%s, %d realization(s), %d at a time on %d thread(s) each -> %s\n",
                program, nb, o.cells[0], o.cells[1], o.cells[2], o.epsilon, o.epsilon * epsilon_unit,
                Sim::has_long_range ? "" : " (no long-range policy)",
                o.gamma_n ? ("gamma_n = " + std::to_string(*o.gamma_n) + " s").c_str()
                          : ("restitution " + std::to_string(*o.restitution)).c_str(),
                o.friction, dt, *o.end_time, o.until_relaxed ? " (or until relaxed)" : "", R, threads,
-               o.out.string().c_str());
+               per_simulation, o.out.string().c_str());
   std::fprintf(stderr, "%s: largest accepted step %.3g s, set by the %s (%s); %.3g steps to the end time\n",
                program, limit.max_dt, limit.term.c_str(), limit.detail.c_str(), std::ceil(*o.end_time / dt));
   if (!o.paper && o.cells == Options{}.cells)
@@ -679,8 +688,9 @@ int run_all(const Options& o) {
   auto worker = [&] {
     for (int k = next++; k < R; k = next++) {
       try {
-        finals[k] = run_realization<Sim>(o, k, dt, progress,
-                                         k == 0 ? std::move(*first) : build_scene<Sim>(o, k));
+        Sim sim = k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
+        sim.set_threads(per_simulation);
+        finals[k] = run_realization<Sim>(o, k, dt, progress, std::move(sim));
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }

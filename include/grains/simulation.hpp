@@ -172,8 +172,10 @@ struct ContactState {
   AlignedVector<double> meff;          ///< m* = m_I m_J / (m_I + m_J) [kg]
   std::vector<BodyIndexPair> bodies_of;  ///< owners (I, J) of each listed pair
   std::vector<std::uint32_t> touching; ///< list (or candidate) indices of this step's contacts
-  std::vector<std::uint8_t> was_active;  ///< [pair] whether it touched at the last evaluation
+  std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
   std::vector<std::uint32_t> slot_of;    ///< [pair] its place in touching, where active
+  std::vector<std::uint32_t> piece_touching;  ///< [pair] scratch of the touch test's pieces
+  std::vector<std::uint8_t> piece_was;        ///< [pair] likewise
   std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
   std::vector<std::uint32_t> i_first;    ///< [body + 1] pairs whose sphere i it owns: a run of the list
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
@@ -1022,9 +1024,10 @@ class Simulation {
       c.meff[p] = 1.0 / (bodies_.inv_mass[I] + bodies_.inv_mass[J]);
       c.bodies_of[p] = {I, J};
     }
-    if (c.touching.size() < n) c.touching.resize(n);
-    c.was_active.resize(n);
-    c.slot_of.resize(n);
+    for (auto* v : {&c.touching, &c.slot_of, &c.piece_touching})
+      if (v->size() < n) v->resize(n);
+    for (auto* v : {&c.was_active, &c.piece_was})
+      if (v->size() < n) v->resize(n);
     const std::size_t nb = bodies_.size();
     detail::runs_of(n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
     detail::group_by(n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
@@ -1077,6 +1080,197 @@ class Simulation {
     c.out.reserve(contacts);
   }
 
+  /// Block bi of the touching pairs (of n) through the law on scratch blk: gathers, law, torques,
+  /// and each contact's outputs. Its own function (not a lambda) so that the pointers are
+  /// restrict-qualified locals and the gathers vectorise as they did in one serial loop.
+  template <class Block>
+  void sphere_block(std::size_t bi, std::size_t n, Block& blk) {
+    auto& c = contact_;
+    constexpr std::size_t bs = Block::capacity;
+    const auto pairs = pair_list();
+    const double* __restrict sx = spheres_.x.data();
+    const double* __restrict sy = spheres_.y.data();
+    const double* __restrict sz = spheres_.z.data();
+    const double* __restrict reach = c.reach.data();
+    const std::uint8_t* __restrict was = c.was_active.data() + bi * bs;
+    const std::uint32_t* __restrict touch = c.touching.data();
+    const double* __restrict rad = spheres_.radius.data();
+    const detail::BodyIndexPair* __restrict owners = c.bodies_of.data();
+    const BodyArrays& B = bodies_;
+    History* __restrict hist = c.history.data();
+    Eigen::Vector3d* __restrict forces = c.force.data();
+    const std::size_t k0 = bi * bs, m = std::min(bs, n - k0);
+    const std::uint32_t* __restrict tk = touch + k0;
+    // Gathers in three loops, each with few live pointers (one loop spilled them). The history
+    // and force slots are fetched ahead: the history array is the largest the pass reads, and
+    // waiting on it cost a tenth of the pass.
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t p = tk[k], a = pairs[p].i, b = pairs[p].j;
+      prefetch(&hist[p]);
+      prefetch(reinterpret_cast<const char*>(&hist[p]) + sizeof(History) - 1);
+      prefetch(&forces[p]);
+      blk.dx[k] = sx[a] - sx[b];
+      blk.dy[k] = sy[a] - sy[b];
+      blk.dz[k] = sz[a] - sz[b];
+      blk.rix[k] = sx[b];
+      blk.riy[k] = sy[b];
+      blk.riz[k] = sz[b];
+      blk.radius_b[k] = rad[b];
+      blk.reach[k] = reach[p];
+      blk.reff[k] = c.reff[p];
+      blk.meff[k] = c.meff[p];
+    }
+    {
+      const double* __restrict x = B.x.data();
+      const double* __restrict y = B.y.data();
+      const double* __restrict z = B.z.data();
+      const double* __restrict vx = B.vx.data();
+      const double* __restrict vy = B.vy.data();
+      const double* __restrict vz = B.vz.data();
+      for (std::size_t k = 0; k < m; ++k) {
+        const auto [I, J] = owners[tk[k]];
+        blk.rjx[k] = blk.rix[k] - x[J];
+        blk.rjy[k] = blk.riy[k] - y[J];
+        blk.rjz[k] = blk.riz[k] - z[J];
+        blk.rix[k] -= x[I];
+        blk.riy[k] -= y[I];
+        blk.riz[k] -= z[I];
+        blk.vx[k] = vx[I] - vx[J];
+        blk.vy[k] = vy[I] - vy[J];
+        blk.vz[k] = vz[I] - vz[J];
+      }
+    }
+    {
+      const double* __restrict wx = B.owx.data();
+      const double* __restrict wy = B.owy.data();
+      const double* __restrict wz = B.owz.data();
+      for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t p = tk[k];
+        const auto [I, J] = owners[p];
+        blk.wix[k] = wx[I];
+        blk.wiy[k] = wy[I];
+        blk.wiz[k] = wz[I];
+        blk.wjx[k] = wx[J];
+        blk.wjy[k] = wy[J];
+        blk.wjz[k] = wz[J];
+        blk.set_history(k, was[k] ? hist[p] : History{});
+      }
+    }
+    blk.sphere_geometry(m);
+    blk.evaluate(c.kernel, m, dt_);
+    blk.torques(m);
+    detail::BlockSums sums;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t p = tk[k];
+      keep_contact(blk, k, was[k], hist[p], forces[p], c.out, k0 + k, sums.fastest_new);
+      sums.elastic += blk.elastic[k];
+      sums.damping += blk.damping[k];
+      sums.friction += blk.friction[k];
+    }
+    c.block_sums[bi] = sums;
+    }
+
+  /// Bodies [b0, b1) sum the outputs of their sphere contacts (sphere_contacts, pass 3): as the
+  /// owner of sphere i, the run of the touching list its pairs make; as the owner of sphere j,
+  /// the listed pairs that name it, ascending, each taken where it touches (a select, no branch:
+  /// a pair that does not touch adds zero from a stale but valid slot).
+  void gather_contacts(std::size_t b0, std::size_t b1, std::size_t n) {
+    auto& c = contact_;
+    BodyArrays& B = bodies_;
+    const std::uint8_t* __restrict act = c.active.data();
+    const std::uint32_t* __restrict slot_of = c.slot_of.data();
+    const std::uint32_t* __restrict touch = c.touching.data();
+    const std::uint32_t* __restrict ifirst = c.i_first.data();
+    const std::uint32_t* __restrict jfirst = c.j_first.data();
+    const std::uint32_t* __restrict jpairs = c.j_pairs.data();
+    const double* __restrict ofx = c.out.fx.data();
+    const double* __restrict ofy = c.out.fy.data();
+    const double* __restrict ofz = c.out.fz.data();
+    const double* __restrict tix = c.out.tix.data();
+    const double* __restrict tiy = c.out.tiy.data();
+    const double* __restrict tiz = c.out.tiz.data();
+    const double* __restrict tjx = c.out.tjx.data();
+    const double* __restrict tjy = c.out.tjy.data();
+    const double* __restrict tjz = c.out.tjz.data();
+    double* __restrict fx = B.fx.data();
+    double* __restrict fy = B.fy.data();
+    double* __restrict fz = B.fz.data();
+    double* __restrict tx = B.tx.data();
+    double* __restrict ty = B.ty.data();
+    double* __restrict tz = B.tz.data();
+    // The first touching contact of body b0's run.
+    std::size_t k = static_cast<std::size_t>(
+        std::lower_bound(touch, touch + n, ifirst[b0]) - touch);
+    for (std::size_t I = b0; I < b1; ++I) {
+      double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
+      for (const std::uint32_t end = ifirst[I + 1]; k < n && touch[k] < end; ++k) {
+        ax += ofx[k];
+        ay += ofy[k];
+        az += ofz[k];
+        bx += tix[k];
+        by += tiy[k];
+        bz += tiz[k];
+      }
+      for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
+        const std::uint32_t p = jpairs[q], s = slot_of[p];
+        const bool t = act[p];
+        ax -= t ? ofx[s] : 0.0;
+        ay -= t ? ofy[s] : 0.0;
+        az -= t ? ofz[s] : 0.0;
+        bx += t ? tjx[s] : 0.0;
+        by += t ? tjy[s] : 0.0;
+        bz += t ? tjz[s] : 0.0;
+      }
+      fx[I] += ax;
+      fy[I] += ay;
+      fz[I] += az;
+      tx[I] += bx;
+      ty[I] += by;
+      tz[I] += bz;
+    }
+  }
+
+  /// Piece q of the touch test over the listed pairs [q * chunk, ...) (of np), branch-free:
+  /// which touch now, and the piece's touching pairs (with whether each touched before) listed
+  /// in the piece's own stretch of the scratch lists. Returns how many touch.
+  std::uint32_t touch_test(std::size_t q, std::size_t chunk, std::size_t np) {
+    auto& c = contact_;
+    const auto pairs = pair_list();
+    const double* __restrict sx = spheres_.x.data();
+    const double* __restrict sy = spheres_.y.data();
+    const double* __restrict sz = spheres_.z.data();
+    const double* __restrict reach = c.reach.data();
+    std::uint8_t* __restrict act = c.active.data();
+    std::uint32_t* __restrict list = c.piece_touching.data() + q * chunk;
+    std::uint8_t* __restrict was = c.piece_was.data() + q * chunk;
+    const std::size_t p0 = q * chunk, p1 = std::min(np, p0 + chunk);
+    std::uint32_t count = 0;
+    for (std::size_t p = p0; p < p1; ++p) {
+      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+      const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
+      const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
+      list[count] = static_cast<std::uint32_t>(p);
+      was[count] = act[p];
+      act[p] = t;
+      count += t;
+    }
+    return count;
+  }
+  /// Piece q's touching pairs moved to their places from k on, and each one's place noted.
+  void list_touching(std::size_t q, std::size_t chunk, std::uint32_t k, std::uint32_t count) {
+    auto& c = contact_;
+    const std::uint32_t* __restrict list = c.piece_touching.data() + q * chunk;
+    const std::uint8_t* __restrict was = c.piece_was.data() + q * chunk;
+    std::uint32_t* __restrict touch = c.touching.data() + k;
+    std::uint8_t* __restrict prev = c.was_active.data() + k;
+    std::uint32_t* __restrict slot_of = c.slot_of.data();
+    for (std::uint32_t m = 0; m < count; ++m) {
+      touch[m] = list[m];
+      prev[m] = was[m];
+      slot_of[list[m]] = k + m;
+    }
+  }
+
   /// Sphere-sphere contacts in three passes, each on all threads, none writing what another
   /// reads: (1) the listed pairs that touch, in list order (a branch-free test per chunk of the
   /// list, then the chunks' touching pairs placed at their offsets); (2) blocks of 64 touching
@@ -1087,167 +1281,31 @@ class Simulation {
   /// ignored: a contact that starts gets History{}.
   void sphere_contacts() {
     auto& c = contact_;
-    const auto pairs = pair_list();
-    const std::size_t np = pairs.size();
-    const double* __restrict sx = spheres_.x.data();
-    const double* __restrict sy = spheres_.y.data();
-    const double* __restrict sz = spheres_.z.data();
-    const double* __restrict reach = c.reach.data();
-    std::uint8_t* __restrict act = c.active.data();
-    std::uint8_t* __restrict prev = c.was_active.data();
+    const std::size_t np = pair_list().size();
     constexpr std::size_t chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
     const std::size_t chunks = (np + chunk - 1) / chunk;
     c.chunk_touching.resize(chunks + 1);
-    parallel::for_each_index(threads_, chunks, [&](std::size_t q, int) {
-      const std::size_t p1 = std::min(np, (q + 1) * chunk);
-      std::uint32_t count = 0;
-      for (std::size_t p = q * chunk; p < p1; ++p) {
-        const std::uint32_t a = pairs[p].i, b = pairs[p].j;
-        const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
-        const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
-        prev[p] = act[p];
-        act[p] = t;
-        count += t;
-      }
-      c.chunk_touching[q + 1] = count;
-    });
+    parallel::for_each_index(threads_, chunks,
+                             [&](std::size_t q, int) { c.chunk_touching[q + 1] = touch_test(q, chunk, np); });
     c.chunk_touching[0] = 0;
     for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
     const std::size_t n = c.chunk_touching[chunks];
-    std::uint32_t* __restrict touch = c.touching.data();
-    std::uint32_t* __restrict slot_of = c.slot_of.data();
     parallel::for_each_index(threads_, chunks, [&](std::size_t q, int) {
-      std::uint32_t k = c.chunk_touching[q];
-      const std::size_t p1 = std::min(np, (q + 1) * chunk);
-      for (std::size_t p = q * chunk; p < p1; ++p) {
-        if (act[p]) {
-          touch[k] = static_cast<std::uint32_t>(p);
-          slot_of[p] = k++;
-        }
-      }
+      list_touching(q, chunk, c.chunk_touching[q], c.chunk_touching[q + 1] - c.chunk_touching[q]);
     });
 
     constexpr std::size_t bs = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
     const std::size_t blocks = (n + bs - 1) / bs;
     reserve_blocks(blocks, n);
-    const double* __restrict rad = spheres_.radius.data();
-    const detail::BodyIndexPair* __restrict owners = c.bodies_of.data();
-    BodyArrays& B = bodies_;
-    History* __restrict hist = c.history.data();
-    Eigen::Vector3d* __restrict forces = c.force.data();
-    parallel::for_each_index(threads_, blocks, [&](std::size_t bi, int thread) {
-      auto& blk = c.block[thread];
-      const std::size_t k0 = bi * bs, m = std::min(bs, n - k0);
-      const std::uint32_t* __restrict tk = touch + k0;
-      // Gathers in three loops, each with few live pointers (one loop spilled them). The history
-      // and force slots are fetched ahead: the history array is the largest the pass reads, and
-      // waiting on it cost a tenth of the pass.
-      for (std::size_t k = 0; k < m; ++k) {
-        const std::uint32_t p = tk[k], a = pairs[p].i, b = pairs[p].j;
-        prefetch(&hist[p]);
-        prefetch(reinterpret_cast<const char*>(&hist[p]) + sizeof(History) - 1);
-        prefetch(&forces[p]);
-        blk.dx[k] = sx[a] - sx[b];
-        blk.dy[k] = sy[a] - sy[b];
-        blk.dz[k] = sz[a] - sz[b];
-        blk.rix[k] = sx[b];
-        blk.riy[k] = sy[b];
-        blk.riz[k] = sz[b];
-        blk.radius_b[k] = rad[b];
-        blk.reach[k] = reach[p];
-        blk.reff[k] = c.reff[p];
-        blk.meff[k] = c.meff[p];
-      }
-      {
-        const double* __restrict x = B.x.data();
-        const double* __restrict y = B.y.data();
-        const double* __restrict z = B.z.data();
-        const double* __restrict vx = B.vx.data();
-        const double* __restrict vy = B.vy.data();
-        const double* __restrict vz = B.vz.data();
-        for (std::size_t k = 0; k < m; ++k) {
-          const auto [I, J] = owners[tk[k]];
-          blk.rjx[k] = blk.rix[k] - x[J];
-          blk.rjy[k] = blk.riy[k] - y[J];
-          blk.rjz[k] = blk.riz[k] - z[J];
-          blk.rix[k] -= x[I];
-          blk.riy[k] -= y[I];
-          blk.riz[k] -= z[I];
-          blk.vx[k] = vx[I] - vx[J];
-          blk.vy[k] = vy[I] - vy[J];
-          blk.vz[k] = vz[I] - vz[J];
-        }
-      }
-      {
-        const double* __restrict wx = B.owx.data();
-        const double* __restrict wy = B.owy.data();
-        const double* __restrict wz = B.owz.data();
-        for (std::size_t k = 0; k < m; ++k) {
-          const std::uint32_t p = tk[k];
-          const auto [I, J] = owners[p];
-          blk.wix[k] = wx[I];
-          blk.wiy[k] = wy[I];
-          blk.wiz[k] = wz[I];
-          blk.wjx[k] = wx[J];
-          blk.wjy[k] = wy[J];
-          blk.wjz[k] = wz[J];
-          blk.set_history(k, prev[p] ? hist[p] : History{});
-        }
-      }
-      blk.sphere_geometry(m);
-      blk.evaluate(c.kernel, m, dt_);
-      blk.torques(m);
-      detail::BlockSums sums;
-      for (std::size_t k = 0; k < m; ++k) {
-        const std::uint32_t p = tk[k];
-        keep_contact(blk, k, prev[p], hist[p], forces[p], c.out, k0 + k, sums.fastest_new);
-        sums.elastic += blk.elastic[k];
-        sums.damping += blk.damping[k];
-        sums.friction += blk.friction[k];
-      }
-      c.block_sums[bi] = sums;
-    });
+    parallel::for_each_index(threads_, blocks,
+                             [&](std::size_t bi, int thread) { sphere_block(bi, n, c.block[thread]); });
     double elastic = 0.0, damping = 0.0, friction = 0.0;
     finish_blocks(blocks, elastic, damping, friction);
 
     // Each body gathers its contacts: as the owner of sphere i (its run of the list), then as the
     // owner of sphere j (the pairs that name it, ascending).
-    const detail::ContactOutputs& out = c.out;
-    const std::uint32_t* __restrict ifirst = c.i_first.data();
-    const std::uint32_t* __restrict jfirst = c.j_first.data();
-    const std::uint32_t* __restrict jpairs = c.j_pairs.data();
-    parallel::for_ranges(threads_, B.size(), 8, [&](std::size_t b0, std::size_t b1, int) {
-      for (std::size_t I = b0; I < b1; ++I) {
-        double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-        for (std::uint32_t p = ifirst[I]; p < ifirst[I + 1]; ++p) {
-          if (!act[p]) continue;
-          const std::uint32_t k = slot_of[p];
-          fx += out.fx[k];
-          fy += out.fy[k];
-          fz += out.fz[k];
-          tx += out.tix[k];
-          ty += out.tiy[k];
-          tz += out.tiz[k];
-        }
-        for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
-          const std::uint32_t p = jpairs[q];
-          if (!act[p]) continue;
-          const std::uint32_t k = slot_of[p];
-          fx -= out.fx[k];
-          fy -= out.fy[k];
-          fz -= out.fz[k];
-          tx += out.tjx[k];
-          ty += out.tjy[k];
-          tz += out.tjz[k];
-        }
-        B.fx[I] += fx;
-        B.fy[I] += fy;
-        B.fz[I] += fz;
-        B.tx[I] += tx;
-        B.ty[I] += ty;
-        B.tz[I] += tz;
-      }
-    });
+    parallel::for_ranges(threads_, bodies_.size(), 8,
+                         [&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
     c.elastic = elastic;
     c.damping += damping;
     c.friction += friction;
