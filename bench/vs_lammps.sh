@@ -38,7 +38,8 @@ for r in $(seq 1 "$ROUNDS"); do
   WORK=$WORK NSTEPS=$NSTEPS REPEATS=1 NP_LIST=1 "$LAMMPS_PEER/run.sh" > "$logs/lammps.$r.txt"
   awk '$1 == "fall" || $1 == "dense" { if ($2 == "1" && $3 == "1") printf "lammps\t%s\t%s\t%s\n", $1, $6, $8 }' \
     "$logs/lammps.$r.txt" >> "$results"
-  "$BUILD/bench/bench_step" --benchmark_filter='BM_StepDilute/3000$|BM_StepPacked/3000$' \
+  # One thread, as LAMMPS runs on one rank here.
+  OMP_NUM_THREADS=1 "$BUILD/bench/bench_step" --benchmark_filter='BM_StepDilute/3000/|BM_StepPacked/3000/' \
     --benchmark_min_time=2 --benchmark_format=json > "$logs/grains.$r.json"
   "$PY" - "$logs/grains.$r.json" >> "$results" <<'EOF'
 import json, sys

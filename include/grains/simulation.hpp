@@ -16,6 +16,11 @@
 // velocity uses the world angular velocities owx, owy, owz. The contact pass runs in blocks of
 // SIMD lanes (contact/contact_block.hpp; docs/design.md, "The contact pass"). It allocates nothing,
 // calls nothing virtually and looks nothing up by hash; history sits beside the pair list.
+// Threads (set_threads, OMP_NUM_THREADS): every pass over many bodies or contacts runs on all
+// threads, and the trajectory is the same to the bit for any thread count: each contact writes its
+// own outputs, each body sums its own contacts in list order, and sums across pieces of work are
+// formed in piece order (docs/design.md, "Threads"). Bodies are stored along a space-filling curve,
+// sorted at initialize(); the API always uses add_particle() indices ("Body order").
 // Time-step safety: initialize() refuses a step any policy does not tolerate (UnsafeTimeStep names
 // the term, its value and a safe step); during the run every new contact's impact speed is
 // compared with the speed the limit was computed for (and the limit recomputed for a faster one),
@@ -1304,8 +1309,9 @@ class Simulation {
 
     // Each body gathers its contacts: as the owner of sphere i (its run of the list), then as the
     // owner of sphere j (the pairs that name it, ascending).
-    parallel::for_ranges(threads_, bodies_.size(), 8,
-                         [&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
+    if (n > 0)
+      parallel::for_ranges(threads_, bodies_.size(), 8,
+                           [&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
     c.elastic = elastic;
     c.damping += damping;
     c.friction += friction;
