@@ -314,6 +314,11 @@ class Simulation {
   static constexpr bool has_boundary = detail::count_v<detail::is_boundary, Policies...> == 1;
   static constexpr std::size_t field_count = detail::count_v<detail::is_field, Policies...>;
 
+  // Least work per thread worth a team (starting one costs a few microseconds): bodies for the
+  // cheapest per-body passes (kicks, drift), for the others (sphere placement, world omega), for
+  // the bodies' gathers; blocks of 64 contacts. Where the threads start never changes a result.
+  static constexpr std::size_t cheap_pass = 4096, body_pass = 1024, gather_pass = 512, blocks_per_thread = 2;
+
   /// Steps between the cheap run-time checks (rotation limit, finite state).
   static constexpr std::size_t check_interval = 64;
 
@@ -793,7 +798,7 @@ class Simulation {
   /// The rotation scheme's pre_force on slices of rotation_slice bodies, on all threads.
   void rotation_pre_force() {
     const std::size_t slices = (bodies_.size() + rotation_slice - 1) / rotation_slice;
-    parallel::for_each_index(threads_, slices, [&](std::size_t k, int) {
+    parallel::for_each_index(threads_, slices, 1, [&](std::size_t k, int) {
       rotation().pre_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
     });
   }
@@ -801,7 +806,7 @@ class Simulation {
   RotationReport rotation_post_force() {
     const std::size_t n = bodies_.size(), slices = (n + rotation_slice - 1) / rotation_slice;
     rotation_reports_.resize(slices);
-    parallel::for_each_index(threads_, slices, [&](std::size_t k, int) {
+    parallel::for_each_index(threads_, slices, 1, [&](std::size_t k, int) {
       rotation_reports_[k] = rotation().post_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
     });
     RotationReport r;
@@ -863,7 +868,7 @@ class Simulation {
     const double* im = bodies_.inv_mass.data();
     const double *fx = bodies_.fx.data(), *fy = bodies_.fy.data(), *fz = bodies_.fz.data();
     double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
-    parallel::for_ranges(threads_, bodies_.size(), 8, [&](std::size_t b, std::size_t e, int) {
+    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t i = b; i < e; ++i) {
         vx[i] += h * im[i] * fx[i];
         vy[i] += h * im[i] * fy[i];
@@ -877,7 +882,7 @@ class Simulation {
   void drift(double h) {
     double *x = bodies_.x.data(), *y = bodies_.y.data(), *z = bodies_.z.data();
     const double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
-    parallel::for_ranges(threads_, bodies_.size(), 8, [&](std::size_t b, std::size_t e, int) {
+    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t i = b; i < e; ++i) {
         x[i] += h * vx[i];
         y[i] += h * vy[i];
@@ -887,7 +892,7 @@ class Simulation {
   }
 
   void update_world_omega() {
-    parallel::for_ranges(threads_, bodies_.size(), 8,
+    parallel::for_ranges(threads_, bodies_.size(), 8, body_pass,
                          [&](std::size_t b, std::size_t e, int) { update_world_omega(b, e); });
   }
   void update_world_omega(std::size_t first, std::size_t last) {
@@ -926,7 +931,7 @@ class Simulation {
   }
   /// Every sphere, and the world angular velocities the contacts use.
   void place_spheres() {
-    parallel::for_ranges(threads_, bodies_.size(), 8,
+    parallel::for_ranges(threads_, bodies_.size(), 8, body_pass,
                          [&](std::size_t b, std::size_t e, int) { place_spheres(b, e); });
     if constexpr (has_rotation_integrator) update_world_omega();
   }
@@ -1290,19 +1295,19 @@ class Simulation {
     constexpr std::size_t chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
     const std::size_t chunks = (np + chunk - 1) / chunk;
     c.chunk_touching.resize(chunks + 1);
-    parallel::for_each_index(threads_, chunks,
+    parallel::for_each_index(threads_, chunks, 1,
                              [&](std::size_t q, int) { c.chunk_touching[q + 1] = touch_test(q, chunk, np); });
     c.chunk_touching[0] = 0;
     for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
     const std::size_t n = c.chunk_touching[chunks];
-    parallel::for_each_index(threads_, chunks, [&](std::size_t q, int) {
+    parallel::for_each_index(threads_, chunks, 1, [&](std::size_t q, int) {
       list_touching(q, chunk, c.chunk_touching[q], c.chunk_touching[q + 1] - c.chunk_touching[q]);
     });
 
     constexpr std::size_t bs = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
     const std::size_t blocks = (n + bs - 1) / bs;
     reserve_blocks(blocks, n);
-    parallel::for_each_index(threads_, blocks,
+    parallel::for_each_index(threads_, blocks, blocks_per_thread,
                              [&](std::size_t bi, int thread) { sphere_block(bi, n, c.block[thread]); });
     double elastic = 0.0, damping = 0.0, friction = 0.0;
     finish_blocks(blocks, elastic, damping, friction);
@@ -1310,7 +1315,7 @@ class Simulation {
     // Each body gathers its contacts: as the owner of sphere i (its run of the list), then as the
     // owner of sphere j (the pairs that name it, ascending).
     if (n > 0)
-      parallel::for_ranges(threads_, bodies_.size(), 8,
+      parallel::for_ranges(threads_, bodies_.size(), 8, gather_pass,
                            [&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
     c.elastic = elastic;
     c.damping += damping;
@@ -1422,7 +1427,7 @@ class Simulation {
       }
       const std::size_t blocks = (n + bs - 1) / bs;
       reserve_blocks(blocks, n);
-      parallel::for_each_index(threads_, blocks, [&](std::size_t bi, int thread) {
+      parallel::for_each_index(threads_, blocks, blocks_per_thread, [&](std::size_t bi, int thread) {
         auto& blk = c.block[thread];
         const std::size_t k0 = bi * bs, size = std::min(bs, n - k0);
         for (std::size_t q = 0; q < size; ++q) {
@@ -1528,7 +1533,7 @@ class Simulation {
     double* __restrict gx = lr_.gx.data();
     double* __restrict gy = lr_.gy.data();
     double* __restrict gz = lr_.gz.data();
-    parallel::for_each_index(threads_, blocks, [&](std::size_t bi, int) {
+    parallel::for_each_index(threads_, blocks, 1, [&](std::size_t bi, int) {
       const std::size_t p0 = bi * cap, n = std::min(cap, np - p0);
       const auto* __restrict pr = pairs.data() + p0;
       alignas(64) double en[cap];
@@ -1564,7 +1569,7 @@ class Simulation {
     const std::uint32_t* __restrict ifirst = lr_.i_first.data();
     const std::uint32_t* __restrict jfirst = lr_.j_first.data();
     const std::uint32_t* __restrict jpairs = lr_.j_pairs.data();
-    parallel::for_ranges(threads_, nb, 8, [&](std::size_t b0, std::size_t b1, int) {
+    parallel::for_ranges(threads_, nb, 8, gather_pass, [&](std::size_t b0, std::size_t b1, int) {
       for (std::size_t i = b0; i < b1; ++i) {
         double ax = 0.0, ay = 0.0, az = 0.0;
         for (std::uint32_t p = ifirst[i]; p < ifirst[i + 1]; ++p) {

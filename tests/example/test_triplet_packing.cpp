@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <string>
@@ -166,6 +167,46 @@ TEST_CASE("triplet_packing: realizations do not depend on the thread count", "[e
   CHECK(summary.column("realizations")[0] == 3.0);
   CHECK(summary.column("epsilon")[0] == 25.0);
   CHECK(std::isfinite(summary.column("phi_err")[0]));
+}
+
+/// The CSV text of p without the columns whose names are in `drop` (cells compared as written).
+std::vector<std::vector<std::string>> csv_cells_without(const fs::path& p, const std::vector<std::string>& drop) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  std::vector<bool> keep;
+  std::string line, cell;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::vector<std::string> row;
+    for (std::size_t c = 0; std::getline(ls, cell, ','); ++c) {
+      if (rows.empty()) keep.push_back(std::find(drop.begin(), drop.end(), cell) == drop.end());
+      if (c < keep.size() && keep[c]) row.push_back(cell);
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST_CASE("triplet_packing: one realization on 2 threads writes what 1 thread writes", "[example][threads]") {
+  // --threads 2 with one realization: both threads inside its simulation. Only the wall-time
+  // columns may differ.
+  std::map<int, fs::path> outs;
+  for (int threads : {1, 2}) {
+    outs[threads] = workdir / ("one_realization_threads_" + std::to_string(threads));
+    fs::remove_all(outs[threads]);
+    REQUIRE(run_example("--cells 6,6,6 --epsilon 25 --end-time 4e-6 --output-interval 2e-6 --threads " +
+                        std::to_string(threads) + " --out \"" + outs[threads].string() + "\"",
+                        "one_realization_threads_" + std::to_string(threads)) == 0);
+  }
+  const std::string a = slurp(outs[1] / "series.csv");
+  CHECK(a.size() > 100);
+  CHECK(a == slurp(outs[2] / "series.csv"));
+  CHECK(slurp(outs[1] / "final_spheres.csv") == slurp(outs[2] / "final_spheres.csv"));
+  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
+  const auto f1 = csv_cells_without(outs[1] / "final.csv", wall);
+  REQUIRE(f1.size() == 2);
+  CHECK(f1[0].size() + wall.size() == read_csv(outs[1] / "final.csv").header.size());
+  CHECK(f1 == csv_cells_without(outs[2] / "final.csv", wall));
 }
 
 TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {

@@ -51,30 +51,41 @@ inline int resolve_threads(int requested, const char* who) {
   return requested;
 }
 
-/// Calls f(i, thread) for i in [0, n) on `threads` threads, each thread taking one contiguous
-/// share (static schedule). f must write only what belongs to i.
+/// The threads worth starting for `items` pieces of work when each thread should get at least
+/// `min_per_thread` of them (starting a team costs a few microseconds): at most `threads`.
+inline int team_for(int threads, std::size_t items, std::size_t min_per_thread) {
+  const std::size_t useful = min_per_thread ? items / min_per_thread : items;
+  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), useful)));
+}
+
+/// Calls f(i, thread) for i in [0, n) on up to `threads` threads (each with at least
+/// `min_per_thread` indices), each thread taking one contiguous share (static schedule). f must
+/// write only what belongs to i. Which thread runs i never changes a result.
 template <class F>
-void for_each_index(int threads, std::size_t n, F&& f) {
+void for_each_index(int threads, std::size_t n, std::size_t min_per_thread, F&& f) {
 #if defined(_OPENMP)
-  if (threads > 1 && n > 1) {
-#pragma omp parallel for num_threads(threads) schedule(static)
+  const int team = team_for(threads, n, min_per_thread);
+  if (team > 1) {
+#pragma omp parallel for num_threads(team) schedule(static)
     for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i)
       f(static_cast<std::size_t>(i), omp_get_thread_num());
     return;
   }
 #endif
   (void)threads;
+  (void)min_per_thread;
   for (std::size_t i = 0; i < n; ++i) f(i, 0);
 }
 
-/// Calls f(begin, end, thread) on `threads` threads for one contiguous range of [0, n) each
-/// (boundaries at multiples of `align`), for loops that vectorise over elements that are
-/// independent of each other (no result may depend on where the ranges split).
+/// Calls f(begin, end, thread) on up to `threads` threads (each with at least `min_per_thread`
+/// elements) for one contiguous range of [0, n) each (boundaries at multiples of `align`), for
+/// loops over elements independent of each other (no result may depend on where ranges split).
 template <class F>
-void for_ranges(int threads, std::size_t n, std::size_t align, F&& f) {
+void for_ranges(int threads, std::size_t n, std::size_t align, std::size_t min_per_thread, F&& f) {
 #if defined(_OPENMP)
-  if (threads > 1 && n > align) {
-#pragma omp parallel num_threads(threads)
+  const int team = team_for(threads, n, std::max(align, min_per_thread));
+  if (team > 1) {
+#pragma omp parallel num_threads(team)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const auto T = static_cast<std::size_t>(omp_get_num_threads());
@@ -87,6 +98,7 @@ void for_ranges(int threads, std::size_t n, std::size_t align, F&& f) {
 #endif
   (void)threads;
   (void)align;
+  (void)min_per_thread;
   if (n > 0) f(std::size_t{0}, n, 0);
 }
 
