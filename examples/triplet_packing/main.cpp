@@ -78,6 +78,7 @@ struct UsageError : std::runtime_error {
 
 struct Options {
   std::array<int, 3> cells{4, 4, 8};        ///< triplets per axis (one per cell)
+  int threads_per_simulation = 1;           ///< derived from --threads and --realizations
   double epsilon = 0.0;                     ///< ε [zJ]
   std::optional<double> gamma_n;            ///< Eq. 5 damping time [s]
   std::optional<double> restitution;        ///< e; default 0.5 when neither is given
@@ -131,7 +132,7 @@ Runs and output
   --threads T           threads in all (results do not depend on T): min(R, T) realizations
                         run side by side, each on T / min(R, T) threads (rounded down), so one
                         realization gets all T. default: the hardware threads (OMP_NUM_THREADS
-                        if set)
+                        if set), one per realization below 1e4 triplets
   --out DIR             output folder (one subfolder per realization when R > 1). default triplet_out
   --output-interval S   [s] between rows of series.csv.         default end-time/400, >= 1e-6
   --snapshot-interval S [s] between VTU snapshots (0: first and last only).    default end-time/10
@@ -444,6 +445,7 @@ double mean(const std::vector<double>& v) {
 template <class Sim>
 Sim build_scene(const Options& o, int k) {
   Sim sim = make_simulation<Sim>(o);
+  sim.set_threads(o.threads_per_simulation);
   place_triplets(sim, o, static_cast<std::uint64_t>(k));
   return sim;
 }
@@ -637,7 +639,21 @@ double choose_time_step(const Options& o, Sim& sim, grains::TimeStepLimit& limit
 }
 
 template <class Sim>
-int run_all(const Options& o) {
+int run_all(Options o) {
+  const int R = o.realizations;
+  const int total = o.threads ? *o.threads : grains::parallel::default_threads();
+  const int threads = std::max(1, std::min(R, total));  // realizations side by side
+  // By default a scene below 1e4 triplets runs each realization on one thread: on the 2-core
+  // development machine a 3000-triplet step is too short to gain from a second thread (measured:
+  // 0.9x; 1.7-1.9x at 3e4 triplets; docs/performance.md). --threads T asks for T regardless.
+  const std::size_t triplets = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
+  const int per_simulation = !o.threads && triplets < 10000 ? 1 : std::max(1, total / threads);
+  if (per_simulation > 1 && !grains::parallel::available) {
+    std::fprintf(stderr, "%s: error: --threads %d asks for %d threads per realization, but this build has "
+                 "no OpenMP; rebuild with OpenMP or use --threads %d\n", program, total, per_simulation, threads);
+    return 2;
+  }
+  o.threads_per_simulation = per_simulation;
   double dt = 0.0;
   grains::TimeStepLimit limit;
   std::optional<Sim> first;
@@ -650,15 +666,6 @@ int run_all(const Options& o) {
     return 2;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
-    return 2;
-  }
-  const int R = o.realizations;
-  const int total = o.threads ? *o.threads : grains::parallel::default_threads();
-  const int threads = std::max(1, std::min(R, total));  // realizations side by side
-  const int per_simulation = std::max(1, total / threads);
-  if (per_simulation > 1 && !grains::parallel::available) {
-    std::fprintf(stderr, "%s: error: --threads %d asks for %d threads per realization, but this build has "
-                 "no OpenMP; rebuild with OpenMP or use --threads %d\n", program, total, per_simulation, threads);
     return 2;
   }
   const std::size_t nb = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
@@ -688,16 +695,19 @@ int run_all(const Options& o) {
   auto worker = [&] {
     for (int k = next++; k < R; k = next++) {
       try {
-        Sim sim = k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
-        sim.set_threads(per_simulation);
-        finals[k] = run_realization<Sim>(o, k, dt, progress, std::move(sim));
+        finals[k] = run_realization<Sim>(o, k, dt, progress,
+                                         k == 0 ? std::move(*first) : build_scene<Sim>(o, k));
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
     }
   };
+  // The main thread is one of the workers, so that with one realization the OpenMP team that
+  // built the scene also runs it (a second team would hold idle threads: more threads than
+  // cores makes libgomp stop spinning, and every parallel region then waits on the kernel).
   std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
   for (auto& t : pool) t.join();
   int failed = 0;
   for (int k = 0; k < R; ++k)

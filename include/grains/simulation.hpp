@@ -314,10 +314,13 @@ class Simulation {
   static constexpr bool has_boundary = detail::count_v<detail::is_boundary, Policies...> == 1;
   static constexpr std::size_t field_count = detail::count_v<detail::is_field, Policies...>;
 
-  // Least work per thread worth a team (starting one costs a few microseconds): bodies for the
-  // cheapest per-body passes (kicks, drift), for the others (sphere placement, world omega), for
-  // the bodies' gathers; blocks of 64 contacts. Where the threads start never changes a result.
-  static constexpr std::size_t cheap_pass = 4096, body_pass = 1024, gather_pass = 512, blocks_per_thread = 2;
+  // Least work per thread worth a team (starting one costs 3 us on the development machine, about
+  // the cost of 3000 kicks): bodies for the cheapest per-body passes (kicks, drift), for the others
+  // (sphere placement, world omega), for the bodies' gathers; blocks of 64 contacts; rotation
+  // slices; pieces of the touch test. Measured with bench_step and the paper scene's falling
+  // phase (docs/performance.md). Where the threads start never changes a result.
+  static constexpr std::size_t cheap_pass = 4096, body_pass = 1024, gather_pass = 512, blocks_per_thread = 2,
+                               slices_per_thread = 1, chunks_per_thread = 1;
 
   /// Steps between the cheap run-time checks (rotation limit, finite state).
   static constexpr std::size_t check_interval = 64;
@@ -798,7 +801,7 @@ class Simulation {
   /// The rotation scheme's pre_force on slices of rotation_slice bodies, on all threads.
   void rotation_pre_force() {
     const std::size_t slices = (bodies_.size() + rotation_slice - 1) / rotation_slice;
-    parallel::for_each_index(threads_, slices, 1, [&](std::size_t k, int) {
+    parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
       rotation().pre_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
     });
   }
@@ -806,7 +809,7 @@ class Simulation {
   RotationReport rotation_post_force() {
     const std::size_t n = bodies_.size(), slices = (n + rotation_slice - 1) / rotation_slice;
     rotation_reports_.resize(slices);
-    parallel::for_each_index(threads_, slices, 1, [&](std::size_t k, int) {
+    parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
       rotation_reports_[k] = rotation().post_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
     });
     RotationReport r;
@@ -1295,12 +1298,12 @@ class Simulation {
     constexpr std::size_t chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
     const std::size_t chunks = (np + chunk - 1) / chunk;
     c.chunk_touching.resize(chunks + 1);
-    parallel::for_each_index(threads_, chunks, 1,
+    parallel::for_each_index(threads_, chunks, chunks_per_thread,
                              [&](std::size_t q, int) { c.chunk_touching[q + 1] = touch_test(q, chunk, np); });
     c.chunk_touching[0] = 0;
     for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
     const std::size_t n = c.chunk_touching[chunks];
-    parallel::for_each_index(threads_, chunks, 1, [&](std::size_t q, int) {
+    parallel::for_each_index(threads_, chunks, chunks_per_thread, [&](std::size_t q, int) {
       list_touching(q, chunk, c.chunk_touching[q], c.chunk_touching[q + 1] - c.chunk_touching[q]);
     });
 
