@@ -798,25 +798,34 @@ class Simulation {
     }
   }
 
+  /// Slices of rotation_slice bodies for a scheme that says it accepts them (accepts_slices: it
+  /// keeps no per-body state, or reads it at RotationBatch::first); one slice of all otherwise.
+  std::size_t rotation_slices() const {
+    if constexpr (requires { rotation_type::accepts_slices; })
+      if (rotation_type::accepts_slices) return (bodies_.size() + rotation_slice - 1) / rotation_slice;
+    return bodies_.size() == 0 ? 0 : 1;
+  }
+  std::size_t rotation_slice_size() const { return rotation_slices() > 1 ? rotation_slice : bodies_.size(); }
+
   /// The rotation scheme's pre_force on slices of rotation_slice bodies, on all threads.
   void rotation_pre_force() {
-    const std::size_t slices = (bodies_.size() + rotation_slice - 1) / rotation_slice;
+    const std::size_t slices = rotation_slices(), size = rotation_slice_size();
     parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
-      rotation().pre_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
+      rotation().pre_force(rotation_batch(k * size, size), dt_);
     });
   }
   /// Its post_force likewise; the slices' reports combined in slice order.
   RotationReport rotation_post_force() {
-    const std::size_t n = bodies_.size(), slices = (n + rotation_slice - 1) / rotation_slice;
+    const std::size_t n = bodies_.size(), slices = rotation_slices(), size = rotation_slice_size();
     rotation_reports_.resize(slices);
     parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
-      rotation_reports_[k] = rotation().post_force(rotation_batch(k * rotation_slice, rotation_slice), dt_);
+      rotation_reports_[k] = rotation().post_force(rotation_batch(k * size, size), dt_);
     });
     RotationReport r;
     double iterations = 0.0;
     for (std::size_t k = 0; k < slices; ++k) {
       const RotationReport& s = rotation_reports_[k];
-      iterations += s.mean_iterations * static_cast<double>(std::min(rotation_slice, n - k * rotation_slice));
+      iterations += s.mean_iterations * static_cast<double>(std::min(size, n - k * size));
       r.max_iterations = std::max(r.max_iterations, s.max_iterations);
       r.not_converged += s.not_converged;
     }

@@ -10,6 +10,7 @@
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
+#include <grains/rotation/no_squish.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
 
@@ -138,4 +139,56 @@ TEST_CASE("thread counts are checked", "[threads]") {
   s.set_threads(0);
   REQUIRE(s.threads() == parallel::default_threads());
   if (!parallel::available) REQUIRE_THROWS_WITH(s.set_threads(2), grains_test::contains("without OpenMP"));
+}
+
+namespace {
+/// NoSquish seen through a scheme that records the batches it is given; Slices says whether it
+/// declares accepts_slices.
+template <bool Slices>
+struct RecordingScheme {
+  static constexpr std::string_view name = "recording";
+  NoSquish inner;
+  std::size_t largest = 0, smallest = ~std::size_t{0}, last_first = 0;
+  void record(const RotationBatch& b) {
+    largest = std::max(largest, b.size);
+    smallest = std::min(smallest, b.size);
+    last_first = std::max(last_first, b.first);
+  }
+  void initialize(const RotationBatch& b, double dt) { inner.initialize(b, dt); }
+  void pre_force(const RotationBatch& b, double dt) {
+    record(b);
+    inner.pre_force(b, dt);
+  }
+  RotationReport post_force(const RotationBatch& b, double dt) {
+    record(b);
+    return inner.post_force(b, dt);
+  }
+  TimeStepLimit time_step_limit(const RotationBatch& b) const { return inner.time_step_limit(b); }
+};
+struct Sliced : RecordingScheme<true> {
+  static constexpr bool accepts_slices = true;
+};
+struct Whole : RecordingScheme<false> {};
+}  // namespace
+
+TEST_CASE("a rotation scheme gets slices only when it says it accepts them", "[threads][rotation]") {
+  // A scheme with per-body state of its own that ignores RotationBatch::first must get the
+  // whole scene in one call (on one thread), as before threads.
+  auto run = [](auto scheme) {
+    using S = decltype(scheme);
+    Simulation<PaperTriplet, HertzMindlin, S, LinkedCells, BoxWalls, Gravity> s{
+        law, scheme, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(600)}, Gravity{{0, 0, -9.81}}};
+    if (parallel::available) s.set_threads(2);
+    test::place_pile(s, 600);
+    s.run(3);
+    return s.template policy<S>();
+  };
+  const Whole w = run(Whole{});
+  REQUIRE(w.largest == 600);
+  REQUIRE(w.smallest == 600);
+  REQUIRE(w.last_first == 0);
+  const Sliced sl = run(Sliced{});
+  REQUIRE(sl.largest == rotation_slice);
+  REQUIRE(sl.smallest == 600 - rotation_slice);
+  REQUIRE(sl.last_first == rotation_slice);
 }

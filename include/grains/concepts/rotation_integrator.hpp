@@ -26,8 +26,10 @@ struct RotationBatch {
   const double* iy = nullptr;
   const double* iz = nullptr;
   /// Where the batch starts among the bodies the scheme was initialised with: a scheme that keeps
-  /// its own per-body state reads it at first + i. Simulation hands pre_force and post_force
-  /// slices of rotation_slice bodies (one per thread at a time; initialize gets the whole scene).
+  /// its own per-body state reads it at first + i. A scheme that says
+  /// `static constexpr bool accepts_slices = true;` gets pre_force and post_force on slices of
+  /// rotation_slice bodies, several at once on threads (initialize gets the whole scene); any
+  /// other scheme gets the whole scene in one call, on one thread.
   std::size_t first = 0;
 };
 

@@ -24,6 +24,7 @@ namespace grains {
 
 struct ExplicitEuler {
   static constexpr std::string_view name = "euler";
+  static constexpr bool accepts_slices = true;  ///< no per-body state of its own (RotationBatch::first)
 
   double max_rotation_per_step = 0.1;  ///< largest |ω| Δt accepted [rad] (first order: keep small)
 

@@ -34,6 +34,7 @@ namespace grains {
 
 struct FinchamLeapfrog {
   static constexpr std::string_view name = "fincham";
+  static constexpr bool accepts_slices = true;  ///< no per-body state of its own (RotationBatch::first)
 
   double max_rotation_per_step = 0.25;  ///< largest free-rotor angle per step accepted [rad]
 

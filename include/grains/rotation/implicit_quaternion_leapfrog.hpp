@@ -89,6 +89,7 @@ struct QuaternionRateState {
 
 struct ImplicitQuaternionLeapfrog {
   static constexpr std::string_view name = "iqa";
+  static constexpr bool accepts_slices = true;  ///< its state is read at RotationBatch::first + i
 
   double tolerance = 1e-12;            ///< estimated relative error of ω_b that ends the loop [1]
   std::size_t max_iterations = 20;     ///< cap in IterationMode::tolerance; hitting it is reported

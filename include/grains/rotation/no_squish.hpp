@@ -37,6 +37,7 @@ namespace grains {
 
 struct NoSquish {
   static constexpr std::string_view name = "nosquish";
+  static constexpr bool accepts_slices = true;  ///< no per-body state of its own (RotationBatch::first)
 
   std::size_t rotor_substeps = 1;     ///< m of the paper: repetitions of the rotor sequence with Δt/m
   double max_rotation_per_step = 1.5;  ///< largest free-rotor angle per step accepted [rad] (accuracy)
