@@ -531,8 +531,7 @@ class Simulation {
     if constexpr (has_long_range) long_range_work_half();
     kick(0.5 * dt_);
     if constexpr (has_rotation_integrator) {
-      last_rotation_report_ = rotation_post_force();
-      update_world_omega();
+      last_rotation_report_ = rotation_post_force();  // world omega with each slice
     } else if constexpr (has_contact_law) {
       // Torques changed the world omega; keep the body-frame copy in step.
       rot::isotropic_kick_sync(bodies_, 0.5 * dt_);
@@ -814,12 +813,14 @@ class Simulation {
       rotation().pre_force(rotation_batch(k * size, size), dt_);
     });
   }
-  /// Its post_force likewise; the slices' reports combined in slice order.
+  /// Its post_force likewise, each slice then taking its world omega (one team for both); the
+  /// slices' reports combined in slice order.
   RotationReport rotation_post_force() {
     const std::size_t n = bodies_.size(), slices = rotation_slices(), size = rotation_slice_size();
     rotation_reports_.resize(slices);
     parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
       rotation_reports_[k] = rotation().post_force(rotation_batch(k * size, size), dt_);
+      update_world_omega(k * size, std::min(n, (k + 1) * size));
     });
     RotationReport r;
     double iterations = 0.0;
@@ -943,9 +944,11 @@ class Simulation {
   }
   /// Every sphere, and the world angular velocities the contacts use.
   void place_spheres() {
-    parallel::for_ranges(threads_, bodies_.size(), 8, body_pass,
-                         [&](std::size_t b, std::size_t e, int) { place_spheres(b, e); });
-    if constexpr (has_rotation_integrator) update_world_omega();
+    // One team for both passes (each body's spheres, then its world omega).
+    parallel::for_ranges(threads_, bodies_.size(), 8, body_pass, [&](std::size_t b, std::size_t e, int) {
+      place_spheres(b, e);
+      if constexpr (has_rotation_integrator) update_world_omega(b, e);
+    });
   }
 
   void compute_forces() {
