@@ -25,6 +25,16 @@ inline bool fits_cell(const Eigen::Quaterniond& q, const Eigen::Vector3d& x, con
   return true;
 }
 
+/// Adds triplet i (position, orientation, velocity) for each i of `order`, then sets the expected
+/// impact speed of the piles (6 m/s) and half the safe step.
+template <class Sim>
+void add_in_order(Sim& sim, const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Quaterniond>& q,
+                  const std::vector<Eigen::Vector3d>& v, const std::vector<int>& order) {
+  for (const int i : order) sim.add_particle(PaperTriplet{}, x[i], q[i], v[i]);
+  sim.set_expected_impact_speed(6.0);
+  sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+}
+
 /// The box of a pile of `count` triplets (3 x 3 per layer, room above for count / 9 layers).
 inline Eigen::Vector3d pile_box(int count) { return {2.25e-6, 2.25e-6, 1.0e-6 + 0.75e-6 * ((count + 8) / 9)}; }
 
@@ -49,9 +59,7 @@ void place_pile(Sim& sim, int count, std::vector<int> order = {}) {
     order.resize(count);
     std::iota(order.begin(), order.end(), 0);
   }
-  for (const int i : order) sim.add_particle(PaperTriplet{}, x[i], q[i], v[i]);
-  sim.set_expected_impact_speed(6.0);
-  sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+  add_in_order(sim, x, q, v, order);
 }
 
 /// Adds `count` triplets overlapping on a lattice of 0.45 um cells (3 x 3 per layer, from 0.6 um),
@@ -69,10 +77,8 @@ void place_jammed(Sim& sim, int count, const std::vector<int>& order) {
     q[i] = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
     v[i] = Eigen::Vector3d(g(rng), g(rng), g(rng));
   }
-  for (const int i : order) sim.add_particle(PaperTriplet{}, x[i], q[i], v[i]);
   sim.accept_initial_overlaps(true);
-  sim.set_expected_impact_speed(6.0);
-  sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+  add_in_order(sim, x, q, v, order);
 }
 
 /// A random order of n cells (fixed seed).

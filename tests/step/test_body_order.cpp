@@ -16,6 +16,7 @@
 #include <random>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 using namespace grains;
@@ -82,29 +83,40 @@ std::map<Key, Eigen::Vector3d> contacts_of(const Pile& s) {
   });
   return m;
 }
+
+/// The same scene twice from `place(sim, n, order)` with the bodies added in a random order: the
+/// first stored as added, the second along the curve (the default).
+template <class Place>
+std::pair<Pile, Pile> as_added_and_sorted(int n, Place place) {
+  const auto order = test::shuffled_cells(n);
+  std::pair<Pile, Pile> s{pile(n), pile(n)};
+  s.first.set_body_order(BodyOrder::as_added);
+  place(s.first, n, order);
+  place(s.second, n, order);
+  return s;
+}
 }  // namespace
 
 TEST_CASE("the API numbers bodies as add_particle did, whatever the storage order", "[order][step]") {
   // 36 triplets overlapping on a 0.45 um lattice, added in a random order, stored as added and
   // along the curve: at t0 the same contacts and forces, seen through the same indices.
   const int n = 36;
-  const auto order = test::shuffled_cells(n);
-  Pile a = pile(n), b = pile(n);
-  a.set_body_order(BodyOrder::as_added);
-  test::place_jammed(a, n, order);
-  test::place_jammed(b, n, order);
+  auto [a, b] = as_added_and_sorted(n, [](Pile& s, int count, const auto& order) { test::place_jammed(s, count, order); });
   a.initialize();
   b.initialize();
   REQUIRE_THROWS_WITH(b.set_body_order(BodyOrder::as_added), grains_test::contains("before"));
   REQUIRE(a.contact_count() == b.contact_count());
   REQUIRE(a.contact_count() >= 20);
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, a.bodies().force(i).norm());
+  double largest = 0.0, largest_torque = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    largest = std::max(largest, a.bodies().force(i).norm());
+    largest_torque = std::max(largest_torque, a.bodies().torque(i).norm());
+  }
   for (std::size_t i = 0; i < n; ++i) {
     REQUIRE(a.bodies().position(i) == b.bodies().position(i));
     REQUIRE(a.bodies().velocity(i) == b.bodies().velocity(i));
     REQUIRE((a.bodies().force(i) - b.bodies().force(i)).norm() <= 1e-12 * largest);
-    REQUIRE((a.bodies().torque(i) - b.bodies().torque(i)).norm() <= 1e-12 * largest * 1e-6);
+    REQUIRE((a.bodies().torque(i) - b.bodies().torque(i)).norm() <= 1e-12 * largest_torque);
     for (std::size_t k = 0; k < 3; ++k) {
       REQUIRE(a.spheres().position(3 * i + k) == b.spheres().position(3 * i + k));
       REQUIRE(b.spheres().owner[3 * i + k] == i);
@@ -127,11 +139,7 @@ TEST_CASE("a pile stored along the curve follows the pile stored as added", "[or
   // 2e-17 m after 5000 steps, 6e-13 m after 15 000); after 15 000 steps it must still be rounding,
   // far below the overlaps (~1e-10 m) that a wrong force would reach within steps.
   const int n = 36;
-  const auto order = test::shuffled_cells(n);
-  Pile a = pile(n), b = pile(n);
-  a.set_body_order(BodyOrder::as_added);
-  test::place_pile(a, n, order);
-  test::place_pile(b, n, order);
+  auto [a, b] = as_added_and_sorted(n, [](Pile& s, int count, const auto& order) { test::place_pile(s, count, order); });
   std::size_t contacts = 0;
   for (int chunk = 0; chunk < 3; ++chunk) {
     a.run(5000);
