@@ -42,6 +42,12 @@
 #include <span>
 #include <vector>
 #include <algorithm>
+#include <filesystem>
+#include <typeinfo>
+#if defined(__GNUG__)
+#include <cxxabi.h>
+#include <cstdlib>
+#endif
 
 #include <grains/concepts.hpp>
 #include <grains/contact/contact_block.hpp>
@@ -49,6 +55,7 @@
 #include <grains/core/policy_pack.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/core/vectorize.hpp>
+#include <grains/io/checkpoint.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/quaternion_math.hpp>
@@ -58,6 +65,9 @@
 namespace grains {
 
 namespace detail {
+template <class>
+inline constexpr bool always_false = false;
+
 template <class T> struct is_contact_law : std::bool_constant<ContactLaw<T>> {};
 template <class T> struct is_long_range : std::bool_constant<LongRangePotential<T>> {};
 template <class T> struct is_rotation : std::bool_constant<RotationIntegrator<T>> {};
@@ -611,6 +621,51 @@ class Simulation {
     }
   }
 
+  /// Writes the whole state to `file` (format: docs/checkpoint.md), atomically: a crash leaves
+  /// the old file or the new one. A Simulation built with the same policies and parameters that
+  /// loads it (load_checkpoint) steps on bit-identically to this one. Call after initialize().
+  void save_checkpoint(const std::filesystem::path& file) const {
+    save_checkpoint(file, [](checkpoint::Saver&) {});
+  }
+  /// The same with fields of the caller's own after the scene's: extra(archive) names them as a
+  /// policy's checkpoint() does (a program's loop state: rows written, next output time, ...),
+  /// and the same function given to load_checkpoint reads them back.
+  template <class Extra>
+  void save_checkpoint(const std::filesystem::path& file, Extra&& extra) const {
+    require_initialized("save_checkpoint");
+    checkpoint::Saver s;
+    const_cast<Simulation*>(this)->checkpoint_fields(s);  // the Saver only reads
+    s.section("caller");
+    extra(s);
+    checkpoint::write_file(file, s.payload());
+  }
+  /// Replaces this scene by the one saved in `file`: bodies, spheres, contacts and their
+  /// histories, time, step count, energies, the neighbour lists and the rotation scheme's state.
+  /// Call it on a Simulation built with the same policy types and parameters and no particles;
+  /// the thread count stays this one's (results do not depend on it). A file from another scene
+  /// type, another format version, with other parameters, cut off or corrupted is refused
+  /// (CheckpointError, naming the first difference), and this Simulation is left as it was.
+  void load_checkpoint(const std::filesystem::path& file) {
+    load_checkpoint(file, [](checkpoint::Loader&) {});
+  }
+  /// The same, reading the caller's own fields with extra(archive) (see save_checkpoint); extra
+  /// may have run when a file is refused after it.
+  template <class Extra>
+  void load_checkpoint(const std::filesystem::path& file, Extra&& extra) {
+    if (initialized_ || bodies_.size() != 0)
+      throw std::logic_error("grains::Simulation::load_checkpoint: call it on a Simulation that has no "
+                             "particles and has not stepped (the checkpoint holds the whole scene)");
+    const std::vector<char> payload = checkpoint::read_file(file);
+    Simulation loaded = *this;
+    checkpoint::Loader l(payload, "'" + file.string() + "'");
+    loaded.checkpoint_fields(l);
+    l.section("caller");
+    extra(l);
+    if (!l.finished()) l.fail("holds more than this scene type saves: it was written by another scene type");
+    loaded.derive_after_load();
+    *this = std::move(loaded);
+  }
+
   /// The long-range force on body i at the last force evaluation [N] (world frame).
   Eigen::Vector3d long_range_force(std::size_t i) const requires has_long_range {
     require_initialized("long_range_force");
@@ -756,6 +811,94 @@ class Simulation {
   void check_time_step() const {
     const TimeStepLimit limit = time_step_limit();
     if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
+  }
+
+  static std::string type_name(const char* mangled) {
+#if defined(__GNUG__)
+    int status = 0;
+    char* d = abi::__cxa_demangle(mangled, nullptr, nullptr, &status);
+    std::string out = status == 0 && d ? d : mangled;
+    std::free(d);
+    return out;
+#else
+    return mangled;
+#endif
+  }
+
+  /// Every field of the state, named once for saving and loading (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint_fields(Archive& a) {
+    a.section("grains::Simulation");
+    const std::string scene = type_name(typeid(Simulation).name());
+    a.param("scene", std::vector<char>(scene.begin(), scene.end()),
+            "it was written by another scene type; resume it with the program (particle and policy "
+            "types) that wrote it");
+    a.state("time_step", dt_);
+    a.state("time", time_);
+    a.state("step_count", step_count_);
+    a.state("rebuilds", rebuilds_);
+    a.state("expected_speed", expected_speed_);
+    a.state("body_order", body_order_);
+    a.state("accept_overlaps", accept_overlaps_);
+    for (double* v : {&min_radius_, &max_radius_, &min_mass_, &min_density_, &max_reach_}) a.state("extent", *v);
+    for (std::size_t k = 0; k < BodyArrays::array_names.size(); ++k)
+      a.state(BodyArrays::array_names[k], *bodies_.arrays()[k]);
+    for (std::size_t k = 0; k < SphereArrays::double_array_names.size(); ++k)
+      a.state(SphereArrays::double_array_names[k], *spheres_.double_arrays()[k]);
+    a.state("owner", spheres_.owner);
+    a.state("order", order_);
+    a.state("rank", rank_);
+    a.state("rotation_report", last_rotation_report_);
+    if constexpr (has_contact_law) {
+      auto& c = contact_;
+      a.section("contacts");
+      a.state("own_pairs", c.own_pairs);
+      a.state("keys", c.keys);
+      a.state("history", c.history);
+      a.state("active", c.active);
+      a.state("force", c.force);
+      a.state("wall_candidates", c.wall_candidates);
+      a.state("wall_offsets", c.wall_offsets);
+      a.state("wall_history", c.wall_history);
+      a.state("wall_active", c.wall_active);
+      a.state("wall_force", c.wall_force);
+      for (double* v : {&c.elastic, &c.damping, &c.friction, &c.checked_speed}) a.state("energy", *v);
+      a.state("contacts", c.contacts);
+      a.state("wall_contacts", c.wall_contacts);
+    }
+    if constexpr (has_long_range) {
+      a.section("long range");
+      a.state("own_pairs", lr_.own_pairs);
+      for (auto* v : {&lr_.fx, &lr_.fy, &lr_.fz}) a.state("force", *v);
+      for (double* v : {&lr_.energy, &lr_.work, &lr_.energy0}) a.state("energy", *v);
+    }
+    auto policy = [&]<class P>(P& p) {
+      a.section(type_name(typeid(P).name()));
+      if constexpr (requires { p.checkpoint(a); }) {
+        p.checkpoint(a);
+      } else {
+        static_assert(detail::always_false<P>, "grains::Simulation checkpoints: this policy names no "
+                      "fields; give it template <class Archive> void checkpoint(Archive& a) naming its "
+                      "parameters (a.param) and its state (a.state), see docs/checkpoint.md");
+      }
+    };
+    std::apply([&](auto&... p) { (policy(p), ...); }, policies_);
+    if constexpr (uses_default_rotation) policy(default_rotation_);
+  }
+
+  /// What load_checkpoint does not read because it follows from what it read.
+  void derive_after_load() {
+    if constexpr (has_contact_law) {
+      if constexpr (has_boundary) {
+        const auto& planes = boundary().planes();  // its parameters were compared on load
+        contact_.planes.assign(std::ranges::begin(planes), std::ranges::end(planes));
+      }
+      contact_.kernel = detail::prepared_kernel(law());
+      pair_constants();
+    }
+    if constexpr (has_long_range) lr_.groups_stale = true;
+    initialized_ = true;
+    ++stamp_;
   }
 
   /// What reads the last force evaluation needs one.

@@ -3,6 +3,7 @@
 // with its force (the tangential part is the contact history), and the energy report, after
 // thousands of steps with contacts forming and breaking, walls, and Eq. 9 on.
 #include "grains_test.hpp"
+#include "step/fingerprint.hpp"
 #include "step/pile.hpp"
 
 #include <grains/boundary/box_walls.hpp>
@@ -21,48 +22,11 @@
 
 using namespace grains;
 using test::PaperTriplet;
+using test::fingerprint;
+using test::touching;
 
 namespace {
 const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
-
-/// Everything a run shows, as bytes: every body array, every contact as for_each_contact gives
-/// it, the energy report, the contact counts and the rotation report.
-template <class Sim>
-std::vector<unsigned char> fingerprint(const Sim& s) {
-  std::vector<unsigned char> out;
-  auto put = [&](const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    out.insert(out.end(), c, c + n);
-  };
-  for (const auto* a : s.bodies().arrays()) put(a->data(), a->size() * sizeof(double));
-  for (const auto* a : s.spheres().double_arrays()) put(a->data(), a->size() * sizeof(double));
-  s.for_each_contact([&](const ContactView& c) {
-    put(&c.body_i, sizeof c.body_i);
-    put(&c.body_j, sizeof c.body_j);
-    put(&c.sphere_i, sizeof c.sphere_i);
-    put(&c.sphere_j, sizeof c.sphere_j);
-    put(c.force.data(), 3 * sizeof(double));
-    put(c.point.data(), 3 * sizeof(double));
-    put(&c.overlap, sizeof c.overlap);
-  });
-  const EnergyReport e = s.energy();
-  for (const double v : {e.kinetic_translation, e.kinetic_rotation, e.field_potential, e.elastic, e.long_range,
-                         e.dissipated_damping, e.dissipated_friction, e.long_range_jumps})
-    put(&v, sizeof v);
-  for (const std::size_t v : {s.contact_count(), s.wall_contact_count(), s.rebuild_count(),
-                              s.last_rotation_report().max_iterations, s.last_rotation_report().not_converged})
-    put(&v, sizeof v);
-  put(&s.last_rotation_report().mean_iterations, sizeof(double));
-  return out;
-}
-
-/// The sphere pairs (and sphere-wall pairs) in contact.
-template <class Sim>
-std::set<std::pair<std::uint32_t, std::uint32_t>> touching(const Sim& s) {
-  std::set<std::pair<std::uint32_t, std::uint32_t>> t;
-  s.for_each_contact([&](const ContactView& c) { t.insert({c.sphere_i, c.wall() ? ~c.sphere_j : c.sphere_j}); });
-  return t;
-}
 
 /// Runs `make()` on 1, 2 and 3 threads for `chunks` x `steps` steps; the fingerprints must be
 /// equal at the start and after every chunk, and on the way at least `min_changes` contacts must

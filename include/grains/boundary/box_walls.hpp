@@ -24,6 +24,12 @@ struct BoxWalls {
       throw std::invalid_argument("grains::BoxWalls: upper must exceed lower in x, y and z (finite "
                                   "corners [m])");
   }
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("lower", lower);
+    a.param("upper", upper);
+  }
   /// Order: -x, +x, -y, +y, -z (floor), +z (ceiling) faces; normals point into the box.
   std::array<Plane, 6> planes() const {
     return {Plane{{1, 0, 0}, lower.x()},  Plane{{-1, 0, 0}, -upper.x()},
@@ -46,6 +52,15 @@ struct PlaneWalls {
     }
   }
   std::span<const Plane> planes() const { return walls; }
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("walls", walls.size());
+    for (const Plane& w : walls) {
+      a.param("normal", w.normal);
+      a.param("offset", w.offset);
+    }
+  }
 };
 
 static_assert(Boundary<BoxWalls> && Boundary<PlaneWalls>);

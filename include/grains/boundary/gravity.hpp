@@ -17,6 +17,9 @@ struct Gravity {
     if (!acceleration.allFinite())
       throw std::invalid_argument("grains::Gravity: acceleration must be finite");
   }
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const { a.param("acceleration", acceleration); }
 
   void add_forces(BodyArrays& b) const {
     const double gx = acceleration.x(), gy = acceleration.y(), gz = acceleration.z();

@@ -78,6 +78,19 @@ struct HertzMindlin {
     double started = 0.0;            ///< 0 on the contact's first step, then 1
   };
 
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("young_modulus", young_modulus);
+    a.param("poisson_ratio", poisson_ratio);
+    a.param("friction", friction);
+    a.param("gamma_n", gamma_n);
+    a.param("restitution", restitution);
+    a.param("steps_per_contact", steps_per_contact);
+    a.param("rayleigh_fraction", rayleigh_fraction);
+    a.param("damping_resolution", damping_resolution);
+  }
+
   void validate() const {
     auto fail = [](const std::string& what) {
       throw std::invalid_argument("grains::HertzMindlin: " + what);

@@ -31,6 +31,10 @@ class SeriesCsv {
  public:
   explicit SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns = {})
       : writer_(path, header(std::move(extra_columns))) {}
+  /// Continues a series written earlier after its first `keep_bytes` bytes (CsvWriter's resume).
+  SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns, std::uintmax_t keep_bytes)
+      : writer_(path, header(std::move(extra_columns)), keep_bytes) {}
+  std::uintmax_t bytes() { return writer_.bytes(); }
   /// `extra` holds one value per extra column. Flushed each row: the file is readable mid-run.
   void write(const SeriesRow& r, std::span<const double> extra = {}) {
     std::vector<double> v{r.t, r.phi, r.z, r.K_over_U, r.kinetic, r.potential, r.dissipated};

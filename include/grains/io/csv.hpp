@@ -44,6 +44,29 @@ class CsvWriter {
     path_ = path;
   }
 
+  /// Continues `path`, written earlier by a CsvWriter with the same header, after its first
+  /// `keep_bytes` bytes (what a checkpoint recorded; rows written after it are dropped): for a
+  /// run resumed from a checkpoint. Refuses a file that is shorter or has another header.
+  CsvWriter(const std::filesystem::path& path, std::vector<std::string> header, std::uintmax_t keep_bytes)
+      : header_(std::move(header)), path_(path) {
+    std::string expected;
+    for (std::size_t k = 0; k < header_.size(); ++k) expected += (k ? "," : "") + header_[k];
+    std::string first;
+    {
+      std::ifstream in(path);
+      std::getline(in, first);
+    }
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec || size < keep_bytes || first != expected)
+      throw std::runtime_error("grains::io::CsvWriter: cannot continue '" + path.string() + "': " +
+                               (ec ? ec.message() : size < keep_bytes ? "it is shorter than when the checkpoint was written"
+                                                                      : "its header is not this table's"));
+    std::filesystem::resize_file(path, keep_bytes);
+    out_.open(path, std::ios::out | std::ios::app);
+    if (!out_) throw std::runtime_error("grains::io::CsvWriter: cannot open '" + path.string() + "' for appending");
+  }
+
   std::size_t columns() const noexcept { return header_.size(); }
   const std::vector<std::string>& header() const noexcept { return header_; }
 
@@ -60,7 +83,15 @@ class CsvWriter {
   void row(std::initializer_list<double> values) { row(std::span<const double>(values.begin(), values.size())); }
 
   /// Pushes buffered rows to the file (a time series stays readable while the run goes on).
-  void flush() { out_.flush(); }
+  void flush() {
+    out_.flush();
+    if (!out_) throw std::runtime_error("grains::io::CsvWriter: writing '" + path_.string() + "' failed");
+  }
+  /// Bytes in the file after a flush (where a resumed run continues it).
+  std::uintmax_t bytes() {
+    flush();
+    return static_cast<std::uintmax_t>(out_.tellp());
+  }
 
  private:
   std::vector<std::string> header_;

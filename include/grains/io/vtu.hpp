@@ -115,6 +115,12 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
 class PvdWriter {
  public:
   explicit PvdWriter(std::filesystem::path path) : path_(std::move(path)) { write(); }
+  /// A collection that already lists `entries` (time [s], file): for a resumed run.
+  PvdWriter(std::filesystem::path path, std::vector<std::pair<double, std::string>> entries)
+      : path_(std::move(path)), entries_(std::move(entries)) {
+    write();
+  }
+  const std::vector<std::pair<double, std::string>>& entries() const noexcept { return entries_; }
 
   /// Registers `file` (a path relative to the .pvd's folder, as ParaView resolves it) at `time` [s].
   void add(double time, const std::string& file) {
@@ -129,10 +135,20 @@ class PvdWriter {
   std::size_t size() const noexcept { return entries_.size(); }
 
  private:
+  // Written to a temporary and renamed over the collection: a reader (or a kill) never sees it
+  // half written.
   void write() const {
-    std::ofstream out(path_, std::ios::out | std::ios::trunc);
+    const std::filesystem::path tmp = path_.string() + ".tmp";
+    write_to(tmp);
+    std::error_code ec;
+    std::filesystem::rename(tmp, path_, ec);
+    if (ec) throw std::runtime_error("grains::io::PvdWriter: cannot rename '" + tmp.string() + "' to '" +
+                                     path_.string() + "': " + ec.message());
+  }
+  void write_to(const std::filesystem::path& file) const {
+    std::ofstream out(file, std::ios::out | std::ios::trunc);
     if (!out)
-      throw std::runtime_error("grains::io::PvdWriter: cannot open '" + path_.string() + "' for writing");
+      throw std::runtime_error("grains::io::PvdWriter: cannot open '" + file.string() + "' for writing");
     out << "<?xml version=\"1.0\"?>\n"
         << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
         << "  <Collection>\n";
@@ -141,7 +157,8 @@ class PvdWriter {
           << detail::xml_escape(file) << "\"/>\n";
     out << "  </Collection>\n"
         << "</VTKFile>\n";
-    if (!out) throw std::runtime_error("grains::io::PvdWriter: writing '" + path_.string() + "' failed");
+    out.close();
+    if (!out) throw std::runtime_error("grains::io::PvdWriter: writing '" + file.string() + "' failed");
   }
 
   std::filesystem::path path_;

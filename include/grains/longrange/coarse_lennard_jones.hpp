@@ -50,6 +50,14 @@ struct CoarseLennardJones {
   double inner_radius() const noexcept { return 2.0 * effective_radius; }           ///< [m]
   double cutoff() const noexcept { return 3.0 * effective_radius; }                 ///< [m]
 
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("epsilon", epsilon);
+    a.param("effective_radius", effective_radius);
+    a.param("omega_dt", omega_dt);
+  }
+
   void validate() const { validate_as("grains::CoarseLennardJones"); }
 
   /// Radial force F(r) [N] (> 0 repulsive) between two particles of m spheres each.

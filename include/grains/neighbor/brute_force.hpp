@@ -23,6 +23,15 @@ class BruteForceNeighbors {
   explicit BruteForceNeighbors(VerletSkin skins) : skins_(skins) { validate(); }
 
   void validate() const { skins_.validate("grains::BruteForceNeighbors"); }
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    skins_.checkpoint(a);
+    anchor_.checkpoint(a);
+    body_anchor_.checkpoint(a);
+    a.state("pairs", pairs_);
+    a.state("body_pairs", body_pairs_);
+  }
 
   void rebuild(const SphereArrays& s, double gap) {
     static constexpr const char* who = "grains::BruteForceNeighbors::rebuild";

@@ -96,6 +96,17 @@ class LinkedCells {
   const VerletSkin& skins() const noexcept { return skins_; }
   SphereSearch search() const noexcept { return search_; }
   int subdivision() const noexcept { return cells_.subdivision(); }
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    skins_.checkpoint(a);
+    a.param("search", search_);
+    a.param("subdivision", cells_.subdivision());
+    anchor_.checkpoint(a);
+    body_anchor_.checkpoint(a);
+    a.state("pairs", pairs_);
+    a.state("body_pairs", body_pairs_);
+  }
 
   static void check_gap(double gap, const char* who) {
     if (!(gap >= 0.0) || !std::isfinite(gap))

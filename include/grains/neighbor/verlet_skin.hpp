@@ -36,6 +36,13 @@ struct VerletSkin {
       throw std::invalid_argument(std::string(who) + ": skin_fraction must be finite and > 0, got " +
                                   std::to_string(skin_fraction) + " (typical 0.1 to 0.5)");
   }
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.param("skin", skin);
+    a.param("body_skin", body_skin);
+    a.param("skin_fraction", skin_fraction);
+  }
 };
 
 /// Positions at the last build and the half-skin displacement test.
@@ -67,6 +74,15 @@ class VerletAnchor {
 
   void reset() noexcept { built_ = false; }
   double skin() const noexcept { return 2.0 * std::sqrt(half_skin_sq_); }
+  /// The positions of the last build (state, for checkpoints).
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.state("x0", x0_);
+    a.state("y0", y0_);
+    a.state("z0", z0_);
+    a.state("half_skin_sq", half_skin_sq_);
+    a.state("built", built_);
+  }
 
  private:
   AlignedVector<double> x0_, y0_, z0_;

@@ -28,6 +28,12 @@ struct ExplicitEuler {
 
   double max_rotation_per_step = 0.1;  ///< largest |ω| Δt accepted [rad] (first order: keep small)
 
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("max_rotation_per_step", max_rotation_per_step);
+  }
+
   void validate() const { rot::require_rotation_bound(max_rotation_per_step, "ExplicitEuler"); }
 
   void initialize(const RotationBatch& b, double dt) {

@@ -38,6 +38,12 @@ struct FinchamLeapfrog {
 
   double max_rotation_per_step = 0.25;  ///< largest free-rotor angle per step accepted [rad]
 
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("max_rotation_per_step", max_rotation_per_step);
+  }
+
   void validate() const { rot::require_rotation_bound(max_rotation_per_step, "FinchamLeapfrog"); }
 
   void initialize(const RotationBatch& b, double dt) {

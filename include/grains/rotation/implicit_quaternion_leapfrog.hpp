@@ -99,6 +99,19 @@ struct ImplicitQuaternionLeapfrog {
   double max_rotation_per_step = 0.5;  ///< largest |ω| Δt (times the gyroscopic factor) accepted [rad]
   QuaternionRateState state{};         ///< q̇(n+½), sized by initialize (not an option)
 
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.param("tolerance", tolerance);
+    a.param("max_iterations", max_iterations);
+    a.param("mode", mode);
+    a.param("fixed_iterations", fixed_iterations);
+    a.param("norm", norm);
+    a.param("max_rotation_per_step", max_rotation_per_step);
+    for (auto* v : {&state.vx, &state.vy, &state.vz, &state.d0, &state.d1, &state.d2, &state.d3})
+      a.state("rate", *v);
+  }
+
   void validate() const {
     if (!(tolerance > 0.0) || !(tolerance < 1.0))
       throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: tolerance must be in (0, 1), "

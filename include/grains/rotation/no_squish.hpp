@@ -42,6 +42,13 @@ struct NoSquish {
   std::size_t rotor_substeps = 1;     ///< m of the paper: repetitions of the rotor sequence with Δt/m
   double max_rotation_per_step = 1.5;  ///< largest free-rotor angle per step accepted [rad] (accuracy)
 
+  /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    a.param("rotor_substeps", rotor_substeps);
+    a.param("max_rotation_per_step", max_rotation_per_step);
+  }
+
   void validate() const {
     if (rotor_substeps < 1 || rotor_substeps > 1000)
       throw std::invalid_argument("grains::NoSquish: rotor_substeps must be in [1, 1000], got " +

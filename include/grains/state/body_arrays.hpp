@@ -33,6 +33,10 @@ struct BodyArrays {
     return {&x, &y, &z, &vx, &vy, &vz, &q0, &q1, &q2, &q3, &wx, &wy, &wz, &owx, &owy, &owz,
             &fx, &fy, &fz, &tx, &ty, &tz, &mass, &inv_mass, &ix, &iy, &iz};
   }
+  /// Their names, in the order of arrays().
+  static constexpr std::array<const char*, 27> array_names = {
+      "x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3", "wx", "wy", "wz", "owx", "owy", "owz",
+      "fx", "fy", "fz", "tx", "ty", "tz", "mass", "inv_mass", "ix", "iy", "iz"};
   std::array<const AlignedVector<double>*, 27> arrays() const {
     auto a = const_cast<BodyArrays*>(this)->arrays();
     std::array<const AlignedVector<double>*, 27> c;
@@ -84,6 +88,7 @@ struct SphereArrays {
   std::size_t size() const noexcept { return x.size(); }
   /// Every per-sphere array of doubles (all but owner).
   std::array<AlignedVector<double>*, 7> double_arrays() { return {&x, &y, &z, &bx, &by, &bz, &radius}; }
+  static constexpr std::array<const char*, 7> double_array_names = {"x", "y", "z", "bx", "by", "bz", "radius"};
   std::array<const AlignedVector<double>*, 7> double_arrays() const { return {&x, &y, &z, &bx, &by, &bz, &radius}; }
   template <class F>
   void for_each_double_array(F&& f) {

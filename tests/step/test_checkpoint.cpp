@@ -1,0 +1,246 @@
+// Checkpoints: a run saved, loaded into a newly built Simulation and continued gives the bits of
+// the run that never stopped (contacts forming and breaking across the save, walls, Eq. 9, the
+// neighbour list's rebuilds, every rotation scheme, another thread count); files that are not
+// this scene's, cut off, corrupted or from another format version are refused with a message
+// that says what is wrong.
+#include "grains_test.hpp"
+#include "step/fingerprint.hpp"
+#include "step/pile.hpp"
+
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/core/parallel.hpp>
+#include <grains/longrange/coarse_lennard_jones.hpp>
+#include <grains/neighbor/brute_force.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/rotation/explicit_euler.hpp>
+#include <grains/rotation/fincham_leapfrog.hpp>
+#include <grains/rotation/implicit_quaternion_leapfrog.hpp>
+#include <grains/rotation/no_squish.hpp>
+#include <grains/simulation.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+using namespace grains;
+using test::PaperTriplet;
+
+namespace {
+const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "grains_test_checkpoint";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+std::vector<char> bytes_of(const std::filesystem::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+/// f() throws an E whose message contains `words` (called twice: once per check).
+template <class E, class F>
+void require_throws(F&& f, const std::string& words) {
+  REQUIRE_THROWS_AS(f(), E);
+  REQUIRE_THROWS_WITH(f(), grains_test::contains(words));
+}
+void write_bytes(const std::filesystem::path& f, const std::vector<char>& b) {
+  std::ofstream out(f, std::ios::binary);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+/// Runs `make(threads)` for `before` steps, saves, runs `after` more; a second scene from
+/// make(threads_after) loads the file and runs `after`: both must agree to the bit, and on the
+/// way after the save contacts must have formed and ended and the neighbour list been rebuilt.
+template <class Make>
+void require_bit_identical_continuation(Make make, std::size_t before, std::size_t after, int threads_after = 1,
+                                        const char* name = "run.grains") {
+  auto first = make(1);
+  first->run(before);
+  const auto file = scratch(name);
+  first->save_checkpoint(file);
+  REQUIRE(!std::filesystem::exists(file.string() + ".tmp"));
+  const auto at_save = test::touching(*first);
+  const std::size_t rebuilds_at_save = first->rebuild_count();
+
+  auto second = make(threads_after);
+  second->load_checkpoint(file);
+  REQUIRE(second->step_count() == first->step_count());
+  REQUIRE(second->time() == first->time());
+  REQUIRE(test::fingerprint(*second) == test::fingerprint(*first));
+
+  std::size_t formed = 0, ended = 0;
+  auto seen = at_save;
+  for (int k = 0; k < 4; ++k) {
+    first->run(after / 4);
+    second->run(after / 4);
+    REQUIRE(test::fingerprint(*second) == test::fingerprint(*first));
+    const auto now = test::touching(*first);
+    for (const auto& c : now) formed += seen.count(c) == 0;
+    for (const auto& c : seen) ended += now.count(c) == 0;
+    seen = now;
+  }
+  REQUIRE(second->time() == first->time());
+  INFO("contacts at the save " << at_save.size() << ", formed after " << formed << ", ended " << ended);
+  REQUIRE(at_save.size() > 10);
+  REQUIRE(formed > 5);
+  REQUIRE(ended > 5);
+  REQUIRE(first->rebuild_count() > rebuilds_at_save);
+  REQUIRE(first->wall_contact_count() > 0);
+}
+
+template <class Rotation, class Neighbors = LinkedCells>
+auto pile_maker(int n) {
+  return [n](int threads) {
+    using S = Simulation<PaperTriplet, HertzMindlin, Rotation, Neighbors, BoxWalls, Gravity>;
+    auto s = std::make_unique<S>(law, Rotation{}, Neighbors{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                                 Gravity{{0, 0, -2e5}});
+    if (parallel::available) s->set_threads(threads);
+    test::place_jammed(*s, n, test::shuffled_cells(n));
+    return s;
+  };
+}
+/// The same policies without particles: what a resumed run builds before it loads.
+template <class Rotation>
+auto empty_pile(int n, HertzMindlin l = law, Gravity g = Gravity{{0, 0, -2e5}}) {
+  using S = Simulation<PaperTriplet, HertzMindlin, Rotation, LinkedCells, BoxWalls, Gravity>;
+  return std::make_unique<S>(l, Rotation{}, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, g);
+}
+}  // namespace
+
+TEST_CASE("a cohesive pile continues bit-identically from its checkpoint", "[checkpoint][step][longrange]") {
+  using Cohesive = Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+  const int n = 90;
+  // The built scene: only what a resumed run needs before it loads (policies and parameters);
+  // the particles are placed by the first run only (load_checkpoint refuses a scene that has any).
+  auto build = [&] {
+    return std::make_unique<Cohesive>(law, CoarseLennardJones{.epsilon = 2e-20, .effective_radius = 3.15e-7},
+                                      LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                                      Gravity{{0, 0, -2e5}});
+  };
+  bool placed = false;
+  auto make = [&](int threads) {
+    auto s = build();
+    if (parallel::available) s->set_threads(threads);
+    if (!placed) test::place_jammed(*s, n, test::shuffled_cells(n));
+    placed = true;
+    return s;
+  };
+  // Loaded on 2 threads where there are threads: the thread count is not part of the state.
+  require_bit_identical_continuation(make, 500, 4000, 2, "cohesive.grains");
+}
+
+TEMPLATE_TEST_CASE("every rotation scheme continues bit-identically from its checkpoint", "[checkpoint][rotation]",
+                   ImplicitQuaternionLeapfrog, NoSquish, FinchamLeapfrog, ExplicitEuler) {
+  const int n = 45;
+  bool placed = false;
+  auto full = pile_maker<TestType>(n);
+  auto make = [&](int threads) {
+    if (placed) {
+      auto s = empty_pile<TestType>(n);
+      if (parallel::available) s->set_threads(threads);
+      return s;
+    }
+    placed = true;
+    return full(threads);
+  };
+  require_bit_identical_continuation(make, 200, 3000, 1, "rotation.grains");
+}
+
+TEST_CASE("a scene without a neighbour list's skin (brute force) continues bit-identically", "[checkpoint]") {
+  const int n = 45;
+  auto full = pile_maker<ImplicitQuaternionLeapfrog, BruteForceNeighbors>(n);
+  bool placed = false;
+  auto make = [&](int threads) {
+    if (!placed) {
+      placed = true;
+      return full(threads);
+    }
+    using S = Simulation<PaperTriplet, HertzMindlin, ImplicitQuaternionLeapfrog, BruteForceNeighbors, BoxWalls, Gravity>;
+    return std::make_unique<S>(law, ImplicitQuaternionLeapfrog{}, BruteForceNeighbors{},
+                               BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}});
+  };
+  require_bit_identical_continuation(make, 200, 3000, 1, "brute.grains");
+}
+
+TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is left as it was", "[checkpoint]") {
+  const int n = 18;
+  auto sim = pile_maker<NoSquish>(n)(1);
+  sim->run(200);
+  const auto good = scratch("good.grains");
+  sim->save_checkpoint(good);
+  const std::vector<char> bytes = bytes_of(good);
+  REQUIRE(bytes.size() > 1000);
+
+  auto refused = [&](const std::filesystem::path& f, auto&& target, const std::string& words) {
+    require_throws<CheckpointError>([&] { target->load_checkpoint(f); }, words);
+    REQUIRE(target->body_count() == 0);
+    target->load_checkpoint(good);  // still empty, so the good file loads
+    REQUIRE(test::fingerprint(*target) == test::fingerprint(*sim));
+  };
+
+  SECTION("a changed byte anywhere in the state") {
+    for (const std::size_t at : {std::size_t{40}, bytes.size() / 2, bytes.size() - 9}) {
+      auto bad = bytes;
+      bad[at] ^= 0x10;
+      const auto f = scratch("flipped.grains");
+      write_bytes(f, bad);
+      refused(f, empty_pile<NoSquish>(n), "corrupted");
+    }
+  }
+  SECTION("a cut-off file") {
+    for (const std::size_t keep : {std::size_t{0}, std::size_t{10}, bytes.size() / 3, bytes.size() - 1}) {
+      const auto f = scratch("cut.grains");
+      write_bytes(f, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(keep)));
+      refused(f, empty_pile<NoSquish>(n), keep < 24 ? "not a grains checkpoint" : "cut off");
+    }
+  }
+  SECTION("another format version") {
+    auto bad = bytes;
+    bad[8] = 99;
+    const auto f = scratch("version.grains");
+    write_bytes(f, bad);
+    refused(f, empty_pile<NoSquish>(n), "format version 99");
+  }
+  SECTION("not a checkpoint, or no file") {
+    const auto f = scratch("text.grains");
+    std::ofstream(f) << "t,x\n0,1\n";
+    refused(f, empty_pile<NoSquish>(n), "not a grains checkpoint");
+    refused(scratch("missing.grains"), empty_pile<NoSquish>(n), "cannot open");
+  }
+  SECTION("other parameters: the field and both values are named") {
+    HertzMindlin other = law;
+    other.friction = 0.4;
+    auto s = empty_pile<NoSquish>(n, other);
+    require_throws<CheckpointError>([&] { s->load_checkpoint(good); }, "friction = 0.29999999999999999");
+    require_throws<CheckpointError>([&] { s->load_checkpoint(good); }, "this scene has 0.40000000000000002");
+    REQUIRE(s->body_count() == 0);
+    require_throws<CheckpointError>([&] { empty_pile<NoSquish>(n, law, Gravity{{0, 0, -9.81}})->load_checkpoint(good); },
+                                    "acceleration = (0, 0, -200000)");
+  }
+  SECTION("another scene type") {
+    // Another rotation scheme, and a scene with one policy more.
+    require_throws<CheckpointError>([&] { empty_pile<FinchamLeapfrog>(n)->load_checkpoint(good); }, "NoSquish");
+    using WithCohesion = Simulation<PaperTriplet, HertzMindlin, NoSquish, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+    WithCohesion c{law, NoSquish{}, CoarseLennardJones{.epsilon = 1e-20, .effective_radius = 3.15e-7}, LinkedCells{},
+                   BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}}};
+    require_throws<CheckpointError>([&] { c.load_checkpoint(good); }, "another scene type");
+    REQUIRE(c.body_count() == 0);
+  }
+  SECTION("a scene that already has particles, or saving before initialize") {
+    auto s = pile_maker<NoSquish>(n)(1);
+    require_throws<std::logic_error>([&] { s->load_checkpoint(good); }, "no particles");
+    require_throws<std::logic_error>([&] { s->save_checkpoint(scratch("early.grains")); }, "initialize");
+  }
+  SECTION("a folder that cannot be written: a clear error, no file left behind") {
+    const auto f = scratch("no_such_dir") / "x.grains";
+    require_throws<CheckpointError>([&] { sim->save_checkpoint(f); }, "cannot write");
+    REQUIRE(!std::filesystem::exists(f.string() + ".tmp"));
+  }
+}
