@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -96,6 +97,8 @@ struct Options {
   std::optional<double> output_interval;    ///< [s] series.csv rows
   std::optional<double> snapshot_interval;  ///< [s] VTU snapshots
   std::optional<int> threads;
+  std::optional<double> checkpoint_interval;  ///< [s] between checkpoints (0: at the end only)
+  std::optional<fs::path> resume;           ///< continue the run recorded in this folder
   bool paper = false;
   bool quiet = false;
 };
@@ -136,12 +139,19 @@ Runs and output
   --out DIR             output folder (one subfolder per realization when R > 1). default triplet_out
   --output-interval S   [s] between rows of series.csv.         default end-time/400, >= 1e-6
   --snapshot-interval S [s] between VTU snapshots (0: first and last only).    default end-time/10
+  --checkpoint-interval S [s] between checkpoints (DIR/checkpoint.grains, written atomically;
+                        also at the end and on SIGINT/SIGTERM; 0: those only). default end-time/20
+  --resume DIR          continue the run recorded in DIR (its flags: DIR/command.txt) from its
+                        checkpoint, to its end time or a later --end-time; only --end-time,
+                        --threads and --quiet may be given with it. One realization per folder.
   --quiet               no progress line on stderr
   --help                this text
 
 Outputs (docs/outputs.md): series.csv, rdf.csv, g6.csv, g6_spheres.csv, zeta_n.csv, zeta_lj.csv, final.csv,
 final_spheres.csv, series.pvd + snapshot_NNNN.vtu, run.txt; with R > 1 also summary.csv and
-final_summary.csv (mean and standard error of every final quantity). Exit code 2: bad flags.
+final_summary.csv (mean and standard error of every final quantity); command.txt, checkpoint.grains.
+Exit codes: 2 bad flags, 1 a failed run, 130 / 143 stopped by SIGINT / SIGTERM (after writing a
+checkpoint; the message names the --resume command).
 )";
 }
 
@@ -163,11 +173,12 @@ long long parse_int(const std::string& flag, const std::string& v) {
   return x;
 }
 
-Options parse(int argc, char** argv, bool& help) {
+Options parse(const std::vector<std::string>& argv, bool& help) {
   Options o;
   help = false;
   std::optional<std::array<int, 3>> cells;
-  for (int i = 1; i < argc; ++i) {
+  const int argc = static_cast<int>(argv.size());
+  for (int i = 0; i < argc; ++i) {
     std::string arg = argv[i], value;
     bool has_value = false;
     if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
@@ -259,6 +270,12 @@ Options parse(int argc, char** argv, bool& help) {
       o.snapshot_interval = parse_double(arg, need());
       if (*o.snapshot_interval < 0.0)
         throw UsageError("--snapshot-interval must be >= 0 [s] (0: first and last only)");
+    } else if (arg == "--checkpoint-interval") {
+      o.checkpoint_interval = parse_double(arg, need());
+      if (*o.checkpoint_interval < 0.0)
+        throw UsageError("--checkpoint-interval must be >= 0 [s] (0: at the end and on a signal only)");
+    } else if (arg == "--resume") {
+      o.resume = need();
     } else if (arg == "--quiet") {
       flag_only();
       o.quiet = true;
@@ -277,8 +294,72 @@ Options parse(int argc, char** argv, bool& help) {
   // least 1 µs (about 1000 steps) apart unless asked otherwise.
   if (!o.output_interval) o.output_interval = std::max(*o.end_time / 400.0, std::min(1e-6, *o.end_time));
   if (!o.snapshot_interval) o.snapshot_interval = *o.end_time / 10.0;
+  if (!o.checkpoint_interval) o.checkpoint_interval = *o.end_time / 20.0;
   if (*o.output_interval > *o.end_time)
     throw UsageError("--output-interval exceeds the end time; choose at most " + std::to_string(*o.end_time) + " s");
+  return o;
+}
+
+/// The flags that make the run in o, every one explicit (defaults resolved), so that a resumed
+/// run keeps its rows and snapshots when it is given a later --end-time.
+std::vector<std::string> recorded_flags(const Options& o) {
+  auto num = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", x);
+    return std::string(b);
+  };
+  std::vector<std::string> a{"--cells", std::to_string(o.cells[0]) + "," + std::to_string(o.cells[1]) + "," +
+                                            std::to_string(o.cells[2]),
+                             "--epsilon", num(o.epsilon), "--friction", num(o.friction),
+                             "--steps-per-contact", num(o.steps_per_contact), "--rayleigh-fraction",
+                             num(o.rayleigh_fraction), "--end-time", num(*o.end_time), "--relax-threshold",
+                             num(o.relax_threshold), "--relax-hold", num(o.relax_hold), "--seed",
+                             std::to_string(o.seed), "--realizations", std::to_string(o.realizations),
+                             "--output-interval", num(*o.output_interval), "--snapshot-interval",
+                             num(*o.snapshot_interval), "--checkpoint-interval", num(*o.checkpoint_interval),
+                             "--out", o.out.string()};
+  if (o.gamma_n) a.insert(a.end(), {"--gamma-n", num(*o.gamma_n)});
+  if (o.restitution) a.insert(a.end(), {"--restitution", num(*o.restitution)});
+  if (o.dt) a.insert(a.end(), {"--dt", num(*o.dt)});
+  if (o.until_relaxed) a.push_back("--until-relaxed");
+  return a;
+}
+
+/// The command line, or with --resume DIR the flags recorded in DIR/command.txt followed by the
+/// few that may change on resuming.
+Options parse_command_line(const std::vector<std::string>& args, bool& help) {
+  Options given = parse(args, help);
+  if (help || !given.resume) return given;
+  const fs::path dir = *given.resume;
+  std::ifstream in(dir / "command.txt");
+  if (!in)
+    throw UsageError("--resume " + dir.string() + ": no command.txt there; give the folder of a run "
+                     "(its --out) that wrote a checkpoint");
+  std::vector<std::string> all;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) all.push_back(line);
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string flag = args[i].substr(0, args[i].find('='));
+    const bool inline_value = args[i].find('=') != std::string::npos;
+    if (flag == "--resume") {
+      if (!inline_value) ++i;
+    } else if (flag == "--end-time" || flag == "--threads") {
+      all.push_back(args[i]);
+      if (!inline_value && i + 1 < args.size()) all.push_back(args[++i]);
+    } else if (flag == "--quiet") {
+      all.push_back(args[i]);
+    } else {
+      throw UsageError("--resume continues the run recorded in " + dir.string() + "/command.txt; " + flag +
+                       " cannot change there (only --end-time, --threads and --quiet can)");
+    }
+  }
+  Options o = parse(all, help);
+  o.resume = dir;
+  o.out = dir;  // where the run is now, if the folder moved
+  if (o.realizations != 1)
+    throw UsageError("--resume: the run in " + dir.string() + " has " + std::to_string(o.realizations) +
+                     " realizations; resuming is built for one realization per folder (run several "
+                     "with --seed N --out DIR_N each)");
   return o;
 }
 
@@ -435,6 +516,44 @@ struct Progress {
   int realizations = 1;
 };
 
+/// SIGINT / SIGTERM seen: the runs stop after their current piece of steps, checkpointed.
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
+
+/// A run stopped by a signal (after writing its checkpoint).
+struct Interrupted {
+  int signal;
+};
+
+/// What the run loop keeps besides the simulation, saved in the checkpoint with it.
+struct LoopState {
+  std::uintmax_t series_bytes = 0;  ///< series.csv up to the last row at a multiple of the row steps
+  std::size_t series_step = 0;      ///< the step of that row
+  std::vector<double> snapshot_times;  ///< [s] of snapshot_0000.vtu, ... (series.pvd)
+  double next_snapshot = 0.0;       ///< [s]
+  double next_checkpoint = 0.0;     ///< [s]
+  double below_since = std::numeric_limits<double>::quiet_NaN();  ///< [s]
+  double relaxed_at = std::numeric_limits<double>::quiet_NaN();   ///< [s]
+  double iterations_sum = 0.0;
+  std::size_t iterations_samples = 0, iterations_max = 0, not_converged = 0;
+  double wall_before = 0.0;         ///< [s] wall time of the earlier sessions of this run
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.state("series_bytes", series_bytes);
+    a.state("series_step", series_step);
+    a.state("snapshot_times", snapshot_times);
+    for (double* v : {&next_snapshot, &next_checkpoint, &below_since, &relaxed_at, &iterations_sum, &wall_before})
+      a.state("loop", *v);
+    for (std::size_t* v : {&iterations_samples, &iterations_max, &not_converged}) a.state("loop", *v);
+  }
+};
+
+std::string snapshot_name(std::size_t k) {
+  char name[64];
+  std::snprintf(name, sizeof name, "snapshot_%04zu.vtu", k);
+  return name;
+}
+
 double mean(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
@@ -450,75 +569,124 @@ Sim build_scene(const Options& o, int k) {
   return sim;
 }
 
-/// Runs realization k on `sim` (its built scene, initialised here unless already).
+/// Runs realization k on `sim` (its built scene, initialised here unless already; with --resume
+/// an empty scene that loads the checkpoint in the run's folder).
 template <class Sim>
 Final run_realization(const Options& o, int k, double dt, Progress& progress, Sim sim) {
   using clock = std::chrono::steady_clock;
   const fs::path dir = o.realizations > 1 ? o.out / ("realization_" + std::to_string(k)) : o.out;
   fs::create_directories(dir);
   const auto box = container(o);
-
-  sim.set_time_step(dt);
-  sim.initialize();
-
-  grains::io::SeriesCsv series(dir / "series.csv", {"elastic", "long_range", "long_range_jumps",
-                                                    "energy_total", "contacts", "wall_contacts"});
-  grains::io::PvdWriter pvd(dir / "series.pvd");
-  int snapshot_index = 0;
-  double last_snapshot_time = -1.0;
+  const fs::path checkpoint_file = dir / "checkpoint.grains";
+  const std::vector<std::string> series_columns{"elastic", "long_range", "long_range_jumps",
+                                                "energy_total", "contacts", "wall_contacts"};
+  LoopState L;
+  const double end_time = *o.end_time;
+  std::optional<grains::io::SeriesCsv> series;
+  std::optional<grains::io::PvdWriter> pvd;
+  const auto pvd_entries = [&] {
+    std::vector<std::pair<double, std::string>> e;
+    for (std::size_t j = 0; j < L.snapshot_times.size(); ++j) e.emplace_back(L.snapshot_times[j], snapshot_name(j));
+    return e;
+  };
+  if (o.resume) {
+    sim.load_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
+    if (sim.time_step() != dt)
+      throw std::runtime_error("the checkpoint's time step " + std::to_string(sim.time_step()) +
+                               " s differs from this run's " + std::to_string(dt) + " s");
+    series.emplace(dir / "series.csv", series_columns, L.series_bytes);
+    pvd.emplace(dir / "series.pvd", pvd_entries());
+  } else {
+    sim.set_time_step(dt);
+    sim.initialize();
+    series.emplace(dir / "series.csv", series_columns);
+    pvd.emplace(dir / "series.pvd");
+    L.next_snapshot = *o.snapshot_interval > 0.0 ? *o.snapshot_interval : std::numeric_limits<double>::infinity();
+    L.next_checkpoint = *o.checkpoint_interval > 0.0 ? *o.checkpoint_interval : std::numeric_limits<double>::infinity();
+  }
   const auto snapshot = [&] {
-    char name[64];
-    std::snprintf(name, sizeof name, "snapshot_%04d.vtu", snapshot_index++);
-    pvd.write_snapshot(sim.time(), name, sim.spheres(), sim.bodies());
-    last_snapshot_time = sim.time();
+    pvd->write_snapshot(sim.time(), snapshot_name(L.snapshot_times.size()), sim.spheres(), sim.bodies());
+    L.snapshot_times.push_back(sim.time());
   };
   const auto write_row = [&](const Sample& s) {
     const std::array<double, 6> extra{s.elastic, s.long_range, s.long_range_jumps, s.energy_total,
                                       s.contacts, s.wall_contacts};
-    series.write({s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated}, extra);
+    series->write({s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated}, extra);
+  };
+  const auto start = clock::now();
+  const auto save = [&] {
+    const double before = L.wall_before;
+    L.wall_before += std::chrono::duration<double>(clock::now() - start).count();
+    sim.save_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
+    L.wall_before = before;
   };
 
-  const double end_time = *o.end_time;
   const auto steps_per_row = std::max<std::size_t>(1, std::size_t(std::llround(*o.output_interval / dt)));
   const std::size_t total_steps = std::size_t(std::ceil(end_time / dt - 1e-9));
   const double snap_every = *o.snapshot_interval;
-  double next_snapshot = snap_every > 0.0 ? snap_every : std::numeric_limits<double>::infinity();
+  const double checkpoint_every = *o.checkpoint_interval;
 
+  // Rows fall on multiples of steps_per_row, and the run's last step; a checkpoint keeps
+  // series.csv up to the last row on a multiple (L.series_bytes), so that a run resumed after its
+  // end with a later --end-time writes the rows the longer run would have.
+  std::size_t row_step = L.series_step;  // the last row in series.csv
+  const auto row = [&](const Sample& sample) {
+    write_row(sample);
+    row_step = sim.step_count();
+    if (row_step % steps_per_row == 0) {
+      L.series_bytes = series->bytes();
+      L.series_step = row_step;
+    }
+  };
   Sample s = measure(sim, box);
-  write_row(s);
-  snapshot();
+  if (!o.resume) {
+    row(s);
+    snapshot();
+  }
 
   // Start of the current run of samples with K/U below the threshold (NaN: none), and the start of
-  // the first run that lasted relax_hold.
-  double below_since = std::numeric_limits<double>::quiet_NaN();
-  double relaxed_at = std::numeric_limits<double>::quiet_NaN();
-  const auto start = clock::now();
+  // the first run that lasted relax_hold: L.below_since, L.relaxed_at.
   auto last_print = start;
-  std::size_t steps_at_print = 0;
+  std::size_t steps_at_print = sim.step_count();
+  // Steps run between looks at the stop flag (a signal stops the run within this many steps).
+  constexpr std::size_t piece = 256;
   // The rotation scheme's fixed-point iterations, sampled at the last step of every output row.
-  double iterations_sum = 0.0;
-  std::size_t iterations_samples = 0, iterations_max = 0, not_converged = 0;
-  while (sim.step_count() < total_steps) {
-    const std::size_t n = std::min(steps_per_row, total_steps - sim.step_count());
-    sim.run(n);
+  while (sim.step_count() < total_steps && !(o.until_relaxed && !std::isnan(L.relaxed_at))) {
+    // Rows fall on multiples of steps_per_row (so a run resumed mid-row completes that row).
+    const std::size_t n = std::min(steps_per_row - sim.step_count() % steps_per_row, total_steps - sim.step_count());
+    const std::size_t row_end = sim.step_count() + n;
+    while (sim.step_count() < row_end && !stop_signal) sim.run(std::min(piece, row_end - sim.step_count()));
+    if (sim.step_count() < row_end) {  // stopped by a signal
+      save();
+      std::ofstream info(dir / "run.txt");
+      info << "interrupted by signal " << stop_signal << " at t = " << sim.time() << " s (step "
+           << sim.step_count() << " of " << total_steps << "); checkpoint " << checkpoint_file.string()
+           << "\nresume: " << program << " --resume " << o.out.string() << "\n";
+      if (!info.flush()) throw std::runtime_error("cannot write " + (dir / "run.txt").string());
+      throw Interrupted{static_cast<int>(stop_signal)};
+    }
     {
       const grains::RotationReport& r = sim.last_rotation_report();
-      iterations_sum += r.mean_iterations;
-      ++iterations_samples;
-      iterations_max = std::max(iterations_max, r.max_iterations);
-      not_converged += r.not_converged;
+      L.iterations_sum += r.mean_iterations;
+      ++L.iterations_samples;
+      L.iterations_max = std::max(L.iterations_max, r.max_iterations);
+      L.not_converged += r.not_converged;
     }
     s = measure(sim, box);
-    write_row(s);
+    row(s);
     if (s.K_over_U < o.relax_threshold) {
-      if (std::isnan(below_since)) below_since = s.t;
-      if (std::isnan(relaxed_at) && s.t - below_since >= o.relax_hold - 0.5 * dt) relaxed_at = below_since;
+      if (std::isnan(L.below_since)) L.below_since = s.t;
+      if (std::isnan(L.relaxed_at) && s.t - L.below_since >= o.relax_hold - 0.5 * dt) L.relaxed_at = L.below_since;
     } else {
-      below_since = std::numeric_limits<double>::quiet_NaN();
+      L.below_since = std::numeric_limits<double>::quiet_NaN();
     }
-    if (sim.time() >= next_snapshot - 0.5 * dt) {
+    if (sim.time() >= L.next_snapshot - 0.5 * dt) {
       snapshot();
-      while (next_snapshot <= sim.time() + 0.5 * dt) next_snapshot += snap_every;
+      while (L.next_snapshot <= sim.time() + 0.5 * dt) L.next_snapshot += snap_every;
+    }
+    if (sim.time() >= L.next_checkpoint - 0.5 * dt) {
+      while (L.next_checkpoint <= sim.time() + 0.5 * dt) L.next_checkpoint += checkpoint_every;
+      save();
     }
     const auto now = clock::now();
     const double since_print = std::chrono::duration<double>(now - last_print).count();
@@ -534,10 +702,15 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
                    program, k, progress.realizations, sim.time(), end_time, steps_per_s, eta,
                    o.until_relaxed ? " (or earlier, once relaxed)" : "", s.phi, s.K_over_U);
     }
-    if (o.until_relaxed && !std::isnan(relaxed_at)) break;
   }
-  const double wall = std::chrono::duration<double>(clock::now() - start).count();
-  if (sim.time() > last_snapshot_time) snapshot();
+  const double relaxed_at = L.relaxed_at;
+  const double iterations_sum = L.iterations_sum;
+  const std::size_t iterations_samples = L.iterations_samples, iterations_max = L.iterations_max,
+                    not_converged = L.not_converged;
+  if (row_step != sim.step_count()) row(s = measure(sim, box));  // resumed at its end: the last row again
+  save();  // the end is a checkpoint too: a later --end-time continues from it
+  if (L.snapshot_times.empty() || sim.time() > L.snapshot_times.back()) snapshot();
+  const double wall = L.wall_before + std::chrono::duration<double>(clock::now() - start).count();
 
   // Final structure: g(r) and G6 over the bulk (1 µm in from the walls and from the top layer).
   grains::analysis::AxisBox bulk = box.shrunk(bulk_inset);
@@ -686,17 +859,30 @@ int run_all(Options o) {
                  "runs the full scene\n", program, *o.end_time * 1e3);
 
   fs::create_directories(o.out);
+  if (!o.resume) {  // the run's flags, for --resume (written whole, then renamed into place)
+    const fs::path tmp = o.out / "command.txt.tmp";
+    {
+      std::ofstream cmd(tmp);
+      for (const std::string& a : recorded_flags(o)) cmd << a << "\n";
+      if (!cmd.flush()) throw std::runtime_error("cannot write " + tmp.string());
+    }
+    fs::rename(tmp, o.out / "command.txt");
+  }
   Progress progress;
   progress.quiet = o.quiet;
   progress.realizations = R;
   std::vector<Final> finals(R);
   std::vector<std::string> errors(R);
-  std::atomic<int> next{0};
+  std::atomic<int> next{0}, interrupted{0};
   auto worker = [&] {
-    for (int k = next++; k < R; k = next++) {
+    for (int k = next++; k < R && !interrupted; k = next++) {
       try {
-        finals[k] = run_realization<Sim>(o, k, dt, progress,
-                                         k == 0 ? std::move(*first) : build_scene<Sim>(o, k));
+        Sim scene = o.resume ? make_simulation<Sim>(o) : k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
+        if (o.resume) scene.set_threads(o.threads_per_simulation);
+        finals[k] = run_realization<Sim>(o, k, dt, progress, std::move(scene));
+      } catch (const Interrupted& i) {
+        interrupted = i.signal;
+        errors[k] = "stopped by signal " + std::to_string(i.signal);
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
@@ -709,6 +895,12 @@ int run_all(Options o) {
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (interrupted) {
+    std::fprintf(stderr, "%s: stopped by %s; checkpoint written in %s; continue with: %s --resume %s\n", program,
+                 interrupted == SIGINT ? "SIGINT" : interrupted == SIGTERM ? "SIGTERM" : "a signal",
+                 o.out.string().c_str(), program, o.out.string().c_str());
+    return 128 + interrupted;
+  }
   int failed = 0;
   for (int k = 0; k < R; ++k)
     if (!errors[k].empty()) {
@@ -763,7 +955,7 @@ int main(int argc, char** argv) {
   Options o;
   try {
     bool help = false;
-    o = parse(argc, argv, help);
+    o = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), help);
     if (help) {
       print_help();
       return 0;
@@ -772,6 +964,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: %s\n  (run '%s --help' for the flags)\n", program, e.what(), program);
     return 2;
   }
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
   try {
     return o.epsilon > 0.0 ? run_all<SimCohesive>(o) : run_all<SimDry>(o);
   } catch (const std::exception& e) {

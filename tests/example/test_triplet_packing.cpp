@@ -227,3 +227,78 @@ TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   CHECK_THAT(err, grains_test::contains("damping"));
   CHECK(!fs::exists(out / "series.csv"));
 }
+
+namespace {
+/// Starts the example with `args` in the background, waits for its first checkpoint, lets it run
+/// `delay` seconds more, sends `signal`, and returns its exit status (128 + signal when it died
+/// of it or exited by it).
+int run_and_signal(const std::string& args, const fs::path& out, const char* signal, double delay,
+                   const std::string& tag) {
+  fs::create_directories(workdir);
+  const fs::path rc = workdir / (tag + ".rc");
+  fs::remove(rc);
+  const std::string script =
+      std::string("\"") + GRAINS_TRIPLET_PACKING + "\" " + args + " --quiet --out \"" + out.string() + "\" > \"" +
+      (workdir / (tag + ".stdout")).string() + "\" 2> \"" + (workdir / (tag + ".stderr")).string() +
+      "\" & p=$!; while [ ! -f \"" + (out / "checkpoint.grains").string() +
+      "\" ] && kill -0 $p 2>/dev/null; do sleep 0.01; done; sleep " + std::to_string(delay) + "; kill -" + signal +
+      " $p; wait $p; echo $? > \"" + rc.string() + "\"";
+  const std::string cmd = "bash -c '" + script + "'";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  return std::stoi(slurp(rc));
+}
+}  // namespace
+
+TEST_CASE("triplet_packing: a run stopped by SIGINT or SIGKILL resumes to the uninterrupted result",
+          "[example][checkpoint]") {
+  // Checkpoints every 2e-5 s of a 1e-3 s run that lands a bed (contacts, walls): stopped a moment
+  // after its first checkpoint, then resumed. Only the wall-time columns may differ. (SIGTERM takes
+  // SIGINT's path, exit code 143.)
+  const std::string flags = "--cells 4,4,4 --end-time 1e-3 --output-interval 1e-5 --snapshot-interval 2e-4 "
+                            "--checkpoint-interval 2e-5";
+  const fs::path whole = workdir / "resume_whole";
+  fs::remove_all(whole);
+  REQUIRE(run_example(flags + " --out \"" + whole.string() + "\"", "resume_whole") == 0);
+  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
+  const auto final_whole = csv_cells_without(whole / "final.csv", wall);
+  REQUIRE(final_whole.size() == 2);
+  REQUIRE(read_csv(whole / "final.csv").column("z")[0] > 3.0);  // a bed, with live contacts
+
+  for (const auto& [signal, status] : std::vector<std::pair<std::string, int>>{{"INT", 130}, {"KILL", 137}}) {
+    INFO("signal " << signal);
+    const fs::path out = workdir / ("resume_" + signal);
+    fs::remove_all(out);
+    REQUIRE(run_and_signal(flags, out, signal.c_str(), 0.1, "resume_" + signal) == status);
+    if (signal != "KILL") {
+      const std::string err = slurp(workdir / ("resume_" + signal + ".stderr"));
+      CHECK(err.find("--resume " + out.string()) != std::string::npos);
+      CHECK(slurp(out / "run.txt").find("interrupted by signal") != std::string::npos);
+    }
+    CHECK(!fs::exists(out / "final.csv"));
+    std::string err;
+    REQUIRE(run_example("--resume \"" + out.string() + "\"", "resume_" + signal + "_continued", &err) == 0);
+    for (const char* f : {"series.csv", "final_spheres.csv", "rdf.csv", "g6.csv", "series.pvd", "snapshot_0003.vtu"})
+      CHECK(slurp(whole / f) == slurp(out / f));
+    CHECK(csv_cells_without(out / "final.csv", wall) == final_whole);
+  }
+}
+
+TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if run that long", "[example][checkpoint]") {
+  const std::string flags = "--cells 3,3,6 --output-interval 1e-5 --snapshot-interval 1e-4 --checkpoint-interval 5e-5";
+  const fs::path whole = workdir / "extend_whole", part = workdir / "extend_part";
+  for (const auto& d : {whole, part}) fs::remove_all(d);
+  REQUIRE(run_example(flags + " --end-time 4e-4 --out \"" + whole.string() + "\"", "extend_whole") == 0);
+  // 2.2e-4 s is not a whole number of rows: the continued run must drop the short last row.
+  REQUIRE(run_example(flags + " --end-time 2.2e-4 --out \"" + part.string() + "\"", "extend_part") == 0);
+  REQUIRE(run_example("--resume \"" + part.string() + "\" --end-time 4e-4", "extend_continued") == 0);
+  for (const char* f : {"series.csv", "final_spheres.csv", "rdf.csv", "g6.csv", "series.pvd"})
+    CHECK(slurp(whole / f) == slurp(part / f));
+  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
+  CHECK(csv_cells_without(part / "final.csv", wall) == csv_cells_without(whole / "final.csv", wall));
+  // Other flags cannot change on resuming; a folder without a run is refused.
+  std::string err;
+  CHECK(run_example("--resume \"" + part.string() + "\" --friction 0.5", "resume_refused", &err) == 2);
+  CHECK(err.find("cannot change") != std::string::npos);
+  CHECK(run_example("--resume \"" + (workdir / "no_such_run").string() + "\"", "resume_missing", &err) == 2);
+  CHECK(err.find("command.txt") != std::string::npos);
+}
