@@ -24,7 +24,8 @@
 // Time-step safety: initialize() refuses a step any policy does not tolerate (UnsafeTimeStep names
 // the term, its value and a safe step); during the run every new contact's impact speed is
 // compared with the speed the limit was computed for (and the limit recomputed for a faster one),
-// and every check_interval steps the state's finiteness and the rotation limit are checked.
+// every step a non-finite force, torque, velocity or position stops the run at once (naming the
+// body), and every check_interval steps the rotation limit is checked.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -255,6 +256,11 @@ struct LongRangeState {
 struct NoLongRangeState {};
 }  // namespace detail
 
+/// The state became non-finite (NaN or infinite) during a step: which body, which quantity, when.
+struct NonFiniteState : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// One contact as the last force evaluation saw it (Simulation::for_each_contact).
 struct ContactView {
   static constexpr std::uint32_t no_body = 0xffffffffu;
@@ -338,7 +344,9 @@ class Simulation {
   explicit Simulation(Policies... policies) : policies_(std::move(policies)...) {
     (validate_policy(std::get<Policies>(policies_)), ...);
   }
-  Simulation() requires(std::is_default_constructible_v<Policies> && ...) = default;
+  Simulation() requires(std::is_default_constructible_v<Policies> && ...) {
+    (validate_policy(std::get<Policies>(policies_)), ...);
+  }
 
   /// The policy of type P in the pack.
   template <class P>
@@ -922,18 +930,12 @@ class Simulation {
   /// checked for (a 10 % faster impact shortens the Hertz contact by 2 %).
   static constexpr double speed_tolerance = 1.1;
 
-  // Impact speeds are checked exactly where they happen (at each contact's first step); here only
-  // what no contact sees: a non-finite state and the rotation limit.
+  // Impact speeds are checked exactly where they happen (at each contact's first step), finite
+  // values in every kick and drift; here only the rotation limit, and the angular velocities.
   void run_checks() {
-    bool finite = true;
-    for (std::size_t i = 0; i < bodies_.size(); ++i)
-      finite = finite && std::isfinite(bodies_.x[i] + bodies_.y[i] + bodies_.z[i] + bodies_.vx[i] +
-                                       bodies_.vy[i] + bodies_.vz[i] + bodies_.owx[i] +
-                                       bodies_.owy[i] + bodies_.owz[i]);
-    if (!finite)
-      throw std::runtime_error("grains::Simulation: the state became non-finite (NaN or infinite) "
-                               "by step " + std::to_string(step_count_) + " (t = " +
-                               std::to_string(time_) + " s); reduce the time step");
+    unsigned any = 0;
+    for (std::size_t i = 0; i < bodies_.size(); ++i) any |= non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
+    if (any) stop_non_finite();
     if constexpr (has_rotation_integrator) {
       const TimeStepLimit limit = rotation().time_step_limit(rotation_batch());
       if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
@@ -1020,17 +1022,25 @@ class Simulation {
     user_view_stamp_ = stamp_;
   }
 
+  /// v += h F / m. Also the check of every step (fused, as it reads the forces anyway): a
+  /// non-finite force, torque or new velocity stops the run here, naming the body.
   void kick(double h) {
     const double* im = bodies_.inv_mass.data();
     const double *fx = bodies_.fx.data(), *fy = bodies_.fy.data(), *fz = bodies_.fz.data();
+    const double *tx = bodies_.tx.data(), *ty = bodies_.ty.data(), *tz = bodies_.tz.data();
     double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
-    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int) {
+    bad_.assign(static_cast<std::size_t>(threads_), 0);
+    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
+      unsigned any = 0;
       for (std::size_t i = b; i < e; ++i) {
         vx[i] += h * im[i] * fx[i];
         vy[i] += h * im[i] * fy[i];
         vz[i] += h * im[i] * fz[i];
+        any |= non_finite(vx[i] + vy[i] + vz[i]) | non_finite(fx[i] + fy[i] + fz[i] + tx[i] + ty[i] + tz[i]);
       }
+      bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any);
     });
+    if (std::find(bad_.begin(), bad_.end(), 1) != bad_.end()) stop_non_finite();
     // Isotropic bodies (I omega' = tau in the world frame, no gyroscopic term, no iteration) are
     // kicked in the same pass as their turn (first half) or their body-frame update (second).
   }
@@ -1038,13 +1048,50 @@ class Simulation {
   void drift(double h) {
     double *x = bodies_.x.data(), *y = bodies_.y.data(), *z = bodies_.z.data();
     const double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
-    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int) {
+    bad_.assign(static_cast<std::size_t>(threads_), 0);
+    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
+      unsigned any = 0;
       for (std::size_t i = b; i < e; ++i) {
         x[i] += h * vx[i];
         y[i] += h * vy[i];
         z[i] += h * vz[i];
+        any |= non_finite(x[i] + y[i] + z[i]);
       }
+      bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any);
     });
+    if (std::find(bad_.begin(), bad_.end(), 1) != bad_.end()) stop_non_finite();
+  }
+
+  /// NaN or infinite (a sum of finite values overflows only past 1e308, far beyond any SI state).
+  static unsigned non_finite(double v) noexcept { return !(std::abs(v) <= std::numeric_limits<double>::max()); }
+
+  /// The first body whose force, torque, velocity, position or angular velocity is not finite,
+  /// named with the quantity, the step and the time.
+  [[noreturn]] void stop_non_finite() {
+    ++stamp_;  // bodies() shows the state as it is now
+    const BodyArrays& B = bodies_;
+    struct Quantity {
+      const char* name;
+      const char* unit;
+      const AlignedVector<double>*x, *y, *z;
+    };
+    const Quantity q[] = {{"force", "N", &B.fx, &B.fy, &B.fz},      {"torque", "N m", &B.tx, &B.ty, &B.tz},
+                          {"velocity", "m/s", &B.vx, &B.vy, &B.vz}, {"position", "m", &B.x, &B.y, &B.z},
+                          {"angular velocity", "rad/s", &B.wx, &B.wy, &B.wz}};
+    for (std::size_t i = 0; i < B.size(); ++i)
+      for (const Quantity& k : q)
+        if (non_finite((*k.x)[i]) || non_finite((*k.y)[i]) || non_finite((*k.z)[i])) {
+          std::ostringstream os;
+          os.precision(6);
+          os << "grains::Simulation: the " << k.name << " of particle " << user_body(static_cast<std::uint32_t>(i))
+             << " is not finite at step " << step_count_ + 1 << " (t = " << time_ << " s to " << time_ + dt_
+             << " s): (" << (*k.x)[i] << ", " << (*k.y)[i] << ", " << (*k.z)[i] << ") " << k.unit
+             << ". It came from this step's forces (a field, a contact law or the long-range "
+                "potential) or from a value written into the state; the run stopped before using it";
+          throw NonFiniteState(os.str());
+        }
+    throw NonFiniteState("grains::Simulation: a non-finite value appeared at step " +
+                         std::to_string(step_count_ + 1) + " but was gone when looked for");
   }
 
   void update_world_omega() {
@@ -1790,6 +1837,7 @@ class Simulation {
   std::size_t rebuilds_ = 0;
   bool initialized_ = false;
   bool accept_overlaps_ = false;
+  std::vector<unsigned char> bad_;  ///< [thread] its range of the last kick or drift saw a non-finite value
 };
 
 }  // namespace grains
