@@ -3,7 +3,8 @@
 // safety. Run `collision --help` for the flags.
 //
 // Exit codes: 0 done; 2 bad input (one line on stderr); 3 the given --dt is unsafe for the physics
-// (limiting term, its value and a safe step on stderr).
+// (limiting term, its value and a safe step on stderr), or the impact lies beyond the contact
+// model (Hertz's small-strain limit: the predicted overlap and the limit on stderr).
 #include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 
@@ -35,6 +36,8 @@ Eq. 5 or restitution damping, Mindlin-Deresiewicz friction), in their centre-of-
   --speed V         relative approach speed [m/s]                (default 0.02)
   --angle DEG       angle between approach and line of centres [deg], 0 = head-on, < 90
                                                                  (default 0)
+  --max-overlap-ratio F  largest predicted overlap / R* accepted (Hertz is a small-strain law)
+                    (default 0.1; raise it to model a harder impact knowingly)
   --dt S            time step [s]; default: the largest step every limit allows
                     (contact duration / 30, Rayleigh time / 2, damping 2 m*/c), printed
   --json            print one JSON object instead of text
@@ -43,7 +46,8 @@ Eq. 5 or restitution damping, Mindlin-Deresiewicz friction), in their centre-of-
 Prints the contact duration (and the elastic Hertz value 2.868 (m*^2/(R* E*^2 v))^(1/5)), normal
 and tangential restitution (tangential: of the contact-point velocity; none for head-on impacts),
 the largest overlap, the energy balance, and the time-step verdict.
-Exit codes: 0 done, 2 bad input, 3 --dt unsafe for the given physics.
+Exit codes: 0 done, 2 bad input, 3 --dt unsafe for the given physics, or an impact beyond the
+contact model (predicted overlap above HertzMindlin::max_overlap_ratio = 0.1 R*).
 )";
 
 struct BadInput : std::runtime_error {
@@ -116,6 +120,8 @@ int main(int argc, char** argv) {
         const double deg = value();
         if (!(deg >= 0.0 && deg < 90.0)) throw BadInput("--angle must lie in [0, 90) degrees");
         setup.angle = deg * M_PI / 180.0;
+      } else if (flag == "--max-overlap-ratio") {
+        law.max_overlap_ratio = value();
       } else if (flag == "--dt") {
         setup.dt = value();
       } else {
@@ -137,6 +143,9 @@ int main(int argc, char** argv) {
   try {
     r = grains::contact::simulate_collision(law, setup);
   } catch (const grains::UnsafeTimeStep& e) {
+    std::cerr << "collision: " << e.what() << "\n";
+    return 3;
+  } catch (const grains::ImpactBeyondModel& e) {
     std::cerr << "collision: " << e.what() << "\n";
     return 3;
   } catch (const std::invalid_argument& e) {

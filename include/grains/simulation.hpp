@@ -418,6 +418,7 @@ class Simulation {
     if constexpr (requires { shape.volume(); }) volume = shape.volume();
     min_density_ = std::min(min_density_, shape.mass() / volume);
     min_mass_ = std::min(min_mass_, shape.mass());
+    max_mass_ = std::max(max_mass_, shape.mass());
     max_reach_ = std::max(max_reach_, reach);
     place_spheres(b, b + 1);  // this body only: adding N particles costs O(N)
     if (!order_.empty()) {  // after an initialize() that threw: the new body keeps its place
@@ -803,9 +804,10 @@ class Simulation {
       limit = tighter(limit, rotation().time_step_limit(rotation_batch()));
     }
     if constexpr (has_contact_law) {
-      if (bodies_.size() > 0)
-        limit = tighter(limit, law().time_step_limit(
-                                   ContactScale{min_radius_, max_radius_, min_mass_, min_density_, speed}));
+      if (bodies_.size() > 0) {
+        limit = tighter(limit, law().time_step_limit(contact_scale(speed)));
+        if (speed > 0.0) limit = tighter(limit, tunnelling_limit(speed, "at the impact speed"));
+      }
     }
     if constexpr (has_long_range) {
       if constexpr (requires { long_range().time_step_limit(min_mass_, 1.0); }) {
@@ -817,8 +819,48 @@ class Simulation {
   }
 
   void check_time_step() const {
+    if constexpr (has_contact_law) check_impact(checked_speed_or_estimate());
     const TimeStepLimit limit = time_step_limit();
     if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
+  }
+
+  ContactScale contact_scale(double speed) const {
+    return ContactScale{min_radius_, max_radius_, min_mass_, min_density_, speed, max_mass_};
+  }
+  /// The contact law's own limits on impacts (e.g. Hertz's small strain), where it states them.
+  void check_impact(double speed) const {
+    if constexpr (requires { law().check_impact(contact_scale(speed)); })
+      if (bodies_.size() > 0) law().check_impact(contact_scale(speed));
+  }
+
+  /// A body may move at most this fraction of the smallest sphere radius per step, so that no
+  /// contact is stepped over (tunnelling) and none starts deeper than that.
+  static constexpr double tunnelling_fraction = 0.1;
+  TimeStepLimit tunnelling_limit(double speed, const std::string& where) const {
+    std::ostringstream d;
+    d.precision(4);
+    d << where << " " << speed << " m/s, smallest sphere radius " << min_radius_ << " m";
+    std::ostringstream t;
+    t << "distance per step <= " << tunnelling_fraction << " x the smallest sphere radius (no tunnelling)";
+    return {t.str(), tunnelling_fraction * min_radius_ / speed, d.str()};
+  }
+  /// The fastest body, when one moves more than tunnelling_fraction x the smallest radius in a
+  /// step (a field's kick, a collision cascade): stopped with its speed and the safe step.
+  [[noreturn]] void stop_too_fast() {
+    ++stamp_;
+    std::size_t fastest = 0;
+    double v2 = -1.0;
+    for (std::size_t i = 0; i < bodies_.size(); ++i) {
+      const double w = bodies_.vx[i] * bodies_.vx[i] + bodies_.vy[i] * bodies_.vy[i] + bodies_.vz[i] * bodies_.vz[i];
+      if (w > v2) {
+        v2 = w;
+        fastest = i;
+      }
+    }
+    throw UnsafeTimeStep(dt_, tunnelling_limit(std::sqrt(v2), "particle " + std::to_string(user_body(
+                                                                static_cast<std::uint32_t>(fastest))) +
+                                                                " moves at step " + std::to_string(step_count_ + 1) +
+                                                                " at"));
   }
 
   static std::string type_name(const char* mangled) {
@@ -848,7 +890,8 @@ class Simulation {
     a.state("expected_speed", expected_speed_);
     a.state("body_order", body_order_);
     a.state("accept_overlaps", accept_overlaps_);
-    for (double* v : {&min_radius_, &max_radius_, &min_mass_, &min_density_, &max_reach_}) a.state("extent", *v);
+    for (double* v : {&min_radius_, &max_radius_, &min_mass_, &max_mass_, &min_density_, &max_reach_})
+      a.state("extent", *v);
     for (std::size_t k = 0; k < BodyArrays::array_names.size(); ++k)
       a.state(BodyArrays::array_names[k], *bodies_.arrays()[k]);
     for (std::size_t k = 0; k < SphereArrays::double_array_names.size(); ++k)
@@ -920,6 +963,7 @@ class Simulation {
   /// A faster impact than the step was checked for: check again at that speed.
   void recheck_speed(double speed) {
     if constexpr (has_contact_law) {
+      check_impact(speed);
       const TimeStepLimit limit = time_step_limit_at(speed);
       if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
       contact_.checked_speed = speed;
@@ -1040,7 +1084,7 @@ class Simulation {
       }
       bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any);
     });
-    if (std::find(bad_.begin(), bad_.end(), 1) != bad_.end()) stop_non_finite();
+    for (const unsigned char f : bad_) if (f) stop_non_finite();
     // Isotropic bodies (I omega' = tau in the world frame, no gyroscopic term, no iteration) are
     // kicked in the same pass as their turn (first half) or their body-frame update (second).
   }
@@ -1048,18 +1092,23 @@ class Simulation {
   void drift(double h) {
     double *x = bodies_.x.data(), *y = bodies_.y.data(), *z = bodies_.z.data();
     const double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
+    // With contacts, a body may move at most tunnelling_fraction x the smallest radius per step.
+    const double reach = has_contact_law ? tunnelling_fraction * min_radius_ : std::numeric_limits<double>::infinity();
+    const double fast2 = reach * reach / (h * h);
     bad_.assign(static_cast<std::size_t>(threads_), 0);
     parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
-      unsigned any = 0;
+      unsigned any = 0, fast = 0;
       for (std::size_t i = b; i < e; ++i) {
         x[i] += h * vx[i];
         y[i] += h * vy[i];
         z[i] += h * vz[i];
         any |= non_finite(x[i] + y[i] + z[i]);
+        fast |= static_cast<unsigned>(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i] > fast2);
       }
-      bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any);
+      bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any | (fast << 1));
     });
-    if (std::find(bad_.begin(), bad_.end(), 1) != bad_.end()) stop_non_finite();
+    for (const unsigned char f : bad_) if (f & 1) stop_non_finite();
+    for (const unsigned char f : bad_) if (f & 2) stop_too_fast();
   }
 
   /// NaN or infinite (a sum of finite values overflows only past 1e308, far beyond any SI state).
@@ -1829,6 +1878,7 @@ class Simulation {
   double min_radius_ = std::numeric_limits<double>::infinity();
   double max_radius_ = 0.0;
   double min_mass_ = std::numeric_limits<double>::infinity();
+  double max_mass_ = 0.0;
   double min_density_ = std::numeric_limits<double>::infinity();
   double max_reach_ = 0.0;
   double dt_ = 0.0;

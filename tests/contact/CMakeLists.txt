@@ -10,6 +10,14 @@ if(GRAINS_BUILD_EXAMPLES)
            COMMAND sh -c "$<TARGET_FILE:collision> --poisson 0.7 --restitution 0.5 2>&1 | grep -q poisson_ratio && { $<TARGET_FILE:collision> --poisson 0.7 --restitution 0.5; test $? -eq 2; }")
   add_test(NAME collision_tool_unsafe_dt
            COMMAND sh -c "$<TARGET_FILE:collision> --gamma-n 5e-4 --dt 1e-9 2>&1 >/dev/null | grep -q 'damping limit.*use dt <=' && { $<TARGET_FILE:collision> --gamma-n 5e-4 --dt 1e-9 2>/dev/null; test $? -eq 3; }")
+  # Impacts beyond Hertz's small-strain limit (default 0.1 R*) are refused with exit 3, naming the
+  # overlap and the limit, for 100, 300 and 1000 m/s; accepted when the user raises the limit.
+  foreach(speed 100 300 1000)
+    add_test(NAME collision_tool_impact_beyond_model_${speed}
+             COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --speed ${speed} 2>&1 >/dev/null | grep -q 'small-strain.*R\\*.*max_overlap_ratio = 0.1' && { $<TARGET_FILE:collision> --restitution 0.5 --speed ${speed} >/dev/null 2>&1; test $? -eq 3; }")
+  endforeach()
+  add_test(NAME collision_tool_impact_limit_raised
+           COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --speed 10 --max-overlap-ratio 0.5 | grep -q 'verdict: safe'")
 endif()
 
 # The same lane tests with grains::simd::Double = double (the path of a standard library without

@@ -124,7 +124,7 @@ TEST_CASE("a bed through the lane kernel follows the contact-by-contact path",
   // collide at once and pile up on the floor. The same scene with a law that offers only
   // force() (the simulation then calls it per contact).
   using test::PaperTriplet;
-  const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+  const HertzMindlin law = test::pile_law();
   const Eigen::Vector3d box = test::pile_box(36);
   auto place = [](auto& sim) { test::place_pile(sim, 36); };
   Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity> a{

@@ -4,6 +4,8 @@
 // floor under a strong gravity.
 #include "step/particles.hpp"
 
+#include <grains/contact/hertz_mindlin.hpp>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -12,6 +14,16 @@
 #include <vector>
 
 namespace grains::test {
+
+/// The piles' material: the paper's (Y = 1e8 Pa, nu = 0.3, friction 0.3, e = 0.5). Their impacts
+/// (6 m/s under a strong gravity, and up to about 25 m/s out of the jammed start, so that contacts
+/// form and end within few steps) overlap by half of R* and more, far beyond Hertz's small-strain
+/// limit: these tests of the numerics (threads, order, checkpoints) accept that explicitly
+/// (max_overlap_ratio), as a user must.
+inline HertzMindlin pile_law() {
+  return HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5,
+                      .max_overlap_ratio = 10.0};
+}
 
 /// A paper triplet at x with orientation q lies within its 0.75 um lattice cell (so none overlaps
 /// another or a wall at the start).

@@ -21,7 +21,9 @@ TEST_CASE("a settled bed of clumps held for 1e6 steps neither creeps nor gains e
   const FlatTriangle tri{1e-3, 2500};
   const double g = 9.81;
   using Sim = Simulation<FlatTriangle, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
-  Sim sim{HertzMindlin{.young_modulus = 1e7, .poisson_ratio = 0.3, .friction = 0.5, .restitution = 0.3},
+  // The soft material's 0.5 m/s impacts overlap 0.12 R*, a little past the small-strain default.
+  Sim sim{HertzMindlin{.young_modulus = 1e7, .poisson_ratio = 0.3, .friction = 0.5, .restitution = 0.3,
+                       .max_overlap_ratio = 0.2},
           LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = {9e-3, 9e-3, 40e-3}}, Gravity{{0, 0, -g}}};
   std::mt19937 rng(11);
   std::normal_distribution<double> n01;

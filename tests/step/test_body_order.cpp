@@ -23,7 +23,7 @@ using namespace grains;
 using test::PaperTriplet;
 
 namespace {
-const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+const HertzMindlin law = test::pile_law();
 using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
 Pile pile(int count) {
   return Pile{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(count)}, Gravity{{0, 0, -2e5}}};

@@ -32,7 +32,7 @@ using namespace grains;
 using test::PaperTriplet;
 
 namespace {
-const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+const HertzMindlin law = test::pile_law();
 
 std::filesystem::path scratch(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "grains_test_checkpoint";

@@ -117,7 +117,9 @@ TEST_CASE("linked cells with many rebuilds give bit for bit the all-pairs trajec
         }
     sim.set_expected_impact_speed(0.5);
   };
-  const HertzMindlin law{.young_modulus = 1e7, .poisson_ratio = 0.3, .friction = 0.4, .restitution = 0.6};
+  // The soft material's 0.5 m/s impacts overlap 0.13 R*, a little past the small-strain default.
+  const HertzMindlin law{.young_modulus = 1e7, .poisson_ratio = 0.3, .friction = 0.4, .restitution = 0.6,
+                         .max_overlap_ratio = 0.2};
   const BoxWalls box{.lower = {0, 0, 0}, .upper = {9.6e-3, 9.6e-3, 14e-3}};
   Simulation<SolidSphere, HertzMindlin, LinkedCells, BoxWalls, Gravity> cells{law, LinkedCells{}, box, Gravity{}};
   Simulation<SolidSphere, HertzMindlin, BoxWalls, Gravity> all{law, box, Gravity{}};

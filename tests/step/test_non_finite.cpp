@@ -39,7 +39,7 @@ struct Poison {
 }  // namespace
 
 TEST_CASE("a non-finite value stops the run in the step it appears, naming body and quantity", "[step][reliability]") {
-  const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+  const HertzMindlin law = test::pile_law();
   const int n = 27;
   struct Case {
     Poison::What what;
@@ -92,4 +92,43 @@ TEST_CASE("a Simulation built with its default constructor validates its policie
   REQUIRE_THROWS_WITH((Simulation<PaperTriplet, HertzMindlin>{}), grains_test::contains("HertzMindlin"));
   Simulation<PaperTriplet, Gravity> fine;  // a valid default
   REQUIRE(fine.body_count() == 0);
+}
+
+TEST_CASE("a body kicked past the tunnelling speed mid-run is stopped, named, with the safe step", "[step][reliability]") {
+  // At step 101 a field sets one body moving 4 smallest radii per step (a kick no contact has
+  // seen yet): the next drift stops the run (UnsafeTimeStep) before the body can pass through
+  // another, naming it, its speed and a step that would move it 0.1 radii.
+  const int n = 27;
+  Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity, Poison> s{
+      test::pile_law(), LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+      Gravity{{0, 0, -2e5}}, Poison{.what = Poison::velocity, .at = 101, .body = 5, .value = 0.0}};
+  test::place_pile(s, n, test::shuffled_cells(n));
+  s.initialize();
+  const double r_min = 1e-7;  // the paper triplet's small spheres
+  s.policy<Poison>().value = 4.0 * r_min / s.time_step();
+  s.run(100);
+  std::string message;
+  try {
+    s.run(10);
+  } catch (const UnsafeTimeStep& e) {
+    message = e.what();
+    REQUIRE(e.limit().max_dt == Approx(0.1 * r_min / std::abs(s.policy<Poison>().value)).epsilon(0.05));
+  }
+  REQUIRE(s.step_count() == 101);  // stopped in step 102's drift
+  REQUIRE_THAT(message, grains_test::contains("no tunnelling"));
+  REQUIRE_THAT(message, grains_test::contains(" moves at step 102 at "));
+}
+
+TEST_CASE("an expected impact beyond Hertz's small strain is refused before the first step", "[step][reliability]") {
+  const int n = 9;
+  HertzMindlin law = test::pile_law();
+  law.max_overlap_ratio = 0.1;  // the default
+  Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity> s{
+      law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -9.81}}};
+  test::place_pile(s, n);  // sets an expected impact speed of 6 m/s: 0.49 R* for this material
+  REQUIRE_THROWS_AS(s.initialize(), ImpactBeyondModel);
+  REQUIRE_THROWS_WITH(s.initialize(), grains_test::contains("max_overlap_ratio = 0.1"));
+  s.set_expected_impact_speed(0.5);  // 0.1 R* needs below about 1.3 m/s here
+  s.initialize();
+  REQUIRE(s.time() == 0.0);
 }

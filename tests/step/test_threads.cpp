@@ -26,7 +26,7 @@ using test::fingerprint;
 using test::touching;
 
 namespace {
-const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+const HertzMindlin law = test::pile_law();
 
 /// Runs `make()` on 1, 2 and 3 threads for `chunks` x `steps` steps; the fingerprints must be
 /// equal at the start and after every chunk, and on the way at least `min_changes` contacts must

@@ -101,6 +101,7 @@ struct ContactScale {
   double min_mass;     ///< mass of the lightest body [kg]
   double min_density;  ///< lowest body density [kg/m^3] (Rayleigh time)
   double max_speed;    ///< largest relative impact speed expected [m/s]
+  double max_mass = 0.0;  ///< mass of the heaviest body [kg] (the largest overlap)
 };
 
 /// A contact law keeps per-contact memory in `History` (trivially copyable, value-initialised

@@ -67,6 +67,9 @@ struct HertzMindlin {
   double steps_per_contact = 30.0;     ///< a step may not exceed the fastest contact duration / this
   double rayleigh_fraction = 0.5;      ///< a step may not exceed this fraction of the Rayleigh time
   double damping_resolution = 0.07;    ///< largest c dt / m* allowed (explicit stability: < 2)
+  /// Largest predicted Hertz overlap delta_max / R* accepted at the checked impact speed (Hertz is
+  /// a small-strain law: 0.1 by default; raise it to accept harder impacts knowingly).
+  double max_overlap_ratio = 0.1;
 
   /// Per-contact memory: tangential displacement and what the energy terms need of the last step.
   struct History {
@@ -89,6 +92,7 @@ struct HertzMindlin {
     a.param("steps_per_contact", steps_per_contact);
     a.param("rayleigh_fraction", rayleigh_fraction);
     a.param("damping_resolution", damping_resolution);
+    a.param("max_overlap_ratio", max_overlap_ratio);
   }
 
   void validate() const {
@@ -114,6 +118,26 @@ struct HertzMindlin {
       fail("rayleigh_fraction must be positive and finite, got " + num(rayleigh_fraction));
     if (!(damping_resolution > 0.0 && damping_resolution < 2.0))
       fail("damping_resolution (largest c dt / m*) must lie in (0, 2), got " + num(damping_resolution));
+    if (!(max_overlap_ratio > 0.0) || !std::isfinite(max_overlap_ratio))
+      fail("max_overlap_ratio (largest delta_max / R*) must be positive and finite, got " + num(max_overlap_ratio));
+  }
+
+  /// Refuses an impact this law cannot model: the elastic Hertz overlap delta_max at the scale's
+  /// impact speed, for the heaviest body on the smallest sphere (sphere-sphere: m* = m / 2,
+  /// R* = r / 2; sphere-wall: m, r), against max_overlap_ratio R*. No time step cures it.
+  void check_impact(const ContactScale& s) const {
+    if (!(s.max_speed > 0.0)) return;
+    for (int wall = 0; wall < 2; ++wall) {
+      const double m = wall ? s.max_mass : 0.5 * s.max_mass, r = wall ? s.min_radius : 0.5 * s.min_radius;
+      const double dm = elastic_max_overlap(m, r, s.max_speed);
+      if (!(dm <= max_overlap_ratio * r))
+        throw ImpactBeyondModel("impact beyond the Hertz small-strain model: at " + num(s.max_speed) +
+                                " m/s the predicted " + (wall ? "sphere-wall" : "sphere-sphere") +
+                                " overlap is delta_max = " + num(dm) + " m = " + num(dm / r) + " R* (R* = " +
+                                num(r) + " m, m* = " + num(m) + " kg), above HertzMindlin::max_overlap_ratio = " +
+                                num(max_overlap_ratio) + "; lower the impact speed, or raise max_overlap_ratio "
+                                "to accept it knowingly");
+    }
   }
 
   /// E* = Y / (2 (1 - nu^2)) [Pa] of two bodies (or a body and a wall) of this material.

@@ -34,6 +34,13 @@ class UnsafeTimeStep : public std::runtime_error {
   TimeStepLimit limit_;
 };
 
+/// Thrown when an impact lies outside what a contact law models (no time step cures it): names
+/// the quantity, its value and the law's limit.
+class ImpactBeyondModel : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// The tighter of two limits.
 inline const TimeStepLimit& tighter(const TimeStepLimit& a, const TimeStepLimit& b) noexcept {
   return b.max_dt < a.max_dt ? b : a;
