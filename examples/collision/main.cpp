@@ -5,6 +5,7 @@
 // Exit codes: 0 done; 2 bad input (one line on stderr); 3 the given --dt is unsafe for the physics
 // (limiting term, its value and a safe step on stderr), or the impact lies beyond the contact
 // model (Hertz's small-strain limit: the predicted overlap and the limit on stderr).
+#include <grains/io/safe_output.hpp>
 #include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 
@@ -81,7 +82,7 @@ std::string json_string(const std::string& s) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_main(int argc, char** argv) {
   grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3};
   grains::contact::CollisionSetup setup{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02};
   bool json = false;
@@ -200,3 +201,5 @@ int main(int argc, char** argv) {
               r.limit.term.c_str(), r.limit.detail.c_str());
   return 0;
 }
+
+int main(int argc, char** argv) { return grains::io::checked_exit("collision", run_main(argc, argv)); }

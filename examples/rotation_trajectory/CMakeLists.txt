@@ -13,4 +13,8 @@ if(GRAINS_BUILD_TESTS)
              COMMAND sh -c "\"$0\" --scheme iqa --inertia 1,2,3 --omega 0,0,1 --dt 0.01 --steps 1 --every 1 $1 $2; test $? -eq 2"
                      $<TARGET_FILE:rotation_trajectory> ${bad})
   endforeach()
+  # Standard output that cannot be written (a full disk) is an error, exit 1.
+  add_test(NAME rotation_trajectory_stdout_full
+           COMMAND sh -c "\"$0\" --scheme iqa --inertia 1,2,3 --omega 0,0,1 --dt 0.01 --steps 10 --every 1 > /dev/full 2>/dev/null; test $? -eq 1"
+                   $<TARGET_FILE:rotation_trajectory>)
 endif()

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <grains/io/safe_output.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
@@ -158,7 +159,7 @@ int run(const Options& o, Scheme scheme) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_main(int argc, char** argv) {
   try {
     const Options o = parse(argc, argv);
     const std::map<std::string, std::function<int()>> schemes{
@@ -181,3 +182,5 @@ int main(int argc, char** argv) {
     return 2;
   }
 }
+
+int main(int argc, char** argv) { return grains::io::checked_exit("rotation_trajectory", run_main(argc, argv)); }

@@ -48,6 +48,7 @@
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/io/analysis_csv.hpp>
 #include <grains/io/csv.hpp>
+#include <grains/io/safe_output.hpp>
 #include <grains/io/vtu.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/linked_cells.hpp>
@@ -658,11 +659,11 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     while (sim.step_count() < row_end && !stop_signal) sim.run(std::min(piece, row_end - sim.step_count()));
     if (sim.step_count() < row_end) {  // stopped by a signal
       save();
-      std::ofstream info(dir / "run.txt");
+      std::ostringstream info;
       info << "interrupted by signal " << stop_signal << " at t = " << sim.time() << " s (step "
            << sim.step_count() << " of " << total_steps << "); checkpoint " << checkpoint_file.string()
            << "\nresume: " << program << " --resume " << o.out.string() << "\n";
-      if (!info.flush()) throw std::runtime_error("cannot write " + (dir / "run.txt").string());
+      grains::io::write_atomically(dir / "run.txt", info.str());
       throw Interrupted{static_cast<int>(stop_signal)};
     }
     {
@@ -774,7 +775,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     w.row(f.values);
   }
   {
-    std::ofstream info(dir / "run.txt");
+    std::ostringstream info;
     info << "realization " << k << " of " << o.realizations << ", seed (" << o.seed << ", " << k << ")\n"
          << "cells " << o.cells[0] << "," << o.cells[1] << "," << o.cells[2] << " (" << nb << " triplets), box "
          << box.hi.x() << " x " << box.hi.y() << " x " << box.hi.z() << " m\n"
@@ -797,6 +798,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
          << g6_sphere_cutoff << " m (g6_spheres.csv)\n"
          << "zeta_n: |sum of Eq. 5 normal forces (spheres and walls)| / (m g); zeta_lj: |sum of Eq. 9 "
             "forces| / (m g); bodies in the phi box\n";
+    grains::io::write_atomically(dir / "run.txt", info.str());
   }
   return f;
 }
@@ -860,13 +862,9 @@ int run_all(Options o) {
 
   fs::create_directories(o.out);
   if (!o.resume) {  // the run's flags, for --resume (written whole, then renamed into place)
-    const fs::path tmp = o.out / "command.txt.tmp";
-    {
-      std::ofstream cmd(tmp);
-      for (const std::string& a : recorded_flags(o)) cmd << a << "\n";
-      if (!cmd.flush()) throw std::runtime_error("cannot write " + tmp.string());
-    }
-    fs::rename(tmp, o.out / "command.txt");
+    std::string cmd;
+    for (const std::string& a : recorded_flags(o)) cmd += a + "\n";
+    grains::io::write_atomically(o.out / "command.txt", cmd);
   }
   Progress progress;
   progress.quiet = o.quiet;
@@ -951,7 +949,7 @@ int run_all(Options o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_main(int argc, char** argv) {
   Options o;
   try {
     bool help = false;
@@ -973,3 +971,5 @@ int main(int argc, char** argv) {
     return 1;
   }
 }
+
+int main(int argc, char** argv) { return grains::io::checked_exit(program, run_main(argc, argv)); }

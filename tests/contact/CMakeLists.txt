@@ -16,6 +16,9 @@ if(GRAINS_BUILD_EXAMPLES)
     add_test(NAME collision_tool_impact_beyond_model_${speed}
              COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --speed ${speed} 2>&1 >/dev/null | grep -q 'small-strain.*R\\*.*max_overlap_ratio = 0.1' && { $<TARGET_FILE:collision> --restitution 0.5 --speed ${speed} >/dev/null 2>&1; test $? -eq 3; }")
   endforeach()
+  # Standard output that cannot be written (a full disk) is an error, not a silent success.
+  add_test(NAME collision_tool_stdout_full
+           COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 > /dev/full 2>/dev/null; test $? -eq 1 && $<TARGET_FILE:collision> --restitution 0.5 2>&1 >/dev/full | grep -q 'writing the standard output failed'")
   add_test(NAME collision_tool_impact_limit_raised
            COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --speed 10 --max-overlap-ratio 0.5 | grep -q 'verdict: safe'")
 endif()

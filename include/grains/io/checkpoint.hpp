@@ -27,10 +27,7 @@
 
 #include <Eigen/Core>
 
-#if defined(__unix__) || defined(__APPLE__)
-#include <fcntl.h>
-#include <unistd.h>
-#endif
+#include <grains/io/safe_output.hpp>
 
 namespace grains {
 
@@ -330,43 +327,23 @@ inline std::vector<char> read_file(const std::filesystem::path& file) {
   return std::vector<char>(payload.begin(), payload.end());
 }
 
-/// Writes header, payload and checksum to `file` atomically: to file + ".tmp", flushed to the disk
-/// (fsync), then renamed over `file`; a crash at any moment leaves the old file or the new one.
-/// Every write and the close are checked; a failure removes the temporary and throws.
+/// Writes header, payload and checksum to `file` atomically and durably (io::write_atomically:
+/// to file + ".tmp", fsync, rename, fsync of the folder): a crash at any moment leaves the old
+/// file or the new one. Every write and the close are checked; a failure throws.
 inline void write_file(const std::filesystem::path& file, std::span<const char> payload) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  const std::string name = "'" + file.string() + "'";
-  auto fail = [&](const char* what) {
-    const std::string why = std::strerror(errno);
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw CheckpointError("grains: cannot write checkpoint " + name + " (" + what + "): " + why);
-  };
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) fail("open");
+  std::vector<char> all(header_bytes);
   const std::uint64_t size = payload.size(), sum = checksum(payload);
-  bool ok = std::fwrite(magic, 1, 8, f) == 8 && std::fwrite(&format_version, 4, 1, f) == 1 &&
-            std::fwrite(&byte_order_mark, 4, 1, f) == 1 && std::fwrite(&size, 8, 1, f) == 1 &&
-            (size == 0 || std::fwrite(payload.data(), 1, size, f) == size) && std::fwrite(&sum, 8, 1, f) == 1 &&
-            std::fflush(f) == 0;
-#if defined(__unix__) || defined(__APPLE__)
-  ok = ok && ::fsync(fileno(f)) == 0;
-#endif
-  if (std::fclose(f) != 0 || !ok) fail("write");
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) {
-    errno = ec.value();
-    fail("rename");
+  std::memcpy(all.data(), magic, 8);
+  std::memcpy(all.data() + 8, &format_version, 4);
+  std::memcpy(all.data() + 12, &byte_order_mark, 4);
+  std::memcpy(all.data() + 16, &size, 8);
+  all.insert(all.end(), payload.begin(), payload.end());
+  all.insert(all.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  try {
+    io::write_atomically(file, std::string_view(all.data(), all.size()), true);
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError(std::string("grains: checkpoint: ") + e.what());
   }
-#if defined(__unix__) || defined(__APPLE__)
-  // The rename itself reaches the disk with the folder's entry.
-  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  if (const int d = ::open(dir.c_str(), O_RDONLY); d >= 0) {
-    ::fsync(d);
-    ::close(d);
-  }
-#endif
 }
 
 }  // namespace checkpoint

@@ -13,12 +13,14 @@
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "grains/io/csv.hpp"
+#include "grains/io/safe_output.hpp"
 #include "grains/state/body_arrays.hpp"
 
 namespace grains::io {
@@ -51,10 +53,9 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
       throw std::invalid_argument("grains::io::write_vtu: sphere " + std::to_string(s) + " has owner " +
                                   std::to_string(spheres.owner[s]) + " but there are " +
                                   std::to_string(bodies.size()) + " bodies");
-  std::ofstream out(path, std::ios::out | std::ios::trunc);
-  if (!out)
-    throw std::runtime_error("grains::io::write_vtu: cannot open '" + path.string() +
-                             "' for writing; does its folder exist and is it writable?");
+  // Composed in memory, then written whole and renamed into place (write_atomically): a file
+  // listed in a .pvd always parses, even after a full disk or a kill.
+  std::ostringstream out;
   const auto f = [](double v) { return format_double(v); };
   out << "<?xml version=\"1.0\"?>\n"
       << "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
@@ -107,7 +108,11 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
       << "    </Piece>\n"
       << "  </UnstructuredGrid>\n"
       << "</VTKFile>\n";
-  if (!out) throw std::runtime_error("grains::io::write_vtu: writing '" + path.string() + "' failed");
+  try {
+    write_atomically(path, out.str());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("grains::io::write_vtu: ") + e.what());
+  }
 }
 
 /// A .pvd collection indexing a time series of .vtu snapshots; rewritten whole on every add(), so
@@ -135,20 +140,10 @@ class PvdWriter {
   std::size_t size() const noexcept { return entries_.size(); }
 
  private:
-  // Written to a temporary and renamed over the collection: a reader (or a kill) never sees it
-  // half written.
+  // Written whole and renamed over the collection (write_atomically): a reader or a kill never
+  // sees it half written.
   void write() const {
-    const std::filesystem::path tmp = path_.string() + ".tmp";
-    write_to(tmp);
-    std::error_code ec;
-    std::filesystem::rename(tmp, path_, ec);
-    if (ec) throw std::runtime_error("grains::io::PvdWriter: cannot rename '" + tmp.string() + "' to '" +
-                                     path_.string() + "': " + ec.message());
-  }
-  void write_to(const std::filesystem::path& file) const {
-    std::ofstream out(file, std::ios::out | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("grains::io::PvdWriter: cannot open '" + file.string() + "' for writing");
+    std::ostringstream out;
     out << "<?xml version=\"1.0\"?>\n"
         << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
         << "  <Collection>\n";
@@ -157,8 +152,11 @@ class PvdWriter {
           << detail::xml_escape(file) << "\"/>\n";
     out << "  </Collection>\n"
         << "</VTKFile>\n";
-    out.close();
-    if (!out) throw std::runtime_error("grains::io::PvdWriter: writing '" + file.string() + "' failed");
+    try {
+      write_atomically(path_, out.str());
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string("grains::io::PvdWriter: ") + e.what());
+    }
   }
 
   std::filesystem::path path_;
