@@ -38,7 +38,10 @@
 namespace {
 
 using grains::test::PaperTriplet;
-const grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+// The benchmark beds are packed under a strong gravity: impacts up to the 2 m/s the step is
+// checked for overlap 0.2 R*, past Hertz's small-strain default, accepted here explicitly.
+const grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5,
+                               .max_overlap_ratio = 0.25};
 constexpr double r_eff = 3.15e-7;
 
 double lj_epsilon_zeta10() {  // LJ force at 2 R_eff = 10 triplet weights

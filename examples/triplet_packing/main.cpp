@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <csignal>
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -100,6 +101,8 @@ struct Options {
   std::optional<int> threads;
   std::optional<double> checkpoint_interval;  ///< [s] between checkpoints (0: at the end only)
   std::optional<fs::path> resume;           ///< continue the run recorded in this folder
+  std::optional<double> max_memory_gb;      ///< [GB] refuse scenes estimated larger; default: the RAM
+  double max_steps = 1e12;                  ///< refuse runs of more steps
   bool paper = false;
   bool quiet = false;
 };
@@ -145,6 +148,9 @@ Runs and output
   --resume DIR          continue the run recorded in DIR (its flags: DIR/command.txt) from its
                         checkpoint, to its end time or a later --end-time; only --end-time,
                         --threads and --quiet may be given with it. One realization per folder.
+  --max-memory GB       refuse a scene estimated larger (about 4 kB per triplet and
+                        realization at a time).                  default: the machine's RAM
+  --max-steps N         refuse a run of more steps (end-time / dt).              default 1e12
   --quiet               no progress line on stderr
   --help                this text
 
@@ -275,6 +281,10 @@ Options parse(const std::vector<std::string>& argv, bool& help) {
       o.checkpoint_interval = parse_double(arg, need());
       if (*o.checkpoint_interval < 0.0)
         throw UsageError("--checkpoint-interval must be >= 0 [s] (0: at the end and on a signal only)");
+    } else if (arg == "--max-memory") {
+      o.max_memory_gb = positive(parse_double(arg, need()));
+    } else if (arg == "--max-steps") {
+      o.max_steps = positive(parse_double(arg, need()));
     } else if (arg == "--resume") {
       o.resume = need();
     } else if (arg == "--quiet") {
@@ -517,6 +527,18 @@ struct Progress {
   int realizations = 1;
 };
 
+/// Heap per triplet of a packed bed, rounded up (bench_step's bytes_per_triplet: about 3 kB).
+constexpr double bytes_per_triplet = 4096.0;
+/// The machine's physical memory [bytes] (0 where unknown).
+double physical_memory() {
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGE_SIZE)
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? double(pages) * double(size) : 0.0;
+#else
+  return 0.0;
+#endif
+}
+
 /// SIGINT / SIGTERM seen: the runs stop after their current piece of steps, checkpointed.
 volatile std::sig_atomic_t stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
@@ -649,14 +671,32 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   // the first run that lasted relax_hold: L.below_since, L.relaxed_at.
   auto last_print = start;
   std::size_t steps_at_print = sim.step_count();
-  // Steps run between looks at the stop flag (a signal stops the run within this many steps).
+  // Steps run between looks at the stop flag (a signal stops the run within this many steps) and
+  // at the clock: the progress line comes every 5 s of wall time, however long a row takes.
   constexpr std::size_t piece = 256;
+  const auto progress_line = [&] {
+    const auto now = clock::now();
+    const double since_print = std::chrono::duration<double>(now - last_print).count();
+    if (progress.quiet || since_print < 5.0) return;
+    // The rate since the last line: a settling bed gets slower as its contacts multiply.
+    const double steps_per_s = double(sim.step_count() - steps_at_print) / since_print;
+    const double eta = double(total_steps - sim.step_count()) / steps_per_s;
+    last_print = now;
+    steps_at_print = sim.step_count();
+    std::lock_guard lock(progress.mutex);
+    std::fprintf(stderr, "[%s r%d/%d] t = %.4g / %.4g s  %.0f steps/s  ETA %.0f s%s  phi = %.4f  K/U = %.3g\n",
+                 program, k, progress.realizations, sim.time(), end_time, steps_per_s, eta,
+                 o.until_relaxed ? " (or earlier, once relaxed)" : "", s.phi, s.K_over_U);
+  };
   // The rotation scheme's fixed-point iterations, sampled at the last step of every output row.
   while (sim.step_count() < total_steps && !(o.until_relaxed && !std::isnan(L.relaxed_at))) {
     // Rows fall on multiples of steps_per_row (so a run resumed mid-row completes that row).
     const std::size_t n = std::min(steps_per_row - sim.step_count() % steps_per_row, total_steps - sim.step_count());
     const std::size_t row_end = sim.step_count() + n;
-    while (sim.step_count() < row_end && !stop_signal) sim.run(std::min(piece, row_end - sim.step_count()));
+    while (sim.step_count() < row_end && !stop_signal) {
+      sim.run(std::min(piece, row_end - sim.step_count()));
+      progress_line();
+    }
     if (sim.step_count() < row_end) {  // stopped by a signal
       save();
       std::ostringstream info;
@@ -688,20 +728,6 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     if (sim.time() >= L.next_checkpoint - 0.5 * dt) {
       while (L.next_checkpoint <= sim.time() + 0.5 * dt) L.next_checkpoint += checkpoint_every;
       save();
-    }
-    const auto now = clock::now();
-    const double since_print = std::chrono::duration<double>(now - last_print).count();
-    if (!progress.quiet && since_print >= 5.0) {
-      // The rate since the last line: a settling bed gets slower as its contacts multiply.
-      const double steps_per_s = double(sim.step_count() - steps_at_print) / since_print;
-      const double eta = double(total_steps - sim.step_count()) / steps_per_s;
-      last_print = now;
-      steps_at_print = sim.step_count();
-      std::lock_guard lock(progress.mutex);
-      std::fprintf(stderr,
-                   "[%s r%d/%d] t = %.4g / %.4g s  %.0f steps/s  ETA %.0f s%s  phi = %.4f  K/U = %.3g\n",
-                   program, k, progress.realizations, sim.time(), end_time, steps_per_s, eta,
-                   o.until_relaxed ? " (or earlier, once relaxed)" : "", s.phi, s.K_over_U);
     }
   }
   const double relaxed_at = L.relaxed_at;
@@ -831,6 +857,19 @@ int run_all(Options o) {
   o.threads_per_simulation = per_simulation;
   double dt = 0.0;
   grains::TimeStepLimit limit;
+  // Runaway inputs, refused before any work: memory past the machine's (or --max-memory).
+  const std::size_t nb = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
+  {
+    const double estimate = double(nb) * bytes_per_triplet * double(threads);
+    const double limit_bytes = o.max_memory_gb ? *o.max_memory_gb * 1e9 : physical_memory();
+    if (limit_bytes > 0.0 && estimate > limit_bytes) {
+      std::fprintf(stderr, "%s: error: %zu triplets x %d realization(s) at a time need about %.3g GB (%.0f bytes "
+                   "per triplet), more than the %.3g GB %s; use fewer --cells or raise --max-memory GB\n",
+                   program, nb, threads, estimate / 1e9, bytes_per_triplet, limit_bytes / 1e9,
+                   o.max_memory_gb ? "--max-memory allows" : "this machine has");
+      return 2;
+    }
+  }
   std::optional<Sim> first;
   try {
     first.emplace(build_scene<Sim>(o, 0));
@@ -843,7 +882,22 @@ int run_all(Options o) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return 2;
   }
-  const std::size_t nb = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
+  // Step counts that cannot finish, and intervals shorter than a step.
+  const double steps = std::ceil(*o.end_time / dt);
+  if (!(steps <= o.max_steps)) {
+    std::fprintf(stderr, "%s: error: --end-time %g s at dt = %.3g s is %.3g steps, more than --max-steps %.3g "
+                 "(at 1 us per step that is %.3g days); shorten --end-time or raise --max-steps\n",
+                 program, *o.end_time, dt, steps, o.max_steps, steps * 1e-6 / 86400.0);
+    return 2;
+  }
+  for (const auto& [name, value] : {std::pair{"--output-interval", *o.output_interval},
+                                    std::pair{"--snapshot-interval", *o.snapshot_interval},
+                                    std::pair{"--checkpoint-interval", *o.checkpoint_interval}})
+    if (value > 0.0 && value < dt) {
+      std::fprintf(stderr, "%s: error: %s %g s is shorter than the time step %.3g s; give at least one step "
+                   "(or 0 where it turns the output off)\n", program, name, value, dt);
+      return 2;
+    }
   std::fprintf(stderr,
                "%s: %zu triplets (%d x %d x %d cells), epsilon = %g zJ (%g J)%s, %s, friction %g, "
                "dt = %.3g s, end time %.3g s%s, %d realization(s), %d at a time on %d thread(s) each -> %s\n",

@@ -977,7 +977,7 @@ class Simulation {
   // Impact speeds are checked exactly where they happen (at each contact's first step), finite
   // values in every kick and drift; here only the rotation limit, and the angular velocities.
   void run_checks() {
-    unsigned any = 0;
+    std::uint64_t any = 0;
     for (std::size_t i = 0; i < bodies_.size(); ++i) any |= non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
     if (any) stop_non_finite();
     if constexpr (has_rotation_integrator) {
@@ -1069,50 +1069,75 @@ class Simulation {
   /// v += h F / m. Also the check of every step (fused, as it reads the forces anyway): a
   /// non-finite force, torque or new velocity stops the run here, naming the body.
   void kick(double h) {
-    const double* im = bodies_.inv_mass.data();
-    const double *fx = bodies_.fx.data(), *fy = bodies_.fy.data(), *fz = bodies_.fz.data();
-    const double *tx = bodies_.tx.data(), *ty = bodies_.ty.data(), *tz = bodies_.tz.data();
-    double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
     bad_.assign(static_cast<std::size_t>(threads_), 0);
     parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
-      unsigned any = 0;
-      for (std::size_t i = b; i < e; ++i) {
-        vx[i] += h * im[i] * fx[i];
-        vy[i] += h * im[i] * fy[i];
-        vz[i] += h * im[i] * fz[i];
-        any |= non_finite(vx[i] + vy[i] + vz[i]) | non_finite(fx[i] + fy[i] + fz[i] + tx[i] + ty[i] + tz[i]);
-      }
-      bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any);
+      kick_range(b, e, h, bad_[static_cast<std::size_t>(thread)]);
     });
     for (const unsigned char f : bad_) if (f) stop_non_finite();
     // Isotropic bodies (I omega' = tau in the world frame, no gyroscopic term, no iteration) are
     // kicked in the same pass as their turn (first half) or their body-frame update (second).
   }
+  // Own functions with restrict-qualified locals, a 64-bit flag and an OpenMP simd reduction of
+  // it, so that the checks vectorise with the update (GCC 12 left the first version scalar:
+  // dilute step +34 % on one thread, docs/performance.md).
+  [[gnu::noinline]] void kick_range(std::size_t b, std::size_t e, double h, unsigned char& bad) {
+    const double* __restrict im = bodies_.inv_mass.data();
+    const double* __restrict fx = bodies_.fx.data();
+    const double* __restrict fy = bodies_.fy.data();
+    const double* __restrict fz = bodies_.fz.data();
+    const double* __restrict tx = bodies_.tx.data();
+    const double* __restrict ty = bodies_.ty.data();
+    const double* __restrict tz = bodies_.tz.data();
+    double* __restrict vx = bodies_.vx.data();
+    double* __restrict vy = bodies_.vy.data();
+    double* __restrict vz = bodies_.vz.data();
+    std::uint64_t any = 0;
+    GRAINS_SIMD_OR(any)
+    for (std::size_t i = b; i < e; ++i) {
+      const double ux = vx[i] + h * im[i] * fx[i], uy = vy[i] + h * im[i] * fy[i], uz = vz[i] + h * im[i] * fz[i];
+      vx[i] = ux;
+      vy[i] = uy;
+      vz[i] = uz;
+      any |= non_finite((ux + uy + uz) + (fx[i] + fy[i] + fz[i]) + (tx[i] + ty[i] + tz[i]));
+    }
+    bad = static_cast<unsigned char>(any != 0);
+  }
 
   void drift(double h) {
-    double *x = bodies_.x.data(), *y = bodies_.y.data(), *z = bodies_.z.data();
-    const double *vx = bodies_.vx.data(), *vy = bodies_.vy.data(), *vz = bodies_.vz.data();
     // With contacts, a body may move at most tunnelling_fraction x the smallest radius per step.
     const double reach = has_contact_law ? tunnelling_fraction * min_radius_ : std::numeric_limits<double>::infinity();
     const double fast2 = reach * reach / (h * h);
     bad_.assign(static_cast<std::size_t>(threads_), 0);
     parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
-      unsigned any = 0, fast = 0;
-      for (std::size_t i = b; i < e; ++i) {
-        x[i] += h * vx[i];
-        y[i] += h * vy[i];
-        z[i] += h * vz[i];
-        any |= non_finite(x[i] + y[i] + z[i]);
-        fast |= static_cast<unsigned>(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i] > fast2);
-      }
-      bad_[static_cast<std::size_t>(thread)] = static_cast<unsigned char>(any | (fast << 1));
+      drift_range(b, e, h, fast2, bad_[static_cast<std::size_t>(thread)]);
     });
     for (const unsigned char f : bad_) if (f & 1) stop_non_finite();
     for (const unsigned char f : bad_) if (f & 2) stop_too_fast();
   }
+  [[gnu::noinline]] void drift_range(std::size_t b, std::size_t e, double h, double fast2, unsigned char& bad) {
+    double* __restrict x = bodies_.x.data();
+    double* __restrict y = bodies_.y.data();
+    double* __restrict z = bodies_.z.data();
+    const double* __restrict vx = bodies_.vx.data();
+    const double* __restrict vy = bodies_.vy.data();
+    const double* __restrict vz = bodies_.vz.data();
+    std::uint64_t any = 0, fast = 0;
+    GRAINS_SIMD_OR(any, fast)
+    for (std::size_t i = b; i < e; ++i) {
+      const double px = x[i] + h * vx[i], py = y[i] + h * vy[i], pz = z[i] + h * vz[i];
+      x[i] = px;
+      y[i] = py;
+      z[i] = pz;
+      any |= non_finite(px + py + pz);
+      fast |= static_cast<std::uint64_t>(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i] > fast2);
+    }
+    bad = static_cast<unsigned char>((any != 0) | ((fast != 0) << 1));
+  }
 
   /// NaN or infinite (a sum of finite values overflows only past 1e308, far beyond any SI state).
-  static unsigned non_finite(double v) noexcept { return !(std::abs(v) <= std::numeric_limits<double>::max()); }
+  static std::uint64_t non_finite(double v) noexcept {
+    return static_cast<std::uint64_t>(!(std::abs(v) <= std::numeric_limits<double>::max()));
+  }
 
   /// The first body whose force, torque, velocity, position or angular velocity is not finite,
   /// named with the quantity, the step and the time.

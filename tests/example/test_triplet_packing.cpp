@@ -226,6 +226,19 @@ TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   CHECK_THAT(err, grains_test::contains("unsafe time step"));
   CHECK_THAT(err, grains_test::contains("damping"));
   CHECK(!fs::exists(out / "series.csv"));
+  // Runaway inputs, refused before any work (docs/reliability.md).
+  const fs::path runaway = workdir / "runaway";
+  fs::remove_all(runaway);
+  const std::string to = " --out \"" + runaway.string() + "\"";
+  CHECK(run_example("--cells 1000,1000,1000" + to, "too_big", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("GB"));
+  CHECK(run_example("--cells 2,2,2 --snapshot-interval 1e-30" + to, "tiny_interval", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("shorter than the time step"));
+  CHECK(run_example("--cells 2,2,2 --dt 1e-300" + to, "tiny_dt", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("--max-steps"));
+  CHECK(run_example("--cells 2,2,2 --end-time 1e300" + to, "long_run", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("--max-steps"));
+  CHECK(!fs::exists(runaway / "series.csv"));
 }
 
 namespace {

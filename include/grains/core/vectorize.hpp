@@ -14,6 +14,15 @@
 
 // The batch loops vectorise only if every helper they call is inlined; the sincos and rotor
 // bodies are large enough that GCC's inliner would otherwise keep them as scalar calls.
+// A loop whose flags are OR-ed across iterations, vectorised through OpenMP's simd construct
+// (GCC 12 leaves such a loop scalar otherwise); nothing without OpenMP.
+#define GRAINS_PRAGMA(x) _Pragma(#x)
+#if defined(_OPENMP)
+#define GRAINS_SIMD_OR(...) GRAINS_PRAGMA(omp simd reduction(| : __VA_ARGS__))
+#else
+#define GRAINS_SIMD_OR(...)
+#endif
+
 #if defined(__GNUC__)
 #define GRAINS_INLINE [[gnu::always_inline]] inline
 #else
