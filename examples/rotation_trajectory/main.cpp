@@ -1,10 +1,12 @@
 // rotation_trajectory: integrates one free or dipole-torqued rigid body with any grains rotation
 // scheme and prints its trajectory as CSV (t,q0,q1,q2,q3,wx,wy,wz,energy) on stdout.
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -56,9 +58,13 @@ std::vector<double> parse_list(const std::string& flag, const std::string& text,
 
 long long parse_int(const std::string& flag, const std::string& text, long long min) {
   char* end = nullptr;
+  errno = 0;
   const long long x = std::strtoll(text.c_str(), &end, 10);
   if (text.empty() || end != text.c_str() + text.size())
     throw UsageError(flag + ": '" + text + "' is not an integer");
+  if (errno == ERANGE)
+    throw UsageError(flag + ": " + text + " is out of range (at most " +
+                     std::to_string(std::numeric_limits<long long>::max()) + ")");
   if (x < min) throw UsageError(flag + ": must be >= " + std::to_string(min) + ", got " + text);
   return x;
 }
@@ -99,6 +105,13 @@ Options parse(int argc, char** argv) {
       const auto v = parse_list(flag, value, 4);
       o.q0 = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
       if (o.q0.norm() == 0.0) throw UsageError("--q0: the zero quaternion is not an orientation");
+      // Refused, not normalised: a typo should not become another orientation silently.
+      if (!(std::abs(o.q0.norm() - 1.0) <= 1e-9))
+        throw UsageError("--q0: must be a unit quaternion, |q| = " + [&] {
+          char b[32];
+          std::snprintf(b, sizeof b, "%.6g", o.q0.norm());
+          return std::string(b);
+        }() + "; give it normalised");
     } else if (flag == "--dt") {
       o.dt = parse_list(flag, value, 1)[0];
       if (!(o.dt > 0.0)) throw UsageError("--dt: must be positive, got '" + value + "'");
@@ -123,6 +136,8 @@ Options parse(int argc, char** argv) {
   if (!have_omega) throw UsageError("--omega: required");
   if (!(o.dt > 0.0)) throw UsageError("--dt: required");
   if (o.steps < 0) throw UsageError("--steps: required");
+  if (o.steps > 1'000'000'000'000LL)
+    throw UsageError("--steps: " + std::to_string(o.steps) + " steps would not finish (more than 1e12)");
   if (o.every < 1) throw UsageError("--every: required");
   if (have_dipole != have_field)
     throw UsageError(std::string(have_dipole ? "--field" : "--dipole") +
@@ -147,12 +162,20 @@ int run(const Options& o, Scheme scheme) {
                 q.x(), q.y(), q.z(), w.x(), w.y(), w.z(), body.energy(0));
   };
   row();
+  long long failed = 0;
   for (long long n = 1; n <= o.steps; ++n) {
     body.step();
-    if (body.last_report().not_converged != 0)
-      std::fprintf(stderr, "rotation_trajectory: step %lld: the fixed-point iteration did not "
-                           "converge\n", n);
+    if (body.last_report().not_converged != 0) {
+      if (failed++ == 0)
+        std::fprintf(stderr, "rotation_trajectory: step %lld: the fixed-point iteration did not "
+                             "converge\n", n);
+    }
     if (n % o.every == 0) row();
+  }
+  if (failed) {
+    std::fprintf(stderr, "rotation_trajectory: the iteration did not converge in %lld of %lld steps; the "
+                 "rows after the first such step are not the scheme's answer (exit 1)\n", failed, o.steps);
+    return 1;
   }
   return 0;
 }

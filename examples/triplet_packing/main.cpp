@@ -162,6 +162,13 @@ checkpoint; the message names the --resume command).
 )";
 }
 
+/// A value for a message: %g, never the fixed 6 decimals of std::to_string (-1e-9 is not "-0.000000").
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
 double parse_double(const std::string& flag, const std::string& v) {
   char* end = nullptr;
   errno = 0;
@@ -202,7 +209,7 @@ Options parse(const std::vector<std::string>& argv, bool& help) {
       if (has_value) throw UsageError(arg + " takes no value");
     };
     const auto positive = [&](double x) {
-      if (!(x > 0.0)) throw UsageError(arg + " must be > 0, got " + std::to_string(x));
+      if (!(x > 0.0)) throw UsageError(arg + " must be > 0, got " + num(x));
       return x;
     };
     if (arg == "--help" || arg == "-h") {
@@ -228,23 +235,23 @@ Options parse(const std::vector<std::string>& argv, bool& help) {
       o.paper = true;
     } else if (arg == "--epsilon") {
       o.epsilon = parse_double(arg, need());
-      if (o.epsilon < 0.0) throw UsageError("--epsilon must be >= 0 (zJ), got " + std::to_string(o.epsilon));
+      if (o.epsilon < 0.0) throw UsageError("--epsilon must be >= 0 (zJ), got " + num(o.epsilon));
     } else if (arg == "--restitution") {
       o.restitution = parse_double(arg, need());
       if (!(*o.restitution > 0.0 && *o.restitution <= 1.0))
-        throw UsageError("--restitution must lie in (0, 1], got " + std::to_string(*o.restitution));
+        throw UsageError("--restitution must lie in (0, 1], got " + num(*o.restitution));
     } else if (arg == "--gamma-n") {
       o.gamma_n = parse_double(arg, need());
-      if (*o.gamma_n < 0.0) throw UsageError("--gamma-n must be >= 0 [s], got " + std::to_string(*o.gamma_n));
+      if (*o.gamma_n < 0.0) throw UsageError("--gamma-n must be >= 0 [s], got " + num(*o.gamma_n));
     } else if (arg == "--friction") {
       o.friction = parse_double(arg, need());
-      if (o.friction < 0.0) throw UsageError("--friction must be >= 0, got " + std::to_string(o.friction));
+      if (o.friction < 0.0) throw UsageError("--friction must be >= 0, got " + num(o.friction));
     } else if (arg == "--dt") {
       o.dt = positive(parse_double(arg, need()));
     } else if (arg == "--steps-per-contact") {
       o.steps_per_contact = parse_double(arg, need());
       if (!(o.steps_per_contact >= 1.0))
-        throw UsageError("--steps-per-contact must be >= 1, got " + std::to_string(o.steps_per_contact));
+        throw UsageError("--steps-per-contact must be >= 1, got " + num(o.steps_per_contact));
     } else if (arg == "--rayleigh-fraction") {
       o.rayleigh_fraction = positive(parse_double(arg, need()));
     } else if (arg == "--end-time") {
@@ -307,31 +314,31 @@ Options parse(const std::vector<std::string>& argv, bool& help) {
   if (!o.snapshot_interval) o.snapshot_interval = *o.end_time / 10.0;
   if (!o.checkpoint_interval) o.checkpoint_interval = *o.end_time / 20.0;
   if (*o.output_interval > *o.end_time)
-    throw UsageError("--output-interval exceeds the end time; choose at most " + std::to_string(*o.end_time) + " s");
+    throw UsageError("--output-interval exceeds the end time; choose at most " + num(*o.end_time) + " s");
   return o;
 }
 
 /// The flags that make the run in o, every one explicit (defaults resolved), so that a resumed
 /// run keeps its rows and snapshots when it is given a later --end-time.
 std::vector<std::string> recorded_flags(const Options& o) {
-  auto num = [](double x) {
+  auto exact = [](double x) {
     char b[40];
     std::snprintf(b, sizeof b, "%.17g", x);
     return std::string(b);
   };
   std::vector<std::string> a{"--cells", std::to_string(o.cells[0]) + "," + std::to_string(o.cells[1]) + "," +
                                             std::to_string(o.cells[2]),
-                             "--epsilon", num(o.epsilon), "--friction", num(o.friction),
-                             "--steps-per-contact", num(o.steps_per_contact), "--rayleigh-fraction",
-                             num(o.rayleigh_fraction), "--end-time", num(*o.end_time), "--relax-threshold",
-                             num(o.relax_threshold), "--relax-hold", num(o.relax_hold), "--seed",
+                             "--epsilon", exact(o.epsilon), "--friction", exact(o.friction),
+                             "--steps-per-contact", exact(o.steps_per_contact), "--rayleigh-fraction",
+                             exact(o.rayleigh_fraction), "--end-time", exact(*o.end_time), "--relax-threshold",
+                             exact(o.relax_threshold), "--relax-hold", exact(o.relax_hold), "--seed",
                              std::to_string(o.seed), "--realizations", std::to_string(o.realizations),
-                             "--output-interval", num(*o.output_interval), "--snapshot-interval",
-                             num(*o.snapshot_interval), "--checkpoint-interval", num(*o.checkpoint_interval),
+                             "--output-interval", exact(*o.output_interval), "--snapshot-interval",
+                             exact(*o.snapshot_interval), "--checkpoint-interval", exact(*o.checkpoint_interval),
                              "--out", o.out.string()};
-  if (o.gamma_n) a.insert(a.end(), {"--gamma-n", num(*o.gamma_n)});
-  if (o.restitution) a.insert(a.end(), {"--restitution", num(*o.restitution)});
-  if (o.dt) a.insert(a.end(), {"--dt", num(*o.dt)});
+  if (o.gamma_n) a.insert(a.end(), {"--gamma-n", exact(*o.gamma_n)});
+  if (o.restitution) a.insert(a.end(), {"--restitution", exact(*o.restitution)});
+  if (o.dt) a.insert(a.end(), {"--dt", exact(*o.dt)});
   if (o.until_relaxed) a.push_back("--until-relaxed");
   return a;
 }
@@ -615,8 +622,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   if (o.resume) {
     sim.load_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
     if (sim.time_step() != dt)
-      throw std::runtime_error("the checkpoint's time step " + std::to_string(sim.time_step()) +
-                               " s differs from this run's " + std::to_string(dt) + " s");
+      throw std::runtime_error("the checkpoint's time step " + num(sim.time_step()) +
+                               " s differs from this run's " + num(dt) + " s");
     series.emplace(dir / "series.csv", series_columns, L.series_bytes);
     pvd.emplace(dir / "series.pvd", pvd_entries());
   } else {

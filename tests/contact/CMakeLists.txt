@@ -16,6 +16,10 @@ if(GRAINS_BUILD_EXAMPLES)
     add_test(NAME collision_tool_impact_beyond_model_${speed}
              COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --speed ${speed} 2>&1 >/dev/null | grep -q 'small-strain.*R\\*.*max_overlap_ratio = 0.1' && { $<TARGET_FILE:collision> --restitution 0.5 --speed ${speed} >/dev/null 2>&1; test $? -eq 3; }")
   endforeach()
+  # Collisions that would not finish (a tiny --dt, or the paper's stiff gamma_n choosing one) are
+  # refused before the first step, exit 2, with the step count.
+  add_test(NAME collision_tool_too_many_steps
+           COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --dt 1e-20 2>&1 | grep -q 'steps at dt' && { $<TARGET_FILE:collision> --restitution 0.5 --dt 1e-20 >/dev/null 2>&1; test $? -eq 2; } && { $<TARGET_FILE:collision> --gamma-n 5e-4 >/dev/null 2>&1; test $? -eq 2; }")
   # Standard output that cannot be written (a full disk) is an error, not a silent success.
   add_test(NAME collision_tool_stdout_full
            COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 > /dev/full 2>/dev/null; test $? -eq 1 && $<TARGET_FILE:collision> --restitution 0.5 2>&1 >/dev/full | grep -q 'writing the standard output failed'")

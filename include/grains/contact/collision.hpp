@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 #include <limits>
 #include <optional>
@@ -83,6 +84,14 @@ inline void validate(const CollisionSetup& s) {
   if (s.dt) positive(*s.dt, "dt [s]");
 }
 
+/// The most steps simulate_collision takes (about a minute of this machine); beyond, refused.
+inline constexpr double max_collision_steps = 1e8;
+inline std::string detail_num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
 /// Runs the collision. Throws std::invalid_argument for bad set-ups and grains::UnsafeTimeStep
 /// when s.dt exceeds what the law tolerates.
 template <ContactLaw Law>
@@ -129,8 +138,14 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
 
   // Horizon: the approach, then many elastic contact times (over-damped contacts end later).
   const double t_guess = out.hertz_duration > 0.0 ? out.hertz_duration : reach / s.speed;
-  const std::size_t max_steps =
-      static_cast<std::size_t>((gap / s.speed + 50.0 * t_guess) / out.dt) + 10;
+  const double horizon_steps = (gap / s.speed + 50.0 * t_guess) / out.dt + 10.0;
+  if (!(horizon_steps <= max_collision_steps))
+    throw std::invalid_argument("the collision would take up to " + detail_num(horizon_steps) + " steps at dt = " +
+                                detail_num(out.dt) + " s (approach " + detail_num(gap / s.speed) +
+                                " s, contact about " + detail_num(t_guess) + " s), more than " +
+                                detail_num(max_collision_steps) + "; give a larger --dt (or a weaker damping, "
+                                "whose step limit sets the default dt)");
+  const auto max_steps = static_cast<std::size_t>(horizon_steps);
   double g_prev = centre_gap(), t_start = -1.0, t_end = -1.0;
   for (std::size_t n = 0; n < max_steps; ++n) {
     sim.step();
