@@ -599,12 +599,17 @@ Sim build_scene(const Options& o, int k) {
   return sim;
 }
 
+/// Where realization k writes.
+fs::path realization_dir(const Options& o, int k) {
+  return o.realizations > 1 ? o.out / ("realization_" + std::to_string(k)) : o.out;
+}
+
 /// Runs realization k on `sim` (its built scene, initialised here unless already; with --resume
 /// an empty scene that loads the checkpoint in the run's folder).
 template <class Sim>
 Final run_realization(const Options& o, int k, double dt, Progress& progress, Sim sim) {
   using clock = std::chrono::steady_clock;
-  const fs::path dir = o.realizations > 1 ? o.out / ("realization_" + std::to_string(k)) : o.out;
+  const fs::path dir = realization_dir(o, k);
   fs::create_directories(dir);
   const auto box = container(o);
   const fs::path checkpoint_file = dir / "checkpoint.grains";
@@ -619,7 +624,9 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     for (std::size_t j = 0; j < L.snapshot_times.size(); ++j) e.emplace_back(L.snapshot_times[j], snapshot_name(j));
     return e;
   };
-  if (o.resume) {
+  // Resumed from its checkpoint; a run killed before its first checkpoint starts again.
+  const bool resuming = o.resume && fs::exists(checkpoint_file);
+  if (resuming) {
     sim.load_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
     if (sim.time_step() != dt)
       throw std::runtime_error("the checkpoint's time step " + num(sim.time_step()) +
@@ -669,7 +676,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     }
   };
   Sample s = measure(sim, box);
-  if (!o.resume) {
+  if (!resuming) {
     row(s);
     snapshot();
   }
@@ -936,8 +943,11 @@ int run_all(Options o) {
   auto worker = [&] {
     for (int k = next++; k < R && !interrupted; k = next++) {
       try {
-        Sim scene = o.resume ? make_simulation<Sim>(o) : k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
-        if (o.resume) scene.set_threads(o.threads_per_simulation);
+        // With --resume an empty scene loads the checkpoint; without one yet (killed before it)
+        // the run starts again from its first step.
+        const bool has_checkpoint = o.resume && fs::exists(realization_dir(o, k) / "checkpoint.grains");
+        Sim scene = has_checkpoint ? make_simulation<Sim>(o) : k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
+        if (has_checkpoint) scene.set_threads(o.threads_per_simulation);
         finals[k] = run_realization<Sim>(o, k, dt, progress, std::move(scene));
       } catch (const Interrupted& i) {
         interrupted = i.signal;

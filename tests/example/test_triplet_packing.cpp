@@ -308,6 +308,15 @@ TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if
     CHECK(slurp(whole / f) == slurp(part / f));
   const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
   CHECK(csv_cells_without(part / "final.csv", wall) == csv_cells_without(whole / "final.csv", wall));
+  // A run killed before its first checkpoint (only command.txt and early rows): --resume starts
+  // it again from the first step.
+  const fs::path early = workdir / "extend_early";
+  fs::remove_all(early);
+  REQUIRE(run_example(flags + " --end-time 2.2e-4 --out \"" + early.string() + "\"", "extend_early") == 0);
+  fs::remove(early / "checkpoint.grains");
+  REQUIRE(run_example("--resume \"" + early.string() + "\" --end-time 4e-4", "extend_early_again") == 0);
+  CHECK(slurp(whole / "series.csv") == slurp(early / "series.csv"));
+  CHECK(slurp(whole / "final_spheres.csv") == slurp(early / "final_spheres.csv"));
   // Other flags cannot change on resuming; a folder without a run is refused.
   std::string err;
   CHECK(run_example("--resume \"" + part.string() + "\" --friction 0.5", "resume_refused", &err) == 2);
