@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <grains/core/time_step_limit.hpp>
 #include <grains/io/safe_output.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
@@ -107,11 +108,8 @@ Options parse(int argc, char** argv) {
       if (o.q0.norm() == 0.0) throw UsageError("--q0: the zero quaternion is not an orientation");
       // Refused, not normalised: a typo should not become another orientation silently.
       if (!(std::abs(o.q0.norm() - 1.0) <= 1e-9))
-        throw UsageError("--q0: must be a unit quaternion, |q| = " + [&] {
-          char b[32];
-          std::snprintf(b, sizeof b, "%.6g", o.q0.norm());
-          return std::string(b);
-        }() + "; give it normalised");
+        throw UsageError("--q0: must be a unit quaternion, |q| = " + grains::message_number(o.q0.norm(), 6) +
+                         "; give it normalised");
     } else if (flag == "--dt") {
       o.dt = parse_list(flag, value, 1)[0];
       if (!(o.dt > 0.0)) throw UsageError("--dt: must be positive, got '" + value + "'");

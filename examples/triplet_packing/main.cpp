@@ -37,6 +37,7 @@
 
 #include <grains/analysis/bond_orientational.hpp>
 #include <grains/core/parallel.hpp>
+#include <grains/core/time_step_limit.hpp>
 #include <grains/analysis/coordination.hpp>
 #include <grains/analysis/energy_ratio.hpp>
 #include <grains/analysis/force_ratios.hpp>
@@ -162,12 +163,8 @@ checkpoint; the message names the --resume command).
 )";
 }
 
-/// A value for a message: %g, never the fixed 6 decimals of std::to_string (-1e-9 is not "-0.000000").
-std::string num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
-}
+/// A value for a message (6 significant digits; -1e-9 is not "-0.000000").
+std::string num(double x) { return grains::message_number(x, 6); }
 
 double parse_double(const std::string& flag, const std::string& v) {
   char* end = nullptr;

@@ -897,8 +897,7 @@ class Simulation {
     for (std::size_t k = 0; k < SphereArrays::double_array_names.size(); ++k)
       a.state(SphereArrays::double_array_names[k], *spheres_.double_arrays()[k]);
     a.state("owner", spheres_.owner);
-    a.state("order", order_);
-    a.state("rank", rank_);
+    a.state("order", order_);  // rank_, its inverse, follows on load
     a.state("rotation_report", last_rotation_report_);
     if constexpr (has_contact_law) {
       auto& c = contact_;
@@ -939,6 +938,7 @@ class Simulation {
 
   /// What load_checkpoint does not read because it follows from what it read.
   void derive_after_load() {
+    rank_from_order();
     if constexpr (has_contact_law) {
       if constexpr (has_boundary) {
         const auto& planes = boundary().planes();  // its parameters were compared on load
@@ -1052,6 +1052,9 @@ class Simulation {
       return;
     }
     reorder_bodies(bodies_, spheres_, order_, spheres_per_body);
+    rank_from_order();
+  }
+  void rank_from_order() {
     rank_.resize(order_.size());
     for (std::size_t k = 0; k < order_.size(); ++k) rank_[order_[k]] = static_cast<std::uint32_t>(k);
   }

@@ -9,6 +9,8 @@
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -108,13 +110,20 @@ TEST_CASE("a body kicked past the tunnelling speed mid-run is stopped, named, wi
   s.policy<Poison>().value = 4.0 * r_min / s.time_step();
   s.run(100);
   std::string message;
+  double safe_dt = 0.0;
   try {
     s.run(10);
   } catch (const UnsafeTimeStep& e) {
     message = e.what();
-    REQUIRE(e.limit().max_dt == Approx(0.1 * r_min / std::abs(s.policy<Poison>().value)).epsilon(0.05));
+    safe_dt = e.limit().max_dt;
   }
   REQUIRE(s.step_count() == 101);  // stopped in step 102's drift
+  // The safe step is 0.1 r_min over the speed of the fastest body, the kicked one.
+  const auto& B = s.bodies();
+  double fastest = 0.0;
+  for (int i = 0; i < n; ++i) fastest = std::max(fastest, std::sqrt(B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i]));
+  REQUIRE(fastest > 3.0 * r_min / s.time_step());
+  REQUIRE(safe_dt == Approx(0.1 * r_min / fastest).epsilon(1e-12));
   REQUIRE_THAT(message, grains_test::contains("no tunnelling"));
   REQUIRE_THAT(message, grains_test::contains(" moves at step 102 at "));
 }

@@ -13,13 +13,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstddef>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
 
+#include <grains/core/time_step_limit.hpp>
 #include <grains/concepts/contact_law.hpp>
 #include <grains/particle/primary_sphere.hpp>
 #include <grains/simulation.hpp>
@@ -84,13 +84,8 @@ inline void validate(const CollisionSetup& s) {
   if (s.dt) positive(*s.dt, "dt [s]");
 }
 
-/// The most steps simulate_collision takes (about a minute of this machine); beyond, refused.
+/// The most steps simulate_collision takes; a longer collision is refused before its first step.
 inline constexpr double max_collision_steps = 1e8;
-inline std::string detail_num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
 
 /// Runs the collision. Throws std::invalid_argument for bad set-ups and grains::UnsafeTimeStep
 /// when s.dt exceeds what the law tolerates.
@@ -140,10 +135,10 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   const double t_guess = out.hertz_duration > 0.0 ? out.hertz_duration : reach / s.speed;
   const double horizon_steps = (gap / s.speed + 50.0 * t_guess) / out.dt + 10.0;
   if (!(horizon_steps <= max_collision_steps))
-    throw std::invalid_argument("the collision would take up to " + detail_num(horizon_steps) + " steps at dt = " +
-                                detail_num(out.dt) + " s (approach " + detail_num(gap / s.speed) +
-                                " s, contact about " + detail_num(t_guess) + " s), more than " +
-                                detail_num(max_collision_steps) + "; give a larger --dt (or a weaker damping, "
+    throw std::invalid_argument("the collision would take up to " + message_number(horizon_steps) + " steps at dt = " +
+                                message_number(out.dt) + " s (approach " + message_number(gap / s.speed) +
+                                " s, contact about " + message_number(t_guess) + " s), more than " +
+                                message_number(max_collision_steps) + "; give a larger --dt (or a weaker damping, "
                                 "whose step limit sets the default dt)");
   const auto max_steps = static_cast<std::size_t>(horizon_steps);
   double g_prev = centre_gap(), t_start = -1.0, t_end = -1.0;

@@ -376,12 +376,7 @@ struct HertzMindlin {
   }
 
  private:
-  static std::string num(double v) {
-    std::ostringstream os;
-    os.precision(4);
-    os << v;
-    return os.str();
-  }
+  static std::string num(double v) { return message_number(v); }
 };
 
 static_assert(ContactLaw<HertzMindlin>);

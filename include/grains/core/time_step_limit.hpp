@@ -7,6 +7,15 @@
 
 namespace grains {
 
+/// A value for a message: `digits` significant digits, %g style (never std::to_string's fixed six
+/// decimals, which print -1e-9 as "-0.000000").
+inline std::string message_number(double v, int digits = 4) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
 /// The largest time step one physical term tolerates, with the term named for error messages.
 struct TimeStepLimit {
   std::string term;                                    ///< e.g. "Hertz contact duration / 20"

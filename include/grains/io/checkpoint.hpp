@@ -120,7 +120,6 @@ std::string show(const T& v) {
 /// Appends records to a buffer (Archive for checkpoint(a) when saving).
 class Saver {
  public:
-  static constexpr bool loading = false;
 
   template <class T>
   void param(std::string_view name, const T& v, const char* = nullptr) { put(name, v); }
@@ -169,7 +168,6 @@ class Saver {
 /// Reads records back in the order they were saved (Archive for checkpoint(a) when loading).
 class Loader {
  public:
-  static constexpr bool loading = true;
 
   Loader(std::span<const char> payload, std::string source) : p_(payload), source_(std::move(source)) {}
 
@@ -188,14 +186,9 @@ class Loader {
   /// Reads a field of the state into v.
   template <class T>
   void state(std::string_view name, T& v) { get(name, v); }
+  /// The next record must open part `name` (header() refuses anything else, naming both).
   void section(std::string_view name) {
     std::vector<char> none;
-    const std::size_t at = at_;
-    std::string found;
-    if (!peek_name(found) || found != name)
-      fail("holds " + (found.empty() ? std::string("nothing more") : "'" + found + "'") + " where '" +
-           std::string(name) + "' belongs (at byte " + std::to_string(at) + " of the payload): it was "
-           "written by another scene type or another version of grains");
     get(name, none);
     context_ = std::string(name);
   }

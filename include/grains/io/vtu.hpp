@@ -125,7 +125,6 @@ class PvdWriter {
       : path_(std::move(path)), entries_(std::move(entries)) {
     write();
   }
-  const std::vector<std::pair<double, std::string>>& entries() const noexcept { return entries_; }
 
   /// Registers `file` (a path relative to the .pvd's folder, as ParaView resolves it) at `time` [s].
   void add(double time, const std::string& file) {
