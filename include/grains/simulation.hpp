@@ -197,7 +197,8 @@ struct ContactState {
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
   std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
   std::vector<BlockSums> block_sums;
-  ContactOutputs out;
+  ContactOutputs out;       ///< [touching slot] of the sphere contacts
+  ContactOutputs wall_out;  ///< [touching slot] of the wall contacts of one plane
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   std::vector<Plane> planes;
@@ -330,13 +331,12 @@ class Simulation {
   static constexpr bool has_boundary = detail::count_v<detail::is_boundary, Policies...> == 1;
   static constexpr std::size_t field_count = detail::count_v<detail::is_field, Policies...>;
 
-  // Least work per thread worth a team (starting one costs 3 us on the development machine, about
-  // the cost of 3000 kicks): bodies for the cheapest per-body passes (kicks, drift), for the others
-  // (sphere placement, world omega), for the bodies' gathers; blocks of 64 contacts; rotation
-  // slices; pieces of the touch test. Measured with bench_step and the paper scene's falling
-  // phase (docs/performance.md). Where the threads start never changes a result.
-  static constexpr std::size_t cheap_pass = 4096, body_pass = 1024, gather_pass = 512, blocks_per_thread = 2,
-                               slices_per_thread = 1, chunks_per_thread = 1;
+  // Owner computes (docs/design.md, "Threads"): every pass splits the bodies into the same
+  // shares, one per thread (parallel::share), and the pieces of work that belong to bodies (contact
+  // blocks, chunks of the pair lists, rotation slices) run on the thread that owns their first
+  // body, so that a thread mostly reads what it wrote itself: a cache line another core wrote
+  // costs several times a local one (docs/performance.md). A team starts only with at least
+  // set_min_bodies_per_thread() bodies per thread. Where the threads start never changes a result.
 
   /// Steps between the cheap run-time checks (rotation limit, finite state).
   static constexpr std::size_t check_interval = 64;
@@ -445,6 +445,14 @@ class Simulation {
   void set_threads(int threads) { threads_ = parallel::resolve_threads(threads, "grains::Simulation::set_threads"); }
   /// The thread count in use.
   int threads() const noexcept { return threads_; }
+  /// The least bodies per thread for a pass to start a team (default 512: starting one costs a few
+  /// microseconds, about the cost of a kick of 3000 bodies); fewer bodies run on fewer threads.
+  /// Changes speed only, never a result. Tests set it low to run small scenes on every thread.
+  void set_min_bodies_per_thread(std::size_t bodies) {
+    if (bodies == 0)
+      throw std::invalid_argument("grains::Simulation::set_min_bodies_per_thread: the count must be >= 1");
+    share_bodies_ = bodies;
+  }
 
   /// Sets the time step [s]; checked against every policy's limit at initialize().
   void set_time_step(double dt) {
@@ -534,29 +542,17 @@ class Simulation {
     ++stamp_;
   }
 
-  /// Advances the scene by one time step.
+  /// Advances the scene by one time step: one team of threads for the whole step (a team costs
+  /// about two barriers to start), each thread on its share of the bodies, with a barrier where a
+  /// pass reads what another thread wrote (docs/design.md, "Threads").
   void step() {
     if (!initialized_) initialize();
-    kick(0.5 * dt_);
-    if constexpr (has_rotation_integrator) {
-      rotation_pre_force();
-    } else {
-      rot::isotropic_kick_drift(bodies_, 0.5 * dt_, dt_);
-    }
-    drift(dt_);
-    place_spheres();
-    if constexpr (has_long_range) long_range_work_half();
-    compute_forces();
-    if constexpr (has_long_range) long_range_work_half();
-    kick(0.5 * dt_);
-    if constexpr (has_rotation_integrator) {
-      last_rotation_report_ = rotation_post_force();  // world omega with each slice
-    } else if constexpr (has_contact_law) {
-      // Torques changed the world omega; keep the body-frame copy in step.
-      rot::isotropic_kick_sync(bodies_, 0.5 * dt_);
-    } else {
-      rot::isotropic_kick(bodies_, 0.5 * dt_);
-    }
+    const int team = step_team();
+    bad_.assign(2 * static_cast<std::size_t>(team), 0);
+    if constexpr (has_rotation_integrator) rotation_reports_.resize(rotation_slices());
+    team_.run(team, [&] { step_on_share(); });
+    for (const unsigned char f : bad_) if (f) stop_non_finite();  // the second half kick's check
+    if constexpr (has_rotation_integrator) last_rotation_report_ = rotation_report();
     time_ += dt_;
     ++step_count_;
     ++stamp_;
@@ -730,6 +726,14 @@ class Simulation {
   using long_range_state_type =
       std::conditional_t<has_long_range, detail::LongRangeState, detail::NoLongRangeState>;
   using History = typename detail::history_of<contact_law_type, has_contact_law>::type;
+  /// True when each share turns its own bodies: isotropic bodies, or a rotation scheme that takes
+  /// slices of the scene (then the shares start and end on slice boundaries).
+  static constexpr bool turns_by_share = [] {
+    if constexpr (!has_rotation_integrator) return true;
+    else if constexpr (requires { rotation_type::accepts_slices; }) return bool(rotation_type::accepts_slices);
+    else return false;
+  }();
+  static constexpr std::size_t share_align = has_rotation_integrator && turns_by_share ? rotation_slice : 8;
 
   auto& rotation() {
     if constexpr (uses_default_rotation) return default_rotation_;
@@ -995,25 +999,26 @@ class Simulation {
   }
   std::size_t rotation_slice_size() const { return rotation_slices() > 1 ? rotation_slice : bodies_.size(); }
 
-  /// The rotation scheme's pre_force on slices of rotation_slice bodies, on all threads.
-  void rotation_pre_force() {
-    const std::size_t slices = rotation_slices(), size = rotation_slice_size();
-    parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
-      rotation().pre_force(rotation_batch(k * size, size), dt_);
-    });
+  /// The rotation scheme's pre_force (pre) or post_force and world omega (!pre) for bodies
+  /// [first, last): its slices there (a share starts and ends on slice boundaries), or the whole
+  /// scene for a scheme that does not take slices (then [first, last) is every body).
+  void turn(bool pre, std::size_t first, std::size_t last) {
+    const std::size_t size = rotation_slice_size();
+    for (std::size_t k = first / size; k * size < last; ++k) {
+      if (pre) {
+        rotation().pre_force(rotation_batch(k * size, size), dt_);
+      } else {
+        rotation_reports_[k] = rotation().post_force(rotation_batch(k * size, size), dt_);
+        update_world_omega(k * size, std::min(last, (k + 1) * size));
+      }
+    }
   }
-  /// Its post_force likewise, each slice then taking its world omega (one team for both); the
-  /// slices' reports combined in slice order.
-  RotationReport rotation_post_force() {
-    const std::size_t n = bodies_.size(), slices = rotation_slices(), size = rotation_slice_size();
-    rotation_reports_.resize(slices);
-    parallel::for_each_index(threads_, slices, slices_per_thread, [&](std::size_t k, int) {
-      rotation_reports_[k] = rotation().post_force(rotation_batch(k * size, size), dt_);
-      update_world_omega(k * size, std::min(n, (k + 1) * size));
-    });
+  /// The slices' reports of the last post_force, combined in slice order.
+  RotationReport rotation_report() const {
+    const std::size_t n = bodies_.size(), size = rotation_slice_size();
     RotationReport r;
     double iterations = 0.0;
-    for (std::size_t k = 0; k < slices; ++k) {
+    for (std::size_t k = 0; k < rotation_reports_.size(); ++k) {
       const RotationReport& s = rotation_reports_[k];
       iterations += s.mean_iterations * static_cast<double>(std::min(size, n - k * size));
       r.max_iterations = std::max(r.max_iterations, s.max_iterations);
@@ -1022,6 +1027,35 @@ class Simulation {
     r.mean_iterations = n ? iterations / static_cast<double>(n) : 0.0;
     return r;
   }
+  /// The threads of a step's team: at least set_min_bodies_per_thread() bodies each.
+  int step_team() const {
+    return parallel::team_for(threads_, bodies_.size(), std::max(share_align, share_bodies_));
+  }
+  /// f(first, last, thread) for this thread's share of the bodies inside a step's team; outside
+  /// one, for every share on a team of its own (threads_).
+  template <class F>
+  void for_shares(F&& f) {
+    if (team_.active()) {
+      const auto s = parallel::share(bodies_.size(), share_align, static_cast<std::size_t>(parallel::seat.thread),
+                                     static_cast<std::size_t>(parallel::seat.team));
+      if (s.first < s.last) f(s.first, s.last, parallel::seat.thread);
+      return;
+    }
+    parallel::for_ranges(threads_, bodies_.size(), share_align, share_bodies_, std::forward<F>(f));
+  }
+  /// Owner computes: f(first, last, thread) for the pieces of work that belong to this thread's
+  /// bodies (contact blocks to the body of their first contact, chunks of a pair list to the body
+  /// of their first pair). `first_piece(b)` is the first piece that belongs to a body >= b:
+  /// monotone, 0 at b = 0, the number of pieces at the body count. The pieces never depend on the
+  /// thread count, only which thread runs them.
+  template <class FirstPiece, class F>
+  void for_owned(FirstPiece&& first_piece, F&& f) {
+    for_shares([&](std::size_t b, std::size_t e, int thread) {
+      const std::size_t p0 = first_piece(b), p1 = first_piece(e);
+      if (p0 < p1) f(p0, p1, thread);
+    });
+  }
+
   /// Bodies [first, first + count) (clipped to the scene) as a rotation batch.
   RotationBatch rotation_batch(std::size_t first, std::size_t count) const {
     RotationBatch b = rotation_batch();
@@ -1069,16 +1103,80 @@ class Simulation {
     user_view_stamp_ = stamp_;
   }
 
-  /// v += h F / m. Also the check of every step (fused, as it reads the forces anyway): a
-  /// non-finite force, torque or new velocity stops the run here, naming the body.
-  void kick(double h) {
-    bad_.assign(static_cast<std::size_t>(threads_), 0);
-    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
-      kick_range(b, e, h, bad_[static_cast<std::size_t>(thread)]);
+  /// One step on this thread's share of the bodies (or all of them alone): (1) kick, turn,
+  /// drift, place the spheres and clear the forces, body by body, without a wait; (2) the forces
+  /// (forces_on_share); (3) the second kick and turn. A non-finite or too fast body stops its
+  /// share at once and the step at the next wait, before any other thread reads it.
+  void step_on_share() {
+    const double h = 0.5 * dt_;
+    const std::size_t T = static_cast<std::size_t>(parallel::seat.team);
+    // With contacts, a body may move at most tunnelling_fraction x the smallest radius per step.
+    const double reach = has_contact_law ? tunnelling_fraction * min_radius_ : std::numeric_limits<double>::infinity();
+    const double fast2 = reach * reach / (dt_ * dt_);
+    const auto move = [&](std::size_t b, std::size_t e, int t) {
+      unsigned char& moved = bad_[T + static_cast<std::size_t>(t)];
+      drift_range(b, e, dt_, fast2, moved);
+      if (moved) return;
+      place_spheres(b, e);
+      if constexpr (has_rotation_integrator) update_world_omega(b, e);
+      bodies_.clear_forces(b, e);
+    };
+    for_shares([&](std::size_t b, std::size_t e, int t) {
+      unsigned char& kicked = bad_[static_cast<std::size_t>(t)];
+      kick_range(b, e, h, kicked);  // with the check of every step (it reads the forces anyway)
+      if (kicked) return;
+      if constexpr (!has_rotation_integrator) {
+        rot::isotropic_kick_drift(bodies_, h, dt_, b, e);
+      } else if constexpr (turns_by_share) {
+        turn(true, b, e);
+      } else {
+        return;  // the scheme takes the whole scene at once, below
+      }
+      move(b, e, t);
     });
-    for (const unsigned char f : bad_) if (f) stop_non_finite();
-    // Isotropic bodies (I omega' = tau in the world frame, no gyroscopic term, no iteration) are
-    // kicked in the same pass as their turn (first half) or their body-frame update (second).
+    if constexpr (!turns_by_share) {
+      team_.sync();
+      if (stop_on_flags()) return;
+      team_.once([&] { turn(true, 0, bodies_.size()); });
+      for_shares(move);
+    }
+    team_.sync();
+    if (stop_on_flags()) return;
+    forces_on_share(true);
+    if (team_.failed()) return;
+    for_shares([&](std::size_t b, std::size_t e, int t) {
+      unsigned char& kicked = bad_[static_cast<std::size_t>(t)];
+      kick_range(b, e, h, kicked);
+      if (kicked) return;
+      if constexpr (!has_rotation_integrator) {
+        // Torques changed the world omega; keep the body-frame copy in step.
+        if constexpr (has_contact_law) rot::isotropic_kick_sync(bodies_, h, b, e);
+        else rot::isotropic_kick(bodies_, h, b, e);
+      } else if constexpr (turns_by_share) {
+        turn(false, b, e);
+      }
+    });
+    if constexpr (has_rotation_integrator && !turns_by_share) {
+      team_.sync();
+      if (stop_on_flags()) return;
+      team_.once([&] { turn(false, 0, bodies_.size()); });
+    }
+  }
+  /// After a wait, on every thread alike: whether a kick or drift so far flagged a body; if so the
+  /// step stops (the error named on one thread, rethrown after the team).
+  bool stop_on_flags() {
+    const std::size_t T = bad_.size() / 2;
+    unsigned kicked = 0, moved = 0;
+    for (std::size_t t = 0; t < T; ++t) {
+      kicked |= bad_[t];
+      moved |= bad_[T + t];
+    }
+    if (!kicked && !moved) return false;
+    team_.once([&] {
+      if (kicked || (moved & 1)) stop_non_finite();
+      stop_too_fast();
+    });
+    return true;
   }
   // Own functions with restrict-qualified locals, a 64-bit flag and an OpenMP simd reduction of
   // it, so that the checks vectorise with the update (GCC 12 left the first version scalar:
@@ -1106,17 +1204,6 @@ class Simulation {
     bad = static_cast<unsigned char>(any != 0);
   }
 
-  void drift(double h) {
-    // With contacts, a body may move at most tunnelling_fraction x the smallest radius per step.
-    const double reach = has_contact_law ? tunnelling_fraction * min_radius_ : std::numeric_limits<double>::infinity();
-    const double fast2 = reach * reach / (h * h);
-    bad_.assign(static_cast<std::size_t>(threads_), 0);
-    parallel::for_ranges(threads_, bodies_.size(), 8, cheap_pass, [&](std::size_t b, std::size_t e, int thread) {
-      drift_range(b, e, h, fast2, bad_[static_cast<std::size_t>(thread)]);
-    });
-    for (const unsigned char f : bad_) if (f & 1) stop_non_finite();
-    for (const unsigned char f : bad_) if (f & 2) stop_too_fast();
-  }
   [[gnu::noinline]] void drift_range(std::size_t b, std::size_t e, double h, double fast2, unsigned char& bad) {
     double* __restrict x = bodies_.x.data();
     double* __restrict y = bodies_.y.data();
@@ -1172,8 +1259,7 @@ class Simulation {
   }
 
   void update_world_omega() {
-    parallel::for_ranges(threads_, bodies_.size(), 8, body_pass,
-                         [&](std::size_t b, std::size_t e, int) { update_world_omega(b, e); });
+    for_shares([&](std::size_t b, std::size_t e, int) { update_world_omega(b, e); });
   }
   void update_world_omega(std::size_t first, std::size_t last) {
     BodyArrays& B = bodies_;
@@ -1212,27 +1298,73 @@ class Simulation {
   /// Every sphere, and the world angular velocities the contacts use.
   void place_spheres() {
     // One team for both passes (each body's spheres, then its world omega).
-    parallel::for_ranges(threads_, bodies_.size(), 8, body_pass, [&](std::size_t b, std::size_t e, int) {
+    for_shares([&](std::size_t b, std::size_t e, int) {
       place_spheres(b, e);
       if constexpr (has_rotation_integrator) update_world_omega(b, e);
     });
   }
 
+  /// The forces at t0 (initialize), outside a step.
   void compute_forces() {
     bodies_.clear_forces();
-    std::apply([&](auto&... p) {
-      ([&]<class P>(P& policy) {
-        if constexpr (Field<P>) policy.add_forces(bodies_);
-      }(p), ...);
-    }, policies_);
-    if constexpr (has_contact_law) {
-      if constexpr (has_neighbor_search) {
-        if (neighbors().needs_rebuild(spheres_)) rebuild_neighbors();
+    forces_on_share(false);
+  }
+  /// The forces at the new positions, the bodies' forces already zero, on this thread's share of
+  /// a step's team (or alone): a serial part (the fields, the long-range work so far, the lists'
+  /// rebuilds, the sizes); the touch test and the blocks of the contact law and of the long-range
+  /// potential, each thread running those of its bodies; a serial part again (the energies in
+  /// block order, the walls); then each body sums its own contacts and pairs.
+  void forces_on_share(bool in_step) {
+    team_.once([&] {
+      if constexpr (has_long_range) {
+        if (in_step) long_range_work_half();
       }
-      sphere_contacts();
-      if constexpr (has_boundary) wall_contacts();
+      std::apply([&](auto&... p) {
+        ([&]<class P>(P& policy) {
+          if constexpr (Field<P>) policy.add_forces(bodies_);
+        }(p), ...);
+      }, policies_);
+      if constexpr (has_contact_law) {
+        if constexpr (has_neighbor_search) {
+          if (neighbors().needs_rebuild(spheres_)) rebuild_neighbors();
+        }
+        contact_.chunk_touching.resize(touch_chunks() + 1);
+      }
+      if constexpr (has_long_range) prepare_long_range();
+    });
+    if (team_.failed()) return;
+    std::size_t n = 0;
+    if constexpr (has_contact_law) n = sphere_blocks_on_share();
+    if constexpr (has_long_range) long_range_blocks_on_share();
+    team_.sync();
+    team_.once([&] {
+      if constexpr (has_contact_law) {
+        auto& c = contact_;
+        double elastic = 0.0, damping = 0.0, friction = 0.0;
+        finish_blocks((n + block_size - 1) / block_size, elastic, damping, friction);
+        c.elastic = elastic;
+        c.damping += damping;
+        c.friction += friction;
+        c.contacts = n;
+        if constexpr (has_boundary) wall_contacts();
+      }
+      if constexpr (has_long_range) {
+        double energy = 0.0;
+        for (const double e : lr_.block_energy) energy += e;
+        lr_.energy = energy;
+      }
+    });
+    if (team_.failed()) return;
+    if constexpr (has_contact_law) {
+      if (n > 0) for_shares([&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
     }
-    if constexpr (has_long_range) long_range_forces();
+    if constexpr (has_long_range) {
+      for_shares([&](std::size_t b0, std::size_t b1, int) { gather_long_range(b0, b1); });
+      if (in_step) {
+        team_.sync();
+        team_.once([&] { long_range_work_half(); });
+      }
+    }
   }
 
   // ---- contacts -------------------------------------------------------------------------------
@@ -1364,12 +1496,12 @@ class Simulation {
     if (fastest > speed_tolerance * c.checked_speed) recheck_speed(fastest);
   }
 
-  /// Scratch for `blocks` blocks of contacts on threads_ threads, outputs for `contacts`.
-  void reserve_blocks(std::size_t blocks, std::size_t contacts) {
+  /// Scratch for `blocks` blocks of contacts on threads_ threads, outputs `out` for `contacts`.
+  void reserve_blocks(std::size_t blocks, std::size_t contacts, detail::ContactOutputs& out) {
     auto& c = contact_;
     if (c.block.size() < static_cast<std::size_t>(threads_)) c.block.resize(threads_);
     if (c.block_sums.size() < blocks) c.block_sums.resize(blocks);
-    c.out.reserve(contacts);
+    out.reserve(contacts);
   }
 
   /// Block bi of the touching pairs (of n) through the law on scratch blk: gathers, law, torques,
@@ -1563,46 +1695,51 @@ class Simulation {
     }
   }
 
-  /// Sphere-sphere contacts in three passes, each on all threads, none writing what another
+  static constexpr std::size_t touch_chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
+  static constexpr std::size_t block_size = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
+  std::size_t touch_chunks() const { return (pair_list().size() + touch_chunk - 1) / touch_chunk; }
+
+  /// Sphere-sphere contacts on this thread's share, in passes none of which writes what another
   /// reads: (1) the listed pairs that touch, in list order (a branch-free test per chunk of the
   /// list, then the chunks' touching pairs placed at their offsets); (2) blocks of 64 touching
   /// pairs through the law (contact/contact_block.hpp), each contact writing its own force and
-  /// torques; (3) each body sums its own contacts in list order (as sphere i's owner, then as
-  /// sphere j's). Energies are summed per block, then over blocks in order. So the result is the
-  /// same for any thread count. The history of a contact that ended is left as it was and
-  /// ignored: a contact that starts gets History{}.
-  void sphere_contacts() {
+  /// torques; then (forces_on_share) each body sums its own contacts in list order (as sphere i's
+  /// owner, then as sphere j's). Energies are summed per block, then over blocks in order. So the
+  /// result is the same for any thread count. The history of a contact that ended is left as it
+  /// was and ignored: a contact that starts gets History{}. Returns the touching count.
+  std::size_t sphere_blocks_on_share() {
     auto& c = contact_;
-    const std::size_t np = pair_list().size();
-    constexpr std::size_t chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
-    const std::size_t chunks = (np + chunk - 1) / chunk;
-    c.chunk_touching.resize(chunks + 1);
-    parallel::for_each_index(threads_, chunks, chunks_per_thread,
-                             [&](std::size_t q, int) { c.chunk_touching[q + 1] = touch_test(q, chunk, np); });
-    c.chunk_touching[0] = 0;
-    for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
-    const std::size_t n = c.chunk_touching[chunks];
-    parallel::for_each_index(threads_, chunks, chunks_per_thread, [&](std::size_t q, int) {
-      list_touching(q, chunk, c.chunk_touching[q], c.chunk_touching[q + 1] - c.chunk_touching[q]);
+    const std::size_t np = pair_list().size(), chunks = touch_chunks();
+    // The list is sorted by sphere i: a chunk belongs to the body of its first pair's sphere i.
+    const auto first_chunk = [&](std::size_t b) { return (c.i_first[b] + touch_chunk - 1) / touch_chunk; };
+    for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
+      for (std::size_t q = q0; q < q1; ++q) c.chunk_touching[q + 1] = touch_test(q, touch_chunk, np);
     });
-
-    constexpr std::size_t bs = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
-    const std::size_t blocks = (n + bs - 1) / bs;
-    reserve_blocks(blocks, n);
-    parallel::for_each_index(threads_, blocks, blocks_per_thread,
-                             [&](std::size_t bi, int thread) { sphere_block(bi, n, c.block[thread]); });
-    double elastic = 0.0, damping = 0.0, friction = 0.0;
-    finish_blocks(blocks, elastic, damping, friction);
-
-    // Each body gathers its contacts: as the owner of sphere i (its run of the list), then as the
-    // owner of sphere j (the pairs that name it, ascending).
-    if (n > 0)
-      parallel::for_ranges(threads_, bodies_.size(), 8, gather_pass,
-                           [&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
-    c.elastic = elastic;
-    c.damping += damping;
-    c.friction += friction;
-    c.contacts = n;
+    team_.sync();
+    team_.once([&] {
+      c.chunk_touching[0] = 0;
+      for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
+      const std::size_t n = c.chunk_touching[chunks];
+      reserve_blocks((n + block_size - 1) / block_size, n, c.out);
+    });
+    const std::size_t n = c.chunk_touching[chunks];
+    for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
+      for (std::size_t q = q0; q < q1; ++q)
+        list_touching(q, touch_chunk, c.chunk_touching[q], c.chunk_touching[q + 1] - c.chunk_touching[q]);
+    });
+    team_.sync();
+    // A block belongs to the body of its first contact's sphere i (the touching list keeps the
+    // pair list's order).
+    const std::uint32_t* touch = c.touching.data();
+    for_owned(
+        [&](std::size_t b) {
+          const auto k = static_cast<std::size_t>(std::lower_bound(touch, touch + n, c.i_first[b]) - touch);
+          return (k + block_size - 1) / block_size;
+        },
+        [&](std::size_t b0, std::size_t b1, int thread) {
+          for (std::size_t bi = b0; bi < b1; ++bi) sphere_block(bi, n, c.block[static_cast<std::size_t>(thread)]);
+        });
+    return n;
   }
 
   void init_walls() {
@@ -1708,8 +1845,8 @@ class Simulation {
         n += t;
       }
       const std::size_t blocks = (n + bs - 1) / bs;
-      reserve_blocks(blocks, n);
-      parallel::for_each_index(threads_, blocks, blocks_per_thread, [&](std::size_t bi, int thread) {
+      reserve_blocks(blocks, n, c.wall_out);
+      parallel::for_each_index(threads_, blocks, 2, [&](std::size_t bi, int thread) {
         auto& blk = c.block[thread];
         const std::size_t k0 = bi * bs, size = std::min(bs, n - k0);
         for (std::size_t q = 0; q < size; ++q) {
@@ -1741,7 +1878,7 @@ class Simulation {
         detail::BlockSums sums;
         for (std::size_t q = 0; q < size; ++q) {
           const std::uint32_t m = touch[k0 + q];
-          keep_contact(blk, q, was[k0 + q], hist[m], forces[m], c.out, k0 + q, sums.fastest_new);
+          keep_contact(blk, q, was[k0 + q], hist[m], forces[m], c.wall_out, k0 + q, sums.fastest_new);
           sums.elastic += blk.elastic[q];
           sums.damping += blk.damping[q];
           sums.friction += blk.friction[q];
@@ -1750,7 +1887,7 @@ class Simulation {
       });
       finish_blocks(blocks, elastic, damping, friction);
       // Few spheres touch a wall: their bodies take the forces in candidate order, on one thread.
-      const detail::ContactOutputs& out = c.out;
+      const detail::ContactOutputs& out = c.wall_out;
       for (std::size_t q = 0; q < n; ++q) {
         const std::uint32_t I = own[cand[touch[q]]];
         B.fx[I] += out.fx[q];
@@ -1783,27 +1920,38 @@ class Simulation {
     }
   }
 
-  /// Long-range pair forces in two passes on all threads: blocks of 256 listed body pairs through
-  /// the pair law (gathers, no square root, no branch, no call: the loop vectorises), each pair
-  /// writing its own force; then each body sums its pairs in list order (as i, then as j). The
-  /// energy is summed per block, then over blocks in order: the same for any thread count.
-  void long_range_forces() {
+  /// The body-pair list as it is (body_pair_list() rebuilds it first when needed).
+  auto current_body_pairs() const {
+    if constexpr (has_body_list) return std::span(neighbors().body_pairs());
+    else return std::span<const detail::BodyIndexPair>(lr_.own_pairs);
+  }
+  static constexpr std::size_t long_range_block = 256;
+
+  /// Long-range pair forces: (serial) the list rebuilt if needed and the bodies' pair groups;
+  /// (on the shares) blocks of 256 listed body pairs through the pair law (gathers, no square
+  /// root, no branch, no call: the loop vectorises), each pair writing its own force; then each
+  /// body sums its pairs in list order (as i, then as j). The energy is summed per block, then
+  /// over blocks in order (forces_on_share): the same for any thread count.
+  void prepare_long_range() {
     const auto pairs = body_pair_list();
-    const auto& pot = long_range();
-    const double rc = pot.cutoff();
-    const double rc2 = rc * rc;
-    const double m = double(spheres_per_body);
-    BodyArrays& B = bodies_;
-    const std::size_t np = pairs.size(), nb = B.size();
+    const std::size_t np = pairs.size(), nb = bodies_.size();
     if (lr_.groups_stale) {
       detail::runs_of(np, nb, [&](std::size_t p) { return pairs[p].i; }, lr_.i_first);
       detail::group_by(np, nb, [&](std::size_t p) { return pairs[p].j; }, lr_.j_first, lr_.j_pairs, lr_.j_fill);
       lr_.groups_stale = false;
     }
     for (auto* a : {&lr_.gx, &lr_.gy, &lr_.gz}) a->resize(np);
-    constexpr std::size_t cap = 256;
-    const std::size_t blocks = (np + cap - 1) / cap;
-    lr_.block_energy.resize(blocks);
+    lr_.block_energy.resize((np + long_range_block - 1) / long_range_block);
+  }
+  void long_range_blocks_on_share() {
+    const auto pairs = current_body_pairs();
+    const auto& pot = long_range();
+    const double rc = pot.cutoff();
+    const double rc2 = rc * rc;
+    const double m = double(spheres_per_body);
+    const BodyArrays& B = bodies_;
+    const std::size_t np = pairs.size();
+    constexpr std::size_t cap = long_range_block;
     // A potential that offers pair_kernel(m) is evaluated from r² (no square root per pair).
     const auto kernel = [&] {
       if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
@@ -1815,7 +1963,7 @@ class Simulation {
     double* __restrict gx = lr_.gx.data();
     double* __restrict gy = lr_.gy.data();
     double* __restrict gz = lr_.gz.data();
-    parallel::for_each_index(threads_, blocks, 1, [&](std::size_t bi, int) {
+    const auto block = [&](std::size_t bi) {
       const std::size_t p0 = bi * cap, n = std::min(cap, np - p0);
       const auto* __restrict pr = pairs.data() + p0;
       alignas(64) double en[cap];
@@ -1845,35 +1993,41 @@ class Simulation {
       double e = 0.0;
       for (std::size_t k = 0; k < n; ++k) e += en[k];
       lr_.block_energy[bi] = e;
-    });
-    double energy = 0.0;
-    for (std::size_t b = 0; b < blocks; ++b) energy += lr_.block_energy[b];
+    };
+    // A block belongs to the body of its first pair (the list is sorted by body i).
+    for_owned([&](std::size_t b) { return (lr_.i_first[b] + cap - 1) / cap; },
+              [&](std::size_t b0, std::size_t b1, int) {
+                for (std::size_t bi = b0; bi < b1; ++bi) block(bi);
+              });
+  }
+  void gather_long_range(std::size_t b0, std::size_t b1) {
+    BodyArrays& B = bodies_;
+    const double* __restrict gx = lr_.gx.data();
+    const double* __restrict gy = lr_.gy.data();
+    const double* __restrict gz = lr_.gz.data();
     const std::uint32_t* __restrict ifirst = lr_.i_first.data();
     const std::uint32_t* __restrict jfirst = lr_.j_first.data();
     const std::uint32_t* __restrict jpairs = lr_.j_pairs.data();
-    parallel::for_ranges(threads_, nb, 8, gather_pass, [&](std::size_t b0, std::size_t b1, int) {
-      for (std::size_t i = b0; i < b1; ++i) {
-        double ax = 0.0, ay = 0.0, az = 0.0;
-        for (std::uint32_t p = ifirst[i]; p < ifirst[i + 1]; ++p) {
-          ax += gx[p];
-          ay += gy[p];
-          az += gz[p];
-        }
-        for (std::uint32_t q = jfirst[i]; q < jfirst[i + 1]; ++q) {
-          const std::uint32_t p = jpairs[q];
-          ax -= gx[p];
-          ay -= gy[p];
-          az -= gz[p];
-        }
-        lr_.fx[i] = ax;
-        lr_.fy[i] = ay;
-        lr_.fz[i] = az;
-        B.fx[i] += ax;
-        B.fy[i] += ay;
-        B.fz[i] += az;
+    for (std::size_t i = b0; i < b1; ++i) {
+      double ax = 0.0, ay = 0.0, az = 0.0;
+      for (std::uint32_t p = ifirst[i]; p < ifirst[i + 1]; ++p) {
+        ax += gx[p];
+        ay += gy[p];
+        az += gz[p];
       }
-    });
-    lr_.energy = energy;
+      for (std::uint32_t q = jfirst[i]; q < jfirst[i + 1]; ++q) {
+        const std::uint32_t p = jpairs[q];
+        ax -= gx[p];
+        ay -= gy[p];
+        az -= gz[p];
+      }
+      lr_.fx[i] = ax;
+      lr_.fy[i] = ay;
+      lr_.fz[i] = az;
+      B.fx[i] += ax;
+      B.fy[i] += ay;
+      B.fz[i] += az;
+    }
   }
 
   /// Half of the trapezoid W += dt/2 (F(t) + F(t+dt)) . v(t+dt/2), called with the force before
@@ -1897,6 +2051,8 @@ class Simulation {
   std::optional<double> expected_speed_;
   BodyOrder body_order_ = BodyOrder::space_filling;
   int threads_ = parallel::default_threads();
+  parallel::Team team_;  ///< the team of the step running now
+  std::size_t share_bodies_ = 512;  ///< set_min_bodies_per_thread
   std::vector<std::uint32_t> order_;  ///< add_particle() index of stored body k; empty: the same
   std::vector<std::uint32_t> rank_;   ///< stored place of body i (the inverse of order_)
   std::uint64_t stamp_ = 0;           ///< changes whenever the state does

@@ -72,6 +72,7 @@ TEST_CASE("a pile gives the same bits on 1, 2 and 3 threads", "[threads][step]")
     auto s = std::make_unique<Pile>(law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
                                     Gravity{{0, 0, -2e5}});
     s->set_threads(threads);
+    s->set_min_bodies_per_thread(8);  // every pass on every thread
     test::place_jammed(*s, n, test::shuffled_cells(n));
     return s;
   };
@@ -90,6 +91,7 @@ TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads", "
                                         LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
                                         Gravity{{0, 0, -2e5}});
     s->set_threads(threads);
+    s->set_min_bodies_per_thread(8);  // every pass on every thread
     test::place_jammed(*s, n, test::shuffled_cells(n));
     return s;
   };

@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdlib>
+#include <exception>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -77,9 +79,90 @@ void for_each_index(int threads, std::size_t n, std::size_t min_per_thread, F&& 
   for (std::size_t i = 0; i < n; ++i) f(i, 0);
 }
 
+/// This thread's seat in the team of the step it is running: Simulation::step opens one team per
+/// step (a fork costs about two barriers) and runs every pass of the step inside it, each thread
+/// on its own share of the bodies, with barriers where a pass reads what another thread wrote.
+/// {0, 1} outside a step team, and inside Team::once (the one thread running a serial part).
+struct Seat {
+  int thread = 0, team = 1;
+};
+inline thread_local Seat seat;
+
+/// What a step team needs besides its seats: the error a serial part raised (an exception may not
+/// leave a parallel region; it is kept and rethrown after the region).
+class Team {
+ public:
+  bool active() const noexcept { return seat.team > 1; }
+  /// Waits for the whole team (nothing outside a team).
+  void sync() const noexcept {
+#if defined(_OPENMP)
+    if (seat.team > 1) {
+#pragma omp barrier
+    }
+#endif
+  }
+  /// f() on one thread of the team, the others waiting at its end; outside a team, f() here. An
+  /// exception from f is kept (failed() turns true for every thread after the wait).
+  template <class F>
+  void once(F&& f) {
+#if defined(_OPENMP)
+    if (seat.team > 1) {
+#pragma omp single
+      {
+        const Seat mine = seat;
+        seat = Seat{};
+        try {
+          if (!error_) f();
+        } catch (...) {
+          error_ = std::current_exception();
+        }
+        seat = mine;
+      }
+      return;
+    }
+#endif
+    f();
+  }
+  /// True on every thread after a wait once a serial part failed: the rest of the step is skipped.
+  bool failed() const noexcept { return error_ != nullptr; }
+  /// Runs body() on `team` threads (body() alone for one) and rethrows a kept error afterwards.
+  template <class Body>
+  void run(int team, Body&& body) {
+#if defined(_OPENMP)
+    if (team > 1) {
+      error_ = nullptr;
+#pragma omp parallel num_threads(team)
+      {
+        seat = Seat{omp_get_thread_num(), omp_get_num_threads()};
+        body();
+        seat = Seat{};
+      }
+      if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+      return;
+    }
+#endif
+    (void)team;
+    body();
+  }
+
+ private:
+  std::exception_ptr error_;
+};
+
+/// Thread t's share of [0, n) among T threads: one contiguous range, boundaries at multiples of
+/// `align`. Every pass that splits by shares gives thread t the same elements.
+struct Share {
+  std::size_t first, last;
+};
+inline Share share(std::size_t n, std::size_t align, std::size_t t, std::size_t T) {
+  const std::size_t units = (n + align - 1) / align;
+  return {std::min(n, units * t / T * align), std::min(n, units * (t + 1) / T * align)};
+}
+
 /// Calls f(begin, end, thread) on up to `threads` threads (each with at least `min_per_thread`
-/// elements) for one contiguous range of [0, n) each (boundaries at multiples of `align`), for
-/// loops over elements independent of each other (no result may depend on where ranges split).
+/// elements) for one contiguous range of [0, n) each (its share(), boundaries at multiples of
+/// `align`), for loops over elements independent of each other (no result may depend on where
+/// ranges split).
 template <class F>
 void for_ranges(int threads, std::size_t n, std::size_t align, std::size_t min_per_thread, F&& f) {
 #if defined(_OPENMP)
@@ -88,10 +171,8 @@ void for_ranges(int threads, std::size_t n, std::size_t align, std::size_t min_p
 #pragma omp parallel num_threads(team)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
-      const auto T = static_cast<std::size_t>(omp_get_num_threads());
-      const std::size_t units = (n + align - 1) / align;
-      const std::size_t b = std::min(n, units * t / T * align), e = std::min(n, units * (t + 1) / T * align);
-      if (b < e) f(b, e, static_cast<int>(t));
+      const Share s = share(n, align, t, static_cast<std::size_t>(omp_get_num_threads()));
+      if (s.first < s.last) f(s.first, s.last, static_cast<int>(t));
     }
     return;
   }
@@ -100,6 +181,23 @@ void for_ranges(int threads, std::size_t n, std::size_t align, std::size_t min_p
   (void)align;
   (void)min_per_thread;
   if (n > 0) f(std::size_t{0}, n, 0);
+}
+
+/// Owner computes: pieces of work that belong to elements (contact blocks to the bodies of their
+/// first contact, chunks of a pair list to the body of their first pair), run by the thread whose
+/// share() of the n elements holds them, so that a thread mostly reads what it wrote in the
+/// per-element passes before (a line another core wrote costs several times a local one).
+/// `first_piece(b)` is the first piece that belongs to an element >= b: monotone, 0 at b = 0, the
+/// number of pieces at b = n. Calls f(first, last, thread) for each thread's pieces on a team of
+/// `threads` (each with at least `min_per_thread` elements). The pieces themselves never depend on
+/// the thread count, only which thread runs them.
+template <class FirstPiece, class F>
+void for_owned_pieces(int threads, std::size_t n, std::size_t align, std::size_t min_per_thread,
+                      FirstPiece&& first_piece, F&& f) {
+  for_ranges(threads, n, align, min_per_thread, [&](std::size_t b, std::size_t e, int thread) {
+    const std::size_t p0 = first_piece(b), p1 = first_piece(e);
+    if (p0 < p1) f(p0, p1, thread);
+  });
 }
 
 }  // namespace grains::parallel

@@ -22,11 +22,11 @@ GRAINS_INLINE Vec3 kick_world_omega(BodyArrays& b, std::size_t i, double h) {
 
 /// The kick alone, for every body; without torques from anything but fields the body-frame copy
 /// is left for the next turn to set.
-inline void isotropic_kick(BodyArrays& b, double h) {
-  const std::size_t n = b.size();
+inline void isotropic_kick(BodyArrays& b, double h, std::size_t first, std::size_t last) {
   GRAINS_VECTORIZE_LOOP
-  for (std::size_t i = 0; i < n; ++i) kick_world_omega(b, i, h);
+  for (std::size_t i = first; i < last; ++i) kick_world_omega(b, i, h);
 }
+inline void isotropic_kick(BodyArrays& b, double h) { isotropic_kick(b, h, 0, b.size()); }
 
 /// 1 + Σ_k c[k] t^(k+1) by Horner's rule.
 template <std::size_t N>
@@ -54,10 +54,9 @@ GRAINS_INLINE double even_cos(double t) {
 
 /// The first half of a step: ω_world += h τ / I, then every body turns by the exact exponential of
 /// its world ω over dt and gets its body-frame ω (one pass over the bodies; h = 0: the turn alone).
-inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) {
-  const std::size_t n = b.size();
+inline void isotropic_kick_drift(BodyArrays& b, double h, double dt, std::size_t first, std::size_t last) {
   GRAINS_VECTORIZE_LOOP
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const Vec3 w = kick_world_omega(b, i, h);
     // Half angle x = ½ |ω| dt. cos x and sin(x)/x are even, so they are computed from x² alone
     // (no square root, which would keep the loop scalar): Taylor series at y = x / 32, then five
@@ -80,16 +79,17 @@ inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) {
     b.wx[i] = wb.x; b.wy[i] = wb.y; b.wz[i] = wb.z;
   }
 }
+inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) { isotropic_kick_drift(b, h, dt, 0, b.size()); }
 
 /// The second half kick, ω_world += h τ / I, and the body-frame ω from it (one pass).
-inline void isotropic_kick_sync(BodyArrays& b, double h) {
-  const std::size_t n = b.size();
+inline void isotropic_kick_sync(BodyArrays& b, double h, std::size_t first, std::size_t last) {
   GRAINS_VECTORIZE_LOOP
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const Vec3 w = kick_world_omega(b, i, h);
     const Vec3 wb = rotate_inverse(Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]}, w);
     b.wx[i] = wb.x; b.wy[i] = wb.y; b.wz[i] = wb.z;
   }
 }
+inline void isotropic_kick_sync(BodyArrays& b, double h) { isotropic_kick_sync(b, h, 0, b.size()); }
 
 }  // namespace grains::rot

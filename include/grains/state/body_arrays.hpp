@@ -1,6 +1,7 @@
 #pragma once
 // Structure-of-arrays state of the rigid bodies: one contiguous array per component, so that the
 // per-body loops (translation, rotation, sphere placement) run over unit-stride memory and vectorise.
+#include <algorithm>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
@@ -72,9 +73,10 @@ struct BodyArrays {
   void add_force(std::size_t i, const Eigen::Vector3d& f) { fx[i] += f.x(); fy[i] += f.y(); fz[i] += f.z(); }
   void add_torque(std::size_t i, const Eigen::Vector3d& t) { tx[i] += t.x(); ty[i] += t.y(); tz[i] += t.z(); }
 
-  void clear_forces() noexcept {
-    for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz})
-      for (double& v : *a) v = 0.0;
+  void clear_forces() noexcept { clear_forces(0, size()); }
+  /// The forces and torques of bodies [first, last) to zero.
+  void clear_forces(std::size_t first, std::size_t last) noexcept {
+    for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz}) std::fill(a->begin() + first, a->begin() + last, 0.0);
   }
 };
 
