@@ -548,6 +548,7 @@ class Simulation {
   void step() {
     if (!initialized_) initialize();
     const int team = step_team();
+    if (team > 1) plan_shares(team);
     bad_.assign(2 * static_cast<std::size_t>(team), 0);
     if constexpr (has_rotation_integrator) rotation_reports_.resize(rotation_slices());
     team_.run(team, [&] { step_on_share(); });
@@ -1031,14 +1032,44 @@ class Simulation {
   int step_team() const {
     return parallel::team_for(threads_, bodies_.size(), std::max(share_align, share_bodies_));
   }
+  /// The shares of a team of `team` threads: equal work, not equal bodies (the contact passes
+  /// dominate, and a packed bed's bodies do not have equal contacts): each body weighs 1 + its
+  /// listed sphere pairs + its listed long-range pairs, and the boundaries (multiples of
+  /// share_align) split the total evenly. Replanned when the lists change. Which thread runs
+  /// what never changes a result.
+  void plan_shares(int team) {
+    const std::size_t nb = bodies_.size();
+    if (!shares_stale_ && share_bounds_.size() == static_cast<std::size_t>(team) + 1 && share_bounds_.back() == nb)
+      return;
+    std::vector<std::uint64_t> cum(nb + 1, 0);
+    for (std::size_t b = 0; b < nb; ++b) {
+      std::uint64_t w = 1;
+      if constexpr (has_contact_law) {
+        if (contact_.i_first.size() == nb + 1) w += contact_.i_first[b + 1] - contact_.i_first[b];
+      }
+      if constexpr (has_long_range) {
+        if (lr_.i_first.size() == nb + 1) w += lr_.i_first[b + 1] - lr_.i_first[b];
+      }
+      cum[b + 1] = cum[b] + w;
+    }
+    share_bounds_.assign(static_cast<std::size_t>(team) + 1, nb);
+    share_bounds_[0] = 0;
+    std::size_t b = 0;
+    for (std::size_t t = 1; t < static_cast<std::size_t>(team); ++t) {
+      const std::uint64_t target = cum[nb] * t / static_cast<std::size_t>(team);
+      while (b < nb && cum[std::min(nb, b + share_align)] <= target) b += share_align;
+      share_bounds_[t] = std::min(nb, b);
+    }
+    shares_stale_ = false;
+  }
   /// f(first, last, thread) for this thread's share of the bodies inside a step's team; outside
   /// one, for every share on a team of its own (threads_).
   template <class F>
   void for_shares(F&& f) {
     if (team_.active()) {
-      const auto s = parallel::share(bodies_.size(), share_align, static_cast<std::size_t>(parallel::seat.thread),
-                                     static_cast<std::size_t>(parallel::seat.team));
-      if (s.first < s.last) f(s.first, s.last, parallel::seat.thread);
+      const auto t = static_cast<std::size_t>(parallel::seat.thread);
+      const std::size_t first = share_bounds_[t], last = share_bounds_[t + 1];
+      if (first < last) f(first, last, parallel::seat.thread);
       return;
     }
     parallel::for_ranges(threads_, bodies_.size(), share_align, share_bodies_, std::forward<F>(f));
@@ -1387,6 +1418,7 @@ class Simulation {
       }
     neighbors().rebuild(spheres_, 0.0);
     ++rebuilds_;
+    shares_stale_ = true;
     if constexpr (has_boundary) {
       if constexpr (requires { neighbors().skin(); }) rebuild_wall_candidates(neighbors().skin());
     }
@@ -1913,6 +1945,7 @@ class Simulation {
       if (nb.bodies_need_rebuild(bodies_)) {
         nb.rebuild_bodies(bodies_, long_range().cutoff());
         lr_.groups_stale = true;
+        shares_stale_ = true;
       }
       return std::span(nb.body_pairs());
     } else {
@@ -2052,6 +2085,8 @@ class Simulation {
   BodyOrder body_order_ = BodyOrder::space_filling;
   int threads_ = parallel::default_threads();
   parallel::Team team_;  ///< the team of the step running now
+  std::vector<std::size_t> share_bounds_;  ///< [thread + 1] the shares of the bodies (plan_shares)
+  bool shares_stale_ = true;  ///< a list changed since the shares were planned
   std::size_t share_bodies_ = 512;  ///< set_min_bodies_per_thread
   std::vector<std::uint32_t> order_;  ///< add_particle() index of stored body k; empty: the same
   std::vector<std::uint32_t> rank_;   ///< stored place of body i (the inverse of order_)

@@ -155,6 +155,6 @@ TEST_CASE("a rotation scheme gets slices only when it says it accepts them", "[t
   REQUIRE(w.last_first == 0);
   const Sliced sl = run(Sliced{});
   REQUIRE(sl.largest == rotation_slice);
-  REQUIRE(sl.smallest == 600 - rotation_slice);
-  REQUIRE(sl.last_first == rotation_slice);
+  REQUIRE(sl.smallest == 600 % rotation_slice);
+  REQUIRE(sl.last_first == 600 / rotation_slice * rotation_slice);
 }

@@ -36,7 +36,7 @@ struct RotationBatch {
 /// Bodies per slice of a rotation batch: slices start at multiples of it, whatever the thread
 /// count, so a scheme that works in blocks (of a size dividing it) groups bodies the same way on
 /// any number of threads.
-inline constexpr std::size_t rotation_slice = 512;
+inline constexpr std::size_t rotation_slice = 64;
 
 /// What an iterating scheme tells about its last post_force call (zeros for explicit schemes).
 struct RotationReport {
