@@ -43,6 +43,7 @@
 #include <span>
 #include <vector>
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <typeinfo>
 #if defined(__GNUG__)
@@ -53,6 +54,7 @@
 #include <grains/concepts.hpp>
 #include <grains/contact/contact_block.hpp>
 #include <grains/core/parallel.hpp>
+#include <grains/core/share_plan.hpp>
 #include <grains/core/policy_pack.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/core/vectorize.hpp>
@@ -198,7 +200,7 @@ struct ContactState {
   std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
   std::vector<BlockSums> block_sums;
   ContactOutputs out;       ///< [touching slot] of the sphere contacts
-  ContactOutputs wall_out;  ///< [touching slot] of the wall contacts of one plane
+  ContactOutputs wall_out;  ///< [touching slot] of the wall contacts
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   std::vector<Plane> planes;
@@ -210,8 +212,19 @@ struct ContactState {
   std::vector<History> wall_history;        ///< [candidate]
   std::vector<std::uint8_t> wall_active;    ///< [candidate]
   std::vector<Eigen::Vector3d> wall_force;  ///< [candidate], where active [N]
-  std::vector<std::uint32_t> wall_touching;  ///< candidates of one plane that touch it now
+  // Per-candidate state derived from the list (wall_groups) and scratch of each evaluation.
+  static constexpr std::size_t wall_chunk = 1024;  ///< candidates per piece of the wall touch test
+  std::vector<std::uint32_t> wall_plane;        ///< [candidate] its plane
+  std::vector<std::uint32_t> wall_body_first;   ///< [body + 1] its candidates in wall_body_cands
+  std::vector<std::uint32_t> wall_body_cands;   ///< candidates by body, ascending within a body
+  std::vector<std::uint32_t> wall_fill;         ///< scratch of the grouping
+  std::vector<std::uint32_t> wall_chunk_touching;  ///< touching candidates before each piece
+  std::vector<std::uint32_t> wall_piece_touching;  ///< [candidate] scratch of the pieces
+  std::vector<std::uint8_t> wall_piece_was;
+  std::vector<std::uint32_t> wall_touching;  ///< the candidates that touch now, ascending
   std::vector<std::uint8_t> wall_was;        ///< whether each of them touched at the last evaluation
+  std::vector<std::uint32_t> wall_slot_of;   ///< [candidate] its place in wall_touching, where touching
+  std::vector<BlockSums> wall_block_sums;
   std::vector<std::uint64_t> saved_wall_keys;  ///< plane * spheres + sphere of live wall contacts
   std::vector<History> saved_wall_history;
   double elastic = 0.0;          ///< stored now [J]
@@ -549,10 +562,11 @@ class Simulation {
     if (!initialized_) initialize();
     const int team = step_team();
     if (team > 1) plan_shares(team);
-    bad_.assign(2 * static_cast<std::size_t>(team), 0);
+    bad_.assign(3 * static_cast<std::size_t>(team), 0);
     if constexpr (has_rotation_integrator) rotation_reports_.resize(rotation_slices());
     team_.run(team, [&] { step_on_share(); });
-    for (const unsigned char f : bad_) if (f) stop_non_finite();  // the second half kick's check
+    for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t)
+      if (bad_[t]) stop_non_finite();  // the second half kick's check
     if constexpr (has_rotation_integrator) last_rotation_report_ = rotation_report();
     time_ += dt_;
     ++step_count_;
@@ -948,6 +962,7 @@ class Simulation {
       if constexpr (has_boundary) {
         const auto& planes = boundary().planes();  // its parameters were compared on load
         contact_.planes.assign(std::ranges::begin(planes), std::ranges::end(planes));
+        wall_groups();
       }
       contact_.kernel = detail::prepared_kernel(law());
       pair_constants();
@@ -1032,44 +1047,69 @@ class Simulation {
   int step_team() const {
     return parallel::team_for(threads_, bodies_.size(), std::max(share_align, share_bodies_));
   }
-  /// The shares of a team of `team` threads: equal work, not equal bodies (the contact passes
-  /// dominate, and a packed bed's bodies do not have equal contacts): each body weighs 1 + its
-  /// listed sphere pairs + its listed long-range pairs, and the boundaries (multiples of
-  /// share_align) split the total evenly. Replanned when the lists change. Which thread runs
-  /// what never changes a result.
+  /// The two kinds of work a step splits among its threads, each with its own shares: the
+  /// per-body passes (kicks, turns, drift, sphere placement, the bodies' gathers) and the pieces
+  /// that belong to bodies (touch-test chunks, contact blocks, long-range blocks).
+  enum Work : std::size_t { body_work = 0, contact_work = 1 };
+  /// The shares of a team of `team` threads (parallel::SharePlan): equal work, not equal bodies.
+  /// Each body weighs what its passes cost on one thread, in units of 0.5 ns measured with
+  /// bench_step (docs/performance.md): per-body passes 46, and 5 per touching contact it owns as
+  /// sphere i (its gather); contact pieces 1 per listed pair and 28 per touching contact it owns
+  /// as sphere i, 7 per listed long-range pair it owns as body i. Weighed again when a list
+  /// changes (with the contacts touching then), and every balance_interval steps the threads'
+  /// measured times correct the weights. The two kinds are split apart because the same bodies
+  /// cost differently in each (measured: the first half of a 30 000-triplet bed's arrays was the
+  /// slower half for contacts and the faster for the per-body passes). Which thread runs what
+  /// never changes a result.
   void plan_shares(int team) {
     const std::size_t nb = bodies_.size();
-    if (!shares_stale_ && share_bounds_.size() == static_cast<std::size_t>(team) + 1 && share_bounds_.back() == nb)
-      return;
-    std::vector<std::uint64_t> cum(nb + 1, 0);
-    for (std::size_t b = 0; b < nb; ++b) {
-      std::uint64_t w = 1;
+    bool replan = plans_[0].bounds().size() != static_cast<std::size_t>(team) + 1;
+    const auto touching = [&](std::size_t b) {
+      std::uint64_t n = 0;
       if constexpr (has_contact_law) {
-        if (contact_.i_first.size() == nb + 1) w += contact_.i_first[b + 1] - contact_.i_first[b];
+        const auto& c = contact_;
+        if (c.i_first.size() == nb + 1 && c.active.size() >= c.i_first[nb])
+          for (std::uint32_t p = c.i_first[b]; p < c.i_first[b + 1]; ++p) n += c.active[p];
       }
-      if constexpr (has_long_range) {
-        if (lr_.i_first.size() == nb + 1) w += lr_.i_first[b + 1] - lr_.i_first[b];
+      return n;
+    };
+    if (shares_stale_ || plans_[0].bodies() != nb) {
+      plans_[body_work].weigh(nb, [&](std::size_t b) { return 46 + 5 * touching(b); });
+      plans_[contact_work].weigh(nb, [&](std::size_t b) {
+        std::uint64_t w = 28 * touching(b);
+        if constexpr (has_contact_law) {
+          if (contact_.i_first.size() == nb + 1) w += contact_.i_first[b + 1] - contact_.i_first[b];
+        }
+        if constexpr (has_long_range) {
+          if (lr_.i_first.size() == nb + 1) w += 7 * std::uint64_t{lr_.i_first[b + 1] - lr_.i_first[b]};
+        }
+        return w + 1;
+      });
+      shares_stale_ = false;
+      replan = true;
+    } else if (!replan && ++steps_since_balance_ >= balance_interval) {
+      for (std::size_t k : {body_work, contact_work}) plans_[k].measured(team_.take_busy(k));
+      replan = true;
+    }
+    if (replan) {
+      for (std::size_t k : {body_work, contact_work}) {
+        plans_[k].plan(team, share_align);
+        team_.take_busy(k);  // measured from here on under the new shares
       }
-      cum[b + 1] = cum[b] + w;
+      steps_since_balance_ = 0;
     }
-    share_bounds_.assign(static_cast<std::size_t>(team) + 1, nb);
-    share_bounds_[0] = 0;
-    std::size_t b = 0;
-    for (std::size_t t = 1; t < static_cast<std::size_t>(team); ++t) {
-      const std::uint64_t target = cum[nb] * t / static_cast<std::size_t>(team);
-      while (b < nb && cum[std::min(nb, b + share_align)] <= target) b += share_align;
-      share_bounds_[t] = std::min(nb, b);
-    }
-    shares_stale_ = false;
   }
-  /// f(first, last, thread) for this thread's share of the bodies inside a step's team; outside
-  /// one, for every share on a team of its own (threads_).
+  /// Steps between corrections of the shares by the threads' measured times.
+  static constexpr std::size_t balance_interval = 16;
+  /// f(first, last, thread) for this thread's share of the bodies for work of `kind` inside a
+  /// step's team (timed); outside one, for every share on a team of its own (threads_).
   template <class F>
-  void for_shares(F&& f) {
+  void for_shares(F&& f, Work kind = body_work) {
     if (team_.active()) {
       const auto t = static_cast<std::size_t>(parallel::seat.thread);
-      const std::size_t first = share_bounds_[t], last = share_bounds_[t + 1];
-      if (first < last) f(first, last, parallel::seat.thread);
+      const auto& bounds = plans_[kind].bounds();
+      const std::size_t first = bounds[t], last = bounds[t + 1];
+      if (first < last) team_.timed(kind, [&] { f(first, last, parallel::seat.thread); });
       return;
     }
     parallel::for_ranges(threads_, bodies_.size(), share_align, share_bodies_, std::forward<F>(f));
@@ -1081,10 +1121,12 @@ class Simulation {
   /// thread count, only which thread runs them.
   template <class FirstPiece, class F>
   void for_owned(FirstPiece&& first_piece, F&& f) {
-    for_shares([&](std::size_t b, std::size_t e, int thread) {
-      const std::size_t p0 = first_piece(b), p1 = first_piece(e);
-      if (p0 < p1) f(p0, p1, thread);
-    });
+    for_shares(
+        [&](std::size_t b, std::size_t e, int thread) {
+          const std::size_t p0 = first_piece(b), p1 = first_piece(e);
+          if (p0 < p1) f(p0, p1, thread);
+        },
+        contact_work);
   }
 
   /// Bodies [first, first + count) (clipped to the scene) as a rotation batch.
@@ -1151,6 +1193,12 @@ class Simulation {
       place_spheres(b, e);
       if constexpr (has_rotation_integrator) update_world_omega(b, e);
       bodies_.clear_forces(b, e);
+      add_fields(true, b, e);
+      if constexpr (has_contact_law && has_neighbor_search) {
+        if constexpr (requires { neighbors().needs_rebuild(spheres_, b, e); })
+          bad_[2 * T + static_cast<std::size_t>(t)] =
+              neighbors().needs_rebuild(spheres_, b * spheres_per_body, e * spheres_per_body);
+      }
     };
     for_shares([&](std::size_t b, std::size_t e, int t) {
       unsigned char& kicked = bad_[static_cast<std::size_t>(t)];
@@ -1193,10 +1241,27 @@ class Simulation {
       team_.once([&] { turn(false, 0, bodies_.size()); });
     }
   }
+  /// The fields' forces on bodies [b, e): with by_share, only the fields that offer a ranged
+  /// add_forces (each thread its own share, in the moves); else only the others (on one thread,
+  /// for every body).
+  void add_fields(bool by_share, std::size_t b, std::size_t e) {
+    std::apply([&](auto&... p) {
+      ([&]<class P>(P& policy) {
+        if constexpr (Field<P>) {
+          constexpr bool ranged = requires(BodyArrays& a) { policy.add_forces(a, b, e); };
+          if constexpr (ranged) {
+            if (by_share) policy.add_forces(bodies_, b, e);
+          } else {
+            if (!by_share) policy.add_forces(bodies_);
+          }
+        }
+      }(p), ...);
+    }, policies_);
+  }
   /// After a wait, on every thread alike: whether a kick or drift so far flagged a body; if so the
   /// step stops (the error named on one thread, rethrown after the team).
   bool stop_on_flags() {
-    const std::size_t T = bad_.size() / 2;
+    const std::size_t T = bad_.size() / 3;
     unsigned kicked = 0, moved = 0;
     for (std::size_t t = 0; t < T; ++t) {
       kicked |= bad_[t];
@@ -1338,6 +1403,7 @@ class Simulation {
   /// The forces at t0 (initialize), outside a step.
   void compute_forces() {
     bodies_.clear_forces();
+    add_fields(true, 0, bodies_.size());
     forces_on_share(false);
   }
   /// The forces at the new positions, the bodies' forces already zero, on this thread's share of
@@ -1350,14 +1416,21 @@ class Simulation {
       if constexpr (has_long_range) {
         if (in_step) long_range_work_half();
       }
-      std::apply([&](auto&... p) {
-        ([&]<class P>(P& policy) {
-          if constexpr (Field<P>) policy.add_forces(bodies_);
-        }(p), ...);
-      }, policies_);
+      add_fields(false, 0, bodies_.size());
       if constexpr (has_contact_law) {
         if constexpr (has_neighbor_search) {
-          if (neighbors().needs_rebuild(spheres_)) rebuild_neighbors();
+          // The moves tested each share (a policy with a ranged test), or the whole list here.
+          bool moved = false;
+          if constexpr (requires { neighbors().needs_rebuild(spheres_, 0, 0); }) {
+            if (in_step) {
+              for (std::size_t k = 2 * bad_.size() / 3; k < bad_.size(); ++k) moved = moved || bad_[k];
+            } else {
+              moved = neighbors().needs_rebuild(spheres_);
+            }
+          } else {
+            moved = neighbors().needs_rebuild(spheres_);
+          }
+          if (moved) rebuild_neighbors();
         }
         contact_.chunk_touching.resize(touch_chunks() + 1);
       }
@@ -1372,12 +1445,18 @@ class Simulation {
       if constexpr (has_contact_law) {
         auto& c = contact_;
         double elastic = 0.0, damping = 0.0, friction = 0.0;
-        finish_blocks((n + block_size - 1) / block_size, elastic, damping, friction);
+        finish_blocks(c.block_sums, (n + block_size - 1) / block_size, elastic, damping, friction);
         c.elastic = elastic;
         c.damping += damping;
         c.friction += friction;
         c.contacts = n;
-        if constexpr (has_boundary) wall_contacts();
+        if constexpr (has_boundary) {
+          elastic = damping = friction = 0.0;
+          finish_blocks(c.wall_block_sums, (c.wall_contacts + block_size - 1) / block_size, elastic, damping, friction);
+          c.elastic += elastic;
+          c.damping += damping;
+          c.friction += friction;
+        }
       }
       if constexpr (has_long_range) {
         double energy = 0.0;
@@ -1387,7 +1466,9 @@ class Simulation {
     });
     if (team_.failed()) return;
     if constexpr (has_contact_law) {
-      if (n > 0) for_shares([&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
+      std::size_t walls = 0;
+      if constexpr (has_boundary) walls = contact_.wall_contacts;
+      if (n + walls > 0) for_shares([&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
     }
     if constexpr (has_long_range) {
       for_shares([&](std::size_t b0, std::size_t b1, int) { gather_long_range(b0, b1); });
@@ -1516,14 +1597,15 @@ class Simulation {
   }
 
   /// The energies of the blocks summed in block order, and the fastest first impact checked.
-  void finish_blocks(std::size_t blocks, double& elastic, double& damping, double& friction) {
+  void finish_blocks(const std::vector<detail::BlockSums>& sums, std::size_t blocks, double& elastic, double& damping,
+                     double& friction) {
     auto& c = contact_;
     double fastest = 0.0;
     for (std::size_t b = 0; b < blocks; ++b) {
-      elastic += c.block_sums[b].elastic;
-      damping += c.block_sums[b].damping;
-      friction += c.block_sums[b].friction;
-      fastest = std::max(fastest, c.block_sums[b].fastest_new);
+      elastic += sums[b].elastic;
+      damping += sums[b].damping;
+      friction += sums[b].friction;
+      fastest = std::max(fastest, sums[b].fastest_new);
     }
     if (fastest > speed_tolerance * c.checked_speed) recheck_speed(fastest);
   }
@@ -1658,6 +1740,7 @@ class Simulation {
     std::size_t k = static_cast<std::size_t>(
         std::lower_bound(touch, touch + n, ifirst[b0]) - touch);
     for (std::size_t I = b0; I < b1; ++I) {
+      if constexpr (has_boundary) gather_walls(I);
       double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
       for (const std::uint32_t end = ifirst[I + 1]; k < n && touch[k] < end; ++k) {
         ax += ofx[k];
@@ -1683,6 +1766,24 @@ class Simulation {
       tx[I] += bx;
       ty[I] += by;
       tz[I] += bz;
+    }
+  }
+
+  /// Body I adds its wall contacts, in list order (before its sphere contacts).
+  void gather_walls(std::size_t I) {
+    auto& c = contact_;
+    BodyArrays& B = bodies_;
+    const detail::ContactOutputs& out = c.wall_out;
+    for (std::uint32_t q = c.wall_body_first[I]; q < c.wall_body_first[I + 1]; ++q) {
+      const std::uint32_t m = c.wall_body_cands[q];
+      if (!c.wall_active[m]) continue;
+      const std::uint32_t k = c.wall_slot_of[m];
+      B.fx[I] += out.fx[k];
+      B.fy[I] += out.fy[k];
+      B.fz[I] += out.fz[k];
+      B.tx[I] += out.tix[k];
+      B.ty[I] += out.tiy[k];
+      B.tz[I] += out.tiz[k];
     }
   }
 
@@ -1747,18 +1848,30 @@ class Simulation {
     for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
       for (std::size_t q = q0; q < q1; ++q) c.chunk_touching[q + 1] = touch_test(q, touch_chunk, np);
     });
+    if constexpr (has_boundary) for_wall_pieces(wall_chunks(), [&](std::size_t q) { wall_touch_test(q); });
     team_.sync();
     team_.once([&] {
       c.chunk_touching[0] = 0;
       for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
       const std::size_t n = c.chunk_touching[chunks];
       reserve_blocks((n + block_size - 1) / block_size, n, c.out);
+      if constexpr (has_boundary) {
+        const std::size_t wc = wall_chunks();
+        c.wall_chunk_touching[0] = 0;
+        for (std::size_t q = 0; q < wc; ++q) c.wall_chunk_touching[q + 1] += c.wall_chunk_touching[q];
+        const std::size_t nw = c.wall_chunk_touching[wc];
+        c.wall_contacts = nw;
+        c.wall_out.reserve(nw);
+        if (c.wall_block_sums.size() < (nw + block_size - 1) / block_size)
+          c.wall_block_sums.resize((nw + block_size - 1) / block_size);
+      }
     });
     const std::size_t n = c.chunk_touching[chunks];
     for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
       for (std::size_t q = q0; q < q1; ++q)
         list_touching(q, touch_chunk, c.chunk_touching[q], c.chunk_touching[q + 1] - c.chunk_touching[q]);
     });
+    if constexpr (has_boundary) for_wall_pieces(wall_chunks(), [&](std::size_t q) { list_wall_touching(q); });
     team_.sync();
     // A block belongs to the body of its first contact's sphere i (the touching list keeps the
     // pair list's order).
@@ -1771,6 +1884,12 @@ class Simulation {
         [&](std::size_t b0, std::size_t b1, int thread) {
           for (std::size_t bi = b0; bi < b1; ++bi) sphere_block(bi, n, c.block[static_cast<std::size_t>(thread)]);
         });
+    if constexpr (has_boundary) {
+      const std::size_t nw = c.wall_contacts;
+      for_wall_pieces((nw + block_size - 1) / block_size, [&](std::size_t bi) {
+        wall_block(bi, nw, c.block[static_cast<std::size_t>(parallel::seat.thread)]);
+      });
+    }
     return n;
   }
 
@@ -1837,104 +1956,129 @@ class Simulation {
           ++q;
         }
       }
+    wall_groups();
   }
 
-  /// Sphere-wall contacts, plane by plane: the candidates that touch, then blocks as for pairs
-  /// (R* = r, m* = m_I, the plane's normal).
-  void wall_contacts() {
+  /// Sphere-wall contacts, in the passes of the sphere contacts (sphere_blocks_on_share): the
+  /// candidates of all planes in one list (plane by plane, spheres ascending), a branch-free touch
+  /// test per piece of wall_chunk candidates, the touching ones placed at their pieces' offsets,
+  /// blocks of 64 through the law as for pairs (R* = r, m* = m_I, the plane's normal per lane), and
+  /// each body summing its own wall contacts in list order (gather_contacts). The pieces are split
+  /// evenly among the threads (walls are a small part of the work); none writes what another
+  /// reads, so the result is the same for any thread count.
+  std::size_t wall_chunks() const {
+    return (contact_.wall_candidates.size() + contact_.wall_chunk - 1) / contact_.wall_chunk;
+  }
+  /// f(k) for k in this thread's even share of [0, pieces) (all of them alone).
+  template <class F>
+  void for_wall_pieces(std::size_t pieces, F&& f) {
+    const auto s = parallel::share(pieces, 1, static_cast<std::size_t>(parallel::seat.thread),
+                                   static_cast<std::size_t>(parallel::seat.team));
+    for (std::size_t k = s.first; k < s.last; ++k) f(k);
+  }
+  /// The per-candidate plane and the candidates of each body, from the candidate list.
+  void wall_groups() {
     auto& c = contact_;
-    BodyArrays& B = bodies_;
-    const std::size_t np = c.planes.size();
+    const std::size_t nc = c.wall_candidates.size();
+    c.wall_plane.resize(nc);
+    for (std::size_t k = 0; k + 1 < c.wall_offsets.size(); ++k)
+      for (std::size_t m = c.wall_offsets[k]; m < c.wall_offsets[k + 1]; ++m) c.wall_plane[m] = static_cast<std::uint32_t>(k);
+    detail::group_by(nc, bodies_.size(), [&](std::size_t m) { return spheres_.owner[c.wall_candidates[m]]; },
+                     c.wall_body_first, c.wall_body_cands, c.wall_fill);
+    for (auto* v : {&c.wall_piece_touching, &c.wall_touching, &c.wall_slot_of}) v->resize(nc);
+    for (auto* v : {&c.wall_piece_was, &c.wall_was}) v->resize(nc);
+    c.wall_chunk_touching.resize(wall_chunks() + 1);
+  }
+  /// Piece q of the wall touch test: which candidates touch their plane now.
+  void wall_touch_test(std::size_t q) {
+    auto& c = contact_;
+    const std::size_t m0 = q * c.wall_chunk, m1 = std::min(c.wall_candidates.size(), m0 + c.wall_chunk);
+    const double* __restrict sx = spheres_.x.data();
+    const double* __restrict sy = spheres_.y.data();
+    const double* __restrict sz = spheres_.z.data();
+    const double* __restrict rad = spheres_.radius.data();
+    const std::uint32_t* __restrict cand = c.wall_candidates.data();
+    const std::uint32_t* __restrict plane = c.wall_plane.data();
+    std::uint8_t* __restrict act = c.wall_active.data();
+    std::uint32_t* __restrict list = c.wall_piece_touching.data() + m0;
+    std::uint8_t* __restrict was = c.wall_piece_was.data() + m0;
+    std::uint32_t count = 0;
+    for (std::size_t m = m0; m < m1; ++m) {
+      const std::uint32_t s = cand[m];
+      const Plane& pl = c.planes[plane[m]];
+      const bool t = pl.normal.x() * sx[s] + pl.normal.y() * sy[s] + pl.normal.z() * sz[s] - pl.offset < rad[s];
+      list[count] = static_cast<std::uint32_t>(m);
+      was[count] = act[m];
+      act[m] = t;
+      count += t;
+    }
+    c.wall_chunk_touching[q + 1] = count;
+  }
+  /// Piece q's touching candidates moved to their places, and each one's place noted.
+  void list_wall_touching(std::size_t q) {
+    auto& c = contact_;
+    const std::size_t m0 = q * c.wall_chunk;
+    const std::uint32_t k = c.wall_chunk_touching[q], count = c.wall_chunk_touching[q + 1] - k;
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const std::uint32_t m = c.wall_piece_touching[m0 + i];
+      c.wall_touching[k + i] = m;
+      c.wall_was[k + i] = c.wall_piece_was[m0 + i];
+      c.wall_slot_of[m] = k + i;
+    }
+  }
+  /// Block bi of the nw touching wall contacts through the law on scratch blk.
+  template <class Block>
+  void wall_block(std::size_t bi, std::size_t nw, Block& blk) {
+    auto& c = contact_;
+    const BodyArrays& B = bodies_;
     const double* __restrict sx = spheres_.x.data();
     const double* __restrict sy = spheres_.y.data();
     const double* __restrict sz = spheres_.z.data();
     const double* __restrict rad = spheres_.radius.data();
     const std::uint32_t* __restrict own = spheres_.owner.data();
-    constexpr std::size_t bs = detail::ContactState<contact_law_type, has_boundary>::Block::capacity;
-    double elastic = 0.0, damping = 0.0, friction = 0.0;
-    std::size_t count = 0;
-    for (std::size_t k = 0; k < np; ++k) {
-      const Plane& pl = c.planes[k];
-      const double nx = pl.normal.x(), ny = pl.normal.y(), nz = pl.normal.z(), off = pl.offset;
-      const std::size_t first = c.wall_offsets[k], last = c.wall_offsets[k + 1];
-      History* __restrict hist = c.wall_history.data() + first;
-      std::uint8_t* __restrict act = c.wall_active.data() + first;
-      Eigen::Vector3d* __restrict forces = c.wall_force.data() + first;
-      const std::uint32_t* __restrict cand = c.wall_candidates.data() + first;
-      if (c.wall_touching.size() < last - first) {
-        c.wall_touching.resize(last - first);
-        c.wall_was.resize(last - first);
-      }
-      std::uint32_t* __restrict touch = c.wall_touching.data();
-      std::uint8_t* __restrict was = c.wall_was.data();
-      std::size_t n = 0;
-      for (std::size_t m = 0; m < last - first; ++m) {
-        const std::uint32_t s = cand[m];
-        const bool t = nx * sx[s] + ny * sy[s] + nz * sz[s] - off < rad[s];
-        touch[n] = static_cast<std::uint32_t>(m);
-        was[n] = act[m];
-        act[m] = t;
-        n += t;
-      }
-      const std::size_t blocks = (n + bs - 1) / bs;
-      reserve_blocks(blocks, n, c.wall_out);
-      parallel::for_each_index(threads_, blocks, 2, [&](std::size_t bi, int thread) {
-        auto& blk = c.block[thread];
-        const std::size_t k0 = bi * bs, size = std::min(bs, n - k0);
-        for (std::size_t q = 0; q < size; ++q) {
-          const std::uint32_t m = touch[k0 + q], s = cand[m], I = own[s];
-          const double overlap = rad[s] - (nx * sx[s] + ny * sy[s] + nz * sz[s] - off);
-          const double to_contact = rad[s] - 0.5 * overlap;
-          const double ax = sx[s] - B.x[I] - nx * to_contact, ay = sy[s] - B.y[I] - ny * to_contact,
-                       az = sz[s] - B.z[I] - nz * to_contact;
-          const double wx = B.owx[I], wy = B.owy[I], wz = B.owz[I];
-          const double ux = B.vx[I] + (wy * az - wz * ay), uy = B.vy[I] + (wz * ax - wx * az),
-                       uz = B.vz[I] + (wx * ay - wy * ax);
-          blk.nx[q] = nx;
-          blk.ny[q] = ny;
-          blk.nz[q] = nz;
-          blk.overlap[q] = overlap;
-          blk.reff[q] = rad[s];
-          blk.meff[q] = B.mass[I];
-          blk.vx[q] = ux;
-          blk.vy[q] = uy;
-          blk.vz[q] = uz;
-          blk.rix[q] = ax;
-          blk.riy[q] = ay;
-          blk.riz[q] = az;
-          blk.approach[q] = -(ux * nx + uy * ny + uz * nz);
-          blk.set_history(q, was[k0 + q] ? hist[m] : History{});
-        }
-        blk.evaluate(c.kernel, size, dt_);
-        blk.torques(size);
-        detail::BlockSums sums;
-        for (std::size_t q = 0; q < size; ++q) {
-          const std::uint32_t m = touch[k0 + q];
-          keep_contact(blk, q, was[k0 + q], hist[m], forces[m], c.wall_out, k0 + q, sums.fastest_new);
-          sums.elastic += blk.elastic[q];
-          sums.damping += blk.damping[q];
-          sums.friction += blk.friction[q];
-        }
-        c.block_sums[bi] = sums;
-      });
-      finish_blocks(blocks, elastic, damping, friction);
-      // Few spheres touch a wall: their bodies take the forces in candidate order, on one thread.
-      const detail::ContactOutputs& out = c.wall_out;
-      for (std::size_t q = 0; q < n; ++q) {
-        const std::uint32_t I = own[cand[touch[q]]];
-        B.fx[I] += out.fx[q];
-        B.fy[I] += out.fy[q];
-        B.fz[I] += out.fz[q];
-        B.tx[I] += out.tix[q];
-        B.ty[I] += out.tiy[q];
-        B.tz[I] += out.tiz[q];
-      }
-      count += n;
+    const std::uint32_t* __restrict cand = c.wall_candidates.data();
+    const std::uint32_t* __restrict touch = c.wall_touching.data();
+    const std::uint8_t* __restrict was = c.wall_was.data();
+    History* __restrict hist = c.wall_history.data();
+    Eigen::Vector3d* __restrict forces = c.wall_force.data();
+    const std::size_t k0 = bi * block_size, size = std::min(block_size, nw - k0);
+    for (std::size_t q = 0; q < size; ++q) {
+      const std::uint32_t m = touch[k0 + q], s = cand[m], I = own[s];
+      const Plane& pl = c.planes[c.wall_plane[m]];
+      const double nx = pl.normal.x(), ny = pl.normal.y(), nz = pl.normal.z();
+      const double overlap = rad[s] - (nx * sx[s] + ny * sy[s] + nz * sz[s] - pl.offset);
+      const double to_contact = rad[s] - 0.5 * overlap;
+      const double ax = sx[s] - B.x[I] - nx * to_contact, ay = sy[s] - B.y[I] - ny * to_contact,
+                   az = sz[s] - B.z[I] - nz * to_contact;
+      const double wx = B.owx[I], wy = B.owy[I], wz = B.owz[I];
+      const double ux = B.vx[I] + (wy * az - wz * ay), uy = B.vy[I] + (wz * ax - wx * az),
+                   uz = B.vz[I] + (wx * ay - wy * ax);
+      blk.nx[q] = nx;
+      blk.ny[q] = ny;
+      blk.nz[q] = nz;
+      blk.overlap[q] = overlap;
+      blk.reff[q] = rad[s];
+      blk.meff[q] = B.mass[I];
+      blk.vx[q] = ux;
+      blk.vy[q] = uy;
+      blk.vz[q] = uz;
+      blk.rix[q] = ax;
+      blk.riy[q] = ay;
+      blk.riz[q] = az;
+      blk.approach[q] = -(ux * nx + uy * ny + uz * nz);
+      blk.set_history(q, was[k0 + q] ? hist[m] : History{});
     }
-    c.elastic += elastic;
-    c.damping += damping;
-    c.friction += friction;
-    c.wall_contacts = count;
+    blk.evaluate(c.kernel, size, dt_);
+    blk.torques(size);
+    detail::BlockSums sums;
+    for (std::size_t q = 0; q < size; ++q) {
+      const std::uint32_t m = touch[k0 + q];
+      keep_contact(blk, q, was[k0 + q], hist[m], forces[m], c.wall_out, k0 + q, sums.fastest_new);
+      sums.elastic += blk.elastic[q];
+      sums.damping += blk.damping[q];
+      sums.friction += blk.friction[q];
+    }
+    c.wall_block_sums[bi] = sums;
   }
 
   // ---- long range -----------------------------------------------------------------------------
@@ -2085,8 +2229,9 @@ class Simulation {
   BodyOrder body_order_ = BodyOrder::space_filling;
   int threads_ = parallel::default_threads();
   parallel::Team team_;  ///< the team of the step running now
-  std::vector<std::size_t> share_bounds_;  ///< [thread + 1] the shares of the bodies (plan_shares)
-  bool shares_stale_ = true;  ///< a list changed since the shares were planned
+  std::array<parallel::SharePlan, 2> plans_;  ///< [Work] the shares of the bodies (plan_shares)
+  bool shares_stale_ = true;  ///< a list changed since the shares were weighed
+  std::size_t steps_since_balance_ = 0;
   std::size_t share_bodies_ = 512;  ///< set_min_bodies_per_thread
   std::vector<std::uint32_t> order_;  ///< add_particle() index of stored body k; empty: the same
   std::vector<std::uint32_t> rank_;   ///< stored place of body i (the inverse of order_)

@@ -1,1 +1,1 @@
-grains_add_test(test_core test_concepts.cpp test_free_flight.cpp test_composition.cpp)
+grains_add_test(test_core test_concepts.cpp test_free_flight.cpp test_composition.cpp test_share_plan.cpp)

@@ -21,12 +21,13 @@ struct Gravity {
   template <class Archive>
   void checkpoint(Archive& a) const { a.param("acceleration", acceleration); }
 
-  void add_forces(BodyArrays& b) const {
+  void add_forces(BodyArrays& b) const { add_forces(b, 0, b.size()); }
+  /// The force on bodies [first, last) alone (each thread of a step adds it to its own share).
+  void add_forces(BodyArrays& b, std::size_t first, std::size_t last) const {
     const double gx = acceleration.x(), gy = acceleration.y(), gz = acceleration.z();
-    const std::size_t n = b.size();
     const double* m = b.mass.data();
     double *fx = b.fx.data(), *fy = b.fy.data(), *fz = b.fz.data();
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = first; i < last; ++i) {
       fx[i] += m[i] * gx;
       fy[i] += m[i] * gy;
       fz[i] += m[i] * gz;

@@ -32,7 +32,7 @@ using BodyPair = IndexPair;
 template <class N>
 concept NeighborSearch = requires(N& n, const N& cn, const SphereArrays& s, double gap) {
   { n.rebuild(s, gap) } -> std::same_as<void>;
-  { cn.needs_rebuild(s) } -> std::same_as<bool>;
+  { cn.needs_rebuild(s) } -> std::same_as<bool>;  // optional: needs_rebuild(s, first, last), one share
   { cn.pairs() } -> std::convertible_to<std::span<const SpherePair>>;
 };
 

@@ -8,12 +8,14 @@
 // depends on scheduling. Without OpenMP (a compiler or build without -fopenmp) every pass runs
 // serially through the same code, with the same results.
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <cstdlib>
 #include <exception>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -88,6 +90,12 @@ struct Seat {
 };
 inline thread_local Seat seat;
 
+namespace detail {
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace detail
+
 /// What a step team needs besides its seats: the error a serial part raised (an exception may not
 /// leave a parallel region; it is kept and rethrown after the region).
 class Team {
@@ -125,12 +133,35 @@ class Team {
   }
   /// True on every thread after a wait once a serial part failed: the rest of the step is skipped.
   bool failed() const noexcept { return error_ != nullptr; }
+  /// Kinds of work timed apart (Simulation: per-body passes, contact pieces).
+  static constexpr std::size_t kinds = 2;
+  /// f() on this thread's share, timed as work of `kind` when inside a team.
+  template <class F>
+  void timed(std::size_t kind, F&& f) {
+    if (seat.team <= 1 || busy_.size() != kinds * static_cast<std::size_t>(seat.team)) {
+      f();
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    busy_[kind * static_cast<std::size_t>(seat.team) + static_cast<std::size_t>(seat.thread)].seconds +=
+        detail::seconds_since(t0);
+  }
+  /// The seconds each thread spent on its shares of `kind` since the last call, and the count
+  /// restarted (parallel::SharePlan::measured).
+  std::vector<double> take_busy(std::size_t kind) {
+    std::vector<double> s;
+    const std::size_t T = busy_.size() / kinds;
+    for (std::size_t t = 0; t < T; ++t) s.push_back(std::exchange(busy_[kind * T + t].seconds, 0.0));
+    return s;
+  }
   /// Runs body() on `team` threads (body() alone for one) and rethrows a kept error afterwards.
   template <class Body>
   void run(int team, Body&& body) {
 #if defined(_OPENMP)
     if (team > 1) {
       error_ = nullptr;
+      if (busy_.size() != kinds * static_cast<std::size_t>(team)) busy_.assign(kinds * static_cast<std::size_t>(team), Busy{});
 #pragma omp parallel num_threads(team)
       {
         seat = Seat{omp_get_thread_num(), omp_get_num_threads()};
@@ -147,6 +178,10 @@ class Team {
 
  private:
   std::exception_ptr error_;
+  struct alignas(64) Busy {  // one cache line per thread
+    double seconds = 0.0;
+  };
+  std::vector<Busy> busy_;
 };
 
 /// Thread t's share of [0, n) among T threads: one contiguous range, boundaries at multiples of

@@ -55,6 +55,11 @@ class BruteForceNeighbors {
   bool needs_rebuild(const SphereArrays& s) const {
     return anchor_.moved(s.x.data(), s.y.data(), s.z.data(), s.size());
   }
+  /// The same test for spheres [first, last) alone (a thread's share; the list is rebuilt when
+  /// any share says so).
+  bool needs_rebuild(const SphereArrays& s, std::size_t first, std::size_t last) const {
+    return anchor_.moved(s.x.data(), s.y.data(), s.z.data(), s.size(), first, last);
+  }
   std::span<const SpherePair> pairs() const noexcept { return pairs_; }
 
   void rebuild_bodies(const BodyArrays& b, double cutoff) {

@@ -27,6 +27,7 @@
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/cell_binning.hpp>
+#include <grains/core/parallel.hpp>
 
 namespace grains {
 
@@ -57,8 +58,10 @@ class CellList {
   int subdivision() const noexcept { return subdivision_; }
 
   /// Lists every pair i < j of different groups with |x_i - x_j| < r_i + r_j + margin into `out`
-  /// (cleared first), sorted by (i, j). `who` names the caller in error messages.
-  void build(const PointSet& p, double margin, std::vector<IndexPair>& out, const char* who) {
+  /// (cleared first), sorted by (i, j). `who` names the caller in error messages. The scan runs
+  /// on up to `threads` threads in pieces of `piece` points whose lists are joined in piece order,
+  /// so the list is the same for any thread count.
+  void build(const PointSet& p, double margin, std::vector<IndexPair>& out, const char* who, int threads = 1) {
     out.clear();
     const std::size_t n = p.n;
     if (n > std::numeric_limits<std::uint32_t>::max())
@@ -89,11 +92,18 @@ class CellList {
       sr_[q] = p.radius ? p.radius[i] : p.uniform_radius;
       sg_[q] = p.group ? p.group[i] : i;
     }
-    local_.resize(n);  // at most n - 1 partners per point
+    const std::size_t pieces = (n + piece - 1) / piece;
+    const int team = parallel::team_for(threads, pieces, 1);
+    local_.resize(static_cast<std::size_t>(team));
+    for (auto& l : local_) l.resize(n);  // at most n - 1 partners per point
+    piece_pairs_.resize(std::max(piece_pairs_.size(), pieces));
 
     // Scan in index order so that the output is sorted by i; the j found for one i come from up to
     // nine rows and are sorted in a small local buffer (a few tens of entries).
-    for (std::size_t i = 0; i < n; ++i) {
+    parallel::for_each_index(team, pieces, 1, [&](std::size_t pc, int thread) {
+    std::vector<IndexPair>& piece_out = piece_pairs_[pc];
+    piece_out.clear();
+    for (std::size_t i = pc * piece; i < std::min(n, (pc + 1) * piece); ++i) {
       const std::size_t ix = grid_.coord(p.x[i], 0);
       const std::size_t iy = grid_.coord(p.y[i], 1);
       const std::size_t iz = grid_.coord(p.z[i], 2);
@@ -104,7 +114,7 @@ class CellList {
       const double ri = (p.radius ? p.radius[i] : p.uniform_radius) + margin;
       const std::uint32_t gi = p.group ? p.group[i] : static_cast<std::uint32_t>(i);
       const auto ui = static_cast<std::uint32_t>(i);
-      std::uint32_t* const found = local_.data();
+      std::uint32_t* const found = local_[static_cast<std::size_t>(thread)].data();
       std::size_t nfound = 0;
       for (std::size_t cz = z0; cz <= z1; ++cz)
         for (std::size_t cy = y0; cy <= y1; ++cy) {
@@ -119,9 +129,16 @@ class CellList {
           }
         }
       if (nfound > 1) std::sort(found, found + nfound);
-      for (std::size_t t = 0; t < nfound; ++t) out.push_back(IndexPair{ui, found[t]});
+      for (std::size_t t = 0; t < nfound; ++t) piece_out.push_back(IndexPair{ui, found[t]});
     }
+    });
+    std::size_t total = 0;
+    for (std::size_t pc = 0; pc < pieces; ++pc) total += piece_pairs_[pc].size();
+    out.reserve(total);
+    for (std::size_t pc = 0; pc < pieces; ++pc) out.insert(out.end(), piece_pairs_[pc].begin(), piece_pairs_[pc].end());
   }
+  /// Points per piece of the threaded scan.
+  static constexpr std::size_t piece = 2048;
 
   /// Cells of the last build (for diagnostics and tests).
   std::size_t cell_count() const noexcept { return grid_.cell_count(); }
@@ -148,7 +165,8 @@ class CellList {
   CellBinning grid_;
   AlignedVector<double> sr_;         ///< reach in cell order
   AlignedVector<std::uint32_t> sg_;  ///< group in cell order
-  AlignedVector<std::uint32_t> local_;
+  std::vector<AlignedVector<std::uint32_t>> local_;  ///< [thread] partners of one point
+  std::vector<std::vector<IndexPair>> piece_pairs_;  ///< [piece] its pairs, before the join
   int subdivision_ = 1;
 };
 

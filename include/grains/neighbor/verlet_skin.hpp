@@ -58,14 +58,17 @@ class VerletAnchor {
 
   /// True before the first build, when n changed, or when some point moved more than skin/2.
   /// A branch-free OR over all points (vectorises); NaN counts as moved.
-  bool moved(const double* x, const double* y, const double* z, std::size_t n) const {
+  bool moved(const double* x, const double* y, const double* z, std::size_t n) const { return moved(x, y, z, n, 0, n); }
+  /// The same test for points [first, last) of n (each thread its own share).
+  bool moved(const double* x, const double* y, const double* z, std::size_t n, std::size_t first,
+             std::size_t last) const {
     if (!built_ || n != x0_.size()) return true;
     const double* __restrict a = x0_.data();
     const double* __restrict b = y0_.data();
     const double* __restrict c = z0_.data();
     const double lim = half_skin_sq_;
     unsigned any = 0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = first; i < last; ++i) {
       const double dx = x[i] - a[i], dy = y[i] - b[i], dz = z[i] - c[i];
       any |= static_cast<unsigned>(!(dx * dx + dy * dy + dz * dz <= lim));
     }
