@@ -565,6 +565,14 @@ class Simulation {
     bad_.assign(3 * static_cast<std::size_t>(team), 0);
     if constexpr (has_rotation_integrator) rotation_reports_.resize(rotation_slices());
     team_.run(team, [&] { step_on_share(); });
+    if (rebuild_pending_) {
+      // The moves found the neighbour list stale: rebuilt between two teams, so that the rebuild
+      // can run on threads of its own; then the rest of the step.
+      rebuild_pending_ = false;
+      for (std::size_t k = 2 * bad_.size() / 3; k < bad_.size(); ++k) bad_[k] = 0;
+      if constexpr (has_contact_law && has_neighbor_search) rebuild_neighbors();
+      team_.run(team, [&] { forces_and_kick_on_share(); });
+    }
     for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t)
       if (bad_[t]) stop_non_finite();  // the second half kick's check
     if constexpr (has_rotation_integrator) last_rotation_report_ = rotation_report();
@@ -1221,6 +1229,23 @@ class Simulation {
     }
     team_.sync();
     if (stop_on_flags()) return;
+    if constexpr (has_contact_law && has_neighbor_search) {
+      if constexpr (requires { neighbors().needs_rebuild(spheres_, 0, 0); }) {
+        if (parallel::seat.team > 1) {
+          bool moved = false;
+          for (std::size_t k = 2 * bad_.size() / 3; k < bad_.size(); ++k) moved = moved || bad_[k];
+          if (moved) {
+            if (parallel::seat.thread == 0) rebuild_pending_ = true;
+            return;  // every thread alike; step() rebuilds and goes on
+          }
+        }
+      }
+    }
+    forces_and_kick_on_share();
+  }
+  /// The rest of a step after the moves: the forces, the second kick and turn.
+  void forces_and_kick_on_share() {
+    const double h = 0.5 * dt_;
     forces_on_share(true);
     if (team_.failed()) return;
     for_shares([&](std::size_t b, std::size_t e, int t) {
@@ -1497,6 +1522,7 @@ class Simulation {
         c.saved_keys.push_back(c.keys[p]);
         c.saved_history.push_back(c.history[p]);
       }
+    if constexpr (requires { neighbors().set_threads(1); }) neighbors().set_threads(threads_);
     neighbors().rebuild(spheres_, 0.0);
     ++rebuilds_;
     shares_stale_ = true;
@@ -2229,6 +2255,7 @@ class Simulation {
   BodyOrder body_order_ = BodyOrder::space_filling;
   int threads_ = parallel::default_threads();
   parallel::Team team_;  ///< the team of the step running now
+  bool rebuild_pending_ = false;  ///< the moves of this step found the neighbour list stale
   std::array<parallel::SharePlan, 2> plans_;  ///< [Work] the shares of the bodies (plan_shares)
   bool shares_stale_ = true;  ///< a list changed since the shares were weighed
   std::size_t steps_since_balance_ = 0;

@@ -131,6 +131,30 @@ TEST_CASE("linked cells give exactly the brute-force sphere pairs", "[neighbor]"
   }
 }
 
+TEST_CASE("a rebuild on several threads lists exactly the brute-force pairs", "[neighbor][threads]") {
+  // Enough spheres and bodies for several pieces of the threaded scan and of the expansion
+  // through bodies (pieces of 2048 points and 1024 bodies); the lists must equal the reference,
+  // so they cannot depend on the thread count.
+  std::mt19937_64 rng(777);
+  const std::size_t bodies = 5000;
+  const double r0 = 1e-7, L = 2.0 * r0 * std::cbrt(bodies / 0.3);
+  SphereArrays s = random_spheres(rng, bodies, r0, 5.0, L, 0.0);
+  REQUIRE(s.size() > 2 * 2048);
+  const double skin = 0.3 * r0;
+  const auto ref = reference_pairs(s, skin, nullptr);
+  REQUIRE(!ref.empty());
+  for (const SphereSearch search : {SphereSearch::direct, SphereSearch::through_bodies})
+    for (const int threads : {1, 2, 3}) {
+      LinkedCells cells{VerletSkin{.skin = skin}, search};
+      cells.set_threads(threads);
+      cells.rebuild(s, 0.0);
+      INFO("threads " << threads << ", search " << (search == SphereSearch::direct ? "direct" : "through bodies"));
+      REQUIRE(as_vector(cells.pairs()) == ref);
+    }
+  LinkedCells cells;
+  REQUIRE_THROWS_WITH(cells.set_threads(0), grains_test::contains(">= 1"));
+}
+
 TEST_CASE("through_bodies handles owners that are not contiguous", "[neighbor]") {
   std::mt19937_64 rng(7);
   SphereArrays s = random_spheres(rng, 300, 1.0, 4.0, 25.0, 0.0);

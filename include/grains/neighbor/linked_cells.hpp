@@ -32,6 +32,7 @@
 
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/parallel.hpp>
 #include <grains/neighbor/cell_list.hpp>
 #include <grains/neighbor/verlet_skin.hpp>
 #include <grains/state/body_arrays.hpp>
@@ -52,6 +53,13 @@ class LinkedCells {
   }
 
   void validate() const { skins_.validate("grains::LinkedCells"); }
+  /// Threads a rebuild may use (Simulation sets its own count); the lists do not depend on it.
+  void set_threads(int threads) {
+    if (threads < 1)
+      throw std::invalid_argument("grains::LinkedCells::set_threads: the thread count must be >= 1, got " +
+                                  std::to_string(threads));
+    threads_ = threads;
+  }
 
   /// Rebuilds the sphere list for surface gap `gap` >= 0 [m] (0 for contacts) plus the skin.
   void rebuild(const SphereArrays& s, double gap) {
@@ -61,7 +69,7 @@ class LinkedCells {
     const double skin = skins_.skin ? *skins_.skin : skins_.skin_fraction * max_radius(s, who);
     if (search_ == SphereSearch::direct) {
       const PointSet p{s.x.data(), s.y.data(), s.z.data(), s.radius.data(), 0.0, s.owner.data(), n};
-      cells_.build(p, gap + skin, pairs_, who);
+      cells_.build(p, gap + skin, pairs_, who, threads_);
     } else {
       build_through_bodies(s, gap + skin, who);
     }
@@ -85,7 +93,7 @@ class LinkedCells {
     check_cutoff(cutoff, who);
     const double skin = skins_.body_skin ? *skins_.body_skin : skins_.skin_fraction * 0.5 * cutoff;
     const PointSet p{b.x.data(), b.y.data(), b.z.data(), nullptr, 0.5 * cutoff, nullptr, b.size()};
-    body_cells_.build(p, skin, body_pairs_, who);
+    body_cells_.build(p, skin, body_pairs_, who, threads_);
     body_anchor_.record(b.x.data(), b.y.data(), b.z.data(), b.size(), skin);
   }
 
@@ -185,12 +193,25 @@ class LinkedCells {
       cr_[b] = r + 1e-12 * (r + std::abs(x) + std::abs(y) + std::abs(z));
     }
     const PointSet p{cx_.data(), cy_.data(), cz_.data(), cr_.data(), 0.0, nullptr, nb};
-    cells_.build(p, margin, body_scratch_, who);
+    cells_.build(p, margin, body_scratch_, who, threads_);
 
     // Pairs of body a are contiguous in the sorted body list; with monotone owners, emitting
-    // "for sphere i of a, for partner b, for sphere j of b" is already (i, j) order.
-    std::size_t q = 0;
-    const std::size_t nq = body_scratch_.size();
+    // "for sphere i of a, for partner b, for sphere j of b" is already (i, j) order. Pieces of
+    // body_piece bodies on up to threads_ threads, joined in piece order (the same list for any
+    // thread count).
+    const std::size_t pieces = (nb + body_piece - 1) / body_piece;
+    if (piece_pairs_.size() < pieces) piece_pairs_.resize(pieces);
+    const auto first_pair_of = [&](std::size_t a) {
+      return static_cast<std::size_t>(
+          std::lower_bound(body_scratch_.begin(), body_scratch_.end(), a,
+                           [](const BodyPair& u, std::size_t v) { return u.i < v; }) -
+          body_scratch_.begin());
+    };
+    parallel::for_each_index(parallel::team_for(threads_, pieces, 1), pieces, 1, [&](std::size_t pc, int) {
+    std::vector<SpherePair>& out = piece_pairs_[pc];
+    out.clear();
+    std::size_t q = first_pair_of(pc * body_piece);
+    const std::size_t nq = first_pair_of(std::min<std::size_t>(nb, (pc + 1) * body_piece));
     while (q < nq) {
       const std::uint32_t a = body_scratch_[q].i;
       std::size_t q1 = q;
@@ -205,12 +226,17 @@ class LinkedCells {
             const double dx = s.x[j] - xi, dy = s.y[j] - yi, dz = s.z[j] - zi;
             const double reach = ri + s.radius[j];
             if (dx * dx + dy * dy + dz * dz < reach * reach)
-              pairs_.push_back(i < j ? SpherePair{i, j} : SpherePair{j, i});
+              out.push_back(i < j ? SpherePair{i, j} : SpherePair{j, i});
           }
         }
       }
       q = q1;
     }
+    });
+    std::size_t total = 0;
+    for (std::size_t pc = 0; pc < pieces; ++pc) total += piece_pairs_[pc].size();
+    pairs_.reserve(total);
+    for (std::size_t pc = 0; pc < pieces; ++pc) pairs_.insert(pairs_.end(), piece_pairs_[pc].begin(), piece_pairs_[pc].end());
     if (!monotone)
       std::sort(pairs_.begin(), pairs_.end(),
                 [](const SpherePair& u, const SpherePair& v) { return u.i != v.i ? u.i < v.i : u.j < v.j; });
@@ -222,8 +248,11 @@ class LinkedCells {
   VerletAnchor anchor_, body_anchor_;
   std::vector<SpherePair> pairs_;
   std::vector<BodyPair> body_pairs_;
+  int threads_ = 1;
+  static constexpr std::size_t body_piece = 1024;  ///< bodies per piece of the threaded expansion
   // through_bodies scratch
   std::vector<BodyPair> body_scratch_;
+  std::vector<std::vector<SpherePair>> piece_pairs_;  ///< [piece] its sphere pairs, before the join
   AlignedVector<std::uint32_t> first_, fill_, members_;
   AlignedVector<double> cx_, cy_, cz_, cr_;
 };
