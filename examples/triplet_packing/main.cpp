@@ -856,8 +856,8 @@ int run_all(Options o) {
   const int total = o.threads ? *o.threads : grains::parallel::default_threads();
   const int threads = std::max(1, std::min(R, total));  // realizations side by side
   // By default a scene below 1e4 triplets runs each realization on one thread: on the 2-core
-  // development machine a 3000-triplet step is too short to gain from a second thread (measured:
-  // 0.9x; 1.7-1.9x at 3e4 triplets; docs/performance.md). --threads T asks for T regardless.
+  // development machine a second thread gains 1.0x to 1.6x at 3000 triplets (the falling cloud
+  // not at all) against 1.8x at 3e4 (docs/performance.md). --threads T asks for T regardless.
   const std::size_t triplets = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
   const int per_simulation = !o.threads && triplets < 10000 ? 1 : std::max(1, total / threads);
   if (per_simulation > 1 && !grains::parallel::available) {
