@@ -16,10 +16,11 @@
 // velocity uses the world angular velocities owx, owy, owz. The contact pass runs in blocks of
 // SIMD lanes (contact/contact_block.hpp; docs/design.md, "The contact pass"). It allocates nothing,
 // calls nothing virtually and looks nothing up by hash; history sits beside the pair list.
-// Threads (set_threads, OMP_NUM_THREADS): every pass over many bodies or contacts runs on all
-// threads, and the trajectory is the same to the bit for any thread count: each contact writes its
-// own outputs, each body sums its own contacts in list order, and sums across pieces of work are
-// formed in piece order (docs/design.md, "Threads"). Bodies are stored along a space-filling curve,
+// Threads (set_threads, OMP_NUM_THREADS): a step runs on one team of threads, each on its own
+// share of the bodies in every pass (owner computes, shares of measured equal work), and the
+// trajectory is the same to the bit for any thread count: each contact writes its own outputs,
+// each body sums its own contacts in list order, and sums across pieces of work are formed in
+// piece order (docs/design.md, "Threads"). Bodies are stored along a space-filling curve,
 // sorted at initialize(); the API always uses add_particle() indices ("Body order").
 // Time-step safety: initialize() refuses a step any policy does not tolerate (UnsafeTimeStep names
 // the term, its value and a safe step); during the run every new contact's impact speed is
@@ -1379,9 +1380,6 @@ class Simulation {
                          std::to_string(step_count_ + 1) + " but was gone when looked for");
   }
 
-  void update_world_omega() {
-    for_shares([&](std::size_t b, std::size_t e, int) { update_world_omega(b, e); });
-  }
   void update_world_omega(std::size_t first, std::size_t last) {
     BodyArrays& B = bodies_;
     const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();

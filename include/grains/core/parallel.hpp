@@ -6,7 +6,9 @@
 // whatever is summed across pieces is summed afterwards in piece order by one thread. So a
 // trajectory is the same to the bit on 1, 2 or 64 threads; no atomics, no reductions whose order
 // depends on scheduling. Without OpenMP (a compiler or build without -fopenmp) every pass runs
-// serially through the same code, with the same results.
+// serially through the same code, with the same results. A Simulation step runs all its passes
+// in one Team (one parallel region, barriers between passes, serial parts on one thread); the
+// loops below serve passes outside a step (set-up, rebuilds).
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
@@ -216,23 +218,6 @@ void for_ranges(int threads, std::size_t n, std::size_t align, std::size_t min_p
   (void)align;
   (void)min_per_thread;
   if (n > 0) f(std::size_t{0}, n, 0);
-}
-
-/// Owner computes: pieces of work that belong to elements (contact blocks to the bodies of their
-/// first contact, chunks of a pair list to the body of their first pair), run by the thread whose
-/// share() of the n elements holds them, so that a thread mostly reads what it wrote in the
-/// per-element passes before (a line another core wrote costs several times a local one).
-/// `first_piece(b)` is the first piece that belongs to an element >= b: monotone, 0 at b = 0, the
-/// number of pieces at b = n. Calls f(first, last, thread) for each thread's pieces on a team of
-/// `threads` (each with at least `min_per_thread` elements). The pieces themselves never depend on
-/// the thread count, only which thread runs them.
-template <class FirstPiece, class F>
-void for_owned_pieces(int threads, std::size_t n, std::size_t align, std::size_t min_per_thread,
-                      FirstPiece&& first_piece, F&& f) {
-  for_ranges(threads, n, align, min_per_thread, [&](std::size_t b, std::size_t e, int thread) {
-    const std::size_t p0 = first_piece(b), p1 = first_piece(e);
-    if (p0 < p1) f(p0, p1, thread);
-  });
 }
 
 }  // namespace grains::parallel
