@@ -345,8 +345,8 @@ class Simulation {
   static constexpr bool has_boundary = detail::count_v<detail::is_boundary, Policies...> == 1;
   static constexpr std::size_t field_count = detail::count_v<detail::is_field, Policies...>;
 
-  // Owner computes (docs/design.md, "Threads"): every pass splits the bodies into the same
-  // shares, one per thread (parallel::share), and the pieces of work that belong to bodies (contact
+  // Owner computes (docs/design.md, "Threads"): a step runs on one team, each thread on its own
+  // share of the bodies (plan_shares), and the pieces of work that belong to bodies (contact
   // blocks, chunks of the pair lists, rotation slices) run on the thread that owns their first
   // body, so that a thread mostly reads what it wrote itself: a cache line another core wrote
   // costs several times a local one (docs/performance.md). A team starts only with at least
@@ -459,8 +459,8 @@ class Simulation {
   void set_threads(int threads) { threads_ = parallel::resolve_threads(threads, "grains::Simulation::set_threads"); }
   /// The thread count in use.
   int threads() const noexcept { return threads_; }
-  /// The least bodies per thread for a pass to start a team (default 512: starting one costs a few
-  /// microseconds, about the cost of a kick of 3000 bodies); fewer bodies run on fewer threads.
+  /// The least bodies per thread for a step to start a team (default 512: starting one and its
+  /// barriers cost about 15 µs a step on the development machine); fewer bodies run on fewer threads.
   /// Changes speed only, never a result. Tests set it low to run small scenes on every thread.
   void set_min_bodies_per_thread(std::size_t bodies) {
     if (bodies == 0)
@@ -1029,6 +1029,7 @@ class Simulation {
   /// scene for a scheme that does not take slices (then [first, last) is every body).
   void turn(bool pre, std::size_t first, std::size_t last) {
     const std::size_t size = rotation_slice_size();
+    if (size == 0) return;  // no bodies
     for (std::size_t k = first / size; k * size < last; ++k) {
       if (pre) {
         rotation().pre_force(rotation_batch(k * size, size), dt_);
