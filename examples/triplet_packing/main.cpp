@@ -600,6 +600,11 @@ Sim build_scene(const Options& o, int k) {
 fs::path realization_dir(const Options& o, int k) {
   return o.realizations > 1 ? o.out / ("realization_" + std::to_string(k)) : o.out;
 }
+/// Realization k's checkpoint.
+fs::path checkpoint_path(const Options& o, int k) { return realization_dir(o, k) / "checkpoint.grains"; }
+/// With --resume: whether realization k has a checkpoint to continue from (a run killed before
+/// its first checkpoint has none and starts again from its first step).
+bool resumes_from_checkpoint(const Options& o, int k) { return o.resume && fs::exists(checkpoint_path(o, k)); }
 
 /// Runs realization k on `sim` (its built scene, initialised here unless already; with --resume
 /// an empty scene that loads the checkpoint in the run's folder).
@@ -609,7 +614,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   const fs::path dir = realization_dir(o, k);
   fs::create_directories(dir);
   const auto box = container(o);
-  const fs::path checkpoint_file = dir / "checkpoint.grains";
+  const fs::path checkpoint_file = checkpoint_path(o, k);
   const std::vector<std::string> series_columns{"elastic", "long_range", "long_range_jumps",
                                                 "energy_total", "contacts", "wall_contacts"};
   LoopState L;
@@ -621,8 +626,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     for (std::size_t j = 0; j < L.snapshot_times.size(); ++j) e.emplace_back(L.snapshot_times[j], snapshot_name(j));
     return e;
   };
-  // Resumed from its checkpoint; a run killed before its first checkpoint starts again.
-  const bool resuming = o.resume && fs::exists(checkpoint_file);
+  const bool resuming = resumes_from_checkpoint(o, k);
   if (resuming) {
     sim.load_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
     if (sim.time_step() != dt)
@@ -940,9 +944,8 @@ int run_all(Options o) {
   auto worker = [&] {
     for (int k = next++; k < R && !interrupted; k = next++) {
       try {
-        // With --resume an empty scene loads the checkpoint; without one yet (killed before it)
-        // the run starts again from its first step.
-        const bool has_checkpoint = o.resume && fs::exists(realization_dir(o, k) / "checkpoint.grains");
+        // With --resume an empty scene loads the checkpoint (run_realization).
+        const bool has_checkpoint = resumes_from_checkpoint(o, k);
         Sim scene = has_checkpoint ? make_simulation<Sim>(o) : k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
         if (has_checkpoint) scene.set_threads(o.threads_per_simulation);
         finals[k] = run_realization<Sim>(o, k, dt, progress, std::move(scene));

@@ -172,6 +172,43 @@ void group_by(std::size_t entries, std::size_t owners, Owner owner, std::vector<
   for (std::size_t k = 0; k < entries; ++k) index[fill[owner(k)]++] = static_cast<std::uint32_t>(k);
 }
 
+/// Entries [p0, p1) of a list through a branch-free touch test: `touches(p)` now; act[p] set to it;
+/// every entry written to list (and its old act to was), kept only if it touches, so the touching
+/// ones end up listed in order. Returns how many touch. For the sphere pairs and the wall
+/// candidates alike.
+template <class Touches>
+[[gnu::always_inline]] inline std::uint32_t touch_piece(std::size_t p0, std::size_t p1, Touches&& touches,
+                                                       std::uint8_t* __restrict act, std::uint32_t* __restrict list,
+                                                       std::uint8_t* __restrict was) {
+  std::uint32_t count = 0;
+  for (std::size_t p = p0; p < p1; ++p) {
+    const bool t = touches(p);
+    list[count] = static_cast<std::uint32_t>(p);
+    was[count] = act[p];
+    act[p] = t;
+    count += t;
+  }
+  return count;
+}
+/// A piece's `count` touching entries (list, was) moved to touch and prev from k on, and each
+/// entry's place noted in slot_of.
+inline void place_touching(const std::uint32_t* __restrict list, const std::uint8_t* __restrict was, std::uint32_t k,
+                           std::uint32_t count, std::uint32_t* __restrict touch, std::uint8_t* __restrict prev,
+                           std::uint32_t* __restrict slot_of) {
+  for (std::uint32_t m = 0; m < count; ++m) {
+    touch[k + m] = list[m];
+    prev[k + m] = was[m];
+    slot_of[list[m]] = k + m;
+  }
+}
+/// Counts of pieces at [q + 1] turned into offsets (first[0] = 0); returns the total.
+inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
+  if (first.empty()) return 0;
+  first[0] = 0;
+  for (std::size_t q = 1; q < first.size(); ++q) first[q] += first[q - 1];
+  return first.back();
+}
+
 /// What a scene with a contact law stores: the law's prepared kernel, the history beside the pair
 /// list, the merge buffers (capacity kept, so steady-state rebuilds allocate nothing), wall state.
 template <class Law, bool Walls>
@@ -563,19 +600,17 @@ class Simulation {
     if (!initialized_) initialize();
     const int team = step_team();
     if (team > 1) plan_shares(team);
-    bad_.assign(3 * static_cast<std::size_t>(team), 0);
+    bad_.assign(flag_kinds * static_cast<std::size_t>(team), 0);
     if constexpr (has_rotation_integrator) rotation_reports_.resize(rotation_slices());
     team_.run(team, [&] { step_on_share(); });
     if (rebuild_pending_) {
       // The moves found the neighbour list stale: rebuilt between two teams, so that the rebuild
       // can run on threads of its own; then the rest of the step.
       rebuild_pending_ = false;
-      for (std::size_t k = 2 * bad_.size() / 3; k < bad_.size(); ++k) bad_[k] = 0;
       if constexpr (has_contact_law && has_neighbor_search) rebuild_neighbors();
       team_.run(team, [&] { forces_and_kick_on_share(); });
     }
-    for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t)
-      if (bad_[t]) stop_non_finite();  // the second half kick's check
+    if (any_flag(kicked_flag)) stop_non_finite();  // the second half kick's check
     if constexpr (has_rotation_integrator) last_rotation_report_ = rotation_report();
     time_ += dt_;
     ++step_count_;
@@ -1074,19 +1109,19 @@ class Simulation {
   void plan_shares(int team) {
     const std::size_t nb = bodies_.size();
     bool replan = plans_[0].bounds().size() != static_cast<std::size_t>(team) + 1;
-    const auto touching = [&](std::size_t b) {
-      std::uint64_t n = 0;
+    if (shares_stale_ || plans_[0].bodies() != nb) {
+      // Touching contacts each body owns as sphere i, counted once for both plans.
+      auto& touching = share_touching_;
+      touching.assign(nb, 0);
       if constexpr (has_contact_law) {
         const auto& c = contact_;
         if (c.i_first.size() == nb + 1 && c.active.size() >= c.i_first[nb])
-          for (std::uint32_t p = c.i_first[b]; p < c.i_first[b + 1]; ++p) n += c.active[p];
+          for (std::size_t b = 0; b < nb; ++b)
+            for (std::uint32_t p = c.i_first[b]; p < c.i_first[b + 1]; ++p) touching[b] += c.active[p];
       }
-      return n;
-    };
-    if (shares_stale_ || plans_[0].bodies() != nb) {
-      plans_[body_work].weigh(nb, [&](std::size_t b) { return 46 + 5 * touching(b); });
+      plans_[body_work].weigh(nb, [&](std::size_t b) { return 46 + 5 * std::uint64_t{touching[b]}; });
       plans_[contact_work].weigh(nb, [&](std::size_t b) {
-        std::uint64_t w = 28 * touching(b);
+        std::uint64_t w = 28 * std::uint64_t{touching[b]};
         if constexpr (has_contact_law) {
           if (contact_.i_first.size() == nb + 1) w += contact_.i_first[b + 1] - contact_.i_first[b];
         }
@@ -1192,12 +1227,11 @@ class Simulation {
   /// share at once and the step at the next wait, before any other thread reads it.
   void step_on_share() {
     const double h = 0.5 * dt_;
-    const std::size_t T = static_cast<std::size_t>(parallel::seat.team);
     // With contacts, a body may move at most tunnelling_fraction x the smallest radius per step.
     const double reach = has_contact_law ? tunnelling_fraction * min_radius_ : std::numeric_limits<double>::infinity();
     const double fast2 = reach * reach / (dt_ * dt_);
     const auto move = [&](std::size_t b, std::size_t e, int t) {
-      unsigned char& moved = bad_[T + static_cast<std::size_t>(t)];
+      unsigned char& moved = flag(moved_flag, t);
       drift_range(b, e, dt_, fast2, moved);
       if (moved) return;
       place_spheres(b, e);
@@ -1205,13 +1239,12 @@ class Simulation {
       bodies_.clear_forces(b, e);
       add_fields(true, b, e);
       if constexpr (has_contact_law && has_neighbor_search) {
-        if constexpr (requires { neighbors().needs_rebuild(spheres_, b, e); })
-          bad_[2 * T + static_cast<std::size_t>(t)] =
-              neighbors().needs_rebuild(spheres_, b * spheres_per_body, e * spheres_per_body);
+        if constexpr (shares_test_skin)
+          flag(stale_flag, t) = neighbors().needs_rebuild(spheres_, b * spheres_per_body, e * spheres_per_body);
       }
     };
     for_shares([&](std::size_t b, std::size_t e, int t) {
-      unsigned char& kicked = bad_[static_cast<std::size_t>(t)];
+      unsigned char& kicked = flag(kicked_flag, t);
       kick_range(b, e, h, kicked);  // with the check of every step (it reads the forces anyway)
       if (kicked) return;
       if constexpr (!has_rotation_integrator) {
@@ -1231,16 +1264,10 @@ class Simulation {
     }
     team_.sync();
     if (stop_on_flags()) return;
-    if constexpr (has_contact_law && has_neighbor_search) {
-      if constexpr (requires { neighbors().needs_rebuild(spheres_, 0, 0); }) {
-        if (parallel::seat.team > 1) {
-          bool moved = false;
-          for (std::size_t k = 2 * bad_.size() / 3; k < bad_.size(); ++k) moved = moved || bad_[k];
-          if (moved) {
-            if (parallel::seat.thread == 0) rebuild_pending_ = true;
-            return;  // every thread alike; step() rebuilds and goes on
-          }
-        }
+    if constexpr (shares_test_skin) {
+      if (any_flag(stale_flag)) {
+        if (parallel::seat.thread == 0) rebuild_pending_ = true;
+        return;  // every thread alike; step() rebuilds (on threads of its own) and goes on
       }
     }
     forces_and_kick_on_share();
@@ -1251,7 +1278,7 @@ class Simulation {
     forces_on_share(true);
     if (team_.failed()) return;
     for_shares([&](std::size_t b, std::size_t e, int t) {
-      unsigned char& kicked = bad_[static_cast<std::size_t>(t)];
+      unsigned char& kicked = flag(kicked_flag, t);
       kick_range(b, e, h, kicked);
       if (kicked) return;
       if constexpr (!has_rotation_integrator) {
@@ -1285,15 +1312,30 @@ class Simulation {
       }(p), ...);
     }, policies_);
   }
+  /// What the passes of a step flag, per thread (bad_): a kick's non-finite body; a drift's
+  /// non-finite (1) or too fast (2) body; a share's spheres past half the Verlet skin.
+  enum Flag : std::size_t { kicked_flag = 0, moved_flag = 1, stale_flag = 2, flag_kinds = 3 };
+  unsigned char& flag(Flag f, int thread) {
+    return bad_[f * (bad_.size() / flag_kinds) + static_cast<std::size_t>(thread)];
+  }
+  /// The flags of one kind OR-ed over the threads (read after a wait).
+  unsigned any_flag(Flag f) const {
+    const std::size_t T = bad_.size() / flag_kinds;
+    unsigned any = 0;
+    for (std::size_t t = 0; t < T; ++t) any |= bad_[f * T + t];
+    return any;
+  }
+  /// True when each share tests its own spheres against the Verlet skin (a neighbour search with a
+  /// ranged needs_rebuild); else the whole list is tested in the serial part.
+  static constexpr bool shares_test_skin = [] {
+    if constexpr (has_contact_law && has_neighbor_search)
+      return requires(const neighbor_type& nl, const SphereArrays& sa) { nl.needs_rebuild(sa, 0, 0); };
+    else return false;
+  }();
   /// After a wait, on every thread alike: whether a kick or drift so far flagged a body; if so the
   /// step stops (the error named on one thread, rethrown after the team).
   bool stop_on_flags() {
-    const std::size_t T = bad_.size() / 3;
-    unsigned kicked = 0, moved = 0;
-    for (std::size_t t = 0; t < T; ++t) {
-      kicked |= bad_[t];
-      moved |= bad_[T + t];
-    }
+    const unsigned kicked = any_flag(kicked_flag), moved = any_flag(moved_flag);
     if (!kicked && !moved) return false;
     team_.once([&] {
       if (kicked || (moved & 1)) stop_non_finite();
@@ -1443,18 +1485,8 @@ class Simulation {
       add_fields(false, 0, bodies_.size());
       if constexpr (has_contact_law) {
         if constexpr (has_neighbor_search) {
-          // The moves tested each share (a policy with a ranged test), or the whole list here.
-          bool moved = false;
-          if constexpr (requires { neighbors().needs_rebuild(spheres_, 0, 0); }) {
-            if (in_step) {
-              for (std::size_t k = 2 * bad_.size() / 3; k < bad_.size(); ++k) moved = moved || bad_[k];
-            } else {
-              moved = neighbors().needs_rebuild(spheres_);
-            }
-          } else {
-            moved = neighbors().needs_rebuild(spheres_);
-          }
-          if (moved) rebuild_neighbors();
+          // In a step the shares tested their spheres already (shares_test_skin; step() rebuilt).
+          if (!(in_step && shares_test_skin) && neighbors().needs_rebuild(spheres_)) rebuild_neighbors();
         }
         contact_.chunk_touching.resize(touch_chunks() + 1);
       }
@@ -1621,6 +1653,25 @@ class Simulation {
     out.tjz[slot] = blk.rjz[k];
   }
 
+  /// Every lane of a block kept (keep_contact; contact k is entry touch[k] of the history and
+  /// force arrays and output slot k0 + k), and the block's energies summed in lane order.
+  template <class Block>
+  [[gnu::always_inline]] inline detail::BlockSums keep_block(const Block& blk, std::size_t size,
+                                                            const std::uint32_t* __restrict touch,
+                                                            const std::uint8_t* __restrict was, History* __restrict hist,
+                                                            Eigen::Vector3d* __restrict forces,
+                                                            detail::ContactOutputs& out, std::size_t k0) {
+    detail::BlockSums sums;
+    for (std::size_t k = 0; k < size; ++k) {
+      const std::uint32_t p = touch[k];
+      keep_contact(blk, k, was[k], hist[p], forces[p], out, k0 + k, sums.fastest_new);
+      sums.elastic += blk.elastic[k];
+      sums.damping += blk.damping[k];
+      sums.friction += blk.friction[k];
+    }
+    return sums;
+  }
+
   /// The energies of the blocks summed in block order, and the fastest first impact checked.
   void finish_blocks(const std::vector<detail::BlockSums>& sums, std::size_t blocks, double& elastic, double& damping,
                      double& friction) {
@@ -1635,12 +1686,18 @@ class Simulation {
     if (fastest > speed_tolerance * c.checked_speed) recheck_speed(fastest);
   }
 
-  /// Scratch for `blocks` blocks of contacts on threads_ threads, outputs `out` for `contacts`.
-  void reserve_blocks(std::size_t blocks, std::size_t contacts, detail::ContactOutputs& out) {
+  /// Scratch for the blocks of n sphere contacts and nw wall contacts on threads_ threads, and
+  /// their outputs.
+  void reserve_blocks(std::size_t n, std::size_t nw) {
     auto& c = contact_;
     if (c.block.size() < static_cast<std::size_t>(threads_)) c.block.resize(threads_);
-    if (c.block_sums.size() < blocks) c.block_sums.resize(blocks);
-    out.reserve(contacts);
+    if (c.block_sums.size() < (n + block_size - 1) / block_size) c.block_sums.resize((n + block_size - 1) / block_size);
+    c.out.reserve(n);
+    if constexpr (has_boundary) {
+      if (c.wall_block_sums.size() < (nw + block_size - 1) / block_size)
+        c.wall_block_sums.resize((nw + block_size - 1) / block_size);
+      c.wall_out.reserve(nw);
+    }
   }
 
   /// Block bi of the touching pairs (of n) through the law on scratch blk: gathers, law, torques,
@@ -1722,16 +1779,8 @@ class Simulation {
     blk.sphere_geometry(m);
     blk.evaluate(c.kernel, m, dt_);
     blk.torques(m);
-    detail::BlockSums sums;
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::uint32_t p = tk[k];
-      keep_contact(blk, k, was[k], hist[p], forces[p], c.out, k0 + k, sums.fastest_new);
-      sums.elastic += blk.elastic[k];
-      sums.damping += blk.damping[k];
-      sums.friction += blk.friction[k];
-    }
-    c.block_sums[bi] = sums;
-    }
+    c.block_sums[bi] = keep_block(blk, m, tk, was, hist, forces, c.out, k0);
+  }
 
   /// Bodies [b0, b1) sum the outputs of their sphere contacts (sphere_contacts, pass 3): as the
   /// owner of sphere i, the run of the touching list its pairs make; as the owner of sphere j,
@@ -1822,35 +1871,21 @@ class Simulation {
     const double* __restrict sy = spheres_.y.data();
     const double* __restrict sz = spheres_.z.data();
     const double* __restrict reach = c.reach.data();
-    std::uint8_t* __restrict act = c.active.data();
-    std::uint32_t* __restrict list = c.piece_touching.data() + q * chunk;
-    std::uint8_t* __restrict was = c.piece_was.data() + q * chunk;
-    const std::size_t p0 = q * chunk, p1 = std::min(np, p0 + chunk);
-    std::uint32_t count = 0;
-    for (std::size_t p = p0; p < p1; ++p) {
-      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
-      const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
-      const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
-      list[count] = static_cast<std::uint32_t>(p);
-      was[count] = act[p];
-      act[p] = t;
-      count += t;
-    }
-    return count;
+    const std::size_t p0 = q * chunk;
+    return detail::touch_piece(
+        p0, std::min(np, p0 + chunk),
+        [&](std::size_t p) {
+          const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+          const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
+          return dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
+        },
+        c.active.data(), c.piece_touching.data() + p0, c.piece_was.data() + p0);
   }
   /// Piece q's touching pairs moved to their places from k on, and each one's place noted.
   void list_touching(std::size_t q, std::size_t chunk, std::uint32_t k, std::uint32_t count) {
     auto& c = contact_;
-    const std::uint32_t* __restrict list = c.piece_touching.data() + q * chunk;
-    const std::uint8_t* __restrict was = c.piece_was.data() + q * chunk;
-    std::uint32_t* __restrict touch = c.touching.data() + k;
-    std::uint8_t* __restrict prev = c.was_active.data() + k;
-    std::uint32_t* __restrict slot_of = c.slot_of.data();
-    for (std::uint32_t m = 0; m < count; ++m) {
-      touch[m] = list[m];
-      prev[m] = was[m];
-      slot_of[list[m]] = k + m;
-    }
+    detail::place_touching(c.piece_touching.data() + q * chunk, c.piece_was.data() + q * chunk, k, count,
+                           c.touching.data(), c.was_active.data(), c.slot_of.data());
   }
 
   static constexpr std::size_t touch_chunk = detail::ContactState<contact_law_type, has_boundary>::touch_chunk;
@@ -1876,20 +1911,9 @@ class Simulation {
     if constexpr (has_boundary) for_wall_pieces(wall_chunks(), [&](std::size_t q) { wall_touch_test(q); });
     team_.sync();
     team_.once([&] {
-      c.chunk_touching[0] = 0;
-      for (std::size_t q = 0; q < chunks; ++q) c.chunk_touching[q + 1] += c.chunk_touching[q];
-      const std::size_t n = c.chunk_touching[chunks];
-      reserve_blocks((n + block_size - 1) / block_size, n, c.out);
-      if constexpr (has_boundary) {
-        const std::size_t wc = wall_chunks();
-        c.wall_chunk_touching[0] = 0;
-        for (std::size_t q = 0; q < wc; ++q) c.wall_chunk_touching[q + 1] += c.wall_chunk_touching[q];
-        const std::size_t nw = c.wall_chunk_touching[wc];
-        c.wall_contacts = nw;
-        c.wall_out.reserve(nw);
-        if (c.wall_block_sums.size() < (nw + block_size - 1) / block_size)
-          c.wall_block_sums.resize((nw + block_size - 1) / block_size);
-      }
+      std::size_t nw = 0;
+      if constexpr (has_boundary) nw = c.wall_contacts = detail::offsets_from_counts(c.wall_chunk_touching);
+      reserve_blocks(detail::offsets_from_counts(c.chunk_touching), nw);
     });
     const std::size_t n = c.chunk_touching[chunks];
     for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
@@ -2017,39 +2041,24 @@ class Simulation {
   /// Piece q of the wall touch test: which candidates touch their plane now.
   void wall_touch_test(std::size_t q) {
     auto& c = contact_;
-    const std::size_t m0 = q * c.wall_chunk, m1 = std::min(c.wall_candidates.size(), m0 + c.wall_chunk);
-    const double* __restrict sx = spheres_.x.data();
-    const double* __restrict sy = spheres_.y.data();
-    const double* __restrict sz = spheres_.z.data();
-    const double* __restrict rad = spheres_.radius.data();
-    const std::uint32_t* __restrict cand = c.wall_candidates.data();
-    const std::uint32_t* __restrict plane = c.wall_plane.data();
-    std::uint8_t* __restrict act = c.wall_active.data();
-    std::uint32_t* __restrict list = c.wall_piece_touching.data() + m0;
-    std::uint8_t* __restrict was = c.wall_piece_was.data() + m0;
-    std::uint32_t count = 0;
-    for (std::size_t m = m0; m < m1; ++m) {
-      const std::uint32_t s = cand[m];
-      const Plane& pl = c.planes[plane[m]];
-      const bool t = pl.normal.x() * sx[s] + pl.normal.y() * sy[s] + pl.normal.z() * sz[s] - pl.offset < rad[s];
-      list[count] = static_cast<std::uint32_t>(m);
-      was[count] = act[m];
-      act[m] = t;
-      count += t;
-    }
-    c.wall_chunk_touching[q + 1] = count;
+    const std::size_t m0 = q * c.wall_chunk;
+    const SphereArrays& S = spheres_;
+    c.wall_chunk_touching[q + 1] = detail::touch_piece(
+        m0, std::min(c.wall_candidates.size(), m0 + c.wall_chunk),
+        [&](std::size_t m) {
+          const std::uint32_t s = c.wall_candidates[m];
+          const Plane& pl = c.planes[c.wall_plane[m]];
+          return pl.normal.x() * S.x[s] + pl.normal.y() * S.y[s] + pl.normal.z() * S.z[s] - pl.offset < S.radius[s];
+        },
+        c.wall_active.data(), c.wall_piece_touching.data() + m0, c.wall_piece_was.data() + m0);
   }
   /// Piece q's touching candidates moved to their places, and each one's place noted.
   void list_wall_touching(std::size_t q) {
     auto& c = contact_;
-    const std::size_t m0 = q * c.wall_chunk;
-    const std::uint32_t k = c.wall_chunk_touching[q], count = c.wall_chunk_touching[q + 1] - k;
-    for (std::uint32_t i = 0; i < count; ++i) {
-      const std::uint32_t m = c.wall_piece_touching[m0 + i];
-      c.wall_touching[k + i] = m;
-      c.wall_was[k + i] = c.wall_piece_was[m0 + i];
-      c.wall_slot_of[m] = k + i;
-    }
+    const std::uint32_t k = c.wall_chunk_touching[q];
+    detail::place_touching(c.wall_piece_touching.data() + q * c.wall_chunk, c.wall_piece_was.data() + q * c.wall_chunk,
+                           k, c.wall_chunk_touching[q + 1] - k, c.wall_touching.data(), c.wall_was.data(),
+                           c.wall_slot_of.data());
   }
   /// Block bi of the nw touching wall contacts through the law on scratch blk.
   template <class Block>
@@ -2095,15 +2104,7 @@ class Simulation {
     }
     blk.evaluate(c.kernel, size, dt_);
     blk.torques(size);
-    detail::BlockSums sums;
-    for (std::size_t q = 0; q < size; ++q) {
-      const std::uint32_t m = touch[k0 + q];
-      keep_contact(blk, q, was[k0 + q], hist[m], forces[m], c.wall_out, k0 + q, sums.fastest_new);
-      sums.elastic += blk.elastic[q];
-      sums.damping += blk.damping[q];
-      sums.friction += blk.friction[q];
-    }
-    c.wall_block_sums[bi] = sums;
+    c.wall_block_sums[bi] = keep_block(blk, size, touch + k0, was + k0, hist, forces, c.wall_out, k0);
   }
 
   // ---- long range -----------------------------------------------------------------------------
@@ -2257,6 +2258,7 @@ class Simulation {
   bool rebuild_pending_ = false;  ///< the moves of this step found the neighbour list stale
   std::array<parallel::SharePlan, 2> plans_;  ///< [Work] the shares of the bodies (plan_shares)
   bool shares_stale_ = true;  ///< a list changed since the shares were weighed
+  std::vector<std::uint32_t> share_touching_;  ///< scratch of plan_shares
   std::size_t steps_since_balance_ = 0;
   std::size_t share_bodies_ = 512;  ///< set_min_bodies_per_thread
   std::vector<std::uint32_t> order_;  ///< add_particle() index of stored body k; empty: the same

@@ -120,7 +120,6 @@ std::string show(const T& v) {
 /// Appends records to a buffer (Archive for checkpoint(a) when saving).
 class Saver {
  public:
-
   template <class T>
   void param(std::string_view name, const T& v, const char* = nullptr) { put(name, v); }
   template <class T>
@@ -168,7 +167,6 @@ class Saver {
 /// Reads records back in the order they were saved (Archive for checkpoint(a) when loading).
 class Loader {
  public:
-
   Loader(std::span<const char> payload, std::string source) : p_(payload), source_(std::move(source)) {}
 
   /// Reads a value the scene was built with and refuses the file if it differs (`advice`: what
