@@ -814,6 +814,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   {
     grains::io::CsvWriter w(dir / "final.csv", Final::names);
     w.row(f.values);
+    w.close();
   }
   {
     std::ostringstream info;
@@ -822,8 +823,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
          << box.hi.x() << " x " << box.hi.y() << " x " << box.hi.z() << " m\n"
          << "epsilon " << o.epsilon << " zJ = " << o.epsilon * epsilon_unit << " J"
          << (Sim::has_long_range ? "" : " (long-range policy not in the simulation)") << "\n"
-         << "damping " << (o.gamma_n ? "gamma_n = " + std::to_string(*o.gamma_n) + " s"
-                                     : "restitution e = " + std::to_string(*o.restitution))
+         << "damping " << (o.gamma_n ? "gamma_n = " + grains::message_number(*o.gamma_n, 6) + " s"
+                                     : "restitution e = " + grains::message_number(*o.restitution, 6))
          << ", friction " << o.friction << "\n"
          << "dt " << dt << " s, steps " << sim.step_count() << ", end time " << sim.time() << " s\n"
          << "wall time " << wall << " s, " << f.values.back() << " ns per triplet-step\n"
@@ -832,7 +833,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
          << (iterations_samples ? iterations_sum / double(iterations_samples) : 0.0)
          << " iterations per body, max " << iterations_max << ", bodies not converged " << not_converged << "\n"
          << "relaxed (K/U < " << o.relax_threshold << " for " << o.relax_hold << " s) "
-         << (std::isnan(relaxed_at) ? std::string("never") : "from t = " + std::to_string(relaxed_at) + " s") << "\n"
+         << (std::isnan(relaxed_at) ? std::string("never") : "from t = " + grains::message_number(relaxed_at, 6) + " s") << "\n"
          << bulk_note << "\n"
          << "G6 points: triplet centres of mass, bonds to centres closer than 2 R_eff = "
          << 2.0 * effective_radius << " m (g6.csv); primary-sphere centres, bonds shorter than "
@@ -918,8 +919,8 @@ int run_all(Options o) {
                "dt = %.3g s, end time %.3g s%s, %d realization(s), %d at a time on %d thread(s) each -> %s\n",
                program, nb, o.cells[0], o.cells[1], o.cells[2], o.epsilon, o.epsilon * epsilon_unit,
                Sim::has_long_range ? "" : " (no long-range policy)",
-               o.gamma_n ? ("gamma_n = " + std::to_string(*o.gamma_n) + " s").c_str()
-                         : ("restitution " + std::to_string(*o.restitution)).c_str(),
+               o.gamma_n ? ("gamma_n = " + grains::message_number(*o.gamma_n, 6) + " s").c_str()
+                         : ("restitution " + grains::message_number(*o.restitution, 6)).c_str(),
                o.friction, dt, *o.end_time, o.until_relaxed ? " (or until relaxed)" : "", R, threads,
                per_simulation, o.out.string().c_str());
   std::fprintf(stderr, "%s: largest accepted step %.3g s, set by the %s (%s); %.3g steps to the end time\n",
@@ -1004,6 +1005,7 @@ int run_all(Options o) {
     values.push_back(double(R));
     grains::io::CsvWriter w(o.out / "final_summary.csv", header);
     w.row(values);
+    w.close();
   }
   const auto idx = [&](const std::string& name) {
     return std::size_t(std::find(Final::names.begin(), Final::names.end(), name) - Final::names.begin());

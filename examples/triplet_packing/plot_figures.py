@@ -45,11 +45,27 @@ def label_of(d):
     return os.path.basename(os.path.normpath(d)) or d
 
 
+class WriteFailed(Exception):
+    pass
+
+
 def save(fig, out, name, written):
+    """Writes the figure to a temporary file and renames it into place: a full disk or a kill
+    leaves the old PNG or the new one, never a cut-off file, and a failed write is an error."""
     path = os.path.join(out, name)
+    tmp = path + ".tmp"
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    try:
+        fig.savefig(tmp, dpi=120, format="png")
+        os.replace(tmp, path)
+    except OSError as e:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        raise WriteFailed(f"writing {path} failed ({e.strerror or e})") from e
+    finally:
+        plt.close(fig)
     written.append(path)
 
 
@@ -167,7 +183,11 @@ def main(argv=None):
     p.add_argument("--strict", action="store_true", help="fail when an input is missing")
     a = p.parse_args(argv)
     out = a.out or os.path.join(a.runs[0], "figures")
-    os.makedirs(out, exist_ok=True)
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        print(f"plot_figures.py: error: cannot create the figure folder {out} ({e.strerror or e})", file=sys.stderr)
+        return 1
     written, skipped = [], []
     jobs = [
         (series_figure, (a.runs, out, written, "phi", "φ", "fig03_phi.png", "Fig. 3: packing fraction")),
@@ -196,6 +216,9 @@ def main(argv=None):
             fn(*args)
         except MissingInput as e:
             skipped.append(str(e))
+        except WriteFailed as e:
+            print(f"plot_figures.py: error: {e}", file=sys.stderr)
+            return 1
     for w in written:
         print("wrote", w)
     for s in skipped:

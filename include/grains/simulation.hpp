@@ -509,7 +509,7 @@ class Simulation {
   void set_time_step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::invalid_argument("grains::Simulation::set_time_step: dt must be positive and "
-                                  "finite, got " + std::to_string(dt));
+                                  "finite, got " + message_number(dt));
     dt_ = dt;
   }
 
@@ -521,7 +521,7 @@ class Simulation {
   void set_expected_impact_speed(double v) {
     if (!(v >= 0.0) || !std::isfinite(v))
       throw std::invalid_argument("grains::Simulation::set_expected_impact_speed: the speed must be "
-                                  "finite and >= 0 [m/s], got " + std::to_string(v));
+                                  "finite and >= 0 [m/s], got " + message_number(v));
     expected_speed_ = v;
   }
   /// Accept particles that overlap each other or a wall at initialize() (a restart from a saved
@@ -570,7 +570,7 @@ class Simulation {
         // Without a neighbour list's skin, every sphere is a candidate of every plane.
         if (contact_.wall_offsets.empty()) rebuild_wall_candidates(std::numeric_limits<double>::infinity());
       }
-      if (!accept_overlaps_) check_no_initial_overlap();
+      check_initial_overlaps();
     }
     if constexpr (has_long_range) {
       lr_.fx.assign(bodies_.size(), 0.0);
@@ -1585,17 +1585,27 @@ class Simulation {
     return a.i < b.i || (a.i == b.i && a.j < b.j);
   }
 
-  void check_no_initial_overlap() const {
+  /// Spheres of two bodies may not overlap at the start; with accept_initial_overlaps(true) they
+  /// may, but not at one point (centre distance within 1e-9 of the sum of radii of zero): no
+  /// contact normal exists there.
+  void check_initial_overlaps() const {
+    constexpr double coincident = 1e-9;  // of the sum of radii
     for (const SpherePair& p : pair_list()) {
       const double d = (spheres_.position(p.i) - spheres_.position(p.j)).norm();
       const double r = spheres_.radius[p.i] + spheres_.radius[p.j];
-      if (d < r) {
+      const bool at_one_point = d <= coincident * r;
+      if (d < r && (!accept_overlaps_ || at_one_point)) {
         std::ostringstream os;
         os.precision(6);
-        os << "grains::Simulation::initialize: particles " << user_body(spheres_.owner[p.i]) << " and "
-           << user_body(spheres_.owner[p.j]) << " overlap at the start (primary spheres "
-           << user_sphere(p.i) << " and " << user_sphere(p.j) << ": centre distance " << d << " m < sum of radii " << r
-           << " m); place particles without overlap";
+        auto u = user_body(spheres_.owner[p.i]), w = user_body(spheres_.owner[p.j]);
+        if (w < u) std::swap(u, w);
+        os << "grains::Simulation::initialize: particles " << u << " and " << w << (at_one_point ? " have coincident primary spheres " : " overlap at the start (primary spheres ")
+           << user_sphere(p.i) << " and " << user_sphere(p.j) << ": centre distance " << d << " m";
+        if (at_one_point)
+          os << ", sum of radii " << r << " m): no contact normal exists there; move one (accept_initial_overlaps "
+                "takes overlaps, not spheres at one point)";
+        else
+          os << " < sum of radii " << r << " m); place particles without overlap";
         throw std::invalid_argument(os.str());
       }
     }

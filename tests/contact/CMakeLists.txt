@@ -20,6 +20,11 @@ if(GRAINS_BUILD_EXAMPLES)
   # refused before the first step, exit 2, with the step count.
   add_test(NAME collision_tool_too_many_steps
            COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --dt 1e-20 2>&1 | grep -q 'steps at dt' && { $<TARGET_FILE:collision> --restitution 0.5 --dt 1e-20 >/dev/null 2>&1; test $? -eq 2; } && { $<TARGET_FILE:collision> --gamma-n 5e-4 >/dev/null 2>&1; test $? -eq 2; }")
+  # Inputs whose derived quantities leave double range are refused as inputs, exit 2: a step that
+  # underflows to 0 names its limiting physics (was: blamed on set_time_step), a mass that underflows
+  # names the radius and density (was: the library's add_particle).
+  add_test(NAME collision_tool_inputs_beyond_double
+           COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --young 1e300 2>&1 | grep -q 'largest safe step, set by' && { $<TARGET_FILE:collision> --restitution 0.5 --young 1e300 >/dev/null 2>&1; test $? -eq 2; } && $<TARGET_FILE:collision> --restitution 0.5 --density 1e-300 2>&1 | grep -q 'which a double cannot hold' && { $<TARGET_FILE:collision> --restitution 0.5 --radius1 1e300 >/dev/null 2>&1; test $? -eq 2; }")
   # Standard output that cannot be written (a full disk) is an error, not a silent success.
   add_test(NAME collision_tool_stdout_full
            COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 > /dev/full 2>/dev/null; test $? -eq 1 && $<TARGET_FILE:collision> --restitution 0.5 2>&1 >/dev/full | grep -q 'writing the standard output failed'")

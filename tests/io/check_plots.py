@@ -18,6 +18,24 @@ EXPECTED = ["fig03_phi.png", "fig04_z.png", "fig05_K_over_U.png", "fig06_rdf.png
             "fig08_zeta_n.png", "fig09_zeta_lj.png", "fig10_phi_vs_epsilon.png", "fig11_z_vs_epsilon.png",
             "final_packing.png"]
 
+# Runs plot_figures.main with every PNG write failing as on a full disk (ENOSPC after a partial
+# write).
+FULL_DISK = """
+import errno, importlib.util, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.figure
+def full(self, fname, *a, **k):
+    open(fname, "wb").write(b"\\x89PNG")
+    raise OSError(errno.ENOSPC, "No space left on device")
+matplotlib.figure.Figure.savefig = full
+script, out, run = sys.argv[1:4]
+spec = importlib.util.spec_from_file_location("plot_figures", script)
+m = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(m)
+sys.exit(m.main(["--out", out, run]))
+"""
+
 
 def main():
     script, run = sys.argv[1], sys.argv[2]
@@ -51,6 +69,13 @@ def main():
                              capture_output=True, text=True)
     if missing.returncode == 0 or "series.csv not found" not in missing.stderr:
         failures.append("a missing series.csv did not fail --strict with its name")
+    # A PNG that cannot be written (a full disk) is an error naming the file, exit 1, and leaves
+    # no temporary file behind.
+    full = subprocess.run([sys.executable, "-c", FULL_DISK, script, out, run], capture_output=True, text=True)
+    if full.returncode != 1 or "error: writing" not in full.stderr or "No space left on device" not in full.stderr:
+        failures.append(f"a full disk did not fail with the file named (exit {full.returncode}: {full.stderr.strip()})")
+    if any(f.endswith(".tmp") for f in os.listdir(out)):
+        failures.append("a failed write left a .tmp file")
     if failures:
         print("\n".join("FAIL: " + f for f in failures))
         return 1

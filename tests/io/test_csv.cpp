@@ -98,3 +98,33 @@ TEST_CASE("CSV writer refuses bad input", "[io][csv]") {
   CHECK_THROWS_WITH(grains::io::CsvWriter(dir / "missing" / "d.csv", {"a"}), grains_test::contains("cannot open"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a CSV table written to a full disk fails at its close, not silently", "[io][csv][reliability]") {
+  // /dev/full accepts the open and fails every write: a short table sits in the buffer until the
+  // close, which must report it (was: write_spheres, write_histogram, final.csv said nothing).
+  if (!std::filesystem::exists("/dev/full")) {
+    WARN("no /dev/full on this system: not checked");
+    return;
+  }
+  {
+    grains::io::CsvWriter w("/dev/full", {"a", "b"});
+    w.row({1.0, 2.0});
+    CHECK_THROWS_WITH(w.close(), grains_test::contains("'/dev/full' failed"));
+  }
+  grains::SphereArrays s;
+  s.x = {0.0};
+  s.y = {0.0};
+  s.z = {0.0};
+  s.radius = {1e-7};
+  s.owner = {0};
+  CHECK_THROWS_WITH(grains::io::write_spheres("/dev/full", s), grains_test::contains("failed"));
+  const std::vector<double> r{1.0, 2.0};
+  CHECK_THROWS_WITH(grains::io::write_columns("/dev/full", {"r", "g"}, {r, r}), grains_test::contains("failed"));
+  // The same table on a writable disk closes cleanly.
+  const auto dir = temp_dir();
+  grains::io::CsvWriter ok(dir / "ok.csv", {"a"});
+  ok.row({1.0});
+  CHECK_NOTHROW(ok.close());
+  CHECK(lines_of(dir / "ok.csv").size() == 2);
+  std::filesystem::remove_all(dir);
+}

@@ -146,6 +146,23 @@ TEST_CASE("particles outside the walls or overlapping at the start are refused",
     REQUIRE_THROWS_WITH(sim.initialize(), grains_test::contains("overlap at the start"));
     REQUIRE(sim.step_count() == 0);
   }
+  {
+    // Accepted overlaps are accepted, spheres at one point are not (no contact normal exists).
+    Sim sim{soft(0.5, 0.3), box};
+    sim.add_particle(ball, {0.005, 0.005, 0.005});
+    sim.add_particle(ball, {0.0065, 0.005, 0.005});
+    sim.set_time_step(1e-6);
+    sim.accept_initial_overlaps(true);
+    REQUIRE_NOTHROW(sim.initialize());
+    Sim same{soft(0.5, 0.3), box};
+    same.add_particle(ball, {0.005, 0.005, 0.005});
+    same.add_particle(ball, {0.003, 0.003, 0.003});
+    same.add_particle(ball, {0.005, 0.005, 0.005});
+    same.set_time_step(1e-6);
+    same.accept_initial_overlaps(true);
+    REQUIRE_THROWS_WITH(same.initialize(), grains_test::contains("particles 0 and 2 have coincident primary spheres") &&
+                                               grains_test::contains("no contact normal"));
+  }
   REQUIRE_THROWS_WITH((BoxWalls{.lower = {0, 0, 0}, .upper = {1, -1, 1}}.validate()),
                       grains_test::contains("upper must exceed lower"));
 }

@@ -18,6 +18,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <grains/core/time_step_limit.hpp>
 #include <grains/concepts/contact_law.hpp>
@@ -72,7 +73,7 @@ inline void validate(const CollisionSetup& s) {
   auto positive = [](double v, const char* what) {
     if (!(v > 0.0) || !std::isfinite(v))
       throw std::invalid_argument(std::string("grains::contact::simulate_collision: ") + what +
-                                  " must be positive and finite, got " + std::to_string(v));
+                                  " must be positive and finite, got " + message_number(v));
   };
   positive(s.radius1, "radius1 [m]");
   positive(s.radius2, "radius2 [m]");
@@ -80,7 +81,7 @@ inline void validate(const CollisionSetup& s) {
   positive(s.speed, "speed [m/s]");
   if (!(s.angle >= 0.0 && s.angle < 0.5 * M_PI))
     throw std::invalid_argument("grains::contact::simulate_collision: angle must lie in [0, 90) "
-                                "degrees, got " + std::to_string(s.angle * 180.0 / M_PI));
+                                "degrees, got " + message_number(s.angle * 180.0 / M_PI));
   if (s.dt) positive(*s.dt, "dt [s]");
 }
 
@@ -97,6 +98,12 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   Sim sim{law};
   const CollisionSphere p1{s.radius1, s.density}, p2{s.radius2, s.density};
   const double m1 = p1.mass(), m2 = p2.mass(), reach = s.radius1 + s.radius2;
+  for (const auto& [m, r] : {std::pair{m1, s.radius1}, std::pair{m2, s.radius2}})
+    if (!(m > 0.0) || !std::isnormal(m) || !std::isnormal(0.4 * m * r * r) || !std::isfinite(reach))
+      throw std::invalid_argument("grains::contact::simulate_collision: a sphere of radius " + message_number(r) +
+                                  " m and density " + message_number(s.density) + " kg/m^3 has mass " +
+                                  message_number(m) + " kg and moment of inertia " + message_number(0.4 * m * r * r) +
+                                  " kg m^2, which a double cannot hold; give physical sizes and densities");
   const Eigen::Vector3d n0(std::cos(s.angle), std::sin(s.angle), 0.0);  // from 1 to 2 at impact
   const double gap = 0.02 * reach;
   // Sphere 2 sits where the approach along x brings it to touch sphere 1 with normal n0.
@@ -114,6 +121,11 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   if (!std::isfinite(out.dt))
     throw std::invalid_argument("grains::contact::simulate_collision: the contact law gives no "
                                 "time-step limit; pass dt");
+  if (!(out.dt > 0.0))
+    throw std::invalid_argument("grains::contact::simulate_collision: the largest safe step, set by " +
+                                out.limit.term + " (" + out.limit.detail + "), is " + message_number(out.dt) +
+                                " s: no double-precision step resolves this contact; change the inputs that "
+                                "set it (material, sizes, density, damping)");
   sim.set_time_step(out.dt);
   sim.initialize();  // throws UnsafeTimeStep for an unsafe dt
   const double mstar = m1 * m2 / (m1 + m2), rstar = s.radius1 * s.radius2 / reach;
@@ -138,8 +150,11 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
     throw std::invalid_argument("the collision would take up to " + message_number(horizon_steps) + " steps at dt = " +
                                 message_number(out.dt) + " s (approach " + message_number(gap / s.speed) +
                                 " s, contact about " + message_number(t_guess) + " s), more than " +
-                                message_number(max_collision_steps) + "; give a larger --dt (or a weaker damping, "
-                                "whose step limit sets the default dt)");
+                                message_number(max_collision_steps) +
+                                (out.dt_chosen ? "; the largest safe step is set by " + out.limit.term +
+                                                     ": change the inputs that set it (a weaker damping, a softer "
+                                                     "material) or the approach speed"
+                                               : std::string("; give a larger dt")));
   const auto max_steps = static_cast<std::size_t>(horizon_steps);
   double g_prev = centre_gap(), t_start = -1.0, t_end = -1.0;
   for (std::size_t n = 0; n < max_steps; ++n) {

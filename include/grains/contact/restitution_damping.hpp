@@ -17,6 +17,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <grains/core/time_step_limit.hpp>
+
 namespace grains::contact {
 
 /// Restitution coefficient of a Hertz impact with Tsuji damping coefficient alpha (>= 0).
@@ -58,7 +60,7 @@ inline double tsuji_restitution(double alpha) {
 inline double tsuji_alpha_for_restitution(double e) {
   if (!(e > 0.0 && e <= 1.0))
     throw std::invalid_argument("grains::contact::tsuji_alpha_for_restitution: e must lie in "
-                                "(0, 1], got " + std::to_string(e));
+                                "(0, 1], got " + message_number(e));
   if (e == 1.0) return 0.0;
   double lo = 0.0, hi = 1.0;
   while (tsuji_restitution(hi) > e) {
@@ -66,7 +68,7 @@ inline double tsuji_alpha_for_restitution(double e) {
     hi *= 2.0;
     if (hi > 1e4)
       throw std::invalid_argument("grains::contact::tsuji_alpha_for_restitution: e = " +
-                                  std::to_string(e) + " is too small to resolve; use e >= 1e-3");
+                                  message_number(e) + " is too small to resolve; use e >= 1e-3");
   }
   for (int it = 0; it < 60 && hi - lo > 1e-10 * hi; ++it) {
     const double mid = 0.5 * (lo + hi);

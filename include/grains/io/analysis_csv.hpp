@@ -70,6 +70,7 @@ inline void write_histogram(const std::filesystem::path& path, const analysis::H
   CsvWriter w(path, {"bin_lo", "bin_hi", "bin_center", "count", "density"});
   for (std::size_t k = 0; k < h.bins(); ++k)
     w.row({h.bin_lo(k), h.bin_lo(k) + h.bin_width(), h.bin_center(k), h.counts()[k], h.density(k)});
+  w.close();
 }
 
 /// final_spheres.csv: x, y, z, r [m], id (owner body index) of every primary sphere.
@@ -77,6 +78,7 @@ inline void write_spheres(const std::filesystem::path& path, const SphereArrays&
   CsvWriter w(path, {"x", "y", "z", "r", "id"});
   for (std::size_t i = 0; i < s.size(); ++i)
     w.row({s.x[i], s.y[i], s.z[i], s.radius[i], static_cast<double>(s.owner[i])});
+  w.close();
 }
 
 /// One line of summary.csv (figures 10-11): a case (ε) over its realizations.
@@ -93,6 +95,7 @@ struct SummaryRow {
 inline void write_summary(const std::filesystem::path& path, std::span<const SummaryRow> rows) {
   CsvWriter w(path, {"epsilon", "phi_mean", "phi_err", "z_mean", "z_err", "realizations"});
   for (const auto& r : rows) w.row({r.epsilon, r.phi_mean, r.phi_err, r.z_mean, r.z_err, r.realizations});
+  w.close();
 }
 
 }  // namespace grains::io

@@ -87,6 +87,14 @@ class CsvWriter {
     out_.flush();
     if (!out_) throw std::runtime_error("grains::io::CsvWriter: writing '" + path_.string() + "' failed");
   }
+  /// Writes what is buffered and closes the file, checking both (a full disk shows at the close as
+  /// often as at a row). A table is complete only after close(); the destructor closes without a
+  /// check (it may not throw).
+  void close() {
+    flush();
+    out_.close();
+    if (out_.fail()) throw std::runtime_error("grains::io::CsvWriter: closing '" + path_.string() + "' failed");
+  }
   /// Bytes in the file after a flush (where a resumed run continues it).
   std::uintmax_t bytes() {
     flush();
@@ -115,6 +123,7 @@ inline void write_columns(const std::filesystem::path& path, std::vector<std::st
     for (std::size_t k = 0; k < columns.size(); ++k) buf[k] = columns[k][r];
     w.row(buf);
   }
+  w.close();
 }
 
 }  // namespace grains::io

@@ -158,14 +158,14 @@ struct CoarseLennardJones {
   void validate_as(const char* who) const {
     if (!(epsilon >= 0.0) || !std::isfinite(epsilon))
       throw std::invalid_argument(std::string(who) + ": epsilon must be finite and >= 0 [J], got " +
-                                  std::to_string(epsilon) + " (it sets the strength of the attraction)");
+                                  message_number(epsilon) + " (it sets the strength of the attraction)");
     if (!(effective_radius > 0.0) || !std::isfinite(effective_radius))
       throw std::invalid_argument(std::string(who) + ": effective_radius must be finite and > 0 [m], "
-                                  "got " + std::to_string(effective_radius) +
+                                  "got " + message_number(effective_radius) +
                                   " (3.15e-7 m for the paper's triplets)");
     if (!(omega_dt > 0.0 && omega_dt <= 1.0))
       throw std::invalid_argument(std::string(who) + ": omega_dt must be in (0, 1], got " +
-                                  std::to_string(omega_dt));
+                                  message_number(omega_dt));
   }
 
   TimeStepLimit limit_as(double min_mass, double m, const char* term) const {

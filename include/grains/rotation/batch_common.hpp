@@ -22,7 +22,7 @@ inline void require_rotation_bound(double max_rotation_per_step, std::string_vie
   if (!(max_rotation_per_step > 0.0) || !(max_rotation_per_step <= 1.5))
     throw std::invalid_argument("grains::" + std::string(scheme) +
                                 ": max_rotation_per_step must be in (0, 1.5] rad, got " +
-                                std::to_string(max_rotation_per_step));
+                                message_number(max_rotation_per_step));
 }
 
 /// Refuses a non-positive or non-finite dt, then puts every orientation on the unit sphere.
@@ -30,7 +30,7 @@ inline void start_unit_batch(const RotationBatch& b, double dt, std::string_view
   if (!(dt > 0.0) || !std::isfinite(dt))
     throw std::invalid_argument("grains::" + std::string(scheme) +
                                 "::initialize: dt must be positive and finite, got " +
-                                std::to_string(dt));
+                                message_number(dt));
   for (std::size_t i = 0; i < b.size; ++i) {
     const double inv = 1.0 / std::sqrt(b.q0[i] * b.q0[i] + b.q1[i] * b.q1[i] +
                                        b.q2[i] * b.q2[i] + b.q3[i] * b.q3[i]);
@@ -67,7 +67,7 @@ TimeStepLimit fastest_rate_limit(const RotationBatch& b, double max_rotation_per
     }
   }
   TimeStepLimit limit;
-  limit.term = std::move(term) + " <= " + std::to_string(max_rotation_per_step) + " rad";
+  limit.term = std::move(term) + " <= " + message_number(max_rotation_per_step) + " rad";
   if (worst > 0.0) {
     limit.max_dt = max_rotation_per_step / worst;
     std::ostringstream os;

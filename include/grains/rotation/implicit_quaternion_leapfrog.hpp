@@ -115,7 +115,7 @@ struct ImplicitQuaternionLeapfrog {
   void validate() const {
     if (!(tolerance > 0.0) || !(tolerance < 1.0))
       throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: tolerance must be in (0, 1), "
-                                  "got " + std::to_string(tolerance));
+                                  "got " + message_number(tolerance));
     if (max_iterations < 1 || max_iterations > 1000)
       throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: max_iterations must be in "
                                   "[1, 1000], got " + std::to_string(max_iterations));
@@ -126,7 +126,7 @@ struct ImplicitQuaternionLeapfrog {
     // margin (and the drift's turn angle 4 atan(Δt|ν|/4) within 1.4 rad).
     if (!(max_rotation_per_step > 0.0) || !(max_rotation_per_step <= 1.5))
       throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: max_rotation_per_step must "
-                                  "be in (0, 1.5] rad, got " + std::to_string(max_rotation_per_step));
+                                  "be in (0, 1.5] rad, got " + message_number(max_rotation_per_step));
   }
 
   void initialize(const RotationBatch& b, double dt) {
@@ -203,7 +203,7 @@ struct ImplicitQuaternionLeapfrog {
   static void require_dt(double dt, const char* where) {
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::invalid_argument(std::string("grains::ImplicitQuaternionLeapfrog::") + where +
-                                  ": dt must be positive and finite, got " + std::to_string(dt));
+                                  ": dt must be positive and finite, got " + message_number(dt));
   }
   void require_state(const RotationBatch& b, const char* where) const {
     if (b.first + b.size > state.size())

@@ -55,7 +55,7 @@ struct NoSquish {
                                   std::to_string(rotor_substeps));
     if (!(max_rotation_per_step > 0.0) || !std::isfinite(max_rotation_per_step))
       throw std::invalid_argument("grains::NoSquish: max_rotation_per_step must be positive and "
-                                  "finite, got " + std::to_string(max_rotation_per_step));
+                                  "finite, got " + message_number(max_rotation_per_step));
   }
 
   void initialize(const RotationBatch& b, double dt) {

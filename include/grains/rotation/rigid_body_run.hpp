@@ -17,6 +17,7 @@
 
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/time_step_limit.hpp>
 
 namespace grains {
 
@@ -34,7 +35,7 @@ class RigidBodyRun {
       : scheme_(std::move(scheme)), dt_(dt), dipole_(std::move(dipole)) {
     if (!(dt_ > 0.0) || !std::isfinite(dt_))
       throw std::invalid_argument("grains::RigidBodyRun: dt must be positive and finite, got " +
-                                  std::to_string(dt_));
+                                  message_number(dt_));
   }
 
   /// Adds a body: principal moments [kg m^2], body-frame ω [rad/s], orientation body -> world
