@@ -2,7 +2,7 @@
 // measured (contact duration, restitution, overlap, energy balance) and checked for time-step
 // safety. Run `collision --help` for the flags.
 //
-// Exit codes: 0 done; 2 bad input (one line on stderr); 3 the given --dt is unsafe for the physics
+// Exit codes: 0 done; 1 a failed run; 2 bad input (one line on stderr); 3 the given --dt is unsafe for the physics
 // (limiting term, its value and a safe step on stderr), or the impact lies beyond the contact
 // model (Hertz's small-strain limit: the predicted overlap and the limit on stderr).
 #include <grains/io/safe_output.hpp>
@@ -47,7 +47,7 @@ Eq. 5 or restitution damping, Mindlin-Deresiewicz friction), in their centre-of-
 Prints the contact duration (and the elastic Hertz value 2.868 (m*^2/(R* E*^2 v))^(1/5)), normal
 and tangential restitution (tangential: of the contact-point velocity; none for head-on impacts),
 the largest overlap, the energy balance, and the time-step verdict.
-Exit codes: 0 done, 2 bad input, 3 --dt unsafe for the given physics, or an impact beyond the
+Exit codes: 0 done, 1 a failed run, 2 bad input, 3 --dt unsafe for the given physics, or an impact beyond the
 contact model (predicted overlap above HertzMindlin::max_overlap_ratio = 0.1 R*).
 )";
 
@@ -152,6 +152,9 @@ static int run_main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "collision: " << e.what() << "\n";
     return 2;
+  } catch (const std::exception& e) {  // a failed run (e.g. grains::NonFiniteState)
+    std::cerr << "collision: error: " << e.what() << "\n";
+    return 1;
   }
 
   const double safe_dt = r.limit.max_dt;

@@ -199,7 +199,7 @@ static int run_main(int argc, char** argv) {
                        "' (known: iqa, iqa3, nosquish, fincham, euler)");
     return it->second();
   } catch (const UsageError& e) {
-    std::cerr << "rotation_trajectory: " << e.what() << "\n" << kUsage;
+    std::cerr << "rotation_trajectory: " << e.what() << "\n  (run 'rotation_trajectory --help' for the flags)\n";
     return 2;
   }
 }

@@ -878,6 +878,7 @@ class Simulation {
           limit = tighter(limit, long_range().time_step_limit(min_mass_, double(spheres_per_body)));
       }
     }
+    require_resolvable(limit, "grains::Simulation");
     return limit;
   }
 

@@ -133,3 +133,21 @@ TEST_CASE("grazing impacts (overlap -> 0) stay finite and balanced", "[contact][
     REQUIRE(std::abs(r.energy_error) <= 3.0 * q * q);
   }
 }
+
+TEST_CASE("a friction coefficient near the smallest double acts as none (no NaN)", "[contact][hard]") {
+  // mu = 1e-300 or a subnormal makes the sliding distance mu (2 - nu) / (2 (1 - nu)) delta
+  // underflow to 0 (it made the force NaN: the flag fuzzer found it). The impact must then be the
+  // frictionless one: same normal restitution, tangential contact-point velocity kept (the
+  // tangential impulse is at most mu (1 + e) m* v_n, ~1e-300 of it), nothing dissipated by friction.
+  for (double mu : {1e-300, 4.9e-324}) {
+    CollisionSetup s{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02, .angle = 0.5};
+    const auto r = simulate_collision(paper_material(0.5, mu), s);
+    const auto none = simulate_collision(paper_material(0.5, 0.0), s);
+    INFO("mu " << mu << " e_n " << r.restitution_normal << " e_t " << r.restitution_tangential);
+    REQUIRE(std::isfinite(r.energy_error));
+    REQUIRE(std::isfinite(r.dissipated_friction));
+    REQUIRE(std::abs(r.dissipated_friction) <= 1e-250 * r.kinetic_before);
+    REQUIRE(r.restitution_normal == Approx(none.restitution_normal).epsilon(1e-12));
+    REQUIRE(r.restitution_tangential == Approx(none.restitution_tangential).epsilon(1e-12));
+  }
+}

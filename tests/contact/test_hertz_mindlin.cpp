@@ -96,6 +96,10 @@ TEST_CASE("bad material is refused with a clear message", "[contact][validation]
   check({.young_modulus = 1e8, .poisson_ratio = 0.5, .friction = 0.3, .restitution = 0.5}, "poisson_ratio");
   check({.young_modulus = 1e8, .poisson_ratio = -1.0, .friction = 0.3, .restitution = 0.5}, "poisson_ratio");
   check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = -0.1, .restitution = 0.5}, "friction");
+  // mu = 1.8e308 overflowed the sliding distance into NaN energies (the flag fuzzer found it).
+  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 1.7976931348623157e308, .restitution = 0.5},
+        "friction (mu) must lie in [0, 1e6]");
+  REQUIRE_NOTHROW(HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 1e6, .restitution = 0.5}.validate());
   check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.0}, "restitution");
   check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 1.01}, "restitution");
   check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3}, "either as gamma_n");

@@ -9,4 +9,14 @@ if(GRAINS_BUILD_EXAMPLES)
   # Standard output that cannot be written (a full disk) is an error (exit 1).
   add_test(NAME triplet_packing_stdout_full
            COMMAND sh -c "$<TARGET_FILE:triplet_packing> --cells 2,2,2 --end-time 1e-6 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/stdout_full > /dev/full 2>/dev/null; test $? -eq 1")
+  # The flag fuzzer (scripts/fuzz_flags.py; 1200 cases and more seeds in docs/reliability.md) on
+  # 150 cases of its own seed: every case exits 0 with finite outputs or 2/3 with one message, in
+  # time, with no crash or sanitizer report (under ASan+UBSan in that build).
+  find_program(GRAINS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(GRAINS_PYTHON3)
+    add_test(NAME fuzz_flags_150
+             COMMAND ${GRAINS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/fuzz_flags.py --build ${PROJECT_BINARY_DIR}
+                     --cases 150 --seed 11 --jobs 1 --timeout 300)
+    set_tests_properties(fuzz_flags_150 PROPERTIES TIMEOUT 900)
+  endif()
 endif()

@@ -121,11 +121,6 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   if (!std::isfinite(out.dt))
     throw std::invalid_argument("grains::contact::simulate_collision: the contact law gives no "
                                 "time-step limit; pass dt");
-  if (!(out.dt > 0.0))
-    throw std::invalid_argument("grains::contact::simulate_collision: the largest safe step, set by " +
-                                out.limit.term + " (" + out.limit.detail + "), is " + message_number(out.dt) +
-                                " s: no double-precision step resolves this contact; change the inputs that "
-                                "set it (material, sizes, density, damping)");
   sim.set_time_step(out.dt);
   sim.initialize();  // throws UnsafeTimeStep for an unsafe dt
   const double mstar = m1 * m2 / (m1 + m2), rstar = s.radius1 * s.radius2 / reach;

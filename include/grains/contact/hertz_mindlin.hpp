@@ -103,8 +103,10 @@ struct HertzMindlin {
       fail("young_modulus must be positive and finite [Pa], got " + num(young_modulus));
     if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5))
       fail("poisson_ratio must lie in (-1, 0.5), got " + num(poisson_ratio));
-    if (!(friction >= 0.0) || !std::isfinite(friction))
-      fail("friction (mu) must be finite and >= 0, got " + num(friction));
+    // mu is dimensionless; past 1e6 nothing slides in any scene, while mu F_n and the sliding
+    // distance mu (2 - nu) / (2 (1 - nu)) delta head for overflow (mu = 1.8e308 made NaN energies).
+    if (!(friction >= 0.0) || !(friction <= 1e6))
+      fail("friction (mu) must lie in [0, 1e6] (1e6 already never slides), got " + num(friction));
     if (gamma_n.has_value() == restitution.has_value())
       fail("give the normal damping either as gamma_n [s] (Eq. 5) or as restitution e in (0, 1] "
            "(restitution = 1 for elastic contacts), not both and not neither");
@@ -250,8 +252,12 @@ struct HertzMindlin {
         sx = sx * turn + dt * vtx;
         sy = sy * turn + dt * vty;
         sz = sz * turn + dt * vtz;
+        // s_max falls below the smallest normal double (1 / s_max overflows) for mu delta that
+        // small (mu = 1e-300, or a first touch one rounding deep): the Coulomb limit is then as
+        // good as 0, and taking 1 / s_max as 0 makes the tangential force 0 instead of NaN.
         const V s_max = slide_factor * d;
-        const V inv_s_max = 1.0 / s_max;
+        const auto resolved = s_max >= std::numeric_limits<double>::min();
+        const V inv_s_max = select(resolved, 1.0 / select(resolved, s_max, V(1.0)), V(0.0));
         const V limit = mu * fn;
         const V len2 = sx * sx + sy * sy + sz * sz;
         const V len = sqrt(len2);

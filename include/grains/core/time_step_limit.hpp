@@ -50,9 +50,20 @@ class ImpactBeyondModel : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The tighter of two limits.
+/// The tighter of two limits. A limit that is not a number (parameters that overflow) wins, so
+/// that it is reported rather than skipped by the comparison.
 inline const TimeStepLimit& tighter(const TimeStepLimit& a, const TimeStepLimit& b) noexcept {
-  return b.max_dt < a.max_dt ? b : a;
+  if (a.max_dt != a.max_dt) return a;
+  return !(b.max_dt >= a.max_dt) ? b : a;
+}
+
+/// Throws std::invalid_argument when `limit` is not a positive step: the parameters behind its
+/// term are outside what double precision resolves (an overflow gives NaN, an underflow 0).
+inline void require_resolvable(const TimeStepLimit& limit, const std::string& who) {
+  if (!(limit.max_dt > 0.0))
+    throw std::invalid_argument(who + ": the largest safe step, set by " + limit.term + " (" + limit.detail +
+                                "), is " + message_number(limit.max_dt) +
+                                " s: no double-precision step resolves it; change the parameters that set it");
 }
 
 }  // namespace grains

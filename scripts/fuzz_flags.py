@@ -1,0 +1,289 @@
+#!/usr/bin/python3
+"""Fuzz harness over the flags of the three tools (issue 11, item 7; docs/reliability.md, "Fuzz").
+
+Each case gives a tool one to four flags with random values: valid ones, boundary values (0,
+negative, 1e-300, 1e300, nan, inf, the largest integers and one past them), malformed ones (text,
+empty, wrong list lengths, a missing value) and unknown or repeated flags. A case passes when the
+tool, within --timeout seconds,
+  * exits 0 and every number it wrote (stdout, and every CSV of triplet_packing's folder) is
+    finite, apart from the documented "no data" entries (docs/outputs.md: G6 of an empty shell,
+    the relaxation time of a run that never relaxed, the maximum of an empty zeta set, standard
+    errors of one realization, z of a bed one cell thin), or
+  * exits 2 (bad input) or 3 (beyond the model or an unsafe step) with one message: a first line
+    "TOOL: ..." (at most one more line, the pointer to --help), no NaN in it, no crash report.
+Anything else fails: another exit code, a signal, a sanitizer report, a hang, NaN where a number
+belongs. The base flags keep valid runs short (a few triplets, microseconds of simulated time,
+--max-steps 2e5), so a run past the time bound is a hang, not a long run.
+
+usage: scripts/fuzz_flags.py [--build DIR] [--cases N] [--seed S] [--jobs J] [--timeout S]
+"""
+import argparse
+import concurrent.futures
+import csv
+import math
+import os
+import random
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+BIG = ["9223372036854775807", "9223372036854775808", "18446744073709551616", "-9223372036854775809",
+       "99999999999999999999999"]
+EDGE = ["0", "-1", "-0", "1e-300", "1e300", "nan", "-nan", "inf", "-inf", "", "abc", "1e", "0x10", "1,2",
+        " 1", "1 ", "4.9e-324", "1.7976931348623157e308"] + BIG
+
+
+def num(lo, hi, log=False):
+    def gen(r):
+        if log:
+            return f"{math.exp(r.uniform(math.log(lo), math.log(hi))):.6g}"
+        return f"{r.uniform(lo, hi):.6g}"
+    return gen
+
+
+def integer(lo, hi):
+    return lambda r: str(r.randint(lo, hi))
+
+
+def vec(n, g):
+    return lambda r: ",".join(g(r) for _ in range(n))
+
+
+def const(v):
+    return lambda r: v
+
+
+# flag: (generator of a valid value or None for a switch, extra bad values)
+TRIPLET = {
+    "--cells": (vec(3, integer(1, 5)), ["0,1,1", "1,1", "1,1,1,1", "-1,2,2", "1000,1000,1000", "2,2,x",
+                                        "2,,2", "4294967297,1,1"]),
+    "--paper": (None, []),
+    "--epsilon": (num(0.0, 50.0), ["-5", "1e30"]),
+    "--restitution": (num(0.05, 1.0), ["1.0000001", "2", "1e-9"]),
+    "--gamma-n": (num(1e-12, 1e-9, log=True), ["5e-4", "1e-3"]),
+    "--friction": (num(0.0, 1.0), ["-0.1", "1e10"]),
+    "--dt": (num(1e-10, 1e-9, log=True), ["1e-8", "1e-6", "1e-20"]),
+    "--steps-per-contact": (integer(5, 100), ["0", "1", "1e9"]),
+    "--rayleigh-fraction": (num(0.05, 1.0), ["0", "5", "1e-9"]),
+    "--end-time": (num(1e-7, 4e-6, log=True), ["1e-12", "1", "1e10"]),
+    "--until-relaxed": (None, []),
+    "--relax-threshold": (num(1e-6, 1e-1, log=True), ["0", "10"]),
+    "--relax-hold": (num(1e-8, 1e-6, log=True), ["0", "1e10"]),
+    "--seed": (integer(0, 2 ** 31), ["-5", "1.5"]),
+    "--realizations": (integer(1, 3), ["0", "10001", "1000"]),
+    "--threads": (integer(1, 4), ["0", "1025", "100"]),
+    "--output-interval": (num(1e-7, 1e-6, log=True), ["1e-30", "1e-12"]),
+    "--snapshot-interval": (num(1e-7, 2e-6, log=True), ["1e-30", "1e-12"]),
+    "--checkpoint-interval": (num(1e-7, 2e-6, log=True), ["1e-30", "1e-12"]),
+    "--max-memory": (num(0.5, 16.0), ["1e-9", "1e-6"]),
+    "--resume": (const("/nonexistent/run"), ["/", "/dev/null", "."]),
+    "--quiet": (None, []),
+    "--bogus": (const("1"), []),
+}
+COLLISION = {
+    "--radius1": (num(1e-8, 1e-6, log=True), ["1e-30", "1e30"]),
+    "--radius2": (num(1e-8, 1e-6, log=True), ["1e-30", "1e30"]),
+    "--density": (num(100.0, 2e4), ["1e-30", "1e30"]),
+    "--young": (num(1e6, 1e11, log=True), ["1e30", "1e-30"]),
+    "--poisson": (num(-0.9, 0.49), ["0.5", "-1", "0.7"]),
+    "--friction": (num(0.0, 1.0), ["-0.1"]),
+    "--gamma-n": (num(1e-12, 1e-9, log=True), ["5e-4"]),
+    "--restitution": (num(0.05, 1.0), ["1.5", "1e-9"]),
+    "--speed": (num(1e-3, 10.0, log=True), ["100", "1000", "1e-30"]),
+    "--angle": (num(0.0, 89.0), ["90", "-1", "89.9999"]),
+    "--max-overlap-ratio": (num(0.01, 0.5), ["-1", "100"]),
+    "--dt": (num(1e-12, 1e-10, log=True), ["1e-20", "1e-3"]),
+    "--json": (None, []),
+    "--bogus": (const("1"), []),
+}
+ROTATION = {
+    "--scheme": (lambda r: r.choice(["iqa", "iqa3", "nosquish", "fincham", "euler"]), ["IQA", "rk4", ""]),
+    "--inertia": (vec(3, num(0.1, 10.0)), ["1,2", "0,1,1", "-1,1,1", "1,1,1,1"]),
+    "--omega": (vec(3, num(-10.0, 10.0)), ["1,2", "1e300,0,0", "nan,0,0"]),
+    "--dt": (num(1e-5, 1e-2, log=True), ["1e-300"]),
+    "--steps": (integer(0, 3000), ["1e3", "1000000000000", "1000000000001"]),
+    "--every": (integer(1, 100), ["0"]),
+    "--q0": (lambda r: r.choice(["1,0,0,0", "0,1,0,0", "0.5,0.5,0.5,0.5"]), ["2,0,0,0", "0,0,0,0", "1,0,0"]),
+    "--dipole": (vec(3, num(-1.0, 1.0)), ["1,2"]),
+    "--field": (vec(3, num(-1.0, 1.0)), ["inf,0,0"]),
+    "--bogus": (const("1"), []),
+}
+ROTATION_BASE = {"--scheme": "iqa", "--inertia": "1,2,3", "--omega": "1,0.5,0", "--dt": "1e-3", "--steps": "200",
+                 "--every": "20"}
+
+# Columns where NaN is a documented "no data" entry (docs/outputs.md).
+NAN_ALLOWED = re.compile(r"(relaxation_time.*|zeta_(n|lj)_max.*|.*_err)$")
+
+
+def value_for(r, spec):
+    gen, bad = spec
+    if gen is None:
+        return None
+    if r.random() < 0.55:
+        return gen(r)
+    return r.choice(bad + EDGE)
+
+
+def make_case(r, tool):
+    table = {"triplet_packing": TRIPLET, "collision": COLLISION, "rotation_trajectory": ROTATION}[tool]
+    flags = r.sample(sorted(table), r.randint(1, 4))
+    args = []
+    if tool == "rotation_trajectory":
+        base = dict(ROTATION_BASE)
+        for f in flags:
+            if f in base and r.random() < 0.25:
+                del base[f]  # a required flag left out
+            else:
+                base[f] = value_for(r, table[f])
+        for f, v in base.items():
+            args += [f] if v is None else [f, v]
+        return args
+    if tool == "collision" and r.random() < 0.8:
+        args += ["--restitution", "0.5"]  # the damping most cases give (leaving both out is a case too)
+    for f in flags:
+        v = value_for(r, table[f])
+        if v is None:
+            args.append(f)
+        elif r.random() < 0.05:
+            args.append(f)  # the value missing
+        elif r.random() < 0.1:
+            args.append(f"{f}={v}")
+        else:
+            args += [f, v]
+    if r.random() < 0.05:
+        args += args[-2:]  # a repeated flag
+    return args
+
+
+def non_finite(text):
+    return re.search(r"(?<![a-z_])-?(nan|inf)(?![a-z_])", text, re.IGNORECASE) is not None
+
+
+def check_csvs(folder, args):
+    """Every number in the CSVs finite, apart from the documented "no data" entries; z too in a
+    scene one cell thin (no body centre inside the virtual box: docs/outputs.md)."""
+    cells = [a for k, a in enumerate(args[1:]) if args[k] == "--cells"] or ["2,2,2"]
+    try:
+        thin = "1" in cells[-1].split(",")
+    except ValueError:
+        thin = False
+    bad = []
+    for root, _, files in os.walk(folder):
+        for name in files:
+            if not name.endswith(".csv"):
+                continue
+            with open(os.path.join(root, name), newline="") as f:
+                rows = list(csv.reader(f))
+            if not rows:
+                bad.append(f"{name} is empty")
+                continue
+            head = rows[0]
+            for row in rows[1:]:
+                for k, cell in enumerate(row):
+                    try:
+                        v = float(cell)
+                    except ValueError:
+                        bad.append(f"{name}: '{cell}' in column {head[k]} is not a number")
+                        continue
+                    if math.isfinite(v):
+                        continue
+                    col = head[k] if k < len(head) else "?"
+                    g6_empty = name.startswith("g6") and col != "r" and row[-1] == "0"
+                    empty_box = thin and col in ("z", "z_mean") and cell == "nan"
+                    if not (NAN_ALLOWED.match(col) or g6_empty or empty_box):
+                        bad.append(f"{name}: {cell} in column {col}")
+                        break
+    return bad
+
+
+def run_case(binary, tool, args, timeout, work):
+    out = None
+    full = list(args)
+    if tool == "triplet_packing":
+        out = tempfile.mkdtemp(dir=work)
+        base = ["--end-time", "2e-6", "--max-steps", "2e5", "--quiet", "--out", os.path.join(out, "run")]
+        if "--paper" not in full:
+            base = ["--cells", "2,2,2"] + base  # (--paper sets the cells itself)
+        full = base + full
+    try:
+        p = subprocess.run([binary] + full, capture_output=True, text=True, timeout=timeout,
+                           errors="replace")
+    except subprocess.TimeoutExpired:
+        return "hang", f"no exit within {timeout} s", full
+    rc, err = p.returncode, p.stderr
+    problems = []
+    if re.search(r"Sanitizer|runtime error|terminate called|Aborted|Segmentation", err):
+        problems.append("crash report: " + err.strip().splitlines()[0])
+    if rc == 0:
+        if non_finite(p.stdout) and tool != "triplet_packing":
+            problems.append("NaN or inf on stdout")
+        if out:
+            problems += check_csvs(out, full)
+        outcome = "exit 0"
+    elif rc in (2, 3):
+        lines = [l for l in err.strip().splitlines() if l.strip()]
+        if not lines or not lines[0].startswith(tool + ": "):
+            problems.append(f"exit {rc} without a '{tool}: ' message: {err.strip()[:200]}")
+        elif len(lines) > 2:
+            problems.append(f"exit {rc} with {len(lines)} lines: {err.strip()[:300]}")
+        elif "nan" in lines[0].lower() and not any("nan" in x.lower() for x in full):
+            problems.append(f"exit {rc}, a NaN the input did not give in the message: {lines[0]}")
+        outcome = f"exit {rc}"
+    else:
+        problems.append(f"exit {rc}: {err.strip()[:300]}")
+        outcome = f"exit {rc}"
+    if out:
+        shutil.rmtree(out, ignore_errors=True)
+    return ("fail" if problems else outcome), "; ".join(problems) or (err.strip().splitlines() or [""])[0], full
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--build", default="build/release")
+    p.add_argument("--cases", type=int, default=1200)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--timeout", type=float, default=60.0)
+    p.add_argument("--show", type=int, default=3, help="messages shown per outcome and tool")
+    a = p.parse_args()
+    binaries = {t: os.path.join(a.build, "examples", t, t) for t in ("triplet_packing", "collision",
+                                                                        "rotation_trajectory")}
+    for t, b in binaries.items():
+        if not os.access(b, os.X_OK):
+            print(f"fuzz_flags: {b} not built (cmake --build {a.build} --target {t})", file=sys.stderr)
+            return 2
+    r = random.Random(a.seed)
+    tools = ["triplet_packing"] * 5 + ["collision"] * 3 + ["rotation_trajectory"] * 2
+    cases = [(t, make_case(r, t)) for t in (r.choice(tools) for _ in range(a.cases))]
+    work = tempfile.mkdtemp(prefix="grains_fuzz_")
+    results = []
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        futures = [ex.submit(run_case, binaries[t], t, args, a.timeout, work) for t, args in cases]
+        for (t, _), f in zip(cases, futures):
+            results.append((t,) + f.result())
+    shutil.rmtree(work, ignore_errors=True)
+    counts = {}
+    for t, outcome, _, _ in results:
+        counts[(t, outcome)] = counts.get((t, outcome), 0) + 1
+    print(f"# Flag fuzz: {len(results)} cases, seed {a.seed}, time bound {a.timeout:g} s\n")
+    print("| tool | outcome | cases |")
+    print("| --- | --- | --- |")
+    for (t, outcome), n in sorted(counts.items()):
+        print(f"| {t} | {outcome} | {n} |")
+    shown = {}
+    print("\nSample messages:")
+    for t, outcome, msg, args in results:
+        if outcome in ("exit 2", "exit 3") and shown.get((t, outcome), 0) < a.show:
+            shown[(t, outcome)] = shown.get((t, outcome), 0) + 1
+            print(f"- `{t} {' '.join(args)}` -> {outcome}: {msg}")
+    fails = [(t, msg, args) for t, outcome, msg, args in results if outcome in ("fail", "hang")]
+    for t, msg, args in fails:
+        print(f"FAIL: {t} {' '.join(repr(x) for x in args)}: {msg}")
+    print("fuzz_flags: " + ("passed" if not fails else f"{len(fails)} FAILED"))
+    return 0 if not fails else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
