@@ -1,4 +1,5 @@
-// Coordination number: the FCC lattice (z = 12) and brute force on random multi-sphere bodies.
+// Coordination number and sphere-contact count: the FCC lattice (z = 12) and brute force on random
+// multi-sphere bodies.
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
@@ -37,7 +38,8 @@ TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact", "[
   CHECK(grains::analysis::mean_coordination(shrunk, b, interior, {.contact_offset = 0.05e-6}).mean == 12.0);
 }
 
-TEST_CASE("coordination of random triplets equals brute force over sphere pairs", "[analysis][coordination]") {
+TEST_CASE("coordination and sphere contacts of random triplets equal brute force over sphere pairs",
+          "[analysis][coordination]") {
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const int n = 150;
@@ -62,13 +64,22 @@ TEST_CASE("coordination of random triplets equals brute force over sphere pairs"
   }
   const double offset = 0.15e-6;
   std::set<std::pair<int, int>> touching;
+  std::size_t sphere_pairs = 0, overlapping_pairs = 0;  // p < q, of different bodies
   for (std::size_t p = 0; p < s.size(); ++p)
     for (std::size_t q = 0; q < s.size(); ++q) {
       if (s.owner[p] == s.owner[q]) continue;
-      const double lim = s.radius[p] + s.radius[q] + offset;
-      if ((s.position(p) - s.position(q)).squaredNorm() < lim * lim)
+      const double lim = s.radius[p] + s.radius[q] + offset, d2 = (s.position(p) - s.position(q)).squaredNorm();
+      if (d2 < lim * lim) {
         touching.insert({static_cast<int>(s.owner[p]), static_cast<int>(s.owner[q])});
+        sphere_pairs += p < q;
+      }
+      const double r = s.radius[p] + s.radius[q];
+      overlapping_pairs += p < q && d2 < r * r;
     }
+  CHECK(grains::analysis::sphere_contacts(s, {.contact_offset = offset}) == sphere_pairs);
+  CHECK(grains::analysis::sphere_contacts(s, {.contact_offset = 0.0}) == overlapping_pairs);
+  CHECK(overlapping_pairs > 10);
+  CHECK(sphere_pairs > overlapping_pairs);
   std::vector<std::uint32_t> brute(n, 0);
   for (const auto& [i, j] : touching) ++brute[static_cast<std::size_t>(i)];
   const auto fast = grains::analysis::coordination_numbers(s, n, {.contact_offset = offset});
@@ -94,6 +105,13 @@ TEST_CASE("coordination refuses bad input", "[analysis][coordination]") {
   grains_test::single_sphere_bodies({{0, 0, 0}, {1e-6, 0, 0}}, 0.1e-6, s, b);
   CHECK_THROWS_WITH(grains::analysis::coordination_numbers(s, 2, {.contact_offset = -1e-9}),
                     grains_test::contains("contact_offset"));
+  CHECK_THROWS_WITH(grains::analysis::sphere_contacts(s, {.contact_offset = -1e-9}),
+                    grains_test::contains("contact_offset = -1e-09 m"));
   s.owner[1] = 5;
   CHECK_THROWS_WITH(grains::analysis::coordination_numbers(s, 2), grains_test::contains("owner"));
+  // A BodyArrays filled by hand with a short array is refused, naming it (was: read out of bounds).
+  s.owner[1] = 1;
+  b.z.resize(1);
+  const AxisBox all{Eigen::Vector3d::Constant(-1e-6), Eigen::Vector3d::Constant(2e-6)};
+  CHECK_THROWS_WITH(grains::analysis::mean_coordination(s, b, all), grains_test::contains("BodyArrays::z has 1 entries, x has 2"));
 }

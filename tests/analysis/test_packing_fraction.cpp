@@ -327,6 +327,16 @@ TEST_CASE("packing_fraction refuses bad input", "[analysis][packing]") {
                                    {{0.5e-6, 0.55e-6, 0.5e-6}, 0.1e-6}}});
   CHECK_THROWS_WITH(grains::analysis::packing_fraction(triple, bodies, container, {.top_height = 1e-6}),
                     grains_test::contains("pairwise"));
+  // Arrays filled by hand with one missing entry are refused, naming the array.
+  auto short_spheres = spheres;
+  short_spheres.z.clear();
+  CHECK_THROWS_WITH(grains::analysis::packing_fraction(short_spheres, bodies, container),
+                    grains_test::contains("SphereArrays::z has 0 entries, x has 1"));
+  auto short_bodies = bodies;
+  short_bodies.y.clear();
+  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, short_bodies, container),
+                    grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
+  CHECK_NOTHROW(grains::analysis::packing_fraction(spheres, short_bodies, container, {.top_height = 1e-6}));
 }
 
 TEST_CASE("lens along a box edge: rounding noise in empty slices does not spoil the bound",

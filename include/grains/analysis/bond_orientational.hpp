@@ -29,6 +29,7 @@
 #include "grains/analysis/region.hpp"
 #include "grains/analysis/spherical_harmonics.hpp"
 #include "grains/state/body_arrays.hpp"
+#include "grains/core/message_number.hpp"
 
 namespace grains::analysis {
 
@@ -59,7 +60,7 @@ inline BondOrder bond_order(std::span<const double> x, std::span<const double> y
                                 "; supported degrees are 0 .. " + std::to_string(max_harmonic_degree));
   if (!(std::isfinite(options.neighbor_cutoff) && options.neighbor_cutoff > 0.0))
     throw std::invalid_argument(std::string(who) + ": neighbor_cutoff = " +
-                                std::to_string(options.neighbor_cutoff) +
+                                message_number(options.neighbor_cutoff) +
                                 " m; set it (> 0), e.g. between the first and second neighbour shells");
   if (!options.include_intra_body && owner.size() != x.size())
     throw std::invalid_argument(std::string(who) +
@@ -132,7 +133,7 @@ inline BondCorrelation bond_correlation(std::span<const double> x, std::span<con
   constexpr const char* who = "grains::analysis::bond_correlation";
   reference_region.validate(std::string(who) + ": reference_region");
   if (!(std::isfinite(options.shell_width) && options.shell_width > 0.0) || options.shells == 0)
-    throw std::invalid_argument(std::string(who) + ": shell_width = " + std::to_string(options.shell_width) +
+    throw std::invalid_argument(std::string(who) + ": shell_width = " + message_number(options.shell_width) +
                                 " m, shells = " + std::to_string(options.shells) +
                                 "; both must be > 0");
   if (order.neighbors.size() != x.size() || order.qlm.size() != x.size() * order.stride())

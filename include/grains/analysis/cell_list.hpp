@@ -13,6 +13,7 @@
 #include <string>
 
 #include <grains/core/cell_binning.hpp>
+#include <grains/core/message_number.hpp>
 
 namespace grains::analysis {
 
@@ -30,7 +31,7 @@ class CellList {
                                   std::to_string(x.size()) + ", " + std::to_string(y.size()) +
                                   ", " + std::to_string(z.size()) + "; pass arrays of equal length");
     if (!(std::isfinite(cutoff) && cutoff > 0.0))
-      throw std::invalid_argument(std::string(who) + ": cutoff = " + std::to_string(cutoff) +
+      throw std::invalid_argument(std::string(who) + ": cutoff = " + message_number(cutoff) +
                                   " m; it must be finite and > 0");
     cutoff_ = cutoff;
     n_ = x.size();

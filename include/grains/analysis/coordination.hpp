@@ -22,6 +22,8 @@
 #include "grains/analysis/cell_list.hpp"
 #include "grains/analysis/region.hpp"
 #include "grains/state/body_arrays.hpp"
+#include "grains/core/message_number.hpp"
+#include "grains/analysis/array_lengths.hpp"
 
 namespace grains::analysis {
 
@@ -36,7 +38,7 @@ inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spher
   constexpr const char* who = "grains::analysis::coordination_numbers";
   if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
     throw std::invalid_argument(std::string(who) + ": contact_offset = " +
-                                std::to_string(options.contact_offset) + " m; it must be finite and >= 0");
+                                message_number(options.contact_offset) + " m; it must be finite and >= 0");
   if (spheres.radius.size() != spheres.size() || spheres.owner.size() != spheres.size())
     throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");
   const auto ranges = body_sphere_ranges(spheres.owner, n_bodies, who);
@@ -68,6 +70,35 @@ inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spher
   return count;
 }
 
+/// Number of sphere-sphere contacts: pairs of primary spheres of different bodies closer than
+/// r_i + r_j + contact_offset, each pair once (offset 0: the overlapping pairs, what a DEM code
+/// calls its contacts). Reads SphereArrays x, y, z, radius and owner only (any owner order), so
+/// it serves data from other codes. One linked-cell pass, O(N).
+inline std::size_t sphere_contacts(const SphereArrays& spheres, const CoordinationOptions& options = {}) {
+  constexpr const char* who = "grains::analysis::sphere_contacts";
+  if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
+    throw std::invalid_argument(std::string(who) + ": contact_offset = " + message_number(options.contact_offset) +
+                                " m; it must be finite and >= 0");
+  if (spheres.radius.size() != spheres.size() || spheres.owner.size() != spheres.size())
+    throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");
+  if (spheres.size() == 0) return 0;
+  const double r_max = *std::max_element(spheres.radius.begin(), spheres.radius.end());
+  const double reach = 2.0 * r_max + options.contact_offset;
+  if (!(reach > 0.0)) return 0;
+  const CellList cells(spheres.x, spheres.y, spheres.z, reach);
+  std::size_t n = 0;
+  for (std::size_t s = 0; s < spheres.size(); ++s) {
+    const double rs = spheres.radius[s];
+    cells.for_each_within(spheres.x[s], spheres.y[s], spheres.z[s],
+                          [&](std::size_t j, double, double, double, double r2) {
+                            if (j <= s || spheres.owner[j] == spheres.owner[s]) return;
+                            const double touch = rs + spheres.radius[j] + options.contact_offset;
+                            if (r2 < touch * touch) ++n;
+                          });
+  }
+  return n;
+}
+
 /// Result of mean_coordination().
 struct CoordinationResult {
   double mean = 0.0;               ///< z [-]; NaN when no body centre lies in the region
@@ -79,6 +110,8 @@ struct CoordinationResult {
 inline CoordinationResult mean_coordination(const SphereArrays& spheres, const BodyArrays& bodies,
                                             const AxisBox& region, const CoordinationOptions& options = {}) {
   region.validate("grains::analysis::mean_coordination: region");
+  require_lengths("grains::analysis::mean_coordination", "BodyArrays", bodies.size(),
+                  {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
   const auto count = coordination_numbers(spheres, bodies.size(), options);
   CoordinationResult res;
   for (std::size_t b = 0; b < bodies.size(); ++b)

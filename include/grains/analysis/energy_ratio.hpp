@@ -14,6 +14,8 @@
 #include <string>
 
 #include "grains/state/body_arrays.hpp"
+#include "grains/core/message_number.hpp"
+#include "grains/analysis/array_lengths.hpp"
 
 namespace grains::analysis {
 
@@ -35,9 +37,14 @@ struct EnergySummary {
 inline EnergySummary energies(const BodyArrays& bodies, double g, double z_floor) {
   constexpr const char* who = "grains::analysis::energies";
   if (!(std::isfinite(g) && g > 0.0))
-    throw std::invalid_argument(std::string(who) + ": g = " + std::to_string(g) + " m/s^2; it must be finite and > 0");
+    throw std::invalid_argument(std::string(who) + ": g = " + message_number(g) + " m/s^2; it must be finite and > 0");
   if (!std::isfinite(z_floor))
     throw std::invalid_argument(std::string(who) + ": z_floor must be finite");
+  require_lengths(who, "BodyArrays", bodies.size(),
+                  {{"z", bodies.z.size()}, {"mass", bodies.mass.size()}, {"vx", bodies.vx.size()},
+                   {"vy", bodies.vy.size()}, {"vz", bodies.vz.size()}, {"wx", bodies.wx.size()},
+                   {"wy", bodies.wy.size()}, {"wz", bodies.wz.size()}, {"ix", bodies.ix.size()},
+                   {"iy", bodies.iy.size()}, {"iz", bodies.iz.size()}});
   EnergySummary e;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const double m = bodies.mass[i];

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "grains/analysis/region.hpp"
+#include "grains/core/message_number.hpp"
 
 namespace grains::analysis {
 
@@ -25,12 +26,12 @@ inline void force_ratios(std::span<const double> fx, std::span<const double> fy,
   if (fy.size() != n || fz.size() != n || mass.size() != n || out.size() != n)
     throw std::invalid_argument(std::string(who) + ": fx, fy, fz, mass and out must have one entry per body");
   if (!(std::isfinite(g) && g > 0.0))
-    throw std::invalid_argument(std::string(who) + ": g = " + std::to_string(g) +
+    throw std::invalid_argument(std::string(who) + ": g = " + message_number(g) +
                                 " m/s^2; the weight scale needs finite g > 0");
   for (std::size_t i = 0; i < n; ++i)
     if (!(std::isfinite(mass[i]) && mass[i] > 0.0))
       throw std::invalid_argument(std::string(who) + ": mass of body " + std::to_string(i) + " = " +
-                                  std::to_string(mass[i]) + " kg; masses must be finite and > 0");
+                                  message_number(mass[i]) + " kg; masses must be finite and > 0");
   for (std::size_t i = 0; i < n; ++i)
     out[i] = std::sqrt(fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]) / (mass[i] * g);
 }

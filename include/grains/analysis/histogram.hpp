@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <grains/core/message_number.hpp>
+
 namespace grains::analysis {
 
 class Histogram {
@@ -17,8 +19,8 @@ class Histogram {
   /// `bins` (> 0) uniform bins over [lo, hi] (finite, lo < hi), in the unit of the data.
   Histogram(double lo, double hi, std::size_t bins) : lo_(lo), hi_(hi), counts_(bins, 0.0) {
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-      throw std::invalid_argument("grains::analysis::Histogram: range [" + std::to_string(lo) + ", " +
-                                  std::to_string(hi) + "] is invalid; it needs finite lo < hi");
+      throw std::invalid_argument("grains::analysis::Histogram: range [" + message_number(lo) + ", " +
+                                  message_number(hi) + "] is invalid; it needs finite lo < hi");
     if (bins == 0) throw std::invalid_argument("grains::analysis::Histogram: bins = 0; ask for at least one");
     inv_width_ = static_cast<double>(bins) / (hi - lo);
   }
@@ -73,7 +75,7 @@ inline Histogram histogram_from_zero(std::span<const double> values, std::size_t
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!(values[i] >= 0.0) || !std::isfinite(values[i]))
       throw std::invalid_argument("grains::analysis::histogram_from_zero: value " + std::to_string(i) +
-                                  " = " + std::to_string(values[i]) + " is not finite and >= 0");
+                                  " = " + message_number(values[i]) + " is not finite and >= 0");
     hi = std::max(hi, values[i]);
   }
   Histogram h(0.0, hi > 0.0 ? hi : 1.0, bins);

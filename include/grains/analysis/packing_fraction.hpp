@@ -33,6 +33,8 @@
 #include "grains/analysis/region.hpp"
 #include "grains/analysis/sphere_box_volume.hpp"
 #include "grains/state/body_arrays.hpp"
+#include "grains/core/message_number.hpp"
+#include "grains/analysis/array_lengths.hpp"
 
 namespace grains::analysis {
 
@@ -68,7 +70,9 @@ inline std::pair<double, std::size_t> top_layer_height(const BodyArrays& bodies,
                                                        double column_width) {
   if (!(std::isfinite(column_width) && column_width > 0.0))
     throw std::invalid_argument("grains::analysis::top_layer_height: column_width = " +
-                                std::to_string(column_width) + " m; it must be finite and > 0");
+                                message_number(column_width) + " m; it must be finite and > 0");
+  require_lengths("grains::analysis::top_layer_height", "BodyArrays", bodies.size(),
+                  {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
   const double wx = area.hi.x() - area.lo.x(), wy = area.hi.y() - area.lo.y();
   const std::size_t nx = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(wx / column_width)));
   const std::size_t ny = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(wy / column_width)));
@@ -134,7 +138,7 @@ inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const
   container.validate(std::string(who) + ": container");
   const auto non_negative = [&](const char* name, double v) {
     if (!(std::isfinite(v) && v >= 0.0))
-      throw std::invalid_argument(std::string(who) + ": " + name + " = " + std::to_string(v) +
+      throw std::invalid_argument(std::string(who) + ": " + name + " = " + message_number(v) +
                                   " m; it must be finite and >= 0");
   };
   non_negative("wall_inset", options.wall_inset);
@@ -142,10 +146,13 @@ inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const
   non_negative("column_width", options.column_width);
   if (!(std::isfinite(options.lens_relative_tolerance) && options.lens_relative_tolerance > 0.0))
     throw std::invalid_argument(std::string(who) + ": lens_relative_tolerance = " +
-                                std::to_string(options.lens_relative_tolerance) +
+                                message_number(options.lens_relative_tolerance) +
                                 "; it must be finite and > 0");
-  if (spheres.radius.size() != spheres.size() || spheres.owner.size() != spheres.size())
-    throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");
+  require_lengths(who, "SphereArrays", spheres.size(),
+                  {{"y", spheres.y.size()}, {"z", spheres.z.size()}, {"radius", spheres.radius.size()},
+                   {"owner", spheres.owner.size()}});
+  if (!options.top_height)
+    require_lengths(who, "BodyArrays", bodies.size(), {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
   const auto ranges = body_sphere_ranges(spheres.owner, bodies.size(), who);
 
   PackingFractionResult res;

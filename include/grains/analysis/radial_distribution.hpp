@@ -22,6 +22,7 @@
 #include "grains/analysis/cell_list.hpp"
 #include "grains/analysis/region.hpp"
 #include "grains/state/body_arrays.hpp"
+#include "grains/core/message_number.hpp"
 
 namespace grains::analysis {
 
@@ -61,12 +62,12 @@ inline RadialDistribution radial_distribution(const SphereArrays& spheres, const
   constexpr const char* who = "grains::analysis::radial_distribution";
   reference_region.validate(std::string(who) + ": reference_region");
   if (!(std::isfinite(options.shell_width) && options.shell_width > 0.0))
-    throw std::invalid_argument(std::string(who) + ": shell_width = " + std::to_string(options.shell_width) +
+    throw std::invalid_argument(std::string(who) + ": shell_width = " + message_number(options.shell_width) +
                                 " m; it must be finite and > 0");
   if (options.shells == 0)
     throw std::invalid_argument(std::string(who) + ": shells = 0; ask for at least one shell");
   if (options.density && !(std::isfinite(*options.density) && *options.density > 0.0))
-    throw std::invalid_argument(std::string(who) + ": density = " + std::to_string(*options.density) +
+    throw std::invalid_argument(std::string(who) + ": density = " + message_number(*options.density) +
                                 " 1/m^3; it must be finite and > 0");
   if (spheres.owner.size() != spheres.size())
     throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");

@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "grains/analysis/region.hpp"
+#include "grains/core/message_number.hpp"
 
 namespace grains::analysis {
 
@@ -227,7 +228,7 @@ inline double squared_envelope_integral(double u, double v, const Line* lines, i
 /// rounding). r must be finite and >= 0.
 inline double sphere_box_volume(const Eigen::Vector3d& centre, double r, const AxisBox& box) {
   if (!(std::isfinite(r) && r >= 0.0))
-    throw std::invalid_argument("grains::analysis::sphere_box_volume: radius = " + std::to_string(r) +
+    throw std::invalid_argument("grains::analysis::sphere_box_volume: radius = " + message_number(r) +
                                 " m; it must be finite and >= 0");
   if (r == 0.0) return 0.0;
   bool inside = true;

@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <grains/core/time_step_limit.hpp>
+#include <grains/core/message_number.hpp>
 
 namespace grains::contact {
 

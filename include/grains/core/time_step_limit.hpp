@@ -5,16 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-namespace grains {
+#include <grains/core/message_number.hpp>
 
-/// A value for a message: `digits` significant digits, %g style (never std::to_string's fixed six
-/// decimals, which print -1e-9 as "-0.000000").
-inline std::string message_number(double v, int digits = 4) {
-  std::ostringstream os;
-  os.precision(digits);
-  os << v;
-  return os.str();
-}
+namespace grains {
 
 /// The largest time step one physical term tolerates, with the term named for error messages.
 struct TimeStepLimit {

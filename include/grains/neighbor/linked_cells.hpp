@@ -36,6 +36,7 @@
 #include <grains/neighbor/cell_list.hpp>
 #include <grains/neighbor/verlet_skin.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <grains/core/message_number.hpp>
 
 namespace grains {
 
@@ -124,12 +125,12 @@ class LinkedCells {
   static void check_gap(double gap, const char* who) {
     if (!(gap >= 0.0) || !std::isfinite(gap))
       throw std::invalid_argument(std::string(who) + ": the surface gap must be finite and >= 0 [m] "
-                                  "(0 for contacts), got " + std::to_string(gap));
+                                  "(0 for contacts), got " + message_number(gap));
   }
   static void check_cutoff(double cutoff, const char* who) {
     if (!(cutoff > 0.0) || !std::isfinite(cutoff))
       throw std::invalid_argument(std::string(who) + ": the cut-off must be finite and > 0 [m], got " +
-                                  std::to_string(cutoff));
+                                  message_number(cutoff));
   }
   static double max_radius(const SphereArrays& s, const char* who) {
     double r = 0.0, bad = 0.0;

@@ -13,6 +13,7 @@
 #include <string>
 
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/message_number.hpp>
 
 namespace grains {
 
@@ -28,13 +29,13 @@ struct VerletSkin {
     auto check = [&](const std::optional<double>& v, const char* name) {
       if (v && (!(*v >= 0.0) || !std::isfinite(*v)))
         throw std::invalid_argument(std::string(who) + ": " + name + " must be finite and >= 0 [m], got " +
-                                    std::to_string(*v));
+                                    message_number(*v));
     };
     check(skin, "skin");
     check(body_skin, "body_skin");
     if (!(skin_fraction > 0.0) || !std::isfinite(skin_fraction))
       throw std::invalid_argument(std::string(who) + ": skin_fraction must be finite and > 0, got " +
-                                  std::to_string(skin_fraction) + " (typical 0.1 to 0.5)");
+                                  message_number(skin_fraction) + " (typical 0.1 to 0.5)");
   }
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
