@@ -7,8 +7,8 @@ empty, wrong list lengths, a missing value) and unknown or repeated flags. A cas
 tool, within --timeout seconds,
   * exits 0 and every number it wrote (stdout, and every CSV of triplet_packing's folder) is
     finite, apart from the documented "no data" entries (docs/outputs.md: G6 of an empty shell,
-    the relaxation time of a run that never relaxed, the maximum of an empty zeta set, standard
-    errors of one realization, z of a bed one cell thin), or
+    the relaxation time of a run that never relaxed, standard errors of one realization, z and
+    the zeta means and maxima of a bed one cell thin, whose virtual box holds no centre), or
   * exits 2 (bad input) or 3 (beyond the model or an unsafe step) with one message: a first line
     "TOOL: ..." (at most one more line, the pointer to --help), no NaN in it, no crash report.
 Anything else fails: another exit code, a signal, a sanitizer report, a hang, NaN where a number
@@ -114,7 +114,8 @@ ROTATION_BASE = {"--scheme": "iqa", "--inertia": "1,2,3", "--omega": "1,0.5,0", 
                  "--every": "20"}
 
 # Columns where NaN is a documented "no data" entry (docs/outputs.md).
-NAN_ALLOWED = re.compile(r"(relaxation_time.*|zeta_(n|lj)_max.*|.*_err)$")
+NAN_ALLOWED = re.compile(r"(relaxation_time.*|.*_err)$")
+EMPTY_BOX = re.compile(r"(z|z_mean|zeta_(n|lj)_(mean|max)(_mean)?)$")  # nan when no centre is in the box
 
 
 def value_for(r, spec):
@@ -164,7 +165,9 @@ def non_finite(text):
 def check_csvs(folder, args):
     """Every number in the CSVs finite, apart from the documented "no data" entries; z too in a
     scene one cell thin (no body centre inside the virtual box: docs/outputs.md)."""
-    cells = [a for k, a in enumerate(args[1:]) if args[k] == "--cells"] or ["2,2,2"]
+    cells = [a for k, a in enumerate(args[1:]) if args[k] == "--cells"]
+    cells += [a.split("=", 1)[1] for a in args if a.startswith("--cells=")]
+    cells = cells or ["2,2,2"]
     try:
         thin = "1" in cells[-1].split(",")
     except ValueError:
@@ -191,7 +194,7 @@ def check_csvs(folder, args):
                         continue
                     col = head[k] if k < len(head) else "?"
                     g6_empty = name.startswith("g6") and col != "r" and row[-1] == "0"
-                    empty_box = thin and col in ("z", "z_mean") and cell == "nan"
+                    empty_box = thin and EMPTY_BOX.match(col) is not None and cell == "nan"
                     if not (NAN_ALLOWED.match(col) or g6_empty or empty_box):
                         bad.append(f"{name}: {cell} in column {col}")
                         break
