@@ -953,6 +953,13 @@ int run_all(Options o) {
       } catch (const Interrupted& i) {
         interrupted = i.signal;
         errors[k] = "stopped by signal " + std::to_string(i.signal);
+      } catch (const grains::NonFiniteState& e) {
+        // The step that failed is half done; the last checkpoint is left as it was, the last good
+        // state on disk.
+        const fs::path cp = checkpoint_path(o, k);
+        errors[k] = std::string(e.what()) +
+                    (fs::exists(cp) ? "; " + cp.string() + " keeps the state of the last checkpoint before it"
+                                    : std::string("; no checkpoint was written before it"));
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
