@@ -115,7 +115,7 @@ ROTATION_BASE = {"--scheme": "iqa", "--inertia": "1,2,3", "--omega": "1,0.5,0", 
 
 # Columns where NaN is a documented "no data" entry (docs/outputs.md).
 NAN_ALLOWED = re.compile(r"(relaxation_time.*|.*_err)$")
-EMPTY_BOX = re.compile(r"(z|z_mean|zeta_(n|lj)_(mean|max)(_mean)?)$")  # nan when no centre is in the box
+EMPTY_BOX = re.compile(r"(phi|phi_mean|z|z_mean|zeta_(n|lj)_(mean|max)(_mean)?)$")  # nan: no centre in the box
 
 
 def value_for(r, spec):

@@ -59,6 +59,8 @@
 #include <grains/shapes/sigma2v_triplet.hpp>
 #include <grains/simulation.hpp>
 
+#include "structure.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -66,14 +68,11 @@ namespace {
 constexpr const char* program = "triplet_packing";
 constexpr double epsilon_unit = 1e-21;           ///< the command line's ε unit: 1 zJ [J]
 constexpr double gravity_g = 9.81;               ///< [m/s^2]
-constexpr double effective_radius = 3.15e-7;     ///< R_eff of Eq. 9 [m]
 constexpr double young_modulus = 1e8;            ///< Y [Pa] (Table 1)
 constexpr double poisson_ratio = 0.3;            ///< (Table 1)
-constexpr double phi_wall_inset = 0.30e-6;       ///< virtual box of φ and z [m]
-constexpr double bulk_inset = 1.0e-6;            ///< bulk region of g(r) and G6 [m]
-constexpr double contact_offset = 0.15e-6;       ///< z's touching gap [m]
 constexpr std::size_t histogram_bins = 50;
-constexpr double g6_sphere_cutoff = 0.45e-6;     ///< ψ6 bonds between sphere centres [m]
+using packing::effective_radius;  // R_eff of Eq. 9 and the structure measures: structure.hpp
+using packing::g6_sphere_cutoff;
 
 /// A bad command line: reported as one line, exit code 2.
 struct UsageError : std::runtime_error {
@@ -466,12 +465,17 @@ template <class Sim>
 Sample measure(const Sim& sim, const grains::analysis::AxisBox& box) {
   Sample s;
   s.t = sim.time();
-  const auto pf = grains::analysis::packing_fraction(sim.spheres(), sim.bodies(), box,
-                                                     {.wall_inset = phi_wall_inset});
-  s.phi = pf.phi;
-  s.region = pf.region;
-  s.z = grains::analysis::mean_coordination(sim.spheres(), sim.bodies(), pf.region,
-                                            {.contact_offset = contact_offset}).mean;
+  try {
+    const auto pz = packing::phi_and_z(sim.spheres(), sim.bodies(), box);
+    s.phi = pz.phi;
+    s.region = pz.region;
+    s.z = pz.z;
+  } catch (const std::invalid_argument&) {
+    // A bed too thin for the virtual box (its top layer below the 0.3 µm inset floor, or no centre
+    // inside it): no data (docs/outputs.md), and the run goes on.
+    s.phi = s.z = std::numeric_limits<double>::quiet_NaN();
+    s.region = box.shrunk(packing::phi_wall_inset);
+  }
   const auto e = grains::analysis::energies(sim.bodies(), gravity_g, box.lo.z());
   s.K = e.kinetic();
   s.U = e.potential;
@@ -754,41 +758,11 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   if (L.snapshot_times.empty() || sim.time() > L.snapshot_times.back()) snapshot();
   const double wall = L.wall_before + std::chrono::duration<double>(clock::now() - start).count();
 
-  // Final structure: g(r) and G6 over the bulk (1 µm in from the walls and from the top layer).
-  grains::analysis::AxisBox bulk = box.shrunk(bulk_inset);
-  const double top_layer = s.region.hi.z();  // φ's box top: mean top-layer centre height
-  bulk.hi.z() = std::min(bulk.hi.z(), top_layer - bulk_inset);
-  bool bulk_ok = true;
-  for (int a = 0; a < 3; ++a) bulk_ok = bulk_ok && bulk.lo[a] < bulk.hi[a];
-  std::string bulk_note = "bulk region 1 µm in from the walls and the top layer";
-  if (!bulk_ok) {
-    bulk = s.region;  // scene too small for the paper's bulk: fall back to φ's box (edge effects)
-    bulk_note = "scene too small for the 1 µm bulk: g(r) and G6 use the 0.3 µm virtual box (edge "
-                "effects lower g at large r)";
-  }
+  // Final structure: g(r) and G6 over the bulk (structure.hpp).
   const auto& S = sim.spheres();
   const auto& B = sim.bodies();
   const std::size_t nb = B.size();
-  try {
-    grains::io::write_rdf(dir / "rdf.csv", grains::analysis::radial_distribution(S, bulk, {}));
-  } catch (const std::invalid_argument& e) {
-    grains::io::write_columns(dir / "rdf.csv", {"r", "g", "pairs"}, {{}, {}, {}});
-    bulk_note += std::string("; g(r) skipped: ") + e.what();
-  }
-  {
-    const std::span x(B.x.data(), nb), y(B.y.data(), nb), z(B.z.data(), nb);
-    const auto order = grains::analysis::bond_order(
-        x, y, z, {}, {.l = 6, .neighbor_cutoff = 2.0 * effective_radius});
-    grains::io::write_bond_correlation(dir / "g6.csv", grains::analysis::bond_correlation(x, y, z, order, bulk, {}));
-  }
-  {
-    // The same over primary-sphere centres, bonds up to the first minimum of g(r) after the b-b
-    // contact peak (0.45 µm in the measured g(r), docs/validation.md).
-    const std::span x(S.x.data(), S.size()), y(S.y.data(), S.size()), z(S.z.data(), S.size());
-    const auto order = grains::analysis::bond_order(S, {.l = 6, .neighbor_cutoff = g6_sphere_cutoff});
-    grains::io::write_bond_correlation(dir / "g6_spheres.csv",
-                                       grains::analysis::bond_correlation(x, y, z, order, bulk, {}));
-  }
+  const std::string bulk_note = packing::write_structure(dir, S, B, box, s.region);
   const std::span bx(B.x.data(), nb), by(B.y.data(), nb), bz(B.z.data(), nb), bm(B.mass.data(), nb);
   const auto fn = normal_force_sums(sim);
   const auto zeta_n = grains::analysis::force_ratios_in_region(fn[0], fn[1], fn[2], bm, gravity_g, bx, by,

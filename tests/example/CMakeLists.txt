@@ -6,6 +6,14 @@ if(GRAINS_BUILD_EXAMPLES)
     GRAINS_TRIPLET_PACKING="$<TARGET_FILE:triplet_packing>"
     GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_runs")
   add_dependencies(test_example_triplet_packing triplet_packing)
+  # examples/analyze_packing: a hand-made LAMMPS dump with known phi and z, a triplet_packing run
+  # read back, bad input.
+  grains_add_test(test_example_analyze_packing test_analyze_packing.cpp)
+  target_compile_definitions(test_example_analyze_packing PRIVATE
+    GRAINS_TRIPLET_PACKING="$<TARGET_FILE:triplet_packing>"
+    GRAINS_ANALYZE_PACKING="$<TARGET_FILE:analyze_packing>"
+    GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_runs")
+  add_dependencies(test_example_analyze_packing triplet_packing analyze_packing)
   # Standard output that cannot be written (a full disk) is an error (exit 1).
   add_test(NAME triplet_packing_stdout_full
            COMMAND sh -c "$<TARGET_FILE:triplet_packing> --cells 2,2,2 --end-time 1e-6 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/stdout_full > /dev/full 2>/dev/null; test $? -eq 1")

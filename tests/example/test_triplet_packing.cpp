@@ -4,6 +4,7 @@
 // constant force, so K(t) = M g^2 t^2 / 2 and U(0) - U(t) = K(t), with M = U(0) / (g z_c) from the
 // known cell-centre heights z_c of the start.
 #include "grains_test.hpp"
+#include "tool_runs.hpp"
 
 #include <sys/wait.h>
 
@@ -25,59 +26,12 @@ const fs::path workdir = GRAINS_EXAMPLE_WORKDIR;
 
 /// Exit status of the example run with `args`, its stderr in `err`.
 int run_example(const std::string& args, const std::string& tag, std::string* err = nullptr) {
-  fs::create_directories(workdir);
-  const fs::path log = workdir / (tag + ".stderr");
-  const std::string cmd = std::string("\"") + GRAINS_TRIPLET_PACKING + "\" " + args + " --quiet > \"" +
-                          (workdir / (tag + ".stdout")).string() + "\" 2> \"" + log.string() + "\"";
-  const int status = std::system(cmd.c_str());
-  if (err) {
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return grains_test::run_tool(GRAINS_TRIPLET_PACKING, args + " --quiet", workdir / tag, err);
 }
 
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::vector<double> column(const std::string& name) const {
-    for (std::size_t c = 0; c < header.size(); ++c)
-      if (header[c] == name) {
-        std::vector<double> v;
-        for (const auto& r : rows) v.push_back(r[c]);
-        return v;
-      }
-    FAIL("column " << name << " missing");
-    return {};
-  }
-};
-
-Table read_csv(const fs::path& p) {
-  REQUIRE(fs::exists(p));
-  std::ifstream in(p);
-  Table t;
-  std::string line, cell;
-  REQUIRE(std::getline(in, line));
-  std::stringstream hs(line);
-  while (std::getline(hs, cell, ',')) t.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::vector<double> row;
-    while (std::getline(ls, cell, ',')) row.push_back(std::strtod(cell.c_str(), nullptr));
-    REQUIRE(row.size() == t.header.size());
-    t.rows.push_back(row);
-  }
-  return t;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using grains_test::read_csv;
+using grains_test::slurp;
+using grains_test::Table;
 
 bool starts_with(const std::vector<std::string>& h, const std::vector<std::string>& prefix) {
   if (h.size() < prefix.size()) return false;
@@ -323,4 +277,16 @@ TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if
   CHECK(err.find("cannot change") != std::string::npos);
   CHECK(run_example("--resume \"" + (workdir / "no_such_run").string() + "\"", "resume_missing", &err) == 2);
   CHECK(err.find("command.txt") != std::string::npos);
+}
+
+TEST_CASE("triplet_packing: a bed too thin for the virtual box gives phi = nan, not a failed run", "[example]") {
+  // Nine triplets in one layer settle 0.4 µm down by 0.5 ms: their top layer lies below the
+  // virtual box's floor 0.3 µm above the wall (was: the run failed at its last row, exit 1).
+  std::string err;
+  REQUIRE(run_example("--cells 3,3,1 --end-time 5e-4 --out " + (workdir / "thin").string(), "thin", &err) == 0);
+  const auto f = read_csv(workdir / "thin" / "final.csv");
+  CHECK(std::isnan(f.column("phi")[0]));
+  CHECK(std::isnan(f.column("z")[0]));
+  const auto s = read_csv(workdir / "thin" / "series.csv");
+  CHECK(std::isfinite(s.column("phi")[0]));  // the lattice at the start fills the box
 }

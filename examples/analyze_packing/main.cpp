@@ -1,0 +1,239 @@
+// analyze_packing: grains' structure analysis of a packing made elsewhere (a LAMMPS dump) or by
+// triplet_packing (its final_spheres.csv), with the packing example's definitions
+// (examples/triplet_packing/structure.hpp; docs/analysis.md): φ and z in the virtual box 0.3 µm
+// inside the walls and below the top layer, the sphere-contact count, g(r), G6 of the body
+// centres and of the sphere centres in the bulk. Writes DIR/final.csv (columns named as the
+// example's), rdf.csv, g6.csv, g6_spheres.csv.
+// Exit codes: 0 done; 1 the analysis failed (a file that cannot be read or written); 2 bad flags.
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <grains/analysis/coordination.hpp>
+#include <grains/analysis/external_packing.hpp>
+#include <grains/io/csv.hpp>
+#include <grains/io/lammps_dump.hpp>
+#include <grains/io/safe_output.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
+
+#include "../triplet_packing/structure.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* program = "analyze_packing";
+constexpr double cell_edge = 0.8e-6;  ///< triplet_packing's cell edge [m]: box = cells x edge
+
+const char* const usage = R"(analyze_packing: grains' structure analysis of a packing of Σ2v(2π/3) triplets made by
+LAMMPS (a text dump) or by triplet_packing, with the packing example's definitions (docs/analysis.md).
+
+Usage: analyze_packing (--lammps-dump FILE --walls XLO,XHI,YLO,YHI,ZLO,ZHI | --final-csv DIR) --out DIR
+
+  --lammps-dump FILE   a LAMMPS `dump custom` text file; its last snapshot is read. Columns: id mol
+                       x y z (or xu yu zu) radius (or diameter), mass optional; one body per mol.
+  --walls L            the container's walls XLO,XHI,YLO,YHI,ZLO,ZHI [m], needed with --lammps-dump:
+                       the dump's box is the simulation box, which may lie outside the walls (LAMMPS
+                       walls are fixes, not the box). The floor is ZLO.
+  --final-csv DIR      a triplet_packing output folder: DIR/final_spheres.csv, and the walls from
+                       DIR/command.txt (--cells, box = 0.8 µm x cells) unless --walls is given.
+  --centres RULE       how body centres of mass are found: shape (the paper's triplet, exact; the
+                       default) or mass (mass-weighted sphere centres, needs a mass column).
+  --length-unit F      metres per length unit of the dump (default 1: LAMMPS units si)
+  --out DIR            output folder (created)
+  --help               this text
+
+Writes DIR/final.csv (phi, z, sphere_contacts, bodies, spheres), rdf.csv, g6.csv, g6_spheres.csv
+(formats in docs/outputs.md). ζ needs forces, which neither input has: not written.
+Exit codes: 0 done, 1 the analysis failed (unreadable or unwritable file), 2 bad flags.
+)";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+double parse_number(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw UsageError(flag + " needs a finite number, got '" + text + "'");
+  return v;
+}
+
+struct Options {
+  std::optional<fs::path> dump, final_dir, out;
+  std::optional<std::array<double, 6>> walls;
+  std::string centres = "shape";
+  double length_unit = 1.0;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "--help" || flag == "-h") {
+      std::cout << usage;
+      std::exit(0);
+    }
+    if (i + 1 >= argc) throw UsageError(flag + " needs a value");
+    const std::string value = argv[++i];
+    if (flag == "--lammps-dump") {
+      o.dump = value;
+    } else if (flag == "--final-csv") {
+      o.final_dir = value;
+    } else if (flag == "--out") {
+      o.out = value;
+    } else if (flag == "--walls") {
+      std::array<double, 6> w{};
+      std::stringstream ss(value);
+      std::string item;
+      int k = 0;
+      while (std::getline(ss, item, ',')) {
+        if (k == 6) throw UsageError("--walls needs 6 numbers XLO,XHI,YLO,YHI,ZLO,ZHI, got '" + value + "'");
+        w[static_cast<std::size_t>(k++)] = parse_number("--walls", item);
+      }
+      if (k != 6) throw UsageError("--walls needs 6 numbers XLO,XHI,YLO,YHI,ZLO,ZHI, got '" + value + "'");
+      for (int a = 0; a < 3; ++a)
+        if (!(w[static_cast<std::size_t>(2 * a)] < w[static_cast<std::size_t>(2 * a + 1)]))
+          throw UsageError(std::string("--walls: the ") + "xyz"[a] + " range must have lo < hi, got '" + value + "'");
+      o.walls = w;
+    } else if (flag == "--centres") {
+      if (value != "shape" && value != "mass") throw UsageError("--centres must be shape or mass, got '" + value + "'");
+      o.centres = value;
+    } else if (flag == "--length-unit") {
+      o.length_unit = parse_number(flag, value);
+      if (!(o.length_unit > 0.0)) throw UsageError("--length-unit must be > 0, got '" + value + "'");
+    } else {
+      throw UsageError("unknown flag '" + flag + "'");
+    }
+  }
+  if (o.dump.has_value() == o.final_dir.has_value())
+    throw UsageError("give one input: --lammps-dump FILE or --final-csv DIR");
+  if (o.dump && !o.walls) throw UsageError("--lammps-dump needs --walls XLO,XHI,YLO,YHI,ZLO,ZHI (the container)");
+  if (!o.out) throw UsageError("--out DIR is required");
+  if (o.final_dir && o.centres == "mass") throw UsageError("--centres mass needs masses, which final_spheres.csv lacks");
+  return o;
+}
+
+/// The box of a triplet_packing run: --cells in DIR/command.txt (one flag or value per line).
+std::array<double, 6> run_box(const fs::path& dir) {
+  std::ifstream in(dir / "command.txt");
+  if (!in) throw std::runtime_error("cannot read " + (dir / "command.txt").string() + "; give --walls");
+  std::vector<std::string> words;
+  for (std::string w; std::getline(in, w);) words.push_back(w);
+  for (std::size_t k = 0; k + 1 < words.size(); ++k)
+    if (words[k] == "--cells") {
+      int c[3] = {0, 0, 0};
+      if (std::sscanf(words[k + 1].c_str(), "%d,%d,%d", &c[0], &c[1], &c[2]) == 3)
+        return {0.0, c[0] * cell_edge, 0.0, c[1] * cell_edge, 0.0, c[2] * cell_edge};
+    }
+  throw std::runtime_error((dir / "command.txt").string() + " names no --cells; give --walls");
+}
+
+/// final_spheres.csv: x, y, z, r, id (a header line, then one sphere per line).
+void read_final_spheres(const fs::path& file, std::vector<double>& x, std::vector<double>& y, std::vector<double>& z,
+                        std::vector<double>& r, std::vector<long long>& id) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file.string());
+  std::string line;
+  if (!std::getline(in, line) || line != "x,y,z,r,id")
+    throw std::runtime_error(file.string() + ": expected the header 'x,y,z,r,id', got '" + line + "'");
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    double v[5];
+    std::stringstream ss(line);
+    std::string cell;
+    for (double& d : v) {
+      if (!std::getline(ss, cell, ',')) throw std::runtime_error(file.string() + ", line " + std::to_string(n) + ": fewer than 5 values");
+      try {
+        d = std::stod(cell);
+      } catch (const std::exception&) {
+        throw std::runtime_error(file.string() + ", line " + std::to_string(n) + ": '" + cell + "' is not a number");
+      }
+    }
+    x.push_back(v[0]);
+    y.push_back(v[1]);
+    z.push_back(v[2]);
+    r.push_back(v[3]);
+    id.push_back(static_cast<long long>(v[4]));
+  }
+}
+
+int run(const Options& o) {
+  std::vector<double> x, y, z, r, mass;
+  std::vector<long long> body;
+  std::array<double, 6> w{};
+  if (o.dump) {
+    auto snap = grains::io::read_lammps_dump(*o.dump);
+    x = std::move(snap.x);
+    y = std::move(snap.y);
+    z = std::move(snap.z);
+    r = std::move(snap.radius);
+    body = std::move(snap.mol);
+    mass = std::move(snap.mass);
+    for (auto* v : {&x, &y, &z, &r})
+      for (double& d : *v) d *= o.length_unit;
+    if (o.centres == "mass" && mass.empty())
+      throw std::invalid_argument("--centres mass: the dump has no mass column");
+    w = *o.walls;
+  } else {
+    read_final_spheres(*o.final_dir / "final_spheres.csv", x, y, z, r, body);
+    w = o.walls ? *o.walls : run_box(*o.final_dir);
+  }
+  const auto shape = grains::shapes::paper_triplet::spheres();
+  const auto bed = grains::analysis::group_into_bodies(
+      x, y, z, r, body, o.centres == "mass" ? std::span<const double>(mass) : std::span<const double>{},
+      o.centres == "shape" ? std::span<const grains::PrimarySphere>(shape) : std::span<const grains::PrimarySphere>{});
+  const grains::analysis::AxisBox box{{w[0], w[2], w[4]}, {w[1], w[3], w[5]}};
+  fs::create_directories(*o.out);
+  const auto pz = packing::phi_and_z(bed.spheres, bed.bodies, box);
+  const double contacts = static_cast<double>(grains::analysis::sphere_contacts(bed.spheres, {.contact_offset = 0.0}));
+  {
+    grains::io::CsvWriter f(*o.out / "final.csv", {"phi", "z", "sphere_contacts", "bodies", "spheres"});
+    f.row({pz.phi, pz.z, contacts, static_cast<double>(bed.bodies.size()),
+           static_cast<double>(bed.spheres.size())});
+    f.close();
+  }
+  const std::string note = packing::write_structure(*o.out, bed.spheres, bed.bodies, box, pz.region);
+  std::printf("%s: %zu bodies, %zu spheres; phi = %.6g, z = %.6g, sphere contacts %.0f (%s) -> %s\n", program,
+              bed.bodies.size(), bed.spheres.size(), pz.phi, pz.z, contacts, note.c_str(),
+              o.out->string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int run_main(int argc, char** argv) {
+  Options o;
+  try {
+    o = parse(argc, argv);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: error: %s\n  (run '%s --help' for the flags)\n", program, e.what(), program);
+    return 2;
+  }
+  try {
+    return run(o);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 1;
+  }
+}
+
+int main(int argc, char** argv) { return grains::io::checked_exit(program, run_main(argc, argv)); }
