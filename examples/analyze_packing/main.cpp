@@ -6,7 +6,6 @@
 // example's), rdf.csv, g6.csv, g6_spheres.csv.
 // Exit codes: 0 done; 1 the analysis failed (a file that cannot be read or written); 2 bad flags.
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,6 +41,8 @@ Usage: analyze_packing (--lammps-dump FILE --walls XLO,XHI,YLO,YHI,ZLO,ZHI | --f
 
   --lammps-dump FILE   a LAMMPS `dump custom` text file; its last snapshot is read. Columns: id mol
                        x y z (or xu yu zu) radius (or diameter), mass optional; one body per mol.
+                       Dump with `dump_modify ID format float %.17g`: the default 6 digits round
+                       away the overlaps of a bed at rest, and sphere_contacts with them.
   --walls L            the container's walls XLO,XHI,YLO,YHI,ZLO,ZHI [m], needed with --lammps-dump:
                        the dump's box is the simulation box, which may lie outside the walls (LAMMPS
                        walls are fixes, not the box). The floor is ZLO.
