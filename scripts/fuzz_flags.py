@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Fuzz harness over the flags of the three tools (issue 11, item 7; docs/reliability.md, "Fuzz").
+"""Fuzz harness over the flags of the tools (issue 11, item 7; docs/reliability.md, "Fuzz").
 
 Each case gives a tool one to four flags with random values: valid ones, boundary values (0,
 negative, 1e-300, 1e300, nan, inf, the largest integers and one past them), malformed ones (text,
@@ -110,6 +110,50 @@ ROTATION = {
     "--field": (vec(3, num(-1.0, 1.0)), ["inf,0,0"]),
     "--bogus": (const("1"), []),
 }
+# analyze_packing reads a fixture written once per run (fixture_dump): 27 paper triplets on a
+# 3 x 3 x 3 lattice of 0.8 µm cells, random orientations, in walls [0, 2.4 µm]^3.
+FIXTURE_WALLS = "0,2.4e-6,0,2.4e-6,0,2.4e-6"
+ANALYZE = {
+    "--lammps-dump": (lambda r: r.choice(["FIXTURE", "FIXTURE"]), ["/nonexistent.dump", "/dev/null", ".", "GARBAGE"]),
+    "--walls": (const(FIXTURE_WALLS), ["0,1,0,1,0", "0,2.4e-6,0,2.4e-6,2.4e-6,0", "0,1e-300,0,1e-300,0,1e-300",
+                                       "nan,1,0,1,0,1", "0,1e300,0,1e300,0,1e300", "0,0.3e-6,0,0.3e-6,0,0.3e-6"]),
+    "--final-csv": (const("/nonexistent_run"), ["/", "/dev/null"]),
+    "--centres": (lambda r: r.choice(["shape", "mass"]), ["Shape", "com"]),
+    "--length-unit": (const("1"), ["0", "1e-6", "1e6"]),
+    "--out": (const("OUT"), []),  # (an unwritable folder is exit 1 by design, tested apart)
+    "--bogus": (const("1"), []),
+}
+ANALYZE_BASE = {"--lammps-dump": "FIXTURE", "--walls": FIXTURE_WALLS, "--out": "OUT"}
+
+
+def fixture_dump(path, seed=3):
+    """27 Σ2v(2π/3) triplets (a = 0.1, b = 0.2, d = 0.225 µm) at the centres of 0.8 µm cells, random
+    orientations, as a LAMMPS text dump with masses; and a garbage file beside it."""
+    r = random.Random(seed)
+    a, b, d, half = 0.1e-6, 0.2e-6, 0.225e-6, math.pi / 3
+    body = [(0.0, 0.0, 0.0, b), (d * math.cos(half), d * math.sin(half), 0.0, a),
+            (d * math.cos(half), -d * math.sin(half), 0.0, a)]
+    lines, atom = [], 0
+    for k in range(27):
+        cx, cy, cz = [(v + 0.5) * 0.8e-6 for v in (k % 3, (k // 3) % 3, k // 9)]
+        q = [r.gauss(0, 1) for _ in range(4)]
+        n = math.sqrt(sum(v * v for v in q))
+        w, x, y, z = (v / n for v in q)
+        rot = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+               [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+               [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+        for (px, py, pz, rad) in body:
+            atom += 1
+            pos = [c + sum(rot[i][j] * v for j, v in enumerate((px, py, pz))) for i, c in enumerate((cx, cy, cz))]
+            mass = 4 / 3 * math.pi * rad ** 3 * 1672.91
+            lines.append(f"{atom} {k + 1} 1 {pos[0]!r} {pos[1]!r} {pos[2]!r} {rad!r} {mass!r}")
+    with open(path, "w") as f:
+        f.write(f"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{atom}\nITEM: BOX BOUNDS ff ff ff\n"
+                "0 2.4e-6\n0 2.4e-6\n0 2.4e-6\nITEM: ATOMS id mol type x y z radius mass\n" + "\n".join(lines) + "\n")
+    with open(os.path.join(os.path.dirname(path), "garbage.dump"), "w") as f:
+        f.write("ITEM: TIMESTEP\nx\n")
+
+
 ROTATION_BASE = {"--scheme": "iqa", "--inertia": "1,2,3", "--omega": "1,0.5,0", "--dt": "1e-3", "--steps": "200",
                  "--every": "20"}
 
@@ -128,11 +172,12 @@ def value_for(r, spec):
 
 
 def make_case(r, tool):
-    table = {"triplet_packing": TRIPLET, "collision": COLLISION, "rotation_trajectory": ROTATION}[tool]
+    table = {"triplet_packing": TRIPLET, "collision": COLLISION, "rotation_trajectory": ROTATION,
+             "analyze_packing": ANALYZE}[tool]
     flags = r.sample(sorted(table), r.randint(1, 4))
     args = []
-    if tool == "rotation_trajectory":
-        base = dict(ROTATION_BASE)
+    if tool in ("rotation_trajectory", "analyze_packing"):
+        base = dict(ROTATION_BASE if tool == "rotation_trajectory" else ANALYZE_BASE)
         for f in flags:
             if f in base and r.random() < 0.25:
                 del base[f]  # a required flag left out
@@ -210,6 +255,11 @@ def run_case(binary, tool, args, timeout, work):
         if "--paper" not in full:
             base = ["--cells", "2,2,2"] + base  # (--paper sets the cells itself)
         full = base + full
+    if tool == "analyze_packing":
+        out = tempfile.mkdtemp(dir=work)
+        subst = {"FIXTURE": os.path.join(work, "fixture.dump"), "GARBAGE": os.path.join(work, "garbage.dump"),
+                 "OUT": os.path.join(out, "analysed")}
+        full = [subst.get(x, x) for x in full]
     try:
         p = subprocess.run([binary] + full, capture_output=True, text=True, timeout=timeout,
                            errors="replace")
@@ -220,7 +270,7 @@ def run_case(binary, tool, args, timeout, work):
     if re.search(r"Sanitizer|runtime error|terminate called|Aborted|Segmentation", err):
         problems.append("crash report: " + err.strip().splitlines()[0])
     if rc == 0:
-        if non_finite(p.stdout) and tool != "triplet_packing":
+        if non_finite(p.stdout) and tool not in ("triplet_packing", "analyze_packing"):  # (they echo paths)
             problems.append("NaN or inf on stdout")
         if out:
             problems += check_csvs(out, full)
@@ -252,15 +302,16 @@ def main():
     p.add_argument("--show", type=int, default=3, help="messages shown per outcome and tool")
     a = p.parse_args()
     binaries = {t: os.path.join(a.build, "examples", t, t) for t in ("triplet_packing", "collision",
-                                                                        "rotation_trajectory")}
+                                                                        "rotation_trajectory", "analyze_packing")}
     for t, b in binaries.items():
         if not os.access(b, os.X_OK):
             print(f"fuzz_flags: {b} not built (cmake --build {a.build} --target {t})", file=sys.stderr)
             return 2
     r = random.Random(a.seed)
-    tools = ["triplet_packing"] * 5 + ["collision"] * 3 + ["rotation_trajectory"] * 2
+    tools = ["triplet_packing"] * 5 + ["collision"] * 3 + ["rotation_trajectory"] * 2 + ["analyze_packing"] * 2
     cases = [(t, make_case(r, t)) for t in (r.choice(tools) for _ in range(a.cases))]
     work = tempfile.mkdtemp(prefix="grains_fuzz_")
+    fixture_dump(os.path.join(work, "fixture.dump"))
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
         futures = [ex.submit(run_case, binaries[t], t, args, a.timeout, work) for t, args in cases]

@@ -4,7 +4,7 @@
 // inside the walls and below the top layer, the sphere-contact count, g(r), G6 of the body
 // centres and of the sphere centres in the bulk. Writes DIR/final.csv (columns named as the
 // example's), rdf.csv, g6.csv, g6_spheres.csv.
-// Exit codes: 0 done; 1 the analysis failed (a file that cannot be read or written); 2 bad flags.
+// Exit codes: 0 done; 1 an output that cannot be written; 2 bad flags or an input that cannot be read.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -56,7 +56,7 @@ Usage: analyze_packing (--lammps-dump FILE --walls XLO,XHI,YLO,YHI,ZLO,ZHI | --f
 
 Writes DIR/final.csv (phi, z, sphere_contacts, bodies, spheres), rdf.csv, g6.csv, g6_spheres.csv
 (formats in docs/outputs.md). ζ needs forces, which neither input has: not written.
-Exit codes: 0 done, 1 the analysis failed (unreadable or unwritable file), 2 bad flags.
+Exit codes: 0 done, 1 an output that cannot be written, 2 bad flags or an input that cannot be read.
 )";
 
 struct UsageError : std::runtime_error {
@@ -178,22 +178,26 @@ int run(const Options& o) {
   std::vector<double> x, y, z, r, mass;
   std::vector<long long> body;
   std::array<double, 6> w{};
-  if (o.dump) {
-    auto snap = grains::io::read_lammps_dump(*o.dump);
-    x = std::move(snap.x);
-    y = std::move(snap.y);
-    z = std::move(snap.z);
-    r = std::move(snap.radius);
-    body = std::move(snap.mol);
-    mass = std::move(snap.mass);
-    for (auto* v : {&x, &y, &z, &r})
-      for (double& d : *v) d *= o.length_unit;
-    if (o.centres == "mass" && mass.empty())
-      throw std::invalid_argument("--centres mass: the dump has no mass column");
-    w = *o.walls;
-  } else {
-    read_final_spheres(*o.final_dir / "final_spheres.csv", x, y, z, r, body);
-    w = o.walls ? *o.walls : run_box(*o.final_dir);
+  try {  // an input that cannot be read is bad input (exit 2), like a bad flag
+    if (o.dump) {
+      auto snap = grains::io::read_lammps_dump(*o.dump);
+      x = std::move(snap.x);
+      y = std::move(snap.y);
+      z = std::move(snap.z);
+      r = std::move(snap.radius);
+      body = std::move(snap.mol);
+      mass = std::move(snap.mass);
+      for (auto* v : {&x, &y, &z, &r})
+        for (double& d : *v) d *= o.length_unit;
+      if (o.centres == "mass" && mass.empty())
+        throw std::invalid_argument("--centres mass: the dump has no mass column");
+      w = *o.walls;
+    } else {
+      read_final_spheres(*o.final_dir / "final_spheres.csv", x, y, z, r, body);
+      w = o.walls ? *o.walls : run_box(*o.final_dir);
+    }
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
   }
   const auto shape = grains::shapes::paper_triplet::spheres();
   const auto bed = grains::analysis::group_into_bodies(

@@ -337,6 +337,11 @@ TEST_CASE("packing_fraction refuses bad input", "[analysis][packing]") {
   CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, short_bodies, container),
                     grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
   CHECK_NOTHROW(grains::analysis::packing_fraction(spheres, short_bodies, container, {.top_height = 1e-6}));
+  // Walls far larger than the packing (a unit slip): the dense grid of top-layer columns is refused
+  // before it is sized (was: an overflowing size and a heap overrun, found by the flag fuzzer).
+  const AxisBox huge{{0, 0, 0}, {1e300, 1e300, 1e300}};
+  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, bodies, huge),
+                    grains_test::contains("columns of") && grains_test::contains("are the walls those of the packing"));
 }
 
 TEST_CASE("lens along a box edge: rounding noise in empty slices does not spoil the bound",

@@ -112,6 +112,10 @@ TEST_CASE("analyze_packing refuses bad input with one message", "[example][analy
   std::ofstream(bad) << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
                      << "ITEM: ATOMS id type x y z radius\n1 1 0.5 0.5 0.5 0.1\n";
   CHECK(analyze("--lammps-dump " + bad.string() + " --walls 0,1,0,1,0,1 --out " + (workdir / "bad_out").string(),
-                "no_mol", &err) == 1);
+                "no_mol", &err) == 2);
   CHECK(err.find("line 9: the ATOMS columns lack mol") != std::string::npos);
+  CHECK(analyze("--lammps-dump " + (workdir / "missing.dump").string() + " --walls 0,1,0,1,0,1 --out " +
+                    (workdir / "bad_out").string(),
+                "missing", &err) == 2);
+  CHECK(err.find("cannot open") != std::string::npos);
 }

@@ -74,8 +74,15 @@ inline std::pair<double, std::size_t> top_layer_height(const BodyArrays& bodies,
   require_lengths("grains::analysis::top_layer_height", "BodyArrays", bodies.size(),
                   {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
   const double wx = area.hi.x() - area.lo.x(), wy = area.hi.y() - area.lo.y();
-  const std::size_t nx = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(wx / column_width)));
-  const std::size_t ny = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(wy / column_width)));
+  // The grid of columns is dense: refuse one that could not be held (an area far larger than the
+  // packing, e.g. walls in the wrong unit) before converting its size (was: an overflowing size_t).
+  const double cx = std::max(1.0, std::ceil(wx / column_width)), cy = std::max(1.0, std::ceil(wy / column_width));
+  if (!(cx * cy <= 1e8))
+    throw std::invalid_argument("grains::analysis::top_layer_height: an area of " + message_number(wx) + " m x " +
+                                message_number(wy) + " m holds " + message_number(cx * cy) + " columns of " +
+                                message_number(column_width) + " m (at most 1e8): are the walls those of the "
+                                "packing, in metres?");
+  const auto nx = static_cast<std::size_t>(cx), ny = static_cast<std::size_t>(cy);
   std::vector<double> top(nx * ny, -std::numeric_limits<double>::infinity());
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     const double x = bodies.x[b], y = bodies.y[b];
