@@ -32,41 +32,52 @@ struct CoordinationOptions {
   double contact_offset = 0.15e-6;  ///< gap added to r_i + r_j below which spheres "touch" [m] (>= 0)
 };
 
+namespace detail {
+/// visit(s, j) for every ordered pair of primary spheres of different bodies closer than
+/// r_s + r_j + contact_offset, s in storage order (so a body's contiguous spheres come together),
+/// after checking the options and the array lengths. One linked-cell pass, O(N).
+template <class Visit>
+void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& options, const char* who,
+                       Visit&& visit) {
+  if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
+    throw std::invalid_argument(std::string(who) + ": contact_offset = " +
+                                message_number(options.contact_offset) + " m; it must be finite and >= 0");
+  require_lengths(who, "SphereArrays", spheres.size(),
+                  {{"radius", spheres.radius.size()}, {"owner", spheres.owner.size()}});
+  if (spheres.size() == 0) return;
+  const double offset = options.contact_offset;
+  const double reach = 2.0 * *std::max_element(spheres.radius.begin(), spheres.radius.end()) + offset;
+  if (!(reach > 0.0)) return;
+  const CellList cells(spheres.x, spheres.y, spheres.z, reach);
+  for (std::size_t s = 0; s < spheres.size(); ++s) {
+    const double rs = spheres.radius[s];
+    const std::uint32_t me = spheres.owner[s];
+    cells.for_each_within(spheres.x[s], spheres.y[s], spheres.z[s],
+                          [&](std::size_t j, double, double, double, double r2) {
+                            if (spheres.owner[j] == me) return;
+                            const double touch = rs + spheres.radius[j] + offset;
+                            if (r2 < touch * touch) visit(s, j);
+                          });
+  }
+}
+}  // namespace detail
+
 /// Number of distinct touching partner bodies of every body 0 .. n_bodies-1 (see the header).
 inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spheres, std::size_t n_bodies,
                                                        const CoordinationOptions& options = {}) {
   constexpr const char* who = "grains::analysis::coordination_numbers";
-  if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
-    throw std::invalid_argument(std::string(who) + ": contact_offset = " +
-                                message_number(options.contact_offset) + " m; it must be finite and >= 0");
-  if (spheres.radius.size() != spheres.size() || spheres.owner.size() != spheres.size())
-    throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");
-  const auto ranges = body_sphere_ranges(spheres.owner, n_bodies, who);
+  require_lengths(who, "SphereArrays", spheres.size(), {{"owner", spheres.owner.size()}});
+  body_sphere_ranges(spheres.owner, n_bodies, who);  // owners in range, each body's spheres contiguous
   std::vector<std::uint32_t> count(n_bodies, 0);
-  if (spheres.size() == 0) return count;
-  const double r_max = *std::max_element(spheres.radius.begin(), spheres.radius.end());
-  const double offset = options.contact_offset;
-  const double reach = 2.0 * r_max + offset;
-  if (!(reach > 0.0)) return count;
-  const CellList cells(spheres.x, spheres.y, spheres.z, reach);
-  constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> stamp(n_bodies, none);
-  for (std::size_t b = 0; b < n_bodies; ++b) {
-    const auto me = static_cast<std::uint32_t>(b);
-    for (std::size_t s = ranges[b].begin; s < ranges[b].end; ++s) {
-      const double rs = spheres.radius[s];
-      cells.for_each_within(spheres.x[s], spheres.y[s], spheres.z[s],
-                            [&](std::size_t j, double, double, double, double r2) {
-                              const std::uint32_t o = spheres.owner[j];
-                              if (o == me || stamp[o] == me) return;
-                              const double touch = rs + spheres.radius[j] + offset;
-                              if (r2 < touch * touch) {
-                                stamp[o] = me;
-                                ++count[b];
-                              }
-                            });
-    }
-  }
+  // A partner is counted once per body: stamp[o] = the body that last counted o (its spheres are
+  // visited together).
+  std::vector<std::uint32_t> stamp(n_bodies, std::numeric_limits<std::uint32_t>::max());
+  detail::for_each_touching(spheres, options, who, [&](std::size_t s, std::size_t j) {
+    const std::uint32_t me = spheres.owner[s], o = spheres.owner[j];
+    if (stamp[o] == me) return;
+    stamp[o] = me;
+    ++count[me];
+  });
   return count;
 }
 
@@ -75,27 +86,9 @@ inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spher
 /// calls its contacts). Reads SphereArrays x, y, z, radius and owner only (any owner order), so
 /// it serves data from other codes. One linked-cell pass, O(N).
 inline std::size_t sphere_contacts(const SphereArrays& spheres, const CoordinationOptions& options = {}) {
-  constexpr const char* who = "grains::analysis::sphere_contacts";
-  if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
-    throw std::invalid_argument(std::string(who) + ": contact_offset = " + message_number(options.contact_offset) +
-                                " m; it must be finite and >= 0");
-  if (spheres.radius.size() != spheres.size() || spheres.owner.size() != spheres.size())
-    throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");
-  if (spheres.size() == 0) return 0;
-  const double r_max = *std::max_element(spheres.radius.begin(), spheres.radius.end());
-  const double reach = 2.0 * r_max + options.contact_offset;
-  if (!(reach > 0.0)) return 0;
-  const CellList cells(spheres.x, spheres.y, spheres.z, reach);
   std::size_t n = 0;
-  for (std::size_t s = 0; s < spheres.size(); ++s) {
-    const double rs = spheres.radius[s];
-    cells.for_each_within(spheres.x[s], spheres.y[s], spheres.z[s],
-                          [&](std::size_t j, double, double, double, double r2) {
-                            if (j <= s || spheres.owner[j] == spheres.owner[s]) return;
-                            const double touch = rs + spheres.radius[j] + options.contact_offset;
-                            if (r2 < touch * touch) ++n;
-                          });
-  }
+  detail::for_each_touching(spheres, options, "grains::analysis::sphere_contacts",
+                            [&](std::size_t s, std::size_t j) { n += j > s; });
   return n;
 }
 
