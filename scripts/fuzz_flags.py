@@ -261,8 +261,10 @@ def run_case(binary, tool, args, timeout, work):
                  "OUT": os.path.join(out, "analysed")}
         full = [subst.get(x, x) for x in full]
     try:
+        # (in the case's own folder: a repeated or fuzzed --out is a relative path, kept out of the
+        # caller's directory and removed with the case)
         p = subprocess.run([binary] + full, capture_output=True, text=True, timeout=timeout,
-                           errors="replace")
+                           errors="replace", cwd=out or work)
     except subprocess.TimeoutExpired:
         return "hang", f"no exit within {timeout} s", full
     rc, err = p.returncode, p.stderr
@@ -301,7 +303,7 @@ def main():
     p.add_argument("--timeout", type=float, default=60.0)
     p.add_argument("--show", type=int, default=3, help="messages shown per outcome and tool")
     a = p.parse_args()
-    binaries = {t: os.path.join(a.build, "examples", t, t) for t in ("triplet_packing", "collision",
+    binaries = {t: os.path.abspath(os.path.join(a.build, "examples", t, t)) for t in ("triplet_packing", "collision",
                                                                         "rotation_trajectory", "analyze_packing")}
     for t, b in binaries.items():
         if not os.access(b, os.X_OK):
