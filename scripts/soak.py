@@ -96,7 +96,7 @@ def main():
             failures.append(f"stop {n + 1}: {signal.Signals(sig).name} gave exit {rc}, expected {expected}: {err.strip()}")
         if sig != signal.SIGKILL and "--resume" not in err:
             failures.append(f"stop {n + 1}: {signal.Signals(sig).name} did not name the --resume command: {err.strip()}")
-        has_run = os.path.exists(os.path.join(soak, "command.txt"))
+        has_run = os.path.exists(os.path.join(soak, "config.toml"))
         has_checkpoint = os.path.exists(os.path.join(soak, "checkpoint.grains"))
         if has_run:
             command = [a.binary, "--resume", soak, "--quiet"]

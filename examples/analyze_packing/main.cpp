@@ -25,6 +25,7 @@
 #include <grains/io/safe_output.hpp>
 #include <grains/shapes/sigma2v_triplet.hpp>
 
+#include "../common/command_line.hpp"
 #include "../triplet_packing/structure.hpp"
 
 namespace fs = std::filesystem;
@@ -34,116 +35,97 @@ namespace {
 constexpr const char* program = "analyze_packing";
 constexpr double cell_edge = 0.8e-6;  ///< triplet_packing's cell edge [m]: box = cells x edge
 
-const char* const usage = R"(analyze_packing: grains' structure analysis of a packing of Σ2v(2π/3) triplets made by
-LAMMPS (a text dump) or by triplet_packing, with the packing example's definitions (docs/analysis.md).
+constexpr const char* description =
+    R"(analyze_packing: grains' structure analysis of a packing of Σ2v(2π/3) triplets made by LAMMPS (a
+text dump) or by triplet_packing, with the packing example's definitions (docs/analysis.md).
+Give one input: --lammps-dump FILE --walls XLO,XHI,YLO,YHI,ZLO,ZHI, or --final-csv DIR; and --out DIR.)";
 
-Usage: analyze_packing (--lammps-dump FILE --walls XLO,XHI,YLO,YHI,ZLO,ZHI | --final-csv DIR) --out DIR
-
-  --lammps-dump FILE   a LAMMPS `dump custom` text file; its last snapshot is read. Columns: id mol
-                       x y z (or xu yu zu) radius (or diameter), mass optional; one body per mol.
-                       Dump with `dump_modify ID format float %.17g`: the default 6 digits round
-                       away the overlaps of a bed at rest, and sphere_contacts with them.
-  --walls L            the container's walls XLO,XHI,YLO,YHI,ZLO,ZHI [m], needed with --lammps-dump:
-                       the dump's box is the simulation box, which may lie outside the walls (LAMMPS
-                       walls are fixes, not the box). The floor is ZLO.
-  --final-csv DIR      a triplet_packing output folder: DIR/final_spheres.csv, and the walls from
-                       DIR/command.txt (--cells, box = 0.8 µm x cells) unless --walls is given.
-  --centres RULE       how body centres of mass are found: shape (the paper's triplet, exact; the
-                       default) or mass (mass-weighted sphere centres, needs a mass column).
-  --length-unit F      metres per length unit of the dump (default 1: LAMMPS units si)
-  --out DIR            output folder (created)
-  --help               this text
-
-Writes DIR/final.csv (phi, z, sphere_contacts, bodies, spheres), rdf.csv, g6.csv, g6_spheres.csv
-(formats in docs/outputs.md). ζ needs forces, which neither input has: not written.
-Exit codes: 0 done, 1 an output that cannot be written, 2 bad flags or an input that cannot be read.
-)";
+constexpr const char* footer = R"(Writes DIR/final.csv (phi, z, sphere_contacts, bodies, spheres), rdf.csv, g6.csv, g6_spheres.csv
+(formats in docs/outputs.md) and config.toml (this run's flags, for --config). ζ needs forces, which
+neither input has: not written.
+Exit codes: 0 done, 1 an output that cannot be written, 2 bad flags or an input that cannot be read.)";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-double parse_number(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw UsageError(flag + " needs a finite number, got '" + text + "'");
-  return v;
-}
-
 struct Options {
-  std::optional<fs::path> dump, final_dir, out;
+  std::optional<std::string> dump, final_dir, out;
   std::optional<std::array<double, 6>> walls;
   std::string centres = "shape";
   double length_unit = 1.0;
 };
 
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (flag == "--help" || flag == "-h") {
-      std::cout << usage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw UsageError(flag + " needs a value");
-    const std::string value = argv[++i];
-    if (flag == "--lammps-dump") {
-      o.dump = value;
-    } else if (flag == "--final-csv") {
-      o.final_dir = value;
-    } else if (flag == "--out") {
-      o.out = value;
-    } else if (flag == "--walls") {
-      std::array<double, 6> w{};
-      std::stringstream ss(value);
-      std::string item;
-      int k = 0;
-      while (std::getline(ss, item, ',')) {
-        if (k == 6) throw UsageError("--walls needs 6 numbers XLO,XHI,YLO,YHI,ZLO,ZHI, got '" + value + "'");
-        w[static_cast<std::size_t>(k++)] = parse_number("--walls", item);
-      }
-      if (k != 6) throw UsageError("--walls needs 6 numbers XLO,XHI,YLO,YHI,ZLO,ZHI, got '" + value + "'");
-      for (int a = 0; a < 3; ++a)
-        if (!(w[static_cast<std::size_t>(2 * a)] < w[static_cast<std::size_t>(2 * a + 1)]))
-          throw UsageError(std::string("--walls: the ") + "xyz"[a] + " range must have lo < hi, got '" + value + "'");
-      o.walls = w;
-    } else if (flag == "--centres") {
-      if (value != "shape" && value != "mass") throw UsageError("--centres must be shape or mass, got '" + value + "'");
-      o.centres = value;
-    } else if (flag == "--length-unit") {
-      o.length_unit = parse_number(flag, value);
-      if (!(o.length_unit > 0.0)) throw UsageError("--length-unit must be > 0, got '" + value + "'");
-    } else {
-      throw UsageError("unknown flag '" + flag + "'");
-    }
-  }
-  if (o.dump.has_value() == o.final_dir.has_value())
-    throw UsageError("give one input: --lammps-dump FILE or --final-csv DIR");
-  if (o.dump && !o.walls) throw UsageError("--lammps-dump needs --walls XLO,XHI,YLO,YHI,ZLO,ZHI (the container)");
-  if (!o.out) throw UsageError("--out DIR is required");
+/// The command line into o; an exit code when the tool stops here.
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  using namespace grains_tools;
+  CommandLine cli(program, description, footer);
+  auto* dump = cli.text("--lammps-dump", o.dump,
+                        "a LAMMPS `dump custom` text file; its last snapshot is read. Columns: id mol x y z (or xu "
+                        "yu zu) radius (or diameter), mass optional; one body per mol. Dump with `dump_modify ID "
+                        "format float %.17g`: the default 6 digits round away the overlaps of a bed at rest, and "
+                        "sphere_contacts with them.",
+                        "FILE");
+  auto* walls = cli.numbers(
+      "--walls", 6,
+      [&o](const std::vector<double>& w) {
+        for (std::size_t a = 0; a < 3; ++a)
+          if (!(w[2 * a] < w[2 * a + 1]))
+            throw CLI::ValidationError("--walls", std::string("the ") + "xyz"[a] + " range must have lo < hi");
+        o.walls = std::array<double, 6>{w[0], w[1], w[2], w[3], w[4], w[5]};
+      },
+      "the container's walls [m], needed with --lammps-dump: the dump's box is the simulation box, which may lie "
+      "outside the walls (LAMMPS walls are fixes, not the box). The floor is ZLO.",
+      "XLO,XHI,YLO,YHI,ZLO,ZHI");
+  auto* final_csv = cli.text("--final-csv", o.final_dir,
+                             "a triplet_packing output folder: DIR/final_spheres.csv, and the walls from "
+                             "DIR/config.toml (cells, box = 0.8 µm x cells) unless --walls is given",
+                             "DIR");
+  cli.text("--centres", o.centres,
+           "how body centres of mass are found: shape (the paper's triplet, exact; the default) or mass "
+           "(mass-weighted sphere centres, needs a mass column)",
+           "RULE")
+      ->check(CLI::IsMember({"shape", "mass"}));
+  cli.number("--length-unit", o.length_unit, "metres per length unit of the dump (default 1: LAMMPS units si)",
+             positive());
+  cli.text("--out", o.out, "output folder (created)", "DIR")->required();
+  dump->excludes(final_csv);
+  dump->needs(walls);
+  if (auto rc = cli.parse(argc, argv)) return rc;
+  if (!o.dump && !o.final_dir) throw UsageError("give one input: --lammps-dump FILE or --final-csv DIR");
   if (o.final_dir && o.centres == "mass") throw UsageError("--centres mass needs masses, which final_spheres.csv lacks");
-  return o;
+  return std::nullopt;
 }
 
-/// The box of a triplet_packing run: --cells in DIR/command.txt (one flag or value per line).
+/// The configuration of this run, for --config (the walls as used, so that it repeats exactly).
+std::string configuration(const Options& o, const std::array<double, 6>& w) {
+  using namespace grains_tools;
+  std::vector<std::pair<std::string, std::string>> e;
+  if (o.dump) e.emplace_back("lammps-dump", toml_string(*o.dump));
+  if (o.final_dir) e.emplace_back("final-csv", toml_string(*o.final_dir));
+  std::string walls = "[";
+  for (std::size_t k = 0; k < 6; ++k) walls += (k ? ", " : "") + toml_number(w[k]);
+  e.emplace_back("walls", walls + "]");
+  e.emplace_back("centres", toml_string(o.centres));
+  e.emplace_back("length-unit", toml_number(o.length_unit));
+  e.emplace_back("out", toml_string(*o.out));
+  return config_text(program, e);
+}
+
+/// The box of a triplet_packing run: `cells` in DIR/config.toml.
 std::array<double, 6> run_box(const fs::path& dir) {
-  std::ifstream in(dir / "command.txt");
-  if (!in) throw std::runtime_error("cannot read " + (dir / "command.txt").string() + "; give --walls");
-  std::vector<std::string> words;
-  for (std::string w; std::getline(in, w);) words.push_back(w);
-  for (std::size_t k = 0; k + 1 < words.size(); ++k)
-    if (words[k] == "--cells") {
-      int c[3] = {0, 0, 0};
-      if (std::sscanf(words[k + 1].c_str(), "%d,%d,%d", &c[0], &c[1], &c[2]) == 3)
-        return {0.0, c[0] * cell_edge, 0.0, c[1] * cell_edge, 0.0, c[2] * cell_edge};
-    }
-  throw std::runtime_error((dir / "command.txt").string() + " names no --cells; give --walls");
+  const fs::path file = dir / "config.toml";
+  if (!fs::exists(file)) throw std::runtime_error("cannot read " + file.string() + "; give --walls");
+  for (const auto& item : grains_tools::read_config(file)) {
+    if (item.name != "cells") continue;
+    int c[3] = {0, 0, 0};
+    for (std::size_t k = 0; k < 3 && item.inputs.size() == 3; ++k)
+      c[k] = static_cast<int>(grains_tools::decimal_integer(item.inputs[k]).value_or(0));
+    if (c[0] > 0 && c[1] > 0 && c[2] > 0)
+      return {0.0, c[0] * cell_edge, 0.0, c[1] * cell_edge, 0.0, c[2] * cell_edge};
+    throw std::runtime_error(file.string() + ": cells is not three positive integers; give --walls");
+  }
+  throw std::runtime_error(file.string() + " names no cells; give --walls");
 }
 
 /// final_spheres.csv: x, y, z, r, id (a header line, then one sphere per line).
@@ -193,7 +175,7 @@ int run(const Options& o) {
         throw std::invalid_argument("--centres mass: the dump has no mass column");
       w = *o.walls;
     } else {
-      read_final_spheres(*o.final_dir / "final_spheres.csv", x, y, z, r, body);
+      read_final_spheres(fs::path(*o.final_dir) / "final_spheres.csv", x, y, z, r, body);
       w = o.walls ? *o.walls : run_box(*o.final_dir);
     }
   } catch (const std::runtime_error& e) {
@@ -208,15 +190,16 @@ int run(const Options& o) {
   const auto pz = packing::phi_and_z(bed.spheres, bed.bodies, box);
   const double contacts = static_cast<double>(grains::analysis::sphere_contacts(bed.spheres, {.contact_offset = 0.0}));
   {
-    grains::io::CsvWriter f(*o.out / "final.csv", {"phi", "z", "sphere_contacts", "bodies", "spheres"});
+    grains::io::CsvWriter f(fs::path(*o.out) / "final.csv", {"phi", "z", "sphere_contacts", "bodies", "spheres"});
     f.row({pz.phi, pz.z, contacts, static_cast<double>(bed.bodies.size()),
            static_cast<double>(bed.spheres.size())});
     f.close();
   }
   const std::string note = packing::write_structure(*o.out, bed.spheres, bed.bodies, box, pz.region);
+  grains::io::write_atomically(fs::path(*o.out) / "config.toml", configuration(o, w));
   std::printf("%s: %zu bodies, %zu spheres; phi = %.6g, z = %.6g, sphere contacts %.0f (%s) -> %s\n", program,
               bed.bodies.size(), bed.spheres.size(), pz.phi, pz.z, contacts, note.c_str(),
-              o.out->string().c_str());
+              o.out->c_str());
   return 0;
 }
 
@@ -225,9 +208,9 @@ int run(const Options& o) {
 int run_main(int argc, char** argv) {
   Options o;
   try {
-    o = parse(argc, argv);
+    if (auto rc = parse(argc, argv, o)) return *rc;
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s: error: %s\n  (run '%s --help' for the flags)\n", program, e.what(), program);
+    std::fprintf(stderr, "%s: %s (see --help)\n", program, e.what());
     return 2;
   }
   try {

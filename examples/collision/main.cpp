@@ -5,9 +5,11 @@
 // Exit codes: 0 done; 1 a failed run; 2 bad input (one line on stderr); 3 the given --dt is unsafe for the physics
 // (limiting term, its value and a safe step on stderr), or the impact lies beyond the contact
 // model (Hertz's small-strain limit: the predicted overlap and the limit on stderr).
-#include <grains/io/safe_output.hpp>
 #include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/io/safe_output.hpp>
+
+#include "../common/command_line.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -21,47 +23,49 @@
 
 namespace {
 
-constexpr const char* help_text = R"(usage: collision [flags]
+constexpr const char* program = "collision";
 
-One collision of two primary spheres of one material (grains::HertzMindlin: Hertz normal force,
-Eq. 5 or restitution damping, Mindlin-Deresiewicz friction), in their centre-of-mass frame.
+constexpr const char* description =
+    R"(collision: one collision of two primary spheres of one material (grains::HertzMindlin: Hertz
+normal force, Eq. 5 or restitution damping, Mindlin-Deresiewicz friction), in their centre-of-mass
+frame. SI units; --flag value or --flag=value.)";
 
-  --radius1 R       radius of sphere 1 [m]                       (default 1e-7)
-  --radius2 R       radius of sphere 2 [m]                       (default 1e-7)
-  --density RHO     density of both spheres [kg/m^3]             (default 1672.91)
-  --young Y         Young's modulus [Pa]                         (default 1e8)
-  --poisson NU      Poisson's ratio, in (-1, 0.5)                (default 0.3)
-  --friction MU     friction coefficient (gamma_t of Eq. 7), >= 0 (default 0.3)
-  --gamma-n S       normal damping time of Eq. 5 [s], >= 0       } exactly one
-  --restitution E   restitution coefficient in (0, 1]            } of these two
-  --speed V         relative approach speed [m/s]                (default 0.02)
-  --angle DEG       angle between approach and line of centres [deg], 0 = head-on, < 90
-                                                                 (default 0)
-  --max-overlap-ratio F  largest predicted overlap / R* accepted (Hertz is a small-strain law)
-                    (default 0.1; raise it to model a harder impact knowingly)
-  --dt S            time step [s]; default: the largest step every limit allows
-                    (contact duration / 30, Rayleigh time / 2, damping 2 m*/c), printed
-  --json            print one JSON object instead of text
-  --help            this text
-
-Prints the contact duration (and the elastic Hertz value 2.868 (m*^2/(R* E*^2 v))^(1/5)), normal
+constexpr const char* footer = R"(Prints the contact duration (and the elastic Hertz value 2.868 (m*^2/(R* E*^2 v))^(1/5)), normal
 and tangential restitution (tangential: of the contact-point velocity; none for head-on impacts),
 the largest overlap, the energy balance, and the time-step verdict.
 Exit codes: 0 done, 1 a failed run, 2 bad input, 3 --dt unsafe for the given physics, or an impact beyond the
-contact model (predicted overlap above HertzMindlin::max_overlap_ratio = 0.1 R*).
-)";
+contact model (predicted overlap above HertzMindlin::max_overlap_ratio = 0.1 R*).)";
 
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-double parse_number(const char* flag, const char* text) {
-  if (text == nullptr) throw BadInput(std::string(flag) + " needs a value");
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(v))
-    throw BadInput(std::string(flag) + ": '" + text + "' is not a finite number");
-  return v;
+/// The command line, read into the law and the set-up; an exit code when the tool stops here.
+std::optional<int> parse(int argc, char** argv, grains::HertzMindlin& law, grains::contact::CollisionSetup& setup,
+                         bool& json) {
+  using namespace grains_tools;
+  CommandLine cli(program, description, footer);
+  cli.number("--radius1", setup.radius1, "radius of sphere 1 [m] (default 1e-7)");
+  cli.number("--radius2", setup.radius2, "radius of sphere 2 [m] (default 1e-7)");
+  cli.number("--density", setup.density, "density of both spheres [kg/m^3] (default 1672.91)");
+  cli.number("--young", law.young_modulus, "Young's modulus [Pa] (default 1e8)");
+  cli.number("--poisson", law.poisson_ratio, "Poisson's ratio, in (-1, 0.5) (default 0.3)");
+  cli.number("--friction", law.friction, "friction coefficient (gamma_t of Eq. 7), >= 0 (default 0.3)");
+  auto* gamma_n = cli.number("--gamma-n", law.gamma_n, "normal damping time of Eq. 5 [s], >= 0; this or --restitution");
+  auto* restitution = cli.number("--restitution", law.restitution, "restitution coefficient in (0, 1]; this or --gamma-n");
+  gamma_n->excludes(restitution);
+  cli.number("--speed", setup.speed, "relative approach speed [m/s] (default 0.02)");
+  cli.number(
+      "--angle", [&setup](double deg) { setup.angle = deg * M_PI / 180.0; },
+      "angle between approach and line of centres [deg], 0 = head-on (default 0)",
+      Bound{[](double deg) { return deg >= 0.0 && deg < 90.0; }, "in [0, 90) degrees"});
+  cli.number("--max-overlap-ratio", law.max_overlap_ratio,
+             "largest predicted overlap / R* accepted (Hertz is a small-strain law; default 0.1: raise it to "
+             "model a harder impact knowingly)");
+  cli.number("--dt", setup.dt,
+             "time step [s]; default: the largest step every limit allows (contact duration / 30, Rayleigh "
+             "time / 2, damping 2 m*/c), printed");
+  cli.flag("--json", json, "print one JSON object instead of text");
+  if (auto rc = cli.parse(argc, argv)) return rc;
+  if (!law.gamma_n && !law.restitution)
+    throw std::invalid_argument("give the damping: --gamma-n S (Eq. 5) or --restitution E (1 = elastic)");
+  return std::nullopt;
 }
 
 std::string json_number(double v) {
@@ -87,52 +91,7 @@ static int run_main(int argc, char** argv) {
   grains::contact::CollisionSetup setup{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02};
   bool json = false;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string flag = argv[i];
-      auto value = [&] {
-        const char* name = argv[i];
-        const char* text = i + 1 < argc ? argv[++i] : nullptr;
-        return parse_number(name, text);
-      };
-      if (flag == "--help" || flag == "-h") {
-        std::cout << help_text;
-        return 0;
-      } else if (flag == "--json") {
-        json = true;
-      } else if (flag == "--radius1") {
-        setup.radius1 = value();
-      } else if (flag == "--radius2") {
-        setup.radius2 = value();
-      } else if (flag == "--density") {
-        setup.density = value();
-      } else if (flag == "--young") {
-        law.young_modulus = value();
-      } else if (flag == "--poisson") {
-        law.poisson_ratio = value();
-      } else if (flag == "--friction") {
-        law.friction = value();
-      } else if (flag == "--gamma-n") {
-        law.gamma_n = value();
-      } else if (flag == "--restitution") {
-        law.restitution = value();
-      } else if (flag == "--speed") {
-        setup.speed = value();
-      } else if (flag == "--angle") {
-        const double deg = value();
-        if (!(deg >= 0.0 && deg < 90.0)) throw BadInput("--angle must lie in [0, 90) degrees");
-        setup.angle = deg * M_PI / 180.0;
-      } else if (flag == "--max-overlap-ratio") {
-        law.max_overlap_ratio = value();
-      } else if (flag == "--dt") {
-        setup.dt = value();
-      } else {
-        throw BadInput("unknown flag '" + flag + "' (see --help)");
-      }
-    }
-    if (law.gamma_n && law.restitution)
-      throw BadInput("give either --gamma-n or --restitution, not both");
-    if (!law.gamma_n && !law.restitution)
-      throw BadInput("give the damping: --gamma-n S (Eq. 5) or --restitution E (1 = elastic)");
+    if (auto rc = parse(argc, argv, law, setup, json)) return *rc;
     law.validate();
     grains::contact::validate(setup);
   } catch (const std::exception& e) {

@@ -21,54 +21,23 @@
 #include <grains/rotation/no_squish.hpp>
 #include <grains/rotation/rigid_body_run.hpp>
 
+#include "../common/command_line.hpp"
+
 namespace {
 
-const char* const kUsage =
-    "usage: rotation_trajectory --scheme NAME --inertia I1,I2,I3 --omega w1,w2,w3 --dt S\n"
-    "                           --steps N --every K [--q0 w,x,y,z]\n"
-    "                           [--dipole mx,my,mz --field Bx,By,Bz]\n"
-    "  --scheme   iqa (the paper's implicit quaternion leapfrog, iterated to 1e-12),\n"
-    "             iqa3 (the same, fixed 3 iterations), nosquish, fincham, euler\n"
-    "  --inertia  principal moments [kg m^2], all > 0\n"
-    "  --omega    initial angular velocity, body frame [rad/s]\n"
-    "  --dt       time step [s] > 0;  --steps N >= 0;  --every K >= 1 (a row every K steps)\n"
-    "  --q0       initial orientation body -> world, scalar first (default 1,0,0,0)\n"
-    "  --dipole   body-fixed dipole [A m^2] and --field uniform field [T]: torque (R mu) x B\n"
-    "output: t,q0,q1,q2,q3,wx,wy,wz,energy  (omega body frame, energy = kinetic + potential [J])\n";
+constexpr const char* program = "rotation_trajectory";
+
+constexpr const char* description =
+    R"(rotation_trajectory: integrates one free or dipole-torqued rigid body with a grains rotation
+scheme and prints its trajectory as CSV on stdout. SI units; --flag value or --flag=value.)";
+
+constexpr const char* footer =
+    R"(Output: t,q0,q1,q2,q3,wx,wy,wz,energy (omega in the body frame, energy = kinetic + potential [J]).
+Exit codes: 0 done, 1 the iteration did not converge in some step, 2 bad input.)";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-std::vector<double> parse_list(const std::string& flag, const std::string& text, std::size_t n) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x))
-      throw UsageError(flag + ": '" + item + "' is not a finite number");
-    v.push_back(x);
-  }
-  if (v.size() != n)
-    throw UsageError(flag + ": expected " + std::to_string(n) + " comma-separated numbers, got '" +
-                     text + "'");
-  return v;
-}
-
-long long parse_int(const std::string& flag, const std::string& text, long long min) {
-  char* end = nullptr;
-  errno = 0;
-  const long long x = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size())
-    throw UsageError(flag + ": '" + text + "' is not an integer");
-  if (errno == ERANGE)
-    throw UsageError(flag + ": " + text + " is out of range (at most " +
-                     std::to_string(std::numeric_limits<long long>::max()) + ")");
-  if (x < min) throw UsageError(flag + ": must be >= " + std::to_string(min) + ", got " + text);
-  return x;
-}
 
 struct Options {
   std::string scheme;
@@ -79,68 +48,49 @@ struct Options {
   grains::DipoleInField dipole;
 };
 
-Options parse(int argc, char** argv) {
-  Options o;
-  bool have_inertia = false, have_omega = false, have_dipole = false, have_field = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (flag == "--help" || flag == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw UsageError(flag + ": missing value");
-    const std::string value = argv[++i];
-    if (flag == "--scheme") {
-      o.scheme = value;
-    } else if (flag == "--inertia") {
-      const auto v = parse_list(flag, value, 3);
-      o.inertia = {v[0], v[1], v[2]};
-      if (!(o.inertia.minCoeff() > 0.0))
-        throw UsageError("--inertia: principal moments must be positive, got '" + value + "'");
-      have_inertia = true;
-    } else if (flag == "--omega") {
-      const auto v = parse_list(flag, value, 3);
-      o.omega = {v[0], v[1], v[2]};
-      have_omega = true;
-    } else if (flag == "--q0") {
-      const auto v = parse_list(flag, value, 4);
-      o.q0 = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
-      if (o.q0.norm() == 0.0) throw UsageError("--q0: the zero quaternion is not an orientation");
-      // Refused, not normalised: a typo should not become another orientation silently.
-      if (!(std::abs(o.q0.norm() - 1.0) <= 1e-9))
-        throw UsageError("--q0: must be a unit quaternion, |q| = " + grains::message_number(o.q0.norm(), 6) +
-                         "; give it normalised");
-    } else if (flag == "--dt") {
-      o.dt = parse_list(flag, value, 1)[0];
-      if (!(o.dt > 0.0)) throw UsageError("--dt: must be positive, got '" + value + "'");
-    } else if (flag == "--steps") {
-      o.steps = parse_int(flag, value, 0);
-    } else if (flag == "--every") {
-      o.every = parse_int(flag, value, 1);
-    } else if (flag == "--dipole") {
-      const auto v = parse_list(flag, value, 3);
-      o.dipole.moment_body = {v[0], v[1], v[2]};
-      have_dipole = true;
-    } else if (flag == "--field") {
-      const auto v = parse_list(flag, value, 3);
-      o.dipole.field = {v[0], v[1], v[2]};
-      have_field = true;
-    } else {
-      throw UsageError(flag + ": unknown flag");
-    }
-  }
-  if (o.scheme.empty()) throw UsageError("--scheme: required");
-  if (!have_inertia) throw UsageError("--inertia: required");
-  if (!have_omega) throw UsageError("--omega: required");
-  if (!(o.dt > 0.0)) throw UsageError("--dt: required");
-  if (o.steps < 0) throw UsageError("--steps: required");
-  if (o.steps > 1'000'000'000'000LL)
-    throw UsageError("--steps: " + std::to_string(o.steps) + " steps would not finish (more than 1e12)");
-  if (o.every < 1) throw UsageError("--every: required");
-  if (have_dipole != have_field)
-    throw UsageError(std::string(have_dipole ? "--field" : "--dipole") +
-                     ": --dipole and --field go together");
-  return o;
+/// The command line into o; an exit code when the tool stops here.
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  using namespace grains_tools;
+  CommandLine cli(program, description, footer);
+  const auto vec3 = [](Eigen::Vector3d& v) {
+    return [&v](const std::vector<double>& x) { v = {x[0], x[1], x[2]}; };
+  };
+  cli.text("--scheme", o.scheme,
+           "iqa (the paper's implicit quaternion leapfrog, iterated to 1e-12), iqa3 (the same, fixed 3 "
+           "iterations), nosquish, fincham, euler",
+           "NAME")
+      ->required();
+  cli.numbers(
+         "--inertia", 3,
+         [&o](const std::vector<double>& x) {
+           o.inertia = {x[0], x[1], x[2]};
+           if (!(o.inertia.minCoeff() > 0.0))
+             throw CLI::ValidationError("--inertia", "principal moments must be positive");
+         },
+         "principal moments [kg m^2], all > 0", "I1,I2,I3")
+      ->required();
+  cli.numbers("--omega", 3, vec3(o.omega), "initial angular velocity, body frame [rad/s]", "W1,W2,W3")->required();
+  cli.numbers(
+      "--q0", 4,
+      [&o](const std::vector<double>& x) {
+        o.q0 = Eigen::Quaterniond(x[0], x[1], x[2], x[3]);
+        if (o.q0.norm() == 0.0) throw CLI::ValidationError("--q0", "the zero quaternion is not an orientation");
+        // Refused, not normalised: a typo should not become another orientation silently.
+        if (!(std::abs(o.q0.norm() - 1.0) <= 1e-9))
+          throw CLI::ValidationError("--q0", "must be a unit quaternion, |q| = " + num(o.q0.norm()) +
+                                                 "; give it normalised");
+      },
+      "initial orientation body -> world, scalar first (default 1,0,0,0)", "W,X,Y,Z");
+  cli.number("--dt", o.dt, "time step [s]", positive())->required();
+  cli.integer("--steps", o.steps, "steps, at most 1e12", 0, 1'000'000'000'000LL)->required();
+  cli.integer("--every", o.every, "a row every K steps", 1, std::numeric_limits<long long>::max())->required();
+  auto* dipole = cli.numbers("--dipole", 3, vec3(o.dipole.moment_body), "body-fixed dipole [A m^2]; with --field",
+                             "MX,MY,MZ");
+  auto* field = cli.numbers("--field", 3, vec3(o.dipole.field),
+                            "uniform field [T]; with --dipole: torque (R mu) x B", "BX,BY,BZ");
+  dipole->needs(field);
+  field->needs(dipole);
+  return cli.parse(argc, argv);
 }
 
 template <class Scheme>
@@ -182,7 +132,8 @@ int run(const Options& o, Scheme scheme) {
 
 static int run_main(int argc, char** argv) {
   try {
-    const Options o = parse(argc, argv);
+    Options o;
+    if (auto rc = parse(argc, argv, o)) return *rc;
     const std::map<std::string, std::function<int()>> schemes{
         {"iqa", [&] { return run(o, grains::ImplicitQuaternionLeapfrog{}); }},
         {"iqa3", [&] {
@@ -199,7 +150,7 @@ static int run_main(int argc, char** argv) {
                        "' (known: iqa, iqa3, nosquish, fincham, euler)");
     return it->second();
   } catch (const UsageError& e) {
-    std::cerr << "rotation_trajectory: " << e.what() << "\n  (run 'rotation_trajectory --help' for the flags)\n";
+    std::cerr << "rotation_trajectory: " << e.what() << " (see --help)\n";
     return 2;
   }
 }

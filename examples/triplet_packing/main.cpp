@@ -59,6 +59,7 @@
 #include <grains/shapes/sigma2v_triplet.hpp>
 #include <grains/simulation.hpp>
 
+#include "../common/command_line.hpp"
 #include "structure.hpp"
 
 namespace fs = std::filesystem;
@@ -107,201 +108,130 @@ struct Options {
   bool quiet = false;
 };
 
-void print_help() {
-  std::cout << R"(triplet_packing: random packing of Σ2v(2π/3) triplets (a = 0.1 µm, b = 0.2 µm,
-d = 0.225 µm, θ = 2π/3, ρ = 1672.91 kg/m³, Y = 1e8 Pa, ν = 0.3) settling under gravity in a box
-with six walls, one triplet per cubic cell of edge 0.8 µm, orientations uniform on SO(3).
+constexpr const char* description =
+    R"(triplet_packing: random packing of Σ2v(2π/3) triplets (a = 0.1 µm, b = 0.2 µm, d = 0.225 µm,
+θ = 2π/3, ρ = 1672.91 kg/m³, Y = 1e8 Pa, ν = 0.3) settling under gravity in a box with six walls,
+one triplet per cubic cell of edge 0.8 µm, orientations uniform on SO(3).
+SI units unless stated; --flag value or --flag=value.)";
 
-Usage: triplet_packing [flags]      (--flag value or --flag=value; SI units unless stated)
-
-Scene
-  --cells NX,NY,NZ      cells (= triplets) per axis; box = 0.8 µm x cells.    default 4,4,8
-  --paper               the paper's scene: --cells 10,10,30 --end-time 5e-3 (3000 triplets)
-  --epsilon E           long-range strength ε of Eq. 9 in zJ (1 zJ = 1e-21 J); 0 leaves the
-                        long-range policy out of the simulation.                default 0
-Contacts (Hertz-Mindlin, Eq. 5, 7, 8)
-  --restitution E       normal damping as a restitution coefficient in (0, 1].   default 0.5
-  --gamma-n S           normal damping time γn of Eq. 5 [s] instead (the paper's 5e-4 s is
-                        refused as unstable for any practical step; see README)
-  --friction MU         friction coefficient γt of Eq. 7.                       default 0.3
-Time stepping
-  --dt S                time step [s].  default: the largest step all policies accept
-  --steps-per-contact N dt limit: Hertz contact time / N.                       default 30
-  --rayleigh-fraction F dt limit: F x Rayleigh time.                            default 0.5
-  --end-time S          simulated time [s] (cap with --until-relaxed).         default 2e-3
-                        (5e-3 with --paper)
-  --until-relaxed       stop once K/U < --relax-threshold for --relax-hold
-  --relax-threshold R   default 1e-4
-  --relax-hold S        [s] default 2e-4
-Runs and output
-  --seed N              seed of realization 0; realization k uses (N, k).       default 1
-  --realizations R      independent realizations (random orientations).        default 1
-  --threads T           threads in all (results do not depend on T): min(R, T) realizations
-                        run side by side, each on T / min(R, T) threads (rounded down), so one
-                        realization gets all T. default: the hardware threads (OMP_NUM_THREADS
-                        if set), one per realization below 1e4 triplets
-  --out DIR             output folder (one subfolder per realization when R > 1). default triplet_out
-  --output-interval S   [s] between rows of series.csv.         default end-time/400, >= 1e-6
-  --snapshot-interval S [s] between VTU snapshots (0: first and last only).    default end-time/10
-  --checkpoint-interval S [s] between checkpoints (DIR/checkpoint.grains, written atomically;
-                        also at the end and on SIGINT/SIGTERM; 0: those only). default end-time/20
-  --resume DIR          continue the run recorded in DIR (its flags: DIR/command.txt) from its
-                        checkpoint, to its end time or a later --end-time; only --end-time,
-                        --threads and --quiet may be given with it. One realization per folder.
-  --max-memory GB       refuse a scene estimated larger (about 4 kB per triplet and
-                        realization at a time).                  default: the machine's RAM
-  --max-steps N         refuse a run of more steps (end-time / dt).              default 1e12
-  --quiet               no progress line on stderr
-  --help                this text
-
-Outputs (docs/outputs.md): series.csv, rdf.csv, g6.csv, g6_spheres.csv, zeta_n.csv, zeta_lj.csv, final.csv,
-final_spheres.csv, series.pvd + snapshot_NNNN.vtu, run.txt; with R > 1 also summary.csv and
-final_summary.csv (mean and standard error of every final quantity); command.txt, checkpoint.grains.
+constexpr const char* footer =
+    R"(Outputs (docs/outputs.md): series.csv, rdf.csv, g6.csv, g6_spheres.csv, zeta_n.csv, zeta_lj.csv,
+final.csv, final_spheres.csv, series.pvd + snapshot_NNNN.vtu, run.txt; with R > 1 also summary.csv
+and final_summary.csv (mean and standard error of every final quantity); config.toml (every flag of
+the run, defaults resolved: repeat it with --config DIR/config.toml), checkpoint.grains.
 Exit codes: 2 bad flags, 1 a failed run, 130 / 143 stopped by SIGINT / SIGTERM (after writing a
-checkpoint; the message names the --resume command).
-)";
-}
+checkpoint; the message names the --resume command).)";
 
 /// A value for a message (6 significant digits; -1e-9 is not "-0.000000").
 std::string num(double x) { return grains::message_number(x, 6); }
 
-double parse_double(const std::string& flag, const std::string& v) {
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || end != v.c_str() + v.size() || errno == ERANGE || !std::isfinite(x))
-    throw UsageError(flag + " needs a finite number, got '" + v + "'");
-  return x;
-}
-
-long long parse_int(const std::string& flag, const std::string& v) {
-  char* end = nullptr;
-  errno = 0;
-  const long long x = std::strtoll(v.c_str(), &end, 10);
-  if (v.empty() || end != v.c_str() + v.size() || errno == ERANGE)
-    throw UsageError(flag + " needs an integer, got '" + v + "'");
-  return x;
-}
-
-Options parse(const std::vector<std::string>& argv, bool& help) {
-  Options o;
-  help = false;
-  std::optional<std::array<int, 3>> cells;
-  const int argc = static_cast<int>(argv.size());
-  for (int i = 0; i < argc; ++i) {
-    std::string arg = argv[i], value;
-    bool has_value = false;
-    if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-      has_value = true;
-    }
-    const auto need = [&]() -> std::string {
-      if (has_value) return value;
-      if (i + 1 >= argc) throw UsageError(arg + " needs a value");
-      return argv[++i];
-    };
-    const auto flag_only = [&] {
-      if (has_value) throw UsageError(arg + " takes no value");
-    };
-    const auto positive = [&](double x) {
-      if (!(x > 0.0)) throw UsageError(arg + " must be > 0, got " + num(x));
-      return x;
-    };
-    if (arg == "--help" || arg == "-h") {
-      help = true;
-      return o;
-    } else if (arg == "--cells") {
-      const std::string v = need();
-      std::array<int, 3> c{};
-      std::stringstream ss(v);
-      std::string part;
-      int k = 0;
-      while (std::getline(ss, part, ',')) {
-        if (k == 3) throw UsageError("--cells needs three integers NX,NY,NZ, got '" + v + "'");
-        const long long n = parse_int("--cells", part);
-        if (n < 1 || n > 1000)
-          throw UsageError("--cells: each count must be in [1, 1000], got " + part);
-        c[k++] = static_cast<int>(n);
-      }
-      if (k != 3) throw UsageError("--cells needs three integers NX,NY,NZ, got '" + v + "'");
-      cells = c;
-    } else if (arg == "--paper") {
-      flag_only();
-      o.paper = true;
-    } else if (arg == "--epsilon") {
-      o.epsilon = parse_double(arg, need());
-      if (o.epsilon < 0.0) throw UsageError("--epsilon must be >= 0 (zJ), got " + num(o.epsilon));
-    } else if (arg == "--restitution") {
-      o.restitution = parse_double(arg, need());
-      if (!(*o.restitution > 0.0 && *o.restitution <= 1.0))
-        throw UsageError("--restitution must lie in (0, 1], got " + num(*o.restitution));
-    } else if (arg == "--gamma-n") {
-      o.gamma_n = parse_double(arg, need());
-      if (*o.gamma_n < 0.0) throw UsageError("--gamma-n must be >= 0 [s], got " + num(*o.gamma_n));
-    } else if (arg == "--friction") {
-      o.friction = parse_double(arg, need());
-      if (o.friction < 0.0) throw UsageError("--friction must be >= 0, got " + num(o.friction));
-    } else if (arg == "--dt") {
-      o.dt = positive(parse_double(arg, need()));
-    } else if (arg == "--steps-per-contact") {
-      o.steps_per_contact = parse_double(arg, need());
-      if (!(o.steps_per_contact >= 1.0))
-        throw UsageError("--steps-per-contact must be >= 1, got " + num(o.steps_per_contact));
-    } else if (arg == "--rayleigh-fraction") {
-      o.rayleigh_fraction = positive(parse_double(arg, need()));
-    } else if (arg == "--end-time") {
-      o.end_time = positive(parse_double(arg, need()));
-    } else if (arg == "--until-relaxed") {
-      flag_only();
-      o.until_relaxed = true;
-    } else if (arg == "--relax-threshold") {
-      o.relax_threshold = positive(parse_double(arg, need()));
-    } else if (arg == "--relax-hold") {
-      o.relax_hold = positive(parse_double(arg, need()));
-    } else if (arg == "--seed") {
-      const long long s = parse_int(arg, need());
-      if (s < 0) throw UsageError("--seed must be >= 0, got " + std::to_string(s));
-      o.seed = static_cast<std::uint64_t>(s);
-    } else if (arg == "--realizations") {
-      const long long r = parse_int(arg, need());
-      if (r < 1 || r > 10000) throw UsageError("--realizations must be in [1, 10000], got " + std::to_string(r));
-      o.realizations = static_cast<int>(r);
-    } else if (arg == "--threads") {
-      const long long t = parse_int(arg, need());
-      if (t < 1 || t > 1024) throw UsageError("--threads must be in [1, 1024], got " + std::to_string(t));
-      o.threads = static_cast<int>(t);
-    } else if (arg == "--out") {
-      o.out = need();
-      if (o.out.empty()) throw UsageError("--out needs a folder name");
-    } else if (arg == "--output-interval") {
-      o.output_interval = positive(parse_double(arg, need()));
-    } else if (arg == "--snapshot-interval") {
-      o.snapshot_interval = parse_double(arg, need());
-      if (*o.snapshot_interval < 0.0)
-        throw UsageError("--snapshot-interval must be >= 0 [s] (0: first and last only)");
-    } else if (arg == "--checkpoint-interval") {
-      o.checkpoint_interval = parse_double(arg, need());
-      if (*o.checkpoint_interval < 0.0)
-        throw UsageError("--checkpoint-interval must be >= 0 [s] (0: at the end and on a signal only)");
-    } else if (arg == "--max-memory") {
-      o.max_memory_gb = positive(parse_double(arg, need()));
-    } else if (arg == "--max-steps") {
-      o.max_steps = positive(parse_double(arg, need()));
-    } else if (arg == "--resume") {
-      o.resume = need();
-    } else if (arg == "--quiet") {
-      flag_only();
-      o.quiet = true;
-    } else {
-      throw UsageError("unknown flag '" + arg + "'");
-    }
-  }
-  if (o.gamma_n && o.restitution)
-    throw UsageError("give either --gamma-n or --restitution, not both");
-  if (o.paper && cells) throw UsageError("--paper sets the cells (10,10,30); drop --cells or --paper");
+/// The flags in `args` read into o, with the defaults that depend on other flags resolved; an exit
+/// code when the tool stops here (--help, --version, a bad flag). `given`, if asked for, receives
+/// the flags given (on the command line or in a --config file).
+std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
+                              std::vector<std::string>* given = nullptr) {
+  using namespace grains_tools;
+  CommandLine cli(program, description, footer);
+  long long seed = 1, realizations = 1, threads = 0;
+  const std::string scene = "Scene", contacts = "Contacts (Hertz-Mindlin, Eq. 5, 7, 8)", stepping = "Time stepping",
+                    runs = "Runs and output";
+  auto* cells = cli.numbers(
+                       "--cells", 3,
+                       [&o](const std::vector<double>& c) {
+                         for (std::size_t k = 0; k < 3; ++k) {
+                           if (!(c[k] >= 1.0 && c[k] <= 1000.0 && c[k] == std::floor(c[k])))
+                             throw CLI::ValidationError("--cells", "each count must be an integer in [1, 1000], got " +
+                                                                       num(c[k]));
+                           o.cells[k] = static_cast<int>(c[k]);
+                         }
+                       },
+                       "cells (= triplets) per axis; box = 0.8 µm x cells. default 4,4,8", "NX,NY,NZ")
+                    ->group(scene);
+  cli.flag("--paper", o.paper, "the paper's scene: --cells 10,10,30 --end-time 5e-3 (3000 triplets)")
+      ->group(scene)
+      ->excludes(cells);
+  cli.number("--epsilon", o.epsilon,
+             "long-range strength ε of Eq. 9 in zJ (1 zJ = 1e-21 J); 0 leaves the long-range policy out of the "
+             "simulation. default 0",
+             non_negative())
+      ->group(scene);
+  auto* restitution = cli.number("--restitution", o.restitution,
+                                 "normal damping as a restitution coefficient in (0, 1]. default 0.5",
+                                 Bound{[](double e) { return e > 0.0 && e <= 1.0; }, "in (0, 1]"})
+                          ->group(contacts);
+  cli.number("--gamma-n", o.gamma_n,
+             "normal damping time γn of Eq. 5 [s] instead (the paper's 5e-4 s is refused as unstable for any "
+             "practical step; see README)",
+             non_negative())
+      ->group(contacts)
+      ->excludes(restitution);
+  cli.number("--friction", o.friction, "friction coefficient γt of Eq. 7. default 0.3", non_negative())
+      ->group(contacts);
+  cli.number("--dt", o.dt, "time step [s]. default: the largest step all policies accept", positive())
+      ->group(stepping);
+  cli.number("--steps-per-contact", o.steps_per_contact, "dt limit: Hertz contact time / N. default 30",
+             at_least(1.0))
+      ->group(stepping);
+  cli.number("--rayleigh-fraction", o.rayleigh_fraction, "dt limit: F x Rayleigh time. default 0.5", positive())
+      ->group(stepping);
+  cli.number("--end-time", o.end_time,
+             "simulated time [s] (cap with --until-relaxed). default 2e-3 (5e-3 with --paper)", positive())
+      ->group(stepping);
+  cli.flag("--until-relaxed", o.until_relaxed, "stop once K/U < --relax-threshold for --relax-hold")
+      ->group(stepping);
+  cli.number("--relax-threshold", o.relax_threshold, "default 1e-4", positive())->group(stepping);
+  cli.number("--relax-hold", o.relax_hold, "[s] default 2e-4", positive())->group(stepping);
+  cli.integer("--seed", seed, "seed of realization 0; realization k uses (N, k). default 1", 0,
+              std::numeric_limits<long long>::max())
+      ->group(runs);
+  cli.integer("--realizations", realizations, "independent realizations (random orientations). default 1", 1, 10000)
+      ->group(runs);
+  cli.integer("--threads", threads,
+              "threads in all (results do not depend on T): min(R, T) realizations run side by side, each on "
+              "T / min(R, T) threads (rounded down), so one realization gets all T. default: the hardware "
+              "threads (OMP_NUM_THREADS if set), one per realization below 1e4 triplets",
+              1, 1024)
+      ->group(runs);
+  std::string out = o.out.string();
+  cli.text("--out", out, "output folder (one subfolder per realization when R > 1). default triplet_out", "DIR")
+      ->group(runs)
+      ->check([](const std::string& v) { return v.empty() ? std::string("needs a folder name") : std::string(); });
+  cli.number("--output-interval", o.output_interval, "[s] between rows of series.csv. default end-time/400, >= 1e-6",
+             positive())
+      ->group(runs);
+  cli.number("--snapshot-interval", o.snapshot_interval,
+             "[s] between VTU snapshots (0: first and last only). default end-time/10", non_negative())
+      ->group(runs);
+  cli.number("--checkpoint-interval", o.checkpoint_interval,
+             "[s] between checkpoints (DIR/checkpoint.grains, written atomically; also at the end and on "
+             "SIGINT/SIGTERM; 0: those only). default end-time/20",
+             non_negative())
+      ->group(runs);
+  std::optional<std::string> resume;
+  cli.text("--resume", resume,
+           "continue the run recorded in DIR (its flags: DIR/config.toml) from its checkpoint, to its end time "
+           "or a later --end-time; only --end-time, --threads and --quiet may be given with it. One "
+           "realization per folder.",
+           "DIR")
+      ->group(runs);
+  cli.number("--max-memory", o.max_memory_gb,
+             "[GB] refuse a scene estimated larger (about 4 kB per triplet and realization at a time). default: "
+             "the machine's RAM",
+             positive())
+      ->group(runs);
+  cli.number("--max-steps", o.max_steps, "refuse a run of more steps (end-time / dt). default 1e12", positive())
+      ->group(runs);
+  cli.flag("--quiet", o.quiet, "no progress line on stderr")->group(runs);
+  if (auto rc = cli.parse(args)) return rc;
+  if (given)
+    for (const CLI::Option* opt : cli.app().get_options())
+      if (opt->count() > 0) given->push_back(opt->get_name());
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.realizations = static_cast<int>(realizations);
+  if (threads > 0) o.threads = static_cast<int>(threads);
+  o.out = out;
+  if (resume) o.resume = *resume;
   if (o.paper) o.cells = {10, 10, 30};
-  if (cells) o.cells = *cells;
   if (!o.gamma_n && !o.restitution) o.restitution = 0.5;
   if (!o.end_time) o.end_time = o.paper ? 5e-3 : 2e-3;
   // Measuring φ, z and K/U costs about as much as 1000 steps of the scene, so rows are kept at
@@ -311,70 +241,64 @@ Options parse(const std::vector<std::string>& argv, bool& help) {
   if (!o.checkpoint_interval) o.checkpoint_interval = *o.end_time / 20.0;
   if (*o.output_interval > *o.end_time)
     throw UsageError("--output-interval exceeds the end time; choose at most " + num(*o.end_time) + " s");
-  return o;
+  return std::nullopt;
 }
 
-/// The flags that make the run in o, every one explicit (defaults resolved), so that a resumed
-/// run keeps its rows and snapshots when it is given a later --end-time.
-std::vector<std::string> recorded_flags(const Options& o) {
-  auto exact = [](double x) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", x);
-    return std::string(b);
-  };
-  std::vector<std::string> a{"--cells", std::to_string(o.cells[0]) + "," + std::to_string(o.cells[1]) + "," +
-                                            std::to_string(o.cells[2]),
-                             "--epsilon", exact(o.epsilon), "--friction", exact(o.friction),
-                             "--steps-per-contact", exact(o.steps_per_contact), "--rayleigh-fraction",
-                             exact(o.rayleigh_fraction), "--end-time", exact(*o.end_time), "--relax-threshold",
-                             exact(o.relax_threshold), "--relax-hold", exact(o.relax_hold), "--seed",
-                             std::to_string(o.seed), "--realizations", std::to_string(o.realizations),
-                             "--output-interval", exact(*o.output_interval), "--snapshot-interval",
-                             exact(*o.snapshot_interval), "--checkpoint-interval", exact(*o.checkpoint_interval),
-                             "--out", o.out.string()};
-  if (o.gamma_n) a.insert(a.end(), {"--gamma-n", exact(*o.gamma_n)});
-  if (o.restitution) a.insert(a.end(), {"--restitution", exact(*o.restitution)});
-  if (o.dt) a.insert(a.end(), {"--dt", exact(*o.dt)});
-  if (o.until_relaxed) a.push_back("--until-relaxed");
-  return a;
+/// The configuration of the run in o, every flag explicit (defaults resolved) and every number
+/// with 17 digits, so that `--config` repeats it to the bit and a resumed run keeps its rows and
+/// snapshots when it is given a later --end-time.
+std::string configuration(const Options& o) {
+  using grains_tools::toml_number;
+  using grains_tools::toml_string;
+  std::vector<std::pair<std::string, std::string>> e{
+      {"cells", "[" + std::to_string(o.cells[0]) + ", " + std::to_string(o.cells[1]) + ", " +
+                    std::to_string(o.cells[2]) + "]"},
+      {"epsilon", toml_number(o.epsilon)},
+      {"friction", toml_number(o.friction)},
+      {"steps-per-contact", toml_number(o.steps_per_contact)},
+      {"rayleigh-fraction", toml_number(o.rayleigh_fraction)},
+      {"end-time", toml_number(*o.end_time)},
+      {"relax-threshold", toml_number(o.relax_threshold)},
+      {"relax-hold", toml_number(o.relax_hold)},
+      {"seed", std::to_string(o.seed)},
+      {"realizations", std::to_string(o.realizations)},
+      {"output-interval", toml_number(*o.output_interval)},
+      {"snapshot-interval", toml_number(*o.snapshot_interval)},
+      {"checkpoint-interval", toml_number(*o.checkpoint_interval)},
+      {"out", toml_string(o.out.string())}};
+  if (o.gamma_n) e.emplace_back("gamma-n", toml_number(*o.gamma_n));
+  if (o.restitution) e.emplace_back("restitution", toml_number(*o.restitution));
+  if (o.dt) e.emplace_back("dt", toml_number(*o.dt));
+  if (o.until_relaxed) e.emplace_back("until-relaxed", "true");
+  return grains_tools::config_text(program, e);
 }
 
-/// The command line, or with --resume DIR the flags recorded in DIR/command.txt followed by the
-/// few that may change on resuming.
-Options parse_command_line(const std::vector<std::string>& args, bool& help) {
-  Options given = parse(args, help);
-  if (help || !given.resume) return given;
-  const fs::path dir = *given.resume;
-  std::ifstream in(dir / "command.txt");
-  if (!in)
-    throw UsageError("--resume " + dir.string() + ": no command.txt there; give the folder of a run "
-                     "(its --out) that wrote a checkpoint");
-  std::vector<std::string> all;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) all.push_back(line);
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string flag = args[i].substr(0, args[i].find('='));
-    const bool inline_value = args[i].find('=') != std::string::npos;
-    if (flag == "--resume") {
-      if (!inline_value) ++i;
-    } else if (flag == "--end-time" || flag == "--threads") {
-      all.push_back(args[i]);
-      if (!inline_value && i + 1 < args.size()) all.push_back(args[++i]);
-    } else if (flag == "--quiet") {
-      all.push_back(args[i]);
-    } else {
-      throw UsageError("--resume continues the run recorded in " + dir.string() + "/command.txt; " + flag +
+/// The command line into o; with --resume DIR the configuration in DIR/config.toml, with the few
+/// flags that may change on resuming from the command line. An exit code when the tool stops here.
+std::optional<int> parse_command_line(const std::vector<std::string>& args, Options& o) {
+  std::vector<std::string> given;
+  if (auto rc = read_flags(args, o, &given)) return rc;
+  if (!o.resume) return std::nullopt;
+  const fs::path dir = *o.resume;
+  for (const std::string& flag : given)
+    if (flag != "--resume" && flag != "--end-time" && flag != "--threads" && flag != "--quiet")
+      throw UsageError("--resume continues the run recorded in " + (dir / "config.toml").string() + "; " + flag +
                        " cannot change there (only --end-time, --threads and --quiet can)");
-    }
-  }
-  Options o = parse(all, help);
+  const fs::path file = dir / "config.toml";
+  if (!fs::exists(file))
+    throw UsageError("--resume " + dir.string() + ": no config.toml there; give the folder of a run (its --out) "
+                     "that wrote a checkpoint");
+  std::vector<std::string> all = args;
+  all.insert(all.end(), {"--config", file.string()});
+  o = Options{};
+  if (auto rc = read_flags(all, o)) return rc;
   o.resume = dir;
   o.out = dir;  // where the run is now, if the folder moved
   if (o.realizations != 1)
     throw UsageError("--resume: the run in " + dir.string() + " has " + std::to_string(o.realizations) +
                      " realizations; resuming is built for one realization per folder (run several "
                      "with --seed N --out DIR_N each)");
-  return o;
+  return std::nullopt;
 }
 
 // ---- the scene ------------------------------------------------------------------------------------
@@ -905,11 +829,8 @@ int run_all(Options o) {
                  "runs the full scene\n", program, *o.end_time * 1e3);
 
   fs::create_directories(o.out);
-  if (!o.resume) {  // the run's flags, for --resume (written whole, then renamed into place)
-    std::string cmd;
-    for (const std::string& a : recorded_flags(o)) cmd += a + "\n";
-    grains::io::write_atomically(o.out / "command.txt", cmd);
-  }
+  if (!o.resume)  // the run's flags, for --config and --resume (written whole, then renamed into place)
+    grains::io::write_atomically(o.out / "config.toml", configuration(o));
   Progress progress;
   progress.quiet = o.quiet;
   progress.realizations = R;
@@ -1006,14 +927,9 @@ int run_all(Options o) {
 static int run_main(int argc, char** argv) {
   Options o;
   try {
-    bool help = false;
-    o = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), help);
-    if (help) {
-      print_help();
-      return 0;
-    }
+    if (auto rc = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), o)) return *rc;
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s: error: %s\n  (run '%s --help' for the flags)\n", program, e.what(), program);
+    std::fprintf(stderr, "%s: %s (see --help)\n", program, e.what());
     return 2;
   }
   std::signal(SIGINT, on_stop_signal);

@@ -28,6 +28,11 @@ if(GRAINS_BUILD_EXAMPLES)
   # Standard output that cannot be written (a full disk) is an error, not a silent success.
   add_test(NAME collision_tool_stdout_full
            COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 > /dev/full 2>/dev/null; test $? -eq 1 && $<TARGET_FILE:collision> --restitution 0.5 2>&1 >/dev/full | grep -q 'writing the standard output failed'")
+  # --config FILE: the flags from a TOML file give the same JSON as on the command line, and the
+  # command line wins over the file (a lower speed, a shorter contact: a different result).
+  set(cfg ${CMAKE_CURRENT_BINARY_DIR}/collision_config.toml)
+  add_test(NAME collision_tool_config
+           COMMAND sh -c "printf 'restitution = 0.7\\nspeed = 0.05\\nangle = 30\\n' > ${cfg} && a=$($<TARGET_FILE:collision> --config ${cfg} --json) && b=$($<TARGET_FILE:collision> --restitution 0.7 --speed 0.05 --angle 30 --json) && test \"$a\" = \"$b\" && c=$($<TARGET_FILE:collision> --config ${cfg} --speed 0.01 --json) && test \"$a\" != \"$c\" && $<TARGET_FILE:collision> --version | grep -q 'collision (grains ${PROJECT_VERSION})'")
   add_test(NAME collision_tool_impact_limit_raised
            COMMAND sh -c "$<TARGET_FILE:collision> --restitution 0.5 --speed 10 --max-overlap-ratio 0.5 | grep -q 'verdict: safe'")
 endif()

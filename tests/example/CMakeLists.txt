@@ -4,7 +4,8 @@ if(GRAINS_BUILD_EXAMPLES)
   grains_add_test(test_example_triplet_packing test_triplet_packing.cpp)
   target_compile_definitions(test_example_triplet_packing PRIVATE
     GRAINS_TRIPLET_PACKING="$<TARGET_FILE:triplet_packing>"
-    GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_runs")
+    GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_runs"
+    GRAINS_VERSION="${PROJECT_VERSION}")
   add_dependencies(test_example_triplet_packing triplet_packing)
   # examples/analyze_packing: a hand-made LAMMPS dump with known phi and z, a triplet_packing run
   # read back, bad input.

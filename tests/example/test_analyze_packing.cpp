@@ -104,7 +104,7 @@ TEST_CASE("analyze_packing reads triplet_packing's packing back to the same numb
 TEST_CASE("analyze_packing refuses bad input with one message", "[example][analysis]") {
   std::string err;
   CHECK(analyze("--lammps-dump x.dump --out o", "no_walls", &err) == 2);
-  CHECK(err.find("--lammps-dump needs --walls") != std::string::npos);
+  CHECK(err.find("--lammps-dump requires --walls") != std::string::npos);
   CHECK(analyze("--walls 0,1,0,1,1,0 --lammps-dump x.dump --out o", "bad_walls", &err) == 2);
   CHECK(err.find("z range must have lo < hi") != std::string::npos);
   const fs::path bad = workdir / "bad.dump";

@@ -166,7 +166,7 @@ TEST_CASE("triplet_packing: one realization on 2 threads writes what 1 thread wr
 TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   std::string err;
   CHECK(run_example("--bogus", "bad_flag", &err) == 2);
-  CHECK_THAT(err, grains_test::contains("unknown flag '--bogus'"));
+  CHECK_THAT(err, grains_test::contains("not expected: --bogus"));
   CHECK(run_example("--cells 2,2", "bad_cells", &err) == 2);
   CHECK_THAT(err, grains_test::contains("--cells"));
   CHECK(run_example("--restitution 1.5", "bad_e", &err) == 2);
@@ -262,7 +262,7 @@ TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if
     CHECK(slurp(whole / f) == slurp(part / f));
   const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
   CHECK(csv_cells_without(part / "final.csv", wall) == csv_cells_without(whole / "final.csv", wall));
-  // A run killed before its first checkpoint (only command.txt and early rows): --resume starts
+  // A run killed before its first checkpoint (only config.toml and early rows): --resume starts
   // it again from the first step.
   const fs::path early = workdir / "extend_early";
   fs::remove_all(early);
@@ -276,7 +276,7 @@ TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if
   CHECK(run_example("--resume \"" + part.string() + "\" --friction 0.5", "resume_refused", &err) == 2);
   CHECK(err.find("cannot change") != std::string::npos);
   CHECK(run_example("--resume \"" + (workdir / "no_such_run").string() + "\"", "resume_missing", &err) == 2);
-  CHECK(err.find("command.txt") != std::string::npos);
+  CHECK(err.find("config.toml") != std::string::npos);
 }
 
 TEST_CASE("triplet_packing: a bed too thin for the virtual box gives phi = nan, not a failed run", "[example]") {
@@ -289,4 +289,58 @@ TEST_CASE("triplet_packing: a bed too thin for the virtual box gives phi = nan, 
   CHECK(std::isnan(f.column("z")[0]));
   const auto s = read_csv(workdir / "thin" / "series.csv");
   CHECK(std::isfinite(s.column("phi")[0]));  // the lattice at the start fills the box
+}
+
+TEST_CASE("triplet_packing --config repeats a run from its config.toml; the command line wins over the file",
+          "[example]") {
+  const fs::path a = workdir / "config_a", b = workdir / "config_b", c = workdir / "config_c";
+  for (const auto& d : {a, b, c}) fs::remove_all(d);
+  REQUIRE(run_example("--cells 2,2,2 --epsilon 25 --friction 0.25 --end-time 2e-5 --out \"" + a.string() + "\"",
+                      "config_a") == 0);
+  const std::string config = slurp(a / "config.toml");
+  CHECK_THAT(config, grains_test::contains("cells = [2, 2, 2]"));
+  CHECK_THAT(config, grains_test::contains("epsilon = 25\n"));
+  CHECK_THAT(config, grains_test::contains("end-time = 2.0000000000000002e-05\n"));  // all 17 digits
+  // The same run from the file, in another folder: the same trajectory to the bit.
+  REQUIRE(run_example("--config \"" + (a / "config.toml").string() + "\" --out \"" + b.string() + "\"",
+                      "config_b") == 0);
+  CHECK(slurp(a / "series.csv").size() > 100);
+  CHECK(slurp(a / "series.csv") == slurp(b / "series.csv"));
+  CHECK(slurp(a / "final_spheres.csv") == slurp(b / "final_spheres.csv"));
+  std::string rest_a = config, rest_b = slurp(b / "config.toml");
+  rest_a.erase(rest_a.find("out = "), rest_a.find('\n', rest_a.find("out = ")) - rest_a.find("out = "));
+  rest_b.erase(rest_b.find("out = "), rest_b.find('\n', rest_b.find("out = ")) - rest_b.find("out = "));
+  CHECK(rest_a == rest_b);
+  // A flag on the command line wins over the file, and is what the new folder records (ε acts
+  // from the first step; the beds touch only later).
+  REQUIRE(run_example("--config \"" + (a / "config.toml").string() + "\" --epsilon 50 --out \"" + c.string() + "\"",
+                      "config_c") == 0);
+  CHECK_THAT(slurp(c / "config.toml"), grains_test::contains("epsilon = 50\n"));
+  CHECK(slurp(a / "series.csv") != slurp(c / "series.csv"));
+  // A key that is no flag, a bad value in the file, a missing file: one line, exit 2.
+  const fs::path bad = workdir / "config_bad.toml";
+  std::string err;
+  std::ofstream(bad) << "cells = [2, 2, 2]\nfrction = 0.5\n";
+  CHECK(run_example("--config \"" + bad.string() + "\"", "config_bad_key", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("no flag 'frction'"));
+  std::ofstream(bad) << "cells = [2, 2, 2]\nrestitution = 1.5\n";
+  CHECK(run_example("--config \"" + bad.string() + "\"", "config_bad_value", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("--restitution: must be in (0, 1], got 1.5"));
+  CHECK(run_example("--config \"" + (workdir / "no_such.toml").string() + "\"", "config_missing", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("no_such.toml"));
+  CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+}
+
+TEST_CASE("triplet_packing: --version and --help; numbers are decimal and finite", "[example]") {
+  std::string err;
+  CHECK(run_example("--version", "version", &err) == 0);
+  CHECK_THAT(slurp(workdir / "version.stdout"), grains_test::contains("triplet_packing (grains " GRAINS_VERSION ")"));
+  CHECK(run_example("--help", "help", &err) == 0);
+  CHECK_THAT(slurp(workdir / "help.stdout"), grains_test::contains("--config FILE"));
+  CHECK(run_example("--seed 0x10", "seed_hex", &err) == 2);  // (CLI11 alone reads 16)
+  CHECK_THAT(err, grains_test::contains("--seed: needs an integer, got '0x10'"));
+  CHECK(run_example("--friction nan", "friction_nan", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("--friction: needs a finite number, got 'nan'"));
+  CHECK(run_example("--out a#b", "hash_out", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("'#'"));
 }

@@ -1,0 +1,292 @@
+#pragma once
+// The command line of grains' tools, on CLI11 (Debian libcli11-dev 2.1; docs/design.md, "The
+// tools' command lines"): one parser for the four tools, so that they share the conventions —
+// `--flag value` and `--flag=value`, a generated --help, --version, `--config FILE` (TOML: one
+// `flag = value` line per flag, the flag's long name without the dashes; what the command line
+// gives wins over the file), the last of a repeated flag wins, and one line on stderr with exit
+// code 2 for anything wrong — and their number rules: every number is finite, an integer is
+// decimal (CLI11 alone would read 010 as octal 8 and accept nan and inf), and a bound is checked
+// where the flag is read, named in the message with the value given.
+//
+// This header belongs to the tools (examples/), not to the library: the library has no
+// dependency on CLI11.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <grains/core/message_number.hpp>
+
+#ifndef GRAINS_VERSION
+#error "GRAINS_VERSION is set by examples/CMakeLists.txt (the project version)"
+#endif
+
+namespace grains_tools {
+
+/// A number as a message prints it (6 significant digits).
+inline std::string num(double x) { return grains::message_number(x, 6); }
+
+/// The text as a finite double, or nothing (trailing characters, overflow, nan and inf refused).
+inline std::optional<double> finite_number(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(x))
+    return std::nullopt;
+  return x;
+}
+
+/// The text as a decimal integer, or nothing.
+inline std::optional<long long> decimal_integer(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long long x = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) return std::nullopt;
+  return x;
+}
+
+/// A bound on a number flag: `ok(x)` or the message "must be <what>, got x".
+struct Bound {
+  std::function<bool(double)> ok;
+  std::string what;  ///< e.g. "> 0", "in (0, 1]"
+};
+inline Bound positive() { return {[](double x) { return x > 0.0; }, "> 0"}; }
+inline Bound non_negative() { return {[](double x) { return x >= 0.0; }, ">= 0"}; }
+inline Bound at_least(double lo) { return {[lo](double x) { return x >= lo; }, ">= " + num(lo)}; }
+inline Bound in_range(double lo, double hi, std::string what) {
+  return {[lo, hi](double x) { return x >= lo && x <= hi; }, std::move(what)};
+}
+
+/// The value of a configuration entry as TOML writes it: numbers with all 17 digits (the run is
+/// repeated to the bit), strings quoted.
+inline std::string toml_number(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+inline std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+/// A configuration as `--config` reads it: a comment naming the tool, then `key = value` lines
+/// (values already in TOML: `toml_number`, `toml_string`, `true`, `[1, 2, 3]`).
+inline std::string config_text(const std::string& program,
+                               const std::vector<std::pair<std::string, std::string>>& entries) {
+  std::string out = "# " + program + " " + GRAINS_VERSION + ": the configuration of a run; repeat it with `" +
+                    program + " --config FILE`\n";
+  for (const auto& [key, value] : entries) out += key + " = " + value + "\n";
+  return out;
+}
+
+/// The entries of a configuration file (key -> its values), as `--config` would read them.
+inline std::vector<CLI::ConfigItem> read_config(const std::filesystem::path& file) {
+  return CLI::ConfigTOML().from_file(file.string());
+}
+
+/// --help as the tools print it: each flag with its value's name, its description wrapped to
+/// 100 columns (CLI11 2.1 prints it on one line), without CLI11's "Excludes:" notes (the
+/// descriptions say which flags go together).
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    return opt->get_type_name().empty() || opt->get_type_size() == 0 ? "" : " " + opt->get_type_name();
+  }
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    const std::size_t width = 100 - get_column_width();
+    std::string out, line;
+    std::istringstream words(opt->get_description());
+    for (std::string w; words >> w;) {
+      if (!line.empty() && line.size() + 1 + w.size() > width) {
+        out += line + "\n";
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + w;
+    }
+    return out + line;
+  }
+};
+
+/// One tool's command line.
+class CommandLine {
+ public:
+  /// `description` opens --help, `footer` closes it (outputs, exit codes).
+  CommandLine(std::string program, const std::string& description, const std::string& footer)
+      : program_(std::move(program)), app_(description, program_) {
+    app_.footer(footer);
+    app_.set_version_flag("--version", std::string(program_) + " (grains " + GRAINS_VERSION + ")",
+                          "print the version and exit");
+    app_.set_config("--config", "", "read flags from a TOML file (flag = value lines, as the tool writes them)")
+        ->type_name("FILE");
+    app_.allow_config_extras(CLI::config_extras_mode::error);
+    app_.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    app_.formatter(std::make_shared<HelpFormatter>());
+    app_.get_formatter()->column_width(30);
+  }
+
+  CLI::App& app() { return app_; }
+  const std::string& program() const { return program_; }
+
+  /// A finite number, optionally bounded.
+  CLI::Option* number(const std::string& flag, double& target, const std::string& help,
+                      std::optional<Bound> bound = std::nullopt) {
+    return add_number(flag, help, std::move(bound), [&target](double x) { target = x; });
+  }
+  CLI::Option* number(const std::string& flag, std::optional<double>& target, const std::string& help,
+                      std::optional<Bound> bound = std::nullopt) {
+    return add_number(flag, help, std::move(bound), [&target](double x) { target = x; });
+  }
+
+  /// A finite number, optionally bounded, handed to `store` (a flag that is converted or fills
+  /// more than one member).
+  CLI::Option* number(const std::string& flag, std::function<void(double)> store, const std::string& help,
+                      std::optional<Bound> bound = std::nullopt) {
+    return add_number(flag, help, std::move(bound), std::move(store));
+  }
+
+  /// A decimal integer in [lo, hi].
+  CLI::Option* integer(const std::string& flag, long long& target, const std::string& help, long long lo,
+                       long long hi) {
+    auto* o = app_.add_option_function<std::string>(
+        flag,
+        [this, flag, &target, lo, hi](const std::string& v) {
+          const auto x = decimal_integer(v);
+          if (!x) fail(flag, "needs an integer, got '" + v + "'");
+          if (*x < lo || *x > hi)
+            fail(flag, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v);
+          target = *x;
+        },
+        help);
+    return o->type_name("N");
+  }
+
+  /// `n` finite numbers, `a,b,c` on the command line (or `[a, b, c]` in a file), given to `take`.
+  CLI::Option* numbers(const std::string& flag, std::size_t n, std::function<void(const std::vector<double>&)> take,
+                       const std::string& help, const std::string& type_name) {
+    auto* o = app_.add_option_function<std::vector<std::string>>(
+        flag,
+        [this, flag, n, take = std::move(take)](const std::vector<std::string>& items) {
+          std::string joined;
+          for (const auto& s : items) joined += (joined.empty() ? "" : ",") + s;
+          if (items.size() != n)
+            fail(flag, "needs " + std::to_string(n) + " comma-separated numbers, got '" + joined + "'");
+          std::vector<double> v;
+          for (const auto& s : items) {
+            const auto x = finite_number(s);
+            if (!x) fail(flag, "'" + s + "' is not a finite number");
+            v.push_back(*x);
+          }
+          take(v);
+        },
+        help);
+    o->delimiter(',')->expected(1, 1 << 20)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    return o->type_name(type_name);
+  }
+
+  /// A string (a path, a name). Refused when it holds '#' or a line break, which a configuration
+  /// file cannot hold (CLI11 2.1 reads '#' as the start of a comment, even between quotes).
+  CLI::Option* text(const std::string& flag, std::string& target, const std::string& help,
+                    const std::string& type_name) {
+    return add_text(flag, help, type_name, [&target](const std::string& v) { target = v; });
+  }
+  CLI::Option* text(const std::string& flag, std::optional<std::string>& target, const std::string& help,
+                    const std::string& type_name) {
+    return add_text(flag, help, type_name, [&target](const std::string& v) { target = v; });
+  }
+
+  /// A flag without a value.
+  CLI::Option* flag(const std::string& flag, bool& target, const std::string& help) {
+    return app_.add_flag(flag, target, help);
+  }
+
+  /// Whether `flag` was given (on the command line or in the --config file).
+  bool given(const std::string& flag) const { return app_.count(flag) > 0; }
+
+  /// Parses the command line. Returns the exit code when the tool stops here: 0 after --help or
+  /// --version (printed on stdout), 2 after a bad command line (one line on stderr); nothing when
+  /// the tool goes on.
+  std::optional<int> parse(std::vector<std::string> args) {
+    std::reverse(args.begin(), args.end());  // (CLI11 takes them last first)
+    try {
+      app_.parse(args);
+    } catch (const CLI::CallForHelp&) {
+      std::cout << app_.help();
+      return 0;
+    } catch (const CLI::CallForAllHelp&) {
+      std::cout << app_.help();
+      return 0;
+    } catch (const CLI::CallForVersion&) {
+      std::cout << app_.version() << "\n";
+      return 0;
+    } catch (const CLI::ParseError& e) {
+      std::string what = e.what();
+      if (const auto colon = what.find(": 1 required "); colon != std::string::npos && what.ends_with(" missing"))
+        what = what.substr(0, colon) + " needs a value";  // (CLI11: "--dt: 1 required X missing")
+      else if (const std::string head = "INI was not able to parse "; what.rfind(head, 0) == 0)
+        what = "--config: no flag '" + what.substr(head.size()) +
+               "' (a key is a flag's long name without the dashes: see --help)";
+      for (auto& c : what)
+        if (c == '\n') c = ' ';
+      std::cerr << program_ << ": " << what << " (see --help)\n";
+      return 2;
+    }
+    return std::nullopt;
+  }
+  std::optional<int> parse(int argc, const char* const* argv) {
+    return parse(std::vector<std::string>(argv + 1, argv + argc));
+  }
+
+ private:
+  [[noreturn]] static void fail(const std::string& flag, const std::string& message) {
+    throw CLI::ValidationError(flag, message);
+  }
+
+  CLI::Option* add_text(const std::string& flag, const std::string& help, const std::string& type_name,
+                        std::function<void(const std::string&)> store) {
+    auto* o = app_.add_option_function<std::string>(
+        flag,
+        [flag, store = std::move(store)](const std::string& v) {
+          if (v.find_first_of("#\n\r") != std::string::npos)
+            fail(flag, "'" + v + "' holds '#' or a line break, which the run's configuration file cannot "
+                       "hold; choose another name");
+          store(v);
+        },
+        help);
+    return o->type_name(type_name);
+  }
+
+  CLI::Option* add_number(const std::string& flag, const std::string& help, std::optional<Bound> bound,
+                          std::function<void(double)> store) {
+    auto* o = app_.add_option_function<std::string>(
+        flag,
+        [flag, bound = std::move(bound), store = std::move(store)](const std::string& v) {
+          const auto x = finite_number(v);
+          if (!x) fail(flag, "needs a finite number, got '" + v + "'");
+          if (bound && !bound->ok(*x)) fail(flag, "must be " + bound->what + ", got " + num(*x));
+          store(*x);
+        },
+        help);
+    return o->type_name("X");
+  }
+
+  std::string program_;
+  CLI::App app_;
+};
+
+}  // namespace grains_tools
