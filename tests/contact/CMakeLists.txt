@@ -1,4 +1,4 @@
-grains_add_test(test_contact test_hertz_mindlin.cpp test_collisions.cpp test_contact_lanes.cpp)
+grains_add_test(test_contact test_hertz_mindlin.cpp test_collisions.cpp test_contact_lanes.cpp test_contact_model.cpp)
 
 # The collision tool (examples/collision): JSON keys, exit code 2 for bad input, 3 for an unsafe dt
 # with the limiting term and a safe step on stderr.

@@ -37,9 +37,12 @@
 // (U_t = mu |F_n| [s - 2/5 dt_max (1 - (1 - s/dt_max)^{5/2})], s = |dt|). Damping work per step is
 // the trapezoid of the damping force over the step's normal displacement; the friction term is the
 // tangential work (trapezoid) minus the change of U_t, i.e. sliding plus what Eq. 7 does not store.
-// Evaluation: one branch-free kernel (both regimes computed, the regime selects), run by the
-// simulation over blocks of contacts in SIMD lanes (Prepared::force_lanes) and by force() on one
-// lane, so a single contact and a block get the same physics code.
+// Evaluation: HertzMindlin is the composition ContactModel<Hertz, Viscous or Restitution,
+// MindlinDeresiewicz> (grains/contact/contact_model.hpp and contact/parts/), the damping part
+// chosen by which of gamma_n and restitution is given: one branch-free kernel (both regimes
+// computed, the regime selects), run by the simulation over blocks of contacts in SIMD lanes
+// (Prepared::force_lanes) and by force() on one lane, so a single contact and a block get the
+// same physics code.
 #include <Eigen/Core>
 #include <array>
 #include <bit>
@@ -52,9 +55,12 @@
 #include <string>
 
 #include <grains/concepts/contact_law.hpp>
-#include <grains/contact/restitution_damping.hpp>
+#include <grains/contact/contact_model.hpp>
+#include <grains/contact/parts/hertz.hpp>
+#include <grains/contact/parts/mindlin_deresiewicz.hpp>
+#include <grains/contact/parts/restitution.hpp>
+#include <grains/contact/parts/viscous.hpp>
 #include <grains/core/time_step_limit.hpp>
-#include <grains/core/simd.hpp>
 
 namespace grains {
 
@@ -72,14 +78,11 @@ struct HertzMindlin {
   double max_overlap_ratio = 0.1;
 
   /// Per-contact memory: tangential displacement and what the energy terms need of the last step.
-  struct History {
-    double dtx = 0.0, dty = 0.0, dtz = 0.0;  ///< tangential displacement [m], world frame
-    double ftx = 0.0, fty = 0.0, ftz = 0.0;  ///< tangential force of the last step [N]
-    double damping = 0.0;     ///< normal damping force of the last step [N]
-    double tangential_energy = 0.0;  ///< U_t of the last step [J]
-    double approach_speed = 0.0;     ///< v_n of the last step [m/s]
-    double started = 0.0;            ///< 0 on the contact's first step, then 1
-  };
+  using History = contact::ContactHistory;
+
+  /// The two compositions HertzMindlin is, by damping mode.
+  using Eq5Model = ContactModel<contact::Hertz, contact::Viscous, contact::MindlinDeresiewicz>;
+  using RestitutionModel = ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz>;
 
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
@@ -124,201 +127,47 @@ struct HertzMindlin {
       fail("max_overlap_ratio (largest delta_max / R*) must be positive and finite, got " + num(max_overlap_ratio));
   }
 
-  /// Refuses an impact this law cannot model: the elastic Hertz overlap delta_max at the scale's
-  /// impact speed, for the heaviest body on the smallest sphere (sphere-sphere: m* = m / 2,
-  /// R* = r / 2; sphere-wall: m, r), against max_overlap_ratio R*. No time step cures it.
-  void check_impact(const ContactScale& s) const {
-    if (!(s.max_speed > 0.0)) return;
-    for (int wall = 0; wall < 2; ++wall) {
-      const double m = wall ? s.max_mass : 0.5 * s.max_mass, r = wall ? s.min_radius : 0.5 * s.min_radius;
-      const double dm = elastic_max_overlap(m, r, s.max_speed);
-      if (!(dm <= max_overlap_ratio * r))
-        throw ImpactBeyondModel("impact beyond the Hertz small-strain model: at " + num(s.max_speed) +
-                                " m/s the predicted " + (wall ? "sphere-wall" : "sphere-sphere") +
-                                " overlap is delta_max = " + num(dm) + " m = " + num(dm / r) + " R* (R* = " +
-                                num(r) + " m, m* = " + num(m) + " kg), above HertzMindlin::max_overlap_ratio = " +
-                                num(max_overlap_ratio) + "; lower the impact speed, or raise max_overlap_ratio "
-                                "to accept it knowingly");
-    }
+  /// f(the composition of the law's damping mode).
+  template <class F>
+  decltype(auto) with_model(F&& f) const {
+    return gamma_n ? f(eq5_model()) : f(restitution_model());
   }
 
+  /// Refuses an impact this law cannot model (ContactModel::check_impact: Hertz's small-strain
+  /// limit max_overlap_ratio).
+  void check_impact(const ContactScale& s) const {
+    with_model([&](const auto& m) { m.check_impact(s); });
+  }
+
+  /// The Hertz part of this material.
+  contact::Hertz hertz() const { return {young_modulus, poisson_ratio}; }
   /// E* = Y / (2 (1 - nu^2)) [Pa] of two bodies (or a body and a wall) of this material.
-  double effective_modulus() const { return young_modulus / (2.0 * (1.0 - poisson_ratio * poisson_ratio)); }
+  double effective_modulus() const { return hertz().effective_modulus(); }
   /// G = Y / (2 (1 + nu)) [Pa].
-  double shear_modulus() const { return young_modulus / (2.0 * (1.0 + poisson_ratio)); }
+  double shear_modulus() const { return hertz().shear_modulus(); }
   /// Tsuji coefficient alpha (0 in the gamma_n mode).
   double tsuji_alpha() const { return restitution ? contact::tsuji_alpha_for_restitution(*restitution) : 0.0; }
 
-  /// The law with its material constants precomputed, for the contact loop.
+  /// The law's kernel for the contact pass: the prepared composition of its damping mode.
   struct Prepared {
-    double hertz = 0.0;          ///< 4/3 E* [Pa]
-    double gamma_e = 0.0;        ///< 2 gamma_n E* [Pa s] (Eq. 5 mode)
-    double tsuji = 0.0;          ///< alpha sqrt(2 E*) [Pa^1/2] (restitution mode)
-    double mu = 0.0;
-    double slide_factor = 0.0;   ///< dt_max / d = mu (2 - nu) / (2 (1 - nu))
-    double tangential_damping = 0.0;  ///< c_t / c_n
-    bool eq5 = false;
-
-    /// Lane-wise evaluation of a block of contacts (the simulation's contact pass): one kernel
-    /// without branches, instantiated for SIMD lanes and for the remainder lane by lane. Every
-    /// quantity of both the sticking and the sliding regime is computed and the regime selects;
-    /// the damping mode and whether there is friction are fixed per call.
+    Eq5Model::Prepared eq5{};
+    RestitutionModel::Prepared tsuji{};
+    bool use_eq5 = false;
     void force_lanes(const ContactLanes& c, double dt) const {
-      modes([&]<bool Eq5, bool Friction>() {
-        simd::lanewise(c.size, [&]<class V>(std::size_t k) { lane<V, Eq5, Friction>(c, k, dt); });
-      });
+      if (use_eq5) eq5.force_lanes(c, dt);
+      else tsuji.force_lanes(c, dt);
     }
-
-    /// One contact alone: the lane kernel on one lane.
     ContactForce force(const ContactPoint& p, History& h, double dt) const {
-      const double nx = p.normal.x(), ny = p.normal.y(), nz = p.normal.z();
-      const double vx = p.relative_velocity.x(), vy = p.relative_velocity.y(), vz = p.relative_velocity.z();
-      ContactForce out;
-      double fx, fy, fz;
-      auto columns = std::bit_cast<std::array<double, sizeof(History) / sizeof(double)>>(h);
-      const ContactLanes one{1, &nx, &ny, &nz, &p.overlap, &p.effective_radius, &p.effective_mass,
-                             &vx, &vy, &vz, &fx, &fy, &fz, &out.elastic_energy,
-                             &out.damping_dissipated, &out.friction_dissipated, columns.data(), 1};
-      modes([&]<bool Eq5, bool Friction>() { lane<double, Eq5, Friction>(one, 0, dt); });
-      h = std::bit_cast<History>(columns);
-      out.force = Eigen::Vector3d(fx, fy, fz);
-      return out;
+      return use_eq5 ? eq5.force(p, h, dt) : tsuji.force(p, h, dt);
     }
-
-   private:
-    /// f.template operator()<Eq5, Friction>() for this law's damping mode and friction.
-    template <class F>
-    [[gnu::always_inline]] inline void modes(F&& f) const {
-      if (eq5) {
-        if (mu > 0.0) f.template operator()<true, true>();
-        else f.template operator()<true, false>();
-      } else {
-        if (mu > 0.0) f.template operator()<false, true>();
-        else f.template operator()<false, false>();
-      }
-    }
-
-    /// Contacts k ... k + width<V> - 1.
-    template <class V, bool Eq5, bool Friction>
-    [[gnu::always_inline]] inline void lane(const ContactLanes& c, std::size_t k, double dt) const {
-      using simd::load, simd::store, simd::select, simd::sqrt;
-      // This contact's history, updated in place.
-      double* const h_started = history_column<&History::started>(c, k);
-      double* const h_approach_speed = history_column<&History::approach_speed>(c, k);
-      double* const h_damping = history_column<&History::damping>(c, k);
-      double* const h_dtx = history_column<&History::dtx>(c, k);
-      double* const h_dty = history_column<&History::dty>(c, k);
-      double* const h_dtz = history_column<&History::dtz>(c, k);
-      double* const h_ftx = history_column<&History::ftx>(c, k);
-      double* const h_fty = history_column<&History::fty>(c, k);
-      double* const h_ftz = history_column<&History::ftz>(c, k);
-      double* const h_tangential_energy = history_column<&History::tangential_energy>(c, k);
-      const V nx = load<V>(c.nx + k), ny = load<V>(c.ny + k), nz = load<V>(c.nz + k);
-      const V d = load<V>(c.overlap + k);
-      const V vx = load<V>(c.vx + k), vy = load<V>(c.vy + k), vz = load<V>(c.vz + k);
-      const V a = sqrt(load<V>(c.effective_radius + k) * d);  // contact radius [m]
-      const V f_el = hertz * a * d;
-      const V vn = -(vx * nx + vy * ny + vz * nz);
-      // The simulation hands over the half-step velocity v(t - dt/2); the damping force belongs
-      // to v(t), extrapolated linearly from the last two half steps (second order; the lagged
-      // velocity alone makes the restitution first-order wrong in dt).
-      const V vn_now = select(load<V>(h_started) != 0.0, 1.5 * vn - 0.5 * load<V>(h_approach_speed), vn);
-      store(h_approach_speed, vn);
-      store(h_started, V(1.0));
-      V cd;
-      if constexpr (Eq5) cd = gamma_e * a;
-      else cd = tsuji * sqrt(load<V>(c.effective_mass + k) * a);
-      const V fn_raw = f_el + cd * vn_now;
-      const V fn = select(fn_raw < 0.0, V(0.0), fn_raw);
-      const V f_d = fn - f_el;
-      store(c.damping_dissipated + k, V(0.5 * (load<V>(h_damping) + f_d) * vn * dt));
-      store(h_damping, f_d);
-      V u_t(0.0), ftx(0.0), fty(0.0), ftz(0.0);
-      if constexpr (Friction) {
-        // History into the current tangent plane, its length kept: scale by sqrt(1 + x),
-        // x = sn^2 / proj2, which the normal's turn per step keeps tiny (the series is exact to
-        // rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0 means s = 0,
-        // which no scale changes.
-        const V hx = load<V>(h_dtx), hy = load<V>(h_dty), hz = load<V>(h_dtz);
-        const V sn = hx * nx + hy * ny + hz * nz;
-        V sx = hx - sn * nx, sy = hy - sn * ny, sz = hz - sn * nz;
-        const V proj2 = sx * sx + sy * sy + sz * sz;
-        const V x = sn * sn / select(proj2 > 0.0, proj2, V(1.0));
-        const auto small_turn = x < 1e-5;
-        V turn = 1.0 + x * (0.5 - 0.125 * x);
-        if (!simd::all(small_turn)) [[unlikely]]
-          turn = select(small_turn, turn, sqrt(1.0 + x));
-        const V vtx = vx + vn * nx, vty = vy + vn * ny, vtz = vz + vn * nz;
-        sx = sx * turn + dt * vtx;
-        sy = sy * turn + dt * vty;
-        sz = sz * turn + dt * vtz;
-        // s_max falls below the smallest normal double (1 / s_max overflows) for mu delta that
-        // small (mu = 1e-300, or a first touch one rounding deep): the Coulomb limit is then as
-        // good as 0, and taking 1 / s_max as 0 makes the tangential force 0 instead of NaN.
-        const V s_max = slide_factor * d;
-        const auto resolved = s_max >= std::numeric_limits<double>::min();
-        const V inv_s_max = select(resolved, 1.0 / select(resolved, s_max, V(1.0)), V(0.0));
-        const V limit = mu * fn;
-        const V len2 = sx * sx + sy * sy + sz * sz;
-        const V len = sqrt(len2);
-        const auto sliding = len2 >= s_max * s_max;  // then len >= s_max > 0
-        // Sticking: Eq. 7 plus the tangential damping, capped at Coulomb (w = 0 while sliding
-        // only keeps the unused root real).
-        const V w = select(sliding, V(0.0), 1.0 - len * inv_s_max);
-        const V inv_len = select(len > 0.0, 1.0 / select(len > 0.0, len, V(1.0)), V(0.0));
-        const V w_half = sqrt(w);
-        const V spring = limit * (1.0 - w * w_half) * inv_len;
-        const V u_stick = limit * (len - 0.4 * s_max * (1.0 - w * w * w_half));
-        const V damp = tangential_damping * cd;
-        const V gx = -spring * sx - damp * vtx, gy = -spring * sy - damp * vty, gz = -spring * sz - damp * vtz;
-        const V g2 = gx * gx + gy * gy + gz * gz;
-        const auto capped = g2 > limit * limit;
-        V cap(1.0);
-        if (simd::any(capped)) cap = select(capped, limit / sqrt(select(capped, g2, V(1.0))), V(1.0));
-        // Gross sliding: the displacement held at the limit, the Coulomb force along it.
-        const V hold = select(sliding, s_max * inv_len, V(1.0));
-        sx *= hold;
-        sy *= hold;
-        sz *= hold;
-        const V slide = -limit * inv_s_max;
-        ftx = select(sliding, slide * sx, cap * gx);
-        fty = select(sliding, slide * sy, cap * gy);
-        ftz = select(sliding, slide * sz, cap * gz);
-        u_t = select(sliding, 0.6 * limit * s_max, u_stick);
-        const V work = 0.5 * ((load<V>(h_ftx) + ftx) * vx + (load<V>(h_fty) + fty) * vy +
-                              (load<V>(h_ftz) + ftz) * vz) * dt;
-        store(c.friction_dissipated + k, V(-work - (u_t - load<V>(h_tangential_energy))));
-        store(h_tangential_energy, u_t);
-        store(h_dtx, sx);
-        store(h_dty, sy);
-        store(h_dtz, sz);
-        store(h_ftx, ftx);
-        store(h_fty, fty);
-        store(h_ftz, ftz);
-      } else {
-        store(c.friction_dissipated + k, V(0.0));
-      }
-      store(c.fx + k, V(fn * nx + ftx));
-      store(c.fy + k, V(fn * ny + fty));
-      store(c.fz + k, V(fn * nz + ftz));
-      store(c.elastic_energy + k, V(0.4 * f_el * d + u_t));
-    }
-
-   public:
   };
 
   Prepared prepared() const {
     validate();
     Prepared k;
-    const double es = effective_modulus();
-    k.hertz = 4.0 / 3.0 * es;
-    k.eq5 = gamma_n.has_value();
-    k.gamma_e = gamma_n ? 2.0 * *gamma_n * es : 0.0;
-    k.tsuji = tsuji_alpha() * std::sqrt(2.0 * es);
-    k.mu = friction;
-    k.slide_factor = friction * (2.0 - poisson_ratio) / (2.0 * (1.0 - poisson_ratio));
-    const double stiffness_ratio = 2.0 * (1.0 - poisson_ratio) / (2.0 - poisson_ratio);  // k_t / k_n
-    k.tangential_damping = gamma_n ? stiffness_ratio : std::sqrt(stiffness_ratio);
+    k.use_eq5 = gamma_n.has_value();
+    if (k.use_eq5) k.eq5 = eq5_model().prepared();
+    else k.tsuji = restitution_model().prepared();
     return k;
   }
 
@@ -327,58 +176,34 @@ struct HertzMindlin {
 
   /// Hertz contact duration of an elastic impact, 2.868 (m*^2 / (R* E*^2 v))^{1/5} [s].
   double contact_duration(double effective_mass, double effective_radius, double speed) const {
-    const double es = effective_modulus();
-    return 2.868 * std::pow(effective_mass * effective_mass / (effective_radius * es * es * speed), 0.2);
+    return hertz().contact_duration(effective_mass, effective_radius, speed);
   }
   /// Largest overlap of an elastic impact, (15 m* v^2 / (16 E* sqrt(R*)))^{2/5} [m].
   double elastic_max_overlap(double effective_mass, double effective_radius, double speed) const {
-    return std::pow(15.0 * effective_mass * speed * speed /
-                        (16.0 * effective_modulus() * std::sqrt(effective_radius)), 0.4);
+    return hertz().max_overlap(effective_mass, effective_radius, speed);
   }
   /// Rayleigh time pi R sqrt(rho / G) / (0.1631 nu + 0.8766) [s] (Thornton; see docs/contacts.md).
-  double rayleigh_time(double radius, double density) const {
-    return M_PI * radius * std::sqrt(density / shear_modulus()) / (0.1631 * poisson_ratio + 0.8766);
-  }
+  double rayleigh_time(double radius, double density) const { return hertz().rayleigh_time(radius, density); }
 
-  /// The step the law tolerates: the tightest of the contact duration at the fastest impact
-  /// (/ steps_per_contact), the Rayleigh time (x rayleigh_fraction) and the damping limit
-  /// damping_resolution m* / c, c taken at the elastic maximum overlap (an upper bound of the
-  /// damped one). An explicit step is unstable beyond 2 m*/c; the default 0.07 keeps the
-  /// restitution within 1 % of the requested e (docs/contacts.md). Pairs of the lightest bodies
-  /// with the largest spheres and walls are both checked.
+  /// The step the law tolerates (ContactModel::time_step_limit): the tightest of the contact
+  /// duration at the fastest impact (/ steps_per_contact), the Rayleigh time (x
+  /// rayleigh_fraction) and the damping limit damping_resolution m* / c, c taken at the elastic
+  /// maximum overlap (an upper bound of the damped one). An explicit step is unstable beyond
+  /// 2 m*/c; the default 0.07 keeps the restitution within 1 % of the requested e
+  /// (docs/contacts.md).
   TimeStepLimit time_step_limit(const ContactScale& s) const {
     validate();
-    TimeStepLimit best;
-    const double es = effective_modulus();
-    const double alpha = tsuji_alpha();
-    {
-      const double t_r = rayleigh_time(s.min_radius, s.min_density);
-      best = tighter(best, {"Rayleigh time x " + num(rayleigh_fraction), rayleigh_fraction * t_r,
-                            "t_R = " + num(t_r) + " s for R = " + num(s.min_radius) + " m, rho = " +
-                                num(s.min_density) + " kg/m^3"});
-    }
-    if (s.max_speed > 0.0) {
-      for (int wall = 0; wall < 2; ++wall) {
-        const double m = wall ? s.min_mass : 0.5 * s.min_mass;
-        const double r = wall ? s.max_radius : 0.5 * s.max_radius;
-        const char* what = wall ? "sphere-wall" : "sphere-sphere";
-        const double t_c = contact_duration(m, r, s.max_speed);
-        best = tighter(best, {"Hertz contact duration / " + num(steps_per_contact), t_c / steps_per_contact,
-                              std::string(what) + " t_c = " + num(t_c) + " s at impact speed " +
-                                  num(s.max_speed) + " m/s, m* = " + num(m) + " kg, R* = " + num(r) + " m"});
-        const double dm = elastic_max_overlap(m, r, s.max_speed);
-        const double a = std::sqrt(r * dm);
-        const double c = gamma_n ? 2.0 * *gamma_n * es * a : alpha * std::sqrt(m * 2.0 * es * a);
-        if (c > 0.0) {
-          const double lim = damping_resolution * m / c;
-          best = tighter(best, {"damping limit " + num(damping_resolution) + " m*/c (explicit stability needs < 2 m*/c)", lim,
-                                std::string(what) + " c = " + num(c) + " kg/s at overlap " + num(dm) +
-                                    " m, m* = " + num(m) + " kg" +
-                                    (gamma_n ? ", gamma_n = " + num(*gamma_n) + " s" : std::string())});
-        }
-      }
-    }
-    return best;
+    return with_model([&](const auto& m) { return m.time_step_limit(s); });
+  }
+
+  /// The composition of the given damping mode, with this law's parameters.
+  Eq5Model eq5_model() const {
+    return {hertz(), {gamma_n.value_or(0.0)}, {friction}, steps_per_contact, rayleigh_fraction,
+            damping_resolution, max_overlap_ratio};
+  }
+  RestitutionModel restitution_model() const {
+    return {hertz(), {restitution.value_or(1.0)}, {friction}, steps_per_contact, rayleigh_fraction,
+            damping_resolution, max_overlap_ratio};
   }
 
  private:

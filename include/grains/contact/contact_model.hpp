@@ -1,0 +1,333 @@
+#pragma once
+// grains::ContactModel<Normal, Damping, Tangential>: a contact law assembled from parts — a normal
+// elastic force (contact/parts/hertz.hpp, hooke.hpp), a normal damping (viscous.hpp = Eq. 5's
+// gamma_n, restitution.hpp = a restitution coefficient, none.hpp) and a tangential force
+// (mindlin_deresiewicz.hpp = Eq. 7-8, coulomb_spring.hpp = linear spring + Coulomb, none.hpp). The
+// model does the work every law shares, once (docs/contacts.md, "Contact models from parts"):
+//
+// - Normal force F_n = max(0, F_el(d) + c v_n) n (the clamp keeps the damping from pulling at the
+//   end of a contact; cohesion belongs to the long-range policy), with v_n at time t extrapolated
+//   from the two last half-step velocities, 1.5 v(t - dt/2) - 0.5 v(t - 3dt/2) (second order; the
+//   lagged v(t - dt/2) alone makes the restitution first-order wrong in dt).
+// - The tangential displacement s = int v_t dt is rotated into the current tangent plane each
+//   step (its length kept) and integrated; the tangential part turns it into a force and may hold
+//   it (gross sliding).
+// - Energy: elastic = the parts' stored energies; damping work per step = trapezoid of the damping
+//   force over the step's normal displacement; friction = tangential work (trapezoid) minus the
+//   change of the stored tangential energy.
+// - Masses: the simulation hands m* = m_I m_J / (m_I + m_J) for a pair and m_I for a wall, R* the
+//   same way (ContactPoint); the time-step limits check both.
+// - Time-step limit: the contact duration of the fastest impact / steps_per_contact (the normal
+//   part's), its Rayleigh time x rayleigh_fraction where the part has one, and the damping limit
+//   damping_resolution m*/c at the elastic maximum overlap (explicit stability needs c dt / m* < 2;
+//   0.07 keeps a restitution within 1 %).
+// - Impacts whose elastic maximum overlap exceeds max_overlap_ratio R* are refused (the normal
+//   laws are small-strain laws).
+//
+// What a part provides (the parts' headers are the examples; docs/extending.md):
+//   Normal:  name; validate(); checkpoint(a); Prepared prepared() with
+//              template <class V> Elastic<V> elastic(V overlap, V effective_radius) const;
+//            and, for the limits, contact_duration(m, r, v), max_overlap(m, r, v),
+//            stiffness_at(overlap, r), restitution_factor(e) (the alpha of c = alpha sqrt(m k)
+//            that gives restitution e), optionally rayleigh_time(r, rho).
+//   Damping: validate(); checkpoint(a); template <class N> Prepared prepared(const N&) with
+//              template <class V, class Mass> V coefficient(V stiffness, const Mass& m) const
+//              (m() loads m*, called only by a law that needs it) and double ratio_factor(double r)
+//              (the coefficient at stiffness r k over the one at k); detail() for messages.
+//   Tangential: validate(); checkpoint(a); template <class N, class D> Prepared prepared(const
+//              N&, const D::Prepared&) with bool active() (false: the frictionless kernel runs) and
+//              template <class V> Tangential<V> force(const TangentialInput<V>&) const.
+// Validity: what the parts state; contacts between two spheres or a sphere and a plane wall.
+#include <Eigen/Core>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+#include <grains/concepts/contact_law.hpp>
+#include <grains/core/simd.hpp>
+#include <grains/core/time_step_limit.hpp>
+
+namespace grains {
+
+namespace contact {
+
+/// A normal elastic part's answer at one overlap, lane by lane.
+template <class V>
+struct Elastic {
+  V force;      ///< elastic normal force F_el [N], >= 0
+  V stiffness;  ///< dF_el / d(overlap) [N/m]
+  V energy;     ///< stored elastic energy [J]
+};
+
+/// What a tangential part is given: the tangential displacement after this step's rotation and
+/// integration, the tangential relative velocity, and the normal state.
+template <class V>
+struct TangentialInput {
+  V sx, sy, sz;     ///< tangential displacement [m]
+  V vx, vy, vz;     ///< tangential relative velocity v_t [m/s]
+  V normal_force;   ///< |F_n| after the clamp [N]
+  V overlap;        ///< [m]
+  V stiffness;      ///< normal stiffness [N/m]
+  V damping;        ///< normal damping coefficient c [kg/s]
+};
+
+/// A tangential part's answer: the force, the displacement to keep (held when sliding), the
+/// energy stored in the tangential spring.
+template <class V>
+struct Tangential {
+  V fx, fy, fz;  ///< tangential force on sphere i [N]
+  V sx, sy, sz;  ///< displacement kept for the next step [m]
+  V energy;      ///< [J]
+};
+
+/// Per-contact memory of a ContactModel (doubles only: the lane kernel keeps it as columns).
+struct ContactHistory {
+  double dtx = 0.0, dty = 0.0, dtz = 0.0;  ///< tangential displacement [m], world frame
+  double ftx = 0.0, fty = 0.0, ftz = 0.0;  ///< tangential force of the last step [N]
+  double damping = 0.0;            ///< normal damping force of the last step [N]
+  double tangential_energy = 0.0;  ///< stored tangential energy of the last step [J]
+  double approach_speed = 0.0;     ///< v_n of the last step [m/s]
+  double started = 0.0;            ///< 0 on the contact's first step, then 1
+};
+
+/// The frictionless tangential part (also what an inactive part runs as).
+struct Frictionless {
+  static constexpr bool slides = false;
+  void validate() const {}
+  template <class A>
+  void checkpoint(A&) const {}
+  struct Prepared {
+    bool active() const { return false; }
+  };
+  template <class N, class D>
+  Prepared prepared(const N&, const D&) const {
+    return {};
+  }
+};
+
+/// Contacts k ... k + width<V> - 1 of c, with prepared parts n, d, t (t: Frictionless::Prepared
+/// for no tangential force).
+template <class V, class N, class D, class T>
+[[gnu::always_inline]] inline void model_lane(const N& n, const D& damping, const T& t, const ContactLanes& c,
+                                              std::size_t k, double dt) {
+  using simd::load, simd::store, simd::select, simd::sqrt;
+  using H = ContactHistory;
+  double* const h_started = history_column<&H::started>(c, k);
+  double* const h_approach_speed = history_column<&H::approach_speed>(c, k);
+  double* const h_damping = history_column<&H::damping>(c, k);
+  const V nx = load<V>(c.nx + k), ny = load<V>(c.ny + k), nz = load<V>(c.nz + k);
+  const V d = load<V>(c.overlap + k);
+  const V vx = load<V>(c.vx + k), vy = load<V>(c.vy + k), vz = load<V>(c.vz + k);
+  const Elastic<V> el = n.template elastic<V>(d, load<V>(c.effective_radius + k));
+  const V vn = -(vx * nx + vy * ny + vz * nz);
+  const V vn_now = select(load<V>(h_started) != 0.0, 1.5 * vn - 0.5 * load<V>(h_approach_speed), vn);
+  store(h_approach_speed, vn);
+  store(h_started, V(1.0));
+  const V cd = damping.template coefficient<V>(el.stiffness, [&] { return load<V>(c.effective_mass + k); });
+  const V fn_raw = el.force + cd * vn_now;
+  const V fn = select(fn_raw < 0.0, V(0.0), fn_raw);
+  const V f_d = fn - el.force;
+  store(c.damping_dissipated + k, V(0.5 * (load<V>(h_damping) + f_d) * vn * dt));
+  store(h_damping, f_d);
+  V u_t(0.0), ftx(0.0), fty(0.0), ftz(0.0);
+  if constexpr (!std::is_same_v<T, Frictionless::Prepared>) {
+    double* const h_dtx = history_column<&H::dtx>(c, k);
+    double* const h_dty = history_column<&H::dty>(c, k);
+    double* const h_dtz = history_column<&H::dtz>(c, k);
+    double* const h_ftx = history_column<&H::ftx>(c, k);
+    double* const h_fty = history_column<&H::fty>(c, k);
+    double* const h_ftz = history_column<&H::ftz>(c, k);
+    double* const h_tangential_energy = history_column<&H::tangential_energy>(c, k);
+    // History into the current tangent plane, its length kept: scale by sqrt(1 + x),
+    // x = sn^2 / proj2, which the normal's turn per step keeps tiny (the series is exact to
+    // rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0 means s = 0, which no
+    // scale changes.
+    const V hx = load<V>(h_dtx), hy = load<V>(h_dty), hz = load<V>(h_dtz);
+    const V sn = hx * nx + hy * ny + hz * nz;
+    V sx = hx - sn * nx, sy = hy - sn * ny, sz = hz - sn * nz;
+    const V proj2 = sx * sx + sy * sy + sz * sz;
+    const V x = sn * sn / select(proj2 > 0.0, proj2, V(1.0));
+    const auto small_turn = x < 1e-5;
+    V turn = 1.0 + x * (0.5 - 0.125 * x);
+    if (!simd::all(small_turn)) [[unlikely]]
+      turn = select(small_turn, turn, sqrt(1.0 + x));
+    const V vtx = vx + vn * nx, vty = vy + vn * ny, vtz = vz + vn * nz;
+    sx = sx * turn + dt * vtx;
+    sy = sy * turn + dt * vty;
+    sz = sz * turn + dt * vtz;
+    const Tangential<V> tf = t.template force<V>({sx, sy, sz, vtx, vty, vtz, fn, d, el.stiffness, cd});
+    ftx = tf.fx;
+    fty = tf.fy;
+    ftz = tf.fz;
+    u_t = tf.energy;
+    const V work =
+        0.5 * ((load<V>(h_ftx) + ftx) * vx + (load<V>(h_fty) + fty) * vy + (load<V>(h_ftz) + ftz) * vz) * dt;
+    store(c.friction_dissipated + k, V(-work - (u_t - load<V>(h_tangential_energy))));
+    store(h_tangential_energy, u_t);
+    store(h_dtx, tf.sx);
+    store(h_dty, tf.sy);
+    store(h_dtz, tf.sz);
+    store(h_ftx, ftx);
+    store(h_fty, fty);
+    store(h_ftz, ftz);
+  } else {
+    store(c.friction_dissipated + k, V(0.0));
+  }
+  store(c.fx + k, V(fn * nx + ftx));
+  store(c.fy + k, V(fn * ny + fty));
+  store(c.fz + k, V(fn * nz + ftz));
+  store(c.elastic_energy + k, V(el.energy + u_t));
+}
+
+}  // namespace contact
+
+template <class Normal, class Damping, class Tangential = contact::Frictionless>
+struct ContactModel {
+  Normal normal{};
+  Damping damping{};
+  Tangential tangential{};
+  double steps_per_contact = 30.0;   ///< a step may not exceed the fastest contact duration / this
+  double rayleigh_fraction = 0.5;    ///< a step may not exceed this fraction of the Rayleigh time
+  double damping_resolution = 0.07;  ///< largest c dt / m* allowed (explicit stability: < 2)
+  double max_overlap_ratio = 0.1;    ///< largest predicted elastic overlap / R* accepted
+
+  using History = contact::ContactHistory;
+
+  void validate() const {
+    normal.validate();
+    damping.validate();
+    tangential.validate();
+    auto fail = [](const std::string& what) { throw std::invalid_argument("grains::ContactModel: " + what); };
+    if (!(steps_per_contact >= 1.0) || !std::isfinite(steps_per_contact))
+      fail("steps_per_contact must be finite and >= 1, got " + num(steps_per_contact));
+    if (!(rayleigh_fraction > 0.0) || !std::isfinite(rayleigh_fraction))
+      fail("rayleigh_fraction must be positive and finite, got " + num(rayleigh_fraction));
+    if (!(damping_resolution > 0.0 && damping_resolution < 2.0))
+      fail("damping_resolution (largest c dt / m*) must lie in (0, 2), got " + num(damping_resolution));
+    if (!(max_overlap_ratio > 0.0) || !std::isfinite(max_overlap_ratio))
+      fail("max_overlap_ratio (largest delta_max / R*) must be positive and finite, got " + num(max_overlap_ratio));
+  }
+
+  template <class Archive>
+  void checkpoint(Archive& a) const {
+    normal.checkpoint(a);
+    damping.checkpoint(a);
+    tangential.checkpoint(a);
+    a.param("steps_per_contact", steps_per_contact);
+    a.param("rayleigh_fraction", rayleigh_fraction);
+    a.param("damping_resolution", damping_resolution);
+    a.param("max_overlap_ratio", max_overlap_ratio);
+  }
+
+  /// The prepared parts: the kernel of the contact pass.
+  struct Prepared {
+    typename Normal::Prepared n{};
+    typename Damping::Prepared d{};
+    typename Tangential::Prepared t{};
+
+    void force_lanes(const ContactLanes& c, double dt) const {
+      with_tangential([&](const auto& t_part) {
+        simd::lanewise(c.size, [&]<class V>(std::size_t k) { contact::model_lane<V>(n, d, t_part, c, k, dt); });
+      });
+    }
+
+    /// One contact alone: the lane kernel on one lane.
+    ContactForce force(const ContactPoint& p, History& h, double dt) const {
+      const double nx = p.normal.x(), ny = p.normal.y(), nz = p.normal.z();
+      const double vx = p.relative_velocity.x(), vy = p.relative_velocity.y(), vz = p.relative_velocity.z();
+      ContactForce out;
+      double fx, fy, fz;
+      auto columns = std::bit_cast<std::array<double, sizeof(History) / sizeof(double)>>(h);
+      const ContactLanes one{1, &nx, &ny, &nz, &p.overlap, &p.effective_radius, &p.effective_mass,
+                             &vx, &vy, &vz, &fx, &fy, &fz, &out.elastic_energy,
+                             &out.damping_dissipated, &out.friction_dissipated, columns.data(), 1};
+      with_tangential([&](const auto& t_part) { contact::model_lane<double>(n, d, t_part, one, 0, dt); });
+      h = std::bit_cast<History>(columns);
+      out.force = Eigen::Vector3d(fx, fy, fz);
+      return out;
+    }
+
+   private:
+    /// f(t), or f(Frictionless) when the tangential part is inactive (no friction: its code is
+    /// not run at all).
+    template <class F>
+    [[gnu::always_inline]] inline void with_tangential(F&& f) const {
+      if constexpr (Tangential::slides) {
+        if (t.active()) return f(t);
+      }
+      f(contact::Frictionless::Prepared{});
+    }
+  };
+
+  Prepared prepared() const {
+    validate();
+    Prepared k;
+    k.n = normal.prepared();
+    k.d = damping.prepared(normal);
+    k.t = tangential.prepared(normal, k.d);
+    return k;
+  }
+
+  /// Convenience for single evaluations; the simulation caches prepared() instead.
+  ContactForce force(const ContactPoint& p, History& h, double dt) const { return prepared().force(p, h, dt); }
+
+  /// Refuses an impact the normal law cannot model: its elastic maximum overlap at the scale's
+  /// impact speed, for the heaviest body on the smallest sphere (pair: m* = m / 2, R* = r / 2;
+  /// wall: m, r), against max_overlap_ratio R*. No time step cures it.
+  void check_impact(const ContactScale& s) const {
+    if (!(s.max_speed > 0.0)) return;
+    for (int wall = 0; wall < 2; ++wall) {
+      const double m = wall ? s.max_mass : 0.5 * s.max_mass, r = wall ? s.min_radius : 0.5 * s.min_radius;
+      const double dm = normal.max_overlap(m, r, s.max_speed);
+      if (!(dm <= max_overlap_ratio * r))
+        throw ImpactBeyondModel("impact beyond the " + std::string(Normal::name) + " small-strain model: at " +
+                                num(s.max_speed) + " m/s the predicted " + (wall ? "sphere-wall" : "sphere-sphere") +
+                                " overlap is delta_max = " + num(dm) + " m = " + num(dm / r) + " R* (R* = " +
+                                num(r) + " m, m* = " + num(m) + " kg), above max_overlap_ratio = " +
+                                num(max_overlap_ratio) + "; lower the impact speed, or raise max_overlap_ratio "
+                                "to accept it knowingly");
+    }
+  }
+
+  /// The step the law tolerates (the terms in the header); pairs of the lightest bodies with the
+  /// largest spheres, and walls, are both checked.
+  TimeStepLimit time_step_limit(const ContactScale& s) const {
+    validate();
+    TimeStepLimit best;
+    if constexpr (requires { normal.rayleigh_time(s.min_radius, s.min_density); }) {
+      const double t_r = normal.rayleigh_time(s.min_radius, s.min_density);
+      best = tighter(best, {"Rayleigh time x " + num(rayleigh_fraction), rayleigh_fraction * t_r,
+                            "t_R = " + num(t_r) + " s for R = " + num(s.min_radius) + " m, rho = " +
+                                num(s.min_density) + " kg/m^3"});
+    }
+    if (s.max_speed > 0.0) {
+      const auto d = damping.prepared(normal);
+      for (int wall = 0; wall < 2; ++wall) {
+        const double m = wall ? s.min_mass : 0.5 * s.min_mass;
+        const double r = wall ? s.max_radius : 0.5 * s.max_radius;
+        const char* what = wall ? "sphere-wall" : "sphere-sphere";
+        const double t_c = normal.contact_duration(m, r, s.max_speed);
+        best = tighter(best, {std::string(Normal::name) + " contact duration / " + num(steps_per_contact),
+                              t_c / steps_per_contact,
+                              std::string(what) + " t_c = " + num(t_c) + " s at impact speed " + num(s.max_speed) +
+                                  " m/s, m* = " + num(m) + " kg, R* = " + num(r) + " m"});
+        const double dm = normal.max_overlap(m, r, s.max_speed);
+        const double c = d.template coefficient<double>(normal.stiffness_at(dm, r), [m] { return m; });
+        if (c > 0.0)
+          best = tighter(best, {"damping limit " + num(damping_resolution) + " m*/c (explicit stability needs < 2 m*/c)",
+                                damping_resolution * m / c,
+                                std::string(what) + " c = " + num(c) + " kg/s at overlap " + num(dm) + " m, m* = " +
+                                    num(m) + " kg" + damping.detail()});
+      }
+    }
+    return best;
+  }
+
+ private:
+  static std::string num(double v) { return message_number(v); }
+};
+
+}  // namespace grains

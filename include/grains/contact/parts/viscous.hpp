@@ -1,0 +1,38 @@
+#pragma once
+// grains::contact::Viscous: normal damping proportional to the normal stiffness, c = gamma_n k_n
+// (Ferraz, Eq. 5 with the Hertz part: c = gamma_n E sqrt(R* d) = 2 gamma_n E* sqrt(R* d);
+// Brilliantov et al., Phys. Rev. E 53, 5382 (1996), doi:10.1103/PhysRevE.53.5382: the
+// viscoelastic sphere, restitution falling with impact speed). A part of grains::ContactModel.
+// Validity: explicit steps need c dt / m* < 2 (the model's damping limit); the paper's
+// gamma_n = 5e-4 s is far beyond any practical step (docs/contacts.md).
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <grains/contact/contact_model.hpp>
+
+namespace grains::contact {
+
+struct Viscous {
+  double gamma_n = 0.0;  ///< damping time [s], >= 0
+
+  void validate() const {
+    if (!(gamma_n >= 0.0) || !std::isfinite(gamma_n))
+      throw std::invalid_argument("grains::contact::Viscous: gamma_n must be finite and >= 0 [s], got " +
+                                  message_number(gamma_n));
+  }
+  template <class A>
+  void checkpoint(A& a) const { a.param("gamma_n", gamma_n); }
+  std::string detail() const { return ", gamma_n = " + message_number(gamma_n) + " s"; }
+
+  struct Prepared {
+    double gamma = 0.0;
+    template <class V, class Mass>
+    [[gnu::always_inline]] V coefficient(V stiffness, const Mass&) const { return gamma * stiffness; }
+    double ratio_factor(double r) const { return r; }
+  };
+  template <class Normal>
+  Prepared prepared(const Normal&) const { return {gamma_n}; }
+};
+
+}  // namespace grains::contact
