@@ -544,6 +544,8 @@ class Simulation {
     if (initialized_) return;
     if (!(dt_ > 0.0))
       throw std::logic_error("grains::Simulation::initialize: call set_time_step(dt) first");
+    // Again here: policy<P>() may have changed a parameter since the constructor checked it.
+    (validate_policy(std::get<Policies>(policies_)), ...);
     if constexpr (has_contact_law) contact_.checked_speed = expected_impact_speed();
     check_time_step();
     if (body_order_ == BodyOrder::space_filling && order_.empty()) sort_bodies();

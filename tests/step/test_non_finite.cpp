@@ -94,6 +94,11 @@ TEST_CASE("a Simulation built with its default constructor validates its policie
   REQUIRE_THROWS_WITH((Simulation<PaperTriplet, HertzMindlin>{}), grains_test::contains("HertzMindlin"));
   Simulation<PaperTriplet, Gravity> fine;  // a valid default
   REQUIRE(fine.body_count() == 0);
+  // A parameter changed through policy<P>() after the constructor checked it: refused by
+  // initialize(), before any work.
+  fine.policy<Gravity>().acceleration.x() = std::numeric_limits<double>::infinity();
+  fine.set_time_step(1e-9);
+  REQUIRE_THROWS_WITH(fine.initialize(), grains_test::contains("grains::Gravity: acceleration must be finite"));
 }
 
 TEST_CASE("a body kicked past the tunnelling speed mid-run is stopped, named, with the safe step", "[step][reliability]") {

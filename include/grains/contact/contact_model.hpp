@@ -45,6 +45,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <grains/concepts/contact_law.hpp>
 #include <grains/core/simd.hpp>
@@ -95,7 +96,6 @@ struct ContactHistory {
 
 /// The frictionless tangential part (also what an inactive part runs as).
 struct Frictionless {
-  static constexpr bool slides = false;
   void validate() const {}
   template <class A>
   void checkpoint(A&) const {}
@@ -255,7 +255,7 @@ struct ContactModel {
     /// not run at all).
     template <class F>
     [[gnu::always_inline]] inline void with_tangential(F&& f) const {
-      if constexpr (Tangential::slides) {
+      if constexpr (!std::is_same_v<Tangential, contact::Frictionless>) {
         if (t.active()) return f(t);
       }
       f(contact::Frictionless::Prepared{});

@@ -98,33 +98,16 @@ struct HertzMindlin {
     a.param("max_overlap_ratio", max_overlap_ratio);
   }
 
-  void validate() const {
-    auto fail = [](const std::string& what) {
-      throw std::invalid_argument("grains::HertzMindlin: " + what);
-    };
-    if (!(young_modulus > 0.0) || !std::isfinite(young_modulus))
-      fail("young_modulus must be positive and finite [Pa], got " + num(young_modulus));
-    if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5))
-      fail("poisson_ratio must lie in (-1, 0.5), got " + num(poisson_ratio));
-    // mu is dimensionless; past 1e6 nothing slides in any scene, while mu F_n and the sliding
-    // distance mu (2 - nu) / (2 (1 - nu)) delta head for overflow (mu = 1.8e308 made NaN energies).
-    if (!(friction >= 0.0) || !(friction <= 1e6))
-      fail("friction (mu) must lie in [0, 1e6] (1e6 already never slides), got " + num(friction));
-    if (gamma_n.has_value() == restitution.has_value())
-      fail("give the normal damping either as gamma_n [s] (Eq. 5) or as restitution e in (0, 1] "
-           "(restitution = 1 for elastic contacts), not both and not neither");
-    if (gamma_n && (!(*gamma_n >= 0.0) || !std::isfinite(*gamma_n)))
-      fail("gamma_n must be finite and >= 0 [s], got " + num(*gamma_n));
-    if (restitution && !(*restitution > 0.0 && *restitution <= 1.0))
-      fail("restitution must lie in (0, 1], got " + num(*restitution));
-    if (!(steps_per_contact >= 1.0) || !std::isfinite(steps_per_contact))
-      fail("steps_per_contact must be finite and >= 1, got " + num(steps_per_contact));
-    if (!(rayleigh_fraction > 0.0) || !std::isfinite(rayleigh_fraction))
-      fail("rayleigh_fraction must be positive and finite, got " + num(rayleigh_fraction));
-    if (!(damping_resolution > 0.0 && damping_resolution < 2.0))
-      fail("damping_resolution (largest c dt / m*) must lie in (0, 2), got " + num(damping_resolution));
-    if (!(max_overlap_ratio > 0.0) || !std::isfinite(max_overlap_ratio))
-      fail("max_overlap_ratio (largest delta_max / R*) must be positive and finite, got " + num(max_overlap_ratio));
+  /// The Hertz part of this material.
+  contact::Hertz hertz() const { return {young_modulus, poisson_ratio}; }
+  /// The composition of the given damping mode, with this law's parameters.
+  Eq5Model eq5_model() const {
+    return {hertz(), {gamma_n.value_or(0.0)}, {friction}, steps_per_contact, rayleigh_fraction,
+            damping_resolution, max_overlap_ratio};
+  }
+  RestitutionModel restitution_model() const {
+    return {hertz(), {restitution.value_or(1.0)}, {friction}, steps_per_contact, rayleigh_fraction,
+            damping_resolution, max_overlap_ratio};
   }
 
   /// f(the composition of the law's damping mode).
@@ -133,14 +116,23 @@ struct HertzMindlin {
     return gamma_n ? f(eq5_model()) : f(restitution_model());
   }
 
+  /// Refused with the parameter named: not exactly one of gamma_n and restitution, or a bad
+  /// parameter of a part (contact::Hertz, Viscous, Restitution, MindlinDeresiewicz) or of the
+  /// model (steps_per_contact, rayleigh_fraction, damping_resolution, max_overlap_ratio).
+  void validate() const {
+    if (gamma_n.has_value() == restitution.has_value())
+      throw std::invalid_argument("grains::HertzMindlin: give the normal damping either as gamma_n [s] (Eq. 5) or "
+                                  "as restitution e in (0, 1] (restitution = 1 for elastic contacts), not both and "
+                                  "not neither");
+    with_model([](const auto& m) { m.validate(); });
+  }
+
   /// Refuses an impact this law cannot model (ContactModel::check_impact: Hertz's small-strain
   /// limit max_overlap_ratio).
   void check_impact(const ContactScale& s) const {
     with_model([&](const auto& m) { m.check_impact(s); });
   }
 
-  /// The Hertz part of this material.
-  contact::Hertz hertz() const { return {young_modulus, poisson_ratio}; }
   /// E* = Y / (2 (1 - nu^2)) [Pa] of two bodies (or a body and a wall) of this material.
   double effective_modulus() const { return hertz().effective_modulus(); }
   /// G = Y / (2 (1 + nu)) [Pa].
@@ -194,16 +186,6 @@ struct HertzMindlin {
   TimeStepLimit time_step_limit(const ContactScale& s) const {
     validate();
     return with_model([&](const auto& m) { return m.time_step_limit(s); });
-  }
-
-  /// The composition of the given damping mode, with this law's parameters.
-  Eq5Model eq5_model() const {
-    return {hertz(), {gamma_n.value_or(0.0)}, {friction}, steps_per_contact, rayleigh_fraction,
-            damping_resolution, max_overlap_ratio};
-  }
-  RestitutionModel restitution_model() const {
-    return {hertz(), {restitution.value_or(1.0)}, {friction}, steps_per_contact, rayleigh_fraction,
-            damping_resolution, max_overlap_ratio};
   }
 
  private:

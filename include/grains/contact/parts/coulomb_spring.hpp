@@ -14,7 +14,6 @@
 namespace grains::contact {
 
 struct CoulombSpring {
-  static constexpr bool slides = true;
   double friction = 0.0;               ///< mu, in [0, 1e6]
   double stiffness_ratio = 2.0 / 7.0;  ///< k_t / k_n, > 0
 

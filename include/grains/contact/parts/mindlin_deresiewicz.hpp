@@ -19,7 +19,6 @@
 namespace grains::contact {
 
 struct MindlinDeresiewicz {
-  static constexpr bool slides = true;
   double friction = 0.0;  ///< mu (gamma_t of Eq. 7), in [0, 1e6]
 
   void validate() const {
