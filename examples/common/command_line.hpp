@@ -38,15 +38,20 @@ namespace grains_tools {
 /// A number as a message prints it (6 significant digits).
 inline std::string num(double x) { return grains::message_number(x, 6); }
 
-/// The text as a finite double, or nothing (trailing characters, overflow, nan and inf refused).
+/// The text as a finite double, or nothing: trailing characters, overflow, nan and inf refused,
+/// and a value below the smallest double (1e-400 would read as 0); subnormals (4.9e-324) are
+/// doubles and accepted.
 inline std::optional<double> finite_number(const std::string& text) {
   char* end = nullptr;
   errno = 0;
   const double x = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(x))
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(x) || (errno == ERANGE && x == 0.0))
     return std::nullopt;
   return x;
 }
+
+/// Appended to the message of a number refused: what a double holds.
+inline constexpr const char* not_a_double_hint = " (0, or a magnitude from 4.9e-324 to 1.8e308)";
 
 /// The text as a decimal integer, or nothing.
 inline std::optional<long long> decimal_integer(const std::string& text) {
@@ -189,13 +194,15 @@ class CommandLine {
           std::vector<double> v;
           for (const auto& s : items) {
             const auto x = finite_number(s);
-            if (!x) fail(flag, "'" + s + "' is not a finite number");
+            if (!x) fail(flag, "'" + s + "' is not a finite number" + std::string(not_a_double_hint));
             v.push_back(*x);
           }
           take(v);
         },
         help);
-    o->delimiter(',')->expected(1, 1 << 20)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    // Each occurrence on its own (trigger_on_parse: the callback runs as the occurrence is read, so
+    // the last one wins, as for every flag), its own count checked.
+    o->delimiter(',')->expected(1, 1 << 20)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->trigger_on_parse();
     return o->type_name(type_name);
   }
 
@@ -277,7 +284,7 @@ class CommandLine {
         flag,
         [flag, bound = std::move(bound), store = std::move(store)](const std::string& v) {
           const auto x = finite_number(v);
-          if (!x) fail(flag, "needs a finite number, got '" + v + "'");
+          if (!x) fail(flag, "needs a finite number, got '" + v + "'" + std::string(not_a_double_hint));
           if (bound && !bound->ok(*x)) fail(flag, "must be " + bound->what + ", got " + num(*x));
           store(*x);
         },

@@ -295,7 +295,9 @@ TEST_CASE("triplet_packing --config repeats a run from its config.toml; the comm
           "[example]") {
   const fs::path a = workdir / "config_a", b = workdir / "config_b", c = workdir / "config_c";
   for (const auto& d : {a, b, c}) fs::remove_all(d);
-  REQUIRE(run_example("--cells 2,2,2 --epsilon 25 --friction 0.25 --end-time 2e-5 --out \"" + a.string() + "\"",
+  // (A repeated flag, a list among them: the last wins.)
+  REQUIRE(run_example("--cells 3,3,3 --cells 2,2,2 --epsilon 25 --friction 0.25 --end-time 2e-5 --out \"" +
+                          a.string() + "\"",
                       "config_a") == 0);
   const std::string config = slurp(a / "config.toml");
   CHECK_THAT(config, grains_test::contains("cells = [2, 2, 2]"));
