@@ -60,6 +60,8 @@
 #include <grains/core/time_step_limit.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/io/checkpoint.hpp>
+#include <grains/passes/groups.hpp>
+#include <grains/passes/long_range_pass.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/quaternion_math.hpp>
@@ -126,11 +128,6 @@ inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t
   return x - n * (r - 0.5 * overlap);
 }
 
-struct BodyIndexPair {
-  std::uint32_t i;
-  std::uint32_t j;
-};
-
 /// What each evaluated contact leaves for the bodies' gather, per touching contact: the force on
 /// body I [N] and the torques on I and J about their centres [N m], world frame.
 struct ContactOutputs {
@@ -144,33 +141,6 @@ struct ContactOutputs {
 struct BlockSums {
   double elastic = 0.0, damping = 0.0, friction = 0.0, fastest_new = 0.0;
 };
-
-/// first[b] .. first[b + 1]: as many entries as owner(k) == b has, counted (first[0] = 0).
-template <class Owner>
-void count_owners(std::size_t entries, std::size_t owners, Owner owner, std::vector<std::uint32_t>& first) {
-  first.assign(owners + 1, 0);
-  for (std::size_t k = 0; k < entries; ++k) ++first[owner(k) + 1];
-  for (std::size_t b = 0; b < owners; ++b) first[b + 1] += first[b];
-}
-/// first[b] .. first[b + 1]: the entries of the list owned by b, where owner(k) ascends with k.
-template <class Owner>
-void runs_of(std::size_t entries, std::size_t owners, Owner owner, std::vector<std::uint32_t>& first) {
-  for (std::size_t k = 1; k < entries; ++k)
-    if (owner(k) < owner(k - 1))
-      throw std::logic_error("grains::Simulation: a pair list is not sorted by its first index; each "
-                             "body's pairs must form one run");
-  count_owners(entries, owners, owner, first);
-}
-/// The entries of a list grouped by owner(k) (counting sort, so ascending within each group):
-/// group b is index[first[b] .. first[b + 1]).
-template <class Owner>
-void group_by(std::size_t entries, std::size_t owners, Owner owner, std::vector<std::uint32_t>& first,
-              std::vector<std::uint32_t>& index, std::vector<std::uint32_t>& fill) {
-  count_owners(entries, owners, owner, first);
-  fill.assign(first.begin(), first.end() - 1);
-  index.resize(entries);
-  for (std::size_t k = 0; k < entries; ++k) index[fill[owner(k)]++] = static_cast<std::uint32_t>(k);
-}
 
 /// Entries [p0, p1) of a list through a branch-free touch test: `touches(p)` now; act[p] set to it;
 /// every entry written to list (and its old act to was), kept only if it touches, so the touching
@@ -292,19 +262,6 @@ concept keeps_body_list = requires(N& n, const N& cn, const BodyArrays& b, doubl
 };
 
 
-/// What a scene with a long-range potential stores (the body-pair list when the neighbour search
-/// has none, the long-range force of the last evaluation per body for the jump bookkeeping).
-struct LongRangeState {
-  std::vector<BodyIndexPair> own_pairs;
-  AlignedVector<double> fx, fy, fz;  ///< on each body at the last evaluation [N]
-  AlignedVector<double> gx, gy, gz;  ///< on body i of each listed pair [N]
-  std::vector<double> block_energy;  ///< [J] per block of pairs
-  std::vector<std::uint32_t> i_first, j_first, j_pairs, j_fill;  ///< the pairs of each body
-  bool groups_stale = true;          ///< the pair list changed since i_first ... were built
-  double energy = 0.0;  ///< V now [J]
-  double work = 0.0;    ///< work of the long-range forces on the bodies so far [J]
-  double energy0 = 0.0; ///< V at t0 [J]
-};
 struct NoLongRangeState {};
 }  // namespace detail
 
@@ -574,20 +531,9 @@ class Simulation {
       }
       check_initial_overlaps();
     }
-    if constexpr (has_long_range) {
-      lr_.fx.assign(bodies_.size(), 0.0);
-      lr_.fy.assign(bodies_.size(), 0.0);
-      lr_.fz.assign(bodies_.size(), 0.0);
-      if constexpr (!has_body_list) {
-        auto& p = lr_.own_pairs;
-        p.clear();
-        for (std::size_t i = 0; i < bodies_.size(); ++i)
-          for (std::size_t j = i + 1; j < bodies_.size(); ++j)
-            p.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
-      }
-    }
+    if constexpr (has_long_range) lr_.start(bodies_.size(), !has_body_list);
     compute_forces();
-    if constexpr (has_long_range) lr_.energy0 = lr_.energy;
+    if constexpr (has_long_range) lr_.set_initial_energy();
     if constexpr (has_rotation_integrator) {
       rotation().initialize(rotation_batch(), dt_);
     }
@@ -739,7 +685,7 @@ class Simulation {
       throw std::out_of_range("grains::Simulation::long_range_force: body " + std::to_string(i) +
                               " does not exist (" + std::to_string(bodies_.size()) + " bodies)");
     const std::size_t b = order_.empty() ? i : rank_[i];
-    return {lr_.fx[b], lr_.fy[b], lr_.fz[b]};
+    return lr_.force(b);
   }
 
   /// Energies now. With contacts or a long-range potential the stored energies come from the last
@@ -761,10 +707,10 @@ class Simulation {
       e.dissipated_friction = contact_.friction;
     }
     if constexpr (has_long_range) {
-      e.long_range = lr_.energy;
+      e.long_range = lr_.energy();
       // V(t) - V(t0) = -W for a continuous potential; what is left is the jumps (plus the
       // trapezoid's O(dt^2) error of W).
-      e.long_range_jumps = lr_.energy - lr_.energy0 + lr_.work;
+      e.long_range_jumps = lr_.jumps();
     }
     return e;
   }
@@ -785,7 +731,7 @@ class Simulation {
   using contact_state_type = std::conditional_t<has_contact_law,
       detail::ContactState<contact_law_type, has_boundary>, detail::NoContactState>;
   using long_range_state_type =
-      std::conditional_t<has_long_range, detail::LongRangeState, detail::NoLongRangeState>;
+      std::conditional_t<has_long_range, detail::LongRangePass<long_range_type>, detail::NoLongRangeState>;
   using History = typename detail::history_of<contact_law_type, has_contact_law>::type;
   /// True when each share turns its own bodies: isotropic bodies, or a rotation scheme that takes
   /// slices of the scene (then the shares start and end on slice boundaries).
@@ -984,9 +930,7 @@ class Simulation {
     }
     if constexpr (has_long_range) {
       a.section("long range");
-      a.state("own_pairs", lr_.own_pairs);
-      for (auto* v : {&lr_.fx, &lr_.fy, &lr_.fz}) a.state("force", *v);
-      for (double* v : {&lr_.energy, &lr_.work, &lr_.energy0}) a.state("energy", *v);
+      lr_.checkpoint(a);
     }
     auto policy = [&]<class P>(P& p) {
       a.section(type_name(typeid(P).name()));
@@ -1014,7 +958,7 @@ class Simulation {
       contact_.kernel = detail::prepared_kernel(law());
       pair_constants();
     }
-    if constexpr (has_long_range) lr_.groups_stale = true;
+    if constexpr (has_long_range) lr_.list_changed();
     initialized_ = true;
     ++stamp_;
   }
@@ -1129,7 +1073,7 @@ class Simulation {
           if (contact_.i_first.size() == nb + 1) w += contact_.i_first[b + 1] - contact_.i_first[b];
         }
         if constexpr (has_long_range) {
-          if (lr_.i_first.size() == nb + 1) w += 7 * std::uint64_t{lr_.i_first[b + 1] - lr_.i_first[b]};
+          w += 7 * lr_.pairs_of(b, nb);
         }
         return w + 1;
       });
@@ -1483,7 +1427,7 @@ class Simulation {
   void forces_on_share(bool in_step) {
     team_.once([&] {
       if constexpr (has_long_range) {
-        if (in_step) long_range_work_half();
+        if (in_step) lr_.add_work_half(bodies_, dt_);
       }
       add_fields(false, 0, bodies_.size());
       if constexpr (has_contact_law) {
@@ -1493,12 +1437,19 @@ class Simulation {
         }
         contact_.chunk_touching.resize(touch_chunks() + 1);
       }
-      if constexpr (has_long_range) prepare_long_range();
+      if constexpr (has_long_range) lr_.prepare(body_pair_list(), bodies_.size());
     });
     if (team_.failed()) return;
     std::size_t n = 0;
     if constexpr (has_contact_law) n = sphere_blocks_on_share();
-    if constexpr (has_long_range) long_range_blocks_on_share();
+    if constexpr (has_long_range) {
+      // A block belongs to the body of its first pair: each thread runs its bodies' blocks.
+      const auto pairs = current_body_pairs();
+      for_owned([&](std::size_t b) { return lr_.first_block(b); },
+                [&](std::size_t k0, std::size_t k1, int) {
+                  lr_.evaluate_blocks(k0, k1, pairs, long_range(), double(spheres_per_body), bodies_);
+                });
+    }
     team_.sync();
     team_.once([&] {
       if constexpr (has_contact_law) {
@@ -1517,11 +1468,7 @@ class Simulation {
           c.friction += friction;
         }
       }
-      if constexpr (has_long_range) {
-        double energy = 0.0;
-        for (const double e : lr_.block_energy) energy += e;
-        lr_.energy = energy;
-      }
+      if constexpr (has_long_range) lr_.sum_energy();
     });
     if (team_.failed()) return;
     if constexpr (has_contact_law) {
@@ -1530,10 +1477,10 @@ class Simulation {
       if (n + walls > 0) for_shares([&](std::size_t b0, std::size_t b1, int) { gather_contacts(b0, b1, n); });
     }
     if constexpr (has_long_range) {
-      for_shares([&](std::size_t b0, std::size_t b1, int) { gather_long_range(b0, b1); });
+      for_shares([&](std::size_t b0, std::size_t b1, int) { lr_.gather(b0, b1, bodies_); });
       if (in_step) {
         team_.sync();
-        team_.once([&] { long_range_work_half(); });
+        team_.once([&] { lr_.add_work_half(bodies_, dt_); });
       }
     }
   }
@@ -2127,134 +2074,20 @@ class Simulation {
       auto& nb = neighbors();
       if (nb.bodies_need_rebuild(bodies_)) {
         nb.rebuild_bodies(bodies_, long_range().cutoff());
-        lr_.groups_stale = true;
+        lr_.list_changed();
         shares_stale_ = true;
       }
       return std::span(nb.body_pairs());
     } else {
-      return std::span<const detail::BodyIndexPair>(lr_.own_pairs);
+      return lr_.own_pairs();
     }
   }
 
   /// The body-pair list as it is (body_pair_list() rebuilds it first when needed).
   auto current_body_pairs() const {
     if constexpr (has_body_list) return std::span(neighbors().body_pairs());
-    else return std::span<const detail::BodyIndexPair>(lr_.own_pairs);
+    else return lr_.own_pairs();
   }
-  static constexpr std::size_t long_range_block = 256;
-
-  /// Long-range pair forces: (serial) the list rebuilt if needed and the bodies' pair groups;
-  /// (on the shares) blocks of 256 listed body pairs through the pair law (gathers, no square
-  /// root, no branch, no call: the loop vectorises), each pair writing its own force; then each
-  /// body sums its pairs in list order (as i, then as j). The energy is summed per block, then
-  /// over blocks in order (forces_on_share): the same for any thread count.
-  void prepare_long_range() {
-    const auto pairs = body_pair_list();
-    const std::size_t np = pairs.size(), nb = bodies_.size();
-    if (lr_.groups_stale) {
-      detail::runs_of(np, nb, [&](std::size_t p) { return pairs[p].i; }, lr_.i_first);
-      detail::group_by(np, nb, [&](std::size_t p) { return pairs[p].j; }, lr_.j_first, lr_.j_pairs, lr_.j_fill);
-      lr_.groups_stale = false;
-    }
-    for (auto* a : {&lr_.gx, &lr_.gy, &lr_.gz}) a->resize(np);
-    lr_.block_energy.resize((np + long_range_block - 1) / long_range_block);
-  }
-  void long_range_blocks_on_share() {
-    const auto pairs = current_body_pairs();
-    const auto& pot = long_range();
-    const double rc = pot.cutoff();
-    const double rc2 = rc * rc;
-    const double m = double(spheres_per_body);
-    const BodyArrays& B = bodies_;
-    const std::size_t np = pairs.size();
-    constexpr std::size_t cap = long_range_block;
-    // A potential that offers pair_kernel(m) is evaluated from r² (no square root per pair).
-    const auto kernel = [&] {
-      if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
-      else return 0;
-    }();
-    const double* __restrict x = B.x.data();
-    const double* __restrict y = B.y.data();
-    const double* __restrict z = B.z.data();
-    double* __restrict gx = lr_.gx.data();
-    double* __restrict gy = lr_.gy.data();
-    double* __restrict gz = lr_.gz.data();
-    const auto block = [&](std::size_t bi) {
-      const std::size_t p0 = bi * cap, n = std::min(cap, np - p0);
-      const auto* __restrict pr = pairs.data() + p0;
-      alignas(64) double en[cap];
-      if constexpr (requires { kernel.pair_r2(1.0); }) {
-        GRAINS_VECTORIZE_LOOP
-        for (std::size_t k = 0; k < n; ++k) {
-          const std::uint32_t i = pr[k].i, j = pr[k].j;
-          const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-          const LongRangePair lp = kernel.pair_r2(dx * dx + dy * dy + dz * dz);  // 0 beyond the cut-off
-          gx[p0 + k] = lp.force_over_r * dx;
-          gy[p0 + k] = lp.force_over_r * dy;
-          gz[p0 + k] = lp.force_over_r * dz;
-          en[k] = lp.energy;
-        }
-      } else {
-        for (std::size_t k = 0; k < n; ++k) {
-          const std::uint32_t i = pr[k].i, j = pr[k].j;
-          const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          const LongRangePair lp = r2 >= rc2 || r2 == 0.0 ? LongRangePair{} : pot.pair(std::sqrt(r2), m);
-          gx[p0 + k] = lp.force_over_r * dx;
-          gy[p0 + k] = lp.force_over_r * dy;
-          gz[p0 + k] = lp.force_over_r * dz;
-          en[k] = lp.energy;
-        }
-      }
-      double e = 0.0;
-      for (std::size_t k = 0; k < n; ++k) e += en[k];
-      lr_.block_energy[bi] = e;
-    };
-    // A block belongs to the body of its first pair (the list is sorted by body i).
-    for_owned([&](std::size_t b) { return (lr_.i_first[b] + cap - 1) / cap; },
-              [&](std::size_t b0, std::size_t b1, int) {
-                for (std::size_t bi = b0; bi < b1; ++bi) block(bi);
-              });
-  }
-  void gather_long_range(std::size_t b0, std::size_t b1) {
-    BodyArrays& B = bodies_;
-    const double* __restrict gx = lr_.gx.data();
-    const double* __restrict gy = lr_.gy.data();
-    const double* __restrict gz = lr_.gz.data();
-    const std::uint32_t* __restrict ifirst = lr_.i_first.data();
-    const std::uint32_t* __restrict jfirst = lr_.j_first.data();
-    const std::uint32_t* __restrict jpairs = lr_.j_pairs.data();
-    for (std::size_t i = b0; i < b1; ++i) {
-      double ax = 0.0, ay = 0.0, az = 0.0;
-      for (std::uint32_t p = ifirst[i]; p < ifirst[i + 1]; ++p) {
-        ax += gx[p];
-        ay += gy[p];
-        az += gz[p];
-      }
-      for (std::uint32_t q = jfirst[i]; q < jfirst[i + 1]; ++q) {
-        const std::uint32_t p = jpairs[q];
-        ax -= gx[p];
-        ay -= gy[p];
-        az -= gz[p];
-      }
-      lr_.fx[i] = ax;
-      lr_.fy[i] = ay;
-      lr_.fz[i] = az;
-      B.fx[i] += ax;
-      B.fy[i] += ay;
-      B.fz[i] += az;
-    }
-  }
-
-  /// Half of the trapezoid W += dt/2 (F(t) + F(t+dt)) . v(t+dt/2), called with the force before
-  /// and after the evaluation (v is the kicked half-step velocity at both calls).
-  void long_range_work_half() {
-    double w = 0.0;
-    for (std::size_t i = 0; i < bodies_.size(); ++i)
-      w += lr_.fx[i] * bodies_.vx[i] + lr_.fy[i] * bodies_.vy[i] + lr_.fz[i] * bodies_.vz[i];
-    lr_.work += 0.5 * dt_ * w;
-  }
-
   std::tuple<Policies...> policies_;
   [[no_unique_address]] std::conditional_t<uses_default_rotation, DefaultRotation, detail::Absent>
       default_rotation_{};

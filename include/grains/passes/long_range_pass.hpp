@@ -1,0 +1,198 @@
+#pragma once
+// grains::detail::LongRangePass: the long-range pass of a step — pair forces between body centres
+// from a LongRangePotential over the body-pair list, and what the energy bookkeeping needs of
+// them. grains::Simulation owns one when its pack names a potential, hands it the pair list and
+// the bodies, and runs its parts in the order of the step (simulation.hpp, forces_on_share):
+//
+//   prepare (serial) -> evaluate_blocks (each thread its bodies' blocks) -> sum_energy (serial,
+//   block order) -> gather (each thread its bodies) -> add_work_half (serial).
+//
+// Deterministic by construction: each listed pair writes its own force; each body sums its pairs
+// in list order (as i, then as j); the energy is summed per block, then over blocks in order. The
+// result is the same to the bit for any number of threads.
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <grains/concepts/long_range_potential.hpp>
+#include <grains/core/aligned_vector.hpp>
+#include <grains/core/vectorize.hpp>
+#include <grains/passes/groups.hpp>
+#include <grains/state/body_arrays.hpp>
+
+namespace grains::detail {
+
+template <class Potential>
+class LongRangePass {
+ public:
+  static constexpr std::size_t block = 256;  ///< listed pairs per block
+
+  /// At initialize(): no forces yet; without a neighbour search's body list, every pair of the
+  /// bodies is listed once (i < j, ascending).
+  void start(std::size_t bodies, bool list_all_pairs) {
+    fx_.assign(bodies, 0.0);
+    fy_.assign(bodies, 0.0);
+    fz_.assign(bodies, 0.0);
+    if (list_all_pairs) {
+      own_pairs_.clear();
+      for (std::size_t i = 0; i < bodies; ++i)
+        for (std::size_t j = i + 1; j < bodies; ++j)
+          own_pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+    }
+    groups_stale_ = true;
+  }
+  /// The pair list changed (a rebuild, a load): regroup at the next prepare().
+  void list_changed() { groups_stale_ = true; }
+  /// The all-pairs list of a scene without a body list (start).
+  std::span<const BodyIndexPair> own_pairs() const { return own_pairs_; }
+
+  /// Serial, before the blocks: each body's pairs grouped when the list changed, and the per-pair
+  /// arrays sized.
+  template <class Pairs>
+  void prepare(const Pairs& pairs, std::size_t bodies) {
+    const std::size_t np = pairs.size();
+    if (groups_stale_) {
+      runs_of(np, bodies, [&](std::size_t p) { return pairs[p].i; }, i_first_);
+      group_by(np, bodies, [&](std::size_t p) { return pairs[p].j; }, j_first_, j_pairs_, j_fill_);
+      groups_stale_ = false;
+    }
+    for (auto* a : {&gx_, &gy_, &gz_}) a->resize(np);
+    block_energy_.resize((np + block - 1) / block);
+  }
+  /// The first block of body b's pairs (a block belongs to the body of its first pair; the list is
+  /// sorted by body i), for the Simulation's shares.
+  std::size_t first_block(std::size_t b) const { return (i_first_[b] + block - 1) / block; }
+  /// Listed pairs of body b as i, for the share plans' cost model (0 before the first prepare).
+  std::uint64_t pairs_of(std::size_t b, std::size_t bodies) const {
+    return i_first_.size() == bodies + 1 ? i_first_[b + 1] - i_first_[b] : 0;
+  }
+
+  /// Blocks [k0, k1) of the listed pairs through the pair law: each pair's force on its body i
+  /// and each block's energy. A potential that offers pair_kernel(m) is evaluated from r^2 (no
+  /// square root, no branch, no call: the loop vectorises).
+  template <class Pairs>
+  void evaluate_blocks(std::size_t k0, std::size_t k1, const Pairs& pairs, const Potential& pot, double m,
+                       const BodyArrays& B) {
+    const double rc = pot.cutoff(), rc2 = rc * rc;
+    const std::size_t np = pairs.size();
+    const auto kernel = [&] {
+      if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
+      else return 0;
+    }();
+    const double* __restrict x = B.x.data();
+    const double* __restrict y = B.y.data();
+    const double* __restrict z = B.z.data();
+    double* __restrict gx = gx_.data();
+    double* __restrict gy = gy_.data();
+    double* __restrict gz = gz_.data();
+    for (std::size_t bi = k0; bi < k1; ++bi) {
+      const std::size_t p0 = bi * block, n = std::min(block, np - p0);
+      const auto* __restrict pr = pairs.data() + p0;
+      alignas(64) double en[block];
+      if constexpr (requires { kernel.pair_r2(1.0); }) {
+        GRAINS_VECTORIZE_LOOP
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::uint32_t i = pr[k].i, j = pr[k].j;
+          const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+          const LongRangePair lp = kernel.pair_r2(dx * dx + dy * dy + dz * dz);  // 0 beyond the cut-off
+          gx[p0 + k] = lp.force_over_r * dx;
+          gy[p0 + k] = lp.force_over_r * dy;
+          gz[p0 + k] = lp.force_over_r * dz;
+          en[k] = lp.energy;
+        }
+      } else {
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::uint32_t i = pr[k].i, j = pr[k].j;
+          const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const LongRangePair lp = r2 >= rc2 || r2 == 0.0 ? LongRangePair{} : pot.pair(std::sqrt(r2), m);
+          gx[p0 + k] = lp.force_over_r * dx;
+          gy[p0 + k] = lp.force_over_r * dy;
+          gz[p0 + k] = lp.force_over_r * dz;
+          en[k] = lp.energy;
+        }
+      }
+      double e = 0.0;
+      for (std::size_t k = 0; k < n; ++k) e += en[k];
+      block_energy_[bi] = e;
+    }
+  }
+
+  /// Serial, after the blocks: V, summed over the blocks in order.
+  void sum_energy() {
+    double e = 0.0;
+    for (const double b : block_energy_) e += b;
+    energy_ = e;
+  }
+
+  /// Bodies [b0, b1) sum their pairs (as i, then as j, in list order) into their force.
+  void gather(std::size_t b0, std::size_t b1, BodyArrays& B) {
+    const double* __restrict gx = gx_.data();
+    const double* __restrict gy = gy_.data();
+    const double* __restrict gz = gz_.data();
+    const std::uint32_t* __restrict ifirst = i_first_.data();
+    const std::uint32_t* __restrict jfirst = j_first_.data();
+    const std::uint32_t* __restrict jpairs = j_pairs_.data();
+    for (std::size_t i = b0; i < b1; ++i) {
+      double ax = 0.0, ay = 0.0, az = 0.0;
+      for (std::uint32_t p = ifirst[i]; p < ifirst[i + 1]; ++p) {
+        ax += gx[p];
+        ay += gy[p];
+        az += gz[p];
+      }
+      for (std::uint32_t q = jfirst[i]; q < jfirst[i + 1]; ++q) {
+        const std::uint32_t p = jpairs[q];
+        ax -= gx[p];
+        ay -= gy[p];
+        az -= gz[p];
+      }
+      fx_[i] = ax;
+      fy_[i] = ay;
+      fz_[i] = az;
+      B.fx[i] += ax;
+      B.fy[i] += ay;
+      B.fz[i] += az;
+    }
+  }
+
+  /// Half of the trapezoid W += dt/2 (F(t) + F(t+dt)) . v(t+dt/2), called with the force before
+  /// and after the evaluation (v is the kicked half-step velocity at both calls).
+  void add_work_half(const BodyArrays& B, double dt) {
+    double w = 0.0;
+    for (std::size_t i = 0; i < B.size(); ++i) w += fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i];
+    work_ += 0.5 * dt * w;
+  }
+
+  /// The long-range force on body b at the last evaluation [N].
+  Eigen::Vector3d force(std::size_t b) const { return {fx_[b], fy_[b], fz_[b]}; }
+  double energy() const { return energy_; }  ///< V now [J]
+  /// V - V(t0) + the work of the long-range forces on the bodies: the energy the cut-off's jumps
+  /// made (0 for a potential continuous at its cut-off, to the integrator's accuracy) [J].
+  double jumps() const { return energy_ - energy0_ + work_; }
+  /// At initialize(), after the first evaluation: V(t0).
+  void set_initial_energy() { energy0_ = energy_; }
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.state("own_pairs", own_pairs_);
+    for (auto* v : {&fx_, &fy_, &fz_}) a.state("force", *v);
+    for (double* v : {&energy_, &work_, &energy0_}) a.state("energy", *v);
+  }
+
+ private:
+  std::vector<BodyIndexPair> own_pairs_;
+  AlignedVector<double> fx_, fy_, fz_;  ///< on each body at the last evaluation [N]
+  AlignedVector<double> gx_, gy_, gz_;  ///< on body i of each listed pair [N]
+  std::vector<double> block_energy_;    ///< [J] per block of pairs
+  std::vector<std::uint32_t> i_first_, j_first_, j_pairs_, j_fill_;  ///< the pairs of each body
+  bool groups_stale_ = true;            ///< the pair list changed since i_first_ ... were built
+  double energy_ = 0.0;   ///< V now [J]
+  double work_ = 0.0;     ///< work of the long-range forces on the bodies so far [J]
+  double energy0_ = 0.0;  ///< V at t0 [J]
+};
+
+}  // namespace grains::detail
