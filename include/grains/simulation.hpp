@@ -62,6 +62,7 @@
 #include <grains/io/checkpoint.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/passes/long_range_pass.hpp>
+#include <grains/passes/translation.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/quaternion_math.hpp>
@@ -989,7 +990,7 @@ class Simulation {
   // values in every kick and drift; here only the rotation limit, and the angular velocities.
   void run_checks() {
     std::uint64_t any = 0;
-    for (std::size_t i = 0; i < bodies_.size(); ++i) any |= non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
+    for (std::size_t i = 0; i < bodies_.size(); ++i) any |= detail::non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
     if (any) stop_non_finite();
     if constexpr (has_rotation_integrator) {
       const TimeStepLimit limit = rotation().time_step_limit(rotation_batch());
@@ -1179,7 +1180,7 @@ class Simulation {
     const double fast2 = reach * reach / (dt_ * dt_);
     const auto move = [&](std::size_t b, std::size_t e, int t) {
       unsigned char& moved = flag(moved_flag, t);
-      drift_range(b, e, dt_, fast2, moved);
+      moved = detail::drift_range(bodies_, b, e, dt_, fast2);
       if (moved) return;
       place_spheres(b, e);
       if constexpr (has_rotation_integrator) update_world_omega(b, e);
@@ -1192,7 +1193,7 @@ class Simulation {
     };
     for_shares([&](std::size_t b, std::size_t e, int t) {
       unsigned char& kicked = flag(kicked_flag, t);
-      kick_range(b, e, h, kicked);  // with the check of every step (it reads the forces anyway)
+      kicked = detail::kick_range(bodies_, b, e, h);  // with the check of every step (it reads the forces anyway)
       if (kicked) return;
       if constexpr (!has_rotation_integrator) {
         rot::isotropic_kick_drift(bodies_, h, dt_, b, e);
@@ -1226,7 +1227,7 @@ class Simulation {
     if (team_.failed()) return;
     for_shares([&](std::size_t b, std::size_t e, int t) {
       unsigned char& kicked = flag(kicked_flag, t);
-      kick_range(b, e, h, kicked);
+      kicked = detail::kick_range(bodies_, b, e, h);
       if (kicked) return;
       if constexpr (!has_rotation_integrator) {
         // Torques changed the world omega; keep the body-frame copy in step.
@@ -1290,82 +1291,13 @@ class Simulation {
     });
     return true;
   }
-  // Own functions with restrict-qualified locals, a 64-bit flag and an OpenMP simd reduction of
-  // it, so that the checks vectorise with the update (GCC 12 left the first version scalar:
-  // dilute step +34 % on one thread, docs/performance.md).
-  [[gnu::noinline]] void kick_range(std::size_t b, std::size_t e, double h, unsigned char& bad) {
-    const double* __restrict im = bodies_.inv_mass.data();
-    const double* __restrict fx = bodies_.fx.data();
-    const double* __restrict fy = bodies_.fy.data();
-    const double* __restrict fz = bodies_.fz.data();
-    const double* __restrict tx = bodies_.tx.data();
-    const double* __restrict ty = bodies_.ty.data();
-    const double* __restrict tz = bodies_.tz.data();
-    double* __restrict vx = bodies_.vx.data();
-    double* __restrict vy = bodies_.vy.data();
-    double* __restrict vz = bodies_.vz.data();
-    std::uint64_t any = 0;
-    GRAINS_SIMD_OR(any)
-    for (std::size_t i = b; i < e; ++i) {
-      const double ux = vx[i] + h * im[i] * fx[i], uy = vy[i] + h * im[i] * fy[i], uz = vz[i] + h * im[i] * fz[i];
-      vx[i] = ux;
-      vy[i] = uy;
-      vz[i] = uz;
-      any |= non_finite((ux + uy + uz) + (fx[i] + fy[i] + fz[i]) + (tx[i] + ty[i] + tz[i]));
-    }
-    bad = static_cast<unsigned char>(any != 0);
-  }
-
-  [[gnu::noinline]] void drift_range(std::size_t b, std::size_t e, double h, double fast2, unsigned char& bad) {
-    double* __restrict x = bodies_.x.data();
-    double* __restrict y = bodies_.y.data();
-    double* __restrict z = bodies_.z.data();
-    const double* __restrict vx = bodies_.vx.data();
-    const double* __restrict vy = bodies_.vy.data();
-    const double* __restrict vz = bodies_.vz.data();
-    std::uint64_t any = 0, fast = 0;
-    GRAINS_SIMD_OR(any, fast)
-    for (std::size_t i = b; i < e; ++i) {
-      const double px = x[i] + h * vx[i], py = y[i] + h * vy[i], pz = z[i] + h * vz[i];
-      x[i] = px;
-      y[i] = py;
-      z[i] = pz;
-      any |= non_finite(px + py + pz);
-      fast |= static_cast<std::uint64_t>(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i] > fast2);
-    }
-    bad = static_cast<unsigned char>((any != 0) | ((fast != 0) << 1));
-  }
-
-  /// NaN or infinite (a sum of finite values overflows only past 1e308, far beyond any SI state).
-  static std::uint64_t non_finite(double v) noexcept {
-    return static_cast<std::uint64_t>(!(std::abs(v) <= std::numeric_limits<double>::max()));
-  }
-
   /// The first body whose force, torque, velocity, position or angular velocity is not finite,
-  /// named with the quantity, the step and the time.
+  /// named with the quantity, the step and the time (detail::non_finite_message).
   [[noreturn]] void stop_non_finite() {
     ++stamp_;  // bodies() shows the state as it is now
-    const BodyArrays& B = bodies_;
-    struct Quantity {
-      const char* name;
-      const char* unit;
-      const AlignedVector<double>*x, *y, *z;
-    };
-    const Quantity q[] = {{"force", "N", &B.fx, &B.fy, &B.fz},      {"torque", "N m", &B.tx, &B.ty, &B.tz},
-                          {"velocity", "m/s", &B.vx, &B.vy, &B.vz}, {"position", "m", &B.x, &B.y, &B.z},
-                          {"angular velocity", "rad/s", &B.wx, &B.wy, &B.wz}};
-    for (std::size_t i = 0; i < B.size(); ++i)
-      for (const Quantity& k : q)
-        if (non_finite((*k.x)[i]) || non_finite((*k.y)[i]) || non_finite((*k.z)[i])) {
-          std::ostringstream os;
-          os.precision(6);
-          os << "grains::Simulation: the " << k.name << " of particle " << user_body(static_cast<std::uint32_t>(i))
-             << " is not finite at step " << step_count_ + 1 << " (t = " << time_ << " s to " << time_ + dt_
-             << " s): (" << (*k.x)[i] << ", " << (*k.y)[i] << ", " << (*k.z)[i] << ") " << k.unit
-             << ". It came from this step's forces (a field, a contact law or the long-range "
-                "potential) or from a value written into the state; the run stopped before using it";
-          throw NonFiniteState(os.str());
-        }
+    const std::string m = detail::non_finite_message(
+        bodies_, [&](std::size_t i) { return user_body(static_cast<std::uint32_t>(i)); }, step_count_ + 1, time_, dt_);
+    if (!m.empty()) throw NonFiniteState(m);
     throw NonFiniteState("grains::Simulation: a non-finite value appeared at step " +
                          std::to_string(step_count_ + 1) + " but was gone when looked for");
   }

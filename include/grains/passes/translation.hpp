@@ -1,0 +1,102 @@
+#pragma once
+// The translation half of a step (kick-drift-kick, docs/design.md "One step"), on a range of
+// bodies, with the run-time check of every step riding in the same loop: a kick reads the forces
+// anyway, a drift the velocities (docs/reliability.md: measured free). grains::Simulation calls
+// them on each thread's share and stops the step on a flag.
+//
+// Own functions with restrict-qualified locals, a 64-bit flag and an OpenMP simd reduction of it,
+// so that the checks vectorise with the update (GCC 12 left a first version scalar: the dilute
+// step +34 % on one thread, docs/performance.md).
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include <grains/core/vectorize.hpp>
+#include <grains/state/body_arrays.hpp>
+
+namespace grains::detail {
+
+/// 1 when v is NaN or infinite (a sum of finite values overflows only past 1e308, far beyond any
+/// SI state), else 0.
+inline std::uint64_t non_finite(double v) noexcept {
+  return static_cast<std::uint64_t>(!(std::abs(v) <= std::numeric_limits<double>::max()));
+}
+
+/// v += h F / m on bodies [b, e); 1 when a velocity, force or torque there is not finite.
+[[gnu::noinline]] inline unsigned char kick_range(BodyArrays& B, std::size_t b, std::size_t e, double h) {
+  const double* __restrict im = B.inv_mass.data();
+  const double* __restrict fx = B.fx.data();
+  const double* __restrict fy = B.fy.data();
+  const double* __restrict fz = B.fz.data();
+  const double* __restrict tx = B.tx.data();
+  const double* __restrict ty = B.ty.data();
+  const double* __restrict tz = B.tz.data();
+  double* __restrict vx = B.vx.data();
+  double* __restrict vy = B.vy.data();
+  double* __restrict vz = B.vz.data();
+  std::uint64_t any = 0;
+  GRAINS_SIMD_OR(any)
+  for (std::size_t i = b; i < e; ++i) {
+    const double ux = vx[i] + h * im[i] * fx[i], uy = vy[i] + h * im[i] * fy[i], uz = vz[i] + h * im[i] * fz[i];
+    vx[i] = ux;
+    vy[i] = uy;
+    vz[i] = uz;
+    any |= non_finite((ux + uy + uz) + (fx[i] + fy[i] + fz[i]) + (tx[i] + ty[i] + tz[i]));
+  }
+  return static_cast<unsigned char>(any != 0);
+}
+
+/// x += h v on bodies [b, e); bit 0 when a position there is not finite, bit 1 when a body moves
+/// faster than sqrt(fast2) [m/s] (the tunnelling bound).
+[[gnu::noinline]] inline unsigned char drift_range(BodyArrays& B, std::size_t b, std::size_t e, double h,
+                                                   double fast2) {
+  double* __restrict x = B.x.data();
+  double* __restrict y = B.y.data();
+  double* __restrict z = B.z.data();
+  const double* __restrict vx = B.vx.data();
+  const double* __restrict vy = B.vy.data();
+  const double* __restrict vz = B.vz.data();
+  std::uint64_t any = 0, fast = 0;
+  GRAINS_SIMD_OR(any, fast)
+  for (std::size_t i = b; i < e; ++i) {
+    const double px = x[i] + h * vx[i], py = y[i] + h * vy[i], pz = z[i] + h * vz[i];
+    x[i] = px;
+    y[i] = py;
+    z[i] = pz;
+    any |= non_finite(px + py + pz);
+    fast |= static_cast<std::uint64_t>(vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i] > fast2);
+  }
+  return static_cast<unsigned char>((any != 0) | ((fast != 0) << 1));
+}
+
+/// The first body whose force, torque, velocity, position or angular velocity is not finite,
+/// named (as user_body(i) numbers it) with the quantity, the step and the time; empty when none is.
+template <class UserBody>
+std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::size_t step, double t, double dt) {
+  struct Quantity {
+    const char* name;
+    const char* unit;
+    const AlignedVector<double>*x, *y, *z;
+  };
+  const Quantity q[] = {{"force", "N", &B.fx, &B.fy, &B.fz},      {"torque", "N m", &B.tx, &B.ty, &B.tz},
+                        {"velocity", "m/s", &B.vx, &B.vy, &B.vz}, {"position", "m", &B.x, &B.y, &B.z},
+                        {"angular velocity", "rad/s", &B.wx, &B.wy, &B.wz}};
+  for (std::size_t i = 0; i < B.size(); ++i)
+    for (const Quantity& k : q)
+      if (non_finite((*k.x)[i]) || non_finite((*k.y)[i]) || non_finite((*k.z)[i])) {
+        std::ostringstream os;
+        os.precision(6);
+        os << "grains::Simulation: the " << k.name << " of particle " << user_body(i) << " is not finite at step "
+           << step << " (t = " << t << " s to " << t + dt << " s): (" << (*k.x)[i] << ", " << (*k.y)[i] << ", "
+           << (*k.z)[i] << ") " << k.unit
+           << ". It came from this step's forces (a field, a contact law or the long-range potential) or from a "
+              "value written into the state; the run stopped before using it";
+        return os.str();
+      }
+  return {};
+}
+
+}  // namespace grains::detail
