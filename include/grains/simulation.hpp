@@ -62,6 +62,7 @@
 #include <grains/io/checkpoint.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/passes/long_range_pass.hpp>
+#include <grains/passes/rotation_pass.hpp>
 #include <grains/passes/translation.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/isotropic.hpp>
@@ -550,7 +551,7 @@ class Simulation {
     const int team = step_team();
     if (team > 1) plan_shares(team);
     bad_.assign(flag_kinds * static_cast<std::size_t>(team), 0);
-    if constexpr (has_rotation_integrator) rotation_reports_.resize(rotation_slices());
+    if constexpr (has_rotation_integrator) turning_.start(bodies_.size());
     team_.run(team, [&] { step_on_share(); });
     if (rebuild_pending_) {
       // The moves found the neighbour list stale: rebuilt between two teams, so that the rebuild
@@ -560,7 +561,7 @@ class Simulation {
       team_.run(team, [&] { forces_and_kick_on_share(); });
     }
     if (any_flag(kicked_flag)) stop_non_finite();  // the second half kick's check
-    if constexpr (has_rotation_integrator) last_rotation_report_ = rotation_report();
+    if constexpr (has_rotation_integrator) last_rotation_report_ = turning_.report(bodies_.size());
     time_ += dt_;
     ++step_count_;
     ++stamp_;
@@ -1000,42 +1001,9 @@ class Simulation {
 
   /// Slices of rotation_slice bodies for a scheme that says it accepts them (accepts_slices: it
   /// keeps no per-body state, or reads it at RotationBatch::first); one slice of all otherwise.
-  std::size_t rotation_slices() const {
-    if constexpr (requires { rotation_type::accepts_slices; })
-      if (rotation_type::accepts_slices) return (bodies_.size() + rotation_slice - 1) / rotation_slice;
-    return bodies_.size() == 0 ? 0 : 1;
-  }
-  std::size_t rotation_slice_size() const { return rotation_slices() > 1 ? rotation_slice : bodies_.size(); }
-
-  /// The rotation scheme's pre_force (pre) or post_force and world omega (!pre) for bodies
-  /// [first, last): its slices there (a share starts and ends on slice boundaries), or the whole
-  /// scene for a scheme that does not take slices (then [first, last) is every body).
-  void turn(bool pre, std::size_t first, std::size_t last) {
-    const std::size_t size = rotation_slice_size();
-    if (size == 0) return;  // no bodies
-    for (std::size_t k = first / size; k * size < last; ++k) {
-      if (pre) {
-        rotation().pre_force(rotation_batch(k * size, size), dt_);
-      } else {
-        rotation_reports_[k] = rotation().post_force(rotation_batch(k * size, size), dt_);
-        update_world_omega(k * size, std::min(last, (k + 1) * size));
-      }
-    }
-  }
-  /// The slices' reports of the last post_force, combined in slice order.
-  RotationReport rotation_report() const {
-    const std::size_t n = bodies_.size(), size = rotation_slice_size();
-    RotationReport r;
-    double iterations = 0.0;
-    for (std::size_t k = 0; k < rotation_reports_.size(); ++k) {
-      const RotationReport& s = rotation_reports_[k];
-      iterations += s.mean_iterations * static_cast<double>(std::min(size, n - k * size));
-      r.max_iterations = std::max(r.max_iterations, s.max_iterations);
-      r.not_converged += s.not_converged;
-    }
-    r.mean_iterations = n ? iterations / static_cast<double>(n) : 0.0;
-    return r;
-  }
+  /// The rotation pass's pre_force (pre) or post_force and world omega (!pre) for bodies
+  /// [first, last) (detail::RotationPass::turn).
+  void turn(bool pre, std::size_t first, std::size_t last) { turning_.turn(rotation(), pre, first, last, bodies_, dt_); }
   /// The threads of a step's team: at least set_min_bodies_per_thread() bodies each.
   int step_team() const {
     return parallel::team_for(threads_, bodies_.size(), std::max(share_align, share_bodies_));
@@ -1122,24 +1090,7 @@ class Simulation {
         contact_work);
   }
 
-  /// Bodies [first, first + count) (clipped to the scene) as a rotation batch.
-  RotationBatch rotation_batch(std::size_t first, std::size_t count) const {
-    RotationBatch b = rotation_batch();
-    const std::size_t k = std::min(first, b.size);
-    count = std::min(count, b.size - k);
-    for (double** p : {&b.q0, &b.q1, &b.q2, &b.q3, &b.wx, &b.wy, &b.wz}) *p += k;
-    for (const double** p : {&b.tx, &b.ty, &b.tz, &b.ix, &b.iy, &b.iz}) *p += k;
-    b.size = count;
-    b.first = k;
-    return b;
-  }
-
-  RotationBatch rotation_batch() const {
-    auto& b = const_cast<BodyArrays&>(bodies_);
-    return RotationBatch{b.size(), b.q0.data(), b.q1.data(), b.q2.data(), b.q3.data(),
-                         b.wx.data(), b.wy.data(), b.wz.data(), b.tx.data(), b.ty.data(),
-                         b.tz.data(), b.ix.data(), b.iy.data(), b.iz.data()};
-  }
+  RotationBatch rotation_batch() const { return detail::rotation_batch(bodies_); }
 
   /// Stores the bodies along the space-filling curve (before anything per body or per contact
   /// exists beside them); order_[k] is the add_particle() index of stored body k, rank_ its inverse.
@@ -1183,7 +1134,7 @@ class Simulation {
       moved = detail::drift_range(bodies_, b, e, dt_, fast2);
       if (moved) return;
       place_spheres(b, e);
-      if constexpr (has_rotation_integrator) update_world_omega(b, e);
+      if constexpr (has_rotation_integrator) detail::update_world_omega(bodies_, b, e);
       bodies_.clear_forces(b, e);
       add_fields(true, b, e);
       if constexpr (has_contact_law && has_neighbor_search) {
@@ -1302,19 +1253,7 @@ class Simulation {
                          std::to_string(step_count_ + 1) + " but was gone when looked for");
   }
 
-  void update_world_omega(std::size_t first, std::size_t last) {
-    BodyArrays& B = bodies_;
-    const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
-    const double *wx = B.wx.data(), *wy = B.wy.data(), *wz = B.wz.data();
-    double *ox = B.owx.data(), *oy = B.owy.data(), *oz = B.owz.data();
-    GRAINS_VECTORIZE_LOOP
-    for (std::size_t i = first; i < last; ++i) {
-      const rot::Vec3 w = rot::rotate({q0[i], q1[i], q2[i], q3[i]}, {wx[i], wy[i], wz[i]});
-      ox[i] = w.x;
-      oy[i] = w.y;
-      oz[i] = w.z;
-    }
-  }
+
 
   /// Primary-sphere world positions of bodies [first, last) from their (x, q).
   void place_spheres(std::size_t first, std::size_t last) {
@@ -1341,7 +1280,7 @@ class Simulation {
     // One team for both passes (each body's spheres, then its world omega).
     for_shares([&](std::size_t b, std::size_t e, int) {
       place_spheres(b, e);
-      if constexpr (has_rotation_integrator) update_world_omega(b, e);
+      if constexpr (has_rotation_integrator) detail::update_world_omega(bodies_, b, e);
     });
   }
 
@@ -2028,7 +1967,8 @@ class Simulation {
   [[no_unique_address]] contact_state_type contact_;
   [[no_unique_address]] long_range_state_type lr_;
   RotationReport last_rotation_report_;
-  std::vector<RotationReport> rotation_reports_;  ///< per slice of the last post_force
+  [[no_unique_address]] std::conditional_t<has_rotation_integrator, detail::RotationPass<rotation_type>,
+                                           detail::Absent> turning_{};
   std::optional<double> expected_speed_;
   BodyOrder body_order_ = BodyOrder::space_filling;
   int threads_ = parallel::default_threads();
