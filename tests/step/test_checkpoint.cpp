@@ -9,7 +9,11 @@
 
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
+#include <grains/contact/contact_model.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/parts/coulomb_spring.hpp>
+#include <grains/contact/parts/hertz.hpp>
+#include <grains/contact/parts/restitution.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/brute_force.hpp>
@@ -243,4 +247,34 @@ TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is l
     require_throws<CheckpointError>([&] { sim->save_checkpoint(f); }, "cannot write");
     REQUIRE(!std::filesystem::exists(f.string() + ".tmp"));
   }
+}
+
+TEST_CASE("a contact law assembled from parts continues bit-identically, its parts' parameters compared",
+          "[checkpoint][contact]") {
+  // Hertz + restitution + a Coulomb-limited linear spring (ContactModel; docs/contacts.md): its
+  // parameters and the parts' are written and compared like any policy's.
+  using Law = ContactModel<contact::Hertz, contact::Restitution, contact::CoulombSpring>;
+  Law parts{{1e8, 0.3}, {0.5}, {0.3}};
+  parts.max_overlap_ratio = 10.0;  // the piles' fast impacts (test::pile_law)
+  using S = Simulation<PaperTriplet, Law, ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
+  const int n = 45;
+  auto build = [&](const Law& l) {
+    return std::make_unique<S>(l, ImplicitQuaternionLeapfrog{}, LinkedCells{},
+                               BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}});
+  };
+  bool placed = false;
+  auto make = [&](int threads) {
+    auto s = build(parts);
+    if (parallel::available) s->set_threads(threads);
+    if (!placed) test::place_jammed(*s, n, test::shuffled_cells(n));
+    placed = true;
+    return s;
+  };
+  require_bit_identical_continuation(make, 200, 3000, 1, "parts.grains");
+  Law other = parts;
+  other.tangential.friction = 0.4;
+  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("parts.grains")); }, "friction");
+  other = parts;
+  other.tangential.stiffness_ratio = 0.5;
+  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("parts.grains")); }, "stiffness_ratio");
 }
