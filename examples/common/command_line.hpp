@@ -222,8 +222,13 @@ class CommandLine {
     return app_.add_flag(flag, target, help);
   }
 
-  /// Whether `flag` was given (on the command line or in the --config file).
-  bool given(const std::string& flag) const { return app_.count(flag) > 0; }
+  /// The flags given (on the command line or in the --config file), by their long names.
+  std::vector<std::string> given() const {
+    std::vector<std::string> names;
+    for (const CLI::Option* opt : app_.get_options())
+      if (opt->count() > 0) names.push_back(opt->get_name());
+    return names;
+  }
 
   /// Parses the command line. Returns the exit code when the tool stops here: 0 after --help or
   /// --version (printed on stdout), 2 after a bad command line (one line on stderr); nothing when

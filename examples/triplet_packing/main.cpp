@@ -223,9 +223,7 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
       ->group(runs);
   cli.flag("--quiet", o.quiet, "no progress line on stderr")->group(runs);
   if (auto rc = cli.parse(args)) return rc;
-  if (given)
-    for (const CLI::Option* opt : cli.app().get_options())
-      if (opt->count() > 0) given->push_back(opt->get_name());
+  if (given) *given = cli.given();
   o.seed = static_cast<std::uint64_t>(seed);
   o.realizations = static_cast<int>(realizations);
   if (threads > 0) o.threads = static_cast<int>(threads);

@@ -163,7 +163,7 @@ TEST_CASE("an oblique impact that slides throughout: the contact point's tangent
     const double expected = -(1.0 - 3.5 * mu * (1.0 + r.restitution_normal) * vn / ut);
     INFO(name << ": e_t " << r.restitution_tangential << " expected " << expected << " (e_n "
               << r.restitution_normal << ")");
-    CHECK(std::abs(r.restitution_tangential - expected) <= 0.01);
+    CHECK(std::abs(r.restitution_tangential - expected) <= 0.005);  // (measured 0.0016 and 0.0005)
   };
   check(LinearSpringDashpot{{k_n}, {0.2 * std::sqrt(mstar / k_n)}, {mu}}, "Hooke + Coulomb spring");
   check(ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz>{{1e8, 0.3}, {0.8}, {mu}},

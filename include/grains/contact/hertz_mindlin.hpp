@@ -138,7 +138,7 @@ struct HertzMindlin {
   /// G = Y / (2 (1 + nu)) [Pa].
   double shear_modulus() const { return hertz().shear_modulus(); }
   /// Tsuji coefficient alpha (0 in the gamma_n mode).
-  double tsuji_alpha() const { return restitution ? contact::tsuji_alpha_for_restitution(*restitution) : 0.0; }
+  double tsuji_alpha() const { return restitution ? hertz().restitution_factor(*restitution) : 0.0; }
 
   /// The law's kernel for the contact pass: the prepared composition of its damping mode.
   struct Prepared {
