@@ -290,7 +290,8 @@ void BM_StepPackedLongRange(benchmark::State& state) {
 /// The packed bed with the paper's own damping, gamma_n = 5e-4 s integrated implicitly
 /// (HertzMindlin::stiff_damping; docs/contacts.md "Stiff damping"), after 200 steps of it: second
 /// argument the solver (0 accelerated gradient, 1 Gauss-Seidel), third its tolerance as a power
-/// of ten. Counter: the solve's iterations per step.
+/// of ten, fourth Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
+/// Counter: the solve's iterations per step.
 void BM_StepPackedStiff(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   grains::HertzMindlin stiff = law;
@@ -303,6 +304,7 @@ void BM_StepPackedStiff(benchmark::State& state) {
   solver.method = state.range(1) ? grains::StiffDampingSolver::Method::gauss_seidel
                                  : grains::StiffDampingSolver::Method::accelerated_gradient;
   solver.tolerance = std::pow(10.0, static_cast<double>(state.range(2)));
+  solver.relaxation = 0.1 * static_cast<double>(state.range(3));
   sim->set_stiff_damping_solver(solver);
   const grains::StiffDampingReport before = sim->stiff_damping_report();
   run_steps(state, *sim);
@@ -352,7 +354,13 @@ BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kM
 BENCHMARK(BM_StepDiluteAsAdded)->Arg(30000)->Arg(1000000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_StepPackedShuffled)->ArgsProduct({{3000, 30000, 300000}, {0, 1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_StepPackedStiff)->ArgsProduct({{3000}, {0, 1}, {-4, -6, -8}})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepPackedStiff)
+    ->ArgsProduct({{3000}, {0}, {-4, -6, -8}, {10}})
+    ->ArgsProduct({{3000}, {1}, {-4, -6, -8}, {10, 17}})
+    ->ArgsProduct({{3000}, {1}, {-8}, {13, 15, 18}})
+    ->Iterations(60)  // the same 60 steps for every solver, so the counters compare
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_StepPackedMixture)->ArgsProduct({{3000, 30000}, {0, 1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_NeighborRebuild)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

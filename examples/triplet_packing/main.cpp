@@ -88,6 +88,8 @@ struct Options {
   bool unclamped = false;                   ///< Eq. 5 as printed (no clamp of F_n at 0)
   bool stiff_damping = false;               ///< gamma_n integrated implicitly
   double stiff_tolerance = grains::StiffDampingSolver{}.tolerance;  ///< its solve's stopping residual [1]
+  double stiff_relaxation = grains::StiffDampingSolver{}.relaxation;  ///< Gauss-Seidel's over-relaxation [1]
+  long long stiff_relaxation_from = static_cast<long long>(grains::StiffDampingSolver{}.relaxation_from);  ///< sweeps before it
   std::string stiff_solver = "gauss-seidel";  ///< its solve: gauss-seidel or accelerated-gradient
   bool stiff_friction_elastic = false;          ///< Eq. 7's limit from the elastic force alone
   std::optional<double> restitution;        ///< e; default 0.5 when neither is given
@@ -179,9 +181,17 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
              "fraction of the largest impulse. default 1e-8",
              Bound{[](double x) { return x > 0.0 && x < 1.0; }, "in (0, 1)"})
       ->group(contacts);
+  cli.number("--stiff-relaxation", o.stiff_relaxation,
+             "with --stiff-damping: Gauss-Seidel's over-relaxation factor (1 plain Gauss-Seidel). default 1.7",
+             Bound{[](double x) { return x > 0.0 && x < 2.0; }, "in (0, 2)"})
+      ->group(contacts);
+  cli.integer("--stiff-relaxation-from", o.stiff_relaxation_from,
+              "with --stiff-damping: the plain Gauss-Seidel sweeps each solve makes before over-relaxing. default 8", 0,
+              1000000)
+      ->group(contacts);
   cli.text("--stiff-solver", o.stiff_solver,
-           "with --stiff-damping: gauss-seidel (projected sweeps, the default) or accelerated-gradient "
-           "(the independent check; slower in every scene measured)",
+           "with --stiff-damping: gauss-seidel (projected over-relaxed sweeps, the default) or accelerated-gradient "
+           "(the independent check; slower than the default in every scene measured)",
            "NAME")
       ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient"}))
       ->group(contacts);
@@ -254,9 +264,11 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   {
     const auto flags = cli.given();
     const auto has = [&](const char* f) { return std::find(flags.begin(), flags.end(), f) != flags.end(); };
-    if (!o.stiff_damping && (has("--stiff-tolerance") || has("--stiff-solver") || o.stiff_friction_elastic))
-      throw UsageError("--stiff-tolerance, --stiff-solver and --stiff-friction-elastic set --stiff-damping; "
-                       "give --stiff-damping too");
+    if (!o.stiff_damping && (has("--stiff-tolerance") || has("--stiff-solver") || has("--stiff-relaxation") ||
+                              has("--stiff-relaxation-from") ||
+                              o.stiff_friction_elastic))
+      throw UsageError("--stiff-tolerance, --stiff-relaxation, --stiff-relaxation-from, --stiff-solver and "
+                       "--stiff-friction-elastic set --stiff-damping; give --stiff-damping too");
   }
   o.seed = static_cast<std::uint64_t>(seed);
   o.realizations = static_cast<int>(realizations);
@@ -305,6 +317,8 @@ std::string configuration(const Options& o) {
   if (o.unclamped) e.emplace_back("unclamped", "true");
   if (o.stiff_damping) e.emplace_back("stiff-damping", "true");
   if (o.stiff_damping) e.emplace_back("stiff-tolerance", toml_number(o.stiff_tolerance));
+  if (o.stiff_damping) e.emplace_back("stiff-relaxation", toml_number(o.stiff_relaxation));
+  if (o.stiff_damping) e.emplace_back("stiff-relaxation-from", std::to_string(o.stiff_relaxation_from));
   if (o.stiff_damping) e.emplace_back("stiff-solver", toml_string(o.stiff_solver));
   if (o.stiff_friction_elastic) e.emplace_back("stiff-friction-elastic", "true");
   return grains_tools::config_text(program, e);
@@ -378,6 +392,8 @@ HertzMindlin contact_law(const Options& o) {
 grains::StiffDampingSolver stiff_solver(const Options& o) {
   grains::StiffDampingSolver s;
   s.tolerance = o.stiff_tolerance;
+  s.relaxation = o.stiff_relaxation;
+  s.relaxation_from = static_cast<std::size_t>(o.stiff_relaxation_from);
   s.method = o.stiff_solver == "accelerated-gradient" ? grains::StiffDampingSolver::Method::accelerated_gradient
                                                      : grains::StiffDampingSolver::Method::gauss_seidel;
   return s;
@@ -787,7 +803,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     if (o.stiff_damping) {
       const grains::StiffDampingReport& r = sim.stiff_damping_report();
       info << "stiff damping solve (" << o.stiff_solver
-           << ", tolerance " << o.stiff_tolerance << "): " << r.solves << " solves, mean " << r.mean_iterations()
+           << ", tolerance " << o.stiff_tolerance << ", relaxation " << o.stiff_relaxation << " from sweep " << o.stiff_relaxation_from << "): " << r.solves << " solves, mean " << r.mean_iterations()
            << " iterations, max " << r.max_iterations << "; the last over " << r.last_contacts << " contacts, "
            << r.last_iterations << " iterations, residual " << r.last_residual << "\n";
     }

@@ -516,8 +516,9 @@ class Simulation {
   const StiffDampingSolver& stiff_damping_solver() const noexcept requires implicit_damping_possible {
     return stiff_.settings;
   }
-  /// How the stiff damping's impulses are solved (method, tolerance, iteration cap); refused,
-  /// naming the member, unless 0 < tolerance < 1 and max_iterations >= 1.
+  /// How the stiff damping's impulses are solved (method, tolerance, iteration cap, relaxation);
+  /// refused, naming the member, unless 0 < tolerance < 1, max_iterations >= 1 and
+  /// 0 < relaxation < 2.
   void set_stiff_damping_solver(const StiffDampingSolver& s) requires implicit_damping_possible {
     if (!(s.tolerance > 0.0 && s.tolerance < 1.0))
       throw std::invalid_argument("grains: StiffDampingSolver::tolerance = " + std::to_string(s.tolerance) +
@@ -525,6 +526,9 @@ class Simulation {
                                   "network's largest impulse, at which a solve stops (default 1e-8)");
     if (s.max_iterations < 1)
       throw std::invalid_argument("grains: StiffDampingSolver::max_iterations must be at least 1");
+    if (!(s.relaxation > 0.0 && s.relaxation < 2.0))
+      throw std::invalid_argument("grains: StiffDampingSolver::relaxation = " + std::to_string(s.relaxation) +
+                                  " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1)");
     if (s.method != StiffDampingSolver::Method::accelerated_gradient && s.method != StiffDampingSolver::Method::gauss_seidel)
       throw std::invalid_argument("grains: StiffDampingSolver::method is neither accelerated_gradient nor gauss_seidel");
     stiff_.settings = s;

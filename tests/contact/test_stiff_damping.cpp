@@ -476,7 +476,7 @@ double velocity_error(const Network& net, const Solved& s, const std::vector<dou
 }
 }  // namespace
 
-TEST_CASE("stiff damping's solve: both methods reach the dense backward-Euler solution of a redundant network",
+TEST_CASE("stiff damping's solve: both methods (Gauss-Seidel also over- and under-relaxed) reach the dense backward-Euler solution of a redundant network",
           "[contact][stiff]") {
   using Method = StiffDampingSolver::Method;
   for (const std::size_t contacts : {std::size_t{20}, std::size_t{40}}) {  // 60 degrees of freedom (a bed: ~3 contacts per triplet)
@@ -490,9 +490,18 @@ TEST_CASE("stiff damping's solve: both methods reach the dense backward-Euler so
       for (std::size_t k = 0; k < contacts; ++k) r[k] -= d.ustar[k];
       REQUIRE(max_abs(r) <= 1e-9 * max_abs(d.ustar));
     }
-    for (const Method m : {Method::accelerated_gradient, Method::gauss_seidel}) {
-      INFO("method " << static_cast<int>(m));
-      const Solved s = solve_network(net, {.method = m, .tolerance = 1e-12}, false);
+    // The accelerated gradient; Gauss-Seidel plain, over-relaxed after 8 sweeps (the default) and
+    // from the first, and under-relaxed.
+    const std::vector<StiffDampingSolver> solvers = {
+        {.method = Method::accelerated_gradient, .tolerance = 1e-12},
+        {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 1.0},
+        {.method = Method::gauss_seidel, .tolerance = 1e-12},
+        {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 1.9, .relaxation_from = 0},
+        {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 0.6, .relaxation_from = 0}};
+    for (const StiffDampingSolver& solver : solvers) {
+      INFO("method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation << " from sweep "
+                     << solver.relaxation_from);
+      const Solved s = solve_network(net, solver, false);
       CHECK(s.report.last_residual <= 1e-12);
       CHECK(s.report.solves == 1);
       CHECK(s.report.last_contacts == contacts);
@@ -505,9 +514,10 @@ TEST_CASE("stiff damping's solve: both methods reach the dense backward-Euler so
       CHECK(worst <= 1e-6 * max_abs(exact));
     }
     // Clamped: the KKT conditions of the bound-constrained problem, checked with the dense H.
-    for (const Method m : {Method::accelerated_gradient, Method::gauss_seidel}) {
-      INFO("clamped, method " << static_cast<int>(m));
-      const Solved s = solve_network(net, {.method = m, .tolerance = 1e-12}, true);
+    for (const StiffDampingSolver& solver : solvers) {
+      INFO("clamped, method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation
+                              << " from sweep " << solver.relaxation_from);
+      const Solved s = solve_network(net, solver, true);
       std::vector<double> g = times(d.H, s.lambda);
       for (std::size_t k = 0; k < contacts; ++k) g[k] -= d.ustar[k];
       std::size_t at_bound = 0;
@@ -541,4 +551,6 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   for (const double bad : {0.0, 1.0, -1e-8, std::nan("")})
     REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.tolerance = bad}), grains_test::contains("tolerance"));
   REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.max_iterations = 0}), grains_test::contains("max_iterations"));
+  for (const double bad : {0.0, 2.0, -0.5, std::nan("")})
+    REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.relaxation = bad}), grains_test::contains("relaxation"));
 }

@@ -17,17 +17,21 @@
 // both serial and in list order (the same for any thread count):
 //
 //  - gauss_seidel (the default): projected Gauss-Seidel sweeps; for contact k of approach speed u
-//    and impulse lambda, lambda' = (c dt u + b lambda) / (1 + b), b = c dt / m_eff,
-//    1/m_eff = H_kk - 1/(c dt). Its first sweep is Shardlow's splitting for stiff pairwise
-//    dissipation (Shardlow, SIAM J. Sci. Comput. 24, 1267 (2003)).
+//    and impulse lambda, lambda_GS = (c dt u + b lambda) / (1 + b), b = c dt / m_eff,
+//    1/m_eff = H_kk - 1/(c dt), and lambda' = max(lower, lambda + omega (lambda_GS - lambda)):
+//    over-relaxed (omega = settings.relaxation) after settings.relaxation_from plain sweeps
+//    (projected SOR converges for SPD H and 0 < omega < 2: Cryer, SIAM J. Control 9, 385 (1971)).
+//    A plain first sweep is Shardlow's splitting for stiff pairwise dissipation (Shardlow, SIAM
+//    J. Sci. Comput. 24, 1267 (2003)).
 //  - accelerated_gradient: Nesterov's accelerated projected gradient (FISTA, Beck & Teboulle, SIAM
 //    J. Imaging Sci. 2, 183 (2009); in contact dynamics Mazhar, Heyn, Negrut & Tasora, ACM Trans.
 //    Graph. 34, 32 (2015)) with a diagonal (Jacobi) metric P = diag(1/H_kk), a backtracked step
 //    1/L, and the gradient-based adaptive restart of O'Donoghue & Candes, Found. Comput. Math. 15,
 //    715 (2015). In theory its iterations grow with the square root of the network's condition
-//    number where Gauss-Seidel's grow with the condition number itself; measured, it took as many
-//    iterations in a settled bed, each costing two products with H, so it is kept as the
-//    independent check (docs/contacts.md, "Stiff damping").
+//    number where plain Gauss-Seidel's grow with the condition number itself; measured in a settled
+//    bed it took half plain Gauss-Seidel's iterations at tolerance 1e-8 but 1.7x the
+//    over-relaxed ones, each costing two products with H, so it is kept as the independent check
+//    (docs/contacts.md, "Stiff damping").
 //
 // Both start from the last step's impulses (a warm start: a creeping contact's barely changes) and
 // stop when the impulse change a contact's own update would still make is at most `tolerance` x
@@ -53,12 +57,21 @@ namespace grains {
 /// How the stiff normal damping's implicit impulses are solved (Simulation::stiff_damping_solver).
 struct StiffDampingSolver {
   enum class Method : std::uint8_t { accelerated_gradient, gauss_seidel };
-  /// Gauss-Seidel by default: it took fewer operations than the accelerated gradient in every
-  /// scene measured (docs/contacts.md, "Stiff damping", Cost).
+  /// Gauss-Seidel by default: over-relaxed, it took less time than the accelerated gradient in
+  /// every scene measured (docs/contacts.md, "Stiff damping", Cost).
   Method method = Method::gauss_seidel;
   /// Stop when no contact's impulse would change by more than this fraction of the largest
   /// impulse (damping or elastic, F_el dt) in the network [1].
   double tolerance = 1e-8;
+  /// Gauss-Seidel's over-relaxation factor omega in (0, 2) [1]: each sweep after the first
+  /// `relaxation_from` moves a contact's impulse omega times its Gauss-Seidel change (projected
+  /// successive over-relaxation); 1 is plain Gauss-Seidel. Unused by the accelerated gradient.
+  /// 1.7 took 3.8x fewer sweeps than 1 in a settled bed at tolerance 1e-8 (1.5, 1.8 and 1.9 more
+  /// than 1.7; docs/contacts.md, "Stiff damping", Cost).
+  double relaxation = 1.7;
+  /// The plain Gauss-Seidel sweeps each solve makes before over-relaxing [1]: a settling scene's
+  /// short solves (~10 sweeps) took 2.4x more sweeps over-relaxed from the first.
+  std::size_t relaxation_from = 8;
   /// A solve that has not converged after this many iterations (gradient steps or sweeps) stops
   /// the run with an error naming its residual.
   std::size_t max_iterations = 100000;
@@ -181,6 +194,8 @@ class StiffDamping {
   void checkpoint(Archive& a) {
     a.param("stiff_damping_method", settings.method, "the stiff damping's solver differs; set the same stiff_damping_solver()");
     a.param("stiff_damping_tolerance", settings.tolerance, "the stiff damping's tolerance differs; set the same stiff_damping_solver()");
+    a.param("stiff_damping_relaxation", settings.relaxation, "the stiff damping's relaxation differs; set the same stiff_damping_solver()");
+    a.param("stiff_damping_relaxation_from", settings.relaxation_from, "the stiff damping's relaxation_from differs; set the same stiff_damping_solver()");
     a.state("stiff_damping_step_scale", lipschitz_);
     a.state("stiff_damping_report", report_);
   }
@@ -360,6 +375,7 @@ class StiffDamping {
     }
     while (true) {
       ++iterations_;
+      const double omega = iterations_ > settings.relaxation_from ? settings.relaxation : 1.0;
       double change = 0.0;
       for (std::size_t k = 0; k < n; ++k) {
         const Row& r = rows_[k];
@@ -367,7 +383,7 @@ class StiffDamping {
         if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
         const double u = -s;  // approach speed [m/s]
         const double gs = (r.cdt * u + r.b * lambda_[k]) / (1.0 + r.b);
-        const double lambda = std::max(gs, r.lower);
+        const double lambda = std::max(lambda_[k] + omega * (gs - lambda_[k]), r.lower);
         const double d = lambda - lambda_[k];
         if (d != 0.0) {
           body_[r.i].dv += (d * body_[r.i].inv_mass) * r.n;
