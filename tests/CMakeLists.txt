@@ -27,10 +27,17 @@ if(GRAINS_TEST_PCH)
     <Eigen/Core> <Eigen/Geometry> <Eigen/Eigenvalues> [["grains_test.hpp"]])
 endif()
 
+# A test target's sources compile as one translation unit (a unity build): they instantiate the
+# same Simulation types, which one unit compiles once (the five multi-file targets: 143 s of CPU
+# against 285 s, release, 2026-12-21; docs/performance.md). Each test file keeps its names in its
+# own namespace for this.
+option(GRAINS_TEST_UNITY "Compile each test target's sources as one unity translation unit" ON)
+
 # grains_add_test(<name> <source>...): one Catch2 executable, registered as one CTest test.
 function(grains_add_test name)
   add_executable(${name} ${ARGN})
   grains_test_settings(${name})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY} UNITY_BUILD_BATCH_SIZE 0)
   if(GRAINS_TEST_PCH)
     target_precompile_headers(${name} REUSE_FROM grains_test_pch)
   endif()

@@ -14,6 +14,9 @@
 #include <grains/analysis/bond_orientational.hpp>
 #include <grains/analysis/spherical_harmonics.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_bond_orientational {
+
 using grains::analysis::AxisBox;
 using cd = std::complex<double>;
 constexpr double pi = std::numbers::pi;
@@ -176,3 +179,5 @@ TEST_CASE("bond order refuses bad input", "[analysis][bond]") {
   CHECK_THROWS_WITH(grains::analysis::bond_order(x, y, z, owner, {.neighbor_cutoff = 1e-6, .include_intra_body = false}),
                     grains_test::contains("owner"));
 }
+
+}  // namespace file_test_bond_orientational

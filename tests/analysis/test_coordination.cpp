@@ -11,6 +11,9 @@
 
 #include <grains/analysis/coordination.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_coordination {
+
 using grains::analysis::AxisBox;
 
 TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact", "[analysis][coordination]") {
@@ -115,3 +118,5 @@ TEST_CASE("coordination refuses bad input", "[analysis][coordination]") {
   const AxisBox all{Eigen::Vector3d::Constant(-1e-6), Eigen::Vector3d::Constant(2e-6)};
   CHECK_THROWS_WITH(grains::analysis::mean_coordination(s, b, all), grains_test::contains("BodyArrays::z has 1 entries, x has 2"));
 }
+
+}  // namespace file_test_coordination

@@ -11,6 +11,9 @@
 #include <grains/analysis/external_packing.hpp>
 #include <grains/shapes/sigma2v_triplet.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_external_packing {
+
 TEST_CASE("the triplet's centre weights reproduce its centre of mass in any placement", "[analysis][external]") {
   const auto shape = grains::shapes::paper_triplet::spheres();
   const auto w = grains::analysis::centre_weights(shape);
@@ -68,3 +71,5 @@ TEST_CASE("per-sphere masses give the mass-weighted centre; bad input is refused
   CHECK_THROWS_WITH(grains::analysis::group_into_bodies(x, y, z, bad_r, id, m, {}),
                     grains_test::contains("sphere 1 (body 7)"));
 }
+
+}  // namespace file_test_external_packing

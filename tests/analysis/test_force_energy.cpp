@@ -8,6 +8,9 @@
 #include <grains/analysis/force_ratios.hpp>
 #include <grains/analysis/histogram.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_force_energy {
+
 TEST_CASE("force ratio is |F| over the body's weight", "[analysis][force]") {
   const double g = 9.81, m1 = 3.3e-17, m2 = 6.6e-17;
   const std::vector<double> fx{3 * m1 * g, 0.0}, fy{4 * m1 * g, 0.0}, fz{0.0, -m2 * g};
@@ -64,3 +67,5 @@ TEST_CASE("kinetic and potential energy, K/U", "[analysis][energy]") {
   CHECK(std::abs(e.k_over_u() - (kt + kr) / u) <= 1e-14 * (kt + kr) / u);
   CHECK_THROWS_WITH(grains::analysis::energies(b, g, 2e-6), grains_test::contains("below z_floor"));
 }
+
+}  // namespace file_test_force_energy

@@ -14,6 +14,9 @@
 #include <grains/analysis/packing_fraction.hpp>
 #include <grains/analysis/sphere_box_volume.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_packing_fraction {
+
 using grains::analysis::AxisBox;
 
 namespace {
@@ -360,3 +363,5 @@ TEST_CASE("lens along a box edge: rounding noise in empty slices does not spoil 
     CHECK(std::abs(v.value - numeric_lens_volume(big, small, box, 1e-11 * lens)) <= v.error_bound + 1e-8 * lens);
   }
 }
+
+}  // namespace file_test_packing_fraction

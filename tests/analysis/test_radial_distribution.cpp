@@ -11,6 +11,9 @@
 
 #include <grains/analysis/radial_distribution.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_radial_distribution {
+
 using grains::analysis::AxisBox;
 
 TEST_CASE("ideal gas: g(r) = 1 within the statistical error", "[analysis][rdf]") {
@@ -127,3 +130,5 @@ TEST_CASE("radial_distribution refuses bad input", "[analysis][rdf]") {
   const AxisBox empty{Eigen::Vector3d::Constant(1e-6), Eigen::Vector3d::Constant(2e-6)};
   CHECK_THROWS_WITH(grains::analysis::radial_distribution(s, empty), grains_test::contains("no sphere centre"));
 }
+
+}  // namespace file_test_radial_distribution

@@ -6,6 +6,9 @@
 
 #include <cmath>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_collisions {
+
 using namespace grains;
 using grains::contact::CollisionSetup;
 using grains::contact::simulate_collision;
@@ -221,3 +224,5 @@ TEST_CASE("Eq. 5 read both ways: clamped at F_n >= 0 and as printed, each as an 
   HertzMindlin tsuji{.young_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .clamp_normal_force = false};
   REQUIRE_THROWS_WITH(tsuji.validate(), Catch::Contains("clamp_normal_force = false with a damping solved for the clamped"));
 }
+
+}  // namespace file_test_collisions

@@ -14,14 +14,14 @@
 #include <random>
 #include <vector>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_contact_lanes {
+
 using namespace grains;
 
 namespace {
 
-/// |a - b| within rel of the larger magnitude (or of `scale` when both are tiny).
-bool close(double a, double b, double rel, double scale) {
-  return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), scale});
-}
+using grains_test::close;
 
 /// HertzMindlin seen through force() only: its prepared kernel without the lane kernel.
 struct ContactByContact {
@@ -156,3 +156,5 @@ TEST_CASE("a bed through the lane kernel follows the contact-by-contact path",
   REQUIRE(close(ea.total(), eb.total(), 1e-9, 0.0));
   REQUIRE(close(ea.dissipated(), eb.dissipated(), 1e-9, 0.0));
 }
+
+}  // namespace file_test_contact_lanes

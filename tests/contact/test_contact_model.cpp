@@ -17,6 +17,9 @@
 #include <cmath>
 #include <random>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_contact_model {
+
 using namespace grains;
 using grains::contact::CollisionSetup;
 using grains::contact::simulate_collision;
@@ -177,3 +180,5 @@ TEST_CASE("a part's bad parameter is refused with its name", "[contact][model]")
                     grains_test::contains("stiffness_ratio"));
   CHECK_THROWS_WITH((LinearSpringDashpot{{k_n}, {-1.0}, {0.3}}.validate()), grains_test::contains("gamma_n"));
 }
+
+}  // namespace file_test_contact_model

@@ -7,6 +7,9 @@
 
 #include <cmath>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_hertz_mindlin {
+
 using namespace grains;
 
 namespace {
@@ -120,3 +123,5 @@ TEST_CASE("Tsuji damping: e(alpha) is inverted exactly and falls monotonically",
   REQUIRE(contact::tsuji_alpha_for_restitution(1.0) == 0.0);
   REQUIRE_THROWS_AS(contact::tsuji_alpha_for_restitution(0.0), std::invalid_argument);
 }
+
+}  // namespace file_test_hertz_mindlin

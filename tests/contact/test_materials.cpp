@@ -27,6 +27,9 @@
 #include <random>
 #include <vector>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_materials {
+
 using namespace grains;
 using contact::CollisionSetup;
 using contact::CollisionSphere;
@@ -46,10 +49,7 @@ double pair_shear_modulus(const HertzMindlin& a, const HertzMindlin& b) {
   return 1.0 / ((2 - a.poisson_ratio) / g(a) + (2 - b.poisson_ratio) / g(b));
 }
 double relative(double a, double b) { return std::abs(a - b) / std::abs(b); }
-/// |a - b| within rel of the larger magnitude (or of `scale` when both are tiny).
-bool close(double a, double b, double rel, double scale) {
-  return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), scale});
-}
+using grains_test::close;
 }  // namespace
 
 TEST_CASE("the mixed material has the pair's Hertz modulus E* and Mindlin modulus G*", "[contact][materials]") {
@@ -368,3 +368,5 @@ TEST_CASE("ContactModel compositions mix part by part", "[contact][materials]") 
   REQUIRE(relative(out.contact_duration, M_PI * std::sqrt(ms / 1.5e3)) < 0.005);
   REQUIRE(std::abs(out.restitution_normal - 1.0) < 2e-3);
 }
+
+}  // namespace file_test_materials

@@ -19,6 +19,9 @@
 #include <random>
 #include <vector>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_stiff_damping {
+
 using namespace grains;
 using contact::CollisionSphere;
 
@@ -554,3 +557,5 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   for (const double bad : {0.0, 2.0, -0.5, std::nan("")})
     REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.relaxation = bad}), grains_test::contains("relaxation"));
 }
+
+}  // namespace file_test_stiff_damping

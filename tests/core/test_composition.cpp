@@ -5,6 +5,9 @@
 #include <grains/boundary/gravity.hpp>
 #include <grains/simulation.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_composition {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -63,3 +66,5 @@ TEST_CASE("bad set-up is refused before any step", "[core][validation]") {
   REQUIRE_THROWS_WITH(sim.initialize(), grains_test::contains("set_time_step"));
   REQUIRE_THROWS_WITH(WithGravity(Gravity{{0, std::nan(""), 0}}), grains_test::contains("finite"));
 }
+
+}  // namespace file_test_composition

@@ -5,6 +5,9 @@
 #include <grains/boundary/gravity.hpp>
 #include <grains/concepts.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_concepts {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -35,3 +38,5 @@ TEST_CASE("policy concepts are checked at compile time", "[core][concepts]") {
   // The static_asserts above are the test; this case makes the executable report them.
   REQUIRE(Field<Gravity>);
 }
+
+}  // namespace file_test_concepts

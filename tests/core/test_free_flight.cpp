@@ -8,6 +8,9 @@
 
 #include <cmath>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_free_flight {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -83,3 +86,5 @@ TEST_CASE("the isotropic drift is the exact exponential for turns up to 64 rad",
     REQUIRE((b.omega_body(0) - exact.conjugate() * w).norm() <= 64 * 2.2e-16 * angle);
   }
 }
+
+}  // namespace file_test_free_flight

@@ -8,6 +8,9 @@
 #include <cstddef>
 #include <vector>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_share_plan {
+
 using grains::parallel::SharePlan;
 
 namespace {
@@ -81,3 +84,5 @@ TEST_CASE("shares of tiny or empty scenes stay valid", "[threads][shares]") {
   p.plan(4, 8);
   require_cover(p, 5, 4, 8);
 }
+
+}  // namespace file_test_share_plan

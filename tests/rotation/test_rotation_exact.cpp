@@ -7,6 +7,9 @@
 #include <cmath>
 #include <vector>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_rotation_exact {
+
 using namespace grains;
 using grains_test::angle_between;
 
@@ -216,3 +219,5 @@ TEST_CASE("NO_SQUISH: long-run energy error with a conservative torque is bounde
   CHECK(r.all <= 1e-4);
   CHECK(r.all <= 1.5 * r.early);
 }
+
+}  // namespace file_test_rotation_exact

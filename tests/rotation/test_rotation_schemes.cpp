@@ -7,6 +7,9 @@
 #include <cmath>
 #include <limits>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_rotation_schemes {
+
 using namespace grains;
 using grains_test::angle_between;
 
@@ -298,3 +301,5 @@ TEST_CASE("the implicit leapfrog gives each body of a batch its single-body resu
     CHECK((one.omega_body(0) - batch.omega_body(i)).norm() <= bound * w0[i].norm());
   }
 }
+
+}  // namespace file_test_rotation_schemes

@@ -7,6 +7,9 @@
 
 #include <grains/simulation.hpp>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_rotation_simulation {
+
 using namespace grains;
 
 TEMPLATE_TEST_CASE("a Simulation with a rotation policy turns a dumbbell like the exact top",
@@ -44,3 +47,5 @@ TEST_CASE("a Simulation refuses a step beyond the rotation scheme's bound", "[ro
   CHECK_THROWS_AS(sim.initialize(), UnsafeTimeStep);
   CHECK_THROWS_WITH(sim.initialize(), grains_test::contains("implicit quaternion leapfrog"));
 }
+
+}  // namespace file_test_rotation_simulation

@@ -19,6 +19,9 @@
 #include <utility>
 #include <vector>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_body_order {
+
 using namespace grains;
 using test::PaperTriplet;
 
@@ -196,3 +199,5 @@ TEST_CASE("long_range_force takes the add_particle index", "[order][longrange]")
     REQUIRE((a.long_range_force(i) - b.long_range_force(i)).norm() <= 1e-12 * largest);
   REQUIRE_THROWS_AS(a.long_range_force(n), std::out_of_range);
 }
+
+}  // namespace file_test_body_order

@@ -13,6 +13,9 @@
 #include <cmath>
 #include <random>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_energy {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -171,3 +174,5 @@ TEST_CASE("long_range_force: each body feels Eq. 9 of its partner, equal and opp
   CHECK((sim.long_range_force(1) + f0 + f2).norm() <= 1e-12 * f0.norm());
   CHECK((x2 - x0).norm() > lj.cutoff());
 }
+
+}  // namespace file_test_energy

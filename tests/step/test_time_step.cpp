@@ -10,6 +10,9 @@
 
 #include <cmath>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_time_step {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -106,3 +109,5 @@ TEST_CASE("bad time-step input", "[step][time-step][validation]") {
   REQUIRE_THROWS_AS(sim.set_expected_impact_speed(-1.0), std::invalid_argument);
   REQUIRE_THROWS_WITH(sim.initialize(), grains_test::contains("set_time_step"));
 }
+
+}  // namespace file_test_time_step

@@ -9,6 +9,9 @@
 
 #include <cmath>
 
+// One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
+namespace file_test_walls {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -223,3 +226,5 @@ TEST_CASE("contact and long-range accessors refuse a simulation that has not eva
   CHECK_THROWS_WITH(sim.for_each_contact([](const ContactView&) {}),
                     grains_test::contains("initialize()"));
 }
+
+}  // namespace file_test_walls
