@@ -265,8 +265,7 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
     const auto flags = cli.given();
     const auto has = [&](const char* f) { return std::find(flags.begin(), flags.end(), f) != flags.end(); };
     if (!o.stiff_damping && (has("--stiff-tolerance") || has("--stiff-solver") || has("--stiff-relaxation") ||
-                              has("--stiff-relaxation-from") ||
-                              o.stiff_friction_elastic))
+                              has("--stiff-relaxation-from") || o.stiff_friction_elastic))
       throw UsageError("--stiff-tolerance, --stiff-relaxation, --stiff-relaxation-from, --stiff-solver and "
                        "--stiff-friction-elastic set --stiff-damping; give --stiff-damping too");
   }
@@ -803,7 +802,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     if (o.stiff_damping) {
       const grains::StiffDampingReport& r = sim.stiff_damping_report();
       info << "stiff damping solve (" << o.stiff_solver
-           << ", tolerance " << o.stiff_tolerance << ", relaxation " << o.stiff_relaxation << " from sweep " << o.stiff_relaxation_from << "): " << r.solves << " solves, mean " << r.mean_iterations()
+           << ", tolerance " << o.stiff_tolerance << ", relaxation " << o.stiff_relaxation << " from sweep "
+           << o.stiff_relaxation_from << "): " << r.solves << " solves, mean " << r.mean_iterations()
            << " iterations, max " << r.max_iterations << "; the last over " << r.last_contacts << " contacts, "
            << r.last_iterations << " iterations, residual " << r.last_residual << "\n";
     }

@@ -24,7 +24,7 @@ if(GRAINS_BUILD_EXAMPLES)
   # double every step here, refused at 0.35 ms as an impact beyond the step (docs/contacts.md,
   # "Stiff damping"). Exit 0 with the solve's counts in run.txt.
   add_test(NAME triplet_packing_stiff_unclamped_bed
-           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_unclamped_bed && $<TARGET_FILE:triplet_packing> --gamma-n 5e-4 --stiff-damping --unclamped --end-time 4.5e-4 --output-interval 4.5e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (gauss-seidel, tolerance 1e-08)' $d/run.txt")
+           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_unclamped_bed && $<TARGET_FILE:triplet_packing> --gamma-n 5e-4 --stiff-damping --unclamped --end-time 4.5e-4 --output-interval 4.5e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (gauss-seidel, tolerance 1e-08, relaxation 1.7 from sweep 8)' $d/run.txt")
   # A whole bed for 4e5 steps: the release run only (label slow; the sanitizer pass runs the stiff
   # damping's unit tests in test_contact).
   set_tests_properties(triplet_packing_stiff_unclamped_bed PROPERTIES LABELS slow)

@@ -173,6 +173,11 @@ TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   CHECK_THAT(err, grains_test::contains("--restitution"));
   CHECK(run_example("--gamma-n 5e-4 --restitution 0.5", "both_dampings", &err) == 2);
   CHECK(run_example("--epsilon -1", "bad_eps", &err) == 2);
+  // The stiff solve's settings: only with --stiff-damping, over-relaxation in (0, 2).
+  CHECK(run_example("--stiff-relaxation 1.5", "relaxation_alone", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("give --stiff-damping too"));
+  CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-relaxation 2", "relaxation_2", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("--stiff-relaxation"));
   // The paper's literal gamma_n at a practical step: refused before any work, the limit named.
   const fs::path out = workdir / "gamma_n";
   fs::remove_all(out);
