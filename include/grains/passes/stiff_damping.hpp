@@ -66,8 +66,8 @@ struct StiffDampingSolver {
   /// Gauss-Seidel's over-relaxation factor omega in (0, 2) [1]: each sweep after the first
   /// `relaxation_from` moves a contact's impulse omega times its Gauss-Seidel change (projected
   /// successive over-relaxation); 1 is plain Gauss-Seidel. Unused by the accelerated gradient.
-  /// 1.7 took 3.8x fewer sweeps than 1 in a settled bed at tolerance 1e-8 (1.5, 1.8 and 1.9 more
-  /// than 1.7; docs/contacts.md, "Stiff damping", Cost).
+  /// 1.7 took 3.4x fewer sweeps than 1 in a settled bed at tolerance 1e-8 (1.3, 1.5 and 1.8 took
+  /// more than 1.7 there, 1.9 more at 1e-6; docs/contacts.md, "Stiff damping", Cost).
   double relaxation = 1.7;
   /// The plain Gauss-Seidel sweeps each solve makes before over-relaxing [1]: a settling scene's
   /// short solves (~10 sweeps) took 2.4x more sweeps over-relaxed from the first.
