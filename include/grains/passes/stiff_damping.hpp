@@ -157,11 +157,18 @@ class StiffDamping {
     iterations_ = 0;
     if (settings.method == StiffDampingSolver::Method::gauss_seidel) gauss_seidel();
     else accelerated_gradient();
-    // The velocities of the impulses found.
+    // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
+    // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
     apply(lambda_);
+    drift_v_.resize(bodies_.size());
+    drift_w_.resize(bodies_.size());
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
-      v[bodies_[b]] = body_v_[b] + body_[b].dv;
-      w[bodies_[b]] = body_w_[b] + body_[b].dw;
+      body_v_[b] += body_[b].dv;
+      body_w_[b] += body_[b].dw;
+      v[bodies_[b]] = body_v_[b];
+      w[bodies_[b]] = body_w_[b];
+      drift_v_[b] = v_drift[bodies_[b]];
+      drift_w_[b] = w_drift[bodies_[b]];
     }
     for (std::uint32_t g : bodies_) local_[g] = no_body;
     ++report_.solves;
@@ -176,10 +183,8 @@ class StiffDamping {
     // steps taken at v_mean: an impact's first impulse removes 1/2 m* u^2, a creeping contact
     // loses F u dt).
     double work = 0.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const Contact& ct = contacts_[k];
-      work += lambda_[k] * 0.5 * (approach_global(ct, v_drift, w_drift) + approach_global(ct, v, w));
-    }
+    for (std::size_t k = 0; k < n; ++k)
+      work += lambda_[k] * 0.5 * (approach(rows_[k], drift_v_, drift_w_) + approach(rows_[k], body_v_, body_w_));
     return work;
   }
 
@@ -217,11 +222,6 @@ class StiffDamping {
     Eigen::Vector3d dv, dw;  ///< velocity changes of the impulses applied (apply)
   };
 
-  static double approach_global(const Contact& ct, const std::vector<Eigen::Vector3d>& vv, const std::vector<Eigen::Vector3d>& ww) {
-    Eigen::Vector3d rel = vv[ct.i] + ww[ct.i].cross(ct.ri);
-    if (ct.j != no_body) rel -= vv[ct.j] + ww[ct.j].cross(ct.rj);
-    return -rel.dot(ct.n);
-  }
   /// Approach speed of row r with body velocities vv, ww (local indices) [m/s].
   static double approach(const Row& r, const std::vector<Eigen::Vector3d>& vv, const std::vector<Eigen::Vector3d>& ww) {
     double s = r.n.dot(vv[r.i]) + r.ai.dot(ww[r.i]);
@@ -409,7 +409,8 @@ class StiffDamping {
   std::vector<Body> body_;
   std::vector<std::uint32_t> bodies_;  ///< [local] the global body
   std::vector<std::uint32_t> local_;   ///< [global body] its local index, no_body outside a solve
-  std::vector<Eigen::Vector3d> body_v_, body_w_;  ///< [local] v*, w*
+  std::vector<Eigen::Vector3d> body_v_, body_w_;  ///< [local] v*, w* (after a solve: its v', w')
+  std::vector<Eigen::Vector3d> drift_v_, drift_w_;  ///< [local] the ended drift's v, w (the work)
   std::vector<double> lambda_, hx_, hxn_, grad_, y_, hy_, gy_, xn_;
   double scale_ = 0.0;
   double residual_ = 0.0;
