@@ -528,7 +528,7 @@ class Simulation {
       throw std::invalid_argument("grains: StiffDampingSolver::max_iterations must be at least 1");
     if (!(s.relaxation > 0.0 && s.relaxation < 2.0))
       throw std::invalid_argument("grains: StiffDampingSolver::relaxation = " + std::to_string(s.relaxation) +
-                                  " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1)");
+                                  " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1.7)");
     if (s.method != StiffDampingSolver::Method::accelerated_gradient && s.method != StiffDampingSolver::Method::gauss_seidel)
       throw std::invalid_argument("grains: StiffDampingSolver::method is neither accelerated_gradient nor gauss_seidel");
     stiff_.settings = s;
