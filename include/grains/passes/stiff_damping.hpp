@@ -144,9 +144,10 @@ class StiffDamping {
         r.wj.setZero();
       }
       r.cdt = ct.c * dt;
-      r.h = h + 1.0 / r.cdt;
-      r.p = 1.0 / r.h;
-      r.b = r.cdt * h;
+      r.p = 1.0 / (h + 1.0 / r.cdt);
+      const double b = r.cdt * h;  // c dt / m_eff
+      r.gs_u = r.cdt / (1.0 + b);
+      r.gs_lambda = b / (1.0 + b);
       r.lower = clamp ? -ct.elastic * dt : -HUGE_VAL;
       r.ustar = approach(r, body_v_, body_w_);
       scale = std::max(scale, ct.elastic * dt);
@@ -209,12 +210,12 @@ class StiffDamping {
   struct Row {
     Eigen::Vector3d n, ai, aj, wi, wj;  ///< the normal, r x n and I^-1 (r x n) of each body
     std::uint32_t i = 0, j = 0;          ///< the bodies' local indices (j = no_body: a wall)
-    double cdt = 0.0;    ///< c dt [kg]
-    double h = 0.0;      ///< H_kk = 1/m_eff + 1/(c dt) [1/kg]
-    double p = 0.0;      ///< 1 / H_kk [kg]
-    double b = 0.0;      ///< c dt / m_eff [1]
-    double lower = 0.0;  ///< the impulse's bound [N s]
-    double ustar = 0.0;  ///< approach speed before the impulses [m/s]
+    double cdt = 0.0;        ///< c dt [kg]
+    double p = 0.0;          ///< 1 / H_kk, H_kk = 1/m_eff + 1/(c dt) [kg] (the gradient's metric)
+    double gs_u = 0.0;       ///< c dt / (1 + b), b = c dt / m_eff [kg] (Gauss-Seidel's update)
+    double gs_lambda = 0.0;  ///< b / (1 + b) [1] (Gauss-Seidel's update)
+    double lower = 0.0;      ///< the impulse's bound [N s]
+    double ustar = 0.0;      ///< approach speed before the impulses [m/s]
   };
   struct Body {
     double inv_mass = 0.0;
@@ -382,7 +383,7 @@ class StiffDamping {
         double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
         if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
         const double u = -s;  // approach speed [m/s]
-        const double gs = (r.cdt * u + r.b * lambda_[k]) / (1.0 + r.b);
+        const double gs = r.gs_u * u + r.gs_lambda * lambda_[k];  // (c dt u + b lambda) / (1 + b)
         const double lambda = std::max(lambda_[k] + omega * (gs - lambda_[k]), r.lower);
         const double d = lambda - lambda_[k];
         if (d != 0.0) {
