@@ -217,10 +217,11 @@ class StiffDamping {
     double lower = 0.0;      ///< the impulse's bound [N s]
     double ustar = 0.0;      ///< approach speed before the impulses [m/s]
   };
-  struct Body {
+  /// What a sweep reads and writes of a body (dv, dw, the inverse mass) shares one cache line.
+  struct alignas(64) Body {
+    Eigen::Vector3d dv, dw;  ///< velocity changes of the impulses applied (apply)
     double inv_mass = 0.0;
     Eigen::Matrix3d inv_inertia;
-    Eigen::Vector3d dv, dw;  ///< velocity changes of the impulses applied (apply)
   };
 
   /// Approach speed of row r with body velocities vv, ww (local indices) [m/s].
