@@ -95,6 +95,8 @@ namespace grains::detail {
 class StiffDamping {
  public:
   static constexpr std::uint32_t no_body = 0xffffffffu;
+  /// Interleaved runs of a Gauss-Seidel sweep (gauss_seidel).
+  static constexpr std::size_t sweep_streams = 4;
   StiffDampingSolver settings;
 
   /// One contact of the solve: bodies I and J (J = no_body for a wall), the unit normal from J to
@@ -379,7 +381,7 @@ class StiffDamping {
       ++iterations_;
       const double omega = iterations_ > settings.relaxation_from ? settings.relaxation : 1.0;
       double change = 0.0;
-      for (std::size_t k = 0; k < n; ++k) {
+      auto update = [&](std::size_t k) {
         const Row& r = rows_[k];
         double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
         if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
@@ -397,7 +399,16 @@ class StiffDamping {
         }
         lambda_[k] = lambda;
         change = std::max(change, std::abs(d));
-      }
+      };
+      // The sweep visits the list as `sweep_streams` interleaved runs (contacts k, m + k, 2m + k,
+      // ..., m = n / streams, then k + 1): neighbours in the list share bodies, so one contact's
+      // update waits on the one before; contacts a quarter of the list apart rarely do, and their
+      // chains overlap. Gauss-Seidel's convergence here does not feel the order (docs/contacts.md,
+      // Cost).
+      const std::size_t m = (n + sweep_streams - 1) / sweep_streams;
+      for (std::size_t k = 0; k < m; ++k)
+        for (std::size_t s = 0; s < sweep_streams; ++s)
+          if (s * m + k < n) update(s * m + k);
       double scale = scale_;
       for (std::size_t k = 0; k < n; ++k) scale = std::max(scale, std::abs(lambda_[k]));
       residual_ = scale > 0.0 ? change / scale : 0.0;
