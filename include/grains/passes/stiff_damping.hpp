@@ -14,7 +14,7 @@
 //   subject to lambda >= -F_el dt where Eq. 5 is clamped (the normal force F_el + lambda/dt >= 0),
 //
 // u* = -J v* the approach speeds before the impulses, H symmetric positive definite. Two solvers,
-// both serial and in list order (the same for any thread count):
+// both serial and in a fixed order of the list (the same for any thread count):
 //
 //  - gauss_seidel (the default): projected Gauss-Seidel sweeps; for contact k of approach speed u
 //    and impulse lambda, lambda_GS = (c dt u + b lambda) / (1 + b), b = c dt / m_eff,
