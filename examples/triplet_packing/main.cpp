@@ -627,6 +627,12 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     if (sim.time_step() != dt)
       throw std::runtime_error("the checkpoint's time step " + num(sim.time_step()) +
                                " s differs from this run's " + num(dt) + " s");
+    // Before anything in the folder is rewritten: a run goes forward only.
+    if (sim.step_count() > std::size_t(std::ceil(end_time / dt - 1e-9)))
+      throw UsageError("--end-time " + num(end_time) + " s lies before the time the run in " + dir.string() +
+                       " has reached (" + grains::message_number(sim.time(), 12) + " s, its checkpoint): a run "
+                       "continues forward only; give --end-time " + grains::message_number(sim.time(), 12) +
+                       " or later (or run again into a new --out)");
     series.emplace(dir / "series.csv", series_columns, L.series_bytes);
     pvd.emplace(dir / "series.pvd", pvd_entries());
   } else {
@@ -915,6 +921,7 @@ int run_all(Options o) {
   std::vector<Final> finals(R);
   std::vector<std::string> errors(R);
   std::atomic<int> next{0}, interrupted{0};
+  std::atomic<bool> usage_error{false};  // a flag the checkpoint contradicts (exit 2)
   auto worker = [&] {
     for (int k = next++; k < R && !interrupted; k = next++) {
       try {
@@ -926,6 +933,9 @@ int run_all(Options o) {
       } catch (const Interrupted& i) {
         interrupted = i.signal;
         errors[k] = "stopped by signal " + std::to_string(i.signal);
+      } catch (const UsageError& e) {
+        usage_error = true;
+        errors[k] = e.what();
       } catch (const grains::NonFiniteState& e) {
         // The step that failed is half done; the last checkpoint is left as it was, the last good
         // state on disk.
@@ -950,6 +960,11 @@ int run_all(Options o) {
                  interrupted == SIGINT ? "SIGINT" : interrupted == SIGTERM ? "SIGTERM" : "a signal",
                  o.out.string().c_str(), program, o.out.string().c_str());
     return 128 + interrupted;
+  }
+  if (usage_error) {
+    for (int k = 0; k < R; ++k)
+      if (!errors[k].empty()) std::fprintf(stderr, "%s: %s (see --help)\n", program, errors[k].c_str());
+    return 2;
   }
   int failed = 0;
   for (int k = 0; k < R; ++k)

@@ -276,8 +276,14 @@ TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if
   REQUIRE(run_example("--resume \"" + early.string() + "\" --end-time 4e-4", "extend_early_again") == 0);
   CHECK(slurp(whole / "series.csv") == slurp(early / "series.csv"));
   CHECK(slurp(whole / "final_spheres.csv") == slurp(early / "final_spheres.csv"));
-  // Other flags cannot change on resuming; a folder without a run is refused.
+  // An end time before the time the checkpoint reached is refused (exit 2), the folder untouched.
   std::string err;
+  const std::string series_before = slurp(part / "series.csv");
+  CHECK(run_example("--resume \"" + part.string() + "\" --end-time 2e-4", "resume_backwards", &err) == 2);
+  CHECK(err.find("continues forward only") != std::string::npos);
+  CHECK(err.find(part.string()) != std::string::npos);
+  CHECK(slurp(part / "series.csv") == series_before);
+  // Other flags cannot change on resuming; a folder without a run is refused.
   CHECK(run_example("--resume \"" + part.string() + "\" --friction 0.5", "resume_refused", &err) == 2);
   CHECK(err.find("cannot change") != std::string::npos);
   CHECK(run_example("--resume \"" + (workdir / "no_such_run").string() + "\"", "resume_missing", &err) == 2);
