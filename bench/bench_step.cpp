@@ -292,12 +292,13 @@ void BM_StepPackedLongRange(benchmark::State& state) {
 /// argument the solver (0 accelerated gradient, 1 Gauss-Seidel), third its tolerance as a power
 /// of ten, fourth Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
 /// Counter: the solve's iterations per step.
-void BM_StepPackedStiff(benchmark::State& state) {
+void packed_stiff(benchmark::State& state, bool clamp) {
   const auto n = static_cast<std::size_t>(state.range(0));
   grains::HertzMindlin stiff = law;
   stiff.restitution.reset();
   stiff.gamma_n = 5e-4;
   stiff.stiff_damping = true;
+  stiff.clamp_normal_force = clamp;
   auto sim = make_with<Plain>(stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, packed(n), strong_g, true,
                               warm_steps(n, 200), grains::BodyOrder::space_filling);
   grains::StiffDampingSolver solver;
@@ -312,6 +313,10 @@ void BM_StepPackedStiff(benchmark::State& state) {
   state.counters["solve_iterations"] =
       static_cast<double>(after.iterations - before.iterations) / static_cast<double>(after.solves - before.solves);
 }
+void BM_StepPackedStiff(benchmark::State& state) { packed_stiff(state, true); }
+/// The same with Eq. 5 as printed (HertzMindlin::clamp_normal_force = false: the damping may
+/// pull, the solve has no bounds), arguments as above.
+void BM_StepPackedStiffPrinted(benchmark::State& state) { packed_stiff(state, false); }
 /// The packed bed of two materials (grains::Materials; the second has e = 0.7 and mu = 0.2, the
 /// same stiffness, so the same step): second argument 0 gives the triplets their materials at
 /// random (each contact one of three pairs), 1 by halves of the box (long runs of one pair).
@@ -359,6 +364,12 @@ BENCHMARK(BM_StepPackedStiff)
     ->ArgsProduct({{3000}, {1}, {-4, -6, -8}, {10, 17}})
     ->ArgsProduct({{3000}, {1}, {-8}, {13, 15, 18}})
     ->Iterations(60)  // the same 60 steps for every solver, so the counters compare
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_StepPackedStiffPrinted)
+    ->ArgsProduct({{3000}, {0, 1}, {-8}, {10}})
+    ->ArgsProduct({{3000}, {1}, {-8}, {17}})
+    ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_StepPackedMixture)->ArgsProduct({{3000, 30000}, {0, 1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
