@@ -302,8 +302,10 @@ void packed_stiff(benchmark::State& state, bool clamp) {
   auto sim = make_with<Plain>(stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, packed(n), strong_g, true,
                               warm_steps(n, 200), grains::BodyOrder::space_filling);
   grains::StiffDampingSolver solver;
-  solver.method = state.range(1) ? grains::StiffDampingSolver::Method::gauss_seidel
-                                 : grains::StiffDampingSolver::Method::accelerated_gradient;
+  using Method = grains::StiffDampingSolver::Method;
+  solver.method = state.range(1) == 2 ? Method::conjugate_gradient
+                  : state.range(1)    ? Method::gauss_seidel
+                                      : Method::accelerated_gradient;
   solver.tolerance = std::pow(10.0, static_cast<double>(state.range(2)));
   solver.relaxation = 0.1 * static_cast<double>(state.range(3));
   sim->set_stiff_damping_solver(solver);
@@ -367,7 +369,7 @@ BENCHMARK(BM_StepPackedStiff)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_StepPackedStiffPrinted)
-    ->ArgsProduct({{3000}, {0, 1}, {-8}, {10}})
+    ->ArgsProduct({{3000}, {0, 1, 2}, {-8}, {10}})
     ->ArgsProduct({{3000}, {1}, {-8}, {17}})
     ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)

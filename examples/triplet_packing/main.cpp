@@ -90,7 +90,7 @@ struct Options {
   double stiff_tolerance = grains::StiffDampingSolver{}.tolerance;  ///< its solve's stopping residual [1]
   double stiff_relaxation = grains::StiffDampingSolver{}.relaxation;  ///< Gauss-Seidel's over-relaxation [1]
   long long stiff_relaxation_from = static_cast<long long>(grains::StiffDampingSolver{}.relaxation_from);  ///< sweeps before it
-  std::string stiff_solver = "gauss-seidel";  ///< its solve: gauss-seidel or accelerated-gradient
+  std::string stiff_solver = "gauss-seidel";  ///< its solve: gauss-seidel, accelerated-gradient or conjugate-gradient
   bool stiff_friction_elastic = false;          ///< Eq. 7's limit from the elastic force alone
   std::optional<double> restitution;        ///< e; default 0.5 when neither is given
   double friction = 0.3;                    ///< μ (γt of Eq. 7)
@@ -190,10 +190,11 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
               1000000)
       ->group(contacts);
   cli.text("--stiff-solver", o.stiff_solver,
-           "with --stiff-damping: gauss-seidel (projected over-relaxed sweeps, the default) or accelerated-gradient "
-           "(the independent check; slower than the default in every scene measured)",
+           "with --stiff-damping: gauss-seidel (projected over-relaxed sweeps, the default), accelerated-gradient "
+           "(the independent check; slower than the default in every scene measured) or conjugate-gradient "
+           "(with --unclamped only: Eq. 5 as printed bounds no impulse)",
            "NAME")
-      ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient"}))
+      ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient", "conjugate-gradient"}))
       ->group(contacts);
   cli.flag("--stiff-friction-elastic", o.stiff_friction_elastic,
            "with --stiff-damping: Eq. 7's Coulomb limit from the elastic normal force alone instead of the paper's "
@@ -268,6 +269,9 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
                               has("--stiff-relaxation-from") || o.stiff_friction_elastic))
       throw UsageError("--stiff-tolerance, --stiff-relaxation, --stiff-relaxation-from, --stiff-solver and "
                        "--stiff-friction-elastic set --stiff-damping; give --stiff-damping too");
+    if (o.stiff_solver == "conjugate-gradient" && !o.unclamped)
+      throw UsageError("--stiff-solver conjugate-gradient solves Eq. 5 as printed only (no bounds on the impulses); "
+                       "give --unclamped too, or use gauss-seidel with the clamp");
   }
   o.seed = static_cast<std::uint64_t>(seed);
   o.realizations = static_cast<int>(realizations);
@@ -393,8 +397,10 @@ grains::StiffDampingSolver stiff_solver(const Options& o) {
   s.tolerance = o.stiff_tolerance;
   s.relaxation = o.stiff_relaxation;
   s.relaxation_from = static_cast<std::size_t>(o.stiff_relaxation_from);
-  s.method = o.stiff_solver == "accelerated-gradient" ? grains::StiffDampingSolver::Method::accelerated_gradient
-                                                     : grains::StiffDampingSolver::Method::gauss_seidel;
+  using Method = grains::StiffDampingSolver::Method;
+  s.method = o.stiff_solver == "accelerated-gradient" ? Method::accelerated_gradient
+             : o.stiff_solver == "conjugate-gradient" ? Method::conjugate_gradient
+                                                      : Method::gauss_seidel;
   return s;
 }
 
@@ -807,9 +813,10 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
          << " iterations per body, max " << iterations_max << ", bodies not converged " << not_converged << "\n";
     if (o.stiff_damping) {
       const grains::StiffDampingReport& r = sim.stiff_damping_report();
-      info << "stiff damping solve (" << o.stiff_solver
-           << ", tolerance " << o.stiff_tolerance << ", relaxation " << o.stiff_relaxation << " from sweep "
-           << o.stiff_relaxation_from << "): " << r.solves << " solves, mean " << r.mean_iterations()
+      info << "stiff damping solve (" << o.stiff_solver << ", tolerance " << o.stiff_tolerance;
+      if (o.stiff_solver == "gauss-seidel")
+        info << ", relaxation " << o.stiff_relaxation << " from sweep " << o.stiff_relaxation_from;
+      info << "): " << r.solves << " solves, mean " << r.mean_iterations()
            << " iterations, max " << r.max_iterations << "; the last over " << r.last_contacts << " contacts, "
            << r.last_iterations << " iterations, residual " << r.last_residual << "\n";
     }

@@ -529,8 +529,10 @@ class Simulation {
     if (!(s.relaxation > 0.0 && s.relaxation < 2.0))
       throw std::invalid_argument("grains: StiffDampingSolver::relaxation = " + std::to_string(s.relaxation) +
                                   " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1.7)");
-    if (s.method != StiffDampingSolver::Method::accelerated_gradient && s.method != StiffDampingSolver::Method::gauss_seidel)
-      throw std::invalid_argument("grains: StiffDampingSolver::method is neither accelerated_gradient nor gauss_seidel");
+    if (s.method != StiffDampingSolver::Method::accelerated_gradient && s.method != StiffDampingSolver::Method::gauss_seidel &&
+        s.method != StiffDampingSolver::Method::conjugate_gradient)
+      throw std::invalid_argument("grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel "
+                                  "and conjugate_gradient");
     stiff_.settings = s;
   }
   /// Sphere-sphere contacts at the last force evaluation.

@@ -479,7 +479,7 @@ double velocity_error(const Network& net, const Solved& s, const std::vector<dou
 }
 }  // namespace
 
-TEST_CASE("stiff damping's solve: both methods (Gauss-Seidel also over- and under-relaxed) reach the dense backward-Euler solution of a redundant network",
+TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and under-relaxed; conjugate gradients unclamped) reaches the dense backward-Euler solution of a redundant network",
           "[contact][stiff]") {
   using Method = StiffDampingSolver::Method;
   for (const std::size_t contacts : {std::size_t{20}, std::size_t{40}}) {  // 60 degrees of freedom (a bed: ~3 contacts per triplet)
@@ -501,7 +501,9 @@ TEST_CASE("stiff damping's solve: both methods (Gauss-Seidel also over- and unde
         {.method = Method::gauss_seidel, .tolerance = 1e-12},
         {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 1.9, .relaxation_from = 0},
         {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 0.6, .relaxation_from = 0}};
-    for (const StiffDampingSolver& solver : solvers) {
+    std::vector<StiffDampingSolver> unclamped = solvers;  // conjugate gradients: as printed only
+    unclamped.push_back({.method = Method::conjugate_gradient, .tolerance = 1e-12});
+    for (const StiffDampingSolver& solver : unclamped) {
       INFO("method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation << " from sweep "
                      << solver.relaxation_from);
       const Solved s = solve_network(net, solver, false);
@@ -537,6 +539,10 @@ TEST_CASE("stiff damping's solve: both methods (Gauss-Seidel also over- and unde
       CHECK(at_bound > 0);  // the clamp is active somewhere, so the bound is tested
       CHECK(at_bound < contacts);
     }
+    // Conjugate gradients have no bounds to keep: refused with the clamp, naming the remedy.
+    REQUIRE_THROWS_WITH(solve_network(net, {.method = Method::conjugate_gradient}, true),
+                        grains_test::contains("solves Eq. 5 as printed only") &&
+                            grains_test::contains("use gauss_seidel or accelerated_gradient"));
     // The two methods agree with each other at the default tolerance too.
     const Solved a = solve_network(net, {.method = Method::accelerated_gradient}, true), b = solve_network(net, {}, true);
     CHECK(velocity_error(net, a, b.lambda, d) <= 1e-5);

@@ -25,6 +25,10 @@ if(GRAINS_BUILD_EXAMPLES)
   # "Stiff damping"). Exit 0 with the solve's counts in run.txt.
   add_test(NAME triplet_packing_stiff_unclamped_bed
            COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_unclamped_bed && $<TARGET_FILE:triplet_packing> --gamma-n 5e-4 --stiff-damping --unclamped --end-time 4.5e-4 --output-interval 4.5e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (gauss-seidel, tolerance 1e-08, relaxation 1.7 from sweep 8)' $d/run.txt")
+  # Conjugate gradients on Eq. 5 as printed, 8 triplets landing (contacts from about 0.1 ms):
+  # the solves counted under that name in run.txt.
+  add_test(NAME triplet_packing_stiff_conjugate_gradient
+           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_cg && $<TARGET_FILE:triplet_packing> --cells 2,2,2 --gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver conjugate-gradient --end-time 3e-4 --output-interval 3e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (conjugate-gradient, tolerance 1e-08): [1-9][0-9]* solves' $d/run.txt && grep -q '^stiff-solver = \"conjugate-gradient\"' $d/config.toml")
   # A whole bed for 4e5 steps: the release run only (label slow; the sanitizer pass runs the stiff
   # damping's unit tests in test_contact).
   set_tests_properties(triplet_packing_stiff_unclamped_bed PROPERTIES LABELS slow)

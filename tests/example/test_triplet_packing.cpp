@@ -178,6 +178,9 @@ TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   CHECK_THAT(err, grains_test::contains("give --stiff-damping too"));
   CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-relaxation 2", "relaxation_2", &err) == 2);
   CHECK_THAT(err, grains_test::contains("--stiff-relaxation"));
+  // Conjugate gradients: Eq. 5 as printed only (they keep no bounds).
+  CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-solver conjugate-gradient", "cg_clamped", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("give --unclamped too"));
   // The paper's literal gamma_n at a practical step: refused before any work, the limit named.
   const fs::path out = workdir / "gamma_n";
   fs::remove_all(out);

@@ -13,8 +13,8 @@
 //   minimise f(lambda) = 1/2 lambda^T H lambda - u*^T lambda,   H = J M^-1 J^T + (C dt)^-1,
 //   subject to lambda >= -F_el dt where Eq. 5 is clamped (the normal force F_el + lambda/dt >= 0),
 //
-// u* = -J v* the approach speeds before the impulses, H symmetric positive definite. Two solvers,
-// both serial and in a fixed order of the list (the same for any thread count):
+// u* = -J v* the approach speeds before the impulses, H symmetric positive definite. Three solvers,
+// all serial and in a fixed order of the list (the same for any thread count):
 //
 //  - gauss_seidel (the default): projected Gauss-Seidel sweeps; for contact k of approach speed u
 //    and impulse lambda, lambda_GS = (c dt u + b lambda) / (1 + b), b = c dt / m_eff,
@@ -32,12 +32,15 @@
 //    bed it took half plain Gauss-Seidel's iterations at tolerance 1e-8 but 1.7x the
 //    over-relaxed ones, each costing two products with H, so it is kept as the independent check
 //    (docs/contacts.md, "Stiff damping").
+//  - conjugate_gradient (Eq. 5 as printed only: no bounds, H lambda = u*): Jacobi-preconditioned
+//    conjugate gradients (see conjugate_gradient()); fewer iterations than over-relaxed
+//    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost).
 //
-// Both start from the last step's impulses (a warm start: a creeping contact's barely changes) and
+// All start from the last step's impulses (a warm start: a creeping contact's barely changes) and
 // stop when the impulse change a contact's own update would still make is at most `tolerance` x
-// the largest of the impulses and elastic impulses F_el dt: for the gradient the natural residual
-// max_k |lambda_k - max(lower_k, lambda_k - P_k grad_k)| (zero exactly at the solution), for
-// Gauss-Seidel the largest change of its last sweep. The velocities solved
+// the largest of the impulses and elastic impulses F_el dt: for the two gradient methods the
+// natural residual max_k |lambda_k - max(lower_k, lambda_k - P_k grad_k)| (zero exactly at the
+// solution), for Gauss-Seidel the largest change of its last sweep. The velocities solved
 // for are those the next drift moves with (v + F dt / 2m); the damping work counted is
 // lambda (u_drift + u') / 2 per contact (see solve). Over-damped limit: with the elastic force F
 // applied by the kicks, the fixed point of a contact is u = F / c at any dt (the creep velocity),
@@ -56,7 +59,7 @@ namespace grains {
 
 /// How the stiff normal damping's implicit impulses are solved (Simulation::stiff_damping_solver).
 struct StiffDampingSolver {
-  enum class Method : std::uint8_t { accelerated_gradient, gauss_seidel };
+  enum class Method : std::uint8_t { accelerated_gradient, gauss_seidel, conjugate_gradient };
   /// Gauss-Seidel by default: over-relaxed, it took less time than the accelerated gradient in
   /// every scene measured (docs/contacts.md, "Stiff damping", Cost).
   Method method = Method::gauss_seidel;
@@ -158,8 +161,17 @@ class StiffDamping {
     }
     scale_ = scale;
     iterations_ = 0;
-    if (settings.method == StiffDampingSolver::Method::gauss_seidel) gauss_seidel();
-    else accelerated_gradient();
+    if (settings.method == StiffDampingSolver::Method::gauss_seidel) {
+      gauss_seidel();
+    } else if (settings.method == StiffDampingSolver::Method::conjugate_gradient) {
+      if (clamp)
+        throw std::invalid_argument("grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
+                                    "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
+                                    "with the clamp use gauss_seidel or accelerated_gradient");
+      conjugate_gradient();
+    } else {
+      accelerated_gradient();
+    }
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
     // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
     apply(lambda_);
@@ -368,6 +380,47 @@ class StiffDamping {
     }
     lipschitz_ = L;
     if (residual_ > settings.tolerance) not_converged();
+  }
+
+  /// Conjugate gradients preconditioned with the diagonal P = diag(1/H_kk) on H lambda = u* (the
+  /// unclamped problem has no bounds: Hestenes & Stiefel, J. Res. Nat. Bur. Stand. 49, 409 (1952);
+  /// Saad, Iterative Methods for Sparse Linear Systems, 2nd ed., SIAM 2003, Alg. 9.1), from the
+  /// warm start, with the gradient g = H lambda - u* updated recursively and the gradient method's
+  /// natural residual (unbounded: max_k |P_k g_k|, the change a contact's own update would make).
+  void conjugate_gradient() {
+    const std::size_t n = rows_.size();
+    std::vector<double>& x = lambda_;
+    std::vector<double>& g = grad_;
+    std::vector<double>& d = y_;    // the search direction
+    std::vector<double>& hd = hy_;  // H d
+    multiply(x, hx_);
+    g.resize(n);
+    d.resize(n);
+    double gz = 0.0;  // g^T P g
+    for (std::size_t k = 0; k < n; ++k) {
+      g[k] = hx_[k] - rows_[k].ustar;
+      d[k] = -rows_[k].p * g[k];
+      gz -= g[k] * d[k];
+    }
+    residual_ = residual(x, g);
+    while (residual_ > settings.tolerance) {
+      if (iterations_ >= settings.max_iterations) not_converged();
+      ++iterations_;
+      multiply(d, hd);
+      double dhd = 0.0;
+      for (std::size_t k = 0; k < n; ++k) dhd += d[k] * hd[k];
+      const double alpha = gz / dhd;
+      double gz_next = 0.0;
+      for (std::size_t k = 0; k < n; ++k) {
+        x[k] += alpha * d[k];
+        g[k] += alpha * hd[k];
+        gz_next += g[k] * rows_[k].p * g[k];
+      }
+      residual_ = residual(x, g);
+      const double beta = gz_next / gz;
+      gz = gz_next;
+      for (std::size_t k = 0; k < n; ++k) d[k] = beta * d[k] - rows_[k].p * g[k];
+    }
   }
 
   void gauss_seidel() {
