@@ -423,6 +423,10 @@ class Simulation {
                                       "add_angular_velocity and half_step_omega); use "
                                       "grains::ImplicitQuaternionLeapfrog (the default)");
     }
+    if constexpr (implicit_damping_possible) {
+      const auto kernel = detail::prepared_kernel(law());
+      if (kernel.implicit_damping()) detail::StiffDamping::check_method(stiff_.settings, kernel.clamps());
+    }
     if constexpr (has_contact_law) contact_.checked_speed = expected_impact_speed();
     check_time_step();
     if (body_order_ == BodyOrder::space_filling && order_.empty()) sort_bodies();
@@ -518,7 +522,8 @@ class Simulation {
   }
   /// How the stiff damping's impulses are solved (method, tolerance, iteration cap, relaxation);
   /// refused, naming the member, unless 0 < tolerance < 1, max_iterations >= 1 and
-  /// 0 < relaxation < 2.
+  /// 0 < relaxation < 2, and conjugate_gradient where the law clamps Eq. 5 (also checked by
+  /// initialize(), for a law changed in between).
   void set_stiff_damping_solver(const StiffDampingSolver& s) requires implicit_damping_possible {
     if (!(s.tolerance > 0.0 && s.tolerance < 1.0))
       throw std::invalid_argument("grains: StiffDampingSolver::tolerance = " + std::to_string(s.tolerance) +
@@ -533,6 +538,8 @@ class Simulation {
         s.method != StiffDampingSolver::Method::conjugate_gradient)
       throw std::invalid_argument("grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel "
                                   "and conjugate_gradient");
+    if (const auto kernel = detail::prepared_kernel(law()); kernel.implicit_damping())
+      detail::StiffDamping::check_method(s, kernel.clamps());
     stiff_.settings = s;
   }
   /// Sphere-sphere contacts at the last force evaluation.

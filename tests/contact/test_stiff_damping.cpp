@@ -562,6 +562,24 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.max_iterations = 0}), grains_test::contains("max_iterations"));
   for (const double bad : {0.0, 2.0, -0.5, std::nan("")})
     REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.relaxation = bad}), grains_test::contains("relaxation"));
+  // Conjugate gradients keep no bounds: refused where the law clamps, when set and, for a law
+  // clamped after it was set, by initialize() before any work; accepted as printed.
+  using Method = StiffDampingSolver::Method;
+  REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.method = Method::conjugate_gradient}),
+                      grains_test::contains("solves Eq. 5 as printed only"));
+  S printed(paper_stiff(false));
+  printed.set_stiff_damping_solver({.method = Method::conjugate_gradient});
+  printed.add_particle(CollisionSphere{radius, density}, {0, 0, 0});
+  printed.add_particle(CollisionSphere{radius, density}, {2 * radius - 1e-3 * radius, 0, 0});
+  printed.accept_initial_overlaps(true);
+  printed.set_expected_impact_speed(1e-3);
+  printed.set_time_step(printed.time_step_limit().max_dt);
+  printed.policy<HertzMindlin>().clamp_normal_force = true;
+  REQUIRE_THROWS_WITH(printed.initialize(), grains_test::contains("solves Eq. 5 as printed only"));
+  printed.policy<HertzMindlin>().clamp_normal_force = false;
+  printed.initialize();
+  printed.run(10);
+  CHECK(printed.stiff_damping_report().solves == 11);
 }
 
 }  // namespace file_test_stiff_damping

@@ -68,7 +68,7 @@ struct StiffDampingSolver {
   double tolerance = 1e-8;
   /// Gauss-Seidel's over-relaxation factor omega in (0, 2) [1]: each sweep after the first
   /// `relaxation_from` moves a contact's impulse omega times its Gauss-Seidel change (projected
-  /// successive over-relaxation); 1 is plain Gauss-Seidel. Unused by the accelerated gradient.
+  /// successive over-relaxation); 1 is plain Gauss-Seidel. Unused by the other methods.
   /// 1.7 took 3.4x fewer sweeps than 1 in a settled bed at tolerance 1e-8 (1.3, 1.5 and 1.8 took
   /// more than 1.7 there, 1.9 more at 1e-6; docs/contacts.md, "Stiff damping", Cost).
   double relaxation = 1.7;
@@ -127,6 +127,7 @@ class StiffDamping {
   double solve(std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>& w, const std::vector<Eigen::Vector3d>& v_drift,
                const std::vector<Eigen::Vector3d>& w_drift, const double* inv_mass, InvInertia&& inv_inertia, double dt,
                bool clamp) {
+    check_method(settings, clamp);  // before any state changes
     const std::size_t n = contacts_.size();
     gather_bodies(v.size(), v, w, inv_mass, inv_inertia);
     rows_.resize(n);
@@ -161,17 +162,9 @@ class StiffDamping {
     }
     scale_ = scale;
     iterations_ = 0;
-    if (settings.method == StiffDampingSolver::Method::gauss_seidel) {
-      gauss_seidel();
-    } else if (settings.method == StiffDampingSolver::Method::conjugate_gradient) {
-      if (clamp)
-        throw std::invalid_argument("grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
-                                    "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
-                                    "with the clamp use gauss_seidel or accelerated_gradient");
-      conjugate_gradient();
-    } else {
-      accelerated_gradient();
-    }
+    if (settings.method == StiffDampingSolver::Method::gauss_seidel) gauss_seidel();
+    else if (settings.method == StiffDampingSolver::Method::conjugate_gradient) conjugate_gradient();
+    else accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
     // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
     apply(lambda_);
@@ -201,6 +194,14 @@ class StiffDamping {
     for (std::size_t k = 0; k < n; ++k)
       work += lambda_[k] * 0.5 * (approach(rows_[k], drift_v_, drift_w_) + approach(rows_[k], body_v_, body_w_));
     return work;
+  }
+
+  /// Refuses a method that cannot keep the clamp's bounds (conjugate gradients with the clamp).
+  static void check_method(const StiffDampingSolver& s, bool clamp) {
+    if (clamp && s.method == StiffDampingSolver::Method::conjugate_gradient)
+      throw std::invalid_argument("grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
+                                  "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
+                                  "with the clamp use gauss_seidel or accelerated_gradient");
   }
 
   /// Contact k's impulse over the step [N s] after solve().
