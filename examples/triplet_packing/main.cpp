@@ -620,6 +620,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
                                                 "energy_total", "contacts", "wall_contacts"};
   LoopState L;
   const double end_time = *o.end_time;
+  const std::size_t total_steps = std::size_t(std::ceil(end_time / dt - 1e-9));
   std::optional<grains::io::SeriesCsv> series;
   std::optional<grains::io::PvdWriter> pvd;
   const auto pvd_entries = [&] {
@@ -634,7 +635,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       throw std::runtime_error("the checkpoint's time step " + num(sim.time_step()) +
                                " s differs from this run's " + num(dt) + " s");
     // Before anything in the folder is rewritten: a run goes forward only.
-    if (sim.step_count() > std::size_t(std::ceil(end_time / dt - 1e-9)))
+    if (sim.step_count() > total_steps)
       throw UsageError("--end-time " + num(end_time) + " s lies before the time the run in " + dir.string() +
                        " has reached (" + grains::message_number(sim.time(), 12) + " s, its checkpoint): a run "
                        "continues forward only; give --end-time " + grains::message_number(sim.time(), 12) +
@@ -667,7 +668,6 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   };
 
   const auto steps_per_row = std::max<std::size_t>(1, std::size_t(std::llround(*o.output_interval / dt)));
-  const std::size_t total_steps = std::size_t(std::ceil(end_time / dt - 1e-9));
   const double snap_every = *o.snapshot_interval;
   const double checkpoint_every = *o.checkpoint_interval;
 
