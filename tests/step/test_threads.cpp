@@ -98,6 +98,41 @@ TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads", "
   require_same_on_any_thread_count(make, 4, 2500, 20);
 }
 
+TEST_CASE("a pile with the paper's stiff damping gives the same bits on 1, 2 and 3 threads, in both readings",
+          "[threads][step][stiff]") {
+  if (!parallel::available) {
+    WARN("compiled without OpenMP: one thread only");
+    return;
+  }
+  // The literal gamma_n solved implicitly (the serial solve reads what the parallel passes
+  // wrote); clamped with over-relaxed Gauss-Seidel, as printed with conjugate gradients.
+  using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
+  const int n = 90;
+  for (const bool clamp : {true, false}) {
+    INFO((clamp ? "clamped" : "as printed"));
+    HertzMindlin stiff = law;
+    stiff.restitution.reset();
+    stiff.gamma_n = 5e-4;
+    stiff.stiff_damping = true;
+    stiff.clamp_normal_force = clamp;
+    auto make = [&](int threads) {
+      auto s = std::make_unique<Pile>(stiff, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                                      Gravity{{0, 0, -2e5}});
+      s->set_threads(threads);
+      s->set_min_bodies_per_thread(8);  // every pass on every thread
+      if (!clamp) s->set_stiff_damping_solver({.method = StiffDampingSolver::Method::conjugate_gradient});
+      test::place_jammed(*s, n, test::shuffled_cells(n));
+      return s;
+    };
+    auto probe = make(1);  // the implicit solve is on, and solves a network
+    probe->initialize();
+    probe->run(100);
+    REQUIRE(probe->stiff_damping_report().solves == 101);
+    REQUIRE(probe->stiff_damping_report().max_iterations > 1);
+    require_same_on_any_thread_count(make, 4, 1000, 10);
+  }
+}
+
 TEST_CASE("thread counts are checked", "[threads]") {
   using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
   Pile s{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(9)}, Gravity{{0, 0, -9.81}}};
