@@ -272,6 +272,9 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
     if (o.stiff_solver == "conjugate-gradient" && !o.unclamped)
       throw UsageError("--stiff-solver conjugate-gradient solves Eq. 5 as printed only (no bounds on the impulses); "
                        "give --unclamped too, or use gauss-seidel with the clamp");
+    if (o.stiff_solver != "gauss-seidel" && (has("--stiff-relaxation") || has("--stiff-relaxation-from")))
+      throw UsageError("--stiff-relaxation and --stiff-relaxation-from set Gauss-Seidel's over-relaxation, which "
+                       "--stiff-solver " + o.stiff_solver + " does not use; drop them, or use --stiff-solver gauss-seidel");
   }
   o.seed = static_cast<std::uint64_t>(seed);
   o.realizations = static_cast<int>(realizations);
@@ -320,8 +323,10 @@ std::string configuration(const Options& o) {
   if (o.unclamped) e.emplace_back("unclamped", "true");
   if (o.stiff_damping) e.emplace_back("stiff-damping", "true");
   if (o.stiff_damping) e.emplace_back("stiff-tolerance", toml_number(o.stiff_tolerance));
-  if (o.stiff_damping) e.emplace_back("stiff-relaxation", toml_number(o.stiff_relaxation));
-  if (o.stiff_damping) e.emplace_back("stiff-relaxation-from", std::to_string(o.stiff_relaxation_from));
+  if (o.stiff_damping && o.stiff_solver == "gauss-seidel") {
+    e.emplace_back("stiff-relaxation", toml_number(o.stiff_relaxation));
+    e.emplace_back("stiff-relaxation-from", std::to_string(o.stiff_relaxation_from));
+  }
   if (o.stiff_damping) e.emplace_back("stiff-solver", toml_string(o.stiff_solver));
   if (o.stiff_friction_elastic) e.emplace_back("stiff-friction-elastic", "true");
   return grains_tools::config_text(program, e);

@@ -181,6 +181,13 @@ TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   // Conjugate gradients: Eq. 5 as printed only (they keep no bounds).
   CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-solver conjugate-gradient", "cg_clamped", &err) == 2);
   CHECK_THAT(err, grains_test::contains("give --unclamped too"));
+  // Over-relaxation is Gauss-Seidel's: refused with the solvers that would ignore it.
+  CHECK(run_example("--gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver conjugate-gradient --stiff-relaxation 1.5",
+                    "cg_relaxation", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("does not use"));
+  CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-solver accelerated-gradient --stiff-relaxation-from 0",
+                    "ag_relaxation_from", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("--stiff-solver accelerated-gradient does not use"));
   // The paper's literal gamma_n at a practical step: refused before any work, the limit named.
   const fs::path out = workdir / "gamma_n";
   fs::remove_all(out);
