@@ -362,6 +362,7 @@ class Simulation {
   int threads() const noexcept { return threads_; }
   /// The least bodies per thread for a step to start a team (default 512: starting one and its
   /// barriers cost about 15 µs a step on the development machine); fewer bodies run on fewer threads.
+  /// The stiff damping's conjugate-gradient solve takes it as its least contacts per thread.
   /// Changes speed only, never a result. Tests set it low to run small scenes on every thread.
   void set_min_bodies_per_thread(std::size_t bodies) {
     if (bodies == 0)
@@ -1517,7 +1518,10 @@ class Simulation {
       const Eigen::Quaterniond q = B.orientation(i);
       stiff_wd_[i] = stiff_w0_[i] - back * (q * (B.principal_moments(i).cwiseInverse().asDiagonal() * (q.conjugate() * B.torque(i))));
     }
-    c.damping += sd.solve(stiff_v_, stiff_w_, stiff_vd_, stiff_wd_, B.inv_mass.data(), inv_inertia, dt_, c.kernel.clamps());
+    // Conjugate gradients run on a team with at least set_min_bodies_per_thread() contacts per
+    // thread (the same bits for any team); the other solves on one thread.
+    c.damping += sd.solve(stiff_v_, stiff_w_, stiff_vd_, stiff_wd_, B.inv_mass.data(), inv_inertia, dt_, c.kernel.clamps(),
+                          threads_, share_bodies_);
     for (std::size_t i = 0; i < nb; ++i) {  // bodies without a contact are left exactly as they were
       const Eigen::Vector3d dv = stiff_v_[i] - stiff_v0_[i];
       if (!dv.isZero(0.0)) B.set_velocity(i, B.velocity(i) + dv);

@@ -360,13 +360,13 @@ struct Solved {
   StiffDampingReport report;
 };
 
-Solved solve_network(const Network& net, StiffDampingSolver settings, bool clamp) {
+Solved solve_network(const Network& net, StiffDampingSolver settings, bool clamp, int threads = 1) {
   detail::StiffDamping sd;
   sd.settings = settings;
   for (const auto& c : net.contacts) sd.add(c);
   Solved s{{}, net.v, net.w, {}};
   sd.solve(s.v, s.w, net.v, net.w, net.inv_mass.data(), [&](std::uint32_t b) { return net.inv_inertia[b]; }, net.dt,
-           clamp);
+           clamp, threads, 1);
   for (std::size_t k = 0; k < sd.size(); ++k) s.lambda.push_back(sd.impulse(k));
   s.report = sd.report();
   return s;
@@ -547,6 +547,37 @@ TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and unde
     const Solved a = solve_network(net, {.method = Method::accelerated_gradient}, true), b = solve_network(net, {}, true);
     CHECK(velocity_error(net, a, b.lambda, d) <= 1e-5);
   }
+}
+
+TEST_CASE("stiff damping's solve: conjugate gradients give the same bits on 1 to 4 threads, and Gauss-Seidel's "
+          "velocities", "[contact][stiff]") {
+  using Method = StiffDampingSolver::Method;
+  // 1500 contacts: six blocks of the dot products, so every team of up to 4 splits the list.
+  const Network net = random_network(11, 400, 1500);
+  const StiffDampingSolver cg{.method = Method::conjugate_gradient, .tolerance = 1e-12};
+  const Solved one = solve_network(net, cg, false, 1);
+  CHECK(one.report.last_residual <= 1e-12);
+  CHECK(one.report.last_iterations > 1);
+  for (const int threads : {2, 3, 4}) {
+    INFO(threads << " threads");
+    const Solved s = solve_network(net, cg, false, threads);
+    CHECK(s.report.last_iterations == one.report.last_iterations);
+    CHECK(s.lambda == one.lambda);  // bit for bit
+    CHECK(s.v == one.v);
+    CHECK(s.w == one.w);
+  }
+  // The same velocities as the other solve, an independent method (its own order, no blocks).
+  const Solved gs = solve_network(net, {.method = Method::gauss_seidel, .tolerance = 1e-12}, false);
+  double dv = 0.0, vmax = 0.0;
+  for (std::size_t b = 0; b < net.v.size(); ++b) {
+    dv = std::max(dv, (one.v[b] - gs.v[b]).norm());
+    vmax = std::max(vmax, gs.v[b].norm());
+  }
+  CHECK(dv <= 1e-8 * vmax);
+  // A solve that runs out of iterations on a team is the same error as on one thread.
+  REQUIRE_THROWS_WITH(solve_network(net, {.method = Method::conjugate_gradient, .tolerance = 1e-12, .max_iterations = 2},
+                                    false, 3),
+                      grains_test::contains("did not converge in 2 iterations"));
 }
 
 TEST_CASE("stiff damping's solve: a network that does not converge in the cap is an error naming the residual",

@@ -14,7 +14,7 @@
 //   subject to lambda >= -F_el dt where Eq. 5 is clamped (the normal force F_el + lambda/dt >= 0),
 //
 // u* = -J v* the approach speeds before the impulses, H symmetric positive definite. Three solvers,
-// all serial and in a fixed order of the list (the same for any thread count):
+// each giving the same bits for any thread count:
 //
 //  - gauss_seidel (the default): projected Gauss-Seidel sweeps; for contact k of approach speed u
 //    and impulse lambda, lambda_GS = (c dt u + b lambda) / (1 + b), b = c dt / m_eff,
@@ -34,7 +34,12 @@
 //    (docs/contacts.md, "Stiff damping").
 //  - conjugate_gradient (Eq. 5 as printed only: no bounds, H lambda = u*): Jacobi-preconditioned
 //    conjugate gradients (see conjugate_gradient()); fewer iterations than over-relaxed
-//    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost).
+//    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost), and the one solve that
+//    runs on a team of threads: its products with H split by bodies (each body sums its
+//    contacts in list order) and by contacts, its dot products summed in fixed blocks of the
+//    list, so any team gives the bits of one thread.
+//
+// Gauss-Seidel and the accelerated gradient run on one thread, in a fixed order of the list.
 //
 // All start from the last step's impulses (a warm start: a creeping contact's barely changes) and
 // stop when the impulse change a contact's own update would still make is at most `tolerance` x
@@ -48,12 +53,15 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "grains/core/parallel.hpp"
 
 namespace grains {
 
@@ -100,6 +108,8 @@ class StiffDamping {
   static constexpr std::uint32_t no_body = 0xffffffffu;
   /// Interleaved runs of a Gauss-Seidel sweep (gauss_seidel).
   static constexpr std::size_t sweep_streams = 4;
+  /// Rows per block of conjugate gradients' dot products (summed block by block in list order).
+  static constexpr std::size_t block = 256;
   StiffDampingSolver settings;
 
   /// One contact of the solve: bodies I and J (J = no_body for a wall), the unit normal from J to
@@ -122,11 +132,12 @@ class StiffDamping {
   /// drift that just ended, inverse masses and world inverse inertia tensors
   /// inv_inertia(body) = I_world^-1 (an Eigen::Matrix3d). Returns the damping work over the drift
   /// these velocities make [J] (>= 0). Throws std::runtime_error, naming the residual, when the
-  /// solve has not converged in settings.max_iterations.
+  /// solve has not converged in settings.max_iterations. Conjugate gradients run on up to
+  /// `threads` threads, each with at least `min_per_thread` contacts (the result is the same).
   template <class InvInertia>
   double solve(std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>& w, const std::vector<Eigen::Vector3d>& v_drift,
                const std::vector<Eigen::Vector3d>& w_drift, const double* inv_mass, InvInertia&& inv_inertia, double dt,
-               bool clamp) {
+               bool clamp, int threads = 1, std::size_t min_per_thread = 1) {
     check_method(settings, clamp);  // before any state changes
     const std::size_t n = contacts_.size();
     gather_bodies(v.size(), v, w, inv_mass, inv_inertia);
@@ -162,8 +173,10 @@ class StiffDamping {
     }
     scale_ = scale;
     iterations_ = 0;
+    list_body_rows();
     if (settings.method == StiffDampingSolver::Method::gauss_seidel) gauss_seidel();
-    else if (settings.method == StiffDampingSolver::Method::conjugate_gradient) conjugate_gradient();
+    else if (settings.method == StiffDampingSolver::Method::conjugate_gradient)
+      conjugate_gradient(parallel::team_for(threads, n, std::max<std::size_t>(min_per_thread, block)));
     else accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
     // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
@@ -276,24 +289,55 @@ class StiffDamping {
     lambda_.resize(contacts_.size());
   }
 
-  /// The bodies' velocity changes of impulses x (body_[b].dv, dw), in list order.
-  void apply(const std::vector<double>& x) {
-    for (Body& b : body_) {
-      b.dv.setZero();
-      b.dw.setZero();
+  /// Each body's rows in list order (body_rows_[body_first_[b] ...], 2k for contact k's body I,
+  /// 2k + 1 for its body J), so that a body sums its impulses on its own.
+  void list_body_rows() {
+    const std::size_t m = body_.size();
+    body_first_.assign(m + 1, 0);
+    for (const Row& r : rows_) {
+      ++body_first_[r.i + 1];
+      if (r.j != no_body) ++body_first_[r.j + 1];
     }
-    for (std::size_t k = 0; k < rows_.size(); ++k) {  // momentum and angular momentum first
-      const Row& r = rows_[k];
-      body_[r.i].dv += x[k] * r.n;
-      body_[r.i].dw += x[k] * r.ai;
-      if (r.j != no_body) {
-        body_[r.j].dv -= x[k] * r.n;
-        body_[r.j].dw -= x[k] * r.aj;
+    for (std::size_t b = 0; b < m; ++b) body_first_[b + 1] += body_first_[b];
+    body_rows_.resize(body_first_[m]);
+    fill_.assign(body_first_.begin(), body_first_.end() - 1);
+    for (std::size_t k = 0; k < rows_.size(); ++k) {
+      const auto e = static_cast<std::uint32_t>(2 * k);
+      body_rows_[fill_[rows_[k].i]++] = e;
+      if (rows_[k].j != no_body) body_rows_[fill_[rows_[k].j]++] = e + 1;
+    }
+  }
+
+  /// Bodies [first, last)'s velocity changes of impulses x (body_[b].dv, dw), each summing its
+  /// rows in list order.
+  void apply(const std::vector<double>& x, std::size_t first, std::size_t last) {
+    for (std::size_t b = first; b < last; ++b) {
+      Eigen::Vector3d p = Eigen::Vector3d::Zero(), l = Eigen::Vector3d::Zero();  // momentum, angular momentum
+      for (std::uint32_t q = body_first_[b]; q < body_first_[b + 1]; ++q) {
+        const std::uint32_t e = body_rows_[q];
+        const Row& r = rows_[e >> 1];
+        const double xk = x[e >> 1];
+        if (e & 1u) {
+          p -= xk * r.n;
+          l -= xk * r.aj;
+        } else {
+          p += xk * r.n;
+          l += xk * r.ai;
+        }
       }
+      body_[b].dv = body_[b].inv_mass * p;
+      body_[b].dw = body_[b].inv_inertia * l;
     }
-    for (Body& b : body_) {
-      b.dv *= b.inv_mass;
-      b.dw = b.inv_inertia * b.dw;
+  }
+  void apply(const std::vector<double>& x) { apply(x, 0, body_.size()); }
+
+  /// hx = H x over rows [first, last) (the bodies' dv, dw already apply(x)'s).
+  void multiply_rows(const std::vector<double>& x, std::vector<double>& hx, std::size_t first, std::size_t last) const {
+    for (std::size_t k = first; k < last; ++k) {
+      const Row& r = rows_[k];
+      double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
+      if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
+      hx[k] = s + x[k] / r.cdt;
     }
   }
 
@@ -301,12 +345,7 @@ class StiffDamping {
   void multiply(const std::vector<double>& x, std::vector<double>& hx) {
     apply(x);
     hx.resize(rows_.size());
-    for (std::size_t k = 0; k < rows_.size(); ++k) {
-      const Row& r = rows_[k];
-      double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
-      if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
-      hx[k] = s + x[k] / r.cdt;
-    }
+    multiply_rows(x, hx, 0, rows_.size());
   }
 
   /// The natural residual at x with gradient g = H x - u*, over the scale (and the scale updated
@@ -388,40 +427,117 @@ class StiffDamping {
   /// Saad, Iterative Methods for Sparse Linear Systems, 2nd ed., SIAM 2003, Alg. 9.1), from the
   /// warm start, with the gradient g = H lambda - u* updated recursively and the gradient method's
   /// natural residual (unbounded: max_k |P_k g_k|, the change a contact's own update would make).
-  void conjugate_gradient() {
+  /// The sums of a block of the list, and the largest values the residual takes (max is exact in
+  /// any order; the sums are added block by block in list order, so a team gives one thread's bits).
+  struct Partial {
+    double sum = 0.0;    ///< the block's dot product
+    double worst = 0.0;  ///< its largest |P_k g_k| [N s]
+    double scale = 0.0;  ///< its largest |lambda_k| [N s]
+  };
+  /// The sum of `part`'s block sums in list order (every thread of a team alike).
+  static double block_sum(const std::vector<Partial>& part) {
+    double s = 0.0;
+    for (const Partial& q : part) s += q.sum;
+    return s;
+  }
+  /// The residual from `part`'s block maxima (conjugate gradients' natural residual, unbounded).
+  double block_residual(const std::vector<Partial>& part) const {
+    double worst = 0.0, scale = scale_;
+    for (const Partial& q : part) {
+      worst = std::max(worst, q.worst);
+      scale = std::max(scale, q.scale);
+    }
+    return scale > 0.0 ? worst / scale : 0.0;
+  }
+
+  void conjugate_gradient(int team) {
     const std::size_t n = rows_.size();
+    lambda_.resize(n);
+    hx_.resize(n);
+    grad_.resize(n);
+    y_.resize(n);
+    hy_.resize(n);
+    const std::size_t blocks = (n + block - 1) / block;
+    dot_.assign(blocks, Partial{});
+    step_.assign(blocks, Partial{});
+    std::atomic<bool> failed{false};
+    team_.run(team, [&] {
+      const auto t = static_cast<std::size_t>(parallel::seat.thread), T = static_cast<std::size_t>(parallel::seat.team);
+      const parallel::Share mine = parallel::share(n, block, t, T);
+      const parallel::Share bodies = parallel::share(body_.size(), 8, t, T);
+      std::size_t iterations = 0;
+      double residual = conjugate_gradient_on_share(mine, bodies, iterations, failed);
+      if (t == 0) {
+        iterations_ = iterations;
+        residual_ = residual;
+      }
+    });
+    if (failed.load()) not_converged();
+  }
+
+  /// Conjugate gradients preconditioned with the diagonal P = diag(1/H_kk) on H lambda = u* (the
+  /// unclamped problem has no bounds: Hestenes & Stiefel, J. Res. Nat. Bur. Stand. 49, 409 (1952);
+  /// Saad, Iterative Methods for Sparse Linear Systems, 2nd ed., SIAM 2003, Alg. 9.1), from the
+  /// warm start, with the gradient g = H lambda - u* updated recursively and the gradient method's
+  /// natural residual (unbounded: max_k |P_k g_k|, the change a contact's own update would make).
+  /// This thread's rows `mine` (whole blocks) and bodies; every thread takes the same decisions
+  /// from the same block sums. Returns the residual; `failed` set where max_iterations ran out.
+  double conjugate_gradient_on_share(parallel::Share mine, parallel::Share bodies, std::size_t& iterations,
+                                     std::atomic<bool>& failed) {
     std::vector<double>& x = lambda_;
     std::vector<double>& g = grad_;
     std::vector<double>& d = y_;    // the search direction
     std::vector<double>& hd = hy_;  // H d
-    multiply(x, hx_);
-    g.resize(n);
-    d.resize(n);
-    double gz = 0.0;  // g^T P g
-    for (std::size_t k = 0; k < n; ++k) {
+    // Rows [first, last) of this thread, block by block: f(k) for each, into that block's partial.
+    const auto by_block = [&](std::vector<Partial>& part, auto&& f) {
+      for (std::size_t b0 = mine.first; b0 < mine.last; b0 += block) {
+        Partial q;
+        for (std::size_t k = b0, e = std::min(b0 + block, mine.last); k < e; ++k) f(k, q);
+        part[b0 / block] = q;
+      }
+    };
+    apply(x, bodies.first, bodies.last);
+    team_.sync();
+    multiply_rows(x, hx_, mine.first, mine.last);
+    by_block(step_, [&](std::size_t k, Partial& q) {
       g[k] = hx_[k] - rows_[k].ustar;
       d[k] = -rows_[k].p * g[k];
-      gz -= g[k] * d[k];
-    }
-    residual_ = residual(x, g);
-    while (residual_ > settings.tolerance) {
-      if (iterations_ >= settings.max_iterations) not_converged();
-      ++iterations_;
-      multiply(d, hd);
-      double dhd = 0.0;
-      for (std::size_t k = 0; k < n; ++k) dhd += d[k] * hd[k];
-      const double alpha = gz / dhd;
-      double gz_next = 0.0;
-      for (std::size_t k = 0; k < n; ++k) {
+      q.sum -= g[k] * d[k];  // g^T P g
+      q.worst = std::max(q.worst, std::abs(d[k]));
+      q.scale = std::max(q.scale, std::abs(x[k]));
+    });
+    team_.sync();
+    double gz = block_sum(step_);
+    double residual = block_residual(step_);
+    while (residual > settings.tolerance) {
+      if (iterations >= settings.max_iterations) {
+        failed.store(true);
+        break;
+      }
+      ++iterations;
+      apply(d, bodies.first, bodies.last);
+      team_.sync();
+      multiply_rows(d, hd, mine.first, mine.last);
+      by_block(dot_, [&](std::size_t k, Partial& q) { q.sum += d[k] * hd[k]; });
+      team_.sync();
+      const double alpha = gz / block_sum(dot_);
+      by_block(step_, [&](std::size_t k, Partial& q) {
         x[k] += alpha * d[k];
         g[k] += alpha * hd[k];
-        gz_next += g[k] * rows_[k].p * g[k];
-      }
-      residual_ = residual(x, g);
+        const double pg = rows_[k].p * g[k];
+        q.sum += g[k] * pg;
+        q.worst = std::max(q.worst, std::abs(pg));
+        q.scale = std::max(q.scale, std::abs(x[k]));
+      });
+      team_.sync();
+      const double gz_next = block_sum(step_);
+      residual = block_residual(step_);
       const double beta = gz_next / gz;
       gz = gz_next;
-      for (std::size_t k = 0; k < n; ++k) d[k] = beta * d[k] - rows_[k].p * g[k];
+      for (std::size_t k = mine.first; k < mine.last; ++k) d[k] = beta * d[k] - rows_[k].p * g[k];
+      team_.sync();
     }
+    return residual;
   }
 
   void gauss_seidel() {
@@ -479,6 +595,9 @@ class StiffDamping {
   std::vector<Eigen::Vector3d> body_v_, body_w_;  ///< [local] v*, w* (after a solve: its v', w')
   std::vector<Eigen::Vector3d> drift_v_, drift_w_;  ///< [local] the ended drift's v, w (the work)
   std::vector<double> lambda_, hx_, hxn_, grad_, y_, hy_, gy_, xn_;
+  std::vector<std::uint32_t> body_first_, body_rows_, fill_;  ///< list_body_rows()
+  std::vector<Partial> dot_, step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
+  parallel::Team team_;
   double scale_ = 0.0;
   double residual_ = 0.0;
   double lipschitz_ = 1.0;  ///< the last solve's step scale L (the next one starts from it)
