@@ -549,35 +549,68 @@ TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and unde
   }
 }
 
-TEST_CASE("stiff damping's solve: conjugate gradients give the same bits on 1 to 4 threads, and Gauss-Seidel's "
-          "velocities", "[contact][stiff]") {
+TEST_CASE("stiff damping's solve: Gauss-Seidel and conjugate gradients give the same bits on 1 to 4 threads, and "
+          "each other's velocities", "[contact][stiff]") {
   using Method = StiffDampingSolver::Method;
-  // 1500 contacts: six blocks of the dot products, so every team of up to 4 splits the list.
-  const Network net = random_network(11, 400, 1500);
-  const StiffDampingSolver cg{.method = Method::conjugate_gradient, .tolerance = 1e-12};
-  const Solved one = solve_network(net, cg, false, 1);
-  CHECK(one.report.last_residual <= 1e-12);
-  CHECK(one.report.last_iterations > 1);
-  for (const int threads : {2, 3, 4}) {
-    INFO(threads << " threads");
-    const Solved s = solve_network(net, cg, false, threads);
-    CHECK(s.report.last_iterations == one.report.last_iterations);
-    CHECK(s.lambda == one.lambda);  // bit for bit
-    CHECK(s.v == one.v);
-    CHECK(s.w == one.w);
+  const auto same_bits = [](const Solved& a, const Solved& b) {
+    CHECK(a.report.last_iterations == b.report.last_iterations);
+    CHECK(a.lambda == b.lambda);  // bit for bit
+    CHECK(a.v == b.v);
+    CHECK(a.w == b.w);
+  };
+  const auto max_velocity_gap = [](const Solved& a, const Solved& b) {
+    double gap = 0.0, top = 0.0;
+    for (std::size_t k = 0; k < a.v.size(); ++k) {
+      gap = std::max(gap, (a.v[k] - b.v[k]).norm());
+      top = std::max(top, b.v[k].norm());
+    }
+    return gap / top;
+  };
+  // 1500 contacts on 400 bodies: six blocks of conjugate gradients' dot products and some twenty
+  // colours of Gauss-Seidel's, so every team of up to 4 splits both.
+  const StiffDampingSolver cg{.method = Method::conjugate_gradient, .tolerance = 1e-12},
+      gs{.method = Method::gauss_seidel, .tolerance = 1e-12};
+  {
+    const Network net = random_network(11, 400, 1500);
+    const Solved cg1 = solve_network(net, cg, false, 1), gs1 = solve_network(net, gs, false, 1),
+                 clamped1 = solve_network(net, gs, true, 1);
+    CHECK(cg1.report.last_residual <= 1e-12);
+    CHECK(gs1.report.last_residual <= 1e-12);
+    CHECK(cg1.report.last_iterations > 1);
+    for (const int threads : {2, 3, 4}) {
+      INFO(threads << " threads");
+      same_bits(solve_network(net, cg, false, threads), cg1);
+      same_bits(solve_network(net, gs, false, threads), gs1);
+      same_bits(solve_network(net, gs, true, threads), clamped1);
+    }
+    // The two methods' velocities agree (each its own order and sums).
+    CHECK(max_velocity_gap(cg1, gs1) <= 1e-8);
+    // A solve that runs out of iterations on a team is the same error as on one thread.
+    for (const Method method : {Method::conjugate_gradient, Method::gauss_seidel})
+      REQUIRE_THROWS_WITH(solve_network(net, {.method = method, .tolerance = 1e-12, .max_iterations = 2}, false, 3),
+                          grains_test::contains("did not converge in 2 iterations"));
   }
-  // The same velocities as the other solve, an independent method (its own order, no blocks).
-  const Solved gs = solve_network(net, {.method = Method::gauss_seidel, .tolerance = 1e-12}, false);
-  double dv = 0.0, vmax = 0.0;
-  for (std::size_t b = 0; b < net.v.size(); ++b) {
-    dv = std::max(dv, (one.v[b] - gs.v[b]).norm());
-    vmax = std::max(vmax, gs.v[b].norm());
+  // A hub: body 0 in 80 of 160 rows, more than Gauss-Seidel's 64 colours, so its last group (rows
+  // for which no colour is free, visited in order on one thread) is in use. Heavy, as a body with
+  // that many contacts is (a light hub couples its rows so strongly that Gauss-Seidel needs ~6e4
+  // sweeps at 1e-6; docs/contacts.md).
+  {
+    Network net = random_network(13, 40, 160);
+    for (std::size_t k = 0; k < net.contacts.size(); k += 2)
+      if (net.contacts[k].j != 0) net.contacts[k].i = 0;
+      else net.contacts[k].j = detail::StiffDamping::no_body;  // 0 against a wall instead
+    net.inv_mass[0] *= 1e-3;
+    net.inv_inertia[0] *= 1e-3;
+    const Dense d = dense_system(net);
+    const std::vector<double> exact = cholesky_solve(d.H, d.ustar);
+    const Solved gs1 = solve_network(net, gs, false, 1), clamped1 = solve_network(net, gs, true, 1);
+    CHECK(velocity_error(net, gs1, exact, d) <= 1e-8);
+    for (const int threads : {2, 3}) {
+      INFO(threads << " threads");
+      same_bits(solve_network(net, gs, false, threads), gs1);
+      same_bits(solve_network(net, gs, true, threads), clamped1);
+    }
   }
-  CHECK(dv <= 1e-8 * vmax);
-  // A solve that runs out of iterations on a team is the same error as on one thread.
-  REQUIRE_THROWS_WITH(solve_network(net, {.method = Method::conjugate_gradient, .tolerance = 1e-12, .max_iterations = 2},
-                                    false, 3),
-                      grains_test::contains("did not converge in 2 iterations"));
 }
 
 TEST_CASE("stiff damping's solve: a network that does not converge in the cap is an error naming the residual",

@@ -34,12 +34,12 @@
 //    (docs/contacts.md, "Stiff damping").
 //  - conjugate_gradient (Eq. 5 as printed only: no bounds, H lambda = u*): Jacobi-preconditioned
 //    conjugate gradients (see conjugate_gradient()); fewer iterations than over-relaxed
-//    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost), and the one solve that
-//    runs on a team of threads: its products with H split by bodies (each body sums its
-//    contacts in list order) and by contacts, its dot products summed in fixed blocks of the
-//    list, so any team gives the bits of one thread.
+//    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost).
 //
-// Gauss-Seidel and the accelerated gradient run on one thread, in a fixed order of the list.
+// Conjugate gradients run on a team of threads with the bits of one thread: their products with H
+// split by bodies (each body sums its contacts in list order) and by contacts, their dot products
+// summed in fixed blocks of the list. Gauss-Seidel runs on one thread, sweeping the rows by colour
+// (no two rows of a colour share a body; colour_rows()); the accelerated gradient on one thread.
 //
 // All start from the last step's impulses (a warm start: a creeping contact's barely changes) and
 // stop when the impulse change a contact's own update would still make is at most `tolerance` x
@@ -54,6 +54,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -106,8 +107,8 @@ namespace grains::detail {
 class StiffDamping {
  public:
   static constexpr std::uint32_t no_body = 0xffffffffu;
-  /// Interleaved runs of a Gauss-Seidel sweep (gauss_seidel).
-  static constexpr std::size_t sweep_streams = 4;
+  /// The colours of Gauss-Seidel's order (colour_rows): one bit each in a body's mask.
+  static constexpr std::size_t colours = 64;
   /// Rows per block of conjugate gradients' dot products (summed block by block in list order).
   static constexpr std::size_t block = 256;
   StiffDampingSolver settings;
@@ -540,8 +541,47 @@ class StiffDamping {
     return residual;
   }
 
+  /// Gauss-Seidel's order: the rows by colour, no two rows of a colour sharing a body (greedy in
+  /// list order: each row takes the lowest of the `colours` its two bodies are both free in), the
+  /// colours in turn and list order within each; rows for which no colour is free (a body with
+  /// that many rows) form a last group, visited in list order. order_[q] is the row visited q-th,
+  /// group_first_[c] where colour c starts (group_first_[colours] the last group).
+  void colour_rows() {
+    const std::size_t n = rows_.size();
+    taken_.assign(body_.size(), 0);
+    colour_.resize(n);
+    group_first_.assign(colours + 2, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Row& r = rows_[k];
+      std::uint64_t busy = taken_[r.i];
+      if (r.j != no_body) busy |= taken_[r.j];
+      const std::size_t c = ~busy == 0 ? colours : static_cast<std::size_t>(std::countr_zero(~busy));
+      if (c < colours) {
+        taken_[r.i] |= std::uint64_t{1} << c;
+        if (r.j != no_body) taken_[r.j] |= std::uint64_t{1} << c;
+      }
+      colour_[k] = static_cast<std::uint8_t>(c);
+      ++group_first_[c + 1];
+    }
+    for (std::size_t c = 0; c <= colours; ++c) group_first_[c + 1] += group_first_[c];
+    fill_.assign(group_first_.begin(), group_first_.end() - 1);
+    order_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) order_[fill_[colour_[k]]++] = static_cast<std::uint32_t>(k);
+  }
+
+  /// Projected (over-relaxed) Gauss-Seidel, one thread, the rows in colour order (colour_rows):
+  /// the rows of a colour share no body, so no update waits on the one before (on two threads, a
+  /// colour split between them with a barrier after each was 1.5-1.8x slower than one thread: the
+  /// bodies' cache lines moved between the cores at every colour; docs/design.md).
   void gauss_seidel() {
     const std::size_t n = rows_.size();
+    colour_rows();
+    sweep_rows_.resize(n);
+    sweep_lambda_.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {  // the rows in the order visited: each sweep streams them
+      sweep_rows_[q] = rows_[order_[q]];
+      sweep_lambda_[q] = lambda_[order_[q]];
+    }
     apply(lambda_);
     for (Body& b : body_) {  // the velocities with the warm start's impulses
       b.dv += body_v_[&b - body_.data()];
@@ -550,15 +590,16 @@ class StiffDamping {
     while (true) {
       ++iterations_;
       const double omega = iterations_ > settings.relaxation_from ? settings.relaxation : 1.0;
-      double change = 0.0;
-      auto update = [&](std::size_t k) {
-        const Row& r = rows_[k];
+      double change = 0.0, scale = scale_;
+      for (std::size_t q = 0; q < n; ++q) {
+        const Row& r = sweep_rows_[q];
+        double& x = sweep_lambda_[q];
         double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
         if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
         const double u = -s;  // approach speed [m/s]
-        const double gs = r.gs_u * u + r.gs_lambda * lambda_[k];  // (c dt u + b lambda) / (1 + b)
-        const double lambda = std::max(lambda_[k] + omega * (gs - lambda_[k]), r.lower);
-        const double d = lambda - lambda_[k];
+        const double gs = r.gs_u * u + r.gs_lambda * x;  // (c dt u + b lambda) / (1 + b)
+        const double lambda = std::max(x + omega * (gs - x), r.lower);
+        const double d = lambda - x;
         if (d != 0.0) {
           body_[r.i].dv += (d * body_[r.i].inv_mass) * r.n;
           body_[r.i].dw += d * r.wi;
@@ -567,24 +608,15 @@ class StiffDamping {
             body_[r.j].dw -= d * r.wj;
           }
         }
-        lambda_[k] = lambda;
+        x = lambda;
         change = std::max(change, std::abs(d));
-      };
-      // The sweep visits the list as `sweep_streams` interleaved runs (contacts k, m + k, 2m + k,
-      // ..., m = n / streams, then k + 1): neighbours in the list share bodies, so one contact's
-      // update waits on the one before; contacts a quarter of the list apart rarely do, and their
-      // chains overlap. Gauss-Seidel's convergence here does not feel the order (docs/contacts.md,
-      // Cost).
-      const std::size_t m = (n + sweep_streams - 1) / sweep_streams;
-      for (std::size_t k = 0; k < m; ++k)
-        for (std::size_t s = 0; s < sweep_streams; ++s)
-          if (s * m + k < n) update(s * m + k);
-      double scale = scale_;
-      for (std::size_t k = 0; k < n; ++k) scale = std::max(scale, std::abs(lambda_[k]));
+        scale = std::max(scale, std::abs(lambda));
+      }
       residual_ = scale > 0.0 ? change / scale : 0.0;
       if (residual_ <= settings.tolerance) break;
       if (iterations_ >= settings.max_iterations) not_converged();
     }
+    for (std::size_t q = 0; q < n; ++q) lambda_[order_[q]] = sweep_lambda_[q];
   }
 
   std::vector<Contact> contacts_;
@@ -595,7 +627,12 @@ class StiffDamping {
   std::vector<Eigen::Vector3d> body_v_, body_w_;  ///< [local] v*, w* (after a solve: its v', w')
   std::vector<Eigen::Vector3d> drift_v_, drift_w_;  ///< [local] the ended drift's v, w (the work)
   std::vector<double> lambda_, hx_, hxn_, grad_, y_, hy_, gy_, xn_;
-  std::vector<std::uint32_t> body_first_, body_rows_, fill_;  ///< list_body_rows()
+  std::vector<std::uint32_t> body_first_, body_rows_, fill_;  ///< list_body_rows() (fill_ also colour_rows())
+  std::vector<std::uint64_t> taken_;                         ///< [local body] the colours its rows have
+  std::vector<std::uint8_t> colour_;                         ///< [row] its colour (colours: the last group)
+  std::vector<std::uint32_t> group_first_, order_;           ///< colour_rows()
+  std::vector<Row> sweep_rows_;                              ///< the rows in Gauss-Seidel's order
+  std::vector<double> sweep_lambda_;                         ///< their impulses during the sweeps
   std::vector<Partial> dot_, step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
   parallel::Team team_;
   double scale_ = 0.0;
