@@ -570,9 +570,9 @@ class StiffDamping {
   }
 
   /// Projected (over-relaxed) Gauss-Seidel, one thread, the rows in colour order (colour_rows):
-  /// the rows of a colour share no body, so no update waits on the one before (on two threads, a
-  /// colour split between them with a barrier after each was 1.5-1.8x slower than one thread: the
-  /// bodies' cache lines moved between the cores at every colour; docs/design.md).
+  /// the rows of a colour share no body, so no update waits on the one before (on two threads,
+  /// each colour split between them with a barrier after it was 1.5-1.8x slower than one thread:
+  /// a barrier per colour and sweep, the partners' cache lines on the other core; docs/design.md).
   void gauss_seidel() {
     const std::size_t n = rows_.size();
     colour_rows();
