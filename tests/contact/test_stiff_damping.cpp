@@ -566,8 +566,8 @@ TEST_CASE("stiff damping's solve: Gauss-Seidel and conjugate gradients give the 
     }
     return gap / top;
   };
-  // 1500 contacts on 400 bodies: six blocks of conjugate gradients' dot products and some twenty
-  // colours of Gauss-Seidel's, so every team of up to 4 splits both.
+  // 1500 contacts on 400 bodies: six blocks of conjugate gradients' dot products, so every team of
+  // up to 4 splits them. (Gauss-Seidel runs on one thread whatever the team: checked alike.)
   const StiffDampingSolver cg{.method = Method::conjugate_gradient, .tolerance = 1e-12},
       gs{.method = Method::gauss_seidel, .tolerance = 1e-12};
   {
