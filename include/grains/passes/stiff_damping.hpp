@@ -177,7 +177,7 @@ class StiffDamping {
     list_body_rows();
     if (settings.method == StiffDampingSolver::Method::gauss_seidel) gauss_seidel();
     else if (settings.method == StiffDampingSolver::Method::conjugate_gradient)
-      conjugate_gradient(parallel::team_for(threads, n, std::max<std::size_t>(min_per_thread, block)));
+      conjugate_gradient(parallel::team_for(threads, n, min_per_thread));
     else accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
     // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
@@ -453,7 +453,6 @@ class StiffDamping {
 
   void conjugate_gradient(int team) {
     const std::size_t n = rows_.size();
-    lambda_.resize(n);
     hx_.resize(n);
     grad_.resize(n);
     y_.resize(n);
