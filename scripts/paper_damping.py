@@ -8,7 +8,8 @@ of epsilon"). One marker per run; the line joins the means over seeds.
     /usr/bin/python3 scripts/paper_damping.py [docs/paper-damping.csv] [docs/paper-damping.png]
 
 The paper's values are read with the parenthesised digit as a last digit (0.54(8) = 0.548,
-9.3(7) = 9.37), as its fitted slopes (-4.10e-3 and +1.93e-2 per unit epsilon) confirm.
+9.3(7) = 9.37); read as an uncertainty (0.54 +- 0.08) they move by less than 0.01 in phi and 0.1
+in z.
 Needs matplotlib (Debian: python3-matplotlib).
 """
 import csv
