@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -644,6 +645,95 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   printed.initialize();
   printed.run(10);
   CHECK(printed.stiff_damping_report().solves == 11);
+}
+
+
+TEST_CASE("stiff damping's solve: a contact without a dashpot (c = 0, the touch test's zero overlap) takes no "
+          "impulse and leaves the rest as the network without it, in every method",
+          "[contact][stiff]") {
+  // The touch test counts a pair at d^2 < (r_a + r_b)^2 where the overlap r_a + r_b - d can round
+  // to exactly 0; there Hertz's force and stiffness, and so c, are 0, and the row's 1/(c dt) is
+  // infinite. Such contacts (a sphere pair with a warm start, a wall, a plain pair) must take
+  // impulse 0 and change nothing else: the same bits as the network that lacks them.
+  using Method = StiffDampingSolver::Method;
+  const Network full = random_network(99, 10, 30);
+  Network with_zero = full, without = full;
+  without.contacts.clear();
+  for (std::size_t k = 0; k < full.contacts.size(); ++k) {
+    const bool zero = k == 4 || k == 10 || k == 18;  // 10: a wall (k % 5 == 0); 4, 10: warm starts
+    if (zero) {
+      with_zero.contacts[k].c = 0.0;
+      with_zero.contacts[k].elastic = 0.0;
+    } else {
+      without.contacts.push_back(full.contacts[k]);
+    }
+  }
+  REQUIRE(with_zero.contacts[4].start != 0.0);
+  REQUIRE(with_zero.contacts[10].j == detail::StiffDamping::no_body);
+  const std::vector<std::pair<StiffDampingSolver, bool>> cases = {
+      {{.method = Method::gauss_seidel}, false},
+      {{.method = Method::gauss_seidel}, true},
+      {{.method = Method::accelerated_gradient}, false},
+      {{.method = Method::accelerated_gradient}, true},
+      {{.method = Method::conjugate_gradient}, false}};
+  for (const auto& [solver, clamp] : cases) {
+    INFO("method " << static_cast<int>(solver.method) << (clamp ? ", clamped" : ", as printed"));
+    const Solved a = solve_network(with_zero, solver, clamp), b = solve_network(without, solver, clamp);
+    REQUIRE(a.lambda.size() == 30);
+    std::size_t q = 0;
+    for (std::size_t k = 0; k < 30; ++k) {
+      if (with_zero.contacts[k].c == 0.0) {
+        CHECK(a.lambda[k] == 0.0);
+      } else {
+        CHECK(a.lambda[k] == b.lambda[q]);
+        ++q;
+      }
+    }
+    for (std::size_t i = 0; i < full.v.size(); ++i) {
+      CHECK(a.v[i].allFinite());
+      CHECK(a.v[i] == b.v[i]);
+      CHECK(a.w[i] == b.w[i]);
+    }
+    CHECK(a.report.iterations == b.report.iterations);
+    CHECK(a.report.last_contacts == 27);
+  }
+  // Only dashpot-less contacts: nothing to solve, nothing changes.
+  Network none = full;
+  none.contacts.resize(4);
+  for (auto& c : none.contacts) {
+    c.c = 0.0;
+    c.elastic = 0.0;
+  }
+  for (const auto& [solver, clamp] : cases) {
+    const Solved s = solve_network(none, solver, clamp);
+    for (double x : s.lambda) CHECK(x == 0.0);
+    for (std::size_t i = 0; i < full.v.size(); ++i) {
+      CHECK(s.v[i] == none.v[i]);
+      CHECK(s.w[i] == none.w[i]);
+    }
+    CHECK(s.report.solves == 0);
+  }
+}
+
+TEST_CASE("stiff damping's solve: a contact whose dashpot, elastic force or warm start is not finite is refused "
+          "before the solve, naming it",
+          "[contact][stiff]") {
+  using Method = StiffDampingSolver::Method;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const int field : {0, 1, 2, 3}) {
+    Network net = random_network(5, 10, 30);
+    auto& c = net.contacts[6];
+    if (field == 0) c.c = nan;
+    else if (field == 1) c.c = -1.0;
+    else if (field == 2) c.elastic = inf;
+    else c.start = nan;
+    for (const Method method : {Method::gauss_seidel, Method::accelerated_gradient, Method::conjugate_gradient}) {
+      INFO("field " << field << ", method " << static_cast<int>(method));
+      REQUIRE_THROWS_WITH(solve_network(net, {.method = method}, false),
+                          grains_test::contains("the stiff damping's contact 6 (bodies") &&
+                              grains_test::contains("the solve needs finite values and c >= 0"));
+    }
+  }
 }
 
 }  // namespace file_test_stiff_damping

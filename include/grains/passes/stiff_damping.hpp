@@ -140,12 +140,23 @@ class StiffDamping {
                const std::vector<Eigen::Vector3d>& w_drift, const double* inv_mass, InvInertia&& inv_inertia, double dt,
                bool clamp, int threads = 1, std::size_t min_per_thread = 1) {
     check_method(settings, clamp);  // before any state changes
-    const std::size_t n = contacts_.size();
+    // A contact without a dashpot (c = 0: a pair the touch test counts whose overlap rounds to
+    // zero, where Hertz's stiffness and force vanish) takes no impulse, lambda = c dt u' = 0, and
+    // stays out of the solve: its entry of H, 1/(c dt), would be infinite.
+    solved_.clear();
+    for (std::size_t k = 0; k < contacts_.size(); ++k) {
+      const Contact& ct = contacts_[k];
+      if (!(ct.c >= 0.0 && std::isfinite(ct.c) && std::isfinite(ct.elastic) && std::isfinite(ct.start))) bad_contact(k);
+      if (ct.c != 0.0) solved_.push_back(static_cast<std::uint32_t>(k));
+    }
+    impulse_.assign(contacts_.size(), 0.0);
+    const std::size_t n = solved_.size();
+    if (n == 0) return 0.0;
     gather_bodies(v.size(), v, w, inv_mass, inv_inertia);
     rows_.resize(n);
     double scale = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      const Contact& ct = contacts_[k];
+      const Contact& ct = contacts_[solved_[k]];
       Row& r = rows_[k];
       r.i = local_[ct.i];
       r.j = ct.j == no_body ? no_body : local_[ct.j];
@@ -205,8 +216,10 @@ class StiffDamping {
     // steps taken at v_mean: an impact's first impulse removes 1/2 m* u^2, a creeping contact
     // loses F u dt).
     double work = 0.0;
-    for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t k = 0; k < n; ++k) {
       work += lambda_[k] * 0.5 * (approach(rows_[k], drift_v_, drift_w_) + approach(rows_[k], body_v_, body_w_));
+      impulse_[solved_[k]] = lambda_[k];
+    }
     return work;
   }
 
@@ -218,8 +231,8 @@ class StiffDamping {
                                   "with the clamp use gauss_seidel or accelerated_gradient");
   }
 
-  /// Contact k's impulse over the step [N s] after solve().
-  double impulse(std::size_t k) const { return lambda_[k]; }
+  /// Contact k's impulse over the step [N s] after solve() (0 for a contact without a dashpot).
+  double impulse(std::size_t k) const { return impulse_[k]; }
   /// Contact k's unit normal, from J to I.
   const Eigen::Vector3d& normal(std::size_t k) const { return contacts_[k].n; }
   const StiffDampingReport& report() const noexcept { return report_; }
@@ -272,9 +285,9 @@ class StiffDamping {
       local_[g] = static_cast<std::uint32_t>(bodies_.size());
       bodies_.push_back(g);
     };
-    for (const Contact& ct : contacts_) {
-      take(ct.i);
-      take(ct.j);
+    for (std::uint32_t k : solved_) {
+      take(contacts_[k].i);
+      take(contacts_[k].j);
     }
     const std::size_t m = bodies_.size();
     body_.resize(m);
@@ -287,7 +300,7 @@ class StiffDamping {
       body_v_[b] = v[g];
       body_w_[b] = w[g];
     }
-    lambda_.resize(contacts_.size());
+    lambda_.resize(solved_.size());
   }
 
   /// Each body's rows in list order (body_rows_[body_first_[b] ...], 2k for contact k's body I,
@@ -361,6 +374,20 @@ class StiffDamping {
     return scale > 0.0 ? worst / scale : 0.0;
   }
 
+  /// A contact whose dashpot, elastic force or warm start is not finite (or the dashpot < 0):
+  /// refused before the solve, which would carry it into every body it reaches.
+  [[noreturn]] void bad_contact(std::size_t k) const {
+    const Contact& ct = contacts_[k];
+    std::ostringstream m;
+    m << "grains: the stiff damping's contact " << k << " (bodies " << ct.i << " and ";
+    if (ct.j == no_body) m << "a wall";
+    else m << ct.j;
+    m << ") has c = " << ct.c << " kg/s, F_el = " << ct.elastic << " N, a warm start of " << ct.start
+      << " N s: the solve needs finite values and c >= 0; they came from the contact law (its overlap) or the "
+         "last step's damping force";
+    throw std::runtime_error(m.str());
+  }
+
   [[noreturn]] void not_converged() const {
     std::ostringstream m;
     m << "grains: the stiff damping's solve did not converge in " << settings.max_iterations << " iterations over "
@@ -398,7 +425,7 @@ class StiffDamping {
           dhd += d * (hxn_[k] - hy_[k]);
           dpd += d * d / rows_[k].p;
         }
-        if (dhd <= L * dpd) break;
+        if (!(dhd > L * dpd)) break;  // (written so that a NaN, which finite inputs never make, cannot loop forever)
         L *= 2.0;
       }
       // Restart the momentum where the step turned against it (O'Donoghue & Candes).
@@ -619,6 +646,8 @@ class StiffDamping {
   }
 
   std::vector<Contact> contacts_;
+  std::vector<std::uint32_t> solved_;  ///< [row] its contact (those with a dashpot, in list order)
+  std::vector<double> impulse_;        ///< [contact] the last solve's impulse [N s]
   std::vector<Row> rows_;
   std::vector<Body> body_;
   std::vector<std::uint32_t> bodies_;  ///< [local] the global body
