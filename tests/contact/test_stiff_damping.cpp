@@ -647,7 +647,6 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   CHECK(printed.stiff_damping_report().solves == 11);
 }
 
-
 TEST_CASE("stiff damping's solve: a contact without a dashpot (c = 0, the touch test's zero overlap) takes no "
           "impulse and leaves the rest as the network without it, in every method",
           "[contact][stiff]") {
