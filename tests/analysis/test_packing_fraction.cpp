@@ -339,7 +339,9 @@ TEST_CASE("packing_fraction refuses bad input", "[analysis][packing]") {
   short_bodies.y.clear();
   CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, short_bodies, container),
                     grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
-  CHECK_NOTHROW(grains::analysis::packing_fraction(spheres, short_bodies, container, {.top_height = 1e-6}));
+  // Read with an explicit top too: the whole-bodies count needs the body centres.
+  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, short_bodies, container, {.top_height = 1e-6}),
+                    grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
   // Walls far larger than the packing (a unit slip): the dense grid of top-layer columns is refused
   // before it is sized (was: an overflowing size and a heap overrun, found by the flag fuzzer).
   const AxisBox huge{{0, 0, 0}, {1e300, 1e300, 1e300}};

@@ -2,18 +2,25 @@
 // Mean coordination number z (Ferraz, "Random packing dynamics of Σ2v(2π/3)-triplets", Sec. 3):
 // two bodies touch when any pair of their primary spheres (one of each) is closer than
 //   |x_i - x_j| < r_i + r_j + offset,   offset = 0.15 µm in the paper,
-// so z counts near-contacts as well as true overlaps; the offset sets what "near" means.
+// so z counts near-contacts as well as true overlaps; the offset sets what "near" means. The
+// relative form |x_i - x_j| < ratio (r_i + r_j) replaces it when `contact_ratio` is given.
 // Which bodies count (docs/analysis.md): the "centre" bodies are those whose centre of mass lies
 // in `region` (closed box); each centre body contributes its number of distinct touching partners,
-// wherever the partner lies (inside or outside the region), and
+// by default wherever the partner lies (inside or outside the region; `partners_in_region`: only
+// partners whose centre lies in it too), and
 //   z = (sum over centre bodies of their partner counts) / (number of centre bodies).
+// Walls are no partners by default; with `walls` (the container) each face plane that a sphere of
+// the body reaches by the same rule (distance from the centre to the plane < r + offset, or
+// < ratio r) counts as one more partner.
 // Cost: one linked-cell pass over the spheres, O(N); a per-body stamp array deduplicates partners
 // (a pair of bodies touching through several sphere pairs counts once) without allocation.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,23 +37,51 @@ namespace grains::analysis {
 /// Options of coordination_numbers() and mean_coordination(); fill with designated initialisers.
 struct CoordinationOptions {
   double contact_offset = 0.15e-6;  ///< gap added to r_i + r_j below which spheres "touch" [m] (>= 0)
+  /// Relative rule instead of the offset: spheres touch when |x_i - x_j| < contact_ratio (r_i + r_j)
+  /// [-] (finite, > 0); when given, contact_offset is not read.
+  std::optional<double> contact_ratio = std::nullopt;
+  /// The container's walls [m]: when given, each of the box's six face planes that a sphere of a body
+  /// reaches (centre-to-plane distance < r + contact_offset, or < contact_ratio r) counts as one
+  /// partner of that body. Not given (the default): walls are no partners.
+  std::optional<AxisBox> walls = std::nullopt;
+  /// mean_coordination only: count only partner bodies whose centre of mass lies in the region
+  /// (false, the default: partners anywhere). Walls, when counted, are partners either way.
+  bool partners_in_region = false;
 };
 
 namespace detail {
-/// visit(s, j) for every ordered pair of primary spheres of different bodies closer than
-/// r_s + r_j + contact_offset, s in storage order (so a body's contiguous spheres come together),
-/// after checking the options and the array lengths. One linked-cell pass, O(N).
+/// The touching rule of `options`, checked: d < scale (r_i + r_j) + offset.
+struct TouchRule {
+  double scale = 1.0;   ///< [-]
+  double offset = 0.0;  ///< [m]
+  double sphere_pair(double ri, double rj) const noexcept { return scale * (ri + rj) + offset; }  ///< [m]
+  double wall(double r) const noexcept { return scale * r + offset; }                              ///< [m]
+};
+inline TouchRule touch_rule(const CoordinationOptions& options, const std::string& who) {
+  if (options.contact_ratio) {
+    if (!(std::isfinite(*options.contact_ratio) && *options.contact_ratio > 0.0))
+      throw std::invalid_argument(who + ": contact_ratio = " + message_number(*options.contact_ratio) +
+                                  "; it must be finite and > 0");
+    return {*options.contact_ratio, 0.0};
+  }
+  if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
+    throw std::invalid_argument(who + ": contact_offset = " + message_number(options.contact_offset) +
+                                " m; it must be finite and >= 0");
+  return {1.0, options.contact_offset};
+}
+
+/// visit(s, j) for every ordered pair of primary spheres of different bodies that touch by the
+/// rule of `options`, s in storage order (so a body's contiguous spheres come together), after
+/// checking the options and the array lengths. One linked-cell pass, O(N).
 template <class Visit>
 void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& options, const char* who,
                        Visit&& visit) {
-  if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
-    throw std::invalid_argument(std::string(who) + ": contact_offset = " +
-                                message_number(options.contact_offset) + " m; it must be finite and >= 0");
+  const TouchRule rule = touch_rule(options, who);
   require_lengths(who, "SphereArrays", spheres.size(),
                   {{"radius", spheres.radius.size()}, {"owner", spheres.owner.size()}});
   if (spheres.size() == 0) return;
-  const double offset = options.contact_offset;
-  const double reach = 2.0 * *std::max_element(spheres.radius.begin(), spheres.radius.end()) + offset;
+  const double r_max = *std::max_element(spheres.radius.begin(), spheres.radius.end());
+  const double reach = rule.sphere_pair(r_max, r_max);
   if (!(reach > 0.0)) return;
   const CellList cells(spheres.x, spheres.y, spheres.z, reach);
   for (std::size_t s = 0; s < spheres.size(); ++s) {
@@ -55,17 +90,18 @@ void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& o
     cells.for_each_within(spheres.x[s], spheres.y[s], spheres.z[s],
                           [&](std::size_t j, double, double, double, double r2) {
                             if (spheres.owner[j] == me) return;
-                            const double touch = rs + spheres.radius[j] + offset;
+                            const double touch = rule.sphere_pair(rs, spheres.radius[j]);
                             if (r2 < touch * touch) visit(s, j);
                           });
   }
 }
-}  // namespace detail
 
-/// Number of distinct touching partner bodies of every body 0 .. n_bodies-1 (see the header).
-inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spheres, std::size_t n_bodies,
-                                                       const CoordinationOptions& options = {}) {
-  constexpr const char* who = "grains::analysis::coordination_numbers";
+/// Partner counts of every body: distinct touching bodies o with accept(o), plus the wall faces
+/// reached when options.walls is given (added to `walls_reached` too, per body, if not null).
+template <class Accept>
+std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size_t n_bodies,
+                                          const CoordinationOptions& options, const char* who, Accept&& accept,
+                                          std::vector<std::uint32_t>* walls_reached = nullptr) {
   require_lengths(who, "SphereArrays", spheres.size(), {{"owner", spheres.owner.size()}});
   body_sphere_ranges(spheres.owner, n_bodies, who);  // owners in range, each body's spheres contiguous
   std::vector<std::uint32_t> count(n_bodies, 0);
@@ -74,16 +110,51 @@ inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spher
   std::vector<std::uint32_t> stamp(n_bodies, std::numeric_limits<std::uint32_t>::max());
   detail::for_each_touching(spheres, options, who, [&](std::size_t s, std::size_t j) {
     const std::uint32_t me = spheres.owner[s], o = spheres.owner[j];
-    if (stamp[o] == me) return;
+    if (stamp[o] == me || !accept(o)) return;
     stamp[o] = me;
     ++count[me];
   });
+  if (walls_reached) walls_reached->assign(n_bodies, 0);
+  if (options.walls) {
+    const AxisBox& w = *options.walls;
+    w.validate(std::string(who) + ": walls");
+    require_lengths(who, "SphereArrays", spheres.size(), {{"y", spheres.y.size()}, {"z", spheres.z.size()}});
+    const TouchRule rule = touch_rule(options, who);
+    std::vector<std::uint8_t> faces(n_bodies, 0);  // bit 2k: face lo of axis k, bit 2k+1: hi
+    for (std::size_t s = 0; s < spheres.size(); ++s) {
+      const double p[3] = {spheres.x[s], spheres.y[s], spheres.z[s]};
+      const double reach = rule.wall(spheres.radius[s]);
+      for (int k = 0; k < 3; ++k) {
+        if (p[k] - w.lo[k] < reach) faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k));
+        if (w.hi[k] - p[k] < reach) faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k + 1));
+      }
+    }
+    for (std::size_t b = 0; b < n_bodies; ++b) {
+      const auto n = static_cast<std::uint32_t>(std::popcount(faces[b]));
+      count[b] += n;
+      if (walls_reached) (*walls_reached)[b] = n;
+    }
+  }
   return count;
+}
+}  // namespace detail
+
+/// Number of distinct touching partner bodies of every body 0 .. n_bodies-1 (see the header), plus
+/// the walls reached when options.walls is given. partners_in_region needs the region and the body
+/// centres: use mean_coordination (refused here).
+inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spheres, std::size_t n_bodies,
+                                                       const CoordinationOptions& options = {}) {
+  constexpr const char* who = "grains::analysis::coordination_numbers";
+  if (options.partners_in_region)
+    throw std::invalid_argument(std::string(who) + ": partners_in_region needs a region and the body centres; "
+                                "use mean_coordination");
+  return detail::count_partners(spheres, n_bodies, options, who, [](std::uint32_t) { return true; });
 }
 
 /// Number of sphere-sphere contacts: pairs of primary spheres of different bodies closer than
-/// r_i + r_j + contact_offset, each pair once (offset 0: the overlapping pairs, what a DEM code
-/// calls its contacts). Reads SphereArrays x, y, z, radius and owner only (any owner order), so
+/// r_i + r_j + contact_offset (or contact_ratio (r_i + r_j)), each pair once (offset 0: the
+/// overlapping pairs, what a DEM code calls its contacts); walls and partners_in_region are not
+/// read. Reads SphereArrays x, y, z, radius and owner only (any owner order), so
 /// it serves data from other codes. One linked-cell pass, O(N).
 inline std::size_t sphere_contacts(const SphereArrays& spheres, const CoordinationOptions& options = {}) {
   std::size_t n = 0;
@@ -96,21 +167,28 @@ inline std::size_t sphere_contacts(const SphereArrays& spheres, const Coordinati
 struct CoordinationResult {
   double mean = 0.0;               ///< z [-]; NaN when no body centre lies in the region
   std::size_t bodies = 0;          ///< centre bodies counted [-]
-  std::size_t partner_sum = 0;     ///< sum of their partner counts [-]
+  std::size_t partner_sum = 0;     ///< sum of their partner counts, walls included [-]
+  std::size_t wall_partner_sum = 0;  ///< the walls among them (0 unless options.walls) [-]
 };
 
 /// Mean coordination number z over the bodies whose centre of mass lies in `region`.
 inline CoordinationResult mean_coordination(const SphereArrays& spheres, const BodyArrays& bodies,
                                             const AxisBox& region, const CoordinationOptions& options = {}) {
-  region.validate("grains::analysis::mean_coordination: region");
-  require_lengths("grains::analysis::mean_coordination", "BodyArrays", bodies.size(),
-                  {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
-  const auto count = coordination_numbers(spheres, bodies.size(), options);
+  constexpr const char* who = "grains::analysis::mean_coordination";
+  region.validate(std::string(who) + ": region");
+  require_lengths(who, "BodyArrays", bodies.size(), {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
+  const auto inside = [&](std::size_t b) { return region.contains(bodies.x[b], bodies.y[b], bodies.z[b]); };
+  std::vector<std::uint32_t> walls;
+  const auto count =
+      options.partners_in_region
+          ? detail::count_partners(spheres, bodies.size(), options, who, inside, &walls)
+          : detail::count_partners(spheres, bodies.size(), options, who, [](std::uint32_t) { return true; }, &walls);
   CoordinationResult res;
   for (std::size_t b = 0; b < bodies.size(); ++b)
-    if (region.contains(bodies.x[b], bodies.y[b], bodies.z[b])) {
+    if (inside(b)) {
       ++res.bodies;
       res.partner_sum += count[b];
+      res.wall_partner_sum += walls[b];
     }
   res.mean = res.bodies ? static_cast<double>(res.partner_sum) / static_cast<double>(res.bodies)
                         : std::numeric_limits<double>::quiet_NaN();

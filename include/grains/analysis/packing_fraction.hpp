@@ -17,6 +17,12 @@
 //     bounding radius max_s |x_s - x_com| + r_s); in each column holding at least one body centre
 //     of mass the highest centre of mass is that column's top-layer body; the top is the mean of
 //     those heights minus top_inset (default 0).
+//
+// Whole-bodies φ (the same box, from the same call): phi_whole_bodies = sum over the bodies whose
+// centre of mass lies in the box of the body's own union volume / V_box, a centre on a face
+// counting 1/2 (on an edge 1/4, at a corner 1/8: the weight that makes counts add up over boxes
+// sharing a face; "on" within face_tolerance of the box's edge, for rounding). It is the count that reproduces the paper's initial φ (docs/analysis.md): on the
+// initial lattice the box top passes through the top layer's centres, which then count half.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -48,6 +54,10 @@ struct PackingFractionOptions {
   /// φ to ~5e-7 in a bed of 3000 triplets (~1000 cut lenses); each factor 10 tighter costs ~3x
   /// the slices (bench/bench_analysis.cpp, docs/analysis.md).
   double lens_relative_tolerance = 1e-3;
+  /// Whole-bodies count: a centre within this fraction of the box's edge [-] (>= 0) of a face plane
+  /// counts as on it. Centres rebuilt from sphere positions (analysis/external_packing.hpp) and the
+  /// top-layer mean carry rounding of ~1e-15 of the box; a random packing has no centre this close.
+  double face_tolerance = 1e-12;
 };
 
 /// Result of packing_fraction().
@@ -60,6 +70,11 @@ struct PackingFractionResult {
   double top_layer_height = std::numeric_limits<double>::quiet_NaN();  ///< mean top-layer COM height [m] (NaN if top_height given)
   std::size_t top_layer_columns = 0;      ///< columns that held a body [-]
   std::size_t straddling_lenses = 0;      ///< lenses cut by a box face (bracketed, not closed form) [-]
+  /// Whole-bodies φ: the union volume of the bodies whose centre of mass lies in the box (weighted
+  /// as `whole_bodies`) / V_box [-].
+  double phi_whole_bodies = 0.0;
+  double whole_bodies = 0.0;        ///< bodies counted: centre inside 1, on a face 1/2, edge 1/4, corner 1/8 [-]
+  double whole_body_volume = 0.0;   ///< sum of the counted bodies' union volumes, so weighted [m^3]
 };
 
 /// Mean centre-of-mass height [m] of the top layer over the xy-rectangle [lo, hi] (x, y of `area`;
@@ -91,25 +106,24 @@ inline std::pair<double, std::size_t> top_layer_height(const BodyArrays& bodies,
     const std::size_t iy = std::min(ny - 1, static_cast<std::size_t>((y - area.lo.y()) / column_width));
     top[iy * nx + ix] = std::max(top[iy * nx + ix], bodies.z[b]);
   }
-  double sum = 0.0;
+  // The mean as first + mean deviation from it: exact when every column's top is the same height
+  // (a lattice layer), so that the box top then passes exactly through those centres.
+  double first = std::numeric_limits<double>::quiet_NaN(), sum = 0.0;
   std::size_t used = 0;
   for (const double t : top)
     if (std::isfinite(t)) {
-      sum += t;
+      if (used == 0) first = t;
+      sum += t - first;
       ++used;
     }
-  return {used ? sum / static_cast<double>(used) : std::numeric_limits<double>::quiet_NaN(), used};
+  return {used ? first + sum / static_cast<double>(used) : std::numeric_limits<double>::quiet_NaN(), used};
 }
 
-/// Solid volume [m^3] of body b's union of primary spheres inside `box`, exact where no lens of
-/// the body straddles a box face, else with a guaranteed error bound. Throws std::invalid_argument
-/// when three spheres of the body overlap pairwise (the pairwise formula would not be exact).
-inline BoundedVolume body_box_volume(const SphereArrays& spheres, SphereRange range, const AxisBox& box,
-                                     double lens_relative_tolerance, std::vector<double>& scratch,
-                                     std::size_t* straddling = nullptr) {
-  BoundedVolume v;
-  for (std::size_t i = range.begin; i < range.end; ++i)
-    v.value += sphere_box_volume(spheres.position(i), spheres.radius[i], box);
+namespace detail {
+/// visit(i, j) for every overlapping pair i < j of the spheres in `range` (one body), after
+/// refusing three pairwise overlapping spheres (the pairwise union formula would not be exact).
+template <class Visit>
+void for_each_body_lens(const SphereArrays& spheres, SphereRange range, Visit&& visit) {
   const auto overlap = [&](std::size_t i, std::size_t j) {
     const double r = spheres.radius[i] + spheres.radius[j];
     return (spheres.position(i) - spheres.position(j)).squaredNorm() < r * r;
@@ -125,13 +139,53 @@ inline BoundedVolume body_box_volume(const SphereArrays& spheres, SphereRange ra
               std::to_string(spheres.owner[i]) +
               " overlap pairwise; the exact union volume here supports pairwise overlaps only "
               "(no point inside three spheres of one body)");
-      const BoundedVolume lens = lens_box_volume(spheres.position(i), spheres.radius[i],
-                                                 spheres.position(j), spheres.radius[j], box,
-                                                 lens_relative_tolerance, scratch);
-      if (straddling && lens.error_bound > 0.0) ++*straddling;
-      v.value -= lens.value;
-      v.error_bound += lens.error_bound;
+      visit(i, j);
     }
+}
+}  // namespace detail
+
+/// Volume [m^3] of body b's union of primary spheres, exact (closed forms: balls minus lenses;
+/// the same union as body_box_volume's, so equal to the body's mass / density from its exact mass
+/// properties). Throws std::invalid_argument when three spheres of the body overlap pairwise.
+inline double body_volume(const SphereArrays& spheres, SphereRange range) {
+  double v = 0.0;
+  for (std::size_t i = range.begin; i < range.end; ++i) v += detail::sbv::ball_volume(spheres.radius[i]);
+  detail::for_each_body_lens(spheres, range, [&](std::size_t i, std::size_t j) {
+    v -= lens_volume(spheres.position(i), spheres.radius[i], spheres.position(j), spheres.radius[j]);
+  });
+  return std::max(v, 0.0);
+}
+
+/// Weight of a point for whole-body counts in `box` [-]: the product over the axes of 1 strictly
+/// inside, 1/2 on a face plane (within face_tolerance x the box's edge on that axis), 0 outside (so
+/// a face 1/2, an edge 1/4, a corner 1/8).
+inline double centre_weight(const AxisBox& box, double x, double y, double z, double face_tolerance) noexcept {
+  const double p[3] = {x, y, z};
+  double w = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double tol = face_tolerance * (box.hi[k] - box.lo[k]);
+    if (!(p[k] >= box.lo[k] - tol && p[k] <= box.hi[k] + tol)) return 0.0;
+    if (p[k] <= box.lo[k] + tol || p[k] >= box.hi[k] - tol) w *= 0.5;
+  }
+  return w;
+}
+
+/// Solid volume [m^3] of body b's union of primary spheres inside `box`, exact where no lens of
+/// the body straddles a box face, else with a guaranteed error bound. Throws std::invalid_argument
+/// when three spheres of the body overlap pairwise (the pairwise formula would not be exact).
+inline BoundedVolume body_box_volume(const SphereArrays& spheres, SphereRange range, const AxisBox& box,
+                                     double lens_relative_tolerance, std::vector<double>& scratch,
+                                     std::size_t* straddling = nullptr) {
+  BoundedVolume v;
+  for (std::size_t i = range.begin; i < range.end; ++i)
+    v.value += sphere_box_volume(spheres.position(i), spheres.radius[i], box);
+  detail::for_each_body_lens(spheres, range, [&](std::size_t i, std::size_t j) {
+    const BoundedVolume lens = lens_box_volume(spheres.position(i), spheres.radius[i], spheres.position(j),
+                                               spheres.radius[j], box, lens_relative_tolerance, scratch);
+    if (straddling && lens.error_bound > 0.0) ++*straddling;
+    v.value -= lens.value;
+    v.error_bound += lens.error_bound;
+  });
   v.value = std::max(v.value, 0.0);
   return v;
 }
@@ -151,6 +205,9 @@ inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const
   non_negative("wall_inset", options.wall_inset);
   non_negative("top_inset", options.top_inset);
   non_negative("column_width", options.column_width);
+  if (!(std::isfinite(options.face_tolerance) && options.face_tolerance >= 0.0 && options.face_tolerance < 0.5))
+    throw std::invalid_argument(std::string(who) + ": face_tolerance = " + message_number(options.face_tolerance) +
+                                "; it must be finite and in [0, 0.5)");
   if (!(std::isfinite(options.lens_relative_tolerance) && options.lens_relative_tolerance > 0.0))
     throw std::invalid_argument(std::string(who) + ": lens_relative_tolerance = " +
                                 message_number(options.lens_relative_tolerance) +
@@ -158,8 +215,7 @@ inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const
   require_lengths(who, "SphereArrays", spheres.size(),
                   {{"y", spheres.y.size()}, {"z", spheres.z.size()}, {"radius", spheres.radius.size()},
                    {"owner", spheres.owner.size()}});
-  if (!options.top_height)
-    require_lengths(who, "BodyArrays", bodies.size(), {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
+  require_lengths(who, "BodyArrays", bodies.size(), {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
   const auto ranges = body_sphere_ranges(spheres.owner, bodies.size(), who);
 
   PackingFractionResult res;
@@ -197,10 +253,16 @@ inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const
         body_box_volume(spheres, ranges[b], box, options.lens_relative_tolerance, scratch, &res.straddling_lenses);
     res.solid_volume += v.value;
     res.solid_volume_error_bound += v.error_bound;
+    const double w = centre_weight(box, bodies.x[b], bodies.y[b], bodies.z[b], options.face_tolerance);
+    if (w > 0.0) {
+      res.whole_bodies += w;
+      res.whole_body_volume += w * body_volume(spheres, ranges[b]);
+    }
   }
   const double vbox = box.volume();
   res.phi = res.solid_volume / vbox;
   res.phi_error_bound = res.solid_volume_error_bound / vbox;
+  res.phi_whole_bodies = res.whole_body_volume / vbox;
   return res;
 }
 
