@@ -2,7 +2,9 @@
 // triplet_packing (its final_spheres.csv), with the packing example's definitions
 // (examples/triplet_packing/structure.hpp; docs/analysis.md): φ and z in the virtual box 0.3 µm
 // inside the walls and below the top layer, the sphere-contact count, g(r), G6 of the body
-// centres and of the sphere centres in the bulk. Writes DIR/final.csv (columns named as the
+// centres and of the sphere centres in the bulk, the lateral gaps to the side walls; φ and z by the
+// definitions the flags choose (--phi-definition, --contact-offset or --contact-ratio,
+// --wall-partners, --partners; structure.hpp). Writes DIR/final.csv (columns named as the
 // example's), rdf.csv, g6.csv, g6_spheres.csv.
 // Exit codes: 0 done; 1 an output that cannot be written; 2 bad flags or an input that cannot be read.
 #include <array>
@@ -40,9 +42,12 @@ constexpr const char* description =
 text dump) or by triplet_packing, with the packing example's definitions (docs/analysis.md).
 Give one input: --lammps-dump FILE --walls XLO,XHI,YLO,YHI,ZLO,ZHI, or --final-csv DIR; and --out DIR.)";
 
-constexpr const char* footer = R"(Writes DIR/final.csv (phi, z, sphere_contacts, bodies, spheres), rdf.csv, g6.csv, g6_spheres.csv
-(formats in docs/outputs.md) and config.toml (this run's flags, for --config). ζ needs forces, which
-neither input has: not written.
+constexpr const char* footer = R"(Writes DIR/final.csv (phi, z, sphere_contacts, bodies, spheres, phi_whole_bodies, z_offset_0.05,
+z_ratio_1.15, box_top, lateral_gap, lateral_gap_x_lo, lateral_gap_x_hi, lateral_gap_y_lo,
+lateral_gap_y_hi; phi is the exact one whatever --phi-definition says, z by the chosen rule, the two
+fixed alternatives with the chosen walls and partners), rdf.csv, g6.csv, g6_spheres.csv (formats in
+docs/outputs.md) and config.toml (this run's flags, for --config). ζ needs forces, which neither
+input has: not written.
 Exit codes: 0 done, 1 an output that cannot be written, 2 bad flags or an input that cannot be read.)";
 
 struct UsageError : std::runtime_error {
@@ -54,6 +59,7 @@ struct Options {
   std::optional<std::array<double, 6>> walls;
   std::string centres = "shape";
   double length_unit = 1.0;
+  packing::MeasureFlags measure;  ///< how φ and z are counted
 };
 
 /// The command line into o; an exit code when the tool stops here.
@@ -88,6 +94,7 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
       ->check(CLI::IsMember({"shape", "mass"}));
   cli.number("--length-unit", o.length_unit, "metres per length unit of the dump (default 1: LAMMPS units si)",
              positive());
+  packing::add_measure_flags(cli, o.measure);
   cli.text("--out", o.out, "output folder (created)", "DIR")->required();
   dump->excludes(final_csv);
   dump->needs(walls);
@@ -109,6 +116,7 @@ std::string configuration(const Options& o, const std::array<double, 6>& w) {
   e.emplace_back("walls", walls + "]");
   e.emplace_back("centres", toml_string(o.centres));
   e.emplace_back("length-unit", toml_number(o.length_unit));
+  for (auto& entry : packing::measure_config(o.measure)) e.push_back(std::move(entry));
   e.emplace_back("out", toml_string(*o.out));
   return config_text(program, e);
 }
@@ -187,20 +195,26 @@ int run(const Options& o) {
       x, y, z, r, body, o.centres == "mass" ? std::span<const double>(mass) : std::span<const double>{},
       o.centres == "shape" ? std::span<const grains::PrimarySphere>(shape) : std::span<const grains::PrimarySphere>{});
   const grains::analysis::AxisBox box{{w[0], w[2], w[4]}, {w[1], w[3], w[5]}};
+  packing::check_contact_offset(o.measure, bed.spheres);
   fs::create_directories(*o.out);
-  const auto pz = packing::phi_and_z(bed.spheres, bed.bodies, box);
+  const auto pz = packing::phi_and_z(bed.spheres, bed.bodies, box, o.measure.options());
   const double contacts = static_cast<double>(grains::analysis::sphere_contacts(bed.spheres, {.contact_offset = 0.0}));
   {
-    grains::io::CsvWriter f(fs::path(*o.out) / "final.csv", {"phi", "z", "sphere_contacts", "bodies", "spheres"});
-    f.row({pz.phi, pz.z, contacts, static_cast<double>(bed.bodies.size()),
-           static_cast<double>(bed.spheres.size())});
+    grains::io::CsvWriter f(fs::path(*o.out) / "final.csv",
+                            {"phi", "z", "sphere_contacts", "bodies", "spheres", "phi_whole_bodies", "z_offset_0.05",
+                             "z_ratio_1.15", "box_top", "lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi",
+                             "lateral_gap_y_lo", "lateral_gap_y_hi"});
+    f.row({pz.phi, pz.z, contacts, static_cast<double>(bed.bodies.size()), static_cast<double>(bed.spheres.size()),
+           pz.phi_whole_bodies, pz.z_offset_0_05, pz.z_ratio_1_15, pz.box_top, pz.gaps.min, pz.gaps.x_lo,
+           pz.gaps.x_hi, pz.gaps.y_lo, pz.gaps.y_hi});
     f.close();
   }
   const std::string note = packing::write_structure(*o.out, bed.spheres, bed.bodies, box, pz.region);
   grains::io::write_atomically(fs::path(*o.out) / "config.toml", configuration(o, w));
-  std::printf("%s: %zu bodies, %zu spheres; phi = %.6g, z = %.6g, sphere contacts %.0f (%s) -> %s\n", program,
-              bed.bodies.size(), bed.spheres.size(), pz.phi, pz.z, contacts, note.c_str(),
-              o.out->c_str());
+  std::printf("%s: %zu bodies, %zu spheres; phi = %.6g (%s; exact %.6g, whole bodies %.6g), z = %.6g, lateral gap "
+              "%.4g m, sphere contacts %.0f (%s) -> %s\n",
+              program, bed.bodies.size(), bed.spheres.size(), pz.phi_selected, o.measure.phi_definition.c_str(),
+              pz.phi, pz.phi_whole_bodies, pz.z, pz.gaps.min, contacts, note.c_str(), o.out->c_str());
   return 0;
 }
 
