@@ -1,5 +1,10 @@
 // CSV writer: header, exact 17-digit round trip, formats of the analysis files, bad input.
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -40,6 +45,7 @@ TEST_CASE("CSV rows round-trip every double exactly", "[io][csv]") {
   {
     grains::io::CsvWriter w(dir / "a.csv", {"v", "twice"});
     for (double v : values) w.row({v, 2 * v});
+    w.close();
   }
   const auto lines = lines_of(dir / "a.csv");
   REQUIRE(lines.size() == values.size() + 1);
@@ -100,16 +106,21 @@ TEST_CASE("CSV writer refuses bad input", "[io][csv]") {
 }
 
 TEST_CASE("a CSV table written to a full disk fails at its close, not silently", "[io][csv][reliability]") {
-  // /dev/full accepts the open and fails every write: a short table sits in the buffer until the
-  // close, which must report it (was: write_spheres, write_histogram, final.csv said nothing).
-  if (!std::filesystem::exists("/dev/full")) {
-    WARN("no /dev/full on this system: not checked");
+  // A device like /dev/full (made here: a regression that renamed over it would replace the
+  // system's /dev/full when the tests run as root) accepts the open and fails every write: the
+  // table is written at its close, which must report it (was: write_spheres, write_histogram,
+  // final.csv said nothing).
+  const auto dir = temp_dir();
+  const std::filesystem::path full = std::filesystem::absolute(dir / "full");
+  if (::mknod(full.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0) {
+    WARN("cannot make a full device here (" << std::strerror(errno) << "): not checked");
+    std::filesystem::remove_all(dir);
     return;
   }
   {
-    grains::io::CsvWriter w("/dev/full", {"a", "b"});
+    grains::io::CsvWriter w(full, {"a", "b"});
     w.row({1.0, 2.0});
-    CHECK_THROWS_WITH(w.close(), grains_test::contains("'/dev/full' failed"));
+    CHECK_THROWS_WITH(w.close(), grains_test::contains("full' failed") && grains_test::contains(std::strerror(ENOSPC)));
   }
   grains::SphereArrays s;
   s.x = {0.0};
@@ -117,11 +128,11 @@ TEST_CASE("a CSV table written to a full disk fails at its close, not silently",
   s.z = {0.0};
   s.radius = {1e-7};
   s.owner = {0};
-  CHECK_THROWS_WITH(grains::io::write_spheres("/dev/full", s), grains_test::contains("failed"));
+  CHECK_THROWS_WITH(grains::io::write_spheres(full, s), grains_test::contains("failed"));
   const std::vector<double> r{1.0, 2.0};
-  CHECK_THROWS_WITH(grains::io::write_columns("/dev/full", {"r", "g"}, {r, r}), grains_test::contains("failed"));
+  CHECK_THROWS_WITH(grains::io::write_columns(full, {"r", "g"}, {r, r}), grains_test::contains("failed"));
+  CHECK(std::filesystem::is_character_file(std::filesystem::symlink_status(full)));
   // The same table on a writable disk closes cleanly.
-  const auto dir = temp_dir();
   grains::io::CsvWriter ok(dir / "ok.csv", {"a"});
   ok.row({1.0});
   CHECK_NOTHROW(ok.close());

@@ -27,10 +27,12 @@ struct SeriesRow {
 };
 
 /// series.csv: t, phi, z, K_over_U, kinetic, potential, dissipated, then any extra columns.
+/// Streamed (CsvWriter::streamed): appended row by row, resumable; the other tables are written
+/// whole at their close.
 class SeriesCsv {
  public:
   explicit SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns = {})
-      : writer_(path, header(std::move(extra_columns))) {}
+      : writer_(path, header(std::move(extra_columns)), CsvWriter::streamed) {}
   /// Continues a series written earlier after its first `keep_bytes` bytes (CsvWriter's resume).
   SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns, std::uintmax_t keep_bytes)
       : writer_(path, header(std::move(extra_columns)), keep_bytes) {}
