@@ -4,7 +4,8 @@
 //
 // Exit codes: 0 done; 1 a failed run; 2 bad input (one line on stderr); 3 the given --dt is unsafe for the physics
 // (limiting term, its value and a safe step on stderr), or the impact lies beyond the contact
-// model (Hertz's small-strain limit: the predicted overlap and the limit on stderr).
+// model (Hertz's small-strain limit: the predicted overlap and the limit on stderr; or a result
+// that came out not a number, named).
 #include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/io/safe_output.hpp>
@@ -35,7 +36,8 @@ constexpr const char* footer = R"(Prints the contact duration (and the elastic H
 and tangential restitution (tangential: of the contact-point velocity; none for head-on impacts),
 the largest overlap, the energy balance, and the time-step verdict.
 Exit codes: 0 done, 1 a failed run, 2 bad input, 3 --dt unsafe for the given physics, or an impact beyond the
-contact model (predicted overlap above HertzMindlin::max_overlap_ratio = 0.1 R*).)";
+contact model (predicted overlap above HertzMindlin::max_overlap_ratio = 0.1 R*, or a result that is not a
+number).)";
 
 /// The command line, read into the law and the set-up; an exit code when the tool stops here.
 std::optional<int> parse(int argc, char** argv, grains::HertzMindlin& law, grains::contact::CollisionSetup& setup,
@@ -56,9 +58,14 @@ std::optional<int> parse(int argc, char** argv, grains::HertzMindlin& law, grain
       "--angle", [&setup](double deg) { setup.angle = deg * M_PI / 180.0; },
       "angle between approach and line of centres [deg], 0 = head-on (default 0)",
       Bound{[](double deg) { return deg >= 0.0 && deg < 90.0; }, "in [0, 90) degrees"});
+  // Below 1: an overlap of R* or more lets a centre reach the other sphere (R* <= the smaller
+  // radius) or a wall (R* = the radius); the centres then pass (docs/contacts.md).
   cli.number("--max-overlap-ratio", law.max_overlap_ratio,
-             "largest predicted overlap / R* accepted (Hertz is a small-strain law; default 0.1: raise it to "
-             "model a harder impact knowingly)");
+             "largest predicted overlap / R* accepted, in (0, 1) (Hertz is a small-strain law; default 0.1: raise "
+             "it to model a harder impact knowingly)",
+             Bound{[](double x) { return x > 0.0 && x < 1.0; },
+                   "in (0, 1): an overlap of R* or more lets a sphere's centre reach the other sphere or a wall, "
+                   "where no contact law holds"});
   cli.number("--dt", setup.dt,
              "time step [s]; default: the largest step every limit allows (contact duration / 30, Rayleigh "
              "time / 2, damping 2 m*/c), printed");
@@ -79,8 +86,16 @@ std::optional<int> parse(int argc, char** argv, grains::HertzMindlin& law, grain
   law.clamp_normal_force = !unclamped;
   if (trace) {
     if (trace->empty()) throw std::invalid_argument("--trace needs a file name");
-    const std::filesystem::path dir = std::filesystem::absolute(*trace).parent_path();
-    if (!std::filesystem::is_directory(dir))
+    // Refused before any work: a folder (or a link to one); a device or FIFO is written in place,
+    // a link's target replaced (grains::io::write_atomically).
+    grains::io::OutputTarget target;
+    try {
+      target = grains::io::output_target(*trace);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("--trace: " + std::string(e.what()));
+    }
+    const std::filesystem::path dir = std::filesystem::absolute(target.path).parent_path();
+    if (!target.in_place && !std::filesystem::is_directory(dir))
       throw std::invalid_argument("--trace " + *trace + ": the folder " + dir.string() +
                                   " does not exist; give a file in an existing folder");
   }

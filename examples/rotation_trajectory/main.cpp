@@ -33,7 +33,8 @@ scheme and prints its trajectory as CSV on stdout. SI units; --flag value or --f
 
 constexpr const char* footer =
     R"(Output: t,q0,q1,q2,q3,wx,wy,wz,energy (omega in the body frame, energy = kinetic + potential [J]).
-Exit codes: 0 done, 1 the iteration did not converge in some step, 2 bad input.)";
+Exit codes: 0 done, 1 the iteration did not converge in some step, 2 bad input, 3 the state left double range
+(a torque too large for the step).)";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -99,6 +100,9 @@ int run(const Options& o, Scheme scheme) {
   body.add_body(o.inertia, o.omega, o.q0);
   try {
     body.initialize();
+  } catch (const grains::BodyBeyondDouble& e) {  // the input at fault, not the step
+    const bool omega = e.input() == grains::BodyBeyondDouble::Input::omega;
+    throw UsageError(std::string(omega ? "--omega: " : "--inertia: ") + e.detail());
   } catch (const grains::UnsafeTimeStep& e) {
     throw UsageError(std::string("--dt: ") + e.what());
   }
@@ -109,10 +113,28 @@ int run(const Options& o, Scheme scheme) {
     std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", body.time(), q.w(),
                 q.x(), q.y(), q.z(), w.x(), w.y(), w.z(), body.energy(0));
   };
+  // No row that is not a number: a state that leaves double range (a torque |mu| |B| too large
+  // for the step) stops the run at its step, exit 3, with the state and the torque named.
+  auto finite_state = [&](long long n) {
+    const Eigen::Quaterniond q = body.orientation(0);
+    const Eigen::Vector3d w = body.omega_body(0);
+    if (q.coeffs().allFinite() && w.allFinite() && std::isfinite(body.energy(0))) return true;
+    std::fprintf(stderr,
+                 "rotation_trajectory: error: step %lld (t = %.6g s): the state is not finite (q = %g,%g,%g,%g, "
+                 "omega = %g,%g,%g rad/s, energy %g J)%s; the run stopped there, its rows before are kept\n",
+                 n, body.time(), q.w(), q.x(), q.y(), q.z(), w.x(), w.y(), w.z(), body.energy(0),
+                 o.dipole.active() ? (", with the dipole torque up to |mu| |B| = " +
+                                      grains::message_number(o.dipole.moment_body.norm() * o.dipole.field.norm(), 4) +
+                                      " N m: give a smaller --dipole, --field or --dt").c_str()
+                                   : "");
+    return false;
+  };
+  if (!finite_state(0)) return 3;
   row();
   long long failed = 0;
   for (long long n = 1; n <= o.steps; ++n) {
     body.step();
+    if (!finite_state(n)) return 3;
     if (body.last_report().not_converged != 0) {
       if (failed++ == 0)
         std::fprintf(stderr, "rotation_trajectory: step %lld: the fixed-point iteration did not "

@@ -45,4 +45,14 @@ if(GRAINS_BUILD_EXAMPLES)
                      --cases 150 --seed 11 --jobs 1 --timeout 300)
     set_tests_properties(fuzz_flags_150 PROPERTIES TIMEOUT 900)
   endif()
+  # Strict --config files for the four tools; collision's --trace targets, full standard
+  # outputs, results that are not numbers, inputs beyond double range (docs/reliability.md).
+  grains_add_test(test_example_tool_inputs test_config_files.cpp test_tool_outputs.cpp)
+  target_compile_definitions(test_example_tool_inputs PRIVATE
+    GRAINS_COLLISION="$<TARGET_FILE:collision>"
+    GRAINS_ROTATION_TRAJECTORY="$<TARGET_FILE:rotation_trajectory>"
+    GRAINS_TRIPLET_PACKING="$<TARGET_FILE:triplet_packing>"
+    GRAINS_ANALYZE_PACKING="$<TARGET_FILE:analyze_packing>"
+    GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/tool_input_runs")
+  add_dependencies(test_example_tool_inputs collision rotation_trajectory triplet_packing analyze_packing)
 endif()

@@ -99,6 +99,30 @@ inline void validate(const CollisionSetup& s) {
     throw std::invalid_argument("grains::contact::simulate_collision: trace_every must be at least 1 step");
 }
 
+/// Refuses a result that is not a number (the state stayed finite, or the Simulation would have
+/// stopped): a measure of the geometry failed, e.g. the normals at the start and the end of the
+/// contact opposite (the centres passed each other: their bisector has no direction). Thrown as
+/// ImpactBeyondModel, with the largest overlap reached. The tangential restitution is checked
+/// when the impact is oblique (`oblique`: head-on it is NaN by definition, reported as none).
+inline void require_finite(const CollisionResult& r, const CollisionSetup& s, bool oblique) {
+  const std::pair<const char*, double> measured[] = {
+      {"contact duration", r.contact_duration},   {"normal restitution", r.restitution_normal},
+      {"largest overlap", r.max_overlap},         {"kinetic energy after", r.kinetic_after},
+      {"damping dissipation", r.dissipated_damping}, {"friction dissipation", r.dissipated_friction},
+      {"energy balance", r.energy_error}};
+  const double rstar = s.radius1 * s.radius2 / (s.radius1 + s.radius2);
+  for (const auto& [what, v] : measured)
+    if (!std::isfinite(v))
+      throw ImpactBeyondModel("grains::contact::simulate_collision: the " + std::string(what) + " came out " +
+                              message_number(v) + " (largest overlap " + message_number(r.max_overlap) + " m = " +
+                              message_number(r.max_overlap / rstar) + " R*): the impact lies beyond what the "
+                              "measurement defines (spheres passing through each other have no line of centres "
+                              "to measure along); lower the impact speed");
+  if (oblique && !std::isfinite(r.restitution_tangential))
+    throw ImpactBeyondModel("grains::contact::simulate_collision: the tangential restitution of an oblique impact "
+                            "came out " + message_number(r.restitution_tangential) + "; lower the impact speed");
+}
+
 /// The most steps simulate_collision takes; a longer collision is refused before its first step.
 inline constexpr double max_collision_steps = 1e8;
 
@@ -132,8 +156,24 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   }
   sim.set_expected_impact_speed(s.speed);
 
+  // An overlap of R* or more lets a centre reach the other sphere (or a wall): no overlap ratio
+  // beyond that models a contact (docs/contacts.md, "How deep an overlap can be modelled").
+  if constexpr (requires { law.max_overlap_ratio; })
+    if (!(law.max_overlap_ratio < 1.0))
+      throw std::invalid_argument("grains::contact::simulate_collision: max_overlap_ratio must lie in (0, 1), got " +
+                                  message_number(law.max_overlap_ratio) +
+                                  ": an overlap of R* or more lets a sphere's centre reach the other sphere or a "
+                                  "wall, where no contact law holds");
   CollisionResult out;
   out.limit = sim.time_step_limit();
+  // A limit below the smallest normal double is no step either (a subnormal step loses digits
+  // and the collision takes more steps than a run has): refused as 0 is (require_resolvable),
+  // naming the term and the values behind it, not proposing the step.
+  if (!(out.limit.max_dt >= std::numeric_limits<double>::min()))
+    throw std::invalid_argument("grains::contact::simulate_collision: the largest safe step, set by " + out.limit.term +
+                                " (" + out.limit.detail + "), is " + message_number(out.limit.max_dt) +
+                                " s, below the smallest normal double (2.2e-308 s): no double-precision step "
+                                "resolves it; change the parameters that set it");
   out.dt_chosen = !s.dt.has_value();
   out.dt = s.dt ? *s.dt : out.limit.max_dt;
   if (!std::isfinite(out.dt))
@@ -211,6 +251,7 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   out.dissipated_damping = e1.dissipated_damping;
   out.dissipated_friction = e1.dissipated_friction;
   out.energy_error = (e1.total() - e0.total()) / out.kinetic_before;
+  require_finite(out, s, ut_in.norm() > 0.0);
   return out;
 }
 

@@ -9,8 +9,10 @@
 // free body. Energy = ½ ω_b · I ω_b + U.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -27,6 +29,30 @@ struct DipoleInField {
   Eigen::Vector3d field = Eigen::Vector3d::Zero();        ///< B [T], world frame
   bool active() const { return moment_body.squaredNorm() > 0.0 && field.squaredNorm() > 0.0; }
 };
+
+/// A body whose inputs leave what double precision resolves: its step limit would underflow (0
+/// or subnormal) or overflow, or its kinetic energy or |omega|^2 would. Names the input at fault
+/// (input()), its value and its range; detail() is the message without the class's name.
+class BodyBeyondDouble : public std::invalid_argument {
+ public:
+  enum class Input { omega, inertia };
+  BodyBeyondDouble(Input input, const std::string& detail)
+      : std::invalid_argument("grains::RigidBodyRun: " + detail), input_(input), detail_(detail) {}
+  Input input() const noexcept { return input_; }
+  const std::string& detail() const noexcept { return detail_; }
+
+ private:
+  Input input_;
+  std::string detail_;
+};
+
+/// The largest ratio of a body's principal moments RigidBodyRun takes: the schemes' rates per
+/// rad/s of omega grow with the ratio (at most max(1, I_max / I_min)), and at this one a step
+/// limit of order 1e-300 s x the rotation bound still is a normal double.
+inline constexpr double max_inertia_ratio = 1e300;
+/// The largest |omega| [rad/s] RigidBodyRun takes, whatever the moments: its squared components
+/// (every scheme's rate and energy) stay finite.
+inline constexpr double max_omega_norm = 1e150;
 
 template <RotationIntegrator Scheme>
 class RigidBodyRun {
@@ -60,10 +86,17 @@ class RigidBodyRun {
     return q0_.size() - 1;
   }
 
-  /// Torques at t0, then the scheme's initialize; throws UnsafeTimeStep if dt exceeds its limit.
+  /// Torques at t0, then the scheme's initialize. Throws BodyBeyondDouble (naming omega or the
+  /// moments, with their range) when a body's step limit or energy leaves double range, and
+  /// UnsafeTimeStep if dt exceeds the limit (which is then a step a double can hold).
   void initialize() {
     if (initialized_) return;
+    for (std::size_t i = 0; i < size(); ++i) require_resolvable_body(i);
     const TimeStepLimit limit = scheme_.time_step_limit(batch());
+    if (!(limit.max_dt >= std::numeric_limits<double>::min()))  // (not reached after the checks above)
+      throw BodyBeyondDouble(BodyBeyondDouble::Input::omega,
+                             "the largest safe step, set by " + limit.term + " (" + limit.detail + "), is " +
+                                 message_number(limit.max_dt) + " s: no double-precision step resolves it");
     if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
     compute_torques();
     scheme_.initialize(batch(), dt_);
@@ -123,6 +156,43 @@ class RigidBodyRun {
       const Eigen::Vector3d t = mu.cross(dipole_.field);
       tx_[i] = t.x(); ty_[i] = t.y(); tz_[i] = t.z();
     }
+  }
+
+  /// Body i's inputs within double range: the moments' ratio at most max_inertia_ratio, then
+  /// |omega| at most the smallest of max_omega_norm, sqrt(max double / I_max) / 2 (the kinetic
+  /// energy <= max double / 8) and the speed at which the scheme's step limit (homogeneous of
+  /// degree -1 in |omega|: limit(omega) = limit(omega / |omega|) / |omega|) reaches the smallest
+  /// normal double.
+  void require_resolvable_body(std::size_t i) {
+    const Eigen::Vector3d I = inertia(i), w = omega_body(i);
+    auto list = [](const Eigen::Vector3d& v) {
+      return message_number(v.x()) + ", " + message_number(v.y()) + ", " + message_number(v.z());
+    };
+    const std::string body = size() > 1 ? "body " + std::to_string(i) + ": " : "";
+    const double ratio = I.maxCoeff() / I.minCoeff();
+    if (!(ratio <= max_inertia_ratio))
+      throw BodyBeyondDouble(BodyBeyondDouble::Input::inertia,
+                             body + "the principal moments " + list(I) + " kg m^2 differ by a factor of " +
+                                 message_number(ratio) + " (largest / smallest); the rotation's step limit is not a "
+                                 "double-precision number beyond " + message_number(max_inertia_ratio) +
+                                 ": give moments within that factor of each other");
+    const double norm = std::hypot(w.x(), w.y(), w.z());
+    if (norm == 0.0) return;
+    // The scheme's limit at the same direction and |omega| = 1 rad/s (this body alone).
+    double q[4] = {q0_[i], q1_[i], q2_[i], q3_[i]}, u[3] = {w.x() / norm, w.y() / norm, w.z() / norm};
+    const double zero[3] = {0.0, 0.0, 0.0}, m[3] = {I.x(), I.y(), I.z()};
+    const double unit_limit =
+        scheme_.time_step_limit(RotationBatch{1, &q[0], &q[1], &q[2], &q[3], &u[0], &u[1], &u[2], &zero[0], &zero[1],
+                                              &zero[2], &m[0], &m[1], &m[2]})
+            .max_dt;
+    const double w_max = std::min({max_omega_norm, 0.5 * std::sqrt(std::numeric_limits<double>::max() / I.maxCoeff()),
+                                   unit_limit / std::numeric_limits<double>::min()});
+    if (!(norm <= w_max))
+      throw BodyBeyondDouble(BodyBeyondDouble::Input::omega,
+                             body + "|omega| = " + message_number(norm) + " rad/s (omega = " + list(w) +
+                                 ") puts the rotation's step limit or kinetic energy beyond double precision for "
+                                 "the moments " + list(I) + " kg m^2: give |omega| <= " + message_number(w_max) +
+                                 " rad/s");
   }
 
   Scheme scheme_;
