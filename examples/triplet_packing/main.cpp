@@ -60,6 +60,7 @@
 #include <grains/simulation.hpp>
 
 #include "../common/command_line.hpp"
+#include "run_folder.hpp"
 #include "structure.hpp"
 
 namespace fs = std::filesystem;
@@ -72,6 +73,10 @@ constexpr double gravity_g = 9.81;               ///< [m/s^2]
 constexpr double young_modulus = 1e8;            ///< Y [Pa] (Table 1)
 constexpr double poisson_ratio = 0.3;            ///< (Table 1)
 constexpr std::size_t histogram_bins = 50;
+constexpr double fastest_triplet_step = 10e-9;  ///< [s] per triplet and step: see max_steps_default
+/// An explicit damping step limit this many times below the rest of the scene's marks gamma_n as
+/// stiff: refused without --stiff-damping (see run_all).
+constexpr double stiff_step_ratio = 100.0;
 using packing::effective_radius;  // R_eff of Eq. 9 and the structure measures: structure.hpp
 using packing::g6_sphere_cutoff;
 
@@ -110,7 +115,11 @@ struct Options {
   std::optional<double> checkpoint_interval;  ///< [s] between checkpoints (0: at the end only)
   std::optional<fs::path> resume;           ///< continue the run recorded in this folder
   std::optional<double> max_memory_gb;      ///< [GB] refuse scenes estimated larger; default: the RAM
-  double max_steps = 1e12;                  ///< refuse runs of more steps
+  std::optional<double> max_steps;          ///< refuse runs of more steps; default: a week's steps (max_steps_default)
+  bool overwrite = false;                   ///< remove another run's outputs from --out first
+  /// The interval flags left to their defaults (derived from the end time): raised to one step
+  /// where the step is longer, never refused.
+  bool default_output_interval = false, default_snapshot_interval = false, default_checkpoint_interval = false;
   bool paper = false;
   bool quiet = false;
 };
@@ -126,8 +135,10 @@ constexpr const char* footer =
 final.csv, final_spheres.csv, series.pvd + snapshot_NNNN.vtu, run.txt; with R > 1 also summary.csv
 and final_summary.csv (mean and standard error of every final quantity); config.toml (every flag of
 the run, defaults resolved: repeat it with --config DIR/config.toml), checkpoint.grains.
-Exit codes: 2 bad flags, 1 a failed run, 130 / 143 stopped by SIGINT / SIGTERM (after writing a
-checkpoint; the message names the --resume command).)";
+A folder holds one run: a second run on it is refused while the first runs (DIR/.lock), and a new
+run into a folder holding another run's outputs is refused unless --overwrite.
+Exit codes: 2 bad flags or a folder that cannot be used, 1 a failed run, 130 / 143 / 129 stopped by
+SIGINT / SIGTERM / SIGHUP (after writing a checkpoint; the message names the --resume command).)";
 
 /// A value for a message (6 significant digits; -1e-9 is not "-0.000000").
 std::string num(double x) { return grains::message_number(x, 6); }
@@ -257,7 +268,13 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
              "the machine's RAM",
              positive())
       ->group(runs);
-  cli.number("--max-steps", o.max_steps, "refuse a run of more steps (end-time / dt). default 1e12", positive())
+  cli.number("--max-steps", o.max_steps,
+             "refuse a run of more steps (end-time / dt). default: as many as the scene could run in a week at the "
+             "fastest measured step (10 ns per triplet-step)",
+             positive())
+      ->group(runs);
+  cli.flag("--overwrite", o.overwrite,
+           "remove the outputs of an earlier run from --out before starting (without it such a folder is refused)")
       ->group(runs);
   cli.flag("--quiet", o.quiet, "no progress line on stderr")->group(runs);
   if (auto rc = cli.parse(args)) return rc;
@@ -286,6 +303,9 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   if (!o.end_time) o.end_time = o.paper ? 5e-3 : 2e-3;
   // Measuring φ, z and K/U costs about as much as 1000 steps of the scene, so rows are kept at
   // least 1 µs (about 1000 steps) apart unless asked otherwise.
+  o.default_output_interval = !o.output_interval;
+  o.default_snapshot_interval = !o.snapshot_interval;
+  o.default_checkpoint_interval = !o.checkpoint_interval;
   if (!o.output_interval) o.output_interval = std::max(*o.end_time / 400.0, std::min(1e-6, *o.end_time));
   if (!o.snapshot_interval) o.snapshot_interval = *o.end_time / 10.0;
   if (!o.checkpoint_interval) o.checkpoint_interval = *o.end_time / 20.0;
@@ -332,6 +352,24 @@ std::string configuration(const Options& o) {
   return grains_tools::config_text(program, e);
 }
 
+/// What a checkpoint must have been written for to continue this run: the configuration without
+/// comments and the entries that may change on resuming (the end time, the folder's path), and
+/// the realization.
+std::string run_identity(const Options& o, int k) {
+  std::istringstream in(configuration(o));
+  std::string out, line;
+  while (std::getline(in, line))
+    if (!line.starts_with("#") && !line.starts_with("end-time = ") && !line.starts_with("out = ")) out += line + "\n";
+  return out + "realization = " + std::to_string(k) + "\n";
+}
+
+/// The most steps a run may take unless --max-steps says otherwise: as many as the scene could
+/// run in a week at 10 ns per triplet-step, the fastest step measured (the dilute cloud on one
+/// core, docs/performance.md), so that only a run no machine of this kind can finish is refused.
+double max_steps_default(std::size_t triplets) {
+  return 7.0 * 86400.0 / (double(std::max<std::size_t>(1, triplets)) * fastest_triplet_step);
+}
+
 /// The command line into o; with --resume DIR the configuration in DIR/config.toml, with the few
 /// flags that may change on resuming from the command line. An exit code when the tool stops here.
 std::optional<int> parse_command_line(const std::vector<std::string>& args, Options& o) {
@@ -340,23 +378,20 @@ std::optional<int> parse_command_line(const std::vector<std::string>& args, Opti
   if (!o.resume) return std::nullopt;
   const fs::path dir = *o.resume;
   for (const std::string& flag : given)
-    if (flag != "--resume" && flag != "--end-time" && flag != "--threads" && flag != "--quiet")
+    if (flag != "--resume" && flag != "--end-time" && flag != "--threads" && flag != "--quiet" &&
+        flag != "--max-steps")
       throw UsageError("--resume continues the run recorded in " + (dir / "config.toml").string() + "; " + flag +
-                       " cannot change there (only --end-time, --threads and --quiet can)");
+                       " cannot change there (only --end-time, --threads, --max-steps and --quiet can)");
   const fs::path file = dir / "config.toml";
   if (!fs::exists(file))
-    throw UsageError("--resume " + dir.string() + ": no config.toml there; give the folder of a run (its --out) "
-                     "that wrote a checkpoint");
+    throw UsageError("--resume " + dir.string() + ": no config.toml there (a run writes it with its first checkpoint); "
+                     "give the folder of a run (its --out) that wrote a checkpoint, or run it again with --overwrite");
   std::vector<std::string> all = args;
   all.insert(all.end(), {"--config", file.string()});
   o = Options{};
   if (auto rc = read_flags(all, o)) return rc;
   o.resume = dir;
   o.out = dir;  // where the run is now, if the folder moved
-  if (o.realizations != 1)
-    throw UsageError("--resume: the run in " + dir.string() + " has " + std::to_string(o.realizations) +
-                     " realizations; resuming is built for one realization per folder (run several "
-                     "with --seed N --out DIR_N each)");
   return std::nullopt;
 }
 
@@ -535,6 +570,15 @@ struct Progress {
   std::mutex mutex;
   bool quiet = false;
   int realizations = 1;
+  std::string config;        ///< config.toml's text, until written (empty: written, or resuming)
+  fs::path config_file;
+  /// Writes config.toml before a realization's first checkpoint (once for the run).
+  void before_checkpoint() {
+    std::lock_guard lock(mutex);
+    if (config.empty()) return;
+    grains::io::write_atomically(config_file, config);
+    config.clear();
+  }
 };
 
 /// Heap per triplet of a packed bed, rounded up (bench_step's bytes_per_triplet: about 3 kB).
@@ -560,9 +604,13 @@ struct Interrupted {
 
 /// What the run loop keeps besides the simulation, saved in the checkpoint with it.
 struct LoopState {
+  std::vector<char> identity;       ///< run_identity() of the run the checkpoint belongs to
   std::uintmax_t series_bytes = 0;  ///< series.csv up to the last row at a multiple of the row steps
   std::size_t series_step = 0;      ///< the step of that row
+  std::uint64_t series_digest = 0;  ///< packing::file_digest of those bytes
   std::vector<double> snapshot_times;  ///< [s] of snapshot_0000.vtu, ... (series.pvd)
+  std::vector<std::uint64_t> snapshot_digests;  ///< packing::file_digest of snapshot_0000.vtu, ...
+  std::size_t scheduled_snapshots = 0;  ///< the snapshots on the schedule (a later one is the end's)
   double next_snapshot = 0.0;       ///< [s]
   double next_checkpoint = 0.0;     ///< [s]
   double below_since = std::numeric_limits<double>::quiet_NaN();  ///< [s]
@@ -572,9 +620,13 @@ struct LoopState {
   double wall_before = 0.0;         ///< [s] wall time of the earlier sessions of this run
   template <class Archive>
   void checkpoint(Archive& a) {
+    a.state("run_identity", identity);
     a.state("series_bytes", series_bytes);
     a.state("series_step", series_step);
+    a.state("series_digest", series_digest);
     a.state("snapshot_times", snapshot_times);
+    a.state("snapshot_digests", snapshot_digests);
+    a.state("scheduled_snapshots", scheduled_snapshots);
     for (double* v : {&next_snapshot, &next_checkpoint, &below_since, &relaxed_at, &iterations_sum, &wall_before})
       a.state("loop", *v);
     for (std::size_t* v : {&iterations_samples, &iterations_max, &not_converged}) a.state("loop", *v);
@@ -634,8 +686,25 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     return e;
   };
   const bool resuming = resumes_from_checkpoint(o, k);
+  const std::string identity = run_identity(o, k);
   if (resuming) {
     sim.load_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
+    // The checkpoint is this run's, and the files it was written beside are as it left them.
+    if (const std::string d = packing::first_difference(std::string(L.identity.begin(), L.identity.end()), identity);
+        !d.empty())
+      throw packing::FolderError(checkpoint_file.string() + " belongs to another run: " + d +
+                                 "; resume a checkpoint in the folder of the run that wrote it, or run again with --overwrite");
+    const auto changed = [&](const std::string& name) {
+      return packing::FolderError(name + " in " + dir.string() + " was changed since its checkpoint was written beside "
+                                  "it (another run wrote there, or it was edited); the run cannot continue these "
+                                  "files: run it again with --overwrite, or into another --out");
+    };
+    if (packing::file_digest(dir / "series.csv", L.series_bytes) != L.series_digest) throw changed("series.csv");
+    for (std::size_t j = 0; j < L.snapshot_digests.size(); ++j)
+      if (packing::file_digest(dir / snapshot_name(j)) != L.snapshot_digests[j]) throw changed(snapshot_name(j));
+    // A snapshot after the schedule's last is the end's: a longer run continues the schedule.
+    L.snapshot_times.resize(std::min(L.snapshot_times.size(), L.scheduled_snapshots));
+    L.snapshot_digests.resize(L.snapshot_times.size());
     if (sim.time_step() != dt)
       throw std::runtime_error("the checkpoint's time step " + num(sim.time_step()) +
                                " s differs from this run's " + num(dt) + " s");
@@ -656,8 +725,10 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     L.next_checkpoint = *o.checkpoint_interval > 0.0 ? *o.checkpoint_interval : std::numeric_limits<double>::infinity();
   }
   const auto snapshot = [&] {
-    pvd->write_snapshot(sim.time(), snapshot_name(L.snapshot_times.size()), sim.spheres(), sim.bodies());
+    const std::string name = snapshot_name(L.snapshot_times.size());
+    pvd->write_snapshot(sim.time(), name, sim.spheres(), sim.bodies());
     L.snapshot_times.push_back(sim.time());
+    L.snapshot_digests.push_back(packing::file_digest(dir / name));
   };
   const auto write_row = [&](const Sample& s) {
     const std::array<double, 6> extra{s.elastic, s.long_range, s.long_range_jumps, s.energy_total,
@@ -665,7 +736,10 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     series->write({s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated}, extra);
   };
   const auto start = clock::now();
+  L.identity.assign(identity.begin(), identity.end());
   const auto save = [&] {
+    progress.before_checkpoint();
+    L.series_digest = packing::file_digest(dir / "series.csv", L.series_bytes);
     const double before = L.wall_before;
     L.wall_before += std::chrono::duration<double>(clock::now() - start).count();
     sim.save_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
@@ -692,6 +766,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   if (!resuming) {
     row(s);
     snapshot();
+    L.scheduled_snapshots = L.snapshot_times.size();
   }
 
   // Start of the current run of samples with K/U below the threshold (NaN: none), and the start of
@@ -729,9 +804,16 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       std::ostringstream info;
       info << "interrupted by signal " << stop_signal << " at t = " << sim.time() << " s (step "
            << sim.step_count() << " of " << total_steps << "); checkpoint " << checkpoint_file.string()
-           << "\nresume: " << program << " --resume " << o.out.string() << "\n";
+           << "\nresume: " << program << " --resume " << packing::shell_quoted(o.out.string()) << "\n";
       grains::io::write_atomically(dir / "run.txt", info.str());
       throw Interrupted{static_cast<int>(stop_signal)};
+    }
+    // The run's last step off the row schedule gets its row, and nothing else: the schedules
+    // (relaxation, snapshots, checkpoints, the rotation samples) are functions of the scheduled
+    // rows alone, so that a later --end-time continues them as the single longer run has them.
+    if (sim.step_count() % steps_per_row != 0) {
+      row(s = measure(sim, box));
+      continue;
     }
     {
       const grains::RotationReport& r = sim.last_rotation_report();
@@ -750,6 +832,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     }
     if (sim.time() >= L.next_snapshot - 0.5 * dt) {
       snapshot();
+      L.scheduled_snapshots = L.snapshot_times.size();
       while (L.next_snapshot <= sim.time() + 0.5 * dt) L.next_snapshot += snap_every;
     }
     if (sim.time() >= L.next_checkpoint - 0.5 * dt) {
@@ -892,14 +975,38 @@ int run_all(Options o) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return 2;
   }
-  // Step counts that cannot finish, and intervals shorter than a step.
+  // A stiff gamma_n integrated explicitly: its step limit far below what the rest of the scene
+  // allows (the same scene with the damping integrated implicitly), which would take days per
+  // microsecond; refused naming the flag that integrates it implicitly.
+  if (o.gamma_n && !o.stiff_damping) {
+    Options implicit = o;
+    implicit.stiff_damping = true;
+    const double rest = build_scene<Sim>(implicit, 0).time_step_limit().max_dt;
+    if (limit.max_dt * stiff_step_ratio < rest) {
+      std::fprintf(stderr, "%s: error: --gamma-n %s s integrated explicitly limits the step to %.3g s (%s), %.3g times "
+                   "below the %.3g s the rest of the scene allows; give --stiff-damping to integrate it implicitly, "
+                   "or a --gamma-n below %.3g s\n", program, num(*o.gamma_n).c_str(), limit.max_dt, limit.term.c_str(),
+                   rest / limit.max_dt, rest, *o.gamma_n * limit.max_dt * stiff_step_ratio / rest);
+      return 2;
+    }
+  }
+  // Step counts that cannot finish, and intervals shorter than a step. A default interval is
+  // derived from the end time, so it is raised to one step rather than refused.
   const double steps = std::ceil(*o.end_time / dt);
-  if (!(steps <= o.max_steps)) {
-    std::fprintf(stderr, "%s: error: --end-time %g s at dt = %.3g s is %.3g steps, more than --max-steps %.3g "
-                 "(at 1 us per step that is %.3g days); shorten --end-time or raise --max-steps\n",
-                 program, *o.end_time, dt, steps, o.max_steps, steps * 1e-6 / 86400.0);
+  const double max_steps = o.max_steps ? *o.max_steps : max_steps_default(nb);
+  if (!(steps <= max_steps)) {
+    std::fprintf(stderr, "%s: error: --end-time %g s at dt = %.3g s%s is %.3g steps, more than %s %.3g (%zu triplets at "
+                 "10 ns per triplet-step, the fastest measured, would take %.3g days); shorten --end-time%s, or "
+                 "raise --max-steps\n",
+                 program, *o.end_time, dt, o.dt ? " (--dt)" : "", steps,
+                 o.max_steps ? "--max-steps" : "the default --max-steps (a week's steps)", max_steps, nb,
+                 steps * double(nb) * fastest_triplet_step / 86400.0, o.dt ? ", lengthen --dt" : "");
     return 2;
   }
+  for (auto [defaulted, value] : {std::pair{o.default_output_interval, &*o.output_interval},
+                                  std::pair{o.default_snapshot_interval, &*o.snapshot_interval},
+                                  std::pair{o.default_checkpoint_interval, &*o.checkpoint_interval}})
+    if (defaulted && *value > 0.0 && *value < dt) *value = dt;
   for (const auto& [name, value] : {std::pair{"--output-interval", *o.output_interval},
                                     std::pair{"--snapshot-interval", *o.snapshot_interval},
                                     std::pair{"--checkpoint-interval", *o.checkpoint_interval}})
@@ -924,12 +1031,22 @@ int run_all(Options o) {
                  "and 5 ms to 4 x 4 x 8 cells (128 triplets, a bed about 1 µm deep) and %g ms; --paper "
                  "runs the full scene\n", program, *o.end_time * 1e3);
 
-  fs::create_directories(o.out);
-  if (!o.resume)  // the run's flags, for --config and --resume (written whole, then renamed into place)
-    grains::io::write_atomically(o.out / "config.toml", configuration(o));
+  // The folder is this run's for its whole life; a new run does not mix with an old one's files.
+  std::optional<packing::FolderLock> lock;
+  try {
+    lock.emplace(o.out);
+    if (!o.resume) packing::claim_for_new_run(o.out, o.overwrite);
+  } catch (const packing::FolderError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 2;
+  }
   Progress progress;
   progress.quiet = o.quiet;
   progress.realizations = R;
+  // The run's flags, for --config and --resume, written with the first checkpoint (so a folder
+  // with a config.toml always holds a checkpoint of that run, or its first steps to redo).
+  if (!o.resume) progress.config = configuration(o);
+  progress.config_file = o.out / "config.toml";
   std::vector<Final> finals(R);
   std::vector<std::string> errors(R);
   std::atomic<int> next{0}, interrupted{0};
@@ -946,6 +1063,9 @@ int run_all(Options o) {
         interrupted = i.signal;
         errors[k] = "stopped by signal " + std::to_string(i.signal);
       } catch (const UsageError& e) {
+        usage_error = true;
+        errors[k] = e.what();
+      } catch (const packing::FolderError& e) {
         usage_error = true;
         errors[k] = e.what();
       } catch (const grains::NonFiniteState& e) {
@@ -969,8 +1089,8 @@ int run_all(Options o) {
   for (auto& t : pool) t.join();
   if (interrupted) {
     std::fprintf(stderr, "%s: stopped by %s; checkpoint written in %s; continue with: %s --resume %s\n", program,
-                 interrupted == SIGINT ? "SIGINT" : interrupted == SIGTERM ? "SIGTERM" : "a signal",
-                 o.out.string().c_str(), program, o.out.string().c_str());
+                 interrupted == SIGINT ? "SIGINT" : interrupted == SIGTERM ? "SIGTERM" : interrupted == SIGHUP ? "SIGHUP" : "a signal",
+                 o.out.string().c_str(), program, packing::shell_quoted(o.out.string()).c_str());
     return 128 + interrupted;
   }
   if (usage_error) {
@@ -1039,6 +1159,7 @@ static int run_main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGHUP, on_stop_signal);  // a closed terminal stops the run as SIGTERM does, checkpointed
   try {
     return o.epsilon > 0.0 ? run_all<SimCohesive>(o) : run_all<SimDry>(o);
   } catch (const std::exception& e) {

@@ -15,6 +15,13 @@ if(GRAINS_BUILD_EXAMPLES)
     GRAINS_ANALYZE_PACKING="$<TARGET_FILE:analyze_packing>"
     GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_runs")
   add_dependencies(test_example_analyze_packing triplet_packing analyze_packing)
+  # One folder, one run (docs/reliability.md): locks, --overwrite, checkpoints that know their run,
+  # extension, signals on several realizations, runaway inputs.
+  grains_add_test(test_example_run_folder test_run_folder.cpp)
+  target_compile_definitions(test_example_run_folder PRIVATE
+    GRAINS_TRIPLET_PACKING="$<TARGET_FILE:triplet_packing>"
+    GRAINS_EXAMPLE_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_runs")
+  add_dependencies(test_example_run_folder triplet_packing)
   # Eq. 5 as printed (--unclamped): recorded in config.toml and run.txt; refused with restitution
   # damping (the default), exit 2, naming the reason.
   add_test(NAME triplet_packing_unclamped
