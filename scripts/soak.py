@@ -6,6 +6,8 @@ stopped --interrupts times at random moments (SIGKILL, SIGINT and SIGTERM, shuff
 third of them SIGKILL) and continued each time with `triplet_packing --resume DIR`. Then asserts:
   * each stop ended as documented (SIGKILL: killed; SIGINT: exit 130, SIGTERM: exit 143, both
     naming the --resume command on stderr), and each resume continued;
+  * while the stopped run runs, a second process on its folder (a new run of another seed, and a
+    --resume) is refused each time (exit 2, "in use by another run");
   * the two folders are identical: every CSV, snapshot and series.pvd byte for byte, final.csv
     apart from its wall-time columns;
   * the energy balance held: |E_total(t) - E_total(0)| <= 2e-3 of the energy dissipated (the
@@ -78,11 +80,26 @@ def main():
     command = [a.binary, *run_flags(steps, soak)]
     resumes = restarts = 0
     finished = False
+    intrusions = 0
     for n, sig in enumerate(kinds):
         proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         wait = rng.expovariate(1.0 / a.mean_wait)
+        # A second process hammers the folder while the run holds it: a new run of another seed
+        # and a resume, each refused (exit 2, "in use by another run"); the run's outputs are
+        # compared with the uninterrupted run's at the end.
+        start = time.monotonic()
+        time.sleep(min(0.5, wait / 2))
+        for intruder in ([a.binary, "--seed", "2", *run_flags(steps, soak)], [a.binary, "--resume", soak, "--quiet"]):
+            if proc.poll() is not None or not os.path.exists(os.path.join(soak, ".lock")):
+                break
+            r = subprocess.run(intruder, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, timeout=120)
+            if proc.poll() is None:  # (the run may have ended meanwhile: then any answer is fair)
+                intrusions += 1
+                if r.returncode != 2 or "in use by another run" not in r.stderr:
+                    failures.append(f"stop {n + 1}: a second process on the live folder exited {r.returncode}: "
+                                    f"{r.stderr.strip()}")
         try:
-            proc.wait(timeout=wait)
+            proc.wait(timeout=max(0.0, wait - (time.monotonic() - start)))
         except subprocess.TimeoutExpired:
             proc.send_signal(sig)
         _, err = proc.communicate()
@@ -101,8 +118,8 @@ def main():
         if has_run:
             command = [a.binary, "--resume", soak, "--quiet"]
             resumes += 1
-        else:  # killed before it wrote its folder: the run starts again
-            command = [a.binary, *run_flags(steps, soak)]
+        else:  # killed before its first checkpoint (no config.toml): the run starts again over its files
+            command = [a.binary, *run_flags(steps, soak), "--overwrite"]
             restarts += 1
         log.append(f"| {n + 1} | {signal.Signals(sig).name} after {wait:.1f} s | exit {rc} | "
                    f"{'checkpoint there' if has_checkpoint else 'no checkpoint yet'}; "
@@ -141,7 +158,8 @@ def main():
     print("| stop | signal and moment (wall time after the (re)start) | how it ended | then |")
     print("| --- | --- | --- | --- |")
     print("\n".join(log))
-    print(f"\n{resumes} resumes, {restarts} fresh starts (killed before the folder existed); "
+    print(f"\n{resumes} resumes, {restarts} fresh starts (killed before the first checkpoint); "
+          f"{intrusions} attempts of a second process on the live folder, each refused; "
           f"{wall:.0f} s wall for both runs side by side.")
     if compared:
         print(f"{compared} files compared (every CSV, VTU and PVD the uninterrupted run wrote)"

@@ -122,6 +122,7 @@ struct Options {
   bool default_output_interval = false, default_snapshot_interval = false, default_checkpoint_interval = false;
   bool paper = false;
   bool quiet = false;
+  packing::MeasureFlags measure;            ///< which φ and z the summaries give (both φ are written)
 };
 
 constexpr const char* description =
@@ -277,6 +278,7 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
            "remove the outputs of an earlier run from --out before starting (without it such a folder is refused)")
       ->group(runs);
   cli.flag("--quiet", o.quiet, "no progress line on stderr")->group(runs);
+  packing::add_measure_flags(cli, o.measure);
   if (auto rc = cli.parse(args)) return rc;
   if (given) *given = cli.given();
   {
@@ -349,6 +351,7 @@ std::string configuration(const Options& o) {
   }
   if (o.stiff_damping) e.emplace_back("stiff-solver", toml_string(o.stiff_solver));
   if (o.stiff_friction_elastic) e.emplace_back("stiff-friction-elastic", "true");
+  for (auto& m : packing::measure_config(o.measure)) e.push_back(std::move(m));
   return grains_tools::config_text(program, e);
 }
 
@@ -493,25 +496,35 @@ double round_down_2(double x) {
 
 struct Sample {
   double t = 0, phi = 0, z = 0, K = 0, U = 0, K_over_U = 0, dissipated = 0;
+  double phi_whole_bodies = 0, phi_selected = 0, z_offset_0_05 = 0, z_ratio_1_15 = 0, box_top = 0;
+  grains::analysis::LateralGaps gaps;
   double elastic = 0, long_range = 0, long_range_jumps = 0, energy_total = 0;
   double contacts = 0, wall_contacts = 0;
   grains::analysis::AxisBox region;
 };
 
 template <class Sim>
-Sample measure(const Sim& sim, const grains::analysis::AxisBox& box) {
+Sample measure(const Sim& sim, const grains::analysis::AxisBox& box, const packing::MeasureOptions& definitions) {
   Sample s;
   s.t = sim.time();
   try {
-    const auto pz = packing::phi_and_z(sim.spheres(), sim.bodies(), box);
+    const auto pz = packing::phi_and_z(sim.spheres(), sim.bodies(), box, definitions);
     s.phi = pz.phi;
     s.region = pz.region;
     s.z = pz.z;
+    s.phi_whole_bodies = pz.phi_whole_bodies;
+    s.phi_selected = pz.phi_selected;
+    s.z_offset_0_05 = pz.z_offset_0_05;
+    s.z_ratio_1_15 = pz.z_ratio_1_15;
+    s.box_top = pz.box_top;
+    s.gaps = pz.gaps;
   } catch (const std::invalid_argument&) {
     // A bed too thin for the virtual box (its top layer below the 0.3 µm inset floor, or no centre
-    // inside it): no data (docs/outputs.md), and the run goes on.
-    s.phi = s.z = std::numeric_limits<double>::quiet_NaN();
+    // inside it): no data (docs/outputs.md), and the run goes on. The wall gaps need no box.
+    s.phi = s.z = s.phi_whole_bodies = s.phi_selected = s.z_offset_0_05 = s.z_ratio_1_15 = s.box_top =
+        std::numeric_limits<double>::quiet_NaN();
     s.region = box.shrunk(packing::phi_wall_inset);
+    s.gaps = grains::analysis::lateral_gaps(sim.spheres(), box);
   }
   const auto e = grains::analysis::energies(sim.bodies(), gravity_g, box.lo.z());
   s.K = e.kinetic();
@@ -562,7 +575,8 @@ struct Final {
   static inline const std::vector<std::string> names{
       "t_end", "phi", "z", "K_over_U", "kinetic", "potential", "dissipated", "contacts",
       "relaxation_time", "zeta_n_mean", "zeta_n_max", "zeta_lj_mean", "zeta_lj_max", "steps",
-      "wall_seconds", "ns_per_triplet_step"};
+      "wall_seconds", "ns_per_triplet_step", "phi_whole_bodies", "z_offset_0.05", "z_ratio_1.15", "box_top",
+      "lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi", "phi_selected"};
   std::vector<double> values = std::vector<double>(names.size(), std::numeric_limits<double>::quiet_NaN());
 };
 
@@ -673,8 +687,11 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   fs::create_directories(dir);
   const auto box = container(o);
   const fs::path checkpoint_file = checkpoint_path(o, k);
-  const std::vector<std::string> series_columns{"elastic", "long_range", "long_range_jumps",
-                                                "energy_total", "contacts", "wall_contacts"};
+  const std::vector<std::string> series_columns{
+      "elastic",          "long_range",   "long_range_jumps", "energy_total",     "contacts",
+      "wall_contacts",    "phi_whole_bodies", "z_offset_0.05", "z_ratio_1.15",   "box_top",
+      "lateral_gap",      "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi"};
+  const packing::MeasureOptions definitions = o.measure.options();
   LoopState L;
   const double end_time = *o.end_time;
   const std::size_t total_steps = std::size_t(std::ceil(end_time / dt - 1e-9));
@@ -731,8 +748,10 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     L.snapshot_digests.push_back(packing::file_digest(dir / name));
   };
   const auto write_row = [&](const Sample& s) {
-    const std::array<double, 6> extra{s.elastic, s.long_range, s.long_range_jumps, s.energy_total,
-                                      s.contacts, s.wall_contacts};
+    const std::array<double, 15> extra{s.elastic,          s.long_range,    s.long_range_jumps, s.energy_total,
+                                       s.contacts,         s.wall_contacts, s.phi_whole_bodies, s.z_offset_0_05,
+                                       s.z_ratio_1_15,     s.box_top,       s.gaps.min,         s.gaps.x_lo,
+                                       s.gaps.x_hi,        s.gaps.y_lo,     s.gaps.y_hi};
     series->write({s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated}, extra);
   };
   const auto start = clock::now();
@@ -762,7 +781,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       L.series_step = row_step;
     }
   };
-  Sample s = measure(sim, box);
+  Sample s = measure(sim, box, definitions);
   if (!resuming) {
     row(s);
     snapshot();
@@ -812,7 +831,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     // (relaxation, snapshots, checkpoints, the rotation samples) are functions of the scheduled
     // rows alone, so that a later --end-time continues them as the single longer run has them.
     if (sim.step_count() % steps_per_row != 0) {
-      row(s = measure(sim, box));
+      row(s = measure(sim, box, definitions));
       continue;
     }
     {
@@ -822,7 +841,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       L.iterations_max = std::max(L.iterations_max, r.max_iterations);
       L.not_converged += r.not_converged;
     }
-    s = measure(sim, box);
+    s = measure(sim, box, definitions);
     row(s);
     if (s.K_over_U < o.relax_threshold) {
       if (std::isnan(L.below_since)) L.below_since = s.t;
@@ -844,7 +863,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   const double iterations_sum = L.iterations_sum;
   const std::size_t iterations_samples = L.iterations_samples, iterations_max = L.iterations_max,
                     not_converged = L.not_converged;
-  if (row_step != sim.step_count()) row(s = measure(sim, box));  // resumed at its end: the last row again
+  if (row_step != sim.step_count()) row(s = measure(sim, box, definitions));  // resumed at its end: the last row again
   save();  // the end is a checkpoint too: a later --end-time continues from it
   if (L.snapshot_times.empty() || sim.time() > L.snapshot_times.back()) snapshot();
   const double wall = L.wall_before + std::chrono::duration<double>(clock::now() - start).count();
@@ -875,7 +894,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
               relaxed_at, mean(zeta_n),
               zeta_n.empty() ? nan : *std::max_element(zeta_n.begin(), zeta_n.end()), mean(zeta_lj),
               zeta_lj.empty() ? nan : *std::max_element(zeta_lj.begin(), zeta_lj.end()), steps, wall,
-              wall / (steps * double(nb)) * 1e9};
+              wall / (steps * double(nb)) * 1e9, s.phi_whole_bodies, s.z_offset_0_05, s.z_ratio_1_15, s.box_top,
+              s.gaps.min, s.gaps.x_lo, s.gaps.x_hi, s.gaps.y_lo, s.gaps.y_hi, s.phi_selected};
   {
     grains::io::CsvWriter w(dir / "final.csv", Final::names);
     w.row(f.values);
@@ -966,6 +986,7 @@ int run_all(Options o) {
   std::optional<Sim> first;
   try {
     first.emplace(build_scene<Sim>(o, 0));
+    packing::check_contact_offset(o.measure, first->spheres());
     dt = choose_time_step<Sim>(o, *first, limit);
   } catch (const grains::UnsafeTimeStep& e) {
     std::fprintf(stderr, "%s: error: %s\n  (set --dt below the limit, or damp with --restitution)\n",
@@ -1137,7 +1158,9 @@ int run_all(Options o) {
   const auto idx = [&](const std::string& name) {
     return std::size_t(std::find(Final::names.begin(), Final::names.end(), name) - Final::names.begin());
   };
-  const grains::io::SummaryRow row{o.epsilon, m[idx("phi")], se[idx("phi")], m[idx("z")], se[idx("z")], double(R)};
+  // summary.csv: the φ that --phi-definition names.
+  const grains::io::SummaryRow row{o.epsilon, m[idx("phi_selected")], se[idx("phi_selected")], m[idx("z")], se[idx("z")],
+                                   double(R)};
   grains::io::write_summary(o.out / "summary.csv", std::span(&row, 1));
 
   std::printf("# triplet_packing: %zu triplets, epsilon = %g zJ, %d realization(s); mean +- standard error\n",

@@ -25,23 +25,23 @@ if(GRAINS_BUILD_EXAMPLES)
   # Eq. 5 as printed (--unclamped): recorded in config.toml and run.txt; refused with restitution
   # damping (the default), exit 2, naming the reason.
   add_test(NAME triplet_packing_unclamped
-           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/unclamped && $<TARGET_FILE:triplet_packing> --gamma-n 1e-10 --unclamped --cells 2,2,2 --end-time 1e-7 --quiet --out $d > /dev/null && grep -q '^unclamped = true' $d/config.toml && grep -q 'Eq. 5 unclamped' $d/run.txt && { $<TARGET_FILE:triplet_packing> --unclamped --cells 2,2,2 --end-time 1e-7 --quiet --out $d 2>&1 | grep -q 'clamp_normal_force = false'; } && { $<TARGET_FILE:triplet_packing> --unclamped --cells 2,2,2 --end-time 1e-7 --quiet --out $d > /dev/null 2>&1; test $? -eq 2; }")
+           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/unclamped && rm -rf $d && $<TARGET_FILE:triplet_packing> --gamma-n 1e-10 --unclamped --cells 2,2,2 --end-time 1e-7 --quiet --out $d > /dev/null && grep -q '^unclamped = true' $d/config.toml && grep -q 'Eq. 5 unclamped' $d/run.txt && { $<TARGET_FILE:triplet_packing> --unclamped --cells 2,2,2 --end-time 1e-7 --quiet --out $d 2>&1 | grep -q 'clamp_normal_force = false'; } && { $<TARGET_FILE:triplet_packing> --unclamped --cells 2,2,2 --end-time 1e-7 --quiet --out $d > /dev/null 2>&1; test $? -eq 2; }")
   # The paper's damping as printed, in the default bed (128 triplets) through its first contacts:
   # a friction loop through the stiff damping's lagged normal force once made a triplet's force
   # double every step here, refused at 0.35 ms as an impact beyond the step (docs/contacts.md,
   # "Stiff damping"). Exit 0 with the solve's counts in run.txt.
   add_test(NAME triplet_packing_stiff_unclamped_bed
-           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_unclamped_bed && $<TARGET_FILE:triplet_packing> --gamma-n 5e-4 --stiff-damping --unclamped --end-time 4.5e-4 --output-interval 4.5e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (gauss-seidel, tolerance 1e-08, relaxation 1.7 from sweep 8)' $d/run.txt")
+           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_unclamped_bed && rm -rf $d && $<TARGET_FILE:triplet_packing> --gamma-n 5e-4 --stiff-damping --unclamped --end-time 4.5e-4 --output-interval 4.5e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (gauss-seidel, tolerance 1e-08, relaxation 1.7 from sweep 8)' $d/run.txt")
   # Conjugate gradients on Eq. 5 as printed, 8 triplets landing (contacts from about 0.1 ms):
   # the solves counted under that name in run.txt.
   add_test(NAME triplet_packing_stiff_conjugate_gradient
-           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_cg && $<TARGET_FILE:triplet_packing> --cells 2,2,2 --gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver conjugate-gradient --end-time 3e-4 --output-interval 3e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (conjugate-gradient, tolerance 1e-08): [1-9][0-9]* solves' $d/run.txt && grep -q '^stiff-solver = \"conjugate-gradient\"' $d/config.toml")
+           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_cg && rm -rf $d && $<TARGET_FILE:triplet_packing> --cells 2,2,2 --gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver conjugate-gradient --end-time 3e-4 --output-interval 3e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (conjugate-gradient, tolerance 1e-08): [1-9][0-9]* solves' $d/run.txt && grep -q '^stiff-solver = \"conjugate-gradient\"' $d/config.toml")
   # A whole bed for 4e5 steps: the release run only (label slow; the sanitizer pass runs the stiff
   # damping's unit tests in test_contact).
   set_tests_properties(triplet_packing_stiff_unclamped_bed PROPERTIES LABELS slow)
   # Standard output that cannot be written (a full disk) is an error (exit 1).
   add_test(NAME triplet_packing_stdout_full
-           COMMAND sh -c "$<TARGET_FILE:triplet_packing> --cells 2,2,2 --end-time 1e-6 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/stdout_full > /dev/full 2>/dev/null; test $? -eq 1")
+           COMMAND sh -c "$<TARGET_FILE:triplet_packing> --cells 2,2,2 --end-time 1e-6 --quiet --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/stdout_full > /dev/full 2>/dev/null; test $? -eq 1")
   # The flag fuzzer (scripts/fuzz_flags.py; 1200 cases and more seeds in docs/reliability.md) on
   # 150 cases of its own seed: every case exits 0 with finite outputs or 2/3 with one message, in
   # time, with no crash or sanitizer report (under ASan+UBSan in that build).

@@ -304,6 +304,7 @@ TEST_CASE("triplet_packing: a bed too thin for the virtual box gives phi = nan, 
   // Nine triplets in one layer settle 0.4 µm down by 0.5 ms: their top layer lies below the
   // virtual box's floor 0.3 µm above the wall (was: the run failed at its last row, exit 1).
   std::string err;
+  fs::remove_all(workdir / "thin");  // (a folder holds one run: an earlier test run's is refused)
   REQUIRE(run_example("--cells 3,3,1 --end-time 5e-4 --out " + (workdir / "thin").string(), "thin", &err) == 0);
   const auto f = read_csv(workdir / "thin" / "final.csv");
   CHECK(std::isnan(f.column("phi")[0]));
@@ -366,4 +367,42 @@ TEST_CASE("triplet_packing: --version and --help; numbers are decimal and finite
   CHECK_THAT(err, grains_test::contains("--friction: needs a finite number, got 'nan'"));
   CHECK(run_example("--out a#b", "hash_out", &err) == 2);
   CHECK_THAT(err, grains_test::contains("'#'"));
+}
+
+TEST_CASE("triplet_packing writes both phi, the z variants, the box top and the wall gaps; --phi-definition picks "
+          "the summary's phi", "[example][definitions]") {
+  // The initial lattice after 10 steps (fallen 5e-16 m): every body centre of mass in the virtual
+  // box (0.3 µm inside the walls; the cell centres lie 0.4 µm inside), the top layer on its top
+  // face (weight 1/2), so phi_whole_bodies = N^2 (K - 1/2) V_t / V_box, with V_t the triplet's
+  // union volume: three balls less the two big-small lenses (the small spheres are 0.39 µm apart,
+  // disjoint).
+  const fs::path out = workdir / "definitions";
+  fs::remove_all(out);
+  REQUIRE(run_example("--cells 3,3,3 --end-time 1e-8 --phi-definition whole-bodies --out " + out.string(),
+                      "definitions") == 0);
+  const double a = 0.1e-6, b = 0.2e-6, d = 0.225e-6, a0 = 0.8e-6, pi = std::acos(-1.0), N = 3, K = 3;
+  const double lens = pi * (a + b - d) * (a + b - d) * (d * d + 2 * d * a - 3 * a * a + 2 * d * b + 6 * a * b - 3 * b * b) /
+                      (12 * d);
+  const double v_t = 4.0 / 3.0 * pi * (b * b * b + 2 * a * a * a) - 2 * lens;
+  const double top = (K - 0.5) * a0, v_box = (N * a0 - 0.6e-6) * (N * a0 - 0.6e-6) * (top - 0.3e-6);
+  const auto f = read_csv(out / "final.csv");
+  CHECK(f.column("phi_whole_bodies")[0] == Approx(N * N * (K - 0.5) * v_t / v_box).epsilon(1e-6));
+  CHECK(f.column("box_top")[0] == Approx(top).epsilon(1e-6));
+  CHECK(f.column("phi_selected")[0] == f.column("phi_whole_bodies")[0]);
+  CHECK(read_csv(out / "summary.csv").column("phi_mean")[0] == f.column("phi_whole_bodies")[0]);
+  CHECK(f.column("phi")[0] < f.column("phi_whole_bodies")[0]);  // the exact volume: less than whole bodies here
+  // No triplet touches another at the start: every z is 0; the gaps lie between 0 and half a cell.
+  for (const char* z : {"z", "z_offset_0.05", "z_ratio_1.15"}) CHECK(f.column(z)[0] == 0.0);
+  const auto s = read_csv(out / "series.csv");
+  const std::vector<std::string> walls{"lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi"};
+  double least = 1.0;
+  for (const auto& w : walls) {
+    const double g = s.column(w)[0];
+    CHECK(g > 0.0);
+    CHECK(g < a0 / 2);
+    least = std::min(least, g);
+  }
+  CHECK(s.column("lateral_gap")[0] == least);
+  CHECK(s.column("phi_whole_bodies")[0] == Approx(N * N * (K - 0.5) * v_t / v_box).epsilon(1e-6));
+  CHECK_THAT(slurp(out / "config.toml"), grains_test::contains("phi-definition = \"whole-bodies\""));
 }
