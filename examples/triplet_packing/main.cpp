@@ -123,6 +123,8 @@ struct Options {
   bool paper = false;
   bool quiet = false;
   packing::MeasureFlags measure;            ///< which φ and z the summaries give (both φ are written)
+  std::string placement = "centre-of-mass";  ///< the point put at each cell centre: centre-of-mass, large-sphere
+  std::string orientations = "so3";          ///< so3 (uniform on SO(3)) or euler (uniform Euler angles)
 };
 
 constexpr const char* description =
@@ -231,6 +233,18 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
       ->group(stepping);
   cli.number("--relax-threshold", o.relax_threshold, "default 1e-4", positive())->group(stepping);
   cli.number("--relax-hold", o.relax_hold, "[s] default 2e-4", positive())->group(stepping);
+  cli.text("--placement", o.placement,
+           "the point of each triplet put at its cell centre: centre-of-mass (the default) or large-sphere (the "
+           "large sphere's centre; the paper does not say which)",
+           "POINT")
+      ->check(CLI::IsMember({"centre-of-mass", "large-sphere"}))
+      ->group(scene);
+  cli.text("--orientations", o.orientations,
+           "the initial orientations: so3 (uniform on SO(3), the default) or euler (ZYZ Euler angles each uniform: "
+           "not uniform on SO(3), the body axes crowd the poles; the paper does not say which)",
+           "DRAW")
+      ->check(CLI::IsMember({"so3", "euler"}))
+      ->group(scene);
   cli.integer("--seed", seed, "seed of realization 0; realization k uses (N, k). default 1", 0,
               std::numeric_limits<long long>::max())
       ->group(runs);
@@ -352,6 +366,9 @@ std::string configuration(const Options& o) {
   if (o.stiff_damping) e.emplace_back("stiff-solver", toml_string(o.stiff_solver));
   if (o.stiff_friction_elastic) e.emplace_back("stiff-friction-elastic", "true");
   for (auto& m : packing::measure_config(o.measure)) e.push_back(std::move(m));
+  // Written only when not the default, so that a default run's config.toml is what it was.
+  if (o.placement != Options{}.placement) e.emplace_back("placement", toml_string(o.placement));
+  if (o.orientations != Options{}.orientations) e.emplace_back("orientations", toml_string(o.orientations));
   return grains_tools::config_text(program, e);
 }
 
@@ -473,6 +490,18 @@ Eigen::Quaterniond random_orientation(std::mt19937_64& rng) {
   }
 }
 
+/// ZYZ Euler angles (φ, θ, ψ) each uniform on its range ([0, 2π), [0, π), [0, 2π)): the draw a
+/// reader of "random orientations" may have made. Not uniform on SO(3): the body z axis's polar
+/// angle is uniform, so its cosine crowds ±1 (E|cos θ| = 2/π instead of 1/2).
+Eigen::Quaterniond euler_orientation(std::mt19937_64& rng) {
+  constexpr double pi = 3.14159265358979323846;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double phi = 2.0 * pi * u(rng), theta = pi * u(rng), psi = 2.0 * pi * u(rng);
+  return Eigen::Quaterniond(Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()));
+}
+
 template <class Sim>
 void place_triplets(Sim& sim, const Options& o, std::uint64_t realization) {
   const Triplet triplet(grains::shapes::paper_triplet::spheres(), grains::shapes::paper_triplet::density);
@@ -480,11 +509,18 @@ void place_triplets(Sim& sim, const Options& o, std::uint64_t realization) {
                     static_cast<std::uint32_t>(realization)};
   std::mt19937_64 rng(seq);
   const double a0 = cell_edge();
+  // --placement large-sphere: the centre of mass sits at the cell centre less the large sphere's
+  // body-frame offset, turned by the orientation.
+  const auto& body = triplet.body_spheres();
+  const auto large = std::max_element(body.begin(), body.end(), [](const auto& p, const auto& q) { return p.radius < q.radius; });
+  const bool at_large = o.placement == "large-sphere";
   for (int k = 0; k < o.cells[2]; ++k)
     for (int j = 0; j < o.cells[1]; ++j)
-      for (int i = 0; i < o.cells[0]; ++i)
-        sim.add_particle(triplet, Eigen::Vector3d((i + 0.5) * a0, (j + 0.5) * a0, (k + 0.5) * a0),
-                         random_orientation(rng));
+      for (int i = 0; i < o.cells[0]; ++i) {
+        const Eigen::Quaterniond q = o.orientations == "euler" ? euler_orientation(rng) : random_orientation(rng);
+        const Eigen::Vector3d centre((i + 0.5) * a0, (j + 0.5) * a0, (k + 0.5) * a0);
+        sim.add_particle(triplet, at_large ? Eigen::Vector3d(centre - q * large->center) : centre, q);
+      }
 }
 
 double round_down_2(double x) {

@@ -14,6 +14,9 @@
 #include <fstream>
 #include <algorithm>
 #include <map>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -405,4 +408,60 @@ TEST_CASE("triplet_packing writes both phi, the z variants, the box top and the 
   CHECK(s.column("lateral_gap")[0] == least);
   CHECK(s.column("phi_whole_bodies")[0] == Approx(N * N * (K - 0.5) * v_t / v_box).epsilon(1e-6));
   CHECK_THAT(slurp(out / "config.toml"), grains_test::contains("phi-definition = \"whole-bodies\""));
+}
+
+namespace {
+/// The spheres of final_spheres.csv grouped by body id: (centre, radius) each.
+std::map<int, std::vector<std::pair<Eigen::Vector3d, double>>> spheres_by_body(const fs::path& file) {
+  const auto t = read_csv(file);
+  const auto x = t.column("x"), y = t.column("y"), z = t.column("z"), r = t.column("r"), id = t.column("id");
+  std::map<int, std::vector<std::pair<Eigen::Vector3d, double>>> bodies;
+  for (std::size_t k = 0; k < x.size(); ++k) bodies[int(id[k])].push_back({Eigen::Vector3d(x[k], y[k], z[k]), r[k]});
+  return bodies;
+}
+}  // namespace
+
+TEST_CASE("triplet_packing --placement large-sphere puts the large spheres on the cell centres", "[example][definitions]") {
+  const double a0 = 0.8e-6;
+  for (const std::string placement : {"centre-of-mass", "large-sphere"}) {
+    INFO(placement);
+    const fs::path out = workdir / ("placement_" + placement);
+    fs::remove_all(out);
+    REQUIRE(run_example("--cells 4,4,8 --end-time 1e-8 --placement " + placement + " --out " + out.string(),
+                        "placement_" + placement) == 0);
+    const auto bodies = spheres_by_body(out / "final_spheres.csv");
+    REQUIRE(bodies.size() == 128);
+    std::size_t on_centre = 0;
+    for (const auto& [id, spheres] : bodies) {
+      const auto large = std::max_element(spheres.begin(), spheres.end(),
+                                          [](const auto& p, const auto& q) { return p.second < q.second; });
+      Eigen::Vector3d cell;
+      for (int k = 0; k < 3; ++k) cell[k] = (std::floor(large->first[k] / a0) + 0.5) * a0;
+      on_centre += (large->first - cell).norm() < 1e-13;  // (fallen 5e-16 m in the 10 steps)
+    }
+    CHECK(on_centre == (placement == "large-sphere" ? 128u : 0u));
+  }
+}
+
+TEST_CASE("triplet_packing --orientations euler crowds the body axes at the poles, so3 does not", "[example][definitions]") {
+  // The triplet's third principal axis is its plane's normal. Uniform on SO(3) its z component's
+  // magnitude is uniform (mean 1/2); with uniform ZYZ Euler angles it is |cos θ|, θ uniform (mean
+  // 2/π = 0.637). 512 bodies: either mean lies more than 5 standard errors from the midpoint.
+  for (const std::string draw : {"so3", "euler"}) {
+    INFO(draw);
+    const fs::path out = workdir / ("orientations_" + draw);
+    fs::remove_all(out);
+    REQUIRE(run_example("--cells 8,8,8 --end-time 1e-8 --orientations " + draw + " --out " + out.string(),
+                        "orientations_" + draw) == 0);
+    const auto bodies = spheres_by_body(out / "final_spheres.csv");
+    REQUIRE(bodies.size() == 512);
+    double sum = 0.0;
+    for (const auto& [id, s] : bodies) {
+      REQUIRE(s.size() == 3);
+      sum += std::abs((s[1].first - s[0].first).cross(s[2].first - s[0].first).normalized().z());
+    }
+    const double mean = sum / 512.0, mid = 0.5 * (0.5 + 2.0 / std::acos(-1.0));
+    if (draw == "so3") CHECK(mean < mid);
+    else CHECK(mean > mid);
+  }
 }
