@@ -11,6 +11,13 @@ tool, within --timeout seconds,
     the zeta means and maxima of a bed one cell thin, whose virtual box holds no centre), or
   * exits 2 (bad input) or 3 (beyond the model or an unsafe step) with one message: a first line
     "TOOL: ..." (at most one more line, the pointer to --help), no NaN in it, no crash report.
+Some cases read flags from a --config file written for them (a few valid `flag = value` lines
+from the tool's table), and most of those files hold one fault (a repeated key, an unclosed list,
+a [section], `==`, an unclosed quote, a line without `=`): such a case passes only with exit 2 and
+`TOOL: --config FILE:LINE:` naming the faulty line. Some collision cases give --trace a target
+that is not a regular file (a symbolic link, a FIFO with a reader, a character device made with
+mknod, all in the case's folder): the target must still be what it was after the run (the link a
+link, the FIFO a FIFO, the device a device).
 Anything else fails: another exit code, a signal, a sanitizer report, a hang, NaN where a number
 belongs. The base flags keep valid runs short (a few triplets, microseconds of simulated time,
 --max-steps 2e5), so a run past the time bound is a hang, not a long run.
@@ -26,8 +33,11 @@ import random
 import re
 import shutil
 import subprocess
+import stat
 import sys
 import tempfile
+import threading
+import time
 
 BIG = ["9223372036854775807", "9223372036854775808", "18446744073709551616", "-9223372036854775809",
        "99999999999999999999999"]
@@ -209,6 +219,93 @@ def make_case(r, tool):
     return args
 
 
+CONFIG_FAULTS = ["repeat", "list", "section", "eqeq", "quote", "noeq", None]
+
+
+def toml_value(v):
+    """A command-line value as a --config file writes it: a list, a bare number or a quoted string."""
+    if "," in v:
+        return "[" + ", ".join(v.split(",")) + "]"
+    if re.fullmatch(r"[-+0-9.eE]+", v):
+        return v
+    return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def make_config(r, tool):
+    """A --config file's lines (valid ones from the tool's table) and the line number of its fault
+    (None: no fault)."""
+    table = {"triplet_packing": TRIPLET, "collision": COLLISION, "rotation_trajectory": ROTATION,
+             "analyze_packing": ANALYZE}[tool]
+    keys = [k for k in sorted(table) if k != "--bogus" and table[k][0] is not None and k not in
+            ("--resume", "--out", "--lammps-dump", "--final-csv", "--trace")]
+    lines = ["# fuzz_flags: a configuration"]
+    for k in r.sample(keys, r.randint(1, 3)):
+        lines.append(f"{k[2:]} = {toml_value(table[k][0](r))}")
+    fault = r.choice(CONFIG_FAULTS)
+    key = lines[-1].split(" = ")[0]
+    bad = {"repeat": lines[-1], "list": f"{key} = [4, 4", "section": "[section]", "eqeq": f"{key} == 0.9",
+           "quote": f'{key} = "unclosed', "noeq": key, None: None}[fault]
+    if bad is None:
+        return "\n".join(lines) + "\n", None
+    at = r.randint(2, len(lines))  # (after the comment; a repeat after its first)
+    lines.insert(at if fault != "repeat" else len(lines), bad)
+    return "\n".join(lines) + "\n", (at if fault != "repeat" else len(lines) - 1) + 1
+
+
+TRACE_KINDS = ["symlink", "fifo", "device"]
+
+
+def make_trace_target(folder, kind):
+    """A --trace target of the given kind in `folder`; (path, kind made, what to check after)."""
+    if kind == "device":
+        path = os.path.join(folder, "null")
+        try:
+            os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, 3))
+            return path, kind
+        except PermissionError:
+            kind = "symlink"
+    if kind == "fifo":
+        path = os.path.join(folder, "pipe")
+        os.mkfifo(path)
+        return path, kind
+    target = os.path.join(folder, "target.csv")
+    with open(target, "w") as f:
+        f.write("old\n")
+    path = os.path.join(folder, "link.csv")
+    os.symlink("target.csv", path)
+    return path, "symlink"
+
+
+def trace_target_kept(path, kind):
+    st = os.lstat(path)
+    return {"symlink": stat.S_ISLNK, "fifo": stat.S_ISFIFO, "device": stat.S_ISCHR}[kind](st.st_mode)
+
+
+class FifoReader(threading.Thread):
+    """Drains a FIFO while a case runs (non-blocking: a tool that exits before opening it leaves
+    no reader waiting), so that a writer's open finds a reader and its writes never fill the pipe."""
+
+    def __init__(self, path):
+        super().__init__(daemon=True)
+        self.fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+        self.done = threading.Event()
+        self.data = b""
+
+    def run(self):
+        while True:
+            try:
+                chunk = os.read(self.fd, 65536)
+            except BlockingIOError:
+                chunk = None
+            if chunk:
+                self.data += chunk
+                continue
+            if self.done.is_set():
+                break
+            time.sleep(0.01)
+        os.close(self.fd)
+
+
 def non_finite(text):
     return re.search(r"(?<![a-z_])-?(nan|inf)(?![a-z_])", text, re.IGNORECASE) is not None
 
@@ -252,17 +349,34 @@ def check_csvs(folder, args):
     return bad
 
 
-def run_case(binary, tool, args, timeout, work):
+def run_case(binary, tool, args, timeout, work, extra=None):
     out = None
     full = list(args)
-    if tool == "triplet_packing":
+    extra = extra or {}
+    if extra:
         out = tempfile.mkdtemp(dir=work)
+    config_line, trace, reader = None, None, None
+    if "config" in extra:
+        text, config_line = extra["config"]
+        config = os.path.join(out, "case.toml")
+        with open(config, "w") as f:
+            f.write(text)
+        full += ["--config", config]
+    if "trace" in extra:
+        trace = make_trace_target(out, extra["trace"])
+        full = [x for k, x in enumerate(full) if x != "--trace" and (k == 0 or full[k - 1] != "--trace")]
+        full = [x for x in full if not x.startswith("--trace=")] + ["--trace", trace[0]]
+        if trace[1] == "fifo":
+            reader = FifoReader(trace[0])
+            reader.start()
+    if tool == "triplet_packing":
+        out = out or tempfile.mkdtemp(dir=work)
         base = ["--end-time", "2e-6", "--max-steps", "2e5", "--quiet", "--out", os.path.join(out, "run")]
         if "--paper" not in full:
             base = ["--cells", "2,2,2"] + base  # (--paper sets the cells itself)
         full = base + full
     if tool == "analyze_packing":
-        out = tempfile.mkdtemp(dir=work)
+        out = out or tempfile.mkdtemp(dir=work)
         subst = {"FIXTURE": os.path.join(work, "fixture.dump"), "GARBAGE": os.path.join(work, "garbage.dump"),
                  "OUT": os.path.join(out, "analysed")}
         full = [subst.get(x, x) for x in full]
@@ -272,9 +386,22 @@ def run_case(binary, tool, args, timeout, work):
         p = subprocess.run([binary] + full, capture_output=True, text=True, timeout=timeout,
                            errors="replace", cwd=out or work)
     except subprocess.TimeoutExpired:
+        if reader:
+            reader.done.set()
         return "hang", f"no exit within {timeout} s", full
+    finally:
+        if reader:
+            reader.done.set()
+            reader.join()
     rc, err = p.returncode, p.stderr
     problems = []
+    if config_line is not None:
+        head = f"{tool}: --config {os.path.join(out, 'case.toml')}:{config_line}: "
+        if rc != 2 or not err.startswith(head):
+            problems.append(f"a --config fault at line {config_line} not refused with exit 2 and '{head}': "
+                            f"exit {rc}, {err.strip()[:200]}")
+    if trace and not trace_target_kept(*trace):
+        problems.append(f"the --trace {trace[1]} {trace[0]} was replaced")
     if re.search(r"Sanitizer|runtime error|terminate called|Aborted|Segmentation", err):
         problems.append("crash report: " + err.strip().splitlines()[0])
     if rc == 0:
@@ -318,18 +445,33 @@ def main():
     r = random.Random(a.seed)
     tools = ["triplet_packing"] * 5 + ["collision"] * 3 + ["rotation_trajectory"] * 2 + ["analyze_packing"] * 2
     cases = [(t, make_case(r, t)) for t in (r.choice(tools) for _ in range(a.cases))]
+    # The extras draw from their own generator, so that a seed's flag cases stay those it had.
+    rx = random.Random(a.seed + 7919)
+    extras = []
+    for t, _ in cases:
+        extra = {}
+        if rx.random() < 0.15:
+            extra["config"] = make_config(rx, t)
+        if t == "collision" and rx.random() < 0.2:
+            extra["trace"] = rx.choice(TRACE_KINDS)
+        extras.append(extra)
     work = tempfile.mkdtemp(prefix="grains_fuzz_")
     fixture_dump(os.path.join(work, "fixture.dump"))
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        futures = [ex.submit(run_case, binaries[t], t, args, a.timeout, work) for t, args in cases]
+        futures = [ex.submit(run_case, binaries[t], t, args, a.timeout, work, extra)
+                   for (t, args), extra in zip(cases, extras)]
         for (t, _), f in zip(cases, futures):
             results.append((t,) + f.result())
     shutil.rmtree(work, ignore_errors=True)
     counts = {}
     for t, outcome, _, _ in results:
         counts[(t, outcome)] = counts.get((t, outcome), 0) + 1
-    print(f"# Flag fuzz: {len(results)} cases, seed {a.seed}, time bound {a.timeout:g} s\n")
+    config_cases = sum(1 for e in extras if "config" in e)
+    config_faults = sum(1 for e in extras if "config" in e and e["config"][1] is not None)
+    trace_cases = sum(1 for e in extras if "trace" in e)
+    print(f"# Flag fuzz: {len(results)} cases, seed {a.seed}, time bound {a.timeout:g} s; {config_cases} with "
+          f"a --config file ({config_faults} with a fault), {trace_cases} with a --trace that is no regular file\n")
     print("| tool | outcome | cases |")
     print("| --- | --- | --- |")
     for (t, outcome), n in sorted(counts.items()):
