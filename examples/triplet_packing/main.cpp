@@ -33,6 +33,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <grains/analysis/bond_orientational.hpp>
@@ -47,6 +48,7 @@
 #include <grains/analysis/region.hpp>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
+#include <grains/boundary/wall_cohesion.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/io/analysis_csv.hpp>
 #include <grains/io/csv.hpp>
@@ -125,6 +127,7 @@ struct Options {
   packing::MeasureFlags measure;            ///< which φ and z the summaries give (both φ are written)
   std::string placement = "centre-of-mass";  ///< the point put at each cell centre: centre-of-mass, large-sphere
   std::string orientations = "so3";          ///< so3 (uniform on SO(3)) or euler (uniform Euler angles)
+  bool wall_cohesion = false;                ///< Eq. 9 between bodies and the walls too (grains::WallCohesion)
 };
 
 constexpr const char* description =
@@ -233,6 +236,10 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
       ->group(stepping);
   cli.number("--relax-threshold", o.relax_threshold, "default 1e-4", positive())->group(stepping);
   cli.number("--relax-hold", o.relax_hold, "[s] default 2e-4", positive())->group(stepping);
+  cli.flag("--wall-cohesion", o.wall_cohesion,
+           "with --epsilon: Eq. 9 between each triplet and the walls too, a wall acting as the triplet's mirror "
+           "image (the paper does not say whether walls feel Eq. 9; off by default)")
+      ->group(scene);
   cli.text("--placement", o.placement,
            "the point of each triplet put at its cell centre: centre-of-mass (the default) or large-sphere (the "
            "large sphere's centre; the paper does not say which)",
@@ -302,6 +309,8 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
                               has("--stiff-relaxation-from") || o.stiff_friction_elastic))
       throw UsageError("--stiff-tolerance, --stiff-relaxation, --stiff-relaxation-from, --stiff-solver and "
                        "--stiff-friction-elastic set --stiff-damping; give --stiff-damping too");
+    if (o.wall_cohesion && !(o.epsilon > 0.0))
+      throw UsageError("--wall-cohesion applies Eq. 9 between the triplets and the walls; give an --epsilon > 0 too");
     if (o.stiff_solver == "conjugate-gradient" && !o.unclamped)
       throw UsageError("--stiff-solver conjugate-gradient solves Eq. 5 as printed only (no bounds on the impulses); "
                        "give --unclamped too, or use gauss-seidel with the clamp");
@@ -369,6 +378,7 @@ std::string configuration(const Options& o) {
   // Written only when not the default, so that a default run's config.toml is what it was.
   if (o.placement != Options{}.placement) e.emplace_back("placement", toml_string(o.placement));
   if (o.orientations != Options{}.orientations) e.emplace_back("orientations", toml_string(o.orientations));
+  if (o.wall_cohesion) e.emplace_back("wall-cohesion", "true");
   return grains_tools::config_text(program, e);
 }
 
@@ -429,6 +439,8 @@ using SimDry = grains::Simulation<Triplet, HertzMindlin, ImplicitQuaternionLeapf
                                   BoxWalls, Gravity>;
 using SimCohesive = grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones,
                                        ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
+using SimCohesiveWalls = grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones, ImplicitQuaternionLeapfrog,
+                                            LinkedCells, BoxWalls, Gravity, grains::WallCohesion>;
 
 constexpr double cell_edge() {
   return 2.0 * (grains::shapes::paper_triplet::b + 2.0 * grains::shapes::paper_triplet::a);
@@ -471,9 +483,16 @@ Sim make_simulation(const Options& o) {
   const Gravity gravity{Eigen::Vector3d(0.0, 0.0, -gravity_g)};
   if constexpr (Sim::has_long_range) {
     const CoarseLennardJones lj{.epsilon = o.epsilon * epsilon_unit, .effective_radius = effective_radius};
-    Sim sim{contact_law(o), lj, ImplicitQuaternionLeapfrog{}, LinkedCells{}, walls, gravity};
-    sim.set_stiff_damping_solver(stiff_solver(o));
-    return sim;
+    if constexpr (std::is_same_v<Sim, SimCohesiveWalls>) {
+      const grains::WallCohesion wall_lj{.potential = lj, .spheres_per_body = 3.0, .lower = box.lo, .upper = box.hi};
+      Sim sim{contact_law(o), lj, ImplicitQuaternionLeapfrog{}, LinkedCells{}, walls, gravity, wall_lj};
+      sim.set_stiff_damping_solver(stiff_solver(o));
+      return sim;
+    } else {
+      Sim sim{contact_law(o), lj, ImplicitQuaternionLeapfrog{}, LinkedCells{}, walls, gravity};
+      sim.set_stiff_damping_solver(stiff_solver(o));
+      return sim;
+    }
   } else {
     Sim sim{contact_law(o), ImplicitQuaternionLeapfrog{}, LinkedCells{}, walls, gravity};
     sim.set_stiff_damping_solver(stiff_solver(o));
@@ -1050,6 +1069,11 @@ int run_all(Options o) {
   // Step counts that cannot finish, and intervals shorter than a step. A default interval is
   // derived from the end time, so it is raised to one step rather than refused.
   const double steps = std::ceil(*o.end_time / dt);
+  if (std::ceil(*o.end_time / dt - 1e-9) < 1.0) {  // (the run loop's step count)
+    std::fprintf(stderr, "%s: error: --end-time %g s is less than one step (dt = %.3g s): the run would take no "
+                 "step; give an --end-time of at least %.3g s\n", program, *o.end_time, dt, dt);
+    return 2;
+  }
   const double max_steps = o.max_steps ? *o.max_steps : max_steps_default(nb);
   if (!(steps <= max_steps)) {
     std::fprintf(stderr, "%s: error: --end-time %g s at dt = %.3g s%s is %.3g steps, more than %s %.3g (%zu triplets at "
@@ -1220,6 +1244,7 @@ static int run_main(int argc, char** argv) {
   std::signal(SIGTERM, on_stop_signal);
   std::signal(SIGHUP, on_stop_signal);  // a closed terminal stops the run as SIGTERM does, checkpointed
   try {
+    if (o.wall_cohesion) return run_all<SimCohesiveWalls>(o);
     return o.epsilon > 0.0 ? run_all<SimCohesive>(o) : run_all<SimDry>(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());

@@ -465,3 +465,27 @@ TEST_CASE("triplet_packing --orientations euler crowds the body axes at the pole
     else CHECK(mean > mid);
   }
 }
+
+TEST_CASE("triplet_packing --wall-cohesion holds the cohesive aggregate at the side walls", "[example][definitions]") {
+  // At 31 zJ the falling lattice contracts away from the side walls (the paper's explanation of
+  // its cohesive beds' low phi): the mean gap to the four side walls grows from 0.09 µm to about
+  // 0.35 µm by 0.3 ms. With Eq. 9 between the triplets and the walls the outer layer stays at the
+  // walls (its centres 0.4 µm from them lie in the walls' window R_eff < h < 1.5 R_eff).
+  std::map<bool, double> gap;
+  for (const bool walls : {false, true}) {
+    const fs::path out = workdir / (walls ? "wall_cohesion" : "wall_cohesion_off");
+    fs::remove_all(out);
+    REQUIRE(run_example("--epsilon 31 --end-time 3e-4 " + std::string(walls ? "--wall-cohesion " : "") + "--out " +
+                            out.string(), out.filename().string()) == 0);
+    const auto s = read_csv(out / "series.csv");
+    const std::size_t last = s.rows.size() - 1;
+    gap[walls] = 0.25 * (s.column("lateral_gap_x_lo")[last] + s.column("lateral_gap_x_hi")[last] +
+                         s.column("lateral_gap_y_lo")[last] + s.column("lateral_gap_y_hi")[last]);
+    if (walls) CHECK_THAT(slurp(out / "config.toml"), grains_test::contains("wall-cohesion = true"));
+  }
+  CHECK(gap[false] > 2.5e-7);
+  CHECK(gap[true] < 0.5 * gap[false]);
+  std::string err;
+  CHECK(run_example("--wall-cohesion --end-time 1e-6 --out " + (workdir / "wall_cohesion_dry").string(), "wc_dry", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("give an --epsilon > 0"));
+}

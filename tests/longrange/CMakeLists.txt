@@ -1,1 +1,1 @@
-grains_add_test(test_longrange test_lennard_jones.cpp)
+grains_add_test(test_longrange test_lennard_jones.cpp test_wall_cohesion.cpp)

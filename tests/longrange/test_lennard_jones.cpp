@@ -10,6 +10,8 @@
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/longrange/shifted_force_lennard_jones.hpp>
 
+#include "eq9.hpp"
+
 using namespace grains;
 
 static_assert(LongRangePotential<CoarseLennardJones>);
@@ -19,12 +21,7 @@ static_assert(!NeighborSearch<CoarseLennardJones>);
 
 namespace {
 
-/// Eq. 9 written independently: F = m 24 eps / sigma [2 (sigma/r)^13 - (sigma/r)^7].
-double eq9(double r, double m, double eps, double R) {
-  const double sigma = std::pow(2.0, -5.0 / 6.0) * R;
-  if (!(r > 2.0 * R && r < 3.0 * R)) return 0.0;
-  return m * 24.0 * eps / sigma * (2.0 * std::pow(sigma / r, 13) - std::pow(sigma / r, 7));
-}
+using grains_test::eq9;
 
 /// ∫_a^b f by composite Simpson with n (even) intervals.
 template <class F>
