@@ -303,4 +303,7 @@ TEST_CASE(
            "few_steps_given", &err) == 2);
   CHECK_THAT(err,
              grains_test::contains("--checkpoint-interval 5e-10 s is shorter than the time step"));
+  // An end time short of one step is the user's value: refused, not a run of no step.
+  CHECK(tp("--cells 2,2,2 --end-time 4.9e-324 --overwrite --out " + q(dir), "no_step", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("less than one step"));
 }
