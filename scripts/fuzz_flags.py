@@ -174,8 +174,9 @@ ROTATION_BASE = {"--scheme": "iqa", "--inertia": "1,2,3", "--omega": "1,0.5,0", 
                  "--every": "20"}
 
 # Columns where NaN is a documented "no data" entry (docs/outputs.md).
-NAN_ALLOWED = re.compile(r"(relaxation_time.*|.*_err)$")
-EMPTY_BOX = re.compile(r"(phi|phi_mean|z|z_mean|zeta_(n|lj)_(mean|max)(_mean)?)$")  # nan: no centre in the box
+NAN_ALLOWED = re.compile(r"(relaxation_time.*|.*_err|cpu_seconds(_mean)?)$")  # (CPU: R side by side on teams)
+EMPTY_BOX = re.compile(r"(phi|phi_whole_bodies|phi_selected|z|z_offset_0\.05|z_ratio_1\.15|box_top|"
+                       r"zeta_(n|lj)_(mean|max))(_mean)?$")  # nan: no centre in the box
 
 
 def value_for(r, spec):

@@ -30,7 +30,7 @@ import sys
 import time
 
 DT = 1.1e-9  # [s] the default scene's accepted step (its run.txt), given so that steps are exact
-WALL_COLUMNS = ("wall_seconds", "ns_per_triplet_step")  # and their _mean / _err in final_summary.csv
+WALL_COLUMNS = ("wall_seconds", "ns_per_triplet_step", "cpu_seconds")  # and their _mean / _err in final_summary.csv
 FINAL_TABLES = ("final.csv", "final_summary.csv")
 
 

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <csignal>
+#include <time.h>
 #include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
@@ -631,7 +632,8 @@ struct Final {
       "t_end", "phi", "z", "K_over_U", "kinetic", "potential", "dissipated", "contacts",
       "relaxation_time", "zeta_n_mean", "zeta_n_max", "zeta_lj_mean", "zeta_lj_max", "steps",
       "wall_seconds", "ns_per_triplet_step", "phi_whole_bodies", "z_offset_0.05", "z_ratio_1.15", "box_top",
-      "lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi", "phi_selected"};
+      "lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi", "phi_selected",
+      "cpu_seconds"};
   std::vector<double> values = std::vector<double>(names.size(), std::numeric_limits<double>::quiet_NaN());
 };
 
@@ -639,6 +641,7 @@ struct Progress {
   std::mutex mutex;
   bool quiet = false;
   int realizations = 1;
+  bool alone = true;         ///< one realization at a time: the process's CPU time is its own
   std::string config;        ///< config.toml's text, until written (empty: written, or resuming)
   fs::path config_file;
   /// Writes config.toml before a realization's first checkpoint (once for the run).
@@ -660,6 +663,13 @@ double physical_memory() {
 #else
   return 0.0;
 #endif
+}
+
+/// CPU time [s] of the calling thread (`thread`) or of the whole process so far.
+double cpu_seconds(bool thread) {
+  timespec t{};
+  ::clock_gettime(thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 /// SIGINT / SIGTERM seen: the runs stop after their current piece of steps, checkpointed.
@@ -687,6 +697,7 @@ struct LoopState {
   double iterations_sum = 0.0;
   std::size_t iterations_samples = 0, iterations_max = 0, not_converged = 0;
   double wall_before = 0.0;         ///< [s] wall time of the earlier sessions of this run
+  double cpu_before = 0.0;          ///< [s] CPU time of the earlier sessions (NaN: not measured)
   template <class Archive>
   void checkpoint(Archive& a) {
     a.state("run_identity", identity);
@@ -696,7 +707,7 @@ struct LoopState {
     a.state("snapshot_times", snapshot_times);
     a.state("snapshot_digests", snapshot_digests);
     a.state("scheduled_snapshots", scheduled_snapshots);
-    for (double* v : {&next_snapshot, &next_checkpoint, &below_since, &relaxed_at, &iterations_sum, &wall_before})
+    for (double* v : {&next_snapshot, &next_checkpoint, &below_since, &relaxed_at, &iterations_sum, &wall_before, &cpu_before})
       a.state("loop", *v);
     for (std::size_t* v : {&iterations_samples, &iterations_max, &not_converged}) a.state("loop", *v);
   }
@@ -810,14 +821,22 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     series->write({s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated}, extra);
   };
   const auto start = clock::now();
+  // This realization's CPU time: its thread's when it runs on one thread (its team is the worker
+  // thread itself), the process's when it runs alone; else not measured (NaN).
+  const bool thread_clock = o.threads_per_simulation == 1;
+  const double cpu_start = thread_clock || progress.alone ? cpu_seconds(thread_clock)
+                                                          : std::numeric_limits<double>::quiet_NaN();
+  const auto cpu_now = [&] { return L.cpu_before + (cpu_seconds(thread_clock) - cpu_start); };
   L.identity.assign(identity.begin(), identity.end());
   const auto save = [&] {
     progress.before_checkpoint();
     L.series_digest = packing::file_digest(dir / "series.csv", L.series_bytes);
-    const double before = L.wall_before;
+    const double before = L.wall_before, cpu_before = L.cpu_before;
     L.wall_before += std::chrono::duration<double>(clock::now() - start).count();
+    L.cpu_before = cpu_now();
     sim.save_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
     L.wall_before = before;
+    L.cpu_before = cpu_before;
   };
 
   const auto steps_per_row = std::max<std::size_t>(1, std::size_t(std::llround(*o.output_interval / dt)));
@@ -922,6 +941,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   save();  // the end is a checkpoint too: a later --end-time continues from it
   if (L.snapshot_times.empty() || sim.time() > L.snapshot_times.back()) snapshot();
   const double wall = L.wall_before + std::chrono::duration<double>(clock::now() - start).count();
+  const double cpu = cpu_now();
 
   // Final structure: g(r) and G6 over the bulk (structure.hpp).
   const auto& S = sim.spheres();
@@ -950,7 +970,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
               zeta_n.empty() ? nan : *std::max_element(zeta_n.begin(), zeta_n.end()), mean(zeta_lj),
               zeta_lj.empty() ? nan : *std::max_element(zeta_lj.begin(), zeta_lj.end()), steps, wall,
               wall / (steps * double(nb)) * 1e9, s.phi_whole_bodies, s.z_offset_0_05, s.z_ratio_1_15, s.box_top,
-              s.gaps.min, s.gaps.x_lo, s.gaps.x_hi, s.gaps.y_lo, s.gaps.y_hi, s.phi_selected};
+              s.gaps.min, s.gaps.x_lo, s.gaps.x_hi, s.gaps.y_lo, s.gaps.y_hi, s.phi_selected, cpu};
   {
     grains::io::CsvWriter w(dir / "final.csv", Final::names);
     w.row(f.values);
@@ -969,7 +989,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
          << (o.stiff_friction_elastic ? ", Coulomb limit from the elastic force" : "") << (o.unclamped ? ", Eq. 5 unclamped" : "")
          << ", friction " << o.friction << "\n"
          << "dt " << dt << " s, steps " << sim.step_count() << ", end time " << sim.time() << " s\n"
-         << "wall time " << wall << " s, " << f.values.back() << " ns per triplet-step\n"
+         << "wall time " << wall << " s, " << wall / (steps * double(nb)) * 1e9 << " ns per triplet-step, CPU time "
+         << cpu << " s\n"
          << "neighbour-list rebuilds " << sim.rebuild_count() << "\n"
          << "rotation fixed point (sampled at the last step of each output row): mean "
          << (iterations_samples ? iterations_sum / double(iterations_samples) : 0.0)
@@ -1124,6 +1145,7 @@ int run_all(Options o) {
   Progress progress;
   progress.quiet = o.quiet;
   progress.realizations = R;
+  progress.alone = threads == 1;
   // The run's flags, for --config and --resume, written with the first checkpoint (so a folder
   // with a config.toml always holds a checkpoint of that run, or its first steps to redo).
   if (!o.resume) progress.config = configuration(o);

@@ -32,7 +32,12 @@ const fs::path workdir = fs::path(GRAINS_EXAMPLE_WORKDIR) / "run_folder";
 int tp(const std::string& args, const std::string& tag, std::string* err = nullptr) {
   return grains_test::run_tool(GRAINS_TRIPLET_PACKING, args + " --quiet", workdir / tag, err);
 }
-std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
+std::string q(const fs::path& p) {  // (appended, not operator+: GCC 12 warns falsely on that at -O3)
+  std::string s(1, '"');
+  s += p.string();
+  s += '"';
+  return s;
+}
 using grains_test::slurp;
 
 /// triplet_packing started in the background (stdout, stderr to workdir/tag.*): its pid.
@@ -61,25 +66,6 @@ int finish(pid_t pid) {
   REQUIRE(::waitpid(pid, &status, 0) == pid);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
-/// The CSV's cells without the wall-time columns (the only ones that differ between runs).
-std::vector<std::vector<std::string>> cells_without_wall(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::vector<std::string>> rows;
-  std::vector<bool> keep;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells, kept;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
-    if (keep.empty())
-      for (const auto& c : cells)
-        keep.push_back(c.find("wall_seconds") == std::string::npos &&
-                       c.find("ns_per") == std::string::npos);
-    for (std::size_t k = 0; k < cells.size(); ++k)
-      if (k < keep.size() && keep[k]) kept.push_back(cells[k]);
-    rows.push_back(kept);
-  }
-  return rows;
-}
 /// The files under `dir` (relative paths), sorted, without the lock file.
 std::vector<std::string> files_under(const fs::path& dir) {
   std::vector<std::string> v;
@@ -91,6 +77,7 @@ std::vector<std::string> files_under(const fs::path& dir) {
 }
 /// Every file of `a` and `b` the same bytes (final tables and run.txt without their wall times).
 void check_same_outputs(const fs::path& a, const fs::path& b) {
+  const std::vector<std::string> time_columns{"wall_seconds", "ns_per_triplet_step", "cpu_seconds"};
   REQUIRE(files_under(a) == files_under(b));
   for (const auto& f : files_under(a)) {
     INFO(f);
@@ -98,7 +85,7 @@ void check_same_outputs(const fs::path& a, const fs::path& b) {
     if (name == "run.txt" || name == "checkpoint.grains" || name == "config.toml")
       continue;  // wall times, paths
     if (name == "final.csv" || name == "final_summary.csv")
-      CHECK(cells_without_wall(a / f) == cells_without_wall(b / f));
+      CHECK(grains_test::csv_cells_without(a / f, time_columns) == grains_test::csv_cells_without(b / f, time_columns));
     else
       CHECK(slurp(a / f) == slurp(b / f));
   }

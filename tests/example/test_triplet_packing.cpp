@@ -32,6 +32,7 @@ int run_example(const std::string& args, const std::string& tag, std::string* er
   return grains_test::run_tool(GRAINS_TRIPLET_PACKING, args + " --quiet", workdir / tag, err);
 }
 
+using grains_test::csv_cells_without;
 using grains_test::read_csv;
 using grains_test::slurp;
 using grains_test::Table;
@@ -126,23 +127,6 @@ TEST_CASE("triplet_packing: realizations do not depend on the thread count", "[e
   CHECK(std::isfinite(summary.column("phi_err")[0]));
 }
 
-/// The CSV text of p without the columns whose names are in `drop` (cells compared as written).
-std::vector<std::vector<std::string>> csv_cells_without(const fs::path& p, const std::vector<std::string>& drop) {
-  std::ifstream in(p);
-  std::vector<std::vector<std::string>> rows;
-  std::vector<bool> keep;
-  std::string line, cell;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::vector<std::string> row;
-    for (std::size_t c = 0; std::getline(ls, cell, ','); ++c) {
-      if (rows.empty()) keep.push_back(std::find(drop.begin(), drop.end(), cell) == drop.end());
-      if (c < keep.size() && keep[c]) row.push_back(cell);
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 TEST_CASE("triplet_packing: one realization on 2 threads writes what 1 thread writes", "[example][threads]") {
   // --threads 2 with one realization: both threads inside its simulation. Only the wall-time
@@ -159,7 +143,7 @@ TEST_CASE("triplet_packing: one realization on 2 threads writes what 1 thread wr
   CHECK(a.size() > 100);
   CHECK(a == slurp(outs[2] / "series.csv"));
   CHECK(slurp(outs[1] / "final_spheres.csv") == slurp(outs[2] / "final_spheres.csv"));
-  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
+  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step", "cpu_seconds"};
   const auto f1 = csv_cells_without(outs[1] / "final.csv", wall);
   REQUIRE(f1.size() == 2);
   CHECK(f1[0].size() + wall.size() == read_csv(outs[1] / "final.csv").header.size());
@@ -244,7 +228,7 @@ TEST_CASE("triplet_packing: a run stopped by SIGINT or SIGKILL resumes to the un
   const fs::path whole = workdir / "resume_whole";
   fs::remove_all(whole);
   REQUIRE(run_example(flags + " --out \"" + whole.string() + "\"", "resume_whole") == 0);
-  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
+  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step", "cpu_seconds"};
   const auto final_whole = csv_cells_without(whole / "final.csv", wall);
   REQUIRE(final_whole.size() == 2);
   REQUIRE(read_csv(whole / "final.csv").column("z")[0] > 3.0);  // a bed, with live contacts
@@ -278,7 +262,7 @@ TEST_CASE("triplet_packing: a finished run continues to a later --end-time as if
   REQUIRE(run_example("--resume \"" + part.string() + "\" --end-time 4e-4", "extend_continued") == 0);
   for (const char* f : {"series.csv", "final_spheres.csv", "rdf.csv", "g6.csv", "series.pvd"})
     CHECK(slurp(whole / f) == slurp(part / f));
-  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step"};
+  const std::vector<std::string> wall{"wall_seconds", "ns_per_triplet_step", "cpu_seconds"};
   CHECK(csv_cells_without(part / "final.csv", wall) == csv_cells_without(whole / "final.csv", wall));
   // A run killed before its first checkpoint (only config.toml and early rows): --resume starts
   // it again from the first step.

@@ -2,6 +2,7 @@
 // Running the built tools as a user would, and reading what they write (tests/example).
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +64,27 @@ inline Table read_csv(const std::filesystem::path& p) {
     t.rows.push_back(row);
   }
   return t;
+}
+
+/// The CSV text of p without the columns whose names start with one of `drop` (so "wall_seconds"
+/// drops final_summary.csv's wall_seconds_mean and _err too); cells compared as written.
+inline std::vector<std::vector<std::string>> csv_cells_without(const std::filesystem::path& p,
+                                                               const std::vector<std::string>& drop) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  std::vector<bool> keep;
+  std::string line, cell;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::vector<std::string> row;
+    for (std::size_t c = 0; std::getline(ls, cell, ','); ++c) {
+      if (rows.empty())
+        keep.push_back(std::none_of(drop.begin(), drop.end(), [&](const std::string& d) { return cell.rfind(d, 0) == 0; }));
+      if (c < keep.size() && keep[c]) row.push_back(cell);
+    }
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 inline std::string slurp(const std::filesystem::path& p) {
