@@ -136,7 +136,8 @@ TEST_CASE("whole-bodies phi of a lattice: the top layer on the box top counts ha
         bed.add(Vector3d((i + 0.5) * a0, (j + 0.5) * a0, (k + 0.5) * a0), tri,
                 Eigen::Quaterniond(Eigen::AngleAxisd(0.37 * n, Vector3d(std::sin(n), std::cos(2.0 * n), 0.4).normalized())));
   const auto res = grains::analysis::packing_fraction(bed.s, bed.b, container);
-  CHECK(res.top_layer_height == 3.5 * a0);  // the mean of equal heights is exact
+  // The mean of equal heights, rounded (within a few ulps): the top layer on the face within its tolerance.
+  CHECK(std::abs(res.top_layer_height - 3.5 * a0) <= 1e-15 * 3.5 * a0);
   CHECK(res.top_layer_columns == 9);
   CHECK(res.whole_bodies == 31.5);
   const double v_box = (3 * a0 - 0.6 * um) * (3 * a0 - 0.6 * um) * (3.5 * a0 - 0.3 * um);

@@ -106,17 +106,17 @@ inline std::pair<double, std::size_t> top_layer_height(const BodyArrays& bodies,
     const std::size_t iy = std::min(ny - 1, static_cast<std::size_t>((y - area.lo.y()) / column_width));
     top[iy * nx + ix] = std::max(top[iy * nx + ix], bodies.z[b]);
   }
-  // The mean as first + mean deviation from it: exact when every column's top is the same height
-  // (a lattice layer), so that the box top then passes exactly through those centres.
-  double first = std::numeric_limits<double>::quiet_NaN(), sum = 0.0;
+  // The plain mean (its rounding is part of the exact phi's definition: results stay bit for bit
+  // as they were); a lattice layer's centres then lie within an ulp of the top face, which the
+  // whole-bodies count's face tolerance takes as on it.
+  double sum = 0.0;
   std::size_t used = 0;
   for (const double t : top)
     if (std::isfinite(t)) {
-      if (used == 0) first = t;
-      sum += t - first;
+      sum += t;
       ++used;
     }
-  return {used ? first + sum / static_cast<double>(used) : std::numeric_limits<double>::quiet_NaN(), used};
+  return {used ? sum / static_cast<double>(used) : std::numeric_limits<double>::quiet_NaN(), used};
 }
 
 namespace detail {
