@@ -16,10 +16,12 @@
 #include <string>
 #include <thread>
 
+#include "special_files.hpp"
 #include "tool_runs.hpp"
 
 namespace tool_outputs_test {
 namespace fs = std::filesystem;
+using grains_test::read_fifo_while;
 const fs::path outputs_dir = fs::path(GRAINS_EXAMPLE_WORKDIR) / "tool_outputs";
 const std::string rotation_exe = std::string("\"") + GRAINS_ROTATION_TRAJECTORY + "\"";
 
@@ -31,32 +33,6 @@ fs::path fresh(const std::string& name) {
 }
 int collision(const std::string& args, const std::string& log, std::string* err = nullptr) {
   return grains_test::run_tool(GRAINS_COLLISION, args, outputs_dir / log, err);
-}
-/// Reads a FIFO while `write` runs (opened without blocking, so that a writer that never opens it
-/// cannot hang the test), and returns what came through.
-template <class Write>
-std::string read_fifo_while(const std::filesystem::path& fifo, Write&& write) {
-  const int fd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
-  REQUIRE(fd >= 0);
-  std::atomic<bool> done{false};
-  std::string got;
-  std::thread reader([&] {
-    char buf[4096];
-    for (;;) {
-      const ssize_t n = ::read(fd, buf, sizeof buf);
-      if (n > 0) {
-        got.append(buf, static_cast<std::size_t>(n));
-        continue;
-      }
-      if (done) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  });
-  write();
-  done = true;
-  reader.join();
-  ::close(fd);
-  return got;
 }
 }  // namespace tool_outputs_test
 

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "grains_test.hpp"
+#include "special_files.hpp"
 
 #include <grains/io/analysis_csv.hpp>
 #include <grains/io/csv.hpp>
@@ -26,6 +27,7 @@
 
 namespace safe_output_test {
 namespace fs = std::filesystem;
+using grains_test::read_fifo_while;
 
 /// A fresh folder in the working directory (CTest runs each test in the build tree).
 fs::path fresh_dir(const std::string& name) {
@@ -62,32 +64,6 @@ bool make_device(const fs::path& p, unsigned minor) {
   }
   FAIL("mknod " << p << ": " << std::strerror(e));
   return false;
-}
-/// Reads a FIFO while `write` runs (opened without blocking, so that a writer that never opens it
-/// cannot hang the test), and returns what came through.
-template <class Write>
-std::string read_fifo_while(const std::filesystem::path& fifo, Write&& write) {
-  const int fd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
-  REQUIRE(fd >= 0);
-  std::atomic<bool> done{false};
-  std::string got;
-  std::thread reader([&] {
-    char buf[4096];
-    for (;;) {
-      const ssize_t n = ::read(fd, buf, sizeof buf);
-      if (n > 0) {
-        got.append(buf, static_cast<std::size_t>(n));
-        continue;
-      }
-      if (done) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  });
-  write();
-  done = true;
-  reader.join();
-  ::close(fd);
-  return got;
 }
 }  // namespace safe_output_test
 
