@@ -144,18 +144,24 @@ TEST_CASE("whole-bodies phi of a lattice: the top layer on the box top counts ha
   CHECK(std::abs(res.phi_whole_bodies / (31.5 * triplet_volume() / v_box) - 1.0) <= 1e-12);
 }
 
+/// The star of the z tests: a centre sphere (r = 0.1 µm, body 0) and `partners` single-sphere
+/// bodies at centre distances 0.22 (+x), 0.24 (-x), 0.34 (+y) and 0.36 µm (-y), in that order.
+const Vector3d star_centre(2 * um, 2 * um, 2 * um);
+Bed star(int partners) {
+  const double r = 0.1 * um;
+  const Vector3d offsets[4] = {{0.22, 0, 0}, {-0.24, 0, 0}, {0, 0.34, 0}, {0, -0.36, 0}};
+  Bed bed;
+  bed.sphere(star_centre, r);
+  for (int k = 0; k < partners; ++k) bed.sphere(star_centre + offsets[k] * um, r);
+  return bed;
+}
+
 TEST_CASE("z by offset or ratio: pairs on either side of each threshold", "[analysis][coordination]") {
   // A centre body C and four single-sphere partners (r = 0.1 µm) at centre distances 0.22, 0.24,
   // 0.34 and 0.36 µm, far enough from one another (>= 0.405 µm) never to touch. Thresholds:
   // offset 0.15 µm: 0.35; offset 0.05: 0.25; ratio 1.15: 0.23; ratio 1.75: 0.35.
-  const double r = 0.1 * um;
-  const Vector3d c(2 * um, 2 * um, 2 * um);
-  Bed bed;
-  bed.sphere(c, r);
-  bed.sphere(c + Vector3d(0.22, 0, 0) * um, r);
-  bed.sphere(c + Vector3d(-0.24, 0, 0) * um, r);
-  bed.sphere(c + Vector3d(0, 0.34, 0) * um, r);
-  bed.sphere(c + Vector3d(0, -0.36, 0) * um, r);
+  const Vector3d c = star_centre;
+  const Bed bed = star(4);
   const AxisBox only_c{c - Vector3d::Constant(0.05 * um), c + Vector3d::Constant(0.05 * um)};
   const auto z = [&](const grains::analysis::CoordinationOptions& o) {
     const auto res = grains::analysis::mean_coordination(bed.s, bed.b, only_c, o);
@@ -180,13 +186,8 @@ TEST_CASE("z by offset or ratio: pairs on either side of each threshold", "[anal
 TEST_CASE("z with partners only in the region", "[analysis][coordination]") {
   // The same star, the region holding C and its +x partner only: with partners anywhere C has 3
   // and the partner 1 (z = 2); in the region C keeps only that partner (z = 1).
-  const double r = 0.1 * um;
-  const Vector3d c(2 * um, 2 * um, 2 * um);
-  Bed bed;
-  bed.sphere(c, r);
-  bed.sphere(c + Vector3d(0.22, 0, 0) * um, r);
-  bed.sphere(c + Vector3d(-0.24, 0, 0) * um, r);
-  bed.sphere(c + Vector3d(0, 0.34, 0) * um, r);
+  const Vector3d c = star_centre;
+  const Bed bed = star(3);
   const AxisBox region{c - Vector3d::Constant(0.05 * um), c + Vector3d(0.25, 0.05, 0.05) * um};
   const auto anywhere = grains::analysis::mean_coordination(bed.s, bed.b, region);
   CHECK(anywhere.bodies == 2);
