@@ -282,8 +282,8 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   std::optional<std::string> resume;
   cli.text("--resume", resume,
            "continue the run recorded in DIR (its flags: DIR/config.toml) from its checkpoint, to its end time "
-           "or a later --end-time; only --end-time, --threads and --quiet may be given with it. One "
-           "realization per folder.",
+           "or a later --end-time; only --end-time, --threads, --max-steps and --quiet may be given with it. "
+           "A folder of several realizations resumes each unfinished one.",
            "DIR")
       ->group(runs);
   cli.number("--max-memory", o.max_memory_gb,
