@@ -17,7 +17,10 @@ a [section], `==`, an unclosed quote, a line without `=`): such a case passes on
 `TOOL: --config FILE:LINE:` naming the faulty line. Some collision cases give --trace a target
 that is not a regular file (a symbolic link, a FIFO with a reader, a character device made with
 mknod, all in the case's folder): the target must still be what it was after the run (the link a
-link, the FIFO a FIFO, the device a device).
+link, the FIFO a FIFO, the device a device). Some triplet_packing cases give --out a regular file
+or a FIFO (never run into: refused, naming it as no folder), a symbolic link to a folder (used
+through it, the link kept) or a folder whose lock the harness holds, as a run in progress would
+(never run into, nothing written there).
 Anything else fails: another exit code, a signal, a sanitizer report, a hang, NaN where a number
 belongs. The base flags keep valid runs short (a few triplets, microseconds of simulated time,
 --max-steps 2e5), so a run past the time bound is a hang, not a long run.
@@ -27,6 +30,7 @@ usage: scripts/fuzz_flags.py [--build DIR] [--cases N] [--seed S] [--jobs J] [--
 import argparse
 import concurrent.futures
 import csv
+import fcntl
 import math
 import os
 import random
@@ -282,6 +286,51 @@ def trace_target_kept(path, kind):
     return {"symlink": stat.S_ISLNK, "fifo": stat.S_ISFIFO, "device": stat.S_ISCHR}[kind](st.st_mode)
 
 
+OUT_KINDS = ["file", "fifo", "symlink", "busy"]
+
+
+def make_out_target(folder, kind):
+    """A triplet_packing --out of the given kind in `folder`: an existing regular file or FIFO (to
+    be refused, exit 2, and left as it was), a symbolic link to a folder (used through it, the link
+    kept), or a folder whose lock this process holds (a run in progress: refused, exit 2). Returns
+    (path, kind, lock file object or None)."""
+    path = os.path.join(folder, "run")
+    if kind == "file":
+        with open(path, "w") as f:
+            f.write("old\n")
+    elif kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "symlink":
+        os.makedirs(os.path.join(folder, "real_run"))
+        os.symlink("real_run", path)
+    else:
+        os.makedirs(path)
+        lock = open(os.path.join(path, ".lock"), "w")
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return path, kind, lock
+    return path, kind, None
+
+
+def out_target_problems(path, kind, rc, err):
+    """What is wrong after a case whose --out was made by make_out_target."""
+    problems = []
+    st = os.lstat(path)
+    kept = {"file": stat.S_ISREG, "fifo": stat.S_ISFIFO, "symlink": stat.S_ISLNK, "busy": stat.S_ISDIR}[kind]
+    if not kept(st.st_mode):
+        problems.append(f"the --out {kind} {path} was replaced")
+    if kind == "file" and open(path).read() != "old\n":
+        problems.append(f"the --out file {path} was written")
+    # (a case may be refused earlier for a flag of its own, exit 2 naming that flag: what must hold
+    # is that it never runs into such a folder, and that the folder's refusal names it)
+    if kind in ("file", "fifo") and (rc == 0 or (re.search(r"--out(?![-a-z])", err) and "not a folder" not in err)):
+        problems.append(f"an --out that is a {kind} not refused naming it: exit {rc}, {err.strip()[:200]}")
+    if kind == "busy" and (rc == 0 or (rc == 2 and "lock" in err and "in use by another run" not in err)):
+        problems.append(f"an --out in use by another run not refused: exit {rc}, {err.strip()[:200]}")
+    if kind == "busy" and set(os.listdir(path)) != {".lock"}:
+        problems.append(f"a run wrote into a folder in use: {sorted(os.listdir(path))}")
+    return problems
+
+
 class FifoReader(threading.Thread):
     """Drains a FIFO while a case runs (non-blocking: a tool that exits before opening it leaves
     no reader waiting), so that a writer's open finds a reader and its writes never fill the pipe."""
@@ -356,7 +405,7 @@ def run_case(binary, tool, args, timeout, work, extra=None):
     extra = extra or {}
     if extra:
         out = tempfile.mkdtemp(dir=work)
-    config_line, trace, reader = None, None, None
+    config_line, trace, reader, out_target = None, None, None, None
     if "config" in extra:
         text, config_line = extra["config"]
         config = os.path.join(out, "case.toml")
@@ -376,6 +425,10 @@ def run_case(binary, tool, args, timeout, work, extra=None):
         if "--paper" not in full:
             base = ["--cells", "2,2,2"] + base  # (--paper sets the cells itself)
         full = base + full
+        if "out" in extra:
+            out_target = make_out_target(out, extra["out"])
+            full = [x for k, x in enumerate(full) if x != "--out" and (k == 0 or full[k - 1] != "--out")]
+            full = [x for x in full if not x.startswith("--out=")] + ["--out", out_target[0]]
     if tool == "analyze_packing":
         out = out or tempfile.mkdtemp(dir=work)
         subst = {"FIXTURE": os.path.join(work, "fixture.dump"), "GARBAGE": os.path.join(work, "garbage.dump"),
@@ -403,6 +456,10 @@ def run_case(binary, tool, args, timeout, work, extra=None):
                             f"exit {rc}, {err.strip()[:200]}")
     if trace and not trace_target_kept(*trace):
         problems.append(f"the --trace {trace[1]} {trace[0]} was replaced")
+    if out_target:
+        problems += out_target_problems(out_target[0], out_target[1], rc, err)
+        if out_target[2]:
+            out_target[2].close()
     if re.search(r"Sanitizer|runtime error|terminate called|Aborted|Segmentation", err):
         problems.append("crash report: " + err.strip().splitlines()[0])
     if rc == 0:
@@ -448,6 +505,7 @@ def main():
     cases = [(t, make_case(r, t)) for t in (r.choice(tools) for _ in range(a.cases))]
     # The extras draw from their own generator, so that a seed's flag cases stay those it had.
     rx = random.Random(a.seed + 7919)
+    ro = random.Random(a.seed + 104729)  # (the --out targets: their own, so rx's extras stay as they were)
     extras = []
     for t, _ in cases:
         extra = {}
@@ -455,6 +513,8 @@ def main():
             extra["config"] = make_config(rx, t)
         if t == "collision" and rx.random() < 0.2:
             extra["trace"] = rx.choice(TRACE_KINDS)
+        if t == "triplet_packing" and "config" not in extra and ro.random() < 0.15:
+            extra["out"] = ro.choice(OUT_KINDS)
         extras.append(extra)
     work = tempfile.mkdtemp(prefix="grains_fuzz_")
     fixture_dump(os.path.join(work, "fixture.dump"))
@@ -471,8 +531,10 @@ def main():
     config_cases = sum(1 for e in extras if "config" in e)
     config_faults = sum(1 for e in extras if "config" in e and e["config"][1] is not None)
     trace_cases = sum(1 for e in extras if "trace" in e)
+    out_cases = sum(1 for e in extras if "out" in e)
     print(f"# Flag fuzz: {len(results)} cases, seed {a.seed}, time bound {a.timeout:g} s; {config_cases} with "
-          f"a --config file ({config_faults} with a fault), {trace_cases} with a --trace that is no regular file\n")
+          f"a --config file ({config_faults} with a fault), {trace_cases} with a --trace that is no regular file, "
+          f"{out_cases} with an --out that is a file, a FIFO, a link or a folder in use\n")
     print("| tool | outcome | cases |")
     print("| --- | --- | --- |")
     for (t, outcome), n in sorted(counts.items()):

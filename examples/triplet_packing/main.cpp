@@ -1117,6 +1117,15 @@ int run_all(Options o) {
                    "(or 0 where it turns the output off)\n", program, name, value, dt);
       return 2;
     }
+  // The folder is this run's for its whole life; a new run does not mix with an old one's files.
+  std::optional<packing::FolderLock> lock;
+  try {
+    lock.emplace(o.out);
+    if (!o.resume) packing::claim_for_new_run(o.out, o.overwrite);
+  } catch (const packing::FolderError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 2;
+  }
   std::fprintf(stderr,
                "%s: %zu triplets (%d x %d x %d cells), epsilon = %g zJ (%g J)%s, %s, friction %g, "
                "dt = %.3g s, end time %.3g s%s, %d realization(s), %d at a time on %d thread(s) each -> %s\n",
@@ -1133,15 +1142,6 @@ int run_all(Options o) {
                  "and 5 ms to 4 x 4 x 8 cells (128 triplets, a bed about 1 µm deep) and %g ms; --paper "
                  "runs the full scene\n", program, *o.end_time * 1e3);
 
-  // The folder is this run's for its whole life; a new run does not mix with an old one's files.
-  std::optional<packing::FolderLock> lock;
-  try {
-    lock.emplace(o.out);
-    if (!o.resume) packing::claim_for_new_run(o.out, o.overwrite);
-  } catch (const packing::FolderError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
-    return 2;
-  }
   Progress progress;
   progress.quiet = o.quiet;
   progress.realizations = R;

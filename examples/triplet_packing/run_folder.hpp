@@ -53,6 +53,11 @@ inline std::string shell_quoted(const std::string& text) {
 class FolderLock {
  public:
   explicit FolderLock(const fs::path& dir) {
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))  // (a link to a folder is a folder)
+      throw FolderError("--out " + dir.string() + " exists and is not a folder (" +
+                        (fs::is_fifo(dir, ec) ? "a FIFO" : fs::is_regular_file(dir, ec) ? "a regular file" : "a special file") +
+                        "); give the name of a folder, new or a run's");
     fs::create_directories(dir);
     const fs::path file = dir / ".lock";
     fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);

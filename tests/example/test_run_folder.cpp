@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -109,6 +110,18 @@ TEST_CASE(
   CHECK_THAT(err, grains_test::contains(dir.string() + " is in use by another run (pid 4242"));
   CHECK(files_under(dir).empty());
   ::close(fd);  // the holder ends: the folder is free at once (no stale lock)
+  // An --out that is a regular file or a FIFO is no folder: refused, left as it was.
+  const fs::path file = workdir / "out_file", fifo = workdir / "out_fifo";
+  fs::remove(file);
+  fs::remove(fifo);
+  std::ofstream(file) << "mine\n";
+  REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+  for (const auto& p : {file, fifo}) {
+    CHECK(tp("--cells 2,2,2 --end-time 1e-6 --out " + q(p), "out_not_folder", &err) == 2);
+    CHECK_THAT(err, grains_test::contains("--out " + p.string() + " exists and is not a folder"));
+  }
+  CHECK(slurp(file) == "mine\n");
+  CHECK(fs::is_fifo(fifo));
   CHECK(tp("--cells 2,2,2 --end-time 1e-6 --out " + q(dir), "locked_free") == 0);
 
   // Two real runs: the second, started while the first runs, is refused; the first's series.csv
