@@ -473,3 +473,21 @@ TEST_CASE("triplet_packing --wall-cohesion holds the cohesive aggregate at the s
   CHECK(run_example("--wall-cohesion --end-time 1e-6 --out " + (workdir / "wall_cohesion_dry").string(), "wc_dry", &err) == 2);
   CHECK_THAT(err, grains_test::contains("give an --epsilon > 0"));
 }
+
+TEST_CASE("triplet_packing --paper starts at the paper's initial phi when it is counted by whole bodies",
+          "[example][definitions]") {
+  // The paper: "The initial packing densities were about 9.20e-2 for all cases." The lattice of
+  // --paper after 10 steps: whole bodies (the top layer on the box's top face, half each) give it;
+  // the exact solid volume in the same box gives 0.0851.
+  for (const std::uint64_t seed : {1u, 2u}) {
+    const fs::path out = workdir / ("paper_start_" + std::to_string(seed));
+    fs::remove_all(out);
+    REQUIRE(run_example("--paper --end-time 1e-8 --phi-definition whole-bodies --seed " + std::to_string(seed) +
+                            " --out " + out.string(),
+                        "paper_start") == 0);
+    const auto f = read_csv(out / "final.csv");
+    CHECK(std::abs(f.column("phi_whole_bodies")[0] - 0.0920) <= 0.0015);
+    CHECK(std::abs(f.column("phi")[0] - 0.0851) <= 0.0005);
+    CHECK(read_csv(out / "summary.csv").column("phi_mean")[0] == f.column("phi_whole_bodies")[0]);
+  }
+}
