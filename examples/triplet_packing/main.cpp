@@ -414,6 +414,9 @@ std::optional<int> parse_command_line(const std::vector<std::string>& args, Opti
       throw UsageError("--resume continues the run recorded in " + (dir / "config.toml").string() + "; " + flag +
                        " cannot change there (only --end-time, --threads, --max-steps and --quiet can)");
   const fs::path file = dir / "config.toml";
+  // A run in progress there may not have written config.toml yet: say that it is busy (the lock
+  // is taken for real, and held, once the flags are read: run_all).
+  if (fs::is_directory(dir)) packing::FolderLock probe(dir);
   if (!fs::exists(file))
     throw UsageError("--resume " + dir.string() + ": no config.toml there (a run writes it with its first checkpoint); "
                      "give the folder of a run (its --out) that wrote a checkpoint, or run it again with --overwrite");
@@ -1260,6 +1263,9 @@ static int run_main(int argc, char** argv) {
     if (auto rc = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), o)) return *rc;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s (see --help)\n", program, e.what());
+    return 2;
+  } catch (const packing::FolderError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return 2;
   }
   std::signal(SIGINT, on_stop_signal);

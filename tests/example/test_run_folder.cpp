@@ -108,6 +108,9 @@ TEST_CASE(
   std::string err;
   CHECK(tp("--cells 2,2,2 --end-time 1e-6 --out " + q(dir), "locked", &err) == 2);
   CHECK_THAT(err, grains_test::contains(dir.string() + " is in use by another run (pid 4242"));
+  // A resume too, though no config.toml is there yet (the run has not reached its first checkpoint).
+  CHECK(tp("--resume " + q(dir), "locked_resume", &err) == 2);
+  CHECK_THAT(err, grains_test::contains(dir.string() + " is in use by another run (pid 4242"));
   CHECK(files_under(dir).empty());
   ::close(fd);  // the holder ends: the folder is free at once (no stale lock)
   // An --out that is a regular file or a FIFO is no folder: refused, left as it was.
