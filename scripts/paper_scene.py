@@ -5,13 +5,16 @@ definition by analyze_packing from its final_spheres.csv (so that runs written b
 the definitions existed are measured the same way), then φ and z against ε, the paper's values
 beside each damping's mean ± standard error.
 
-usage: scripts/paper_scene.py --analyze PATH [--csv FILE] [--png FILE] [--append] RUN_DIR...
+usage: scripts/paper_scene.py --analyze PATH [--csv FILE] [--png FILE] [--append] [--markdown] RUN_DIR...
   --analyze  the analyze_packing binary (build/release/examples/analyze_packing/analyze_packing)
   --csv      the table to write (default docs/paper-scene.csv); with --append, rows of folders
              already in it are replaced and the others kept
   --png      the figure, drawn from the whole table (default docs/paper-scene.png; "" for none)
-Each RUN_DIR is a finished run (config.toml, final.csv, final_spheres.csv); the table's columns
-are named in COLUMNS. Exit 1 if a folder is not a finished run or analyze_packing fails.
+  --markdown print the table as docs/validation.md shows it (else as CSV)
+Each RUN_DIR is a finished run (config.toml, final.csv, final_spheres.csv, series.csv); the columns
+are named in COLUMNS (lateral_gap: the smallest wall gap at the end; lateral_gap_max: the largest
+mean of the four side-wall gaps over series.csv). Exit 1 if a folder is not a finished run or
+analyze_packing fails.
 """
 import argparse
 import csv
@@ -22,7 +25,8 @@ import sys
 import tempfile
 
 COLUMNS = ["triplets", "epsilon_zJ", "damping", "seed", "phi", "phi_whole_bodies", "z", "z_offset_0.05",
-           "z_ratio_1.15", "relaxation_time", "t_end", "lateral_gap", "cpu_seconds", "wall_seconds", "folder"]
+           "z_ratio_1.15", "relaxation_time", "t_end", "lateral_gap", "lateral_gap_max", "cpu_seconds", "wall_seconds",
+           "folder"]
 
 # The paper's results (its Table: φ and z at ε = 0, 25, 50 in its unit; 15.5 and 31 zJ here,
 # docs/validation.md "The unit of ε"), each value as printed with the digit in brackets, and the
@@ -62,6 +66,17 @@ def damping_label(cfg):
     return label
 
 
+def largest_series_gap(run):
+    """The largest mean gap between the aggregate and the four side walls over series.csv [m]
+    (NaN where series.csv has no gap columns: builds before them)."""
+    walls = ("lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi")
+    with open(os.path.join(run, "series.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or walls[0] not in rows[0]:
+        return math.nan
+    return max(sum(float(r[w]) for w in walls) / 4.0 for r in rows)
+
+
 def measure(run, analyze):
     cfg = read_config(os.path.join(run, "config.toml"))
     own = read_row(os.path.join(run, "final.csv"))
@@ -88,6 +103,7 @@ def measure(run, analyze):
         "relaxation_time": float(own["relaxation_time"]),
         "t_end": float(own["t_end"]),
         "lateral_gap": float(a["lateral_gap"]),
+        "lateral_gap_max": largest_series_gap(run),
         "cpu_seconds": float(own.get("cpu_seconds", "nan")),
         "wall_seconds": float(own["wall_seconds"]),
         "folder": os.path.basename(os.path.normpath(run)),
@@ -146,6 +162,7 @@ def main():
     p.add_argument("--csv", default="docs/paper-scene.csv")
     p.add_argument("--png", default="docs/paper-scene.png")
     p.add_argument("--append", action="store_true")
+    p.add_argument("--markdown", action="store_true")
     p.add_argument("runs", nargs="*")
     a = p.parse_args()
     rows = []
@@ -171,8 +188,20 @@ def main():
     os.replace(tmp, a.csv)
     if a.png:
         plot(rows, a.png)
-    for r in rows:
-        print(",".join(f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in COLUMNS))
+    if a.markdown:
+        shown = [c for c in COLUMNS if c != "folder"]
+        print("| " + " | ".join(shown) + " |")
+        print("|" + " --- |" * len(shown))
+        fmt = {"phi": "{:.3f}", "phi_whole_bodies": "{:.3f}", "z": "{:.2f}", "z_offset_0.05": "{:.2f}",
+               "z_ratio_1.15": "{:.2f}", "relaxation_time": "{:.3g}", "t_end": "{:.3g}", "lateral_gap": "{:.2g}",
+               "lateral_gap_max": "{:.2g}",
+               "cpu_seconds": "{:.0f}", "wall_seconds": "{:.0f}", "epsilon_zJ": "{:g}"}
+        for r in rows:
+            print("| " + " | ".join(fmt.get(c, "{}").format(r[c]) if not (isinstance(r[c], float) and math.isnan(r[c]))
+                                    else "–" for c in shown) + " |")
+    else:
+        for r in rows:
+            print(",".join(f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in COLUMNS))
     return 0
 
 
