@@ -56,7 +56,9 @@ class FolderLock {
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))  // (a link to a folder is a folder)
       throw FolderError("--out " + dir.string() + " exists and is not a folder (" +
-                        (fs::is_fifo(dir, ec) ? "a FIFO" : fs::is_regular_file(dir, ec) ? "a regular file" : "a special file") +
+                        (fs::is_fifo(dir, ec)           ? "a FIFO"
+                         : fs::is_regular_file(dir, ec) ? "a regular file"
+                                                        : "a special file") +
                         "); give the name of a folder, new or a run's");
     fs::create_directories(dir);
     const fs::path file = dir / ".lock";

@@ -33,7 +33,8 @@ const fs::path workdir = fs::path(GRAINS_EXAMPLE_WORKDIR) / "run_folder";
 int tp(const std::string& args, const std::string& tag, std::string* err = nullptr) {
   return grains_test::run_tool(GRAINS_TRIPLET_PACKING, args + " --quiet", workdir / tag, err);
 }
-std::string q(const fs::path& p) {  // (appended, not operator+: GCC 12 warns falsely on that at -O3)
+std::string q(
+    const fs::path& p) {  // (appended, not operator+: GCC 12 warns falsely on that at -O3)
   std::string s(1, '"');
   s += p.string();
   s += '"';
@@ -86,7 +87,8 @@ void check_same_outputs(const fs::path& a, const fs::path& b) {
     if (name == "run.txt" || name == "checkpoint.grains" || name == "config.toml")
       continue;  // wall times, paths
     if (name == "final.csv" || name == "final_summary.csv")
-      CHECK(grains_test::csv_cells_without(a / f, time_columns) == grains_test::csv_cells_without(b / f, time_columns));
+      CHECK(grains_test::csv_cells_without(a / f, time_columns) ==
+            grains_test::csv_cells_without(b / f, time_columns));
     else
       CHECK(slurp(a / f) == slurp(b / f));
   }
@@ -108,7 +110,8 @@ TEST_CASE(
   std::string err;
   CHECK(tp("--cells 2,2,2 --end-time 1e-6 --out " + q(dir), "locked", &err) == 2);
   CHECK_THAT(err, grains_test::contains(dir.string() + " is in use by another run (pid 4242"));
-  // A resume too, though no config.toml is there yet (the run has not reached its first checkpoint).
+  // A resume too, though no config.toml is there yet (the run has not reached its first
+  // checkpoint).
   CHECK(tp("--resume " + q(dir), "locked_resume", &err) == 2);
   CHECK_THAT(err, grains_test::contains(dir.string() + " is in use by another run (pid 4242"));
   CHECK(files_under(dir).empty());
