@@ -3,6 +3,7 @@
 // and writers have their own umbrella, <grains/analysis.hpp>.
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
+#include <grains/boundary/wall_cohesion.hpp>
 #include <grains/concepts.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/materials.hpp>
