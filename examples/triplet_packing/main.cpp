@@ -1248,10 +1248,14 @@ int run_all(Options o) {
                                    double(R)};
   grains::io::write_summary(o.out / "summary.csv", std::span(&row, 1));
 
-  std::printf("# triplet_packing: %zu triplets, epsilon = %g zJ, %d realization(s); mean +- standard error\n",
-              nb, o.epsilon, R);
+  // One realization has values, not a mean with an error: printed as such (no "+- nan").
+  std::printf("# triplet_packing: %zu triplets, epsilon = %g zJ, %d realization(s)%s\n", nb, o.epsilon, R,
+              R > 1 ? "; mean +- standard error" : "");
   for (std::size_t q = 0; q < nq; ++q)
-    std::printf("%-20s %.6g +- %.2g\n", Final::names[q].c_str(), m[q], se[q]);
+    if (R > 1)
+      std::printf("%-20s %.6g +- %.2g\n", Final::names[q].c_str(), m[q], se[q]);
+    else
+      std::printf("%-20s %.6g\n", Final::names[q].c_str(), m[q]);
   return 0;
 }
 

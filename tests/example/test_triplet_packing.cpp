@@ -491,3 +491,15 @@ TEST_CASE("triplet_packing --paper starts at the paper's initial phi when it is 
     CHECK(read_csv(out / "summary.csv").column("phi_mean")[0] == f.column("phi_whole_bodies")[0]);
   }
 }
+
+TEST_CASE("triplet_packing's summary of one realization prints its values, of several their means and errors",
+          "[example]") {
+  const fs::path one = workdir / "summary_one", two = workdir / "summary_two";
+  for (const auto& d : {one, two}) fs::remove_all(d);
+  REQUIRE(run_example("--cells 2,2,2 --end-time 1e-6 --out " + one.string(), "summary_one") == 0);
+  const std::string out1 = slurp(workdir / "summary_one.stdout");
+  CHECK(out1.find("+-") == std::string::npos);
+  CHECK_THAT(out1, grains_test::contains("\nt_end "));
+  REQUIRE(run_example("--cells 2,2,2 --end-time 1e-6 --realizations 2 --out " + two.string(), "summary_two") == 0);
+  CHECK_THAT(slurp(workdir / "summary_two.stdout"), grains_test::contains("mean +- standard error"));
+}
