@@ -103,18 +103,23 @@ inline bool is_run_output(const std::string& name) {
   return std::regex_match(name, ours);
 }
 
+/// Whether `name` is a realization's subfolder (realization_N).
+inline bool is_realization_folder(const std::string& name) {
+  static const std::regex realization(R"(realization_[0-9]+)");
+  return std::regex_match(name, realization);
+}
+
 /// The run outputs in `dir` and in its realization_N subfolders, sorted (none if `dir` does not
 /// exist). Symlinks are listed by their own names and never followed.
 inline std::vector<fs::path> run_outputs(const fs::path& dir) {
   std::vector<fs::path> found;
   std::error_code ec;
   if (!fs::is_directory(fs::symlink_status(dir, ec))) return found;
-  static const std::regex realization(R"(realization_[0-9]+)");
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (e.is_symlink() || !e.is_directory()) {
       if (is_run_output(name)) found.push_back(e.path());
-    } else if (std::regex_match(name, realization)) {
+    } else if (is_realization_folder(name)) {
       for (const auto& f : fs::directory_iterator(e.path()))
         if (is_run_output(f.path().filename().string())) found.push_back(f.path());
     }
@@ -147,8 +152,7 @@ inline void claim_for_new_run(const fs::path& dir, bool overwrite) {
   }
   for (const auto& e : fs::directory_iterator(dir)) {
     std::error_code ec;
-    if (!e.is_symlink() && e.is_directory() &&
-        std::regex_match(e.path().filename().string(), std::regex(R"(realization_[0-9]+)")))
+    if (!e.is_symlink() && e.is_directory() && is_realization_folder(e.path().filename().string()))
       fs::remove(e.path(), ec);  // only if empty: a user's own file there keeps it
   }
 }

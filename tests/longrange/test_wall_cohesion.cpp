@@ -55,13 +55,13 @@ TEST_CASE("wall cohesion is Eq. 9 at twice the wall distance, along each wall's 
     INFO("h / R_eff = " << h / R);
     BodyArrays b = one_body({h, 4e-6, 4e-6});
     w.add_forces(b);
-    CHECK(b.fx[0] == Approx(eq9(2.0 * h, 3.0, eps, R)).margin(1e-30));
+    CHECK(b.fx[0] == Approx(eq9(2.0 * h, 3.0, eps, R)).epsilon(1e-12).margin(1e-30));
     CHECK(b.fy[0] == 0.0);
     CHECK(b.fz[0] == 0.0);
     // The upper wall the same way, the force turned.
     BodyArrays c = one_body({4e-6, 4e-6, 8e-6 - h});
     w.add_forces(c);
-    CHECK(c.fz[0] == Approx(-eq9(2.0 * h, 3.0, eps, R)).margin(1e-30));
+    CHECK(c.fz[0] == Approx(-eq9(2.0 * h, 3.0, eps, R)).epsilon(1e-12).margin(1e-30));
   }
   // Inside the window the force draws the body to the wall (Eq. 9's window is attractive).
   BodyArrays b = one_body({1.2 * R, 4e-6, 4e-6});
