@@ -14,13 +14,13 @@
 #include <cmath>
 #include <random>
 
+#include <grains/drivers/rigid_body_run.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
-#include <grains/rotation/rigid_body_run.hpp>
 #include <grains/state/body_arrays.hpp>
 
 using namespace grains;

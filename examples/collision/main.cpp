@@ -6,8 +6,8 @@
 // (limiting term, its value and a safe step on stderr), or the impact lies beyond the contact
 // model (Hertz's small-strain limit: the predicted overlap and the limit on stderr; or a result
 // that came out not a number, named).
-#include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/drivers/collision.hpp>
 #include <grains/io/safe_output.hpp>
 
 #include "../common/command_line.hpp"

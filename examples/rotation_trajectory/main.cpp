@@ -14,12 +14,12 @@
 #include <vector>
 
 #include <grains/core/time_step_limit.hpp>
+#include <grains/drivers/rigid_body_run.hpp>
 #include <grains/io/safe_output.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
-#include <grains/rotation/rigid_body_run.hpp>
 
 #include "../common/command_line.hpp"
 

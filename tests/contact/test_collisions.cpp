@@ -1,8 +1,8 @@
 // Binary collisions through the full step, against the analytic Hertz answers.
 #include "grains_test.hpp"
 
-#include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/drivers/collision.hpp>
 
 #include <cmath>
 

@@ -3,7 +3,6 @@
 // analytic and independently integrated answers.
 #include "grains_test.hpp"
 
-#include <grains/contact/collision.hpp>
 #include <grains/contact/contact_model.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/parts/coulomb_spring.hpp>
@@ -13,6 +12,7 @@
 #include <grains/contact/parts/none.hpp>
 #include <grains/contact/parts/restitution.hpp>
 #include <grains/contact/parts/viscous.hpp>
+#include <grains/drivers/collision.hpp>
 
 #include <cmath>
 #include <random>

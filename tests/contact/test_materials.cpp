@@ -9,12 +9,12 @@
 
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
-#include <grains/contact/collision.hpp>
 #include <grains/contact/contact_model.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/materials.hpp>
 #include <grains/contact/parts/hooke.hpp>
 #include <grains/contact/parts/none.hpp>
+#include <grains/drivers/collision.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>

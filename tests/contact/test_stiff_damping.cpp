@@ -7,8 +7,8 @@
 
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
-#include <grains/contact/collision.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/drivers/collision.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
 

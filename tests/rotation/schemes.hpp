@@ -1,11 +1,11 @@
 #pragma once
 // The rotation schemes under test, and helpers shared by the rotation tests.
+#include <grains/drivers/rigid_body_run.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
-#include <grains/rotation/rigid_body_run.hpp>
 
 #include <Eigen/Geometry>
 

@@ -1,6 +1,6 @@
 // docs/extending.md, "A whole contact law": the ContactLaw concept written out, without parts.
 #include <grains/concepts/contact_law.hpp>
-#include <grains/contact/collision.hpp>
+#include <grains/drivers/collision.hpp>
 
 #include <cmath>
 #include <stdexcept>

@@ -1,7 +1,7 @@
 // docs/extending.md, "A contact part": a damping part of your own, composed with grains' parts.
-#include <grains/contact/collision.hpp>
 #include <grains/contact/contact_model.hpp>
 #include <grains/contact/parts/hooke.hpp>
+#include <grains/drivers/collision.hpp>
 
 #include <cmath>
 #include <stdexcept>

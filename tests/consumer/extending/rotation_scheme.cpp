@@ -1,9 +1,9 @@
 // docs/extending.md, "A rotation scheme": the explicit midpoint rule (second order), written with
 // the grains::rot helpers, checked on the free symmetric top.
 #include <grains/concepts/rotation_integrator.hpp>
+#include <grains/drivers/rigid_body_run.hpp>
 #include <grains/rotation/batch_common.hpp>
 #include <grains/rotation/quaternion_math.hpp>
-#include <grains/rotation/rigid_body_run.hpp>
 
 #include <cmath>
 #include <cstddef>
