@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "grains/analysis/cell_list.hpp"
+#include "grains/analysis/radius_query.hpp"
 #include "grains/analysis/region.hpp"
 #include "grains/analysis/spherical_harmonics.hpp"
 #include "grains/state/body_arrays.hpp"
@@ -73,7 +73,7 @@ inline BondOrder bond_order(std::span<const double> x, std::span<const double> y
   out.qlm.assign(n * stride, {0.0, 0.0});
   out.neighbors.assign(n, 0);
   out.q_local.assign(n, 0.0);
-  const CellList cells(x, y, z, options.neighbor_cutoff);
+  const RadiusQuery cells(x, y, z, options.neighbor_cutoff);
   std::array<std::complex<double>, 2 * max_harmonic_degree + 1> ylm{};
   std::vector<std::complex<double>> total(stride, {0.0, 0.0});
   std::size_t bonds = 0;
@@ -154,7 +154,7 @@ inline BondCorrelation bond_correlation(std::span<const double> x, std::span<con
   out.G.assign(nk, 0.0);
   out.pairs.assign(nk, 0.0);
   const double dr = options.shell_width, inv_dr = 1.0 / dr;
-  const CellList cells(x, y, z, dr * static_cast<double>(nk));
+  const RadiusQuery cells(x, y, z, dr * static_cast<double>(nk));
   for (std::size_t i = 0; i < n; ++i) {
     if (order.neighbors[i] == 0 || !reference_region.contains(x[i], y[i], z[i])) continue;
     const std::complex<double>* pi_ = psi.data() + i * stride;

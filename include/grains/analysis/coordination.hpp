@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "grains/analysis/body_ranges.hpp"
-#include "grains/analysis/cell_list.hpp"
+#include "grains/analysis/radius_query.hpp"
 #include "grains/analysis/region.hpp"
 #include "grains/state/body_arrays.hpp"
 #include "grains/core/message_number.hpp"
@@ -83,7 +83,7 @@ void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& o
   const double r_max = *std::max_element(spheres.radius.begin(), spheres.radius.end());
   const double reach = rule.sphere_pair(r_max, r_max);
   if (!(reach > 0.0)) return;
-  const CellList cells(spheres.x, spheres.y, spheres.z, reach);
+  const RadiusQuery cells(spheres.x, spheres.y, spheres.z, reach);
   for (std::size_t s = 0; s < spheres.size(); ++s) {
     const double rs = spheres.radius[s];
     const std::uint32_t me = spheres.owner[s];

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "grains/analysis/cell_list.hpp"
+#include "grains/analysis/radius_query.hpp"
 #include "grains/analysis/region.hpp"
 #include "grains/state/body_arrays.hpp"
 #include "grains/core/message_number.hpp"
@@ -79,7 +79,7 @@ inline RadialDistribution radial_distribution(const SphereArrays& spheres, const
   out.shell_width = dr;
   out.pairs.assign(nk, 0.0);
   std::vector<std::uint64_t> counts(nk, 0);
-  const CellList cells(spheres.x, spheres.y, spheres.z, r_max);
+  const RadiusQuery cells(spheres.x, spheres.y, spheres.z, r_max);
   const double inv_dr = 1.0 / dr;
   for (std::size_t i = 0; i < spheres.size(); ++i) {
     if (!reference_region.contains(spheres.x[i], spheres.y[i], spheres.z[i])) continue;

@@ -1,9 +1,12 @@
 #pragma once
-// Linked cells for the analysis functors: O(N) construction (grains::CellBinning, the binning the
-// neighbour lists use, with cells of edge at least the query cut-off) and neighbour queries over
-// the 27 surrounding cells, so every pair analysis (coordination, g(r), bond orientation) costs
-// O(N) for a bounded density. Coordinates are binned in cell order, so a query walks contiguous
-// memory.
+// grains::analysis::RadiusQuery: a fixed-radius query over a point set for the analysis functors —
+// every stored point within a cut-off of a given point, over the 27 cells around it. O(N)
+// construction (grains::CellBinning, the binning the neighbour lists use, with cells of edge at
+// least the cut-off), so every pair analysis (coordination, g(r), bond orientation) costs O(N) for
+// a bounded density. Coordinates are binned in cell order, so a query walks contiguous memory.
+// Unlike grains::CellList (neighbor/cell_list.hpp), which lists the pairs of a point set with
+// per-point reaches and groups for the contact and long-range lists, it stores no pairs and
+// answers a query from any point.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -18,14 +21,14 @@
 namespace grains::analysis {
 
 /// Uniform grid over a set of points, cell edge >= the cut-off it was built for.
-class CellList {
+class RadiusQuery {
  public:
   /// Builds the grid over points (x[i], y[i], z[i]) [m] for queries up to `cutoff` [m] (> 0).
   /// The cell count is capped at max(125, 2 N) by enlarging the cells, so sparse or spread-out
   /// data cannot exhaust memory; larger cells cost time, never correctness.
-  CellList(std::span<const double> x, std::span<const double> y, std::span<const double> z,
-           double cutoff) {
-    constexpr const char* who = "grains::analysis::CellList";
+  RadiusQuery(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+              double cutoff) {
+    constexpr const char* who = "grains::analysis::RadiusQuery";
     if (x.size() != y.size() || x.size() != z.size())
       throw std::invalid_argument(std::string(who) + ": x, y, z have sizes " +
                                   std::to_string(x.size()) + ", " + std::to_string(y.size()) +
