@@ -25,19 +25,7 @@
 // - Impacts whose elastic maximum overlap exceeds max_overlap_ratio R* are refused (the normal
 //   laws are small-strain laws).
 //
-// What a part provides (the parts' headers are the examples; docs/extending.md):
-//   Normal:  name; validate(); checkpoint(a); Prepared prepared() with
-//              template <class V> Elastic<V> elastic(V overlap, V effective_radius) const;
-//            and, for the limits, contact_duration(m, r, v), max_overlap(m, r, v),
-//            stiffness_at(overlap, r), restitution_factor(e) (the alpha of c = alpha sqrt(m k)
-//            that gives restitution e), optionally rayleigh_time(r, rho).
-//   Damping: validate(); checkpoint(a); template <class N> Prepared prepared(const N&) with
-//              template <class V, class Mass> V coefficient(V stiffness, const Mass& m) const
-//              (m() loads m*, called only by a law that needs it) and double ratio_factor(double r)
-//              (the coefficient at stiffness r k over the one at k); detail() for messages.
-//   Tangential: validate(); checkpoint(a); template <class N, class D> Prepared prepared(const
-//              N&, const D::Prepared&) with bool active() (false: the frictionless kernel runs) and
-//              template <class V> Tangential<V> force(const TangentialInput<V>&) const.
+// What a part provides, and the types it answers in: contact/part_types.hpp (docs/extending.md).
 // Validity: what the parts state; contacts between two spheres or a sphere and a plane wall.
 #include <Eigen/Core>
 #include <array>
@@ -49,41 +37,13 @@
 #include <type_traits>
 
 #include <grains/concepts/contact_law.hpp>
+#include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/time_step_limit.hpp>
 
 namespace grains {
 
 namespace contact {
-
-/// A normal elastic part's answer at one overlap, lane by lane.
-template <class V>
-struct Elastic {
-  V force;      ///< elastic normal force F_el [N], >= 0
-  V stiffness;  ///< dF_el / d(overlap) [N/m]
-  V energy;     ///< stored elastic energy [J]
-};
-
-/// What a tangential part is given: the tangential displacement after this step's rotation and
-/// integration, the tangential relative velocity, and the normal state.
-template <class V>
-struct TangentialInput {
-  V sx, sy, sz;     ///< tangential displacement [m]
-  V vx, vy, vz;     ///< tangential relative velocity v_t [m/s]
-  V normal_force;   ///< |F_n| after the clamp [N]
-  V overlap;        ///< [m]
-  V stiffness;      ///< normal stiffness [N/m]
-  V damping;        ///< normal damping coefficient c [kg/s]
-};
-
-/// A tangential part's answer: the force, the displacement to keep (held when sliding), the
-/// energy stored in the tangential spring.
-template <class V>
-struct Tangential {
-  V fx, fy, fz;  ///< tangential force on sphere i [N]
-  V sx, sy, sz;  ///< displacement kept for the next step [m]
-  V energy;      ///< [J]
-};
 
 /// Per-contact memory of a ContactModel (doubles only: the lane kernel keeps it as columns).
 struct ContactHistory {
@@ -94,10 +54,6 @@ struct ContactHistory {
   double approach_speed = 0.0;     ///< v_n of the last step [m/s]
   double started = 0.0;            ///< 0 on the contact's first step, then 1
 };
-
-/// The mean of a pair's two values (grains::Materials' convention for restitution, damping times
-/// and friction where no pair value is given): a itself when they are equal, no overflow.
-inline double pair_mean(double a, double b) { return a == b ? a : 0.5 * a + 0.5 * b; }
 
 /// The frictionless tangential part (also what an inactive part runs as).
 struct Frictionless {

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <grains/contact/contact_model.hpp>
+#include <grains/contact/part_types.hpp>
 
 namespace grains::contact {
 

@@ -13,7 +13,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include <grains/contact/contact_model.hpp>
+#include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
 
 namespace grains::contact {

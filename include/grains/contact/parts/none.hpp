@@ -4,8 +4,6 @@
 // contact_model.hpp. Parts of grains::ContactModel.
 #include <string>
 
-#include <grains/contact/contact_model.hpp>
-
 namespace grains::contact {
 
 struct Undamped {

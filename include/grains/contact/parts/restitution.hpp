@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <grains/contact/contact_model.hpp>
+#include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
 
 namespace grains::contact {

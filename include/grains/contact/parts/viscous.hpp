@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <grains/contact/contact_model.hpp>
+#include <grains/contact/part_types.hpp>
 
 namespace grains::contact {
 
