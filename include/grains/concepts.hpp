@@ -1,6 +1,7 @@
 #pragma once
 // All policy concepts of grains.
 #include <grains/concepts/boundary.hpp>
+#include <grains/concepts/checkpointable.hpp>
 #include <grains/concepts/contact_law.hpp>
 #include <grains/concepts/field.hpp>
 #include <grains/concepts/long_range_potential.hpp>

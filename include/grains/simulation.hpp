@@ -110,18 +110,6 @@ struct Absent {};
 
 struct NoContactState {};
 
-/// The law's kernel may leave its normal damping to the implicit solve (passes/stiff_damping.hpp).
-template <class Law>
-inline constexpr bool has_implicit_damping = requires(const decltype(prepared_kernel(std::declval<const Law&>()))& k) {
-  k.implicit_damping();
-  k.clamps();
-  k.elastic_and_damping(1.0, 1.0, 1.0, 0u);
-};
-
-/// The law's kernel has several materials (grains::Materials): contacts carry a pair index.
-template <class Law>
-inline constexpr bool has_material_pairs = requires { decltype(prepared_kernel(std::declval<const Law&>()))::material_pairs; };
-
 template <class L, bool>
 struct history_of {
   using type = char;
@@ -129,14 +117,6 @@ struct history_of {
 template <class L>
 struct history_of<L, true> {
   using type = typename L::History;
-};
-
-/// A neighbour search that also lists body pairs for a long-range potential.
-template <class N>
-concept keeps_body_list = requires(N& n, const N& cn, const BodyArrays& b, double cutoff) {
-  n.rebuild_bodies(b, cutoff);
-  { cn.bodies_need_rebuild(b) } -> std::convertible_to<bool>;
-  cn.body_pairs();
 };
 
 
@@ -218,11 +198,11 @@ class Simulation {
   static constexpr std::size_t field_count = detail::count_v<detail::is_field, Policies...>;
   /// True when the contact law can integrate its normal damping implicitly (HertzMindlin's
   /// stiff_damping; passes/stiff_damping.hpp).
-  static constexpr bool implicit_damping_possible = detail::has_implicit_damping<
-      typename detail::find_policy<detail::is_contact_law, detail::Absent, Policies...>::type>;
+  static constexpr bool implicit_damping_possible =
+      StiffDampingLaw<typename detail::find_policy<detail::is_contact_law, detail::Absent, Policies...>::type>;
   /// True when the contact law has several materials (grains::Materials): set_material().
-  static constexpr bool has_materials = detail::has_material_pairs<
-      typename detail::find_policy<detail::is_contact_law, detail::Absent, Policies...>::type>;
+  static constexpr bool has_materials =
+      MultiMaterialLaw<typename detail::find_policy<detail::is_contact_law, detail::Absent, Policies...>::type>;
 
   // Owner computes (docs/design.md, "Threads"): a step runs on one team, each thread on its own
   // share of the bodies (plan_shares), and the pieces of work that belong to bodies (contact
@@ -308,7 +288,7 @@ class Simulation {
     // Without the exact volume, the sum of the sphere volumes bounds the union from above, so the
     // density (which lengthens the Rayleigh time) from below.
     double volume = sphere_volume;
-    if constexpr (requires { shape.volume(); }) volume = shape.volume();
+    if constexpr (ShapeWithVolume<Particle>) volume = shape.volume();
     min_density_ = std::min(min_density_, shape.mass() / volume);
     min_mass_ = std::min(min_mass_, shape.mass());
     max_mass_ = std::max(max_mass_, shape.mass());
@@ -413,10 +393,7 @@ class Simulation {
     (validate_policy(std::get<Policies>(policies_)), ...);
     if constexpr (has_materials) check_materials();
     if constexpr (implicit_damping_possible && has_rotation_integrator) {
-      if constexpr (!requires(BodyArrays& b) {
-                      rotation().add_angular_velocity(b, 0, 0.0, 0.0, 0.0);
-                      rotation().half_step_omega(b, 0);
-                    })
+      if constexpr (!ImpulseAcceptingRotation<rotation_type>)
         if (detail::prepared_kernel(law()).implicit_damping())
           throw std::invalid_argument("grains::Simulation::initialize: the contact law's stiff damping changes the "
                                       "bodies' angular velocities after each step, which the rotation scheme " +
@@ -674,7 +651,7 @@ class Simulation {
       typename detail::find_policy<detail::is_neighbor, detail::Absent, Policies...>::type;
   using boundary_type =
       typename detail::find_policy<detail::is_boundary, detail::Absent, Policies...>::type;
-  static constexpr bool has_body_list = has_neighbor_search && detail::keeps_body_list<neighbor_type>;
+  static constexpr bool has_body_list = has_neighbor_search && BodyNeighborSearch<neighbor_type>;
   using contact_state_type = std::conditional_t<has_contact_law,
       detail::ContactPass<contact_law_type>, detail::NoContactState>;
   using long_range_state_type =
@@ -684,8 +661,7 @@ class Simulation {
   /// slices of the scene (then the shares start and end on slice boundaries).
   static constexpr bool turns_by_share = [] {
     if constexpr (!has_rotation_integrator) return true;
-    else if constexpr (requires { rotation_type::accepts_slices; }) return bool(rotation_type::accepts_slices);
-    else return false;
+    else return SlicedRotation<rotation_type>;
   }();
   static constexpr std::size_t share_align = has_rotation_integrator && turns_by_share ? rotation_slice : 8;
 
@@ -705,7 +681,7 @@ class Simulation {
 
   template <class P>
   static void validate_policy(const P& p) {
-    if constexpr (requires { p.validate(); }) p.validate();
+    if constexpr (Validated<P>) p.validate();
   }
 
   static void require_finite(const Eigen::Vector3d& v, const char* what, std::size_t b) {
@@ -734,7 +710,7 @@ class Simulation {
       v = std::max(v, bodies_.velocity(i).norm() + bodies_.omega_world(i).norm() * max_reach_);
     double fall = 0.0;
     for_each_field([&](const auto& f) {
-      if constexpr (requires { f.acceleration.norm(); }) {
+      if constexpr (UniformField<std::remove_cvref_t<decltype(f)>>) {
         const double g = f.acceleration.norm();
         if (g > 0.0) fall = std::max(fall, std::sqrt(2.0 * g * scene_extent_along(f.acceleration / g)));
       }
@@ -744,7 +720,7 @@ class Simulation {
 
   double scene_extent_along(const Eigen::Vector3d& u) const {
     if constexpr (has_boundary) {
-      if constexpr (requires { boundary().lower; boundary().upper; })
+      if constexpr (BoxBoundary<boundary_type>)
         return std::abs(u.dot(boundary().upper - boundary().lower));
     }
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -769,10 +745,8 @@ class Simulation {
       }
     }
     if constexpr (has_long_range) {
-      if constexpr (requires { long_range().time_step_limit(min_mass_, 1.0); }) {
-        if (bodies_.size() > 0)
-          limit = tighter(limit, long_range().time_step_limit(min_mass_, double(spheres_per_body)));
-      }
+      if (bodies_.size() > 0)
+        limit = tighter(limit, long_range().time_step_limit(min_mass_, double(spheres_per_body)));
     }
     require_resolvable(limit, "grains::Simulation");
     return limit;
@@ -789,7 +763,7 @@ class Simulation {
   }
   /// The contact law's own limits on impacts (e.g. Hertz's small strain), where it states them.
   void check_impact(double speed) const {
-    if constexpr (requires { law().check_impact(contact_scale(speed)); }) {
+    if constexpr (ImpactCheckedLaw<contact_law_type>) {
       if (bodies_.size() == 0) return;
       if constexpr (has_materials) law().check_impact(contact_scale(speed), materials_in_use());
       else law().check_impact(contact_scale(speed));
@@ -904,7 +878,7 @@ class Simulation {
     }
     auto policy = [&]<class P>(P& p) {
       a.section(type_name(typeid(P).name()));
-      if constexpr (requires { p.checkpoint(a); }) {
+      if constexpr (Checkpointable<P, Archive>) {
         p.checkpoint(a);
       } else {
         static_assert(detail::always_false<P>, "grains::Simulation checkpoints: this policy names no "
@@ -1173,8 +1147,7 @@ class Simulation {
     std::apply([&](auto&... p) {
       ([&]<class P>(P& policy) {
         if constexpr (Field<P>) {
-          constexpr bool ranged = requires(BodyArrays& a) { policy.add_forces(a, b, e); };
-          if constexpr (ranged) {
+          if constexpr (RangedField<P>) {
             if (by_share) policy.add_forces(bodies_, b, e);
           } else {
             if (!by_share) policy.add_forces(bodies_);
@@ -1200,7 +1173,7 @@ class Simulation {
   /// ranged needs_rebuild); else the whole list is tested in the serial part.
   static constexpr bool shares_test_skin = [] {
     if constexpr (has_contact_law && has_neighbor_search)
-      return requires(const neighbor_type& nl, const SphereArrays& sa) { nl.needs_rebuild(sa, 0, 0); };
+      return ShareCheckedNeighborSearch<neighbor_type>;
     else return false;
   }();
   /// After a wait, on every thread alike: whether a kick or drift so far flagged a body; if so the
@@ -1344,12 +1317,12 @@ class Simulation {
   /// sorted by (i, j), so one merge pass pairs old and new entries (no hashing).
   void rebuild_neighbors() {
     contact_.save_live();
-    if constexpr (requires { neighbors().set_threads(1); }) neighbors().set_threads(threads_);
+    if constexpr (ThreadedNeighborSearch<neighbor_type>) neighbors().set_threads(threads_);
     neighbors().rebuild(spheres_, 0.0);
     ++rebuilds_;
     shares_stale_ = true;
     if constexpr (has_boundary) {
-      if constexpr (requires { neighbors().skin(); }) walls_.rebuild(spheres_, bodies_.size(), neighbors().skin());
+      if constexpr (SkinnedNeighborSearch<neighbor_type>) walls_.rebuild(spheres_, bodies_.size(), neighbors().skin());
     }
     contact_.relist(neighbors().pairs(), spheres_, bodies_, pair_of_bodies());
   }
@@ -1504,7 +1477,7 @@ class Simulation {
       stiff_v0_[i] = B.velocity(i) + (h * B.inv_mass[i]) * B.force(i);
       stiff_v_[i] = stiff_v0_[i];
       if constexpr (has_rotation_integrator) {
-        if constexpr (requires { rotation().half_step_omega(B, i); })
+        if constexpr (ImpulseAcceptingRotation<rotation_type>)
           stiff_w0_[i] = B.orientation(i) * rotation().half_step_omega(B, i);
       } else {
         stiff_w0_[i] = B.omega_world(i) + (h / B.ix[i]) * B.torque(i);
@@ -1529,7 +1502,7 @@ class Simulation {
       if (dw.isZero(0.0)) continue;
       const Eigen::Vector3d dwb = B.orientation(i).conjugate() * dw;
       if constexpr (has_rotation_integrator) {
-        if constexpr (requires { rotation().add_angular_velocity(B, i, 0.0, 0.0, 0.0); })
+        if constexpr (ImpulseAcceptingRotation<rotation_type>)
           rotation().add_angular_velocity(B, i, dwb.x(), dwb.y(), dwb.z());
       } else {
         B.set_omega_world(i, B.omega_world(i) + dw);

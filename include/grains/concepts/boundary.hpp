@@ -21,4 +21,11 @@ concept Boundary = requires(const B& b) {
   requires std::convertible_to<std::ranges::range_value_t<decltype(b.planes())>, Plane>;
 };
 
+/// A boundary that is an axis-aligned box lower <= x <= upper [m]: the scene's extent along a
+/// direction is the box's, not the particles'.
+template <class B>
+concept BoxBoundary = Boundary<B> && requires(const B& b) {
+  { b.upper - b.lower } -> std::convertible_to<Eigen::Vector3d>;
+};
+
 }  // namespace grains

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include <grains/core/time_step_limit.hpp>
 
@@ -146,5 +147,35 @@ concept ContactLaw =
       { c.time_step_limit(scale) } -> std::same_as<TimeStepLimit>;
       { c.validate() } -> std::same_as<void>;
     };
+
+/// A law that states its own limits on impacts (e.g. Hertz's small strain): check_impact(scale)
+/// throws ImpactBeyondModel for an impact it does not model.
+template <class C>
+concept ImpactCheckedLaw = ContactLaw<C> && requires(const C& c, const ContactScale& scale) {
+  c.check_impact(scale);
+};
+
+/// A prepared kernel of several materials (grains::Materials): contacts carry a material pair.
+template <class K>
+concept MaterialPairKernel = requires { K::material_pairs; };
+
+/// A law whose prepared kernel has several materials (MaterialPairKernel).
+template <class C>
+concept MultiMaterialLaw = MaterialPairKernel<decltype(detail::prepared_kernel(std::declval<const C&>()))>;
+
+/// A prepared kernel that may leave its normal damping to the implicit solve
+/// (passes/stiff_damping.hpp): implicit_damping() says whether it does, clamps() whether Eq. 5 is
+/// clamped at zero force, elastic_and_damping(overlap, R*, m*, pair) gives the elastic normal
+/// force [N] and the dashpot [kg/s].
+template <class K>
+concept StiffDampingKernel = requires(const K& k) {
+  { k.implicit_damping() } -> std::convertible_to<bool>;
+  { k.clamps() } -> std::convertible_to<bool>;
+  k.elastic_and_damping(1.0, 1.0, 1.0, 0u);
+};
+
+/// A law whose prepared kernel can integrate its normal damping implicitly (StiffDampingKernel).
+template <class C>
+concept StiffDampingLaw = StiffDampingKernel<decltype(detail::prepared_kernel(std::declval<const C&>()))>;
 
 }  // namespace grains

@@ -1,6 +1,8 @@
 #pragma once
 // Field: a body force from an external potential (gravity, ...), applied to all bodies at once.
+#include <Eigen/Core>
 #include <concepts>
+#include <cstddef>
 
 #include <grains/state/body_arrays.hpp>
 
@@ -15,6 +17,20 @@ concept Field = requires(const F& f, BodyArrays& b, const BodyArrays& cb) {
   { f.add_forces(b) } -> std::same_as<void>;
   { f.potential_energy(cb) } -> std::convertible_to<double>;  // [J]
   { f.validate() } -> std::same_as<void>;
+};
+
+/// A field that also adds its force to bodies [first, last) alone: each thread of a step adds it
+/// to its own share of the bodies (a plain Field is added by one thread to all of them).
+template <class F>
+concept RangedField = Field<F> && requires(F& f, BodyArrays& b, std::size_t first, std::size_t last) {
+  f.add_forces(b, first, last);
+};
+
+/// A field of one uniform acceleration g [m/s^2] (gravity): the default expected impact speed
+/// counts a fall across the scene along it.
+template <class F>
+concept UniformField = Field<F> && requires(const F& f) {
+  { f.acceleration } -> std::convertible_to<Eigen::Vector3d>;
 };
 
 }  // namespace grains

@@ -2,6 +2,7 @@
 // NeighborSearch: Verlet lists of candidate pairs, of primary spheres (contacts) and, for the
 // long-range potential, of body centres of mass.
 #include <concepts>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -47,5 +48,24 @@ concept BodyNeighborSearch =
       { cn.bodies_need_rebuild(b) } -> std::same_as<bool>;
       { cn.body_pairs() } -> std::convertible_to<std::span<const BodyPair>>;
     };
+
+/// A neighbour search whose sphere list reaches `skin()` [m] beyond contact: the walls' candidate
+/// lists take the same skin (without one, every sphere is a candidate of every plane).
+template <class N>
+concept SkinnedNeighborSearch = NeighborSearch<N> && requires(const N& n) {
+  { n.skin() } -> std::convertible_to<double>;
+};
+
+/// A neighbour search that tests spheres [first, last) alone against its skin
+/// (needs_rebuild(s, first, last)): each thread of a step tests its own share.
+template <class N>
+concept ShareCheckedNeighborSearch =
+    NeighborSearch<N> && requires(const N& n, const SphereArrays& s, std::size_t first, std::size_t last) {
+      { n.needs_rebuild(s, first, last) } -> std::convertible_to<bool>;
+    };
+
+/// A neighbour search that builds its lists on set_threads(threads) threads.
+template <class N>
+concept ThreadedNeighborSearch = NeighborSearch<N> && requires(N& n, int threads) { n.set_threads(threads); };
 
 }  // namespace grains

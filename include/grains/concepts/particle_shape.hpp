@@ -22,4 +22,11 @@ concept ParticleShape = requires(const P& p) {
   { p.bounding_radius() } -> std::convertible_to<double>;             // [m]
 } && (P::sphere_count >= 1);
 
+/// A shape that knows the volume of its union of spheres [m^3] (the density of the Rayleigh
+/// time); without it the sum of the sphere volumes bounds the union from above.
+template <class P>
+concept ShapeWithVolume = ParticleShape<P> && requires(const P& p) {
+  { p.volume() } -> std::convertible_to<double>;
+};
+
 }  // namespace grains

@@ -5,7 +5,10 @@
 #include <string_view>
 #include <type_traits>
 
+#include <Eigen/Core>
+
 #include <grains/core/time_step_limit.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains {
 
@@ -59,6 +62,23 @@ concept RotationIntegrator =
       { r.pre_force(b, dt) } -> std::same_as<void>;
       { r.post_force(b, dt) } -> std::same_as<RotationReport>;
       { cr.time_step_limit(b) } -> std::same_as<TimeStepLimit>;
+    };
+
+/// A scheme that takes slices of rotation_slice bodies (`static constexpr bool accepts_slices =
+/// true;`): each thread turns its own share of the bodies; any other scheme turns the whole scene
+/// in one call on one thread.
+template <class R>
+concept SlicedRotation = RotationIntegrator<R> && requires { R::accepts_slices; } && bool(R::accepts_slices);
+
+/// A scheme whose angular velocities take an impulse after its post_force (the stiff damping's,
+/// passes/stiff_damping.hpp): half_step_omega(b, i) is body i's body-frame angular velocity the
+/// next drift turns with [rad/s], add_angular_velocity(b, i, dwx, dwy, dwz) adds a body-frame
+/// change to it [rad/s].
+template <class R>
+concept ImpulseAcceptingRotation =
+    RotationIntegrator<R> && requires(R& r, BodyArrays& b, std::size_t i, double dw) {
+      { r.half_step_omega(b, i) } -> std::convertible_to<Eigen::Vector3d>;
+      r.add_angular_velocity(b, i, dw, dw, dw);
     };
 
 }  // namespace grains

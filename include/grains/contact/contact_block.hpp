@@ -42,7 +42,7 @@ struct ContactBlock {
   static constexpr bool lane_kernel = LaneContactKernel<Kernel, History>;
   static constexpr std::size_t fields = lane_kernel ? sizeof(History) / sizeof(double) : 0;
   /// The law has several materials (grains::Materials): each contact carries its pair's index.
-  static constexpr bool material_pairs = requires { Kernel::material_pairs; };
+  static constexpr bool material_pairs = MaterialPairKernel<Kernel>;
 
   // Gathered state [m]. Sphere pairs: d = x_a - x_b, arms start as x_b - X_I and x_b - X_J and
   // become the contact point's arms (then the torques [N m]); `reach` is r_a + r_b, `radius_b` r_b.

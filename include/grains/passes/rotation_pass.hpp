@@ -55,8 +55,7 @@ class RotationPass {
   /// Slices of a scene of n bodies: rotation_slice bodies each for a scheme that accepts slices,
   /// otherwise one (none for no bodies).
   static std::size_t slices(std::size_t n) {
-    if constexpr (requires { Scheme::accepts_slices; })
-      if (Scheme::accepts_slices) return (n + rotation_slice - 1) / rotation_slice;
+    if constexpr (SlicedRotation<Scheme>) return (n + rotation_slice - 1) / rotation_slice;
     return n == 0 ? 0 : 1;
   }
   static std::size_t slice_size(std::size_t n) { return slices(n) > 1 ? rotation_slice : n; }
