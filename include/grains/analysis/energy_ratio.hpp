@@ -13,9 +13,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "grains/state/body_arrays.hpp"
-#include "grains/core/message_number.hpp"
-#include "grains/analysis/array_lengths.hpp"
+#include <grains/analysis/array_lengths.hpp>
+#include <grains/core/message_number.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::analysis {
 

@@ -22,10 +22,10 @@
 #include <utility>
 #include <vector>
 
-#include "grains/core/message_number.hpp"
-#include "grains/particle/mass_properties.hpp"
-#include "grains/particle/primary_sphere.hpp"
-#include "grains/state/body_arrays.hpp"
+#include <grains/core/message_number.hpp>
+#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/primary_sphere.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::analysis {
 

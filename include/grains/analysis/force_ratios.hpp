@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "grains/analysis/region.hpp"
-#include "grains/core/message_number.hpp"
+#include <grains/analysis/region.hpp>
+#include <grains/core/message_number.hpp>
 
 namespace grains::analysis {
 

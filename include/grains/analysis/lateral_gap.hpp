@@ -11,9 +11,9 @@
 #include <limits>
 #include <string>
 
-#include "grains/analysis/array_lengths.hpp"
-#include "grains/analysis/region.hpp"
-#include "grains/state/body_arrays.hpp"
+#include <grains/analysis/array_lengths.hpp>
+#include <grains/analysis/region.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::analysis {
 

@@ -35,12 +35,12 @@
 #include <utility>
 #include <vector>
 
-#include "grains/analysis/body_ranges.hpp"
-#include "grains/analysis/region.hpp"
-#include "grains/analysis/sphere_box_volume.hpp"
-#include "grains/state/body_arrays.hpp"
-#include "grains/core/message_number.hpp"
-#include "grains/analysis/array_lengths.hpp"
+#include <grains/analysis/array_lengths.hpp>
+#include <grains/analysis/body_ranges.hpp>
+#include <grains/analysis/region.hpp>
+#include <grains/analysis/sphere_box_volume.hpp>
+#include <grains/core/message_number.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::analysis {
 

@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "grains/analysis/radius_query.hpp"
-#include "grains/analysis/region.hpp"
-#include "grains/state/body_arrays.hpp"
-#include "grains/core/message_number.hpp"
+#include <grains/analysis/radius_query.hpp>
+#include <grains/analysis/region.hpp>
+#include <grains/core/message_number.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::analysis {
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "grains/analysis/bond_orientational.hpp"
-#include "grains/analysis/histogram.hpp"
-#include "grains/analysis/radial_distribution.hpp"
-#include "grains/io/csv.hpp"
-#include "grains/state/body_arrays.hpp"
+#include <grains/analysis/bond_orientational.hpp>
+#include <grains/analysis/histogram.hpp>
+#include <grains/analysis/radial_distribution.hpp>
+#include <grains/io/csv.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::io {
 

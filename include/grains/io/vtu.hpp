@@ -19,9 +19,9 @@
 #include <utility>
 #include <vector>
 
-#include "grains/io/csv.hpp"
-#include "grains/io/safe_output.hpp"
-#include "grains/state/body_arrays.hpp"
+#include <grains/io/csv.hpp>
+#include <grains/io/safe_output.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains::io {
 

@@ -46,7 +46,7 @@
 #include <utility>
 #include <vector>
 
-#include "grains/particle/primary_sphere.hpp"
+#include <grains/particle/primary_sphere.hpp>
 
 namespace grains {
 

@@ -8,8 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "grains/particle/mass_properties.hpp"
-#include "grains/particle/primary_sphere.hpp"
+#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/primary_sphere.hpp>
 
 namespace grains {
 

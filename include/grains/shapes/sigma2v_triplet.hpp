@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "grains/particle/mass_properties.hpp"
-#include "grains/particle/primary_sphere.hpp"
+#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/primary_sphere.hpp>
 
 namespace grains::shapes {
 
