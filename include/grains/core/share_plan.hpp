@@ -17,6 +17,15 @@
 
 namespace grains::parallel {
 
+/// What one body owns of a step's work, for the weights of its shares: the sphere contacts
+/// touching and the pairs listed with one of its spheres as sphere i, the long-range pairs listed
+/// with it as body i.
+struct BodyLoad {
+  std::uint32_t touching = 0;
+  std::uint64_t listed = 0;
+  std::uint64_t long_range = 0;
+};
+
 class SharePlan {
  public:
   /// New weights (the lists changed): w(b) for bodies [0, n), in any unit.

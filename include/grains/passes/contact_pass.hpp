@@ -14,12 +14,14 @@
 // construction: each contact writes its own outputs; each body sums its contacts in list order (as
 // sphere i's owner, then as sphere j's); energies are summed per block, then over blocks in order.
 // The result is the same to the bit for any number of threads. Its fields are public for the
-// Simulation's share planning, checkpoints and for_each_contact; only the pass writes them.
+// Simulation to read (for_each_contact, the step's pieces); only the pass writes them, the
+// checkpoint included.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -28,6 +30,7 @@
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/contact/contact_block.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/share_plan.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/passes/contact_blocks.hpp>
 #include <grains/passes/groups.hpp>
@@ -71,6 +74,91 @@ struct ContactPass {
   double friction = 0.0;         ///< dissipated so far [J]
   double checked_speed = 0.0;    ///< impact speed the step was checked for [m/s]
   std::size_t contacts = 0;      ///< sphere-sphere contacts at the last force evaluation
+
+  /// The law's prepared kernel (at initialize() and after a load).
+  template <class L>
+  void prepare_kernel(const L& law) {
+    kernel = prepared_kernel(law);
+  }
+  /// The impact speed the step is checked for now [m/s].
+  void set_checked_speed(double speed) { checked_speed = speed; }
+
+  /// Serial, after the blocks of n touching contacts: their energies in block order into the
+  /// tally (elastic now, the dissipated ones added), after check(fastest first impact [m/s]).
+  template <class Check>
+  void tally(std::size_t n, Check&& check) {
+    double e = 0.0, d = 0.0, f = 0.0;
+    check(add_energies(n, e, d, f));
+    elastic = e;
+    damping += d;
+    friction += f;
+    contacts = n;
+  }
+  /// Then the wall pass's blocks, likewise added.
+  template <class Walls, class Check>
+  void tally_walls(const Walls& walls, Check&& check) {
+    double e = 0.0, d = 0.0, f = 0.0;
+    check(walls.add_energies(block_size, e, d, f));
+    elastic += e;
+    damping += d;
+    friction += f;
+  }
+
+  /// The touching and listed pairs each of nb bodies owns as sphere i's owner (the share plans).
+  void owned_load(std::span<parallel::BodyLoad> load) const {
+    const std::size_t nb = load.size();
+    if (i_first.size() != nb + 1) return;
+    if (active.size() >= i_first[nb])
+      for (std::size_t b = 0; b < nb; ++b)
+        for (std::uint32_t p = i_first[b]; p < i_first[b + 1]; ++p) load[b].touching += active[p];
+    for (std::size_t b = 0; b < nb; ++b) load[b].listed += i_first[b + 1] - i_first[b];
+  }
+
+  /// The stiff damping's solve (passes/stiff_damping.hpp) gets this evaluation's contacts in
+  /// list order: bodies, normal, arms, dashpot and elastic force at t + dt, the last impulse.
+  template <class Solve>
+  void add_to_solve(Solve& sd, std::span<const SpherePair> pairs, const SphereArrays& S, const BodyArrays& B,
+                    double dt) const {
+    for (std::size_t k = 0; k < contacts; ++k) {
+      const std::uint32_t p = touching[k], a = pairs[p].i, b = pairs[p].j;
+      const ContactGeometry g = sphere_pair_geometry(S, a, b);
+      const std::uint32_t I = S.owner[a], J = S.owner[b];
+      std::uint32_t pair = 0;
+      if constexpr (Block::material_pairs) pair = pair_of[p];
+      const auto [el, c] = kernel.elastic_and_damping(g.overlap, reff[p], meff[p], pair);
+      sd.add(typename Solve::Contact{I, J, g.normal, g.point - B.position(I), g.point - B.position(J), c, el,
+                                     history[p].damping * dt});
+    }
+  }
+  /// Its impulses back (the solve's first `contacts`): each contact's damping force (impulse /
+  /// dt) in its history (the next step's Coulomb limit) and its kept force; the work [J] into
+  /// the tally.
+  template <class Solve>
+  void take_impulses(const Solve& sd, double dt, double work) {
+    damping += work;
+    for (std::size_t k = 0; k < contacts; ++k) {
+      const std::uint32_t p = touching[k];
+      const double f = sd.impulse(k) / dt;
+      history[p].damping = f;
+      force[p] += f * sd.normal(k);
+    }
+  }
+
+  /// The lists a checkpoint holds (the per-pair constants follow: pair_constants), and then,
+  /// after the wall pass's lists, the tally and the count (docs/checkpoint.md).
+  template <class Archive>
+  void checkpoint_lists(Archive& a) {
+    a.state("own_pairs", own_pairs);
+    a.state("keys", keys);
+    a.state("history", history);
+    a.state("active", active);
+    a.state("force", force);
+  }
+  template <class Archive>
+  void checkpoint_tally(Archive& a) {
+    for (double* v : {&elastic, &damping, &friction, &checked_speed}) a.state("energy", *v);
+    a.state("contacts", contacts);
+  }
 
   /// A scene without a neighbour search: every pair of spheres of different bodies, listed once
   /// (i < j, ascending), with no history.
@@ -370,5 +458,35 @@ struct ContactPass {
       if (active[p]) visit(pairs[p].i, pairs[p].j, force[p]);
   }
 };
+
+/// At initialize(): spheres of two bodies may not overlap; with accept_overlaps they may, but
+/// not at one point (centre distance within 1e-9 of the sum of radii of zero): no contact normal
+/// exists there. user_body(s) and user_sphere(s) name sphere s's body and itself as the user
+/// numbered them.
+template <class UserBody, class UserSphere>
+void check_initial_overlaps(std::span<const SpherePair> pairs, const SphereArrays& spheres, bool accept_overlaps,
+                            UserBody&& user_body, UserSphere&& user_sphere) {
+  constexpr double coincident = 1e-9;  // of the sum of radii
+  for (const SpherePair& p : pairs) {
+    const double d = (spheres.position(p.i) - spheres.position(p.j)).norm();
+    const double r = spheres.radius[p.i] + spheres.radius[p.j];
+    const bool at_one_point = d <= coincident * r;
+    if (d < r && (!accept_overlaps || at_one_point)) {
+      std::ostringstream os;
+      os.precision(6);
+      auto u = user_body(p.i), w = user_body(p.j);
+      if (w < u) std::swap(u, w);
+      os << "grains::Simulation::initialize: particles " << u << " and " << w
+         << (at_one_point ? " have coincident primary spheres " : " overlap at the start (primary spheres ")
+         << user_sphere(p.i) << " and " << user_sphere(p.j) << ": centre distance " << d << " m";
+      if (at_one_point)
+        os << ", sum of radii " << r << " m): no contact normal exists there; move one (accept_initial_overlaps "
+              "takes overlaps, not spheres at one point)";
+      else
+        os << " < sum of radii " << r << " m); place particles without overlap";
+      throw std::invalid_argument(os.str());
+    }
+  }
+}
 
 }  // namespace grains::detail

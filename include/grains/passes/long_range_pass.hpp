@@ -20,6 +20,7 @@
 
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/share_plan.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/state/body_arrays.hpp>
@@ -69,6 +70,10 @@ class LongRangePass {
   /// Listed pairs of body b as i, for the share plans' cost model (0 before the first prepare).
   std::uint64_t pairs_of(std::size_t b, std::size_t bodies) const {
     return i_first_.size() == bodies + 1 ? i_first_[b + 1] - i_first_[b] : 0;
+  }
+  /// The pairs each body owns as body i, for the share plans.
+  void owned_load(std::span<parallel::BodyLoad> load) const {
+    for (std::size_t b = 0; b < load.size(); ++b) load[b].long_range += pairs_of(b, load.size());
   }
 
   /// Blocks [k0, k1) of the listed pairs through the pair law: each pair's force on its body i

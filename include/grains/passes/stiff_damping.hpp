@@ -60,9 +60,14 @@
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <span>
 #include <vector>
 
-#include "grains/core/parallel.hpp"
+#include <grains/concepts/neighbor_search.hpp>
+#include <grains/concepts/rotation_integrator.hpp>
+#include <grains/core/parallel.hpp>
+#include <grains/state/body_arrays.hpp>
 
 namespace grains {
 
@@ -123,6 +128,50 @@ class StiffDamping {
     double c, elastic;
     double start = 0.0;
   };
+
+  /// How the impulses are solved, refused naming the member unless 0 < tolerance < 1,
+  /// max_iterations >= 1, 0 < relaxation < 2, and conjugate_gradient only where the law's kernel
+  /// does not clamp Eq. 5 (Simulation::set_stiff_damping_solver).
+  template <class Kernel>
+  void configure(const StiffDampingSolver& s, const Kernel& kernel) {
+    if (!(s.tolerance > 0.0 && s.tolerance < 1.0))
+      throw std::invalid_argument("grains: StiffDampingSolver::tolerance = " + std::to_string(s.tolerance) +
+                                  " must lie in (0, 1): it is the largest impulse change, as a fraction of the "
+                                  "network's largest impulse, at which a solve stops (default 1e-8)");
+    if (s.max_iterations < 1)
+      throw std::invalid_argument("grains: StiffDampingSolver::max_iterations must be at least 1");
+    if (!(s.relaxation > 0.0 && s.relaxation < 2.0))
+      throw std::invalid_argument("grains: StiffDampingSolver::relaxation = " + std::to_string(s.relaxation) +
+                                  " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1.7)");
+    if (s.method != StiffDampingSolver::Method::accelerated_gradient && s.method != StiffDampingSolver::Method::gauss_seidel &&
+        s.method != StiffDampingSolver::Method::conjugate_gradient)
+      throw std::invalid_argument("grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel "
+                                  "and conjugate_gradient");
+    if (kernel.implicit_damping()) check_method(s, kernel.clamps());
+    settings = s;
+  }
+
+  /// The implicit normal damping of the next step, at the end of this one (and at initialize(),
+  /// `at_start`, for the first drift): the contacts of the last force evaluation (the contact
+  /// pass's sphere pairs in list order, then the walls', where `walls` is not null), their
+  /// dashpots at t + dt, one backward-Euler impulse each over a step on the velocities the next
+  /// drift would move with (v + F dt / 2m, and the rotation scheme's half-step rate; `rotation`
+  /// is the scheme, or any other type for the isotropic path), so that the bodies move at the
+  /// over-damped creep speed F / c; the impulses added to the bodies' velocities now (the next
+  /// half kick carries them into the drift), and the contact passes take the impulses and the
+  /// work (take_impulses). wall_pair(I) is body I's material pair with the walls.
+  template <class Contacts, class Walls, class Rotation, class WallPair>
+  void after_step(Contacts& contacts, Walls* walls, BodyArrays& B, const SphereArrays& S,
+                  std::span<const SpherePair> pairs, Rotation& rotation, WallPair&& wall_pair, double dt,
+                  bool at_start, int threads, std::size_t min_per_thread) {
+    clear();
+    contacts.add_to_solve(*this, pairs, S, B, dt);
+    if (walls) walls->add_to_solve(*this, S, B, contacts.kernel, wall_pair, dt);
+    if (size() == 0) return;
+    const double work = kick_bodies(B, rotation, dt, at_start, contacts.kernel.clamps(), threads, min_per_thread);
+    contacts.take_impulses(*this, dt, work);
+    if (walls) walls->take_impulses(*this, contacts.contacts, dt);
+  }
 
   void clear() { contacts_.clear(); }
   void add(const Contact& k) { contacts_.push_back(k); }
@@ -249,6 +298,56 @@ class StiffDamping {
   }
 
  private:
+  /// after_step's solve over the contacts added: the velocities the next drift would move with
+  /// and those of the drift that just ended, the solve, and the velocity changes added to the
+  /// bodies (bodies without a contact are left exactly as they were). Returns the damping work [J].
+  template <class Rotation>
+  double kick_bodies(BodyArrays& B, Rotation& rotation, double dt, bool at_start, bool clamp, int threads,
+                     std::size_t min_per_thread) {
+    const std::size_t nb = B.size();
+    for (auto* v : {&kick_v_, &kick_v0_, &kick_w_, &kick_w0_, &kick_vd_, &kick_wd_}) v->resize(nb);
+    auto inv_inertia = [&](std::uint32_t i) -> Eigen::Matrix3d {
+      const Eigen::Matrix3d R = B.orientation(i).toRotationMatrix();
+      return R * B.principal_moments(i).cwiseInverse().asDiagonal() * R.transpose();
+    };
+    const double h = 0.5 * dt;
+    for (std::size_t i = 0; i < nb; ++i) {
+      kick_v0_[i] = B.velocity(i) + (h * B.inv_mass[i]) * B.force(i);
+      kick_v_[i] = kick_v0_[i];
+      if constexpr (RotationIntegrator<Rotation>) {
+        if constexpr (ImpulseAcceptingRotation<Rotation>) kick_w0_[i] = B.orientation(i) * rotation.half_step_omega(B, i);
+      } else {
+        kick_w0_[i] = B.omega_world(i) + (h / B.ix[i]) * B.torque(i);
+      }
+      kick_w_[i] = kick_w0_[i];
+      // The drift that just ended moved with these (a full kick back; the rotation scheme's
+      // gyroscopic change of the rate neglected there, in the energy count only); at the start,
+      // where no drift was, the velocities themselves.
+      const double back = at_start ? h : dt;
+      kick_vd_[i] = kick_v_[i] - (back * B.inv_mass[i]) * B.force(i);
+      const Eigen::Quaterniond q = B.orientation(i);
+      kick_wd_[i] = kick_w0_[i] - back * (q * (B.principal_moments(i).cwiseInverse().asDiagonal() * (q.conjugate() * B.torque(i))));
+    }
+    // Conjugate gradients run on a team with at least min_per_thread contacts per thread (the
+    // same bits for any team); the other solves on one thread.
+    const double work = solve(kick_v_, kick_w_, kick_vd_, kick_wd_, B.inv_mass.data(), inv_inertia, dt, clamp, threads,
+                              min_per_thread);
+    for (std::size_t i = 0; i < nb; ++i) {
+      const Eigen::Vector3d dv = kick_v_[i] - kick_v0_[i];
+      if (!dv.isZero(0.0)) B.set_velocity(i, B.velocity(i) + dv);
+      const Eigen::Vector3d dw = kick_w_[i] - kick_w0_[i];
+      if (dw.isZero(0.0)) continue;
+      const Eigen::Vector3d dwb = B.orientation(i).conjugate() * dw;
+      if constexpr (RotationIntegrator<Rotation>) {
+        if constexpr (ImpulseAcceptingRotation<Rotation>) rotation.add_angular_velocity(B, i, dwb.x(), dwb.y(), dwb.z());
+      } else {
+        B.set_omega_world(i, B.omega_world(i) + dw);
+        B.set_omega_body(i, B.omega_body(i) + dwb);
+      }
+    }
+    return work;
+  }
+
   struct Row {
     Eigen::Vector3d n, ai, aj, wi, wj;  ///< the normal, r x n and I^-1 (r x n) of each body
     std::uint32_t i = 0, j = 0;          ///< the bodies' local indices (j = no_body: a wall)
@@ -645,6 +744,9 @@ class StiffDamping {
     for (std::size_t q = 0; q < n; ++q) lambda_[order_[q]] = sweep_lambda_[q];
   }
 
+  /// [body] after_step's velocities: the next drift's (solved in place) and before the solve,
+  /// the ended drift's, translational and angular.
+  std::vector<Eigen::Vector3d> kick_v_, kick_v0_, kick_w_, kick_w0_, kick_vd_, kick_wd_;
   std::vector<Contact> contacts_;
   std::vector<std::uint32_t> solved_;  ///< [row] its contact (those with a dashpot, in list order)
   std::vector<double> impulse_;        ///< [contact] the last solve's impulse [N s]

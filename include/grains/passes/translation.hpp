@@ -99,4 +99,18 @@ std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::s
   return {};
 }
 
+/// The fastest body (the first of equals) and its squared speed [m^2/s^2].
+struct Fastest {
+  std::size_t body = 0;
+  double speed2 = -1.0;
+};
+inline Fastest fastest_body(const BodyArrays& B) {
+  Fastest f;
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    const double w = B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i];
+    if (w > f.speed2) f = {i, w};
+  }
+  return f;
+}
+
 }  // namespace grains::detail

@@ -247,6 +247,33 @@ class WallPass {
         if (active_[m]) visit(candidates_[m], planes_[k], history_[m], force_[m]);
   }
 
+  /// The stiff damping's solve (passes/stiff_damping.hpp) gets this evaluation's wall contacts
+  /// (after the sphere pairs); wall_pair(I) is body I's material pair with the walls.
+  template <class Solve, class Kernel, class WallPair>
+  void add_to_solve(Solve& sd, const SphereArrays& S, const BodyArrays& B, const Kernel& kernel, WallPair&& wall_pair,
+                    double dt) {
+    for_each_live([&](std::uint32_t s, const Plane& pl, const History& hist, const Eigen::Vector3d&) {
+      const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
+      const std::uint32_t I = S.owner[s];
+      const std::uint32_t pair = wall_pair(I);
+      const auto [el, c] = kernel.elastic_and_damping(overlap, S.radius[s], B.mass[I], pair);
+      const Eigen::Vector3d point = wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap);
+      sd.add(typename Solve::Contact{I, Solve::no_body, pl.normal, point - B.position(I), Eigen::Vector3d::Zero(), c,
+                                     el, hist.damping * dt});
+    });
+  }
+  /// Its impulses back, from the solve's contact k0 on: each wall contact's damping force in its
+  /// history and its kept force.
+  template <class Solve>
+  void take_impulses(const Solve& sd, std::size_t k0, double dt) {
+    std::size_t k = k0;
+    for_each_live([&](std::uint32_t, const Plane& pl, History& h, Eigen::Vector3d& force) {
+      const double f = sd.impulse(k++) / dt;
+      h.damping = f;
+      force += f * pl.normal;
+    });
+  }
+
   /// The state a checkpoint holds (the rest follows from it: regroup).
   template <class Archive>
   void checkpoint(Archive& a) {

@@ -1,0 +1,20 @@
+#pragma once
+// grains::RunSettings: what a run is set to before initialize() (Simulation's setters): the time
+// step, the impact speed it is checked for, the order bodies are stored in, and whether
+// particles may overlap at the start. Each setter checks its value; initialize() checks the step.
+#include <optional>
+
+#include <grains/state/body_order.hpp>
+
+namespace grains {
+
+struct RunSettings {
+  double time_step = 0.0;  ///< [s] (0: not set)
+  /// The largest relative impact speed the scene expects [m/s]; unset: estimated at initialize().
+  std::optional<double> expected_impact_speed;
+  BodyOrder body_order = BodyOrder::space_filling;
+  /// A restart from a saved state: particles may overlap each other or a wall at initialize().
+  bool accept_initial_overlaps = false;
+};
+
+}  // namespace grains
