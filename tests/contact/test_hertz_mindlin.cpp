@@ -3,7 +3,7 @@
 #include "grains_test.hpp"
 
 #include <grains/contact/hertz_mindlin.hpp>
-#include <grains/contact/restitution_damping.hpp>
+#include <grains/contact/tsuji_restitution.hpp>
 
 #include <cmath>
 

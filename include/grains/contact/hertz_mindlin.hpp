@@ -12,7 +12,7 @@
 //   - restitution e in (0, 1] (Tsuji, Tanaka, Ishida, Powder Technol. 71, 239 (1992),
 //       doi:10.1016/0032-5910(92)88030-L): c = alpha(e) sqrt(m* k_n), k_n = 2 E* sqrt(R* d); the
 //       restitution is then independent of the impact speed and alpha(e) is solved numerically
-//       (grains/contact/restitution_damping.hpp) so that the restitution that comes out is e.
+//       (grains/contact/tsuji_restitution.hpp) so that the restitution that comes out is e.
 //   The clamp at zero removes the tensile force the damping term would give at the end of a
 //   contact (cohesion belongs to the long-range policy), in both damping modes; with gamma_n,
 //   clamp_normal_force = false reads Eq. 5 as printed (no clamp; |F_n| in Eq. 7).

@@ -9,7 +9,7 @@
 #include <string>
 
 #include <grains/contact/part_types.hpp>
-#include <grains/contact/restitution_damping.hpp>
+#include <grains/contact/tsuji_restitution.hpp>
 #include <grains/core/simd.hpp>
 
 namespace grains::contact {
