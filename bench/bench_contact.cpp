@@ -4,7 +4,7 @@
 // grains::Materials with one material, two in runs, two at random.
 #include <benchmark/benchmark.h>
 
-#include <grains/contact/contact_block.hpp>
+#include <grains/passes/contact_working_set.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/materials.hpp>
 

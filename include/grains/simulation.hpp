@@ -37,6 +37,7 @@
 #include <grains/core/message_number.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/core/vectorize.hpp>
+#include <grains/engine/particle_input.hpp>
 #include <grains/engine/policy_roles.hpp>
 #include <grains/engine/reports.hpp>
 #include <grains/engine/run_settings.hpp>
@@ -98,10 +99,12 @@ class Simulation {
                            const Eigen::Quaterniond& orientation = Eigen::Quaterniond::Identity(),
                            const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero(),
                            const Eigen::Vector3d& omega_world = Eigen::Vector3d::Zero()) {
+    if (initialized_)
+      throw std::logic_error("grains::Simulation::add_particle: particles must be added before initialize()");
     const std::size_t b = bodies_.size();
-    check_particle(shape, b, position, orientation, velocity, omega_world);
-    store_body(shape, b, position, orientation.normalized(), velocity, omega_world);
-    store_spheres(shape, b);
+    detail::check_particle(shape, b, position, orientation, velocity, omega_world);
+    detail::store_body(bodies_, shape, b, position, orientation.normalized(), velocity, omega_world);
+    detail::store_spheres(spheres_, extent_, shape, b);
     place_spheres(b, b + 1);  // this body only: adding N particles costs O(N)
     if constexpr (has_materials) material_.push_back(0);
     order_.added(static_cast<std::uint32_t>(b));  // after an initialize() that threw
@@ -328,13 +331,7 @@ class Simulation {
   EnergyReport energy() const {
     if constexpr (has_contact_law || has_long_range) require_initialized("energy");
     EnergyReport e;
-    for (std::size_t i = 0; i < bodies_.size(); ++i) {
-      e.kinetic_translation += 0.5 * bodies_.mass[i] *
-          (bodies_.vx[i] * bodies_.vx[i] + bodies_.vy[i] * bodies_.vy[i] + bodies_.vz[i] * bodies_.vz[i]);
-      e.kinetic_rotation += 0.5 * (bodies_.ix[i] * bodies_.wx[i] * bodies_.wx[i] +
-                                   bodies_.iy[i] * bodies_.wy[i] * bodies_.wy[i] +
-                                   bodies_.iz[i] * bodies_.wz[i] * bodies_.wz[i]);
-    }
+    detail::add_kinetic(e, bodies_);
     roles::for_each_field(policies_, [&](const auto& f) { e.field_potential += f.potential_energy(bodies_); });
     if constexpr (has_contact_law) {
       e.elastic = contact_.elastic;
@@ -423,13 +420,17 @@ class Simulation {
   bool forces(bool in_step) {
     team_once([&] { fields_and_lists(in_step); });
     if (schedule_.failed()) return false;
-    std::size_t n = 0;
-    if constexpr (has_contact_law) n = contacts();
-    if constexpr (has_long_range) long_range_blocks();
+    std::size_t n = 0;  // touching sphere pairs
+    if constexpr (has_contact_law)  // sphere and wall contacts
+      n = contact_.template run_on_share<has_boundary>(schedule_, pair_list(), spheres_, bodies_, dt(), walls_, wall_pair());
+    if constexpr (has_long_range)
+      lr_.run_on_share(schedule_, current_body_pairs(), roles::template get<typename roles::long_range_type>(policies_),
+                       double(spheres_per_body), bodies_);
     schedule_.sync();
     team_once([&] { tally(n); });
     if (schedule_.failed()) return false;
-    gather(n, in_step);
+    if constexpr (has_contact_law) contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
+    if constexpr (has_long_range) lr_.gather_on_share(schedule_, bodies_, in_step, dt());
     return !schedule_.failed();
   }
   /// Second half kick, v += dt/2 F/m, and the rotation's second half (post_force: omega
@@ -483,51 +484,6 @@ class Simulation {
     }
     if constexpr (has_long_range) lr_.prepare(body_pair_list(), bodies_.size());
   }
-  /// Sphere and wall contacts on this thread's share, in passes none of which writes what another
-  /// reads (passes/contact_pass.hpp, passes/wall_pass.hpp): the touch tests, the touching ones
-  /// listed at their pieces' offsets, the blocks through the law. Returns the touching pairs.
-  std::size_t contacts() {
-    auto& c = contact_;
-    const auto pairs = pair_list();
-    const auto first_chunk = [&](std::size_t b) { return c.first_chunk(b); };  // of its first pair
-    for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
-      for (std::size_t q = q0; q < q1; ++q) c.chunk_touching[q + 1] = c.touch_test(q, pairs, spheres_);
-    });
-    if constexpr (has_boundary) Schedule::for_even_pieces(walls_.pieces(), [&](std::size_t q) { walls_.touch_test(q, spheres_); });
-    schedule_.sync();
-    team_once([&] {
-      if constexpr (has_boundary) walls_.count(block_size);
-      c.count(schedule_.threads());
-    });
-    const std::size_t n = c.chunk_touching[c.chunks(pairs.size())];
-    for_owned(first_chunk, [&](std::size_t q0, std::size_t q1, int) {
-      for (std::size_t q = q0; q < q1; ++q) c.list_touching(q);
-    });
-    if constexpr (has_boundary) Schedule::for_even_pieces(walls_.pieces(), [&](std::size_t q) { walls_.list_touching(q); });
-    schedule_.sync();
-    for_owned([&](std::size_t b) { return c.first_block(b, n); },  // of its first contact
-              [&](std::size_t b0, std::size_t b1, int thread) {
-                for (std::size_t bi = b0; bi < b1; ++bi)
-                  c.block_of(bi, n, c.block[static_cast<std::size_t>(thread)], pairs, spheres_, bodies_, dt());
-              });
-    if constexpr (has_boundary) wall_blocks();
-    return n;
-  }
-  void wall_blocks() {
-    auto& c = contact_;
-    Schedule::for_even_pieces((walls_.contacts() + block_size - 1) / block_size, [&](std::size_t bi) {
-      walls_.block(bi, block_size, spheres_, bodies_, c.kernel, c.block[static_cast<std::size_t>(parallel::seat.thread)],
-                   dt(), wall_pair());
-    });
-  }
-  /// The long-range blocks: a block belongs to the body of its first pair.
-  void long_range_blocks() {
-    const auto pairs = current_body_pairs();
-    const auto& potential = roles::template get<typename roles::long_range_type>(policies_);
-    for_owned([&](std::size_t b) { return lr_.first_block(b); }, [&](std::size_t k0, std::size_t k1, int) {
-      lr_.evaluate_blocks(k0, k1, pairs, potential, double(spheres_per_body), bodies_);
-    });
-  }
   /// Serial: the energies in block order (sphere contacts, walls, long range), each first impact
   /// faster than the step was checked for checked again.
   void tally(std::size_t n) {
@@ -537,26 +493,6 @@ class Simulation {
       if constexpr (has_boundary) contact_.tally_walls(walls_, check);
     }
     if constexpr (has_long_range) lr_.sum_energy();
-  }
-  /// Each body sums its own wall contacts, sphere contacts and long-range pairs, in list order.
-  void gather(std::size_t n, bool in_step) {
-    if constexpr (has_contact_law) {
-      std::size_t walls = 0;
-      if constexpr (has_boundary) walls = walls_.contacts();
-      if (n + walls > 0)
-        for_shares([&](std::size_t b0, std::size_t b1, int) {
-          contact_.gather(b0, b1, n, bodies_, [&](std::size_t I) {
-            if constexpr (has_boundary) walls_.gather(I, bodies_);
-          });
-        });
-    }
-    if constexpr (has_long_range) {
-      for_shares([&](std::size_t b0, std::size_t b1, int) { lr_.gather(b0, b1, bodies_); });
-      if (in_step) {
-        schedule_.sync();
-        team_once([&] { lr_.add_work_half(bodies_, dt()); });
-      }
-    }
   }
   /// The implicit normal damping of the next step, at the end of this one (StiffDamping).
   void stiff_damping(bool at_start) requires implicit_damping_possible {
@@ -580,25 +516,8 @@ class Simulation {
       }(p), ...);
     }, policies_);
   }
-  /// Primary-sphere world positions of bodies [first, last) from their (x, q).
   void place_spheres(std::size_t first, std::size_t last) {
-    constexpr std::size_t N = spheres_per_body;
-    const BodyArrays& B = bodies_;
-    const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
-    const double *x = B.x.data(), *y = B.y.data(), *z = B.z.data();
-    const double *bx = spheres_.bx.data(), *by = spheres_.by.data(), *bz = spheres_.bz.data();
-    double *sx = spheres_.x.data(), *sy = spheres_.y.data(), *sz = spheres_.z.data();
-    GRAINS_VECTORIZE_LOOP
-    for (std::size_t b = first; b < last; ++b) {
-      const rot::Quat q{q0[b], q1[b], q2[b], q3[b]};
-      for (std::size_t k = 0; k < N; ++k) {
-        const std::size_t s = b * N + k;
-        const rot::Vec3 p = rot::rotate(q, {bx[s], by[s], bz[s]});
-        sx[s] = x[b] + p.x;
-        sy[s] = y[b] + p.y;
-        sz[s] = z[b] + p.z;
-      }
-    }
+    detail::place_spheres<spheres_per_body>(bodies_, spheres_, first, last);
   }
   /// Every sphere, and the world angular velocities the contacts use (one team for both).
   void place_spheres() {
@@ -681,95 +600,13 @@ class Simulation {
       if constexpr (Validated<P>) p.validate();
     }(std::get<Policies>(policies_)), ...);
   }
-  /// What add_particle refuses: after initialize(), non-finite or zero state, mass or moments.
-  void check_particle(const Particle& shape, std::size_t b, const Eigen::Vector3d& position,
-                      const Eigen::Quaterniond& orientation, const Eigen::Vector3d& velocity,
-                      const Eigen::Vector3d& omega_world) const {
-    if (initialized_)
-      throw std::logic_error("grains::Simulation::add_particle: particles must be added before "
-                             "initialize()");
-    require_finite(position, "position", b);
-    require_finite(velocity, "velocity", b);
-    require_finite(omega_world, "omega_world", b);
-    if (!orientation.coeffs().allFinite() || orientation.norm() == 0.0) refuse_particle(b, "a zero or non-finite orientation quaternion");
-    if (!(shape.mass() > 0.0) || !std::isfinite(shape.mass())) refuse_particle(b, "a non-positive or non-finite mass");
-    const Eigen::Vector3d I = shape.principal_moments();
-    if (!(I.minCoeff() > 0.0) || !I.allFinite()) refuse_particle(b, "a non-positive or non-finite principal moment");
-    for (const PrimarySphere& ps : shape.body_spheres())
-      if (!(ps.radius > 0.0) || !std::isfinite(ps.radius) || !ps.center.allFinite())
-        refuse_particle(b, "a primary sphere with a non-positive or non-finite radius or centre");
-  }
-  [[noreturn]] static void refuse_particle(std::size_t b, const std::string& what) {
-    throw std::invalid_argument("grains::Simulation::add_particle: particle " + std::to_string(b) + " has " + what);
-  }
-  static void require_finite(const Eigen::Vector3d& v, const char* what, std::size_t b) {
-    if (!v.allFinite()) refuse_particle(b, std::string("a non-finite ") + what);
-  }
-  void store_body(const Particle& shape, std::size_t b, const Eigen::Vector3d& position, const Eigen::Quaterniond& q,
-                  const Eigen::Vector3d& velocity, const Eigen::Vector3d& omega_world) {
-    const Eigen::Vector3d I = shape.principal_moments();
-    bodies_.resize(b + 1);
-    bodies_.set_position(b, position);
-    bodies_.set_velocity(b, velocity);
-    bodies_.set_orientation(b, q);
-    bodies_.set_omega_world(b, omega_world);
-    bodies_.set_omega_body(b, q.conjugate() * omega_world);
-    bodies_.mass[b] = shape.mass();
-    bodies_.inv_mass[b] = 1.0 / shape.mass();
-    bodies_.ix[b] = I.x();
-    bodies_.iy[b] = I.y();
-    bodies_.iz[b] = I.z();
-  }
-  /// Body b's primary spheres, and the scene's extent with them.
-  void store_spheres(const Particle& shape, std::size_t b) {
-    const std::size_t s0 = spheres_.size();
-    spheres_.resize(s0 + spheres_per_body);
-    const auto& body_spheres = shape.body_spheres();
-    double sphere_volume = 0.0, reach = 0.0;
-    for (std::size_t k = 0; k < spheres_per_body; ++k) {
-      const std::size_t s = s0 + k;
-      const PrimarySphere& ps = body_spheres[k];
-      spheres_.bx[s] = ps.center.x();
-      spheres_.by[s] = ps.center.y();
-      spheres_.bz[s] = ps.center.z();
-      spheres_.radius[s] = ps.radius;
-      spheres_.owner[s] = static_cast<std::uint32_t>(b);
-      sphere_volume += 4.0 / 3.0 * M_PI * ps.radius * ps.radius * ps.radius;
-      reach = std::max(reach, ps.center.norm() + ps.radius);
-      extent_.add_sphere(ps.radius);
-    }
-    // Without the exact volume, the sum of the sphere volumes bounds the union from above, so the
-    // density (which lengthens the Rayleigh time) from below.
-    double volume = sphere_volume;
-    if constexpr (ShapeWithVolume<Particle>) volume = shape.volume();
-    extent_.add_body(shape.mass(), volume, reach);
-  }
   /// What initialize() refuses before it changes anything.
   void check_setup() {
     if (!(dt() > 0.0)) throw std::logic_error("grains::Simulation::initialize: call set_time_step(dt) first");
     validate_policies();  // again: policy<P>() may have changed a parameter since the constructor
-    if constexpr (has_materials) check_materials();
-    if constexpr (implicit_damping_possible && has_rotation_integrator && !ImpulseAcceptingRotation<rotation_type>)
-      if (detail::prepared_kernel(law()).implicit_damping())
-        throw std::invalid_argument("grains::Simulation::initialize: the contact law's stiff damping changes the "
-                                    "bodies' angular velocities after each step, which the rotation scheme " +
-                                    std::string(rotation_type::name) + " cannot take (it has no "
-                                    "add_angular_velocity and half_step_omega); use "
-                                    "grains::ImplicitQuaternionLeapfrog (the default)");
-    if constexpr (implicit_damping_possible) {
-      const auto kernel = detail::prepared_kernel(law());
-      if (kernel.implicit_damping()) detail::StiffDamping::check_method(stiff_.settings, kernel.clamps());
-    }
-  }
-  /// Every body's material names one of the law's (the law may have changed since set_material).
-  void check_materials() const requires has_materials {
-    for (std::size_t b = 0; b < material_.size(); ++b)
-      if (material_[b] >= law().size())
-        throw std::invalid_argument("grains::Simulation::initialize: particle " +
-                                    std::to_string(user_body(static_cast<std::uint32_t>(b))) + " has material " +
-                                    std::to_string(material_[b]) + ", but the contact law has " +
-                                    std::to_string(law().size()) + "; add it to Materials::materials or set_material "
-                                    "another");
+    if constexpr (has_materials) detail::check_materials(material_, law().size(), [&](std::uint32_t b) { return user_body(b); });
+    if constexpr (implicit_damping_possible)
+      stiff_.template check_scene<std::remove_cvref_t<decltype(rotation())>>(detail::prepared_kernel(law()));
   }
   /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
   void start_contacts() {

@@ -4,7 +4,10 @@
 // scene (Simulation::energy).
 #include <Eigen/Core>
 #include <cstdint>
+#include <cstddef>
 #include <stdexcept>
+
+#include <grains/state/body_arrays.hpp>
 
 namespace grains {
 
@@ -48,5 +51,16 @@ struct EnergyReport {
   /// Mechanical energy plus what was dissipated, minus what the cut-off jumps injected.
   double total() const { return kinetic() + potential() + dissipated() - long_range_jumps; }
 };
+
+namespace detail {
+/// The bodies' kinetic energies added to e [J].
+inline void add_kinetic(EnergyReport& e, const BodyArrays& B) {
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    e.kinetic_translation += 0.5 * B.mass[i] * (B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i]);
+    e.kinetic_rotation +=
+        0.5 * (B.ix[i] * B.wx[i] * B.wx[i] + B.iy[i] * B.wy[i] * B.wy[i] + B.iz[i] * B.wz[i] * B.wz[i]);
+  }
+}
+}  // namespace detail
 
 }  // namespace grains

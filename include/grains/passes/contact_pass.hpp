@@ -28,11 +28,11 @@
 
 #include <grains/concepts/contact_law.hpp>
 #include <grains/concepts/neighbor_search.hpp>
-#include <grains/contact/contact_block.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/parallel.hpp>
 #include <grains/core/share_plan.hpp>
 #include <grains/core/vectorize.hpp>
-#include <grains/passes/contact_blocks.hpp>
+#include <grains/passes/contact_working_set.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/state/body_arrays.hpp>
 
@@ -158,6 +158,57 @@ struct ContactPass {
   void checkpoint_tally(Archive& a) {
     for (double* v : {&elastic, &damping, &friction, &checked_speed}) a.state("energy", *v);
     a.state("contacts", contacts);
+  }
+
+  /// The pass on this thread's share of a step's team (Schedule: detail::StepSchedule), with the
+  /// wall pass's pieces beside its own where Walls: the touch tests (chunks of the list, the
+  /// thread of each chunk's first body; the walls' pieces split evenly) -> count (serial) ->
+  /// list_touching -> the blocks through the law (the thread of each block's first body).
+  /// Returns the touching pairs n (then tally, then gather_on_share).
+  template <bool Walls, class Schedule, class WallPass, class WallPair>
+  std::size_t run_on_share(Schedule& schedule, std::span<const SpherePair> pairs, const SphereArrays& S,
+                           const BodyArrays& B, double dt, WallPass& walls, WallPair&& wall_pair) {
+    const std::size_t nb = B.size();
+    const auto chunk_of = [&](std::size_t b) { return first_chunk(b); };  // of its first pair
+    schedule.for_owned(nb, chunk_of, [&](std::size_t q0, std::size_t q1, int) {
+      for (std::size_t q = q0; q < q1; ++q) chunk_touching[q + 1] = touch_test(q, pairs, S);
+    });
+    if constexpr (Walls) Schedule::for_even_pieces(walls.pieces(), [&](std::size_t q) { walls.touch_test(q, S); });
+    schedule.sync();
+    schedule.once([&] {
+      if constexpr (Walls) walls.count(block_size);
+      count(schedule.threads());
+    });
+    const std::size_t n = chunk_touching[chunks(pairs.size())];
+    schedule.for_owned(nb, chunk_of, [&](std::size_t q0, std::size_t q1, int) {
+      for (std::size_t q = q0; q < q1; ++q) list_touching(q);
+    });
+    if constexpr (Walls) Schedule::for_even_pieces(walls.pieces(), [&](std::size_t q) { walls.list_touching(q); });
+    schedule.sync();
+    schedule.for_owned(nb, [&](std::size_t b) { return first_block(b, n); },  // of its first contact
+                       [&](std::size_t b0, std::size_t b1, int thread) {
+                         for (std::size_t bi = b0; bi < b1; ++bi)
+                           block_of(bi, n, block[static_cast<std::size_t>(thread)], pairs, S, B, dt);
+                       });
+    if constexpr (Walls)
+      Schedule::for_even_pieces((walls.contacts() + block_size - 1) / block_size, [&](std::size_t bi) {
+        walls.block(bi, block_size, S, B, kernel, block[static_cast<std::size_t>(parallel::seat.thread)], dt,
+                    wall_pair);
+      });
+    return n;
+  }
+  /// Each body of this thread's share sums its wall contacts (where Walls), then its n sphere
+  /// contacts, in list order.
+  template <bool Walls, class Schedule, class WallPass>
+  void gather_on_share(Schedule& schedule, std::size_t n, BodyArrays& B, const WallPass& walls) const {
+    std::size_t w = 0;
+    if constexpr (Walls) w = walls.contacts();
+    if (n + w > 0)
+      schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) {
+        gather(b0, b1, n, B, [&](std::size_t I) {
+          if constexpr (Walls) walls.gather(I, B);
+        });
+      });
   }
 
   /// A scene without a neighbour search: every pair of spheres of different bodies, listed once

@@ -71,6 +71,23 @@ class LongRangePass {
   std::uint64_t pairs_of(std::size_t b, std::size_t bodies) const {
     return i_first_.size() == bodies + 1 ? i_first_[b + 1] - i_first_[b] : 0;
   }
+  /// The blocks on this thread's share of a step's team (a block belongs to the body of its first
+  /// pair), through potential `pot` with m spheres a particle.
+  template <class Schedule, class Pairs>
+  void run_on_share(Schedule& schedule, const Pairs& pairs, const Potential& pot, double m, const BodyArrays& B) {
+    schedule.for_owned(B.size(), [&](std::size_t b) { return first_block(b); },
+                       [&](std::size_t k0, std::size_t k1, int) { evaluate_blocks(k0, k1, pairs, pot, m, B); });
+  }
+  /// Each body of this thread's share sums its pairs; in a step then the work of the second half.
+  template <class Schedule>
+  void gather_on_share(Schedule& schedule, BodyArrays& B, bool in_step, double dt) {
+    schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) { gather(b0, b1, B); });
+    if (in_step) {
+      schedule.sync();
+      schedule.once([&] { add_work_half(B, dt); });
+    }
+  }
+
   /// The pairs each body owns as body i, for the share plans.
   void owned_load(std::span<parallel::BodyLoad> load) const {
     for (std::size_t b = 0; b < load.size(); ++b) load[b].long_range += pairs_of(b, load.size());

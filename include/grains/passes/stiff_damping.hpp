@@ -151,6 +151,21 @@ class StiffDamping {
     settings = s;
   }
 
+  /// What initialize() refuses where the kernel leaves its damping to the solve: a rotation
+  /// scheme that takes no impulses (Rotation: the scene's scheme, or any other type for the
+  /// isotropic path), and a method that cannot keep the clamp's bounds.
+  template <class Rotation, class Kernel>
+  void check_scene(const Kernel& kernel) const {
+    if (!kernel.implicit_damping()) return;
+    if constexpr (RotationIntegrator<Rotation> && !ImpulseAcceptingRotation<Rotation>)
+      throw std::invalid_argument("grains::Simulation::initialize: the contact law's stiff damping changes the "
+                                  "bodies' angular velocities after each step, which the rotation scheme " +
+                                  std::string(Rotation::name) + " cannot take (it has no "
+                                  "add_angular_velocity and half_step_omega); use "
+                                  "grains::ImplicitQuaternionLeapfrog (the default)");
+    check_method(settings, kernel.clamps());
+  }
+
   /// The implicit normal damping of the next step, at the end of this one (and at initialize(),
   /// `at_start`, for the first drift): the contacts of the last force evaluation (the contact
   /// pass's sphere pairs in list order, then the walls', where `walls` is not null), their

@@ -15,6 +15,7 @@
 #include <string>
 
 #include <grains/core/vectorize.hpp>
+#include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
 
 namespace grains::detail {
@@ -97,6 +98,26 @@ std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::s
         return os.str();
       }
   return {};
+}
+
+/// Primary-sphere world positions of bodies [first, last) from their (x, q), N spheres a body.
+template <std::size_t N>
+void place_spheres(const BodyArrays& B, SphereArrays& spheres, std::size_t first, std::size_t last) {
+  const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
+  const double *x = B.x.data(), *y = B.y.data(), *z = B.z.data();
+  const double *bx = spheres.bx.data(), *by = spheres.by.data(), *bz = spheres.bz.data();
+  double *sx = spheres.x.data(), *sy = spheres.y.data(), *sz = spheres.z.data();
+  GRAINS_VECTORIZE_LOOP
+  for (std::size_t b = first; b < last; ++b) {
+    const rot::Quat q{q0[b], q1[b], q2[b], q3[b]};
+    for (std::size_t k = 0; k < N; ++k) {
+      const std::size_t s = b * N + k;
+      const rot::Vec3 p = rot::rotate(q, {bx[s], by[s], bz[s]});
+      sx[s] = x[b] + p.x;
+      sy[s] = y[b] + p.y;
+      sz[s] = z[b] + p.z;
+    }
+  }
 }
 
 /// The fastest body (the first of equals) and its squared speed [m^2/s^2].

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include <grains/concepts/boundary.hpp>
-#include <grains/passes/contact_blocks.hpp>
+#include <grains/passes/contact_working_set.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/state/body_arrays.hpp>
 
