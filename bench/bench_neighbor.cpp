@@ -1,4 +1,4 @@
-// Neighbour-search costs for the triplet scene (shared/scene-triplet-packing.md): a = 0.1 µm,
+// Neighbour-search costs for the triplet scene (docs/scene.md): a = 0.1 µm,
 // b = 0.2 µm, d = 0.225 µm, bond angle 2π/3, R_eff = 3.15e-7 m.
 //  - dilute: the paper's start, one triplet per 0.8 µm cell, random orientations (φ ≈ 0.09);
 //  - packed: triplets on a cubic lattice of 0.40 µm with random orientations: the number density

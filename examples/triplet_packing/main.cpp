@@ -1,5 +1,5 @@
 // triplet_packing: random packing of Σ2v(2π/3) triplets settling under gravity, the scene of
-// C. H. A. Ferraz, "Random packing dynamics of Σ2v(2π/3)-triplets" (shared scene notes,
+// C. H. A. Ferraz, "Random packing dynamics of Σ2v(2π/3)-triplets" (docs/scene.md,
 // examples/triplet_packing/README.md). One triplet per cubic cell of edge a0 = 2 (b + 2a), centre of
 // mass at the cell centre, orientation uniform on SO(3), at rest; gravity -z; six walls.
 //
@@ -395,8 +395,8 @@ std::string run_identity(const Options& o, int k) {
 }
 
 /// The most steps a run may take unless --max-steps says otherwise: as many as the scene could
-/// run in a week at 10 ns per triplet-step, the fastest step measured (the dilute cloud on one
-/// core, docs/performance.md), so that only a run no machine of this kind can finish is refused.
+/// run in a week at fastest_triplet_step per triplet-step, the fastest step measured (the dilute
+/// cloud on one core, docs/performance.md), so that only a run no machine of this kind can finish is refused.
 double max_steps_default(std::size_t triplets) {
   return 7.0 * 86400.0 / (double(std::max<std::size_t>(1, triplets)) * fastest_triplet_step);
 }
@@ -1036,9 +1036,9 @@ int run_all(Options o) {
   const int R = o.realizations;
   const int total = o.threads ? *o.threads : grains::parallel::default_threads();
   const int threads = std::max(1, std::min(R, total));  // realizations side by side
-  // By default a scene below 1e4 triplets runs each realization on one thread: on the 2-core
-  // development machine a second thread gains 1.0x to 1.6x at 3000 triplets (the falling cloud
-  // not at all) against 1.8x at 3e4 (docs/performance.md). --threads T asks for T regardless.
+  // By default a scene below 1e4 triplets runs each realization on one thread: below that size a
+  // second thread gains little (docs/performance.md, "Threads"). --threads T asks for T
+  // regardless.
   const std::size_t triplets = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
   const int per_simulation = !o.threads && triplets < 10000 ? 1 : std::max(1, total / threads);
   if (per_simulation > 1 && !grains::parallel::available) {

@@ -79,7 +79,7 @@ inline double coordination(const grains::SphereArrays& spheres, const grains::Bo
 }
 
 /// Everything of PhiZ in one call: one packing_fraction (both φ), three mean_coordination passes
-/// and one pass for the gaps, O(N) (about 30 ms for 3000 triplets, docs/analysis.md).
+/// and one pass for the gaps, O(N) (its cost: docs/analysis.md).
 inline PhiZ phi_and_z(const grains::SphereArrays& spheres, const grains::BodyArrays& bodies,
                       const grains::analysis::AxisBox& box, const MeasureOptions& o = {}) {
   const auto pf = grains::analysis::packing_fraction(spheres, bodies, box, {.wall_inset = phi_wall_inset});

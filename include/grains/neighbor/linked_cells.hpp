@@ -19,7 +19,7 @@
 // first lists body pairs whose bounding spheres (centre = mean of the body's sphere centres,
 // radius = max |x_i - c| + r_i) are within gap + skin, then tests the sphere pairs of each. Both
 // give exactly the same list. through_bodies is the default: for the paper's triplets it rebuilds
-// 1.2 to 3.4 times faster (docs/neighbor-search.md has the numbers and the command); for
+// faster (docs/neighbor-search.md has the numbers and the command); for
 // single-sphere particles `direct` saves the grouping pass.
 #include <algorithm>
 #include <cmath>
