@@ -1,42 +1,21 @@
 #pragma once
-// grains::Simulation<Particle, Policies...>: one DEM scene composed from policies at compile time.
-//
-// A facade over named collaborators: the policies' roles (engine/policy_roles.hpp), the time-step
-// guard (engine/time_step_guard.hpp), the step schedule on threads (engine/step_schedule.hpp), the
-// user numbering (state/user_order.hpp) and the passes (passes/), each owning its state and its
-// checkpoint fields. The step is kick-drift-kick (velocity Verlet for translation), in the stages
-// step() names: first half kick (and the rotation's pre_force), drift and sphere placement, the
-// neighbour list rebuilt when stale, fields, sphere and wall contacts, long range, each body's
-// gather, second half kick (the rotation's post_force), and the stiff damping's impulses where the
-// law has them. After step() every array is synchronous at time(). A policy kind the scene does
-// not name is not stored and its pass is removed at compile time.
-// Threads (set_threads, OMP_NUM_THREADS): a step runs on one team, each thread on its own share
-// of the bodies in every pass, and the trajectory is the same to the bit for any thread count
-// (docs/design.md, "Threads"). Bodies are stored along a space-filling curve, sorted at
-// initialize(); the API always uses add_particle() indices ("Body order").
-// Time-step safety: initialize() refuses a step any policy does not tolerate (UnsafeTimeStep names
-// the term, its value and a safe step); during the run every new contact's impact speed is
-// compared with the speed the limit was computed for, every step a non-finite force, torque,
-// velocity or position stops the run at once (naming the body), and every check_interval steps
+// grains::Simulation<Particle, Policies...>: one DEM scene composed from policies at compile time,
+// a facade over named collaborators: the policies' roles (engine/policy_roles.hpp), the time-step
+// guard (engine/time_step_guard.hpp), the step's schedule on threads (engine/step_schedule.hpp),
+// the user numbering (state/user_order.hpp) and the passes (passes/), each owning its state and
+// its checkpoint fields. step() names the stages of kick-drift-kick (velocity Verlet); after it
+// every array is synchronous at time(). A role the pack does not name costs nothing. The
+// trajectory is the same to the bit for any thread count (docs/design.md, "Threads"); bodies are
+// stored along a space-filling curve, and the API always uses add_particle() indices.
+// initialize() refuses a step any policy does not tolerate (UnsafeTimeStep); during the run a
+// contact's first impact faster than the step was checked for is checked again, a non-finite
+// state stops the run at once (NonFiniteState, naming the body), and every check_interval steps
 // the rotation limit is checked.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
-#include <span>
-#include <stdexcept>
-#include <string>
-#include <tuple>
-#include <type_traits>
-#include <utility>
-#include <vector>
-
-#include <grains/concepts.hpp>
-#include <grains/core/message_number.hpp>
-#include <grains/core/time_step_limit.hpp>
-#include <grains/core/vectorize.hpp>
 #include <grains/engine/particle_input.hpp>
 #include <grains/engine/policy_roles.hpp>
 #include <grains/engine/reports.hpp>
@@ -51,9 +30,13 @@
 #include <grains/passes/translation.hpp>
 #include <grains/passes/wall_pass.hpp>
 #include <grains/rotation/isotropic.hpp>
-#include <grains/rotation/quaternion_math.hpp>
-#include <grains/state/body_arrays.hpp>
 #include <grains/state/user_order.hpp>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <vector>
 
 namespace grains {
 
@@ -84,14 +67,20 @@ class Simulation {
   /// Steps between the cheap run-time checks (rotation limit, finite state).
   static constexpr std::size_t check_interval = 64;
 
-  explicit Simulation(Policies... policies) : policies_(std::move(policies)...) { validate_policies(); }
-  Simulation() requires(std::is_default_constructible_v<Policies> && ...) { validate_policies(); }
+  explicit Simulation(Policies... policies) : policies_(std::move(policies)...) {
+    validate_policies();
+  }
+  Simulation() requires(std::is_default_constructible_v<Policies>&&...) { validate_policies(); }
 
   /// The policy of type P in the pack.
   template <class P>
-  P& policy() { return std::get<P>(policies_); }
+  P& policy() {
+    return std::get<P>(policies_);
+  }
   template <class P>
-  const P& policy() const { return std::get<P>(policies_); }
+  const P& policy() const {
+    return std::get<P>(policies_);
+  }
 
   /// Adds one particle with its body frame (principal axes) at `orientation` (body -> world).
   /// Returns its body index. All particles must be added before initialize().
@@ -100,10 +89,12 @@ class Simulation {
                            const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero(),
                            const Eigen::Vector3d& omega_world = Eigen::Vector3d::Zero()) {
     if (initialized_)
-      throw std::logic_error("grains::Simulation::add_particle: particles must be added before initialize()");
+      throw std::logic_error(
+          "grains::Simulation::add_particle: particles must be added before initialize()");
     const std::size_t b = bodies_.size();
     detail::check_particle(shape, b, position, orientation, velocity, omega_world);
-    detail::store_body(bodies_, shape, b, position, orientation.normalized(), velocity, omega_world);
+    detail::store_body(bodies_, shape, b, position, orientation.normalized(), velocity,
+                       omega_world);
     detail::store_spheres(spheres_, extent_, shape, b);
     place_spheres(b, b + 1);  // this body only: adding N particles costs O(N)
     if constexpr (has_materials) material_.push_back(0);
@@ -116,12 +107,14 @@ class Simulation {
   /// Before initialize().
   void set_material(std::size_t i, std::uint32_t material) requires has_materials {
     if (initialized_)
-      throw std::logic_error("grains::Simulation::set_material: materials are set before initialize()");
+      throw std::logic_error(
+          "grains::Simulation::set_material: materials are set before initialize()");
     require_body(i, "set_material");
     if (material >= law().size())
-      throw std::invalid_argument("grains::Simulation::set_material: material " + std::to_string(material) +
-                                  " does not exist: the contact law has " + std::to_string(law().size()) +
-                                  " (0 ... " + std::to_string(law().size() - 1) + "); add it to Materials::materials");
+      throw std::invalid_argument(
+          "grains::Simulation::set_material: material " + std::to_string(material) +
+          " does not exist: the contact law has " + std::to_string(law().size()) + " (0 ... " +
+          std::to_string(law().size() - 1) + "); add it to Materials::materials");
     material_[order_.stored(i)] = material;
   }
   std::uint32_t material(std::size_t i) const requires has_materials {
@@ -133,15 +126,18 @@ class Simulation {
   /// initialize()). Indices the API hands out and takes are always the add_particle() indices.
   void set_body_order(BodyOrder order) {
     if (initialized_)
-      throw std::logic_error("grains::Simulation::set_body_order: the order is chosen at initialize(); "
-                             "call set_body_order before it");
+      throw std::logic_error(
+          "grains::Simulation::set_body_order: the order is chosen at initialize(); "
+          "call set_body_order before it");
     settings_.body_order = order;
   }
   /// Threads the simulation's passes run on. 0 (the default) is OpenMP's default team size, which
   /// honours OMP_NUM_THREADS (else all cores); 1 runs serially. The trajectory, the energies and
   /// every reported number are the same to the bit for any count (docs/design.md, "Threads").
   /// More than one thread in a program compiled without OpenMP is refused.
-  void set_threads(int threads) { schedule_.set_threads(threads, "grains::Simulation::set_threads"); }
+  void set_threads(int threads) {
+    schedule_.set_threads(threads, "grains::Simulation::set_threads");
+  }
   /// The thread count in use.
   int threads() const noexcept { return schedule_.threads(); }
   /// The least bodies per thread for a step to start a team (default 512; starting a team and
@@ -151,14 +147,17 @@ class Simulation {
   /// thread.
   void set_min_bodies_per_thread(std::size_t bodies) {
     if (bodies == 0)
-      throw std::invalid_argument("grains::Simulation::set_min_bodies_per_thread: the count must be >= 1");
+      throw std::invalid_argument(
+          "grains::Simulation::set_min_bodies_per_thread: the count must be >= 1");
     schedule_.set_min_bodies_per_thread(bodies);
   }
   /// Sets the time step [s]; checked against every policy's limit at initialize().
   void set_time_step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt))
-      throw std::invalid_argument("grains::Simulation::set_time_step: dt must be positive and "
-                                  "finite, got " + message_number(dt));
+      throw std::invalid_argument(
+          "grains::Simulation::set_time_step: dt must be positive and "
+          "finite, got " +
+          message_number(dt));
     settings_.time_step = dt;
   }
   /// The largest relative impact speed the scene expects [m/s], for the contact-duration limit.
@@ -168,8 +167,10 @@ class Simulation {
   /// them. Faster impacts during the run are caught at their first contact step.
   void set_expected_impact_speed(double v) {
     if (!(v >= 0.0) || !std::isfinite(v))
-      throw std::invalid_argument("grains::Simulation::set_expected_impact_speed: the speed must be "
-                                  "finite and >= 0 [m/s], got " + message_number(v));
+      throw std::invalid_argument(
+          "grains::Simulation::set_expected_impact_speed: the speed must be "
+          "finite and >= 0 [m/s], got " +
+          message_number(v));
     settings_.expected_impact_speed = v;
   }
   /// Accept particles that overlap each other or a wall at initialize() (a restart from a saved
@@ -194,13 +195,15 @@ class Simulation {
     check_setup();
     if constexpr (has_contact_law) contact_.set_checked_speed(expected_impact_speed());
     guard().refuse_unsafe(settings_.time_step, checked_speed_or_estimate());
-    if (settings_.body_order == BodyOrder::space_filling && order_.identity()) order_.sort(bodies_, spheres_, material_);
+    if (settings_.body_order == BodyOrder::space_filling && order_.identity())
+      order_.sort(bodies_, spheres_, material_);
     place_spheres();
     if constexpr (has_contact_law) start_contacts();
     if constexpr (has_long_range) lr_.start(bodies_.size(), !roles::has_body_list);
     compute_forces();
     if constexpr (has_long_range) lr_.set_initial_energy();
-    if constexpr (has_rotation_integrator) rotation().initialize(detail::rotation_batch(bodies_), dt());
+    if constexpr (has_rotation_integrator)
+      rotation().initialize(detail::rotation_batch(bodies_), dt());
     // The first drift's damping impulse, as at the end of every step.
     if constexpr (implicit_damping_possible)
       if (contact_.kernel.implicit_damping()) stiff_damping(true);
@@ -228,8 +231,8 @@ class Simulation {
     for (std::size_t n = 0; n < steps; ++n) step();
   }
 
-  double time() const noexcept { return time_; }           ///< [s]
-  double time_step() const noexcept { return dt(); }       ///< [s]
+  double time() const noexcept { return time_; }      ///< [s]
+  double time_step() const noexcept { return dt(); }  ///< [s]
   std::size_t step_count() const noexcept { return step_count_; }
   std::size_t body_count() const noexcept { return bodies_.size(); }
   /// The bodies, indexed as add_particle() numbered them. With BodyOrder::space_filling this is a
@@ -241,10 +244,12 @@ class Simulation {
   const RotationReport& last_rotation_report() const noexcept { return last_rotation_report_; }
   /// The stiff damping's solves so far (a law with stiff_damping; passes/stiff_damping.hpp):
   /// iterations per solve, the last residual. Kept in checkpoints.
-  const StiffDampingReport& stiff_damping_report() const noexcept requires implicit_damping_possible {
+  const StiffDampingReport& stiff_damping_report() const noexcept requires
+      implicit_damping_possible {
     return stiff_.report();
   }
-  const StiffDampingSolver& stiff_damping_solver() const noexcept requires implicit_damping_possible {
+  const StiffDampingSolver& stiff_damping_solver() const noexcept requires
+      implicit_damping_possible {
     return stiff_.settings;
   }
   /// How the stiff damping's impulses are solved (method, tolerance, iteration cap, relaxation);
@@ -256,13 +261,17 @@ class Simulation {
   }
   /// Sphere-sphere contacts at the last force evaluation.
   std::size_t contact_count() const noexcept {
-    if constexpr (has_contact_law) return contact_.contacts;
-    else return 0;
+    if constexpr (has_contact_law)
+      return contact_.contacts;
+    else
+      return 0;
   }
   /// Sphere-wall contacts at the last force evaluation.
   std::size_t wall_contact_count() const noexcept {
-    if constexpr (has_contact_law) return walls_.contacts();
-    else return 0;
+    if constexpr (has_contact_law)
+      return walls_.contacts();
+    else
+      return 0;
   }
   /// Neighbour-list rebuilds so far (the first build included).
   std::size_t rebuild_count() const noexcept { return rebuilds_; }
@@ -274,18 +283,21 @@ class Simulation {
   void for_each_contact(Visit&& visit) const requires has_contact_law {
     require_initialized("for_each_contact");
     const auto& S = spheres_;
-    contact_.for_each(pair_list(), [&](std::uint32_t a, std::uint32_t b, const Eigen::Vector3d& force) {
-      const detail::ContactGeometry g = detail::sphere_pair_geometry(S, a, b);
-      visit(ContactView{user_body(S.owner[a]), user_body(S.owner[b]), order_.user_sphere(a), order_.user_sphere(b),
-                        g.normal, g.point, g.overlap, force});
-    });
+    contact_.for_each(
+        pair_list(), [&](std::uint32_t a, std::uint32_t b, const Eigen::Vector3d& force) {
+          const detail::ContactGeometry g = detail::sphere_pair_geometry(S, a, b);
+          visit(ContactView{user_body(S.owner[a]), user_body(S.owner[b]), order_.user_sphere(a),
+                            order_.user_sphere(b), g.normal, g.point, g.overlap, force});
+        });
     if constexpr (has_boundary) {
-      walls_.for_each([&](std::uint32_t s, std::uint32_t k, const Plane& pl, const Eigen::Vector3d& force) {
-        const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
-        visit(ContactView{user_body(S.owner[s]), ContactView::no_body, order_.user_sphere(s), k, pl.normal,
-                          detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap), overlap,
-                          force});
-      });
+      walls_.for_each(
+          [&](std::uint32_t s, std::uint32_t k, const Plane& pl, const Eigen::Vector3d& force) {
+            const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
+            visit(ContactView{
+                user_body(S.owner[s]), ContactView::no_body, order_.user_sphere(s), k, pl.normal,
+                detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap), overlap,
+                force});
+          });
     }
   }
 
@@ -299,7 +311,8 @@ class Simulation {
   void save_checkpoint(const std::filesystem::path& file, Extra&& extra = {}) const {
     require_initialized("save_checkpoint");
     auto& self = const_cast<Simulation&>(*this);  // the Saver only reads
-    detail::save_scene(file, [&](auto& a) { self.checkpoint_fields(a); }, extra);
+    detail::save_scene(
+        file, [&](auto& a) { self.checkpoint_fields(a); }, extra);
   }
   /// Replaces this scene by the one saved in `file`: bodies, spheres, contacts and their
   /// histories, time, step count, energies, the neighbour lists and the rotation scheme's state.
@@ -311,10 +324,12 @@ class Simulation {
   template <class Extra = detail::NoExtraFields>
   void load_checkpoint(const std::filesystem::path& file, Extra&& extra = {}) {
     if (initialized_ || bodies_.size() != 0)
-      throw std::logic_error("grains::Simulation::load_checkpoint: call it on a Simulation that has no "
-                             "particles and has not stepped (the checkpoint holds the whole scene)");
+      throw std::logic_error(
+          "grains::Simulation::load_checkpoint: call it on a Simulation that has no "
+          "particles and has not stepped (the checkpoint holds the whole scene)");
     Simulation loaded = *this;
-    detail::load_scene(file, [&](auto& a) { loaded.checkpoint_fields(a); }, extra);
+    detail::load_scene(
+        file, [&](auto& a) { loaded.checkpoint_fields(a); }, extra);
     loaded.derive_after_load();
     *this = std::move(loaded);
   }
@@ -332,7 +347,8 @@ class Simulation {
     if constexpr (has_contact_law || has_long_range) require_initialized("energy");
     EnergyReport e;
     detail::add_kinetic(e, bodies_);
-    roles::for_each_field(policies_, [&](const auto& f) { e.field_potential += f.potential_energy(bodies_); });
+    roles::for_each_field(policies_,
+                          [&](const auto& f) { e.field_potential += f.potential_energy(bodies_); });
     if constexpr (has_contact_law) {
       e.elastic = contact_.elastic;
       e.dissipated_damping = contact_.damping;
@@ -354,7 +370,8 @@ class Simulation {
   using Schedule = detail::StepSchedule<roles::share_align>;
   static constexpr bool turns_by_share = roles::turns_by_share;
   static constexpr bool shares_test_skin = roles::shares_test_skin;
-  static constexpr std::size_t block_size = detail::ContactPass<typename roles::contact_law_type>::block_size;
+  static constexpr std::size_t block_size =
+      detail::ContactPass<typename roles::contact_law_type>::block_size;
 
   // ---- the step's stages, in step order ----------------------------------------------------
 
@@ -365,10 +382,13 @@ class Simulation {
     const double h = 0.5 * dt();
     for_shares([&](std::size_t b, std::size_t e, int t) {
       unsigned char& kicked = schedule_.flag(Schedule::kicked_flag, t);
-      kicked = detail::kick_range(bodies_, b, e, h);  // with the check of every step (it reads the forces anyway)
+      kicked = detail::kick_range(bodies_, b, e,
+                                  h);  // with the check of every step (it reads the forces anyway)
       if (kicked) return;
-      if constexpr (!has_rotation_integrator) rot::isotropic_kick_drift(bodies_, h, dt(), b, e);
-      else if constexpr (turns_by_share) turn(true, b, e);
+      if constexpr (!has_rotation_integrator)
+        rot::isotropic_kick_drift(bodies_, h, dt(), b, e);
+      else if constexpr (turns_by_share)
+        turn(true, b, e);
     });
     if constexpr (!turns_by_share) {
       if (stopped()) return false;
@@ -405,7 +425,8 @@ class Simulation {
   void rebuild_neighbors() {
     if constexpr (has_contact_law && has_neighbor_search) {
       contact_.save_live();
-      if constexpr (ThreadedNeighborSearch<neighbor_type>) neighbors().set_threads(schedule_.threads());
+      if constexpr (ThreadedNeighborSearch<neighbor_type>)
+        neighbors().set_threads(schedule_.threads());
       neighbors().rebuild(spheres_, 0.0);
       ++rebuilds_;
       schedule_.lists_changed();
@@ -418,18 +439,21 @@ class Simulation {
   /// t0): fields, sphere and wall contacts and long range piece by piece, each thread running the
   /// pieces of its bodies, then each body gathers its own. False where a serial part failed.
   bool forces(bool in_step) {
-    team_once([&] { fields_and_lists(in_step); });
+    schedule_.once([&] { fields_and_lists(in_step); });
     if (schedule_.failed()) return false;
-    std::size_t n = 0;  // touching sphere pairs
+    std::size_t n = 0;              // touching sphere pairs
     if constexpr (has_contact_law)  // sphere and wall contacts
-      n = contact_.template run_on_share<has_boundary>(schedule_, pair_list(), spheres_, bodies_, dt(), walls_, wall_pair());
+      n = contact_.template run_on_share<has_boundary>(schedule_, pair_list(), spheres_, bodies_,
+                                                       dt(), walls_, wall_pair());
     if constexpr (has_long_range)
-      lr_.run_on_share(schedule_, current_body_pairs(), roles::template get<typename roles::long_range_type>(policies_),
+      lr_.run_on_share(schedule_, current_body_pairs(),
+                       roles::template get<typename roles::long_range_type>(policies_),
                        double(spheres_per_body), bodies_);
     schedule_.sync();
-    team_once([&] { tally(n); });
+    schedule_.once([&] { tally(n); });
     if (schedule_.failed()) return false;
-    if constexpr (has_contact_law) contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
+    if constexpr (has_contact_law)
+      contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
     if constexpr (has_long_range) lr_.gather_on_share(schedule_, bodies_, in_step, dt());
     return !schedule_.failed();
   }
@@ -443,8 +467,10 @@ class Simulation {
       if (kicked) return;
       if constexpr (!has_rotation_integrator) {
         // Torques changed the world omega; keep the body-frame copy in step.
-        if constexpr (has_contact_law) rot::isotropic_kick_sync(bodies_, h, b, e);
-        else rot::isotropic_kick(bodies_, h, b, e);
+        if constexpr (has_contact_law)
+          rot::isotropic_kick_sync(bodies_, h, b, e);
+        else
+          rot::isotropic_kick(bodies_, h, b, e);
       } else if constexpr (turns_by_share) {
         turn(false, b, e);
       }
@@ -479,7 +505,8 @@ class Simulation {
     add_fields(false, 0, bodies_.size());
     if constexpr (has_contact_law) {
       if constexpr (has_neighbor_search)
-        if (!(in_step && shares_test_skin) && neighbors().needs_rebuild(spheres_)) rebuild_neighbors();
+        if (!(in_step && shares_test_skin) && neighbors().needs_rebuild(spheres_))
+          rebuild_neighbors();
       contact_.prepare(pair_list().size());
     }
     if constexpr (has_long_range) lr_.prepare(body_pair_list(), bodies_.size());
@@ -498,23 +525,27 @@ class Simulation {
   void stiff_damping(bool at_start) requires implicit_damping_possible {
     detail::WallPass<History>* walls = nullptr;
     if constexpr (has_boundary) walls = &walls_;
-    stiff_.after_step(contact_, walls, bodies_, spheres_, pair_list(), rotation(), wall_pair(), dt(), at_start,
-                      schedule_.threads(), schedule_.min_bodies_per_thread());
+    stiff_.after_step(contact_, walls, bodies_, spheres_, pair_list(), rotation(), wall_pair(),
+                      dt(), at_start, schedule_.threads(), schedule_.min_bodies_per_thread());
   }
 
   /// The fields' forces on bodies [b, e): with by_share, only the fields that offer a ranged
   /// add_forces (each thread its own share, in the moves); else only the others (on one thread,
   /// for every body).
   void add_fields(bool by_share, std::size_t b, std::size_t e) {
-    std::apply([&](auto&... p) {
-      ([&]<class P>(P& policy) {
-        if constexpr (RangedField<P>) {
-          if (by_share) policy.add_forces(bodies_, b, e);
-        } else if constexpr (Field<P>) {
-          if (!by_share) policy.add_forces(bodies_);
-        }
-      }(p), ...);
-    }, policies_);
+    std::apply(
+        [&](auto&... p) {
+          (
+              [&]<class P>(P& policy) {
+                if constexpr (RangedField<P>) {
+                  if (by_share) policy.add_forces(bodies_, b, e);
+                } else if constexpr (Field<P>) {
+                  if (!by_share) policy.add_forces(bodies_);
+                }
+              }(p),
+              ...);
+        },
+        policies_);
   }
   void place_spheres(std::size_t first, std::size_t last) {
     detail::place_spheres<spheres_per_body>(bodies_, spheres_, first, last);
@@ -538,14 +569,6 @@ class Simulation {
   void for_shares(F&& f) {
     schedule_.for_shares(bodies_.size(), std::forward<F>(f));
   }
-  template <class FirstPiece, class F>
-  void for_owned(FirstPiece&& first_piece, F&& f) {
-    schedule_.for_owned(bodies_.size(), std::forward<FirstPiece>(first_piece), std::forward<F>(f));
-  }
-  template <class F>
-  void team_once(F&& f) {
-    schedule_.once(std::forward<F>(f));
-  }
   /// After a wait: whether a kick or drift flagged a body (then the step stops, naming it).
   bool stopped() {
     return schedule_.stopped([&](bool non_finite) {
@@ -557,15 +580,18 @@ class Simulation {
   // ---- lists ---------------------------------------------------------------------------------
 
   std::span<const SpherePair> pair_list() const {
-    if constexpr (has_neighbor_search) return neighbors().pairs();
-    else return contact_.own_pairs;
+    if constexpr (has_neighbor_search)
+      return neighbors().pairs();
+    else
+      return contact_.own_pairs;
   }
   /// The body-pair list, rebuilt first when needed.
   auto body_pair_list() {
     if constexpr (roles::has_body_list) {
       auto& nb = neighbors();
       if (nb.bodies_need_rebuild(bodies_)) {
-        nb.rebuild_bodies(bodies_, roles::template get<typename roles::long_range_type>(policies_).cutoff());
+        nb.rebuild_bodies(bodies_,
+                          roles::template get<typename roles::long_range_type>(policies_).cutoff());
         lr_.list_changed();
         schedule_.lists_changed();
       }
@@ -576,54 +602,72 @@ class Simulation {
   }
   /// The body-pair list as it is.
   auto current_body_pairs() const {
-    if constexpr (roles::has_body_list) return std::span(neighbors().body_pairs());
-    else return lr_.own_pairs();
+    if constexpr (roles::has_body_list)
+      return std::span(neighbors().body_pairs());
+    else
+      return lr_.own_pairs();
   }
   /// The material pair of bodies I and J, and of body I with the walls (0 for one material).
   auto pair_of_bodies() const {
     return [this](std::uint32_t I, std::uint32_t J) -> std::uint32_t {
-      if constexpr (has_materials) return contact_.kernel.pair(material_[I], material_[J]);
-      else return (void)I, (void)J, 0u;
+      if constexpr (has_materials)
+        return contact_.kernel.pair(material_[I], material_[J]);
+      else
+        return (void)I, (void)J, 0u;
     };
   }
   auto wall_pair() const {
     return [this](std::uint32_t I) -> std::uint32_t {
-      if constexpr (has_materials) return contact_.kernel.wall_pair(material_[I]);
-      else return (void)I, 0u;
+      if constexpr (has_materials)
+        return contact_.kernel.wall_pair(material_[I]);
+      else
+        return (void)I, 0u;
     };
   }
 
   // ---- set-up --------------------------------------------------------------------------------
 
   void validate_policies() const {
-    ([&]<class P>(const P& p) {
-      if constexpr (Validated<P>) p.validate();
-    }(std::get<Policies>(policies_)), ...);
+    (
+        [&]<class P>(const P& p) {
+          if constexpr (Validated<P>) p.validate();
+        }(std::get<Policies>(policies_)),
+        ...);
   }
   /// What initialize() refuses before it changes anything.
   void check_setup() {
-    if (!(dt() > 0.0)) throw std::logic_error("grains::Simulation::initialize: call set_time_step(dt) first");
+    if (!(dt() > 0.0))
+      throw std::logic_error("grains::Simulation::initialize: call set_time_step(dt) first");
     validate_policies();  // again: policy<P>() may have changed a parameter since the constructor
-    if constexpr (has_materials) detail::check_materials(material_, law().size(), [&](std::uint32_t b) { return user_body(b); });
+    if constexpr (has_materials)
+      detail::check_materials(material_, law().size(),
+                              [&](std::uint32_t b) { return user_body(b); });
     if constexpr (implicit_damping_possible)
-      stiff_.template check_scene<std::remove_cvref_t<decltype(rotation())>>(detail::prepared_kernel(law()));
+      stiff_.template check_scene<std::remove_cvref_t<decltype(rotation())>>(
+          detail::prepared_kernel(law()));
   }
   /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
   void start_contacts() {
     if constexpr (has_boundary)
-      walls_.start(boundary().planes(), spheres_, settings_.accept_initial_overlaps, [this](std::size_t s) {
-        return "particle " + std::to_string(user_body(spheres_.owner[s])) + " (primary sphere " +
-               std::to_string(order_.user_sphere(static_cast<std::uint32_t>(s))) + ")";
-      });
+      walls_.start(boundary().planes(), spheres_, settings_.accept_initial_overlaps,
+                   [this](std::size_t s) {
+                     return "particle " + std::to_string(user_body(spheres_.owner[s])) +
+                            " (primary sphere " +
+                            std::to_string(order_.user_sphere(static_cast<std::uint32_t>(s))) + ")";
+                   });
     contact_.prepare_kernel(law());
-    if constexpr (has_neighbor_search) rebuild_neighbors();
-    else contact_.list_all_pairs(spheres_, bodies_, pair_of_bodies());
+    if constexpr (has_neighbor_search)
+      rebuild_neighbors();
+    else
+      contact_.list_all_pairs(spheres_, bodies_, pair_of_bodies());
     // Without a neighbour list's skin, every sphere is a candidate of every plane.
     if constexpr (has_boundary)
-      if (!walls_.listed()) walls_.rebuild(spheres_, bodies_.size(), std::numeric_limits<double>::infinity());
-    detail::check_initial_overlaps(pair_list(), spheres_, settings_.accept_initial_overlaps,
-                                   [this](std::uint32_t s) { return user_body(spheres_.owner[s]); },
-                                   [this](std::uint32_t s) { return order_.user_sphere(s); });
+      if (!walls_.listed())
+        walls_.rebuild(spheres_, bodies_.size(), std::numeric_limits<double>::infinity());
+    detail::check_initial_overlaps(
+        pair_list(), spheres_, settings_.accept_initial_overlaps,
+        [this](std::uint32_t s) { return user_body(spheres_.owner[s]); },
+        [this](std::uint32_t s) { return order_.user_sphere(s); });
   }
   /// The forces at t0 (initialize), outside a step.
   void compute_forces() {
@@ -655,7 +699,8 @@ class Simulation {
   // values in every kick and drift; here only the rotation limit, and the angular velocities.
   void run_checks() {
     std::uint64_t any = 0;
-    for (std::size_t i = 0; i < bodies_.size(); ++i) any |= detail::non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
+    for (std::size_t i = 0; i < bodies_.size(); ++i)
+      any |= detail::non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
     if (any) stop_non_finite();
     if constexpr (has_rotation_integrator) {
       const TimeStepLimit limit = guard().rotation_limit();
@@ -666,32 +711,30 @@ class Simulation {
   /// step (a field's kick, a collision cascade): stopped with its speed and the safe step.
   [[noreturn]] void stop_too_fast() {
     ++stamp_;
-    const detail::Fastest f = detail::fastest_body(bodies_);
-    throw UnsafeTimeStep(dt(), guard().tunnelling(std::sqrt(f.speed2),
-                                                  "particle " + std::to_string(user_body(static_cast<std::uint32_t>(f.body))) +
-                                                      " moves at step " + std::to_string(step_count_ + 1) + " at"));
+    throw UnsafeTimeStep(
+        dt(), guard().too_fast(step_count_ + 1, [&](std::uint32_t b) { return user_body(b); }));
   }
   /// The first body whose force, torque, velocity, position or angular velocity is not finite,
   /// named with the quantity, the step and the time (detail::non_finite_message).
   [[noreturn]] void stop_non_finite() {
     ++stamp_;  // bodies() shows the state as it is now
-    const std::string m = detail::non_finite_message(
-        bodies_, [&](std::size_t i) { return user_body(static_cast<std::uint32_t>(i)); }, step_count_ + 1, time_, dt());
-    if (!m.empty()) throw NonFiniteState(m);
-    throw NonFiniteState("grains::Simulation: a non-finite value appeared at step " +
-                         std::to_string(step_count_ + 1) + " but was gone when looked for");
+    detail::throw_non_finite(
+        bodies_, [&](std::size_t i) { return user_body(static_cast<std::uint32_t>(i)); },
+        step_count_ + 1, time_, dt());
   }
   /// What reads the last force evaluation needs one.
   void require_initialized(const char* where) const {
     if (!initialized_)
-      throw std::logic_error(std::string("grains::Simulation::") + where + ": call initialize() "
+      throw std::logic_error(std::string("grains::Simulation::") + where +
+                             ": call initialize() "
                              "(or step()) first; it reads the last force evaluation (contact and "
                              "long-range forces and energies)");
   }
   void require_body(std::size_t i, const char* where) const {
     if (i >= bodies_.size())
-      throw std::out_of_range(std::string("grains::Simulation::") + where + ": body " + std::to_string(i) +
-                              " does not exist (" + std::to_string(bodies_.size()) + " bodies)");
+      throw std::out_of_range(std::string("grains::Simulation::") + where + ": body " +
+                              std::to_string(i) + " does not exist (" +
+                              std::to_string(bodies_.size()) + " bodies)");
   }
 
   // ---- checkpoint ----------------------------------------------------------------------------
@@ -752,14 +795,20 @@ class Simulation {
   // ---- the policies by role ------------------------------------------------------------------
 
   const auto& rotation() const {
-    if constexpr (uses_default_rotation || !has_rotation_integrator) return default_rotation_;
-    else return std::get<rotation_type>(policies_);
+    if constexpr (uses_default_rotation || !has_rotation_integrator)
+      return default_rotation_;
+    else
+      return std::get<rotation_type>(policies_);
   }
   auto& rotation() {
-    if constexpr (uses_default_rotation || !has_rotation_integrator) return default_rotation_;
-    else return std::get<rotation_type>(policies_);
+    if constexpr (uses_default_rotation || !has_rotation_integrator)
+      return default_rotation_;
+    else
+      return std::get<rotation_type>(policies_);
   }
-  const auto& law() const { return roles::template get<typename roles::contact_law_type>(policies_); }
+  const auto& law() const {
+    return roles::template get<typename roles::contact_law_type>(policies_);
+  }
   auto& neighbors() { return std::get<neighbor_type>(policies_); }
   const auto& neighbors() const { return std::get<neighbor_type>(policies_); }
   const auto& boundary() const { return std::get<typename roles::boundary_type>(policies_); }
@@ -767,19 +816,29 @@ class Simulation {
   std::uint32_t user_body(std::uint32_t b) const { return order_.user_body(b); }
 
   std::tuple<Policies...> policies_;
-  [[no_unique_address]] std::conditional_t<uses_default_rotation, DefaultRotation, detail::Absent> default_rotation_{};
+  [[no_unique_address]] std::conditional_t<uses_default_rotation, DefaultRotation, detail::Absent>
+      default_rotation_{};
   BodyArrays bodies_;
   SphereArrays spheres_;
-  [[no_unique_address]] std::conditional_t<has_contact_law, detail::ContactPass<typename roles::contact_law_type>,
-                                           detail::NoContactState> contact_;
+  [[no_unique_address]] std::conditional_t<has_contact_law,
+                                           detail::ContactPass<typename roles::contact_law_type>,
+                                           detail::NoContactState>
+      contact_;
   /// The sphere-wall contacts (empty without walls; passes/wall_pass.hpp).
-  [[no_unique_address]] std::conditional_t<has_contact_law, detail::WallPass<History>, detail::NoContactState> walls_;
+  [[no_unique_address]] std::conditional_t<has_contact_law, detail::WallPass<History>,
+                                           detail::NoContactState>
+      walls_;
   /// The implicit damping's solve and its scratch (passes/stiff_damping.hpp).
-  [[no_unique_address]] std::conditional_t<implicit_damping_possible, detail::StiffDamping, detail::NoContactState> stiff_;
-  [[no_unique_address]] std::conditional_t<has_long_range, detail::LongRangePass<typename roles::long_range_type>,
-                                           detail::NoLongRangeState> lr_;
-  [[no_unique_address]] std::conditional_t<has_rotation_integrator, detail::RotationPass<rotation_type>,
-                                           detail::Absent> turning_{};
+  [[no_unique_address]] std::conditional_t<implicit_damping_possible, detail::StiffDamping,
+                                           detail::NoContactState>
+      stiff_;
+  [[no_unique_address]] std::conditional_t<has_long_range,
+                                           detail::LongRangePass<typename roles::long_range_type>,
+                                           detail::NoLongRangeState>
+      lr_;
+  [[no_unique_address]] std::conditional_t<has_rotation_integrator,
+                                           detail::RotationPass<rotation_type>, detail::Absent>
+      turning_{};
   RotationReport last_rotation_report_;
   RunSettings settings_;
   Schedule schedule_;

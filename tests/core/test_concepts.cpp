@@ -1,7 +1,4 @@
 // Each policy concept accepts what models it and rejects what does not.
-#include "grains_test.hpp"
-#include "test_policies.hpp"
-
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/boundary/wall_cohesion.hpp>
@@ -19,6 +16,9 @@
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
+
+#include "grains_test.hpp"
+#include "test_policies.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_concepts {

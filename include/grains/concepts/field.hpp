@@ -3,7 +3,6 @@
 #include <Eigen/Core>
 #include <concepts>
 #include <cstddef>
-
 #include <grains/state/body_arrays.hpp>
 
 namespace grains {
@@ -22,7 +21,8 @@ concept Field = requires(const F& f, BodyArrays& b, const BodyArrays& cb) {
 /// A field that also adds its force to bodies [first, last) alone: each thread of a step adds it
 /// to its own share of the bodies (a plain Field is added by one thread to all of them).
 template <class F>
-concept RangedField = Field<F> && requires(F& f, BodyArrays& b, std::size_t first, std::size_t last) {
+concept RangedField = Field<F> &&
+    requires(F& f, BodyArrays& b, std::size_t first, std::size_t last) {
   f.add_forces(b, first, last);
 };
 

@@ -1,7 +1,6 @@
 #pragma once
 // LongRangePotential: a pair force between particle centres of mass beyond contact.
 #include <concepts>
-
 #include <grains/core/time_step_limit.hpp>
 
 namespace grains {
@@ -18,12 +17,12 @@ struct LongRangePair {
 /// time_step_limit(min_mass, m): the step the potential tolerates for bodies of at least min_mass
 /// [kg] (e.g. from its largest stiffness, see grains::CoarseLennardJones).
 template <class L>
-concept LongRangePotential =
-    requires(const L& l, double r, double spheres_per_particle, double min_mass) {
-      { l.cutoff() } -> std::convertible_to<double>;  // [m]
-      { l.pair(r, spheres_per_particle) } -> std::same_as<LongRangePair>;
-      { l.time_step_limit(min_mass, spheres_per_particle) } -> std::same_as<TimeStepLimit>;
-      { l.validate() } -> std::same_as<void>;
-    };
+concept LongRangePotential = requires(const L& l, double r, double spheres_per_particle,
+                                      double min_mass) {
+  { l.cutoff() } -> std::convertible_to<double>;  // [m]
+  { l.pair(r, spheres_per_particle) } -> std::same_as<LongRangePair>;
+  { l.time_step_limit(min_mass, spheres_per_particle) } -> std::same_as<TimeStepLimit>;
+  { l.validate() } -> std::same_as<void>;
+};
 
 }  // namespace grains

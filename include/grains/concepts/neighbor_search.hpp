@@ -4,9 +4,8 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
-#include <span>
-
 #include <grains/state/body_arrays.hpp>
+#include <span>
 
 namespace grains {
 
@@ -33,7 +32,9 @@ using BodyPair = IndexPair;
 template <class N>
 concept NeighborSearch = requires(N& n, const N& cn, const SphereArrays& s, double gap) {
   { n.rebuild(s, gap) } -> std::same_as<void>;
-  { cn.needs_rebuild(s) } -> std::same_as<bool>;  // optional: needs_rebuild(s, first, last), one share
+  {
+    cn.needs_rebuild(s)
+    } -> std::same_as<bool>;  // optional: needs_rebuild(s, first, last), one share
   { cn.pairs() } -> std::convertible_to<std::span<const SpherePair>>;
 };
 
@@ -42,12 +43,12 @@ concept NeighborSearch = requires(N& n, const N& cn, const SphereArrays& s, doub
 /// |X_i - X_j| < cutoff + body skin, sorted by (i, j); bodies_need_rebuild(b) and the guarantee as
 /// for spheres, with the body skin. A scene without a long-range potential never calls these.
 template <class N>
-concept BodyNeighborSearch =
-    NeighborSearch<N> && requires(N& n, const N& cn, const BodyArrays& b, double cutoff) {
-      { n.rebuild_bodies(b, cutoff) } -> std::same_as<void>;
-      { cn.bodies_need_rebuild(b) } -> std::same_as<bool>;
-      { cn.body_pairs() } -> std::convertible_to<std::span<const BodyPair>>;
-    };
+concept BodyNeighborSearch = NeighborSearch<N> &&
+    requires(N& n, const N& cn, const BodyArrays& b, double cutoff) {
+  { n.rebuild_bodies(b, cutoff) } -> std::same_as<void>;
+  { cn.bodies_need_rebuild(b) } -> std::same_as<bool>;
+  { cn.body_pairs() } -> std::convertible_to<std::span<const BodyPair>>;
+};
 
 /// A neighbour search whose sphere list reaches `skin()` [m] beyond contact: the walls' candidate
 /// lists take the same skin (without one, every sphere is a candidate of every plane).
@@ -59,13 +60,15 @@ concept SkinnedNeighborSearch = NeighborSearch<N> && requires(const N& n) {
 /// A neighbour search that tests spheres [first, last) alone against its skin
 /// (needs_rebuild(s, first, last)): each thread of a step tests its own share.
 template <class N>
-concept ShareCheckedNeighborSearch =
-    NeighborSearch<N> && requires(const N& n, const SphereArrays& s, std::size_t first, std::size_t last) {
-      { n.needs_rebuild(s, first, last) } -> std::convertible_to<bool>;
-    };
+concept ShareCheckedNeighborSearch = NeighborSearch<N> &&
+    requires(const N& n, const SphereArrays& s, std::size_t first, std::size_t last) {
+  { n.needs_rebuild(s, first, last) } -> std::convertible_to<bool>;
+};
 
 /// A neighbour search that builds its lists on set_threads(threads) threads.
 template <class N>
-concept ThreadedNeighborSearch = NeighborSearch<N> && requires(N& n, int threads) { n.set_threads(threads); };
+concept ThreadedNeighborSearch = NeighborSearch<N> && requires(N& n, int threads) {
+  n.set_threads(threads);
+};
 
 }  // namespace grains

@@ -1,14 +1,12 @@
 #pragma once
 // RotationIntegrator: advances orientations and body-frame angular velocities of a batch of bodies.
+#include <Eigen/Core>
 #include <concepts>
 #include <cstddef>
-#include <string_view>
-#include <type_traits>
-
-#include <Eigen/Core>
-
 #include <grains/core/time_step_limit.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <string_view>
+#include <type_traits>
 
 namespace grains {
 
@@ -43,9 +41,9 @@ inline constexpr std::size_t rotation_slice = 64;
 
 /// What an iterating scheme tells about its last post_force call (zeros for explicit schemes).
 struct RotationReport {
-  double mean_iterations = 0.0;      ///< fixed-point iterations per body, averaged over the batch
-  std::size_t max_iterations = 0;    ///< largest count any body needed
-  std::size_t not_converged = 0;     ///< bodies that hit the iteration cap without converging
+  double mean_iterations = 0.0;    ///< fixed-point iterations per body, averaged over the batch
+  std::size_t max_iterations = 0;  ///< largest count any body needed
+  std::size_t not_converged = 0;   ///< bodies that hit the iteration cap without converging
 };
 
 /// Kick-drift-kick contract, shared with the translation integrator:
@@ -54,31 +52,32 @@ struct RotationReport {
 ///  - post_force(b, dt): with the torque at t+dt, make omega synchronous with q at t+dt.
 /// time_step_limit(b) bounds dt by the fastest rotation (|omega| dt) the scheme tolerates.
 template <class R>
-concept RotationIntegrator =
-    std::is_default_constructible_v<R> &&
+concept RotationIntegrator = std::is_default_constructible_v<R> &&
     requires(R& r, const R& cr, const RotationBatch& b, double dt) {
-      { R::name } -> std::convertible_to<std::string_view>;
-      { r.initialize(b, dt) } -> std::same_as<void>;
-      { r.pre_force(b, dt) } -> std::same_as<void>;
-      { r.post_force(b, dt) } -> std::same_as<RotationReport>;
-      { cr.time_step_limit(b) } -> std::same_as<TimeStepLimit>;
-    };
+  { R::name } -> std::convertible_to<std::string_view>;
+  { r.initialize(b, dt) } -> std::same_as<void>;
+  { r.pre_force(b, dt) } -> std::same_as<void>;
+  { r.post_force(b, dt) } -> std::same_as<RotationReport>;
+  { cr.time_step_limit(b) } -> std::same_as<TimeStepLimit>;
+};
 
 /// A scheme that takes slices of rotation_slice bodies (`static constexpr bool accepts_slices =
 /// true;`): each thread turns its own share of the bodies; any other scheme turns the whole scene
 /// in one call on one thread.
 template <class R>
-concept SlicedRotation = RotationIntegrator<R> && requires { R::accepts_slices; } && bool(R::accepts_slices);
+concept SlicedRotation = RotationIntegrator<R> && requires {
+  R::accepts_slices;
+} && bool(R::accepts_slices);
 
 /// A scheme whose angular velocities take an impulse after its post_force (the stiff damping's,
 /// passes/stiff_damping.hpp): half_step_omega(b, i) is body i's body-frame angular velocity the
 /// next drift turns with [rad/s], add_angular_velocity(b, i, dwx, dwy, dwz) adds a body-frame
 /// change to it [rad/s].
 template <class R>
-concept ImpulseAcceptingRotation =
-    RotationIntegrator<R> && requires(R& r, BodyArrays& b, std::size_t i, double dw) {
-      { r.half_step_omega(b, i) } -> std::convertible_to<Eigen::Vector3d>;
-      r.add_angular_velocity(b, i, dw, dw, dw);
-    };
+concept ImpulseAcceptingRotation = RotationIntegrator<R> &&
+    requires(R& r, BodyArrays& b, std::size_t i, double dw) {
+  { r.half_step_omega(b, i) } -> std::convertible_to<Eigen::Vector3d>;
+  r.add_angular_velocity(b, i, dw, dw, dw);
+};
 
 }  // namespace grains

@@ -94,10 +94,10 @@ class SharePlan {
     return c;
   }
 
-  std::vector<std::uint64_t> cum_;         ///< [body + 1] the weights summed
-  std::vector<std::size_t> bounds_;        ///< [thread + 1]
+  std::vector<std::uint64_t> cum_;           ///< [body + 1] the weights summed
+  std::vector<std::size_t> bounds_;          ///< [thread + 1]
   std::vector<std::size_t> density_bounds_;  ///< the bounds the densities were measured under
-  std::vector<double> density_;            ///< [share] measured seconds per unit weight
+  std::vector<double> density_;              ///< [share] measured seconds per unit weight
 };
 
 }  // namespace grains::parallel

@@ -9,18 +9,18 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/concepts/particle_shape.hpp>
+#include <grains/engine/time_step_guard.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <grains/concepts/particle_shape.hpp>
-#include <grains/engine/time_step_guard.hpp>
-#include <grains/state/body_arrays.hpp>
-
 namespace grains::detail {
 
 [[noreturn]] inline void refuse_particle(std::size_t b, const std::string& what) {
-  throw std::invalid_argument("grains::Simulation::add_particle: particle " + std::to_string(b) + " has " + what);
+  throw std::invalid_argument("grains::Simulation::add_particle: particle " + std::to_string(b) +
+                              " has " + what);
 }
 inline void require_finite(const Eigen::Vector3d& v, const char* what, std::size_t b) {
   if (!v.allFinite()) refuse_particle(b, std::string("a non-finite ") + what);
@@ -37,9 +37,11 @@ void check_particle(const Particle& shape, std::size_t b, const Eigen::Vector3d&
   require_finite(omega_world, "omega_world", b);
   if (!orientation.coeffs().allFinite() || orientation.norm() == 0.0)
     refuse_particle(b, "a zero or non-finite orientation quaternion");
-  if (!(shape.mass() > 0.0) || !std::isfinite(shape.mass())) refuse_particle(b, "a non-positive or non-finite mass");
+  if (!(shape.mass() > 0.0) || !std::isfinite(shape.mass()))
+    refuse_particle(b, "a non-positive or non-finite mass");
   const Eigen::Vector3d I = shape.principal_moments();
-  if (!(I.minCoeff() > 0.0) || !I.allFinite()) refuse_particle(b, "a non-positive or non-finite principal moment");
+  if (!(I.minCoeff() > 0.0) || !I.allFinite())
+    refuse_particle(b, "a non-positive or non-finite principal moment");
   for (const PrimarySphere& ps : shape.body_spheres())
     if (!(ps.radius > 0.0) || !std::isfinite(ps.radius) || !ps.center.allFinite())
       refuse_particle(b, "a primary sphere with a non-positive or non-finite radius or centre");
@@ -47,8 +49,9 @@ void check_particle(const Particle& shape, std::size_t b, const Eigen::Vector3d&
 
 /// Body b (the next) with its state, mass and principal moments; q is unit.
 template <class Particle>
-void store_body(BodyArrays& bodies, const Particle& shape, std::size_t b, const Eigen::Vector3d& position,
-                const Eigen::Quaterniond& q, const Eigen::Vector3d& velocity, const Eigen::Vector3d& omega_world) {
+void store_body(BodyArrays& bodies, const Particle& shape, std::size_t b,
+                const Eigen::Vector3d& position, const Eigen::Quaterniond& q,
+                const Eigen::Vector3d& velocity, const Eigen::Vector3d& omega_world) {
   const Eigen::Vector3d I = shape.principal_moments();
   bodies.resize(b + 1);
   bodies.set_position(b, position);
@@ -65,7 +68,8 @@ void store_body(BodyArrays& bodies, const Particle& shape, std::size_t b, const 
 
 /// Body b's primary spheres (body frame), and the scene's extent with them.
 template <class Particle>
-void store_spheres(SphereArrays& spheres, SceneExtent& extent, const Particle& shape, std::size_t b) {
+void store_spheres(SphereArrays& spheres, SceneExtent& extent, const Particle& shape,
+                   std::size_t b) {
   constexpr std::size_t N = Particle::sphere_count;
   const std::size_t s0 = spheres.size();
   spheres.resize(s0 + N);
@@ -93,12 +97,14 @@ void store_spheres(SphereArrays& spheres, SceneExtent& extent, const Particle& s
 /// At initialize(): every body's material names one of the law's `count` (the law may have
 /// changed since set_material); user_body(b) is stored body b's add_particle() index.
 template <class UserBody>
-void check_materials(const std::vector<std::uint32_t>& material, std::size_t count, UserBody&& user_body) {
+void check_materials(const std::vector<std::uint32_t>& material, std::size_t count,
+                     UserBody&& user_body) {
   for (std::size_t b = 0; b < material.size(); ++b)
     if (material[b] >= count)
       throw std::invalid_argument("grains::Simulation::initialize: particle " +
-                                  std::to_string(user_body(static_cast<std::uint32_t>(b))) + " has material " +
-                                  std::to_string(material[b]) + ", but the contact law has " + std::to_string(count) +
+                                  std::to_string(user_body(static_cast<std::uint32_t>(b))) +
+                                  " has material " + std::to_string(material[b]) +
+                                  ", but the contact law has " + std::to_string(count) +
                                   "; add it to Materials::materials or set_material another");
 }
 

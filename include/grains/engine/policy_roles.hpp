@@ -5,29 +5,34 @@
 // which exist, which run on each thread's share, how shares align. A role the pack does not name
 // is detail::Absent, an empty type that is never called, so leaving it out costs nothing.
 #include <cstddef>
-#include <tuple>
-#include <type_traits>
-
 #include <grains/concepts.hpp>
 #include <grains/core/policy_pack.hpp>
 #include <grains/rotation/default.hpp>
+#include <tuple>
+#include <type_traits>
 
 namespace grains::detail {
 
 template <class>
 inline constexpr bool always_false = false;
 
-template <class T> struct is_contact_law : std::bool_constant<ContactLaw<T>> {};
-template <class T> struct is_long_range : std::bool_constant<LongRangePotential<T>> {};
-template <class T> struct is_rotation : std::bool_constant<RotationIntegrator<T>> {};
-template <class T> struct is_neighbor : std::bool_constant<NeighborSearch<T>> {};
-template <class T> struct is_boundary : std::bool_constant<Boundary<T>> {};
-template <class T> struct is_field : std::bool_constant<Field<T>> {};
+template <class T>
+struct is_contact_law : std::bool_constant<ContactLaw<T>> {};
+template <class T>
+struct is_long_range : std::bool_constant<LongRangePotential<T>> {};
+template <class T>
+struct is_rotation : std::bool_constant<RotationIntegrator<T>> {};
+template <class T>
+struct is_neighbor : std::bool_constant<NeighborSearch<T>> {};
+template <class T>
+struct is_boundary : std::bool_constant<Boundary<T>> {};
+template <class T>
+struct is_field : std::bool_constant<Field<T>> {};
 
 template <class T>
-inline constexpr int policy_kinds = int{ContactLaw<T>} + int{LongRangePotential<T>} +
-                                    int{RotationIntegrator<T>} + int{NeighborSearch<T>} +
-                                    int{Boundary<T>} + int{Field<T>};
+inline constexpr int policy_kinds =
+    int{ContactLaw<T>} + int{LongRangePotential<T>} + int{RotationIntegrator<T>} +
+    int{NeighborSearch<T>} + int{Boundary<T>} + int{Field<T>};
 
 /// Instantiated once per policy type, so that the compiler's note names the offending type.
 template <class T>
@@ -69,8 +74,9 @@ struct PolicyRoles {
   static_assert(count_v<is_rotation, Policies...> <= 1,
                 "grains::Simulation: at most one RotationIntegrator may be given; this pack has "
                 "several");
-  static_assert(count_v<is_neighbor, Policies...> <= 1,
-                "grains::Simulation: at most one NeighborSearch may be given; this pack has several");
+  static_assert(
+      count_v<is_neighbor, Policies...> <= 1,
+      "grains::Simulation: at most one NeighborSearch may be given; this pack has several");
   static_assert(count_v<is_boundary, Policies...> <= 1,
                 "grains::Simulation: at most one Boundary may be given; this pack has several");
 
@@ -80,7 +86,8 @@ struct PolicyRoles {
   static constexpr bool has_long_range = count_v<is_long_range, Policies...> == 1;
   static constexpr bool names_rotation_integrator = count_v<is_rotation, Policies...> == 1;
   static constexpr bool uses_default_rotation = !Particle::isotropic && !names_rotation_integrator;
-  static constexpr bool has_rotation_integrator = names_rotation_integrator || uses_default_rotation;
+  static constexpr bool has_rotation_integrator =
+      names_rotation_integrator || uses_default_rotation;
   static constexpr bool has_neighbor_search = count_v<is_neighbor, Policies...> == 1;
   static constexpr bool has_boundary = count_v<is_boundary, Policies...> == 1;
   static constexpr std::size_t field_count = count_v<is_field, Policies...>;
@@ -88,7 +95,8 @@ struct PolicyRoles {
   using contact_law_type = typename find_policy<is_contact_law, Absent, Policies...>::type;
   using long_range_type = typename find_policy<is_long_range, Absent, Policies...>::type;
   using rotation_type =
-      typename find_policy<is_rotation, std::conditional_t<uses_default_rotation, DefaultRotation, Absent>,
+      typename find_policy<is_rotation,
+                           std::conditional_t<uses_default_rotation, DefaultRotation, Absent>,
                            Policies...>::type;
   using neighbor_type = typename find_policy<is_neighbor, Absent, Policies...>::type;
   using boundary_type = typename find_policy<is_boundary, Absent, Policies...>::type;
@@ -111,15 +119,19 @@ struct PolicyRoles {
   /// The policy of type P, or `absent` for a role the pack does not name.
   template <class P>
   static const auto& get(const Tuple& policies) {
-    if constexpr (std::is_same_v<P, Absent>) return absent;
-    else return std::get<P>(policies);
+    if constexpr (std::is_same_v<P, Absent>)
+      return absent;
+    else
+      return std::get<P>(policies);
   }
   /// f(field) for every Field of the pack, in pack order.
   template <class F>
   static void for_each_field(const Tuple& policies, F&& f) {
-    ([&]<class P>(const P& p) {
-      if constexpr (Field<P>) f(p);
-    }(std::get<Policies>(policies)), ...);
+    (
+        [&]<class P>(const P& p) {
+          if constexpr (Field<P>) f(p);
+        }(std::get<Policies>(policies)),
+        ...);
   }
 };
 

@@ -3,11 +3,12 @@
 // as the last force evaluation saw it (Simulation::for_each_contact), and the energies of the
 // scene (Simulation::energy).
 #include <Eigen/Core>
-#include <cstdint>
 #include <cstddef>
-#include <stdexcept>
-
+#include <cstdint>
+#include <grains/passes/translation.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <stdexcept>
+#include <string>
 
 namespace grains {
 
@@ -53,12 +54,23 @@ struct EnergyReport {
 };
 
 namespace detail {
+/// Stops a step: the first body whose force, torque, velocity, position or angular velocity is
+/// not finite, named (user_body) with the quantity, the step and the time.
+template <class UserBody>
+[[noreturn]] void throw_non_finite(const BodyArrays& B, UserBody&& user_body, std::size_t step,
+                                   double t, double dt) {
+  const std::string m = non_finite_message(B, user_body, step, t, dt);
+  if (!m.empty()) throw NonFiniteState(m);
+  throw NonFiniteState("grains::Simulation: a non-finite value appeared at step " +
+                       std::to_string(step) + " but was gone when looked for");
+}
 /// The bodies' kinetic energies added to e [J].
 inline void add_kinetic(EnergyReport& e, const BodyArrays& B) {
   for (std::size_t i = 0; i < B.size(); ++i) {
-    e.kinetic_translation += 0.5 * B.mass[i] * (B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i]);
-    e.kinetic_rotation +=
-        0.5 * (B.ix[i] * B.wx[i] * B.wx[i] + B.iy[i] * B.wy[i] * B.wy[i] + B.iz[i] * B.wz[i] * B.wz[i]);
+    e.kinetic_translation +=
+        0.5 * B.mass[i] * (B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i]);
+    e.kinetic_rotation += 0.5 * (B.ix[i] * B.wx[i] * B.wx[i] + B.iy[i] * B.wy[i] * B.wy[i] +
+                                 B.iz[i] * B.wz[i] * B.wz[i]);
   }
 }
 }  // namespace detail

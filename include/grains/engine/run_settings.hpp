@@ -2,9 +2,8 @@
 // grains::RunSettings: what a run is set to before initialize() (Simulation's setters): the time
 // step, the impact speed it is checked for, the order bodies are stored in, and whether
 // particles may overlap at the start. Each setter checks its value; initialize() checks the step.
-#include <optional>
-
 #include <grains/state/body_order.hpp>
+#include <optional>
 
 namespace grains {
 

@@ -65,7 +65,8 @@ void checkpoint_policy(Archive& a, P& p) {
   if constexpr (Checkpointable<P, Archive>) {
     p.checkpoint(a);
   } else {
-    static_assert(always_false_checkpoint<P>, "grains::Simulation checkpoints: this policy names no "
+    static_assert(always_false_checkpoint<P>,
+                  "grains::Simulation checkpoints: this policy names no "
                   "fields; give it template <class Archive> void checkpoint(Archive& a) naming its "
                   "parameters (a.param) and its state (a.state), see docs/checkpoint.md");
   }
@@ -90,7 +91,8 @@ void load_scene(const std::filesystem::path& file, Fields&& fields, Extra& extra
   fields(l);
   l.section("caller");
   extra(l);
-  if (!l.finished()) l.fail("holds more than this scene type saves: it was written by another scene type");
+  if (!l.finished())
+    l.fail("holds more than this scene type saves: it was written by another scene type");
 }
 
 }  // namespace grains::detail

@@ -11,12 +11,11 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <grains/core/parallel.hpp>
+#include <grains/core/share_plan.hpp>
 #include <span>
 #include <utility>
 #include <vector>
-
-#include <grains/core/parallel.hpp>
-#include <grains/core/share_plan.hpp>
 
 namespace grains::detail {
 
@@ -25,10 +24,10 @@ namespace grains::detail {
 // measured times correct them every StepSchedule::balance_interval steps.
 inline constexpr std::uint64_t body_pass_weight = 46;  ///< per body: kicks, turns, drift, placement
 inline constexpr std::uint64_t gather_weight = 5;      ///< per touching contact in its gather
-inline constexpr std::uint64_t listed_pair_weight = 1;   ///< per listed pair it owns (touch test)
-inline constexpr std::uint64_t contact_weight = 28;      ///< per touching contact it owns (the law)
-inline constexpr std::uint64_t long_range_weight = 7;    ///< per listed long-range pair it owns
-inline constexpr std::uint64_t piece_floor_weight = 1;   ///< every body, so that none weighs 0
+inline constexpr std::uint64_t listed_pair_weight = 1;  ///< per listed pair it owns (touch test)
+inline constexpr std::uint64_t contact_weight = 28;     ///< per touching contact it owns (the law)
+inline constexpr std::uint64_t long_range_weight = 7;   ///< per listed long-range pair it owns
+inline constexpr std::uint64_t piece_floor_weight = 1;  ///< every body, so that none weighs 0
 
 template <std::size_t Align>
 class StepSchedule {
@@ -44,7 +43,9 @@ class StepSchedule {
   /// Steps between corrections of the shares by the threads' measured times.
   static constexpr std::size_t balance_interval = 16;
 
-  void set_threads(int threads, const char* who) { threads_ = parallel::resolve_threads(threads, who); }
+  void set_threads(int threads, const char* who) {
+    threads_ = parallel::resolve_threads(threads, who);
+  }
   int threads() const noexcept { return threads_; }
   void set_min_bodies_per_thread(std::size_t bodies) { share_bodies_ = bodies; }
   std::size_t min_bodies_per_thread() const noexcept { return share_bodies_; }
@@ -184,8 +185,8 @@ class StepSchedule {
   }
 
   int threads_ = parallel::default_threads();
-  std::size_t share_bodies_ = 512;  ///< set_min_bodies_per_thread
-  parallel::Team team_;             ///< the team of the step running now
+  std::size_t share_bodies_ = 512;            ///< set_min_bodies_per_thread
+  parallel::Team team_;                       ///< the team of the step running now
   std::array<parallel::SharePlan, 2> plans_;  ///< [Work] the shares of the bodies
   bool shares_stale_ = true;                  ///< a list changed since the shares were weighed
   std::vector<parallel::BodyLoad> load_;      ///< [body] scratch of plan()

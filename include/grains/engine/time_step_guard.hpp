@@ -11,17 +11,17 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/concepts.hpp>
+#include <grains/core/time_step_limit.hpp>
+#include <grains/passes/rotation_pass.hpp>
+#include <grains/passes/translation.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <limits>
 #include <span>
 #include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
-
-#include <grains/concepts.hpp>
-#include <grains/core/time_step_limit.hpp>
-#include <grains/passes/rotation_pass.hpp>
-#include <grains/state/body_arrays.hpp>
 
 namespace grains::detail {
 
@@ -39,7 +39,8 @@ inline TimeStepLimit tunnelling_limit(double speed, double min_radius, const std
   d.precision(4);
   d << where << " " << speed << " m/s, smallest sphere radius " << min_radius << " m";
   std::ostringstream t;
-  t << "distance per step <= " << tunnelling_fraction << " x the smallest sphere radius (no tunnelling)";
+  t << "distance per step <= " << tunnelling_fraction
+    << " x the smallest sphere radius (no tunnelling)";
   return {t.str(), tunnelling_fraction * min_radius / speed, d.str()};
 }
 
@@ -125,15 +126,18 @@ struct TimeStepGuard {
     if constexpr (Roles::has_contact_law) {
       if (bodies.size() > 0) {
         if constexpr (Roles::has_materials)
-          limit = tighter(limit, law().time_step_limit(extent.contact_scale(speed), materials_in_use()));
-        else limit = tighter(limit, law().time_step_limit(extent.contact_scale(speed)));
+          limit = tighter(limit,
+                          law().time_step_limit(extent.contact_scale(speed), materials_in_use()));
+        else
+          limit = tighter(limit, law().time_step_limit(extent.contact_scale(speed)));
         if (speed > 0.0) limit = tighter(limit, tunnelling(speed, "at the impact speed"));
       }
     }
     if constexpr (Roles::has_long_range) {
       const auto& potential = Roles::template get<typename Roles::long_range_type>(policies);
       if (bodies.size() > 0)
-        limit = tighter(limit, potential.time_step_limit(extent.min_mass, double(Roles::spheres_per_body)));
+        limit = tighter(
+            limit, potential.time_step_limit(extent.min_mass, double(Roles::spheres_per_body)));
     }
     require_resolvable(limit, "grains::Simulation");
     return limit;
@@ -144,14 +148,25 @@ struct TimeStepGuard {
   TimeStepLimit tunnelling(double speed, const std::string& where) const {
     return tunnelling_limit(speed, extent.min_radius, where);
   }
+  /// The limit the fastest body sets by tunnelling at step `step` (user_body(b): stored body b's
+  /// add_particle() index), for the error that stops a step.
+  template <class UserBody>
+  TimeStepLimit too_fast(std::size_t step, UserBody&& user_body) const {
+    const Fastest f = fastest_body(bodies);
+    return tunnelling(std::sqrt(f.speed2),
+                      "particle " + std::to_string(user_body(static_cast<std::uint32_t>(f.body))) +
+                          " moves at step " + std::to_string(step) + " at");
+  }
 
   /// The contact law's own limits on impacts at `speed` (e.g. Hertz's small strain), where it
   /// states them.
   void check_impact(double speed) const {
     if constexpr (ImpactCheckedLaw<Law>) {
       if (bodies.size() == 0) return;
-      if constexpr (Roles::has_materials) law().check_impact(extent.contact_scale(speed), materials_in_use());
-      else law().check_impact(extent.contact_scale(speed));
+      if constexpr (Roles::has_materials)
+        law().check_impact(extent.contact_scale(speed), materials_in_use());
+      else
+        law().check_impact(extent.contact_scale(speed));
     }
   }
   /// Refuses dt [s] at impact speed `speed` [m/s] (ImpactBeyondModel, UnsafeTimeStep).

@@ -20,12 +20,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <span>
-#include <sstream>
-#include <stdexcept>
-#include <utility>
-#include <vector>
-
 #include <grains/concepts/contact_law.hpp>
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
@@ -35,6 +29,11 @@
 #include <grains/passes/contact_working_set.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <span>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace grains::detail {
 
@@ -50,30 +49,33 @@ struct ContactPass {
   std::vector<SpherePair> keys;       ///< the pair list the history belongs to
   std::vector<History> history;
   std::vector<std::uint8_t> active;
-  std::vector<Eigen::Vector3d> force;  ///< on sphere i's body at the last evaluation, where active [N]
-  AlignedVector<double> reach;         ///< r_i + r_j of each listed pair [m]
-  AlignedVector<double> reff;          ///< R* = r_i r_j / (r_i + r_j) [m]
-  AlignedVector<double> meff;          ///< m* = m_I m_J / (m_I + m_J) [kg]
+  std::vector<Eigen::Vector3d>
+      force;                    ///< on sphere i's body at the last evaluation, where active [N]
+  AlignedVector<double> reach;  ///< r_i + r_j of each listed pair [m]
+  AlignedVector<double> reff;   ///< R* = r_i r_j / (r_i + r_j) [m]
+  AlignedVector<double> meff;   ///< m* = m_I m_J / (m_I + m_J) [kg]
   std::vector<BodyIndexPair> bodies_of;  ///< owners (I, J) of each listed pair
-  std::vector<std::uint32_t> pair_of;    ///< material pair of each listed pair (grains::Materials only)
-  std::vector<std::uint32_t> touching; ///< list (or candidate) indices of this step's contacts
+  std::vector<std::uint32_t>
+      pair_of;  ///< material pair of each listed pair (grains::Materials only)
+  std::vector<std::uint32_t> touching;   ///< list (or candidate) indices of this step's contacts
   std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
   std::vector<std::uint32_t> slot_of;    ///< [pair] its place in touching, where active
   std::vector<std::uint32_t> piece_touching;  ///< [pair] scratch of the touch test's pieces
   std::vector<std::uint8_t> piece_was;        ///< [pair] likewise
   std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
-  std::vector<std::uint32_t> i_first;    ///< [body + 1] pairs whose sphere i it owns: a run of the list
+  std::vector<std::uint32_t>
+      i_first;  ///< [body + 1] pairs whose sphere i it owns: a run of the list
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
-  std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
+  std::vector<Block> block = std::vector<Block>(1);     ///< one per thread
   std::vector<BlockSums> block_sums;
-  ContactOutputs out;       ///< [touching slot] of the sphere contacts
+  ContactOutputs out;  ///< [touching slot] of the sphere contacts
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
-  double elastic = 0.0;          ///< stored now [J]
-  double damping = 0.0;          ///< dissipated so far [J]
-  double friction = 0.0;         ///< dissipated so far [J]
-  double checked_speed = 0.0;    ///< impact speed the step was checked for [m/s]
-  std::size_t contacts = 0;      ///< sphere-sphere contacts at the last force evaluation
+  double elastic = 0.0;        ///< stored now [J]
+  double damping = 0.0;        ///< dissipated so far [J]
+  double friction = 0.0;       ///< dissipated so far [J]
+  double checked_speed = 0.0;  ///< impact speed the step was checked for [m/s]
+  std::size_t contacts = 0;    ///< sphere-sphere contacts at the last force evaluation
 
   /// The law's prepared kernel (at initialize() and after a load).
   template <class L>
@@ -117,8 +119,8 @@ struct ContactPass {
   /// The stiff damping's solve (passes/stiff_damping.hpp) gets this evaluation's contacts in
   /// list order: bodies, normal, arms, dashpot and elastic force at t + dt, the last impulse.
   template <class Solve>
-  void add_to_solve(Solve& sd, std::span<const SpherePair> pairs, const SphereArrays& S, const BodyArrays& B,
-                    double dt) const {
+  void add_to_solve(Solve& sd, std::span<const SpherePair> pairs, const SphereArrays& S,
+                    const BodyArrays& B, double dt) const {
     for (std::size_t k = 0; k < contacts; ++k) {
       const std::uint32_t p = touching[k], a = pairs[p].i, b = pairs[p].j;
       const ContactGeometry g = sphere_pair_geometry(S, a, b);
@@ -126,8 +128,8 @@ struct ContactPass {
       std::uint32_t pair = 0;
       if constexpr (Block::material_pairs) pair = pair_of[p];
       const auto [el, c] = kernel.elastic_and_damping(g.overlap, reff[p], meff[p], pair);
-      sd.add(typename Solve::Contact{I, J, g.normal, g.point - B.position(I), g.point - B.position(J), c, el,
-                                     history[p].damping * dt});
+      sd.add(typename Solve::Contact{I, J, g.normal, g.point - B.position(I),
+                                     g.point - B.position(J), c, el, history[p].damping * dt});
     }
   }
   /// Its impulses back (the solve's first `contacts`): each contact's damping force (impulse /
@@ -166,14 +168,16 @@ struct ContactPass {
   /// list_touching -> the blocks through the law (the thread of each block's first body).
   /// Returns the touching pairs n (then tally, then gather_on_share).
   template <bool Walls, class Schedule, class WallPass, class WallPair>
-  std::size_t run_on_share(Schedule& schedule, std::span<const SpherePair> pairs, const SphereArrays& S,
-                           const BodyArrays& B, double dt, WallPass& walls, WallPair&& wall_pair) {
+  std::size_t run_on_share(Schedule& schedule, std::span<const SpherePair> pairs,
+                           const SphereArrays& S, const BodyArrays& B, double dt, WallPass& walls,
+                           WallPair&& wall_pair) {
     const std::size_t nb = B.size();
     const auto chunk_of = [&](std::size_t b) { return first_chunk(b); };  // of its first pair
     schedule.for_owned(nb, chunk_of, [&](std::size_t q0, std::size_t q1, int) {
       for (std::size_t q = q0; q < q1; ++q) chunk_touching[q + 1] = touch_test(q, pairs, S);
     });
-    if constexpr (Walls) Schedule::for_even_pieces(walls.pieces(), [&](std::size_t q) { walls.touch_test(q, S); });
+    if constexpr (Walls)
+      Schedule::for_even_pieces(walls.pieces(), [&](std::size_t q) { walls.touch_test(q, S); });
     schedule.sync();
     schedule.once([&] {
       if constexpr (Walls) walls.count(block_size);
@@ -183,24 +187,28 @@ struct ContactPass {
     schedule.for_owned(nb, chunk_of, [&](std::size_t q0, std::size_t q1, int) {
       for (std::size_t q = q0; q < q1; ++q) list_touching(q);
     });
-    if constexpr (Walls) Schedule::for_even_pieces(walls.pieces(), [&](std::size_t q) { walls.list_touching(q); });
-    schedule.sync();
-    schedule.for_owned(nb, [&](std::size_t b) { return first_block(b, n); },  // of its first contact
-                       [&](std::size_t b0, std::size_t b1, int thread) {
-                         for (std::size_t bi = b0; bi < b1; ++bi)
-                           block_of(bi, n, block[static_cast<std::size_t>(thread)], pairs, S, B, dt);
-                       });
     if constexpr (Walls)
-      Schedule::for_even_pieces((walls.contacts() + block_size - 1) / block_size, [&](std::size_t bi) {
-        walls.block(bi, block_size, S, B, kernel, block[static_cast<std::size_t>(parallel::seat.thread)], dt,
-                    wall_pair);
-      });
+      Schedule::for_even_pieces(walls.pieces(), [&](std::size_t q) { walls.list_touching(q); });
+    schedule.sync();
+    schedule.for_owned(
+        nb, [&](std::size_t b) { return first_block(b, n); },  // of its first contact
+        [&](std::size_t b0, std::size_t b1, int thread) {
+          for (std::size_t bi = b0; bi < b1; ++bi)
+            block_of(bi, n, block[static_cast<std::size_t>(thread)], pairs, S, B, dt);
+        });
+    if constexpr (Walls)
+      Schedule::for_even_pieces(
+          (walls.contacts() + block_size - 1) / block_size, [&](std::size_t bi) {
+            walls.block(bi, block_size, S, B, kernel,
+                        block[static_cast<std::size_t>(parallel::seat.thread)], dt, wall_pair);
+          });
     return n;
   }
   /// Each body of this thread's share sums its wall contacts (where Walls), then its n sphere
   /// contacts, in list order.
   template <bool Walls, class Schedule, class WallPass>
-  void gather_on_share(Schedule& schedule, std::size_t n, BodyArrays& B, const WallPass& walls) const {
+  void gather_on_share(Schedule& schedule, std::size_t n, BodyArrays& B,
+                       const WallPass& walls) const {
     std::size_t w = 0;
     if constexpr (Walls) w = walls.contacts();
     if (n + w > 0)
@@ -214,7 +222,8 @@ struct ContactPass {
   /// A scene without a neighbour search: every pair of spheres of different bodies, listed once
   /// (i < j, ascending), with no history.
   template <class PairOf>
-  void list_all_pairs(const SphereArrays& spheres, const BodyArrays& bodies, PairOf&& pair_of_bodies) {
+  void list_all_pairs(const SphereArrays& spheres, const BodyArrays& bodies,
+                      PairOf&& pair_of_bodies) {
     own_pairs.clear();
     for (std::size_t i = 0; i < spheres.size(); ++i)
       for (std::size_t j = i + 1; j < spheres.size(); ++j)
@@ -240,8 +249,8 @@ struct ContactPass {
   /// After: the new list, its constants, and each saved contact's history in its new place (a
   /// list not sorted by (i, j) is refused: the history could not be carried over).
   template <class PairOf>
-  void relist(std::span<const SpherePair> pairs, const SphereArrays& spheres, const BodyArrays& bodies,
-              PairOf&& pair_of_bodies) {
+  void relist(std::span<const SpherePair> pairs, const SphereArrays& spheres,
+              const BodyArrays& bodies, PairOf&& pair_of_bodies) {
     keys.assign(pairs.begin(), pairs.end());
     history.assign(pairs.size(), History{});
     force.assign(pairs.size(), Eigen::Vector3d::Zero());
@@ -250,8 +259,9 @@ struct ContactPass {
     std::size_t k = 0;
     for (std::size_t p = 0; p < pairs.size() && k < saved_keys.size(); ++p) {
       if (p > 0 && !key_less(pairs[p - 1], pairs[p]))
-        throw std::logic_error("grains::Simulation: the neighbour search returned a pair list not "
-                               "sorted by (i, j); contact history cannot be carried over");
+        throw std::logic_error(
+            "grains::Simulation: the neighbour search returned a pair list not "
+            "sorted by (i, j); contact history cannot be carried over");
       while (k < saved_keys.size() && key_less(saved_keys[k], pairs[p])) ++k;
       if (k < saved_keys.size() && saved_keys[k].i == pairs[p].i && saved_keys[k].j == pairs[p].j) {
         history[p] = saved_history[k];
@@ -261,7 +271,9 @@ struct ContactPass {
     }
     // A live contact the new list lacks would mean the list misses touching pairs.
   }
-  static bool key_less(const SpherePair& a, const SpherePair& b) { return a.i < b.i || (a.i == b.i && a.j < b.j); }
+  static bool key_less(const SpherePair& a, const SpherePair& b) {
+    return a.i < b.i || (a.i == b.i && a.j < b.j);
+  }
 
   std::size_t chunks(std::size_t listed) const { return (listed + touch_chunk - 1) / touch_chunk; }
   /// Serial, before the touch test: room for the chunks' counts.
@@ -271,13 +283,16 @@ struct ContactPass {
   std::size_t count(int threads) {
     const std::size_t n = offsets_from_counts(chunk_touching);
     if (block.size() < static_cast<std::size_t>(threads)) block.resize(threads);
-    if (block_sums.size() < (n + block_size - 1) / block_size) block_sums.resize((n + block_size - 1) / block_size);
+    if (block_sums.size() < (n + block_size - 1) / block_size)
+      block_sums.resize((n + block_size - 1) / block_size);
     out.reserve(n);
     return n;
   }
   /// The first touch-test chunk and the first block (of n touching) of body b's pairs: the list
   /// is sorted by sphere i, and the touching list keeps its order.
-  std::size_t first_chunk(std::size_t b) const { return (i_first[b] + touch_chunk - 1) / touch_chunk; }
+  std::size_t first_chunk(std::size_t b) const {
+    return (i_first[b] + touch_chunk - 1) / touch_chunk;
+  }
   std::size_t first_block(std::size_t b, std::size_t n) const {
     const std::uint32_t* t = touching.data();
     const auto k = static_cast<std::size_t>(std::lower_bound(t, t + n, i_first[b]) - t);
@@ -309,7 +324,8 @@ struct ContactPass {
     std::uint32_t lane_of[Block::material_pairs ? bs : 1], lane_tk[Block::material_pairs ? bs : 1];
     std::uint8_t lane_was[Block::material_pairs ? bs : 1];
     if constexpr (Block::material_pairs)
-      group_block(m, [&](std::size_t k) { return c.pair_of[tk[k]]; }, lane_of, lane_tk, lane_was, tk, was);
+      group_block(
+          m, [&](std::size_t k) { return c.pair_of[tk[k]]; }, lane_of, lane_tk, lane_was, tk, was);
     // Gathers in three loops, each with few live pointers (one loop spilled them). The history
     // and force slots are fetched ahead: the history array is the largest the pass reads, and
     // waiting on it cost a tenth of the pass.
@@ -371,8 +387,10 @@ struct ContactPass {
     blk.evaluate(c.kernel, m, dt);
     blk.torques(m);
     c.block_sums[bi] = keep_block(blk, m, tk, was, hist, forces, c.out, [&](std::size_t k) {
-      if constexpr (Block::material_pairs) return k0 + lane_of[k];
-      else return k0 + k;
+      if constexpr (Block::material_pairs)
+        return k0 + lane_of[k];
+      else
+        return k0 + k;
     });
   }
 
@@ -405,8 +423,8 @@ struct ContactPass {
     double* __restrict ty = B.ty.data();
     double* __restrict tz = B.tz.data();
     // The first touching contact of body b0's run.
-    std::size_t k = static_cast<std::size_t>(
-        std::lower_bound(touch, touch + n, ifirst[b0]) - touch);
+    std::size_t k =
+        static_cast<std::size_t>(std::lower_bound(touch, touch + n, ifirst[b0]) - touch);
     for (std::size_t I = b0; I < b1; ++I) {
       before(I);  // the body's wall contacts first
       double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
@@ -440,7 +458,8 @@ struct ContactPass {
   /// Piece q of the touch test over the listed pairs [q * chunk, ...) (of np), branch-free:
   /// which touch now, and the piece's touching pairs (with whether each touched before) listed
   /// in the piece's own stretch of the scratch lists. Returns how many touch.
-  std::uint32_t touch_test(std::size_t q, std::span<const SpherePair> pairs, const SphereArrays& spheres) {
+  std::uint32_t touch_test(std::size_t q, std::span<const SpherePair> pairs,
+                           const SphereArrays& spheres) {
     auto& c = *this;
     constexpr std::size_t chunk = touch_chunk;
     const std::size_t np = pairs.size();
@@ -464,12 +483,13 @@ struct ContactPass {
     constexpr std::size_t chunk = touch_chunk;
     const std::uint32_t k = c.chunk_touching[q], count = c.chunk_touching[q + 1] - k;
     place_touching(c.piece_touching.data() + q * chunk, c.piece_was.data() + q * chunk, k, count,
-                           c.touching.data(), c.was_active.data(), c.slot_of.data());
+                   c.touching.data(), c.was_active.data(), c.slot_of.data());
   }
 
   /// What the contact pass needs of each listed pair and never changes while it is listed.
   template <class PairOf>
-  void pair_constants(const SphereArrays& spheres, const BodyArrays& bodies, PairOf&& pair_of_bodies) {
+  void pair_constants(const SphereArrays& spheres, const BodyArrays& bodies,
+                      PairOf&& pair_of_bodies) {
     auto& c = *this;
     const std::size_t n = c.keys.size();
     c.reach.resize(n);
@@ -492,8 +512,10 @@ struct ContactPass {
     for (auto* v : {&c.was_active, &c.piece_was})
       if (v->size() < n) v->resize(n);
     const std::size_t nb = bodies.size();
-    runs_of(n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
-    group_by(n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
+    runs_of(
+        n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
+    group_by(
+        n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
   }
 
   /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest
@@ -515,8 +537,8 @@ struct ContactPass {
 /// exists there. user_body(s) and user_sphere(s) name sphere s's body and itself as the user
 /// numbered them.
 template <class UserBody, class UserSphere>
-void check_initial_overlaps(std::span<const SpherePair> pairs, const SphereArrays& spheres, bool accept_overlaps,
-                            UserBody&& user_body, UserSphere&& user_sphere) {
+void check_initial_overlaps(std::span<const SpherePair> pairs, const SphereArrays& spheres,
+                            bool accept_overlaps, UserBody&& user_body, UserSphere&& user_sphere) {
   constexpr double coincident = 1e-9;  // of the sum of radii
   for (const SpherePair& p : pairs) {
     const double d = (spheres.position(p.i) - spheres.position(p.j)).norm();
@@ -528,10 +550,12 @@ void check_initial_overlaps(std::span<const SpherePair> pairs, const SphereArray
       auto u = user_body(p.i), w = user_body(p.j);
       if (w < u) std::swap(u, w);
       os << "grains::Simulation::initialize: particles " << u << " and " << w
-         << (at_one_point ? " have coincident primary spheres " : " overlap at the start (primary spheres ")
+         << (at_one_point ? " have coincident primary spheres "
+                          : " overlap at the start (primary spheres ")
          << user_sphere(p.i) << " and " << user_sphere(p.j) << ": centre distance " << d << " m";
       if (at_one_point)
-        os << ", sum of radii " << r << " m): no contact normal exists there; move one (accept_initial_overlaps "
+        os << ", sum of radii " << r
+           << " m): no contact normal exists there; move one (accept_initial_overlaps "
               "takes overlaps, not spheres at one point)";
       else
         os << " < sum of radii " << r << " m); place particles without overlap";

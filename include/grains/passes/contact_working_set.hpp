@@ -16,16 +16,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <vector>
-
 #include <grains/concepts/contact_law.hpp>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <vector>
 
 namespace grains::detail {
-
 
 /// Where two primary spheres touch, for d = x_a - x_b (|d| < r_a + r_b = reach): the unit normal
 /// from b to a, the overlap [m] and the distance from b's centre along the normal to the contact
@@ -46,7 +44,8 @@ template <class V>
 
 template <class Kernel, class History>
 struct ContactBlock {
-  static constexpr std::size_t capacity = 64;  ///< contacts per block (a multiple of any lane width)
+  static constexpr std::size_t capacity =
+      64;  ///< contacts per block (a multiple of any lane width)
   /// The law evaluates lanes (and the history is kept as columns) or one contact at a time.
   static constexpr bool lane_kernel = LaneContactKernel<Kernel, History>;
   static constexpr std::size_t fields = lane_kernel ? sizeof(History) / sizeof(double) : 0;
@@ -57,7 +56,8 @@ struct ContactBlock {
   // become the contact point's arms (then the torques [N m]); `reach` is r_a + r_b, `radius_b` r_b.
   alignas(64) double dx[capacity], dy[capacity], dz[capacity];
   alignas(64) double reach[capacity], radius_b[capacity];
-  alignas(64) double wix[capacity], wiy[capacity], wiz[capacity];  ///< world omega of body I [rad/s]
+  alignas(64) double wix[capacity], wiy[capacity],
+      wiz[capacity];  ///< world omega of body I [rad/s]
   alignas(64) double wjx[capacity], wjy[capacity], wjz[capacity];  ///< of body J [rad/s]
   // Contact lanes (ContactLanes points into these).
   alignas(64) double nx[capacity], ny[capacity], nz[capacity];
@@ -81,7 +81,8 @@ struct ContactBlock {
   void set_history(std::size_t k, const History& h) {
     if constexpr (lane_kernel) {
       const auto* bytes = reinterpret_cast<const unsigned char*>(&h);
-      for (std::size_t f = 0; f < fields; ++f) std::memcpy(&columns[f * stride + k], bytes + f * sizeof(double), sizeof(double));
+      for (std::size_t f = 0; f < fields; ++f)
+        std::memcpy(&columns[f * stride + k], bytes + f * sizeof(double), sizeof(double));
     } else {
       history[k] = h;
     }
@@ -89,15 +90,33 @@ struct ContactBlock {
   void get_history(std::size_t k, History& h) const {
     if constexpr (lane_kernel) {
       auto* bytes = reinterpret_cast<unsigned char*>(&h);
-      for (std::size_t f = 0; f < fields; ++f) std::memcpy(bytes + f * sizeof(double), &columns[f * stride + k], sizeof(double));
+      for (std::size_t f = 0; f < fields; ++f)
+        std::memcpy(bytes + f * sizeof(double), &columns[f * stride + k], sizeof(double));
     } else {
       h = history[k];
     }
   }
 
   ContactLanes lanes(std::size_t n) {
-    return ContactLanes{n, nx, ny, nz, overlap, reff, meff, vx, vy, vz, fx, fy, fz, elastic, damping,
-                        friction, columns, stride, material_pairs ? pair : nullptr};
+    return ContactLanes{n,
+                        nx,
+                        ny,
+                        nz,
+                        overlap,
+                        reff,
+                        meff,
+                        vx,
+                        vy,
+                        vz,
+                        fx,
+                        fy,
+                        fz,
+                        elastic,
+                        damping,
+                        friction,
+                        columns,
+                        stride,
+                        material_pairs ? pair : nullptr};
   }
 
   /// Sphere-pair geometry of lanes k ...: the normal from b to a, the overlap, the contact point
@@ -109,22 +128,34 @@ struct ContactBlock {
     const PairGeometry<V> g = pair_geometry<V>(load<V>(dx + k), load<V>(dy + k), load<V>(dz + k),
                                                load<V>(reach + k), load<V>(radius_b + k));
     const V n_x = g.nx, n_y = g.ny, n_z = g.nz, ov = g.overlap, t = g.to_contact;
-    const V ax = load<V>(rix + k) + n_x * t, ay = load<V>(riy + k) + n_y * t, az = load<V>(riz + k) + n_z * t;
-    const V bx = load<V>(rjx + k) + n_x * t, by = load<V>(rjy + k) + n_y * t, bz = load<V>(rjz + k) + n_z * t;
+    const V ax = load<V>(rix + k) + n_x * t, ay = load<V>(riy + k) + n_y * t,
+            az = load<V>(riz + k) + n_z * t;
+    const V bx = load<V>(rjx + k) + n_x * t, by = load<V>(rjy + k) + n_y * t,
+            bz = load<V>(rjz + k) + n_z * t;
     const V ix = load<V>(wix + k), iy = load<V>(wiy + k), iz = load<V>(wiz + k);
     const V jx = load<V>(wjx + k), jy = load<V>(wjy + k), jz = load<V>(wjz + k);
     const V ux = load<V>(vx + k) + (iy * az - iz * ay) - (jy * bz - jz * by);
     const V uy = load<V>(vy + k) + (iz * ax - ix * az) - (jz * bx - jx * bz);
     const V uz = load<V>(vz + k) + (ix * ay - iy * ax) - (jx * by - jy * bx);
-    store(nx + k, n_x); store(ny + k, n_y); store(nz + k, n_z);
+    store(nx + k, n_x);
+    store(ny + k, n_y);
+    store(nz + k, n_z);
     store(overlap + k, ov);
-    store(rix + k, ax); store(riy + k, ay); store(riz + k, az);
-    store(rjx + k, bx); store(rjy + k, by); store(rjz + k, bz);
-    store(vx + k, ux); store(vy + k, uy); store(vz + k, uz);
+    store(rix + k, ax);
+    store(riy + k, ay);
+    store(riz + k, az);
+    store(rjx + k, bx);
+    store(rjy + k, by);
+    store(rjz + k, bz);
+    store(vx + k, ux);
+    store(vy + k, uy);
+    store(vz + k, uz);
     store(approach + k, V(-(ux * n_x + uy * n_y + uz * n_z)));
   }
 
-  GRAINS_NOINLINE void sphere_geometry(std::size_t n) { simd::lanewise(n, [this]<class V>(std::size_t k) { sphere_geometry<V>(k); }); }
+  GRAINS_NOINLINE void sphere_geometry(std::size_t n) {
+    simd::lanewise(n, [this]<class V>(std::size_t k) { sphere_geometry<V>(k); });
+  }
 
   /// Torques of lanes k ...: the arms become r_i x f and -(r_j x f) [N m] (for a wall contact the
   /// second pair of arms is unused).
@@ -142,7 +173,9 @@ struct ContactBlock {
     store(rjz + k, V(by * f_x - bx * f_y));
   }
 
-  GRAINS_NOINLINE void torques(std::size_t n) { simd::lanewise(n, [this]<class V>(std::size_t k) { torques<V>(k); }); }
+  GRAINS_NOINLINE void torques(std::size_t n) {
+    simd::lanewise(n, [this]<class V>(std::size_t k) { torques<V>(k); });
+  }
 
   /// The law over lanes 0 ... n-1: its lane-wise kernel, else force() contact by contact.
   GRAINS_NOINLINE void evaluate(const Kernel& kernel, std::size_t n, double dt) {
@@ -150,8 +183,12 @@ struct ContactBlock {
       kernel.force_lanes(lanes(n), dt);
     } else {
       for (std::size_t k = 0; k < n; ++k) {
-        const ContactPoint p{Eigen::Vector3d(nx[k], ny[k], nz[k]), overlap[k], reff[k], meff[k],
-                             Eigen::Vector3d(vx[k], vy[k], vz[k]), material_pairs ? pair[k] : 0u};
+        const ContactPoint p{Eigen::Vector3d(nx[k], ny[k], nz[k]),
+                             overlap[k],
+                             reff[k],
+                             meff[k],
+                             Eigen::Vector3d(vx[k], vy[k], vz[k]),
+                             material_pairs ? pair[k] : 0u};
         const ContactForce f = kernel.force(p, history[k], dt);
         fx[k] = f.force.x();
         fy[k] = f.force.y();
@@ -164,7 +201,6 @@ struct ContactBlock {
   }
 };
 
-
 /// Where two primary spheres touch (ContactView): the normal, the contact point and the overlap
 /// by the step's own formula (pair_geometry), from the sphere positions.
 struct ContactGeometry {
@@ -172,9 +208,10 @@ struct ContactGeometry {
   Eigen::Vector3d point;
   double overlap;
 };
-inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t a, std::uint32_t b) {
-  const PairGeometry<double> g = pair_geometry<double>(s.x[a] - s.x[b], s.y[a] - s.y[b], s.z[a] - s.z[b],
-                                                       s.radius[a] + s.radius[b], s.radius[b]);
+inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t a,
+                                            std::uint32_t b) {
+  const PairGeometry<double> g = pair_geometry<double>(
+      s.x[a] - s.x[b], s.y[a] - s.y[b], s.z[a] - s.z[b], s.radius[a] + s.radius[b], s.radius[b]);
   const Eigen::Vector3d n(g.nx, g.ny, g.nz);
   return {n, s.position(b) + n * g.to_contact, g.overlap};
 }
@@ -204,9 +241,11 @@ struct BlockSums {
 /// ones end up listed in order. Returns how many touch. For the sphere pairs and the wall
 /// candidates alike.
 template <class Touches>
-[[gnu::always_inline]] inline std::uint32_t touch_piece(std::size_t p0, std::size_t p1, Touches&& touches,
-                                                       std::uint8_t* __restrict act, std::uint32_t* __restrict list,
-                                                       std::uint8_t* __restrict was) {
+[[gnu::always_inline]] inline std::uint32_t touch_piece(std::size_t p0, std::size_t p1,
+                                                        Touches&& touches,
+                                                        std::uint8_t* __restrict act,
+                                                        std::uint32_t* __restrict list,
+                                                        std::uint8_t* __restrict was) {
   std::uint32_t count = 0;
   for (std::size_t p = p0; p < p1; ++p) {
     const bool t = touches(p);
@@ -219,9 +258,9 @@ template <class Touches>
 }
 /// A piece's `count` touching entries (list, was) moved to touch and prev from k on, and each
 /// entry's place noted in slot_of.
-inline void place_touching(const std::uint32_t* __restrict list, const std::uint8_t* __restrict was, std::uint32_t k,
-                           std::uint32_t count, std::uint32_t* __restrict touch, std::uint8_t* __restrict prev,
-                           std::uint32_t* __restrict slot_of) {
+inline void place_touching(const std::uint32_t* __restrict list, const std::uint8_t* __restrict was,
+                           std::uint32_t k, std::uint32_t count, std::uint32_t* __restrict touch,
+                           std::uint8_t* __restrict prev, std::uint32_t* __restrict slot_of) {
   for (std::uint32_t m = 0; m < count; ++m) {
     touch[k + m] = list[m];
     prev[k + m] = was[m];
@@ -242,9 +281,9 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
 /// force and torques in the contact outputs, and the impact speed of a contact's first step
 /// (checked after the pass, in recheck_new_contacts).
 template <class Block, class History>
-[[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was, History& h,
-                                                Eigen::Vector3d& f, ContactOutputs& out, std::size_t slot,
-                                                double& fastest_new) {
+[[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was,
+                                                History& h, Eigen::Vector3d& f, ContactOutputs& out,
+                                                std::size_t slot, double& fastest_new) {
   if (!was) fastest_new = std::max(fastest_new, blk.approach[k]);
   blk.get_history(k, h);
   double* kept = f.data();
@@ -265,9 +304,12 @@ template <class Block, class History>
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the history and force
 /// arrays and output slot slot(k)), and the block's energies summed in lane order.
 template <class Block, class History, class Slot>
-[[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size, const std::uint32_t* __restrict touch,
-                                                  const std::uint8_t* __restrict was, History* __restrict hist,
-                                                  Eigen::Vector3d* __restrict forces, ContactOutputs& out, Slot&& slot) {
+[[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size,
+                                                   const std::uint32_t* __restrict touch,
+                                                   const std::uint8_t* __restrict was,
+                                                   History* __restrict hist,
+                                                   Eigen::Vector3d* __restrict forces,
+                                                   ContactOutputs& out, Slot&& slot) {
   BlockSums sums;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t p = touch[k];
@@ -302,8 +344,9 @@ inline void group_lanes(std::size_t m, Key&& key, std::uint32_t* __restrict lane
 /// and previous-touch flags permuted to match into lane_touch, lane_was, which touch and was then
 /// point at.
 template <class Key, class Touch, class Was>
-inline void group_block(std::size_t m, Key&& key, std::uint32_t* __restrict lane_of, std::uint32_t* __restrict lane_touch,
-                        std::uint8_t* __restrict lane_was, Touch& touch, Was& was) {
+inline void group_block(std::size_t m, Key&& key, std::uint32_t* __restrict lane_of,
+                        std::uint32_t* __restrict lane_touch, std::uint8_t* __restrict lane_was,
+                        Touch& touch, Was& was) {
   group_lanes(m, key, lane_of);
   for (std::size_t k = 0; k < m; ++k) {
     lane_touch[k] = touch[lane_of[k]];
@@ -314,8 +357,8 @@ inline void group_block(std::size_t m, Key&& key, std::uint32_t* __restrict lane
 }
 
 /// The blocks' energies added in block order; returns the fastest first impact [m/s].
-inline double sum_blocks(const std::vector<BlockSums>& sums, std::size_t blocks, double& elastic, double& damping,
-                         double& friction) {
+inline double sum_blocks(const std::vector<BlockSums>& sums, std::size_t blocks, double& elastic,
+                         double& damping, double& friction) {
   double fastest = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
     elastic += sums[b].elastic;

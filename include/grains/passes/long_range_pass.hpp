@@ -15,15 +15,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <span>
-#include <vector>
-
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/share_plan.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <span>
+#include <vector>
 
 namespace grains::detail {
 
@@ -57,8 +56,10 @@ class LongRangePass {
   void prepare(const Pairs& pairs, std::size_t bodies) {
     const std::size_t np = pairs.size();
     if (groups_stale_) {
-      runs_of(np, bodies, [&](std::size_t p) { return pairs[p].i; }, i_first_);
-      group_by(np, bodies, [&](std::size_t p) { return pairs[p].j; }, j_first_, j_pairs_, j_fill_);
+      runs_of(
+          np, bodies, [&](std::size_t p) { return pairs[p].i; }, i_first_);
+      group_by(
+          np, bodies, [&](std::size_t p) { return pairs[p].j; }, j_first_, j_pairs_, j_fill_);
       groups_stale_ = false;
     }
     for (auto* a : {&gx_, &gy_, &gz_}) a->resize(np);
@@ -74,9 +75,11 @@ class LongRangePass {
   /// The blocks on this thread's share of a step's team (a block belongs to the body of its first
   /// pair), through potential `pot` with m spheres a particle.
   template <class Schedule, class Pairs>
-  void run_on_share(Schedule& schedule, const Pairs& pairs, const Potential& pot, double m, const BodyArrays& B) {
-    schedule.for_owned(B.size(), [&](std::size_t b) { return first_block(b); },
-                       [&](std::size_t k0, std::size_t k1, int) { evaluate_blocks(k0, k1, pairs, pot, m, B); });
+  void run_on_share(Schedule& schedule, const Pairs& pairs, const Potential& pot, double m,
+                    const BodyArrays& B) {
+    schedule.for_owned(
+        B.size(), [&](std::size_t b) { return first_block(b); },
+        [&](std::size_t k0, std::size_t k1, int) { evaluate_blocks(k0, k1, pairs, pot, m, B); });
   }
   /// Each body of this thread's share sums its pairs; in a step then the work of the second half.
   template <class Schedule>
@@ -97,13 +100,15 @@ class LongRangePass {
   /// and each block's energy. A potential that offers pair_kernel(m) is evaluated from r^2 (no
   /// square root, no branch, no call: the loop vectorises).
   template <class Pairs>
-  void evaluate_blocks(std::size_t k0, std::size_t k1, const Pairs& pairs, const Potential& pot, double m,
-                       const BodyArrays& B) {
+  void evaluate_blocks(std::size_t k0, std::size_t k1, const Pairs& pairs, const Potential& pot,
+                       double m, const BodyArrays& B) {
     const double rc = pot.cutoff(), rc2 = rc * rc;
     const std::size_t np = pairs.size();
     const auto kernel = [&] {
-      if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); }) return pot.pair_kernel(m);
-      else return 0;
+      if constexpr (requires { pot.pair_kernel(m).pair_r2(1.0); })
+        return pot.pair_kernel(m);
+      else
+        return 0;
     }();
     const double* __restrict x = B.x.data();
     const double* __restrict y = B.y.data();
@@ -120,7 +125,8 @@ class LongRangePass {
         for (std::size_t k = 0; k < n; ++k) {
           const std::uint32_t i = pr[k].i, j = pr[k].j;
           const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-          const LongRangePair lp = kernel.pair_r2(dx * dx + dy * dy + dz * dz);  // 0 beyond the cut-off
+          const LongRangePair lp =
+              kernel.pair_r2(dx * dx + dy * dy + dz * dz);  // 0 beyond the cut-off
           gx[p0 + k] = lp.force_over_r * dx;
           gy[p0 + k] = lp.force_over_r * dy;
           gz[p0 + k] = lp.force_over_r * dz;
@@ -131,7 +137,8 @@ class LongRangePass {
           const std::uint32_t i = pr[k].i, j = pr[k].j;
           const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
           const double r2 = dx * dx + dy * dy + dz * dz;
-          const LongRangePair lp = r2 >= rc2 || r2 == 0.0 ? LongRangePair{} : pot.pair(std::sqrt(r2), m);
+          const LongRangePair lp =
+              r2 >= rc2 || r2 == 0.0 ? LongRangePair{} : pot.pair(std::sqrt(r2), m);
           gx[p0 + k] = lp.force_over_r * dx;
           gy[p0 + k] = lp.force_over_r * dy;
           gz[p0 + k] = lp.force_over_r * dz;
@@ -185,7 +192,8 @@ class LongRangePass {
   /// and after the evaluation (v is the kicked half-step velocity at both calls).
   void add_work_half(const BodyArrays& B, double dt) {
     double w = 0.0;
-    for (std::size_t i = 0; i < B.size(); ++i) w += fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i];
+    for (std::size_t i = 0; i < B.size(); ++i)
+      w += fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i];
     work_ += 0.5 * dt * w;
   }
 
@@ -211,10 +219,10 @@ class LongRangePass {
   AlignedVector<double> gx_, gy_, gz_;  ///< on body i of each listed pair [N]
   std::vector<double> block_energy_;    ///< [J] per block of pairs
   std::vector<std::uint32_t> i_first_, j_first_, j_pairs_, j_fill_;  ///< the pairs of each body
-  bool groups_stale_ = true;            ///< the pair list changed since i_first_ ... were built
-  double energy_ = 0.0;   ///< V now [J]
-  double work_ = 0.0;     ///< work of the long-range forces on the bodies so far [J]
-  double energy0_ = 0.0;  ///< V at t0 [J]
+  bool groups_stale_ = true;  ///< the pair list changed since i_first_ ... were built
+  double energy_ = 0.0;       ///< V now [J]
+  double work_ = 0.0;         ///< work of the long-range forces on the bodies so far [J]
+  double energy0_ = 0.0;      ///< V at t0 [J]
 };
 
 }  // namespace grains::detail

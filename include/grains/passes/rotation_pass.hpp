@@ -7,24 +7,24 @@
 // (a share starts and ends on slice boundaries).
 #include <algorithm>
 #include <cstddef>
-#include <vector>
-
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <vector>
 
 namespace grains::detail {
 
 /// The bodies as one rotation batch (the scheme writes q and omega through it).
 inline RotationBatch rotation_batch(const BodyArrays& bodies) {
   auto& b = const_cast<BodyArrays&>(bodies);
-  return RotationBatch{b.size(), b.q0.data(), b.q1.data(), b.q2.data(), b.q3.data(),
+  return RotationBatch{b.size(),    b.q0.data(), b.q1.data(), b.q2.data(), b.q3.data(),
                        b.wx.data(), b.wy.data(), b.wz.data(), b.tx.data(), b.ty.data(),
                        b.tz.data(), b.ix.data(), b.iy.data(), b.iz.data()};
 }
 /// Bodies [first, first + count) (clipped to the scene) as a rotation batch.
-inline RotationBatch rotation_batch(const BodyArrays& bodies, std::size_t first, std::size_t count) {
+inline RotationBatch rotation_batch(const BodyArrays& bodies, std::size_t first,
+                                    std::size_t count) {
   RotationBatch b = rotation_batch(bodies);
   const std::size_t k = std::min(first, b.size);
   count = std::min(count, b.size - k);
@@ -66,7 +66,8 @@ class RotationPass {
   /// The scheme's pre_force (pre) or post_force and the world omega (!pre) for bodies
   /// [first, last): its slices there, or the whole scene for a scheme that does not take slices
   /// (then [first, last) is every body).
-  void turn(Scheme& scheme, bool pre, std::size_t first, std::size_t last, BodyArrays& B, double dt) {
+  void turn(Scheme& scheme, bool pre, std::size_t first, std::size_t last, BodyArrays& B,
+            double dt) {
     const std::size_t size = slice_size(B.size());
     if (size == 0) return;  // no bodies
     for (std::size_t k = first / size; k * size < last; ++k) {

@@ -58,16 +58,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <sstream>
-#include <stdexcept>
-#include <string>
-#include <span>
-#include <vector>
-
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <span>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace grains {
 
@@ -94,15 +93,18 @@ struct StiffDampingSolver {
   std::size_t max_iterations = 100000;
 };
 
-/// What the stiff damping's solves took, counted since initialize() (Simulation::stiff_damping_report).
+/// What the stiff damping's solves took, counted since initialize()
+/// (Simulation::stiff_damping_report).
 struct StiffDampingReport {
   std::size_t solves = 0;          ///< one per step, and one at initialize()
   std::size_t iterations = 0;      ///< gradient steps or sweeps, all solves together
   std::size_t max_iterations = 0;  ///< the most one solve took
   std::size_t last_iterations = 0;
-  std::size_t last_contacts = 0;   ///< contacts in the last solve (sphere pairs and walls)
-  double last_residual = 0.0;      ///< the last solve's residual over its scale [1]
-  double mean_iterations() const { return solves ? static_cast<double>(iterations) / static_cast<double>(solves) : 0.0; }
+  std::size_t last_contacts = 0;  ///< contacts in the last solve (sphere pairs and walls)
+  double last_residual = 0.0;     ///< the last solve's residual over its scale [1]
+  double mean_iterations() const {
+    return solves ? static_cast<double>(iterations) / static_cast<double>(solves) : 0.0;
+  }
 };
 
 }  // namespace grains
@@ -135,18 +137,22 @@ class StiffDamping {
   template <class Kernel>
   void configure(const StiffDampingSolver& s, const Kernel& kernel) {
     if (!(s.tolerance > 0.0 && s.tolerance < 1.0))
-      throw std::invalid_argument("grains: StiffDampingSolver::tolerance = " + std::to_string(s.tolerance) +
-                                  " must lie in (0, 1): it is the largest impulse change, as a fraction of the "
-                                  "network's largest impulse, at which a solve stops (default 1e-8)");
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::tolerance = " + std::to_string(s.tolerance) +
+          " must lie in (0, 1): it is the largest impulse change, as a fraction of the "
+          "network's largest impulse, at which a solve stops (default 1e-8)");
     if (s.max_iterations < 1)
       throw std::invalid_argument("grains: StiffDampingSolver::max_iterations must be at least 1");
     if (!(s.relaxation > 0.0 && s.relaxation < 2.0))
-      throw std::invalid_argument("grains: StiffDampingSolver::relaxation = " + std::to_string(s.relaxation) +
-                                  " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1.7)");
-    if (s.method != StiffDampingSolver::Method::accelerated_gradient && s.method != StiffDampingSolver::Method::gauss_seidel &&
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::relaxation = " + std::to_string(s.relaxation) +
+          " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1.7)");
+    if (s.method != StiffDampingSolver::Method::accelerated_gradient &&
+        s.method != StiffDampingSolver::Method::gauss_seidel &&
         s.method != StiffDampingSolver::Method::conjugate_gradient)
-      throw std::invalid_argument("grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel "
-                                  "and conjugate_gradient");
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel "
+          "and conjugate_gradient");
     if (kernel.implicit_damping()) check_method(s, kernel.clamps());
     settings = s;
   }
@@ -158,11 +164,13 @@ class StiffDamping {
   void check_scene(const Kernel& kernel) const {
     if (!kernel.implicit_damping()) return;
     if constexpr (RotationIntegrator<Rotation> && !ImpulseAcceptingRotation<Rotation>)
-      throw std::invalid_argument("grains::Simulation::initialize: the contact law's stiff damping changes the "
-                                  "bodies' angular velocities after each step, which the rotation scheme " +
-                                  std::string(Rotation::name) + " cannot take (it has no "
-                                  "add_angular_velocity and half_step_omega); use "
-                                  "grains::ImplicitQuaternionLeapfrog (the default)");
+      throw std::invalid_argument(
+          "grains::Simulation::initialize: the contact law's stiff damping changes the "
+          "bodies' angular velocities after each step, which the rotation scheme " +
+          std::string(Rotation::name) +
+          " cannot take (it has no "
+          "add_angular_velocity and half_step_omega); use "
+          "grains::ImplicitQuaternionLeapfrog (the default)");
     check_method(settings, kernel.clamps());
   }
 
@@ -177,13 +185,14 @@ class StiffDamping {
   /// work (take_impulses). wall_pair(I) is body I's material pair with the walls.
   template <class Contacts, class Walls, class Rotation, class WallPair>
   void after_step(Contacts& contacts, Walls* walls, BodyArrays& B, const SphereArrays& S,
-                  std::span<const SpherePair> pairs, Rotation& rotation, WallPair&& wall_pair, double dt,
-                  bool at_start, int threads, std::size_t min_per_thread) {
+                  std::span<const SpherePair> pairs, Rotation& rotation, WallPair&& wall_pair,
+                  double dt, bool at_start, int threads, std::size_t min_per_thread) {
     clear();
     contacts.add_to_solve(*this, pairs, S, B, dt);
     if (walls) walls->add_to_solve(*this, S, B, contacts.kernel, wall_pair, dt);
     if (size() == 0) return;
-    const double work = kick_bodies(B, rotation, dt, at_start, contacts.kernel.clamps(), threads, min_per_thread);
+    const double work =
+        kick_bodies(B, rotation, dt, at_start, contacts.kernel.clamps(), threads, min_per_thread);
     contacts.take_impulses(*this, dt, work);
     if (walls) walls->take_impulses(*this, contacts.contacts, dt);
   }
@@ -200,9 +209,11 @@ class StiffDamping {
   /// solve has not converged in settings.max_iterations. Conjugate gradients run on up to
   /// `threads` threads, each with at least `min_per_thread` contacts (the result is the same).
   template <class InvInertia>
-  double solve(std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>& w, const std::vector<Eigen::Vector3d>& v_drift,
-               const std::vector<Eigen::Vector3d>& w_drift, const double* inv_mass, InvInertia&& inv_inertia, double dt,
-               bool clamp, int threads = 1, std::size_t min_per_thread = 1) {
+  double solve(std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>& w,
+               const std::vector<Eigen::Vector3d>& v_drift,
+               const std::vector<Eigen::Vector3d>& w_drift, const double* inv_mass,
+               InvInertia&& inv_inertia, double dt, bool clamp, int threads = 1,
+               std::size_t min_per_thread = 1) {
     check_method(settings, clamp);  // before any state changes
     // A contact without a dashpot (c = 0: a pair the touch test counts whose overlap rounds to
     // zero, where Hertz's stiffness and force vanish) takes no impulse, lambda = c dt u' = 0, and
@@ -210,7 +221,9 @@ class StiffDamping {
     solved_.clear();
     for (std::size_t k = 0; k < contacts_.size(); ++k) {
       const Contact& ct = contacts_[k];
-      if (!(ct.c >= 0.0 && std::isfinite(ct.c) && std::isfinite(ct.elastic) && std::isfinite(ct.start))) bad_contact(k);
+      if (!(ct.c >= 0.0 && std::isfinite(ct.c) && std::isfinite(ct.elastic) &&
+            std::isfinite(ct.start)))
+        bad_contact(k);
       if (ct.c != 0.0) solved_.push_back(static_cast<std::uint32_t>(k));
     }
     impulse_.assign(contacts_.size(), 0.0);
@@ -250,10 +263,12 @@ class StiffDamping {
     scale_ = scale;
     iterations_ = 0;
     list_body_rows();
-    if (settings.method == StiffDampingSolver::Method::gauss_seidel) gauss_seidel();
+    if (settings.method == StiffDampingSolver::Method::gauss_seidel)
+      gauss_seidel();
     else if (settings.method == StiffDampingSolver::Method::conjugate_gradient)
       conjugate_gradient(parallel::team_for(threads, n, min_per_thread));
-    else accelerated_gradient();
+    else
+      accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
     // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
     apply(lambda_);
@@ -281,7 +296,8 @@ class StiffDamping {
     // loses F u dt).
     double work = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      work += lambda_[k] * 0.5 * (approach(rows_[k], drift_v_, drift_w_) + approach(rows_[k], body_v_, body_w_));
+      work += lambda_[k] * 0.5 *
+              (approach(rows_[k], drift_v_, drift_w_) + approach(rows_[k], body_v_, body_w_));
       impulse_[solved_[k]] = lambda_[k];
     }
     return work;
@@ -290,9 +306,10 @@ class StiffDamping {
   /// Refuses a method that cannot keep the clamp's bounds (conjugate gradients with the clamp).
   static void check_method(const StiffDampingSolver& s, bool clamp) {
     if (clamp && s.method == StiffDampingSolver::Method::conjugate_gradient)
-      throw std::invalid_argument("grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
-                                  "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
-                                  "with the clamp use gauss_seidel or accelerated_gradient");
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
+          "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
+          "with the clamp use gauss_seidel or accelerated_gradient");
   }
 
   /// Contact k's impulse over the step [N s] after solve() (0 for a contact without a dashpot).
@@ -304,10 +321,14 @@ class StiffDamping {
 
   template <class Archive>
   void checkpoint(Archive& a) {
-    a.param("stiff_damping_method", settings.method, "the stiff damping's solver differs; set the same stiff_damping_solver()");
-    a.param("stiff_damping_tolerance", settings.tolerance, "the stiff damping's tolerance differs; set the same stiff_damping_solver()");
-    a.param("stiff_damping_relaxation", settings.relaxation, "the stiff damping's relaxation differs; set the same stiff_damping_solver()");
-    a.param("stiff_damping_relaxation_from", settings.relaxation_from, "the stiff damping's relaxation_from differs; set the same stiff_damping_solver()");
+    a.param("stiff_damping_method", settings.method,
+            "the stiff damping's solver differs; set the same stiff_damping_solver()");
+    a.param("stiff_damping_tolerance", settings.tolerance,
+            "the stiff damping's tolerance differs; set the same stiff_damping_solver()");
+    a.param("stiff_damping_relaxation", settings.relaxation,
+            "the stiff damping's relaxation differs; set the same stiff_damping_solver()");
+    a.param("stiff_damping_relaxation_from", settings.relaxation_from,
+            "the stiff damping's relaxation_from differs; set the same stiff_damping_solver()");
     a.state("stiff_damping_step_scale", lipschitz_);
     a.state("stiff_damping_report", report_);
   }
@@ -317,8 +338,8 @@ class StiffDamping {
   /// and those of the drift that just ended, the solve, and the velocity changes added to the
   /// bodies (bodies without a contact are left exactly as they were). Returns the damping work [J].
   template <class Rotation>
-  double kick_bodies(BodyArrays& B, Rotation& rotation, double dt, bool at_start, bool clamp, int threads,
-                     std::size_t min_per_thread) {
+  double kick_bodies(BodyArrays& B, Rotation& rotation, double dt, bool at_start, bool clamp,
+                     int threads, std::size_t min_per_thread) {
     const std::size_t nb = B.size();
     for (auto* v : {&kick_v_, &kick_v0_, &kick_w_, &kick_w0_, &kick_vd_, &kick_wd_}) v->resize(nb);
     auto inv_inertia = [&](std::uint32_t i) -> Eigen::Matrix3d {
@@ -330,7 +351,8 @@ class StiffDamping {
       kick_v0_[i] = B.velocity(i) + (h * B.inv_mass[i]) * B.force(i);
       kick_v_[i] = kick_v0_[i];
       if constexpr (RotationIntegrator<Rotation>) {
-        if constexpr (ImpulseAcceptingRotation<Rotation>) kick_w0_[i] = B.orientation(i) * rotation.half_step_omega(B, i);
+        if constexpr (ImpulseAcceptingRotation<Rotation>)
+          kick_w0_[i] = B.orientation(i) * rotation.half_step_omega(B, i);
       } else {
         kick_w0_[i] = B.omega_world(i) + (h / B.ix[i]) * B.torque(i);
       }
@@ -341,12 +363,13 @@ class StiffDamping {
       const double back = at_start ? h : dt;
       kick_vd_[i] = kick_v_[i] - (back * B.inv_mass[i]) * B.force(i);
       const Eigen::Quaterniond q = B.orientation(i);
-      kick_wd_[i] = kick_w0_[i] - back * (q * (B.principal_moments(i).cwiseInverse().asDiagonal() * (q.conjugate() * B.torque(i))));
+      kick_wd_[i] = kick_w0_[i] - back * (q * (B.principal_moments(i).cwiseInverse().asDiagonal() *
+                                               (q.conjugate() * B.torque(i))));
     }
     // Conjugate gradients run on a team with at least min_per_thread contacts per thread (the
     // same bits for any team); the other solves on one thread.
-    const double work = solve(kick_v_, kick_w_, kick_vd_, kick_wd_, B.inv_mass.data(), inv_inertia, dt, clamp, threads,
-                              min_per_thread);
+    const double work = solve(kick_v_, kick_w_, kick_vd_, kick_wd_, B.inv_mass.data(), inv_inertia,
+                              dt, clamp, threads, min_per_thread);
     for (std::size_t i = 0; i < nb; ++i) {
       const Eigen::Vector3d dv = kick_v_[i] - kick_v0_[i];
       if (!dv.isZero(0.0)) B.set_velocity(i, B.velocity(i) + dv);
@@ -354,7 +377,8 @@ class StiffDamping {
       if (dw.isZero(0.0)) continue;
       const Eigen::Vector3d dwb = B.orientation(i).conjugate() * dw;
       if constexpr (RotationIntegrator<Rotation>) {
-        if constexpr (ImpulseAcceptingRotation<Rotation>) rotation.add_angular_velocity(B, i, dwb.x(), dwb.y(), dwb.z());
+        if constexpr (ImpulseAcceptingRotation<Rotation>)
+          rotation.add_angular_velocity(B, i, dwb.x(), dwb.y(), dwb.z());
       } else {
         B.set_omega_world(i, B.omega_world(i) + dw);
         B.set_omega_body(i, B.omega_body(i) + dwb);
@@ -365,8 +389,8 @@ class StiffDamping {
 
   struct Row {
     Eigen::Vector3d n, ai, aj, wi, wj;  ///< the normal, r x n and I^-1 (r x n) of each body
-    std::uint32_t i = 0, j = 0;          ///< the bodies' local indices (j = no_body: a wall)
-    double cdt = 0.0;        ///< c dt [kg]
+    std::uint32_t i = 0, j = 0;         ///< the bodies' local indices (j = no_body: a wall)
+    double cdt = 0.0;                   ///< c dt [kg]
     double p = 0.0;          ///< 1 / H_kk, H_kk = 1/m_eff + 1/(c dt) [kg] (the gradient's metric)
     double gs_u = 0.0;       ///< c dt / (1 + b), b = c dt / m_eff [kg] (Gauss-Seidel's update)
     double gs_lambda = 0.0;  ///< b / (1 + b) [1] (Gauss-Seidel's update)
@@ -381,7 +405,8 @@ class StiffDamping {
   };
 
   /// Approach speed of row r with body velocities vv, ww (local indices) [m/s].
-  static double approach(const Row& r, const std::vector<Eigen::Vector3d>& vv, const std::vector<Eigen::Vector3d>& ww) {
+  static double approach(const Row& r, const std::vector<Eigen::Vector3d>& vv,
+                         const std::vector<Eigen::Vector3d>& ww) {
     double s = r.n.dot(vv[r.i]) + r.ai.dot(ww[r.i]);
     if (r.j != no_body) s -= r.n.dot(vv[r.j]) + r.aj.dot(ww[r.j]);
     return -s;
@@ -390,8 +415,9 @@ class StiffDamping {
   /// The bodies the contacts touch, in order of first appearance, with their v*, w*, inverse mass
   /// and world inverse inertia.
   template <class InvInertia>
-  void gather_bodies(std::size_t nb, const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& w,
-                     const double* inv_mass, InvInertia& inv_inertia) {
+  void gather_bodies(std::size_t nb, const std::vector<Eigen::Vector3d>& v,
+                     const std::vector<Eigen::Vector3d>& w, const double* inv_mass,
+                     InvInertia& inv_inertia) {
     if (local_.size() < nb) local_.resize(nb, no_body);
     bodies_.clear();
     auto take = [&](std::uint32_t g) {
@@ -440,7 +466,8 @@ class StiffDamping {
   /// rows in list order.
   void apply(const std::vector<double>& x, std::size_t first, std::size_t last) {
     for (std::size_t b = first; b < last; ++b) {
-      Eigen::Vector3d p = Eigen::Vector3d::Zero(), l = Eigen::Vector3d::Zero();  // momentum, angular momentum
+      Eigen::Vector3d p = Eigen::Vector3d::Zero(),
+                      l = Eigen::Vector3d::Zero();  // momentum, angular momentum
       for (std::uint32_t q = body_first_[b]; q < body_first_[b + 1]; ++q) {
         const std::uint32_t e = body_rows_[q];
         const Row& r = rows_[e >> 1];
@@ -460,7 +487,8 @@ class StiffDamping {
   void apply(const std::vector<double>& x) { apply(x, 0, body_.size()); }
 
   /// hx = H x over rows [first, last) (the bodies' dv, dw already apply(x)'s).
-  void multiply_rows(const std::vector<double>& x, std::vector<double>& hx, std::size_t first, std::size_t last) const {
+  void multiply_rows(const std::vector<double>& x, std::vector<double>& hx, std::size_t first,
+                     std::size_t last) const {
     for (std::size_t k = first; k < last; ++k) {
       const Row& r = rows_[k];
       double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
@@ -494,19 +522,25 @@ class StiffDamping {
     const Contact& ct = contacts_[k];
     std::ostringstream m;
     m << "grains: the stiff damping's contact " << k << " (bodies " << ct.i << " and ";
-    if (ct.j == no_body) m << "a wall";
-    else m << ct.j;
-    m << ") has c = " << ct.c << " kg/s, F_el = " << ct.elastic << " N, a warm start of " << ct.start
-      << " N s: the solve needs finite values and c >= 0; they came from the contact law (its overlap) or the "
+    if (ct.j == no_body)
+      m << "a wall";
+    else
+      m << ct.j;
+    m << ") has c = " << ct.c << " kg/s, F_el = " << ct.elastic << " N, a warm start of "
+      << ct.start
+      << " N s: the solve needs finite values and c >= 0; they came from the contact law (its "
+         "overlap) or the "
          "last step's damping force";
     throw std::runtime_error(m.str());
   }
 
   [[noreturn]] void not_converged() const {
     std::ostringstream m;
-    m << "grains: the stiff damping's solve did not converge in " << settings.max_iterations << " iterations over "
-      << rows_.size() << " contacts (residual " << residual_ << " of the largest impulse, tolerance "
-      << settings.tolerance << "); raise StiffDampingSolver::max_iterations or tolerance (Simulation::stiff_damping_solver)";
+    m << "grains: the stiff damping's solve did not converge in " << settings.max_iterations
+      << " iterations over " << rows_.size() << " contacts (residual " << residual_
+      << " of the largest impulse, tolerance " << settings.tolerance
+      << "); raise StiffDampingSolver::max_iterations or tolerance "
+         "(Simulation::stiff_damping_solver)";
     throw std::runtime_error(m.str());
   }
 
@@ -530,7 +564,8 @@ class StiffDamping {
       ++iterations_;
       double dhd = 0.0, dpd = 0.0;
       for (;;) {  // backtracking: L until the quadratic's curvature along the step is below it
-        for (std::size_t k = 0; k < n; ++k) xn_[k] = std::max(rows_[k].lower, y_[k] - rows_[k].p * gy_[k] / L);
+        for (std::size_t k = 0; k < n; ++k)
+          xn_[k] = std::max(rows_[k].lower, y_[k] - rows_[k].p * gy_[k] / L);
         multiply(xn_, hxn_);
         dhd = 0.0;
         dpd = 0.0;
@@ -539,7 +574,8 @@ class StiffDamping {
           dhd += d * (hxn_[k] - hy_[k]);
           dpd += d * d / rows_[k].p;
         }
-        if (!(dhd > L * dpd)) break;  // (written so that a NaN, which finite inputs never make, cannot loop forever)
+        if (!(dhd > L * dpd))
+          break;  // (written so that a NaN, which finite inputs never make, cannot loop forever)
         L *= 2.0;
       }
       // Restart the momentum where the step turned against it (O'Donoghue & Candes).
@@ -570,7 +606,8 @@ class StiffDamping {
   /// warm start, with the gradient g = H lambda - u* updated recursively and the gradient method's
   /// natural residual (unbounded: max_k |P_k g_k|, the change a contact's own update would make).
   /// The sums of a block of the list, and the largest values the residual takes (max is exact in
-  /// any order; the sums are added block by block in list order, so a team gives one thread's bits).
+  /// any order; the sums are added block by block in list order, so a team gives one thread's
+  /// bits).
   struct Partial {
     double sum = 0.0;    ///< the block's dot product
     double worst = 0.0;  ///< its largest |P_k g_k| [N s]
@@ -603,7 +640,8 @@ class StiffDamping {
     step_.assign(blocks, Partial{});
     std::atomic<bool> failed{false};
     team_.run(team, [&] {
-      const auto t = static_cast<std::size_t>(parallel::seat.thread), T = static_cast<std::size_t>(parallel::seat.team);
+      const auto t = static_cast<std::size_t>(parallel::seat.thread),
+                 T = static_cast<std::size_t>(parallel::seat.team);
       const parallel::Share mine = parallel::share(n, block, t, T);
       const parallel::Share bodies = parallel::share(body_.size(), 8, t, T);
       std::size_t iterations = 0;
@@ -623,8 +661,8 @@ class StiffDamping {
   /// natural residual (unbounded: max_k |P_k g_k|, the change a contact's own update would make).
   /// This thread's rows `mine` (whole blocks) and bodies; every thread takes the same decisions
   /// from the same block sums. Returns the residual; `failed` set where max_iterations ran out.
-  double conjugate_gradient_on_share(parallel::Share mine, parallel::Share bodies, std::size_t& iterations,
-                                     std::atomic<bool>& failed) {
+  double conjugate_gradient_on_share(parallel::Share mine, parallel::Share bodies,
+                                     std::size_t& iterations, std::atomic<bool>& failed) {
     std::vector<double>& x = lambda_;
     std::vector<double>& g = grad_;
     std::vector<double>& d = y_;    // the search direction
@@ -695,7 +733,8 @@ class StiffDamping {
       const Row& r = rows_[k];
       std::uint64_t busy = taken_[r.i];
       if (r.j != no_body) busy |= taken_[r.j];
-      const std::size_t c = ~busy == 0 ? colours : static_cast<std::size_t>(std::countr_zero(~busy));
+      const std::size_t c =
+          ~busy == 0 ? colours : static_cast<std::size_t>(std::countr_zero(~busy));
       if (c < colours) {
         taken_[r.i] |= std::uint64_t{1} << c;
         if (r.j != no_body) taken_[r.j] |= std::uint64_t{1} << c;
@@ -736,7 +775,7 @@ class StiffDamping {
         double& x = sweep_lambda_[q];
         double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
         if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
-        const double u = -s;  // approach speed [m/s]
+        const double u = -s;                             // approach speed [m/s]
         const double gs = r.gs_u * u + r.gs_lambda * x;  // (c dt u + b lambda) / (1 + b)
         const double lambda = std::max(x + omega * (gs - x), r.lower);
         const double d = lambda - x;
@@ -769,16 +808,18 @@ class StiffDamping {
   std::vector<Body> body_;
   std::vector<std::uint32_t> bodies_;  ///< [local] the global body
   std::vector<std::uint32_t> local_;   ///< [global body] its local index, no_body outside a solve
-  std::vector<Eigen::Vector3d> body_v_, body_w_;  ///< [local] v*, w* (after a solve: its v', w')
+  std::vector<Eigen::Vector3d> body_v_, body_w_;    ///< [local] v*, w* (after a solve: its v', w')
   std::vector<Eigen::Vector3d> drift_v_, drift_w_;  ///< [local] the ended drift's v, w (the work)
   std::vector<double> lambda_, hx_, hxn_, grad_, y_, hy_, gy_, xn_;
-  std::vector<std::uint32_t> body_first_, body_rows_, fill_;  ///< list_body_rows() (fill_ also colour_rows())
-  std::vector<std::uint64_t> taken_;                         ///< [local body] the colours its rows have
-  std::vector<std::uint8_t> colour_;                         ///< [row] its colour (colours: the last group)
-  std::vector<std::uint32_t> group_first_, order_;           ///< colour_rows()
-  std::vector<Row> sweep_rows_;                              ///< the rows in Gauss-Seidel's order
-  std::vector<double> sweep_lambda_;                         ///< their impulses during the sweeps
-  std::vector<Partial> dot_, step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
+  std::vector<std::uint32_t> body_first_, body_rows_,
+      fill_;                                        ///< list_body_rows() (fill_ also colour_rows())
+  std::vector<std::uint64_t> taken_;                ///< [local body] the colours its rows have
+  std::vector<std::uint8_t> colour_;                ///< [row] its colour (colours: the last group)
+  std::vector<std::uint32_t> group_first_, order_;  ///< colour_rows()
+  std::vector<Row> sweep_rows_;                     ///< the rows in Gauss-Seidel's order
+  std::vector<double> sweep_lambda_;                ///< their impulses during the sweeps
+  std::vector<Partial> dot_,
+      step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
   parallel::Team team_;
   double scale_ = 0.0;
   double residual_ = 0.0;

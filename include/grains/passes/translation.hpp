@@ -10,13 +10,12 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
-#include <sstream>
-#include <string>
-
 #include <grains/core/vectorize.hpp>
 #include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <limits>
+#include <sstream>
+#include <string>
 
 namespace grains::detail {
 
@@ -27,7 +26,8 @@ inline std::uint64_t non_finite(double v) noexcept {
 }
 
 /// v += h F / m on bodies [b, e); 1 when a velocity, force or torque there is not finite.
-[[gnu::noinline]] inline unsigned char kick_range(BodyArrays& B, std::size_t b, std::size_t e, double h) {
+[[gnu::noinline]] inline unsigned char kick_range(BodyArrays& B, std::size_t b, std::size_t e,
+                                                  double h) {
   const double* __restrict im = B.inv_mass.data();
   const double* __restrict fx = B.fx.data();
   const double* __restrict fy = B.fy.data();
@@ -41,7 +41,8 @@ inline std::uint64_t non_finite(double v) noexcept {
   std::uint64_t any = 0;
   GRAINS_SIMD_OR(any)
   for (std::size_t i = b; i < e; ++i) {
-    const double ux = vx[i] + h * im[i] * fx[i], uy = vy[i] + h * im[i] * fy[i], uz = vz[i] + h * im[i] * fz[i];
+    const double ux = vx[i] + h * im[i] * fx[i], uy = vy[i] + h * im[i] * fy[i],
+                 uz = vz[i] + h * im[i] * fz[i];
     vx[i] = ux;
     vy[i] = uy;
     vz[i] = uz;
@@ -52,8 +53,8 @@ inline std::uint64_t non_finite(double v) noexcept {
 
 /// x += h v on bodies [b, e); bit 0 when a position there is not finite, bit 1 when a body moves
 /// faster than sqrt(fast2) [m/s] (the tunnelling bound).
-[[gnu::noinline]] inline unsigned char drift_range(BodyArrays& B, std::size_t b, std::size_t e, double h,
-                                                   double fast2) {
+[[gnu::noinline]] inline unsigned char drift_range(BodyArrays& B, std::size_t b, std::size_t e,
+                                                   double h, double fast2) {
   double* __restrict x = B.x.data();
   double* __restrict y = B.y.data();
   double* __restrict z = B.z.data();
@@ -76,24 +77,28 @@ inline std::uint64_t non_finite(double v) noexcept {
 /// The first body whose force, torque, velocity, position or angular velocity is not finite,
 /// named (as user_body(i) numbers it) with the quantity, the step and the time; empty when none is.
 template <class UserBody>
-std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::size_t step, double t, double dt) {
+std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::size_t step,
+                               double t, double dt) {
   struct Quantity {
     const char* name;
     const char* unit;
     const AlignedVector<double>*x, *y, *z;
   };
-  const Quantity q[] = {{"force", "N", &B.fx, &B.fy, &B.fz},      {"torque", "N m", &B.tx, &B.ty, &B.tz},
-                        {"velocity", "m/s", &B.vx, &B.vy, &B.vz}, {"position", "m", &B.x, &B.y, &B.z},
+  const Quantity q[] = {{"force", "N", &B.fx, &B.fy, &B.fz},
+                        {"torque", "N m", &B.tx, &B.ty, &B.tz},
+                        {"velocity", "m/s", &B.vx, &B.vy, &B.vz},
+                        {"position", "m", &B.x, &B.y, &B.z},
                         {"angular velocity", "rad/s", &B.wx, &B.wy, &B.wz}};
   for (std::size_t i = 0; i < B.size(); ++i)
     for (const Quantity& k : q)
       if (non_finite((*k.x)[i]) || non_finite((*k.y)[i]) || non_finite((*k.z)[i])) {
         std::ostringstream os;
         os.precision(6);
-        os << "grains::Simulation: the " << k.name << " of particle " << user_body(i) << " is not finite at step "
-           << step << " (t = " << t << " s to " << t + dt << " s): (" << (*k.x)[i] << ", " << (*k.y)[i] << ", "
-           << (*k.z)[i] << ") " << k.unit
-           << ". It came from this step's forces (a field, a contact law or the long-range potential) or from a "
+        os << "grains::Simulation: the " << k.name << " of particle " << user_body(i)
+           << " is not finite at step " << step << " (t = " << t << " s to " << t + dt << " s): ("
+           << (*k.x)[i] << ", " << (*k.y)[i] << ", " << (*k.z)[i] << ") " << k.unit
+           << ". It came from this step's forces (a field, a contact law or the long-range "
+              "potential) or from a "
               "value written into the state; the run stopped before using it";
         return os.str();
       }
@@ -102,7 +107,8 @@ std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::s
 
 /// Primary-sphere world positions of bodies [first, last) from their (x, q), N spheres a body.
 template <std::size_t N>
-void place_spheres(const BodyArrays& B, SphereArrays& spheres, std::size_t first, std::size_t last) {
+void place_spheres(const BodyArrays& B, SphereArrays& spheres, std::size_t first,
+                   std::size_t last) {
   const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
   const double *x = B.x.data(), *y = B.y.data(), *z = B.z.data();
   const double *bx = spheres.bx.data(), *by = spheres.by.data(), *bz = spheres.bz.data();

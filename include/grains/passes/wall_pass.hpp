@@ -16,16 +16,15 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <grains/concepts/boundary.hpp>
+#include <grains/passes/contact_working_set.hpp>
+#include <grains/passes/groups.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <iterator>
 #include <ranges>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
-
-#include <grains/concepts/boundary.hpp>
-#include <grains/passes/contact_working_set.hpp>
-#include <grains/passes/groups.hpp>
-#include <grains/state/body_arrays.hpp>
 
 namespace grains::detail {
 
@@ -50,8 +49,9 @@ class WallPass {
         if (d < (accept_overlaps ? 0.0 : S.radius[s])) {
           std::ostringstream os;
           os.precision(6);
-          os << "grains::Simulation::initialize: " << name(s) << " " << (d < 0.0 ? "lies outside" : "overlaps")
-             << " wall " << k << " at the start (distance " << d << " m from the plane, radius " << S.radius[s]
+          os << "grains::Simulation::initialize: " << name(s) << " "
+             << (d < 0.0 ? "lies outside" : "overlaps") << " wall " << k
+             << " at the start (distance " << d << " m from the plane, radius " << S.radius[s]
              << " m); place every sphere inside the walls without overlap";
           throw std::invalid_argument(os.str());
         }
@@ -84,7 +84,8 @@ class WallPass {
     for (std::size_t k = 0; k < np; ++k) {
       const Plane& pl = planes_[k];
       for (std::size_t s = 0; s < ns; ++s)
-        if (pl.signed_distance(S.position(s)) < S.radius[s] + skin) candidates_.push_back(static_cast<std::uint32_t>(s));
+        if (pl.signed_distance(S.position(s)) < S.radius[s] + skin)
+          candidates_.push_back(static_cast<std::uint32_t>(s));
       offsets_.push_back(candidates_.size());
     }
     const std::size_t n = candidates_.size();
@@ -111,8 +112,11 @@ class WallPass {
     const std::size_t nc = candidates_.size();
     plane_.resize(nc);
     for (std::size_t k = 0; k + 1 < offsets_.size(); ++k)
-      for (std::size_t m = offsets_[k]; m < offsets_[k + 1]; ++m) plane_[m] = static_cast<std::uint32_t>(k);
-    group_by(nc, bodies, [&](std::size_t m) { return S.owner[candidates_[m]]; }, body_first_, body_cands_, fill_);
+      for (std::size_t m = offsets_[k]; m < offsets_[k + 1]; ++m)
+        plane_[m] = static_cast<std::uint32_t>(k);
+    group_by(
+        nc, bodies, [&](std::size_t m) { return S.owner[candidates_[m]]; }, body_first_,
+        body_cands_, fill_);
     for (auto* v : {&piece_touching_, &touching_, &slot_of_}) v->resize(nc);
     for (auto* v : {&piece_was_, &was_}) v->resize(nc);
     chunk_touching_.resize(pieces() + 1);
@@ -128,7 +132,9 @@ class WallPass {
         [&](std::size_t m) {
           const std::uint32_t s = candidates_[m];
           const Plane& pl = planes_[plane_[m]];
-          return pl.normal.x() * S.x[s] + pl.normal.y() * S.y[s] + pl.normal.z() * S.z[s] - pl.offset < S.radius[s];
+          return pl.normal.x() * S.x[s] + pl.normal.y() * S.y[s] + pl.normal.z() * S.z[s] -
+                     pl.offset <
+                 S.radius[s];
         },
         active_.data(), piece_touching_.data() + m0, piece_was_.data() + m0);
   }
@@ -144,8 +150,8 @@ class WallPass {
   /// Piece q's touching candidates moved to their places.
   void list_touching(std::size_t q) {
     const std::uint32_t k = chunk_touching_[q];
-    place_touching(piece_touching_.data() + q * chunk, piece_was_.data() + q * chunk, k, chunk_touching_[q + 1] - k,
-                   touching_.data(), was_.data(), slot_of_.data());
+    place_touching(piece_touching_.data() + q * chunk, piece_was_.data() + q * chunk, k,
+                   chunk_touching_[q + 1] - k, touching_.data(), was_.data(), slot_of_.data());
   }
   /// Wall contacts at the last evaluation.
   std::size_t contacts() const noexcept { return contacts_; }
@@ -153,8 +159,9 @@ class WallPass {
   /// Block bi of the touching wall contacts through the prepared law on scratch blk;
   /// wall_pair(I) is body I's material pair with the walls (Block::material_pairs only).
   template <class Kernel, class Block, class WallPair>
-  void block(std::size_t bi, std::size_t block_size, const SphereArrays& spheres, const BodyArrays& B,
-             const Kernel& kernel, Block& blk, double dt, WallPair&& wall_pair) {
+  void block(std::size_t bi, std::size_t block_size, const SphereArrays& spheres,
+             const BodyArrays& B, const Kernel& kernel, Block& blk, double dt,
+             WallPair&& wall_pair) {
     const double* __restrict sx = spheres.x.data();
     const double* __restrict sy = spheres.y.data();
     const double* __restrict sz = spheres.z.data();
@@ -167,13 +174,15 @@ class WallPass {
     Eigen::Vector3d* __restrict forces = force_.data();
     const std::size_t k0 = bi * block_size, size = std::min(block_size, contacts_ - k0);
     // Several materials: the lanes grouped by pair, lane q being touching entry k0 + lane_of[q].
-    std::uint32_t lane_of[Block::material_pairs ? Block::capacity : 1], lane_touch[Block::material_pairs ? Block::capacity : 1];
+    std::uint32_t lane_of[Block::material_pairs ? Block::capacity : 1],
+        lane_touch[Block::material_pairs ? Block::capacity : 1];
     std::uint8_t lane_was[Block::material_pairs ? Block::capacity : 1];
     touch += k0;
     was += k0;
     if constexpr (Block::material_pairs)
-      group_block(size, [&](std::size_t q) { return wall_pair(own[cand[touch[q]]]); }, lane_of, lane_touch, lane_was,
-                  touch, was);
+      group_block(
+          size, [&](std::size_t q) { return wall_pair(own[cand[touch[q]]]); }, lane_of, lane_touch,
+          lane_was, touch, was);
     for (std::size_t q = 0; q < size; ++q) {
       const std::uint32_t m = touch[q], s = cand[m], I = own[s];
       const Plane& pl = planes_[plane_[m]];
@@ -204,14 +213,18 @@ class WallPass {
     blk.evaluate(kernel, size, dt);
     blk.torques(size);
     block_sums_[bi] = keep_block(blk, size, touch, was, hist, forces, out_, [&](std::size_t q) {
-      if constexpr (Block::material_pairs) return k0 + lane_of[q];
-      else return k0 + q;
+      if constexpr (Block::material_pairs)
+        return k0 + lane_of[q];
+      else
+        return k0 + q;
     });
   }
 
   /// Serial: the blocks' energies added in block order; returns the fastest first impact [m/s].
-  double add_energies(std::size_t block_size, double& elastic, double& damping, double& friction) const {
-    return sum_blocks(block_sums_, (contacts_ + block_size - 1) / block_size, elastic, damping, friction);
+  double add_energies(std::size_t block_size, double& elastic, double& damping,
+                      double& friction) const {
+    return sum_blocks(block_sums_, (contacts_ + block_size - 1) / block_size, elastic, damping,
+                      friction);
   }
 
   /// Body I adds its wall contacts, in list order (before its sphere contacts).
@@ -250,17 +263,19 @@ class WallPass {
   /// The stiff damping's solve (passes/stiff_damping.hpp) gets this evaluation's wall contacts
   /// (after the sphere pairs); wall_pair(I) is body I's material pair with the walls.
   template <class Solve, class Kernel, class WallPair>
-  void add_to_solve(Solve& sd, const SphereArrays& S, const BodyArrays& B, const Kernel& kernel, WallPair&& wall_pair,
-                    double dt) {
-    for_each_live([&](std::uint32_t s, const Plane& pl, const History& hist, const Eigen::Vector3d&) {
-      const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
-      const std::uint32_t I = S.owner[s];
-      const std::uint32_t pair = wall_pair(I);
-      const auto [el, c] = kernel.elastic_and_damping(overlap, S.radius[s], B.mass[I], pair);
-      const Eigen::Vector3d point = wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap);
-      sd.add(typename Solve::Contact{I, Solve::no_body, pl.normal, point - B.position(I), Eigen::Vector3d::Zero(), c,
-                                     el, hist.damping * dt});
-    });
+  void add_to_solve(Solve& sd, const SphereArrays& S, const BodyArrays& B, const Kernel& kernel,
+                    WallPair&& wall_pair, double dt) {
+    for_each_live(
+        [&](std::uint32_t s, const Plane& pl, const History& hist, const Eigen::Vector3d&) {
+          const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
+          const std::uint32_t I = S.owner[s];
+          const std::uint32_t pair = wall_pair(I);
+          const auto [el, c] = kernel.elastic_and_damping(overlap, S.radius[s], B.mass[I], pair);
+          const Eigen::Vector3d point =
+              wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap);
+          sd.add(typename Solve::Contact{I, Solve::no_body, pl.normal, point - B.position(I),
+                                         Eigen::Vector3d::Zero(), c, el, hist.damping * dt});
+        });
   }
   /// Its impulses back, from the solve's contact k0 on: each wall contact's damping force in its
   /// history and its kept force.
@@ -298,18 +313,18 @@ class WallPass {
   std::vector<std::uint8_t> active_;    ///< [candidate]
   std::vector<Eigen::Vector3d> force_;  ///< [candidate], where active [N]
   // Derived from the list (regroup), and scratch of each evaluation.
-  std::vector<std::uint32_t> plane_;          ///< [candidate] its plane
-  std::vector<std::uint32_t> body_first_;     ///< [body + 1] its candidates in body_cands_
-  std::vector<std::uint32_t> body_cands_;     ///< candidates by body, ascending within a body
-  std::vector<std::uint32_t> fill_;           ///< scratch of the grouping
-  std::vector<std::uint32_t> chunk_touching_; ///< touching candidates before each piece
-  std::vector<std::uint32_t> piece_touching_; ///< [candidate] scratch of the pieces
+  std::vector<std::uint32_t> plane_;           ///< [candidate] its plane
+  std::vector<std::uint32_t> body_first_;      ///< [body + 1] its candidates in body_cands_
+  std::vector<std::uint32_t> body_cands_;      ///< candidates by body, ascending within a body
+  std::vector<std::uint32_t> fill_;            ///< scratch of the grouping
+  std::vector<std::uint32_t> chunk_touching_;  ///< touching candidates before each piece
+  std::vector<std::uint32_t> piece_touching_;  ///< [candidate] scratch of the pieces
   std::vector<std::uint8_t> piece_was_;
   std::vector<std::uint32_t> touching_;  ///< the candidates that touch now, ascending
   std::vector<std::uint8_t> was_;        ///< whether each of them touched at the last evaluation
   std::vector<std::uint32_t> slot_of_;   ///< [candidate] its place in touching_, where touching
   std::vector<BlockSums> block_sums_;
-  ContactOutputs out_;                   ///< [touching slot]
+  ContactOutputs out_;                     ///< [touching slot]
   std::vector<std::uint64_t> saved_keys_;  ///< plane * spheres + sphere of live contacts (rebuild)
   std::vector<History> saved_history_;
   std::size_t contacts_ = 0;

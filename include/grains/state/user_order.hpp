@@ -6,10 +6,9 @@
 // changed (a stamp).
 #include <cstddef>
 #include <cstdint>
-#include <vector>
-
 #include <grains/state/body_arrays.hpp>
 #include <grains/state/body_order.hpp>
+#include <vector>
 
 namespace grains::detail {
 
@@ -61,7 +60,8 @@ class UserOrder {
     refresh(b, s, stamp);
     return user_bodies_;
   }
-  const SphereArrays& spheres(const BodyArrays& b, const SphereArrays& s, std::uint64_t stamp) const {
+  const SphereArrays& spheres(const BodyArrays& b, const SphereArrays& s,
+                              std::uint64_t stamp) const {
     if (order_.empty()) return s;
     refresh(b, s, stamp);
     return user_spheres_;
@@ -77,7 +77,8 @@ class UserOrder {
  private:
   void rank_from_order() {
     rank_.resize(order_.size());
-    for (std::size_t k = 0; k < order_.size(); ++k) rank_[order_[k]] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < order_.size(); ++k)
+      rank_[order_[k]] = static_cast<std::uint32_t>(k);
   }
   void refresh(const BodyArrays& b, const SphereArrays& s, std::uint64_t stamp) const {
     if (view_stamp_ == stamp) return;
