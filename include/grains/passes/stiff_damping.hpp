@@ -111,7 +111,10 @@ struct StiffDampingReport {
 
 namespace grains::detail {
 
-class StiffDamping {
+/// A class template (of nothing) so that its members are compiled only in a scene whose law has
+/// a stiff damping; detail::StiffDamping names it.
+template <class = void>
+class BasicStiffDamping {
  public:
   static constexpr std::uint32_t no_body = 0xffffffffu;
   /// The colours of Gauss-Seidel's order (colour_rows): one bit each in a body's mask.
@@ -827,5 +830,7 @@ class StiffDamping {
   std::size_t iterations_ = 0;
   StiffDampingReport report_;
 };
+
+using StiffDamping = BasicStiffDamping<>;
 
 }  // namespace grains::detail
