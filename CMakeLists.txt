@@ -32,12 +32,27 @@ if(GRAINS_OPENMP)
   endif()
 endif()
 
-# Flags for grains' own executables (tests, examples, benchmarks); never propagated to users.
-add_library(grains_project_options INTERFACE)
-target_compile_options(grains_project_options INTERFACE
+# Opt-in for consumers: grains::native compiles what links it for the building machine's
+# instruction set (-march=native with GCC and Clang; nothing elsewhere), which widens the SIMD
+# contact lanes and speeds a step about 1.9x on an AVX-512 machine (docs/building.md). The binary
+# then runs only on machines with that instruction set, so grains::grains never adds it.
+add_library(grains_native INTERFACE)
+add_library(grains::native ALIAS grains_native)
+set_target_properties(grains_native PROPERTIES EXPORT_NAME native)
+target_compile_options(grains_native INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
+
+# Flags for grains' own targets (tests, examples, benchmarks); never propagated to users.
+# grains_project_warnings: the warnings alone (the header check, which compiles for the baseline
+# instruction set); grains_project_options: those, GRAINS_NATIVE and GRAINS_SANITIZE.
+add_library(grains_project_warnings INTERFACE)
+target_compile_options(grains_project_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>
-  $<$<AND:$<BOOL:${GRAINS_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang>>:-Werror>
-  $<$<AND:$<BOOL:${GRAINS_NATIVE}>,$<CXX_COMPILER_ID:GNU,Clang>>:-march=native>)
+  $<$<AND:$<BOOL:${GRAINS_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang>>:-Werror>)
+add_library(grains_project_options INTERFACE)
+target_link_libraries(grains_project_options INTERFACE grains_project_warnings)
+if(GRAINS_NATIVE)
+  target_link_libraries(grains_project_options INTERFACE grains_native)
+endif()
 if(GRAINS_SANITIZE)
   set(grains_sanitize_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   # The GCC manual (-fsanitize=address) warns that sanitizers raise the rate of false positives of
@@ -52,7 +67,7 @@ if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYP
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-install(TARGETS grains EXPORT grainsTargets)
+install(TARGETS grains grains_native EXPORT grainsTargets)
 install(DIRECTORY include/grains DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT grainsTargets NAMESPACE grains:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grains)
 configure_package_config_file(cmake/grainsConfig.cmake.in
@@ -63,6 +78,19 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/grainsConfigVersion
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/grainsConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/grainsConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grains)
+
+# The command-line tools (examples/*, but examples/minimal) read their flags with CLI11. Without it
+# they and their tests are skipped; the library, examples/minimal and the other tests are not.
+set(GRAINS_BUILD_TOOLS OFF)
+if(GRAINS_BUILD_EXAMPLES)
+  find_package(CLI11 2.1 CONFIG QUIET)
+  if(CLI11_FOUND)
+    set(GRAINS_BUILD_TOOLS ON)
+  else()
+    message(STATUS "grains: CLI11 2.1 not found (Debian: libcli11-dev); the command-line tools and "
+                   "their tests are skipped")
+  endif()
+endif()
 
 if(GRAINS_BUILD_TESTS)
   enable_testing()

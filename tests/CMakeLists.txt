@@ -1,20 +1,30 @@
 # grains test suite: Catch2 v3 where installed, else Debian 12's Catch2 2.13 (single header).
+# Without either, the unit and physics tests (the areas below) are skipped; the header,
+# must-not-compile, consumer and example-program tests need no Catch2 and remain.
 find_package(Catch2 3 CONFIG QUIET)
 if(Catch2_FOUND)
   set(GRAINS_CATCH_MAIN Catch2::Catch2WithMain)
   set(GRAINS_CATCH_V3 1)
 else()
-  find_package(Catch2 2.13 CONFIG REQUIRED)
-  add_library(grains_catch_main OBJECT catch_main.cpp)
-  target_link_libraries(grains_catch_main PUBLIC Catch2::Catch2 grains_project_options)
-  target_compile_features(grains_catch_main PUBLIC cxx_std_20)
-  set(GRAINS_CATCH_MAIN grains_catch_main)
-  set(GRAINS_CATCH_V3 0)
+  find_package(Catch2 2.13 CONFIG QUIET)
+  if(Catch2_FOUND)
+    add_library(grains_catch_main OBJECT catch_main.cpp)
+    target_link_libraries(grains_catch_main PUBLIC Catch2::Catch2 grains_project_options)
+    target_compile_features(grains_catch_main PUBLIC cxx_std_20)
+    set(GRAINS_CATCH_MAIN grains_catch_main)
+    set(GRAINS_CATCH_V3 0)
+  else()
+    message(STATUS "grains: Catch2 (2.13 or 3) not found (Debian: catch2); the unit and physics "
+                   "tests are skipped")
+  endif()
 endif()
 
 # Catch2 and Eigen are parsed once for all tests: one precompiled header, reused by every test
 # target (same flags by construction), which roughly halves the suite's build time on 2 cores.
 option(GRAINS_TEST_PCH "Precompile Catch2 and Eigen for the tests" ON)
+if(NOT Catch2_FOUND)
+  set(GRAINS_TEST_PCH OFF)
+endif()
 function(grains_test_settings target)
   target_link_libraries(${target} PRIVATE grains::grains grains_project_options ${GRAINS_CATCH_MAIN})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -51,13 +61,16 @@ endfunction()
 file(GLOB grains_test_areas LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS grains_test_areas)
   get_filename_component(area ${dir} NAME)
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT area MATCHES "^(consumer|failtest)$")
+  if(Catch2_FOUND AND IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt
+     AND NOT area MATCHES "^(consumer|failtest)$")
     add_subdirectory(${area})
   endif()
 endforeach()
 
 # Every public header compiles on its own, and twice in one unit (include guards). A compile-only
-# check: the sanitizer build turns it off, the Release build has already done it.
+# check: the sanitizer build turns it off, the Release build has already done it. It compiles for
+# the baseline instruction set (no GRAINS_NATIVE): the paths a user's build without -march=native
+# takes (the tests take the native ones), and each unit parses about a sixth faster.
 option(GRAINS_HEADER_CHECK "Compile every public header on its own" ON)
 if(GRAINS_HEADER_CHECK)
   file(GLOB_RECURSE grains_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
@@ -70,7 +83,7 @@ if(GRAINS_HEADER_CHECK)
     list(APPEND header_check_sources ${src})
   endforeach()
   add_library(grains_header_check OBJECT ${header_check_sources})
-  target_link_libraries(grains_header_check PRIVATE grains::grains grains_project_options)
+  target_link_libraries(grains_header_check PRIVATE grains::grains grains_project_warnings)
 endif()
 
 # Must-not-compile tests: each file names the diagnostic it must produce in a line
@@ -96,6 +109,36 @@ foreach(src IN LISTS grains_failtests)
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target failtest_control_${stem})
   set_tests_properties(failtest_control_${stem} PROPERTIES LABELS build)
 endforeach()
+
+# The README's first ```cpp block, built with grains' own flags and run (exit 0): the README shows
+# a program that builds and runs. A block without main() is statements: its leading #include,
+# `using namespace` and blank lines stay at file scope, the rest becomes main's body. CMake runs
+# again when README.md changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
+string(FIND "${readme}" "```cpp\n" readme_begin)
+if(readme_begin EQUAL -1)
+  message(FATAL_ERROR "README.md has no ```cpp block; test readme_program compiles the first one")
+endif()
+math(EXPR readme_begin "${readme_begin} + 7")
+string(SUBSTRING "${readme}" ${readme_begin} -1 readme)
+string(FIND "${readme}" "```" readme_end)
+if(readme_end EQUAL -1)
+  message(FATAL_ERROR "README.md: the first ```cpp block is not closed by ```")
+endif()
+string(SUBSTRING "${readme}" 0 ${readme_end} readme)
+if(NOT readme MATCHES "(^|\n)[^\n]*main\\(")
+  string(REGEX MATCH "^(([ \t]*(#|using namespace)[^\n]*)?\n)*" readme_head "${readme}")
+  string(LENGTH "${readme_head}" readme_head_length)
+  string(SUBSTRING "${readme}" ${readme_head_length} -1 readme_body)
+  set(readme "${readme_head}int main() {\n${readme_body}}\n")
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp.new "${readme}")
+file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp.new
+     ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp ONLY_IF_DIFFERENT)
+add_executable(readme_program ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp)
+target_link_libraries(readme_program PRIVATE grains::grains grains_project_options)
+add_test(NAME readme_program COMMAND readme_program)
 
 # Consumers: one through the installed package (find_package), one through add_subdirectory.
 set(consumer_prefix ${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix)

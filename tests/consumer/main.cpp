@@ -1,12 +1,13 @@
 // A consumer of grains, built against the installed package and through add_subdirectory: the
 // README's short example (a sphere in free fall) checked against the analytic answer, and the
-// paper's triplet volume through the public API; built without OpenMP, the refusal of threads.
-#include <grains/analysis.hpp>
-#include <grains/grains.hpp>
-
+// paper's triplet volume through the public API, and the SIMD lane width it was built with (the
+// find_package build opts into grains::native); built without OpenMP, the refusal of threads.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <grains/analysis.hpp>
+#include <grains/core/simd.hpp>
+#include <grains/grains.hpp>
 #include <stdexcept>
 
 int main(int argc, char** argv) {
@@ -22,8 +23,9 @@ int main(int argc, char** argv) {
   const auto triplet = shapes::sigma2v_triplet(0.1e-6, 0.2e-6, 0.225e-6, 2.0 * M_PI / 3.0);
   const Clump<3> clump(triplet, 1672.91);
   std::printf("triplet volume = %.6g m^3 (paper: 39.85e-21 m^3)\n", clump.volume());
-  const bool ok = std::abs(z - expected) <= 1e-12 * 1e-3 &&
-                  std::abs(clump.volume() - 39.85e-21) <= 0.01e-21;
+  std::printf("SIMD contact lanes: %zu doubles\n", simd::width<simd::Double>);
+  const bool ok =
+      std::abs(z - expected) <= 1e-12 * 1e-3 && std::abs(clump.volume() - 39.85e-21) <= 0.01e-21;
   // Built without OpenMP (argument "no-openmp"): one thread, and more are refused.
   bool threads_ok = true;
   if (argc > 1 && std::strcmp(argv[1], "no-openmp") == 0) {

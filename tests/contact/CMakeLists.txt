@@ -3,7 +3,7 @@ grains_add_test(test_contact test_hertz_mindlin.cpp test_collisions.cpp test_con
 
 # The collision tool (examples/collision): JSON keys, exit code 2 for bad input, 3 for an unsafe dt
 # with the limiting term and a safe step on stderr.
-if(GRAINS_BUILD_EXAMPLES)
+if(GRAINS_BUILD_TOOLS)
   add_test(NAME collision_tool_json COMMAND collision --restitution 0.5 --json)
   set_tests_properties(collision_tool_json PROPERTIES PASS_REGULAR_EXPRESSION
     "\"contact_duration\": 1\\.6[0-9]*e-08.*\"restitution_normal\": 0\\.49[5-9].*\"max_overlap\".*\"energy_error\".*\"dt\".*\"limiting_term\"")
