@@ -7,17 +7,28 @@ scripts/install-deps.sh
 jobs=$(nproc)
 
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=ON
-cmake --build build/release -j "$jobs"
-ctest --test-dir build/release --output-on-failure -j "$jobs"
-
-# Sanitizers: the run-time tests only (the build-only tests above need no second run), without
-# the whole-bed runs labelled slow (their physics is in the unit tests that do run here). -g1:
-# line tables only (stack traces keep file and line; 9 % less compile time than -g, measured on
-# test_materials.cpp).
+# Sanitizers: the run-time tests only (the build-only tests of the release pass need no second
+# run), without the whole-bed runs labelled slow (their physics is in the unit tests that do run
+# here). -g1: line tables only (stack traces keep file and line; 9 % less compile time than -g,
+# measured on test_materials.cpp).
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
       -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF -DGRAINS_BUILD_EXAMPLES=ON \
       -DGRAINS_HEADER_CHECK=OFF
-cmake --build build/sanitize -j "$jobs"
+cmake --build build/release -j "$jobs"
+
+# The release tests run while the sanitizer build compiles: the tests alone leave cores idle
+# while their longest ones finish, the build fills them. The tests' output comes after the build's.
+log=build/release/ctest-output.txt
+ctest --test-dir build/release --output-on-failure -j "$jobs" > "$log" 2>&1 &
+release_tests=$!
+sanitize_build=0
+cmake --build build/sanitize -j "$jobs" || sanitize_build=$?
+release=0
+wait "$release_tests" || release=$?
+cat "$log"
+[ "$release" -eq 0 ] || { echo "grains: release tests failed" >&2; exit "$release"; }
+[ "$sanitize_build" -eq 0 ] || { echo "grains: the sanitizer build failed" >&2; exit "$sanitize_build"; }
+
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/sanitize --output-on-failure -j "$jobs" -LE "build|slow"
 echo "grains: all tests passed (release and ASan+UBSan)"
