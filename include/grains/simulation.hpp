@@ -16,21 +16,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <grains/engine/particle_input.hpp>
-#include <grains/engine/policy_roles.hpp>
-#include <grains/engine/reports.hpp>
-#include <grains/engine/run_settings.hpp>
-#include <grains/engine/scene_checkpoint.hpp>
-#include <grains/engine/step_schedule.hpp>
-#include <grains/engine/time_step_guard.hpp>
-#include <grains/passes/contact_pass.hpp>
-#include <grains/passes/long_range_pass.hpp>
-#include <grains/passes/rotation_pass.hpp>
-#include <grains/passes/stiff_damping.hpp>
-#include <grains/passes/translation.hpp>
-#include <grains/passes/wall_pass.hpp>
+#include <grains/engine/scene_state.hpp>
 #include <grains/rotation/isotropic.hpp>
-#include <grains/state/user_order.hpp>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -41,8 +28,20 @@
 namespace grains {
 
 template <ParticleShape Particle, class... Policies>
-class Simulation {
-  using roles = detail::PolicyRoles<Particle, Policies...>;
+class Simulation : detail::SceneState<Particle, Policies...> {
+  using Base = detail::SceneState<Particle, Policies...>;
+  using roles = typename Base::roles;
+  // The state and what follows from it alone (engine/scene_state.hpp).
+  using Base::policies_, Base::default_rotation_, Base::bodies_, Base::spheres_, Base::contact_,
+      Base::walls_, Base::stiff_, Base::lr_, Base::turning_, Base::last_rotation_report_,
+      Base::settings_, Base::schedule_, Base::order_, Base::extent_, Base::material_, Base::time_,
+      Base::step_count_, Base::rebuilds_, Base::stamp_, Base::initialized_;
+  using Base::rotation, Base::law, Base::neighbors, Base::dt, Base::user_body, Base::guard,
+      Base::checked_speed_or_estimate, Base::check_first_impacts, Base::run_checks,
+      Base::stop_too_fast, Base::stop_non_finite, Base::require_initialized, Base::require_body,
+      Base::derive_after_load, Base::pair_list, Base::body_pair_list, Base::current_body_pairs,
+      Base::wall_pair, Base::pair_of_bodies, Base::validate_policies, Base::check_setup,
+      Base::start_contacts, Base::rebuild_neighbors;
 
  public:
   using particle_type = Particle;
@@ -67,9 +66,7 @@ class Simulation {
   /// Steps between the cheap run-time checks (rotation limit, finite state).
   static constexpr std::size_t check_interval = 64;
 
-  explicit Simulation(Policies... policies) : policies_(std::move(policies)...) {
-    validate_policies();
-  }
+  explicit Simulation(Policies... policies) : Base(std::move(policies)...) { validate_policies(); }
   Simulation() requires(std::is_default_constructible_v<Policies>&&...) { validate_policies(); }
 
   /// The policy of type P in the pack.
@@ -181,10 +178,7 @@ class Simulation {
   const RunSettings& settings() const noexcept { return settings_; }
 
   /// The impact speed the time step is (or will be) checked for [m/s].
-  double expected_impact_speed() const {
-    if (settings_.expected_impact_speed) return *settings_.expected_impact_speed;
-    return guard().estimated_impact_speed();
-  }
+  double expected_impact_speed() const { return Base::expected_speed(); }
   /// The tightest time-step limit of all policies for the current state.
   TimeStepLimit time_step_limit() const { return guard().limit(checked_speed_or_estimate()); }
 
@@ -312,7 +306,7 @@ class Simulation {
     require_initialized("save_checkpoint");
     auto& self = const_cast<Simulation&>(*this);  // the Saver only reads
     detail::save_scene(
-        file, [&](auto& a) { self.checkpoint_fields(a); }, extra);
+        file, [&](auto& a) { self.template checkpoint_fields<Simulation>(a); }, extra);
   }
   /// Replaces this scene by the one saved in `file`: bodies, spheres, contacts and their
   /// histories, time, step count, energies, the neighbour lists and the rotation scheme's state.
@@ -329,7 +323,7 @@ class Simulation {
           "particles and has not stepped (the checkpoint holds the whole scene)");
     Simulation loaded = *this;
     detail::load_scene(
-        file, [&](auto& a) { loaded.checkpoint_fields(a); }, extra);
+        file, [&](auto& a) { loaded.template checkpoint_fields<Simulation>(a); }, extra);
     loaded.derive_after_load();
     *this = std::move(loaded);
   }
@@ -419,21 +413,6 @@ class Simulation {
             neighbors().needs_rebuild(spheres_, b * spheres_per_body, e * spheres_per_body);
     });
     return !stopped();
-  }
-  /// Rebuilds the sphere list and carries the history of every live contact over: both lists are
-  /// sorted by (i, j), so one merge pass pairs old and new entries (no hashing).
-  void rebuild_neighbors() {
-    if constexpr (has_contact_law && has_neighbor_search) {
-      contact_.save_live();
-      if constexpr (ThreadedNeighborSearch<neighbor_type>)
-        neighbors().set_threads(schedule_.threads());
-      neighbors().rebuild(spheres_, 0.0);
-      ++rebuilds_;
-      schedule_.lists_changed();
-      if constexpr (has_boundary && SkinnedNeighborSearch<neighbor_type>)
-        walls_.rebuild(spheres_, bodies_.size(), neighbors().skin());
-      contact_.relist(neighbors().pairs(), spheres_, bodies_, pair_of_bodies());
-    }
   }
   /// The forces at the new positions, the bodies' forces already zero (in a step, `in_step`, or at
   /// t0): fields, sphere and wall contacts and long range piece by piece, each thread running the
@@ -538,9 +517,9 @@ class Simulation {
           (
               [&]<class P>(P& policy) {
                 if constexpr (RangedField<P>) {
-                  if (by_share) policy.add_forces(bodies_, b, e);
+                  if (by_share) policy.add_forces(this->bodies_, b, e);
                 } else if constexpr (Field<P>) {
-                  if (!by_share) policy.add_forces(bodies_);
+                  if (!by_share) policy.add_forces(this->bodies_);
                 }
               }(p),
               ...);
@@ -563,6 +542,13 @@ class Simulation {
     turning_.turn(rotation(), pre, first, last, bodies_, dt());
   }
 
+  /// The forces at t0 (initialize), outside a step.
+  void compute_forces() {
+    bodies_.clear_forces();
+    add_fields(true, 0, bodies_.size());
+    forces(false);
+  }
+
   // ---- the schedule's calls for this scene ---------------------------------------------------
 
   template <class F>
@@ -576,280 +562,6 @@ class Simulation {
       stop_too_fast();
     });
   }
-
-  // ---- lists ---------------------------------------------------------------------------------
-
-  std::span<const SpherePair> pair_list() const {
-    if constexpr (has_neighbor_search)
-      return neighbors().pairs();
-    else
-      return contact_.own_pairs;
-  }
-  /// The body-pair list, rebuilt first when needed.
-  auto body_pair_list() {
-    if constexpr (roles::has_body_list) {
-      auto& nb = neighbors();
-      if (nb.bodies_need_rebuild(bodies_)) {
-        nb.rebuild_bodies(bodies_,
-                          roles::template get<typename roles::long_range_type>(policies_).cutoff());
-        lr_.list_changed();
-        schedule_.lists_changed();
-      }
-      return std::span(nb.body_pairs());
-    } else {
-      return lr_.own_pairs();
-    }
-  }
-  /// The body-pair list as it is.
-  auto current_body_pairs() const {
-    if constexpr (roles::has_body_list)
-      return std::span(neighbors().body_pairs());
-    else
-      return lr_.own_pairs();
-  }
-  /// The material pair of bodies I and J, and of body I with the walls (0 for one material).
-  auto pair_of_bodies() const {
-    return [this](std::uint32_t I, std::uint32_t J) -> std::uint32_t {
-      if constexpr (has_materials)
-        return contact_.kernel.pair(material_[I], material_[J]);
-      else
-        return (void)I, (void)J, 0u;
-    };
-  }
-  auto wall_pair() const {
-    return [this](std::uint32_t I) -> std::uint32_t {
-      if constexpr (has_materials)
-        return contact_.kernel.wall_pair(material_[I]);
-      else
-        return (void)I, 0u;
-    };
-  }
-
-  // ---- set-up --------------------------------------------------------------------------------
-
-  void validate_policies() const {
-    (
-        [&]<class P>(const P& p) {
-          if constexpr (Validated<P>) p.validate();
-        }(std::get<Policies>(policies_)),
-        ...);
-  }
-  /// What initialize() refuses before it changes anything.
-  void check_setup() {
-    if (!(dt() > 0.0))
-      throw std::logic_error("grains::Simulation::initialize: call set_time_step(dt) first");
-    validate_policies();  // again: policy<P>() may have changed a parameter since the constructor
-    if constexpr (has_materials)
-      detail::check_materials(material_, law().size(),
-                              [&](std::uint32_t b) { return user_body(b); });
-    if constexpr (implicit_damping_possible)
-      stiff_.template check_scene<std::remove_cvref_t<decltype(rotation())>>(
-          detail::prepared_kernel(law()));
-  }
-  /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
-  void start_contacts() {
-    if constexpr (has_boundary)
-      walls_.start(boundary().planes(), spheres_, settings_.accept_initial_overlaps,
-                   [this](std::size_t s) {
-                     return "particle " + std::to_string(user_body(spheres_.owner[s])) +
-                            " (primary sphere " +
-                            std::to_string(order_.user_sphere(static_cast<std::uint32_t>(s))) + ")";
-                   });
-    contact_.prepare_kernel(law());
-    if constexpr (has_neighbor_search)
-      rebuild_neighbors();
-    else
-      contact_.list_all_pairs(spheres_, bodies_, pair_of_bodies());
-    // Without a neighbour list's skin, every sphere is a candidate of every plane.
-    if constexpr (has_boundary)
-      if (!walls_.listed())
-        walls_.rebuild(spheres_, bodies_.size(), std::numeric_limits<double>::infinity());
-    detail::check_initial_overlaps(
-        pair_list(), spheres_, settings_.accept_initial_overlaps,
-        [this](std::uint32_t s) { return user_body(spheres_.owner[s]); },
-        [this](std::uint32_t s) { return order_.user_sphere(s); });
-  }
-  /// The forces at t0 (initialize), outside a step.
-  void compute_forces() {
-    bodies_.clear_forces();
-    add_fields(true, 0, bodies_.size());
-    forces(false);
-  }
-
-  // ---- checks and stops ----------------------------------------------------------------------
-
-  auto guard() const {
-    return detail::TimeStepGuard<roles, std::remove_cvref_t<decltype(rotation())>>{
-        policies_, rotation(), extent_, bodies_, spheres_, material_};
-  }
-  double checked_speed_or_estimate() const {
-    if constexpr (has_contact_law)
-      if (initialized_) return contact_.checked_speed;
-    return expected_impact_speed();
-  }
-  /// A first impact faster than the step was checked for (by more than speed_tolerance): the
-  /// step checked again at that speed.
-  void check_first_impacts(double fastest) {
-    if (fastest > detail::speed_tolerance * contact_.checked_speed) {
-      guard().refuse_unsafe(dt(), fastest);
-      contact_.set_checked_speed(fastest);
-    }
-  }
-  // Impact speeds are checked exactly where they happen (at each contact's first step), finite
-  // values in every kick and drift; here only the rotation limit, and the angular velocities.
-  void run_checks() {
-    std::uint64_t any = 0;
-    for (std::size_t i = 0; i < bodies_.size(); ++i)
-      any |= detail::non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
-    if (any) stop_non_finite();
-    if constexpr (has_rotation_integrator) {
-      const TimeStepLimit limit = guard().rotation_limit();
-      if (dt() > limit.max_dt) throw UnsafeTimeStep(dt(), limit);
-    }
-  }
-  /// The fastest body, when one moves more than tunnelling_fraction x the smallest radius in a
-  /// step (a field's kick, a collision cascade): stopped with its speed and the safe step.
-  [[noreturn]] void stop_too_fast() {
-    ++stamp_;
-    throw UnsafeTimeStep(
-        dt(), guard().too_fast(step_count_ + 1, [&](std::uint32_t b) { return user_body(b); }));
-  }
-  /// The first body whose force, torque, velocity, position or angular velocity is not finite,
-  /// named with the quantity, the step and the time (detail::non_finite_message).
-  [[noreturn]] void stop_non_finite() {
-    ++stamp_;  // bodies() shows the state as it is now
-    detail::throw_non_finite(
-        bodies_, [&](std::size_t i) { return user_body(static_cast<std::uint32_t>(i)); },
-        step_count_ + 1, time_, dt());
-  }
-  /// What reads the last force evaluation needs one.
-  void require_initialized(const char* where) const {
-    if (!initialized_)
-      throw std::logic_error(std::string("grains::Simulation::") + where +
-                             ": call initialize() "
-                             "(or step()) first; it reads the last force evaluation (contact and "
-                             "long-range forces and energies)");
-  }
-  void require_body(std::size_t i, const char* where) const {
-    if (i >= bodies_.size())
-      throw std::out_of_range(std::string("grains::Simulation::") + where + ": body " +
-                              std::to_string(i) + " does not exist (" +
-                              std::to_string(bodies_.size()) + " bodies)");
-  }
-
-  // ---- checkpoint ----------------------------------------------------------------------------
-
-  /// Every field of the state, named once for saving and loading (engine/scene_checkpoint.hpp;
-  /// the layout of docs/checkpoint.md).
-  template <class Archive>
-  void checkpoint_fields(Archive& a) {
-    a.section("grains::Simulation");
-    detail::checkpoint_scene_type<Simulation>(a);
-    a.state("time_step", settings_.time_step);
-    a.state("time", time_);
-    a.state("step_count", step_count_);
-    a.state("rebuilds", rebuilds_);
-    a.state("expected_speed", settings_.expected_impact_speed);
-    a.state("body_order", settings_.body_order);
-    a.state("accept_overlaps", settings_.accept_initial_overlaps);
-    extent_.checkpoint(a);
-    detail::checkpoint_arrays(a, bodies_, spheres_);
-    if constexpr (has_materials) a.state("material", material_);
-    order_.checkpoint(a);
-    a.state("rotation_report", last_rotation_report_);
-    if constexpr (has_contact_law) checkpoint_contacts(a);
-    if constexpr (has_long_range) {
-      a.section("long range");
-      lr_.checkpoint(a);
-    }
-    std::apply([&](auto&... p) { (detail::checkpoint_policy(a, p), ...); }, policies_);
-    if constexpr (uses_default_rotation) detail::checkpoint_policy(a, default_rotation_);
-  }
-
-  /// The contact passes' fields, each pass naming its own, in the layout of docs/checkpoint.md.
-  template <class Archive>
-  void checkpoint_contacts(Archive& a) {
-    a.section("contacts");
-    contact_.checkpoint_lists(a);
-    walls_.checkpoint(a);
-    contact_.checkpoint_tally(a);
-    walls_.checkpoint_count(a);
-    if constexpr (implicit_damping_possible) stiff_.checkpoint(a);
-  }
-  /// What load_checkpoint does not read because it follows from what it read.
-  void derive_after_load() {
-    order_.loaded();
-    if constexpr (has_contact_law) {
-      if constexpr (has_boundary) {
-        walls_.set_planes(boundary().planes());  // its parameters were compared on load
-        walls_.regroup(spheres_, bodies_.size());
-      }
-      contact_.prepare_kernel(law());
-      contact_.pair_constants(spheres_, bodies_, pair_of_bodies());
-    }
-    if constexpr (has_long_range) lr_.list_changed();
-    initialized_ = true;
-    ++stamp_;
-  }
-
-  // ---- the policies by role ------------------------------------------------------------------
-
-  const auto& rotation() const {
-    if constexpr (uses_default_rotation || !has_rotation_integrator)
-      return default_rotation_;
-    else
-      return std::get<rotation_type>(policies_);
-  }
-  auto& rotation() {
-    if constexpr (uses_default_rotation || !has_rotation_integrator)
-      return default_rotation_;
-    else
-      return std::get<rotation_type>(policies_);
-  }
-  const auto& law() const {
-    return roles::template get<typename roles::contact_law_type>(policies_);
-  }
-  auto& neighbors() { return std::get<neighbor_type>(policies_); }
-  const auto& neighbors() const { return std::get<neighbor_type>(policies_); }
-  const auto& boundary() const { return std::get<typename roles::boundary_type>(policies_); }
-  double dt() const noexcept { return settings_.time_step; }
-  std::uint32_t user_body(std::uint32_t b) const { return order_.user_body(b); }
-
-  std::tuple<Policies...> policies_;
-  [[no_unique_address]] std::conditional_t<uses_default_rotation, DefaultRotation, detail::Absent>
-      default_rotation_{};
-  BodyArrays bodies_;
-  SphereArrays spheres_;
-  [[no_unique_address]] std::conditional_t<has_contact_law,
-                                           detail::ContactPass<typename roles::contact_law_type>,
-                                           detail::NoContactState>
-      contact_;
-  /// The sphere-wall contacts (empty without walls; passes/wall_pass.hpp).
-  [[no_unique_address]] std::conditional_t<has_contact_law, detail::WallPass<History>,
-                                           detail::NoContactState>
-      walls_;
-  /// The implicit damping's solve and its scratch (passes/stiff_damping.hpp).
-  [[no_unique_address]] std::conditional_t<implicit_damping_possible, detail::StiffDamping,
-                                           detail::NoContactState>
-      stiff_;
-  [[no_unique_address]] std::conditional_t<has_long_range,
-                                           detail::LongRangePass<typename roles::long_range_type>,
-                                           detail::NoLongRangeState>
-      lr_;
-  [[no_unique_address]] std::conditional_t<has_rotation_integrator,
-                                           detail::RotationPass<rotation_type>, detail::Absent>
-      turning_{};
-  RotationReport last_rotation_report_;
-  RunSettings settings_;
-  Schedule schedule_;
-  detail::UserOrder<spheres_per_body> order_;
-  detail::SceneExtent extent_;
-  std::vector<std::uint32_t> material_;  ///< [stored body] its material (has_materials only)
-  double time_ = 0.0;                    ///< [s]
-  std::size_t step_count_ = 0;
-  std::size_t rebuilds_ = 0;
-  std::uint64_t stamp_ = 0;  ///< changes whenever the state does
-  bool initialized_ = false;
 };
 
 }  // namespace grains

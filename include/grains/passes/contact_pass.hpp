@@ -2,8 +2,7 @@
 // grains::detail::ContactPass: the sphere-sphere contacts of a step and the bookkeeping of the
 // neighbour list they come from. grains::Simulation owns one when its pack names a contact law,
 // hands it the pair list (the neighbour search's, or all pairs), the spheres and the bodies, and
-// runs its parts in the order of the step (simulation.hpp, sphere_blocks_on_share and
-// forces_on_share):
+// runs its parts in the order of the step (run_on_share, tally, gather_on_share):
 //
 //   touch_test (chunks of the list, the thread of each chunk's first body) -> count (serial) ->
 //   list_touching (chunks) -> block_of (blocks of 64 through the law, the thread of each block's

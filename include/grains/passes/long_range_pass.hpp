@@ -2,7 +2,7 @@
 // grains::detail::LongRangePass: the long-range pass of a step — pair forces between body centres
 // from a LongRangePotential over the body-pair list, and what the energy bookkeeping needs of
 // them. grains::Simulation owns one when its pack names a potential, hands it the pair list and
-// the bodies, and runs its parts in the order of the step (simulation.hpp, forces_on_share):
+// the bodies, and runs its parts in the order of the step (run_on_share, then gather_on_share):
 //
 //   prepare (serial) -> evaluate_blocks (each thread its bodies' blocks) -> sum_energy (serial,
 //   block order) -> gather (each thread its bodies) -> add_work_half (serial).

@@ -1,6 +1,6 @@
 #pragma once
 // grains::detail::WallPass: the sphere-wall contacts of a step, in the passes of the sphere
-// contacts (simulation.hpp, sphere_blocks_on_share): the candidates of all planes in one list
+// contacts (ContactPass::run_on_share): the candidates of all planes in one list
 // (plane by plane, spheres ascending: the spheres within r + skin of the plane since the last
 // neighbour-list rebuild), a branch-free touch test per piece of `chunk` candidates, the touching
 // ones placed at their pieces' offsets, blocks of 64 through the contact law as for pairs (R* = r,
