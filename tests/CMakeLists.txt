@@ -8,8 +8,12 @@ if(Catch2_FOUND)
 else()
   find_package(Catch2 2.13 CONFIG QUIET)
   if(Catch2_FOUND)
+    # Catch2's runner is not grains code: compiled at -O1 without debug information or sanitizer
+    # instrumentation in every build (the test executables still link the sanitizer runtime), it
+    # is the costliest unit of the sanitizer build no more (docs/building.md, "The test suite").
     add_library(grains_catch_main OBJECT catch_main.cpp)
-    target_link_libraries(grains_catch_main PUBLIC Catch2::Catch2 grains_project_options)
+    target_link_libraries(grains_catch_main PUBLIC Catch2::Catch2 PRIVATE grains_project_warnings)
+    target_compile_options(grains_catch_main PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O1 -g0>)
     target_compile_features(grains_catch_main PUBLIC cxx_std_20)
     set(GRAINS_CATCH_MAIN grains_catch_main)
     set(GRAINS_CATCH_V3 0)
@@ -70,7 +74,7 @@ endforeach()
 # Every public header compiles on its own, and twice in one unit (include guards). A compile-only
 # check: the sanitizer build turns it off, the Release build has already done it. It compiles for
 # the baseline instruction set (no GRAINS_NATIVE): the paths a user's build without -march=native
-# takes (the tests take the native ones), and each unit parses about a sixth faster.
+# takes (the tests take the native ones).
 option(GRAINS_HEADER_CHECK "Compile every public header on its own" ON)
 if(GRAINS_HEADER_CHECK)
   file(GLOB_RECURSE grains_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
