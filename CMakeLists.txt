@@ -10,6 +10,8 @@ option(GRAINS_BUILD_BENCHMARKS "Build the grains benchmarks (needs Google Benchm
 option(GRAINS_WERROR "Treat warnings as errors in grains' own targets" OFF)
 option(GRAINS_NATIVE "Compile grains' own executables with -march=native" ON)
 option(GRAINS_SANITIZE "Build grains' own executables with AddressSanitizer + UBSan" OFF)
+option(GRAINS_SANITIZE_USE_AFTER_SCOPE
+       "With GRAINS_SANITIZE: also catch stack variables used after their scope ends" ON)
 option(GRAINS_OPENMP "Run each Simulation's passes on OpenMP threads when the compiler has OpenMP" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -61,6 +63,13 @@ if(GRAINS_SANITIZE)
   target_compile_options(grains_project_options INTERFACE ${grains_sanitize_flags}
                          $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(grains_project_options INTERFACE ${grains_sanitize_flags})
+  # Use-after-scope instrumentation poisons and unpoisons the stack slot of every addressable local
+  # at its scope's ends, inlined ones included: without it a unit of the sanitizer build compiles
+  # in about two thirds of the CPU time with GCC 12 (docs/building.md).
+  if(NOT GRAINS_SANITIZE_USE_AFTER_SCOPE)
+    target_compile_options(grains_project_options INTERFACE
+                           $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-sanitize-address-use-after-scope>)
+  endif()
 endif()
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
