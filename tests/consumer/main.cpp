@@ -1,7 +1,7 @@
-// A consumer of grains, built against the installed package and through add_subdirectory: the
-// README's short example (a sphere in free fall) checked against the analytic answer, and the
-// paper's triplet volume through the public API, and the SIMD lane width it was built with (the
-// find_package build opts into grains::native); built without OpenMP, the refusal of threads.
+// A consumer of grains, built against the installed package and through add_subdirectory: a
+// sphere in free fall checked against the analytic answer, the paper's triplet volume through the
+// public API, and the SIMD lane width it was built with (the find_package build opts into
+// grains::native); built without OpenMP, the refusal of threads.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
