@@ -52,7 +52,7 @@ class SceneState {
   static constexpr bool implicit_damping_possible = roles::implicit_damping_possible;
   static constexpr bool has_materials = roles::has_materials;
 
-  SceneState() = default;
+  SceneState() requires(std::is_default_constructible_v<Policies>&&...) = default;
   explicit SceneState(Policies... policies) : policies_(std::move(policies)...) {}
 
   /// Rebuilds the sphere list and carries the history of every live contact over: both lists are
