@@ -5,12 +5,11 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <random>
-
 #include <grains/analysis/bond_orientational.hpp>
 #include <grains/analysis/coordination.hpp>
 #include <grains/analysis/packing_fraction.hpp>
 #include <grains/analysis/radial_distribution.hpp>
+#include <random>
 
 namespace {
 
@@ -28,12 +27,14 @@ Bed make_bed(int nx, int nz) {
   bed.spheres.resize(static_cast<std::size_t>(3 * n));
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> jitter(-0.05e-6, 0.05e-6);
-  const Eigen::Vector3d off[3] = {{0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
+  const Eigen::Vector3d off[3] = {
+      {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
   int body = 0;
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < nx; ++j)
       for (int i = 0; i < nx; ++i, ++body) {
-        const Eigen::Vector3d c((i + 0.5) * h + jitter(rng), (j + 0.5) * h + jitter(rng), (k + 0.5) * h + jitter(rng));
+        const Eigen::Vector3d c((i + 0.5) * h + jitter(rng), (j + 0.5) * h + jitter(rng),
+                                (k + 0.5) * h + jitter(rng));
         const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
         bed.bodies.set_position(static_cast<std::size_t>(body), c);
         for (int m = 0; m < 3; ++m) {
@@ -56,15 +57,17 @@ Bed& bed_for(int n) {
 }
 
 void set_rate(benchmark::State& state, int n) {
-  state.counters["bodies"] = benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()),
-                                                benchmark::Counter::kIsRate);
+  state.counters["bodies"] =
+      benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
 }
 
 void BM_packing_fraction(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Bed& bed = bed_for(n);
   for (auto _ : state)
-    benchmark::DoNotOptimize(grains::analysis::packing_fraction(bed.spheres, bed.bodies, bed.container).phi);
+    benchmark::DoNotOptimize(
+        grains::analysis::packing_fraction(bed.spheres, bed.bodies, bed.container).phi);
   set_rate(state, n);
 }
 
@@ -73,7 +76,8 @@ void BM_mean_coordination(benchmark::State& state) {
   const Bed& bed = bed_for(n);
   const auto region = bed.container.shrunk(0.3e-6);
   for (auto _ : state)
-    benchmark::DoNotOptimize(grains::analysis::mean_coordination(bed.spheres, bed.bodies, region).mean);
+    benchmark::DoNotOptimize(
+        grains::analysis::mean_coordination(bed.spheres, bed.bodies, region).mean);
   set_rate(state, n);
 }
 
@@ -91,9 +95,11 @@ void BM_bond_order_and_g6(benchmark::State& state) {
   const Bed& bed = bed_for(n);
   const auto region = bed.container.shrunk(1e-6);
   for (auto _ : state) {
-    const auto order = grains::analysis::bond_order(bed.spheres, {.l = 6, .neighbor_cutoff = 0.45e-6});
-    benchmark::DoNotOptimize(
-        grains::analysis::bond_correlation(bed.spheres.x, bed.spheres.y, bed.spheres.z, order, region).G.data());
+    const auto order =
+        grains::analysis::bond_order(bed.spheres, {.l = 6, .neighbor_cutoff = 0.45e-6});
+    benchmark::DoNotOptimize(grains::analysis::bond_correlation(bed.spheres.x, bed.spheres.y,
+                                                                bed.spheres.z, order, region)
+                                 .G.data());
   }
   set_rate(state, n);
 }

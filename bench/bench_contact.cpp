@@ -4,11 +4,10 @@
 // grains::Materials with one material, two in runs, two at random.
 #include <benchmark/benchmark.h>
 
-#include <grains/passes/contact_working_set.hpp>
+#include <cmath>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/materials.hpp>
-
-#include <cmath>
+#include <grains/passes/contact_working_set.hpp>
 #include <memory>
 #include <random>
 #include <vector>
@@ -19,8 +18,10 @@ namespace {
 template <bool Eq5>
 grains::HertzMindlin::Prepared kernel() {
   grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3};
-  if (Eq5) law.gamma_n = 1e-9;
-  else law.restitution = 0.5;
+  if (Eq5)
+    law.gamma_n = 1e-9;
+  else
+    law.restitution = 0.5;
   return law.prepared();
 }
 
@@ -70,22 +71,45 @@ void lanes(benchmark::State& state, const Kernel& k, const std::vector<std::uint
   for (auto& a : in) a.resize(n);
   for (auto& a : out) a.resize(n);
   std::vector<grains::HertzMindlin::History> hist(n);
-  auto blk = std::make_unique<grains::detail::ContactBlock<Kernel, grains::HertzMindlin::History>>();
+  auto blk =
+      std::make_unique<grains::detail::ContactBlock<Kernel, grains::HertzMindlin::History>>();
   for (std::size_t i = 0; i < n; ++i) {  // the draws of BM_HertzMindlinForce, in its order
     const Eigen::Vector3d nrm = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    in[0][i] = nrm.x(); in[1][i] = nrm.y(); in[2][i] = nrm.z();
-    in[3][i] = 1e-10 * (1.1 + u(rng)); in[4][i] = 7e-8; in[5][i] = 3e-17;
+    in[0][i] = nrm.x();
+    in[1][i] = nrm.y();
+    in[2][i] = nrm.z();
+    in[3][i] = 1e-10 * (1.1 + u(rng));
+    in[4][i] = 7e-8;
+    in[5][i] = 3e-17;
     const Eigen::Vector3d v = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.01;
-    in[6][i] = v.x(); in[7][i] = v.y(); in[8][i] = v.z();
+    in[6][i] = v.x();
+    in[7][i] = v.y();
+    in[8][i] = v.z();
   }
   double sink = 0.0;
   for (auto _ : state) {
     for (std::size_t b = 0; b < n; b += block) {
-      const grains::ContactLanes lanes{block, &in[0][b], &in[1][b], &in[2][b], &in[3][b], &in[4][b],
-                                       &in[5][b], &in[6][b], &in[7][b], &in[8][b], &out[0][b], &out[1][b],
-                                       &out[2][b], &out[3][b], &out[4][b], &out[5][b], blk->columns, blk->stride,
+      const grains::ContactLanes lanes{block,
+                                       &in[0][b],
+                                       &in[1][b],
+                                       &in[2][b],
+                                       &in[3][b],
+                                       &in[4][b],
+                                       &in[5][b],
+                                       &in[6][b],
+                                       &in[7][b],
+                                       &in[8][b],
+                                       &out[0][b],
+                                       &out[1][b],
+                                       &out[2][b],
+                                       &out[3][b],
+                                       &out[4][b],
+                                       &out[5][b],
+                                       blk->columns,
+                                       blk->stride,
                                        pair.empty() ? nullptr : &pair[b]};
-      for (std::size_t i = 0; i < block; ++i) blk->set_history(i, hist[b + i]);  // as the simulation
+      for (std::size_t i = 0; i < block; ++i)
+        blk->set_history(i, hist[b + i]);  // as the simulation
       k.force_lanes(lanes, 1e-9);
       for (std::size_t i = 0; i < block; ++i) blk->get_history(i, hist[b + i]);
     }
@@ -105,13 +129,15 @@ void BM_HertzMindlinLanes(benchmark::State& state) {
 /// pair 0), two materials with the pair changing every 16 contacts (bodies added material by
 /// material), and two materials at random (each sphere's material drawn: three pairs).
 void BM_MaterialsLanes(benchmark::State& state) {
-  grains::HertzMindlin a{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
+  grains::HertzMindlin a{
+      .young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5};
   grains::HertzMindlin b = a;
   b.young_modulus = 3e8;
   b.restitution = 0.7;
   const int mode = static_cast<int>(state.range(0));
-  const grains::Materials<grains::HertzMindlin> law = mode == 0 ? grains::Materials<grains::HertzMindlin>({a})
-                                                                  : grains::Materials<grains::HertzMindlin>({a, b});
+  const grains::Materials<grains::HertzMindlin> law =
+      mode == 0 ? grains::Materials<grains::HertzMindlin>({a})
+                : grains::Materials<grains::HertzMindlin>({a, b});
   const auto k = law.prepared();
   std::vector<std::uint32_t> pair(4096, 0);
   std::mt19937 rng(2);

@@ -13,12 +13,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
-#include <random>
-#include <vector>
-
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/brute_force.hpp>
 #include <grains/neighbor/linked_cells.hpp>
+#include <random>
+#include <vector>
 
 using namespace grains;
 
@@ -38,7 +37,8 @@ Scene make_scene(std::size_t n, double h, std::uint64_t seed) {
                                    {0.5 * d, -0.5 * std::sqrt(3.0) * d, 0.0}};
   const double radius[3] = {b, a, a};
   // Volume-weighted centre of the three spheres: close enough to the union's for neighbour search.
-  const Eigen::Vector3d com = (b * b * b * body[0] + a * a * a * (body[1] + body[2])) / (b * b * b + 2 * a * a * a);
+  const Eigen::Vector3d com =
+      (b * b * b * body[0] + a * a * a * (body[1] + body[2])) / (b * b * b + 2 * a * a * a);
   const auto k = static_cast<std::size_t>(std::ceil(std::cbrt(n / 3.0)));
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -165,7 +165,10 @@ BENCHMARK(BM_Rebuild)
     ->ArgNames({"triplets", "packed", "through_bodies", "skin%", "subdiv"})
     ->ArgsProduct({{3000}, {1}, {0, 1}, {10, 50}, {1, 2}})
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_BruteForceRebuild)->ArgNames({"triplets", "packed"})->Args({3000, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BruteForceRebuild)
+    ->ArgNames({"triplets", "packed"})
+    ->Args({3000, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RebuildBodies)
     ->ArgNames({"triplets", "packed"})
     ->ArgsProduct({{3000, 30000}, {0, 1}})

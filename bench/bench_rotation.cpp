@@ -12,16 +12,15 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <random>
-
 #include <grains/drivers/rigid_body_run.hpp>
-#include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
+#include <grains/rotation/isotropic.hpp>
 #include <grains/rotation/no_squish.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <random>
 
 using namespace grains;
 
@@ -64,7 +63,7 @@ BodyArrays make_bodies(std::size_t n, double omega_norm, unsigned seed = 7) {
 }
 
 RotationBatch batch_of(BodyArrays& b) {
-  return RotationBatch{b.size(), b.q0.data(), b.q1.data(), b.q2.data(), b.q3.data(),
+  return RotationBatch{b.size(),    b.q0.data(), b.q1.data(), b.q2.data(), b.q3.data(),
                        b.wx.data(), b.wy.data(), b.wz.data(), b.tx.data(), b.ty.data(),
                        b.tz.data(), b.ix.data(), b.iy.data(), b.iz.data()};
 }
@@ -86,9 +85,9 @@ void time_scheme(benchmark::State& state, std::size_t n, double omega_dt) {
     benchmark::DoNotOptimize(bodies.q0.data());
     benchmark::ClobberMemory();
   }
-  state.counters["ns_per_body_step"] = benchmark::Counter(
-      static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_body_step"] =
+      benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["mean_iterations"] = calls ? iterations / static_cast<double>(calls) : 0.0;
   state.counters["bodies"] = static_cast<double>(n);
 }
@@ -114,7 +113,8 @@ void BM_RotationNaiveAoS(benchmark::State& state) {
                  src.torque(i), src.principal_moments(i)};
   auto qmul = [](const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a * b; };
   for (auto& body : bodies)
-    body.qdot_half = Eigen::Quaterniond(0.5 * qmul(body.q, {0, body.w.x(), body.w.y(), body.w.z()}).coeffs());
+    body.qdot_half =
+        Eigen::Quaterniond(0.5 * qmul(body.q, {0, body.w.x(), body.w.y(), body.w.z()}).coeffs());
   for (auto _ : state) {
     for (auto& body : bodies) {
       const Eigen::Quaterniond qn(body.q.coeffs() + dt * body.qdot_half.coeffs());
@@ -132,16 +132,17 @@ void BM_RotationNaiveAoS(benchmark::State& state) {
         w = next;
         if (done) break;
       }
-      const Eigen::Quaterniond qdd(0.5 * qmul(body.q, {-0.5 * w.squaredNorm(), wd.x(), wd.y(), wd.z()}).coeffs());
+      const Eigen::Quaterniond qdd(
+          0.5 * qmul(body.q, {-0.5 * w.squaredNorm(), wd.x(), wd.y(), wd.z()}).coeffs());
       body.qdot_half.coeffs() += dt * qdd.coeffs();
       body.w = w;
     }
     benchmark::DoNotOptimize(bodies.data());
     benchmark::ClobberMemory();
   }
-  state.counters["ns_per_body_step"] = benchmark::Counter(
-      static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_body_step"] =
+      benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["bodies"] = static_cast<double>(n);
 }
 
@@ -162,9 +163,9 @@ void BM_RotationIsotropic(benchmark::State& state) {
     benchmark::DoNotOptimize(b.q0.data());
     benchmark::ClobberMemory();
   }
-  state.counters["ns_per_body_step"] = benchmark::Counter(
-      static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_body_step"] =
+      benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["bodies"] = static_cast<double>(n);
 }
 

@@ -12,17 +12,6 @@
 // be compared with the paper's bed and LAMMPS's, and the heap bytes per triplet of the packed
 // simulation; and the packed bed of two materials (grains::Materials), at random and by halves.
 #include <benchmark/benchmark.h>
-
-#include "../tests/step/particles.hpp"
-
-#include <grains/boundary/box_walls.hpp>
-#include <grains/boundary/gravity.hpp>
-#include <grains/contact/hertz_mindlin.hpp>
-#include <grains/contact/materials.hpp>
-#include <grains/longrange/coarse_lennard_jones.hpp>
-#include <grains/neighbor/linked_cells.hpp>
-#include <grains/simulation.hpp>
-
 #include <malloc.h>
 
 #include <algorithm>
@@ -30,24 +19,37 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
-#include <stdexcept>
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/materials.hpp>
+#include <grains/longrange/coarse_lennard_jones.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/simulation.hpp>
 #include <map>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <vector>
+
+#include "../tests/step/particles.hpp"
 
 namespace {
 
 using grains::test::PaperTriplet;
 // The benchmark beds are packed under a strong gravity: impacts up to the 2 m/s the step is
 // checked for overlap 0.2 R*, past Hertz's small-strain default, accepted here explicitly.
-const grains::HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5,
+const grains::HertzMindlin law{.young_modulus = 1e8,
+                               .poisson_ratio = 0.3,
+                               .friction = 0.3,
+                               .restitution = 0.5,
                                .max_overlap_ratio = 0.25};
 constexpr double r_eff = 3.15e-7;
 
 double lj_epsilon_zeta10() {  // LJ force at 2 R_eff = 10 triplet weights
   const double sigma = std::pow(2.0, -5.0 / 6.0) * r_eff, s = sigma / (2 * r_eff);
-  return 10 * PaperTriplet{}.mass() * 9.81 / (3 * 24.0 / sigma * std::abs(2 * std::pow(s, 13) - std::pow(s, 7)));
+  return 10 * PaperTriplet{}.mass() * 9.81 /
+         (3 * 24.0 / sigma * std::abs(2 * std::pow(s, 13) - std::pow(s, 7)));
 }
 
 struct Layout {
@@ -72,7 +74,8 @@ Layout layout(std::size_t n, double pitch, int layers = 0) {
     return w;
   };
   for (std::size_t i = 0; i < n; ++i) {
-    const int a = static_cast<int>(i % nx), b = static_cast<int>((i / nx) % ny), c = static_cast<int>(i / (nx * ny));
+    const int a = static_cast<int>(i % nx), b = static_cast<int>((i / nx) % ny),
+              c = static_cast<int>(i / (nx * ny));
     const Eigen::Vector3d x((a + 0.5) * pitch, (b + 0.5) * pitch, (c + 0.5) * pitch);
     Eigen::Quaterniond q;
     std::array<Eigen::Vector3d, 3> w;
@@ -84,7 +87,8 @@ Layout layout(std::size_t n, double pitch, int layers = 0) {
         const Eigen::Vector3d lo = w[k].array() - sph[k].radius, hi = w[k].array() + sph[k].radius;
         ok = lo.minCoeff() > 0 && (L.box - hi).minCoeff() > 0;
       }
-      // Neighbours on the lattice placed before: the previous cell in x, the row below, the layer below.
+      // Neighbours on the lattice placed before: the previous cell in x, the row below, the layer
+      // below.
       for (std::size_t j : {i - 1, i - nx, i - nx - 1, i - nx + 1, i - nx * ny, i - nx * ny - 1,
                             i - nx * ny + 1, i - nx * ny - nx, i - nx * ny + nx}) {
         if (!ok || j >= i) continue;
@@ -108,8 +112,9 @@ constexpr double strong_g = 2e5;  // [m/s^2] packs the bed in ~3e4 steps
 /// The scene of Sim on layout L (its contact law `contact_law`, then `extra` policies), warmed up
 /// for `warm` steps; material(i, x) sets body i's material where the law has several.
 template <class Sim, class Law, class Material, class... P>
-std::unique_ptr<Sim> make_with(const Law& contact_law, Material&& material, const Layout& L, double g, bool overlaps,
-                               std::size_t warm, grains::BodyOrder order, P... extra) {
+std::unique_ptr<Sim> make_with(const Law& contact_law, Material&& material, const Layout& L,
+                               double g, bool overlaps, std::size_t warm, grains::BodyOrder order,
+                               P... extra) {
   auto sim = std::make_unique<Sim>(contact_law, extra..., grains::LinkedCells{},
                                    grains::BoxWalls{.lower = {0, 0, 0}, .upper = L.box},
                                    grains::Gravity{{0, 0, -g}});
@@ -125,13 +130,15 @@ std::unique_ptr<Sim> make_with(const Law& contact_law, Material&& material, cons
   return sim;
 }
 template <class Sim, class... P>
-std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t warm, grains::BodyOrder order,
-                          P... extra) {
-  return make_with<Sim>(law, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, L, g, overlaps, warm, order,
-                        extra...);
+std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t warm,
+                          grains::BodyOrder order, P... extra) {
+  return make_with<Sim>(
+      law, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, L, g, overlaps, warm, order,
+      extra...);
 }
 
-using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::LinkedCells, grains::BoxWalls, grains::Gravity>;
+using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::LinkedCells,
+                                 grains::BoxWalls, grains::Gravity>;
 
 constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
 
@@ -175,7 +182,8 @@ const Layout& packed(std::size_t n) {
   static std::map<std::size_t, Layout> cache;
   auto it = cache.find(n);
   if (it != cache.end()) return it->second;
-  if (n % bed_tile != 0) throw std::invalid_argument("bench_step: packed beds come in multiples of 3000 triplets");
+  if (n % bed_tile != 0)
+    throw std::invalid_argument("bench_step: packed beds come in multiples of 3000 triplets");
   if (n == bed_tile) {
     Layout L;
     if (!load_bed(L)) {
@@ -197,11 +205,13 @@ const Layout& packed(std::size_t n) {
   while (copies % tx != 0) --tx;
   const std::size_t ty = copies / tx;
   Layout L;
-  L.box = Eigen::Vector3d(tile.box.x() * static_cast<double>(tx), tile.box.y() * static_cast<double>(ty), tile.box.z());
+  L.box = Eigen::Vector3d(tile.box.x() * static_cast<double>(tx),
+                          tile.box.y() * static_cast<double>(ty), tile.box.z());
   for (std::size_t a = 0; a < tx; ++a)
     for (std::size_t b = 0; b < ty; ++b)
       for (std::size_t i = 0; i < bed_tile; ++i) {
-        L.x.push_back(tile.x[i] + Eigen::Vector3d(tile.box.x() * static_cast<double>(a), tile.box.y() * static_cast<double>(b), 0));
+        L.x.push_back(tile.x[i] + Eigen::Vector3d(tile.box.x() * static_cast<double>(a),
+                                                  tile.box.y() * static_cast<double>(b), 0));
         L.q.push_back(tile.q[i]);
         L.v.push_back(tile.v[i]);
       }
@@ -227,26 +237,33 @@ void run_steps(benchmark::State& state, Sim& sim, double heap_before = -1.0) {
   state.counters["contacts_per_triplet"] = (sim.contact_count() + sim.wall_contact_count()) / n;
   // As LAMMPS's compute contact/atom summed over atoms: both spheres of every touching pair of
   // different triplets count.
-  state.counters["sphere_contacts_per_triplet"] = 2.0 * static_cast<double>(sim.contact_count()) / n;
+  state.counters["sphere_contacts_per_triplet"] =
+      2.0 * static_cast<double>(sim.contact_count()) / n;
   if (heap_before >= 0.0) state.counters["bytes_per_triplet"] = (heap_bytes() - heap_before) / n;
   // The simulation's own threads (OMP_NUM_THREADS; Google Benchmark's `threads` stays 1).
   state.counters["omp_threads"] = sim.threads();
-  state.counters["rebuilds_per_1000_steps"] =
-      1000.0 * static_cast<double>(sim.rebuild_count() - before) / static_cast<double>(state.iterations());
+  state.counters["rebuilds_per_1000_steps"] = 1000.0 *
+                                              static_cast<double>(sim.rebuild_count() - before) /
+                                              static_cast<double>(state.iterations());
 }
 
-/// Warm-up steps before timing: 2000, fewer for the largest scenes (at most about 6e8 triplet-steps).
-std::size_t warm_steps(std::size_t n, std::size_t steps) { return std::max<std::size_t>(20, std::min(steps, 600'000'000 / n)); }
+/// Warm-up steps before timing: 2000, fewer for the largest scenes (at most about 6e8
+/// triplet-steps).
+std::size_t warm_steps(std::size_t n, std::size_t steps) {
+  return std::max<std::size_t>(20, std::min(steps, 600'000'000 / n));
+}
 
 void BM_StepDilute(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000), grains::BodyOrder::space_filling);
+  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000),
+                         grains::BodyOrder::space_filling);
   run_steps(state, *sim);
 }
 /// The dilute cloud stored in lattice order (rows, then layers), as added.
 void BM_StepDiluteAsAdded(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000), grains::BodyOrder::as_added);
+  auto sim =
+      make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000), grains::BodyOrder::as_added);
   run_steps(state, *sim);
 }
 void BM_StepPacked(benchmark::State& state) {
@@ -277,14 +294,16 @@ const Layout& shuffled(std::size_t n) {
 }
 void BM_StepPackedShuffled(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const auto order = state.range(1) ? grains::BodyOrder::space_filling : grains::BodyOrder::as_added;
+  const auto order =
+      state.range(1) ? grains::BodyOrder::space_filling : grains::BodyOrder::as_added;
   auto sim = make<Plain>(shuffled(n), strong_g, true, warm_steps(n, 200), order);
   run_steps(state, *sim);
 }
 void BM_StepPackedLongRange(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  auto sim = make<Cohesive>(packed(n), strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling,
-                            grains::CoarseLennardJones{.epsilon = lj_epsilon_zeta10(), .effective_radius = r_eff});
+  auto sim = make<Cohesive>(
+      packed(n), strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling,
+      grains::CoarseLennardJones{.epsilon = lj_epsilon_zeta10(), .effective_radius = r_eff});
   run_steps(state, *sim);
 }
 /// The packed bed with the paper's own damping, gamma_n = 5e-4 s integrated implicitly
@@ -299,8 +318,9 @@ void packed_stiff(benchmark::State& state, bool clamp) {
   stiff.gamma_n = 5e-4;
   stiff.stiff_damping = true;
   stiff.clamp_normal_force = clamp;
-  auto sim = make_with<Plain>(stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, packed(n), strong_g, true,
-                              warm_steps(n, 200), grains::BodyOrder::space_filling);
+  auto sim = make_with<Plain>(
+      stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, packed(n), strong_g, true,
+      warm_steps(n, 200), grains::BodyOrder::space_filling);
   grains::StiffDampingSolver solver;
   using Method = grains::StiffDampingSolver::Method;
   solver.method = state.range(1) == 2 ? Method::conjugate_gradient
@@ -312,8 +332,8 @@ void packed_stiff(benchmark::State& state, bool clamp) {
   const grains::StiffDampingReport before = sim->stiff_damping_report();
   run_steps(state, *sim);
   const grains::StiffDampingReport& after = sim->stiff_damping_report();
-  state.counters["solve_iterations"] =
-      static_cast<double>(after.iterations - before.iterations) / static_cast<double>(after.solves - before.solves);
+  state.counters["solve_iterations"] = static_cast<double>(after.iterations - before.iterations) /
+                                       static_cast<double>(after.solves - before.solves);
 }
 void BM_StepPackedStiff(benchmark::State& state) { packed_stiff(state, true); }
 /// The same with Eq. 5 as printed (HertzMindlin::clamp_normal_force = false: the damping may
@@ -322,8 +342,8 @@ void BM_StepPackedStiffPrinted(benchmark::State& state) { packed_stiff(state, fa
 /// The packed bed of two materials (grains::Materials; the second has e = 0.7 and mu = 0.2, the
 /// same stiffness, so the same step): second argument 0 gives the triplets their materials at
 /// random (each contact one of three pairs), 1 by halves of the box (long runs of one pair).
-using Mixture = grains::Simulation<PaperTriplet, grains::Materials<grains::HertzMindlin>, grains::LinkedCells,
-                                   grains::BoxWalls, grains::Gravity>;
+using Mixture = grains::Simulation<PaperTriplet, grains::Materials<grains::HertzMindlin>,
+                                   grains::LinkedCells, grains::BoxWalls, grains::Gravity>;
 void BM_StepPackedMixture(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   grains::HertzMindlin b = law;
@@ -334,11 +354,12 @@ void BM_StepPackedMixture(benchmark::State& state) {
   std::vector<std::uint32_t> random(n);
   for (auto& m : random) m = static_cast<std::uint32_t>(rng() % 2);
   const double half = 0.5 * L.box.x();
-  auto sim = make_with<Mixture>(grains::Materials<grains::HertzMindlin>({law, b}),
-                                [&](std::size_t i, const Eigen::Vector3d& x) {
-                                  return state.range(1) == 0 ? random[i] : std::uint32_t(x.x() > half);
-                                },
-                                L, strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling);
+  auto sim = make_with<Mixture>(
+      grains::Materials<grains::HertzMindlin>({law, b}),
+      [&](std::size_t i, const Eigen::Vector3d& x) {
+        return state.range(1) == 0 ? random[i] : std::uint32_t(x.x() > half);
+      },
+      L, strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling);
   run_steps(state, *sim);
 }
 void BM_NeighborRebuild(benchmark::State& state) {
@@ -350,17 +371,42 @@ void BM_NeighborRebuild(benchmark::State& state) {
     benchmark::DoNotOptimize(cells.pairs().data());
   }
   state.counters["per_triplet"] = benchmark::Counter(
-      static_cast<double>(sim->body_count()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["pairs_per_triplet"] = static_cast<double>(cells.pairs().size()) / static_cast<double>(sim->body_count());
+      static_cast<double>(sim->body_count()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["pairs_per_triplet"] =
+      static_cast<double>(cells.pairs().size()) / static_cast<double>(sim->body_count());
 }
 
 }  // namespace
 
-BENCHMARK(BM_StepDilute)->Arg(3000)->Arg(30000)->Arg(300000)->Arg(1000000)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_StepPacked)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_StepDiluteAsAdded)->Arg(30000)->Arg(1000000)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_StepPackedShuffled)->ArgsProduct({{3000, 30000, 300000}, {0, 1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_StepPackedLongRange)->Arg(3000)->Arg(30000)->Arg(300000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepDilute)
+    ->Arg(3000)
+    ->Arg(30000)
+    ->Arg(300000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_StepPacked)
+    ->Arg(3000)
+    ->Arg(30000)
+    ->Arg(300000)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_StepDiluteAsAdded)
+    ->Arg(30000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_StepPackedShuffled)
+    ->ArgsProduct({{3000, 30000, 300000}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_StepPackedLongRange)
+    ->Arg(3000)
+    ->Arg(30000)
+    ->Arg(300000)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_StepPackedStiff)
     ->ArgsProduct({{3000}, {0}, {-4, -6, -8}, {10}})
     ->ArgsProduct({{3000}, {1}, {-4, -6, -8}, {10, 17}})
@@ -374,6 +420,9 @@ BENCHMARK(BM_StepPackedStiffPrinted)
     ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
-BENCHMARK(BM_StepPackedMixture)->ArgsProduct({{3000, 30000}, {0, 1}})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepPackedMixture)
+    ->ArgsProduct({{3000, 30000}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_NeighborRebuild)->Arg(3000)->Arg(30000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

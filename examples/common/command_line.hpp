@@ -26,7 +26,6 @@
 // This header belongs to the tools (examples/), not to the library: the library has no
 // dependency on CLI11.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -36,6 +35,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <grains/core/message_number.hpp>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -45,8 +45,6 @@
 #include <system_error>
 #include <utility>
 #include <vector>
-
-#include <grains/core/message_number.hpp>
 
 #ifndef GRAINS_VERSION
 #error "GRAINS_VERSION is set by examples/CMakeLists.txt (the project version)"
@@ -64,7 +62,8 @@ inline std::optional<double> finite_number(const std::string& text) {
   char* end = nullptr;
   errno = 0;
   const double x = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(x) || (errno == ERANGE && x == 0.0))
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(x) ||
+      (errno == ERANGE && x == 0.0))
     return std::nullopt;
   return x;
 }
@@ -86,9 +85,15 @@ struct Bound {
   std::function<bool(double)> ok;
   std::string what;  ///< e.g. "> 0", "in (0, 1]"
 };
-inline Bound positive() { return {[](double x) { return x > 0.0; }, "> 0"}; }
-inline Bound non_negative() { return {[](double x) { return x >= 0.0; }, ">= 0"}; }
-inline Bound at_least(double lo) { return {[lo](double x) { return x >= lo; }, ">= " + num(lo)}; }
+inline Bound positive() {
+  return {[](double x) { return x > 0.0; }, "> 0"};
+}
+inline Bound non_negative() {
+  return {[](double x) { return x >= 0.0; }, ">= 0"};
+}
+inline Bound at_least(double lo) {
+  return {[lo](double x) { return x >= lo; }, ">= " + num(lo)};
+}
 inline Bound in_range(double lo, double hi, std::string what) {
   return {[lo, hi](double x) { return x >= lo && x <= hi; }, std::move(what)};
 }
@@ -113,8 +118,9 @@ inline std::string toml_string(const std::string& s) {
 /// (values already in TOML: `toml_number`, `toml_string`, `true`, `[1, 2, 3]`).
 inline std::string config_text(const std::string& program,
                                const std::vector<std::pair<std::string, std::string>>& entries) {
-  std::string out = "# " + program + " " + GRAINS_VERSION + ": the configuration of a run; repeat it with `" +
-                    program + " --config FILE`\n";
+  std::string out = "# " + program + " " + GRAINS_VERSION +
+                    ": the configuration of a run; repeat it with `" + program +
+                    " --config FILE`\n";
   for (const auto& [key, value] : entries) out += key + " = " + value + "\n";
   return out;
 }
@@ -139,7 +145,9 @@ struct ConfigEntry {
 inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string& name) {
   std::vector<ConfigEntry> entries;
   int number = 0;
-  auto fail = [&](const std::string& what) { return ConfigFileError(name + ":" + std::to_string(number) + ": " + what); };
+  auto fail = [&](const std::string& what) {
+    return ConfigFileError(name + ":" + std::to_string(number) + ": " + what);
+  };
   const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   // Characters a bare value cannot hold (they belong to strings, lists, keys and comments).
   const std::string not_bare = "\"'[]=,#";
@@ -152,10 +160,13 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
     skip();
     if (at == line.size() || line[at] == '#') continue;
     if (line[at] == '[')
-      throw fail("a [section] line; the tools' configuration has no sections (write `flag = value` lines only)");
+      throw fail(
+          "a [section] line; the tools' configuration has no sections (write `flag = value` lines "
+          "only)");
     const std::size_t eq = line.find('=', at);
     if (eq == std::string::npos || line.find('#', at) < eq)
-      throw fail("no '=' in '" + line.substr(at) + "' (a line is `flag = value`; a flag without a value is written "
+      throw fail("no '=' in '" + line.substr(at) +
+                 "' (a line is `flag = value`; a flag without a value is written "
                  "`flag = true`)");
     std::size_t key_end = eq;
     while (key_end > at && space(line[key_end - 1])) --key_end;
@@ -164,22 +175,28 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
       return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-';
     }) && e.key.front() != '-';
     if (!key_ok)
-      throw fail("'" + e.key + "' is not a key (a key is a flag's long name without the dashes: lower-case letters, "
-                 "digits and '-')");
+      throw fail(
+          "'" + e.key +
+          "' is not a key (a key is a flag's long name without the dashes: lower-case letters, "
+          "digits and '-')");
     for (const auto& seen : entries)
       if (seen.key == e.key)
         throw fail("'" + e.key + "' is given twice (first at line " + std::to_string(seen.line) +
                    "; give each flag once)");
     at = eq + 1;
     skip();
-    if (at == line.size() || line[at] == '#') throw fail("no value after '" + e.key + " =' (give one, or drop the line)");
-    if (line[at] == '=') throw fail("'==' after '" + e.key + "' (one '=' between a flag and its value)");
+    if (at == line.size() || line[at] == '#')
+      throw fail("no value after '" + e.key + " =' (give one, or drop the line)");
+    if (line[at] == '=')
+      throw fail("'==' after '" + e.key + "' (one '=' between a flag and its value)");
     // One value at `at`: a quoted string or a bare word; appended to e.values.
     const auto value = [&](const char* in_what) {
       if (line[at] == '"') {
         std::string text;
         for (++at;; ++at) {
-          if (at == line.size()) throw fail("unclosed quote" + std::string(in_what) + " (a string ends with '\"' on its line)");
+          if (at == line.size())
+            throw fail("unclosed quote" + std::string(in_what) +
+                       " (a string ends with '\"' on its line)");
           const char c = line[at];
           if (c == '"') break;
           if (c == '\\') {
@@ -195,10 +212,12 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
         return;
       }
       const std::size_t start = at;
-      while (at < line.size() && !space(line[at]) && not_bare.find(line[at]) == std::string::npos) ++at;
+      while (at < line.size() && !space(line[at]) && not_bare.find(line[at]) == std::string::npos)
+        ++at;
       if (at == start)
         throw fail("'" + line.substr(start) + "' is not a value" + in_what +
-                   " (a number or word, true or false, a \"quoted string\" or a [a, b, c] list on one line)");
+                   " (a number or word, true or false, a \"quoted string\" or a [a, b, c] list on "
+                   "one line)");
       e.values.push_back(line.substr(start, at - start));
     };
     if (line[at] == '[') {
@@ -209,7 +228,8 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
       for (;;) {
         skip();
         if (at == line.size() || line[at] == '#')
-          throw fail("the list of '" + e.key + "' is not closed on its line (write [a, b, c] on one line)");
+          throw fail("the list of '" + e.key +
+                     "' is not closed on its line (write [a, b, c] on one line)");
         value(" in the list");
         skip();
         if (at < line.size() && line[at] == ']') {
@@ -217,9 +237,11 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
           break;
         }
         if (at == line.size() || line[at] == '#')
-          throw fail("the list of '" + e.key + "' is not closed on its line (write [a, b, c] on one line)");
+          throw fail("the list of '" + e.key +
+                     "' is not closed on its line (write [a, b, c] on one line)");
         if (line[at] != ',')
-          throw fail("'" + line.substr(at) + "' in the list of '" + e.key + "' (items are separated by ',')");
+          throw fail("'" + line.substr(at) + "' in the list of '" + e.key +
+                     "' (items are separated by ',')");
         ++at;
       }
     } else {
@@ -227,7 +249,8 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
     }
     skip();
     if (at < line.size() && line[at] != '#')
-      throw fail("'" + line.substr(at) + "' after the value of '" + e.key + "' (one value per line; a list is "
+      throw fail("'" + line.substr(at) + "' after the value of '" + e.key +
+                 "' (one value per line; a list is "
                  "written [a, b, c], a string with spaces or commas between quotes)");
     entries.push_back(std::move(e));
   }
@@ -238,7 +261,9 @@ inline std::vector<ConfigEntry> parse_config(std::istream& in, const std::string
 /// breaks the grammar.
 inline std::vector<ConfigEntry> parse_config_file(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in) throw ConfigFileError(file.string() + ": cannot be read (" + std::string(std::strerror(errno)) + ")");
+  if (!in)
+    throw ConfigFileError(file.string() + ": cannot be read (" + std::string(std::strerror(errno)) +
+                          ")");
   return parse_config(in, file.string());
 }
 
@@ -275,7 +300,8 @@ class StrictConfig : public CLI::ConfigTOML {
 class HelpFormatter : public CLI::Formatter {
  public:
   std::string make_option_opts(const CLI::Option* opt) const override {
-    return opt->get_type_name().empty() || opt->get_type_size() == 0 ? "" : " " + opt->get_type_name();
+    return opt->get_type_name().empty() || opt->get_type_size() == 0 ? ""
+                                                                     : " " + opt->get_type_name();
   }
   std::string make_option_desc(const CLI::Option* opt) const override {
     const std::size_t width = 100 - get_column_width();
@@ -301,7 +327,8 @@ class CommandLine {
     app_.footer(footer);
     app_.set_version_flag("--version", std::string(program_) + " (grains " + GRAINS_VERSION + ")",
                           "print the version and exit");
-    app_.set_config("--config", "", "read flags from a TOML file (flag = value lines, as the tool writes them)")
+    app_.set_config("--config", "",
+                    "read flags from a TOML file (flag = value lines, as the tool writes them)")
         ->type_name("FILE");
     app_.allow_config_extras(CLI::config_extras_mode::error);
     app_.config_formatter(std::make_shared<StrictConfig>());
@@ -318,28 +345,29 @@ class CommandLine {
                       std::optional<Bound> bound = std::nullopt) {
     return add_number(flag, help, std::move(bound), [&target](double x) { target = x; });
   }
-  CLI::Option* number(const std::string& flag, std::optional<double>& target, const std::string& help,
-                      std::optional<Bound> bound = std::nullopt) {
+  CLI::Option* number(const std::string& flag, std::optional<double>& target,
+                      const std::string& help, std::optional<Bound> bound = std::nullopt) {
     return add_number(flag, help, std::move(bound), [&target](double x) { target = x; });
   }
 
   /// A finite number, optionally bounded, handed to `store` (a flag that is converted or fills
   /// more than one member).
-  CLI::Option* number(const std::string& flag, std::function<void(double)> store, const std::string& help,
-                      std::optional<Bound> bound = std::nullopt) {
+  CLI::Option* number(const std::string& flag, std::function<void(double)> store,
+                      const std::string& help, std::optional<Bound> bound = std::nullopt) {
     return add_number(flag, help, std::move(bound), std::move(store));
   }
 
   /// A decimal integer in [lo, hi].
-  CLI::Option* integer(const std::string& flag, long long& target, const std::string& help, long long lo,
-                       long long hi) {
+  CLI::Option* integer(const std::string& flag, long long& target, const std::string& help,
+                       long long lo, long long hi) {
     auto* o = app_.add_option_function<std::string>(
         flag,
         [this, flag, &target, lo, hi](const std::string& v) {
           const auto x = decimal_integer(v);
           if (!x) fail(flag, "needs an integer, got '" + v + "'");
           if (*x < lo || *x > hi)
-            fail(flag, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v);
+            fail(flag,
+                 "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v);
           target = *x;
         },
         help);
@@ -347,7 +375,8 @@ class CommandLine {
   }
 
   /// `n` finite numbers, `a,b,c` on the command line (or `[a, b, c]` in a file), given to `take`.
-  CLI::Option* numbers(const std::string& flag, std::size_t n, std::function<void(const std::vector<double>&)> take,
+  CLI::Option* numbers(const std::string& flag, std::size_t n,
+                       std::function<void(const std::vector<double>&)> take,
                        const std::string& help, const std::string& type_name) {
     auto* o = app_.add_option_function<std::vector<std::string>>(
         flag,
@@ -355,11 +384,13 @@ class CommandLine {
           std::string joined;
           for (const auto& s : items) joined += (joined.empty() ? "" : ",") + s;
           if (items.size() != n)
-            fail(flag, "needs " + std::to_string(n) + " comma-separated numbers, got '" + joined + "'");
+            fail(flag,
+                 "needs " + std::to_string(n) + " comma-separated numbers, got '" + joined + "'");
           std::vector<double> v;
           for (const auto& s : items) {
             const auto x = finite_number(s);
-            if (!x) fail(flag, "'" + s + "' is not a finite number" + std::string(not_a_double_hint));
+            if (!x)
+              fail(flag, "'" + s + "' is not a finite number" + std::string(not_a_double_hint));
             v.push_back(*x);
           }
           take(v);
@@ -367,7 +398,10 @@ class CommandLine {
         help);
     // Each occurrence on its own (trigger_on_parse: the callback runs as the occurrence is read, so
     // the last one wins, as for every flag), its own count checked.
-    o->delimiter(',')->expected(1, 1 << 20)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->trigger_on_parse();
+    o->delimiter(',')
+        ->expected(1, 1 << 20)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->trigger_on_parse();
     return o->type_name(type_name);
   }
 
@@ -377,8 +411,8 @@ class CommandLine {
                     const std::string& type_name) {
     return add_text(flag, help, type_name, [&target](const std::string& v) { target = v; });
   }
-  CLI::Option* text(const std::string& flag, std::optional<std::string>& target, const std::string& help,
-                    const std::string& type_name) {
+  CLI::Option* text(const std::string& flag, std::optional<std::string>& target,
+                    const std::string& help, const std::string& type_name) {
     return add_text(flag, help, type_name, [&target](const std::string& v) { target = v; });
   }
 
@@ -422,7 +456,8 @@ class CommandLine {
       return 0;
     } catch (const CLI::ParseError& e) {
       std::string what = e.what();
-      if (const auto colon = what.find(": 1 required "); colon != std::string::npos && what.ends_with(" missing"))
+      if (const auto colon = what.find(": 1 required ");
+          colon != std::string::npos && what.ends_with(" missing"))
         what = what.substr(0, colon) + " needs a value";  // (CLI11: "--dt: 1 required X missing")
       else if (const std::string head = "INI was not able to parse "; what.rfind(head, 0) == 0)
         what = "--config: no flag '" + what.substr(head.size()) +
@@ -462,12 +497,17 @@ class CommandLine {
         const std::string at = file + ":" + std::to_string(e.line) + ": ";
         const CLI::Option* opt = app_.get_option_no_throw("--" + e.key);
         if (!opt)
-          throw ConfigFileError(at + "no flag '" + e.key + "' (a key is a flag's long name without the dashes: see --help)");
-        if (opt == app_.get_config_ptr() || opt == app_.get_help_ptr() || opt == app_.get_version_ptr())
-          throw ConfigFileError(at + "'" + e.key + "' is not read from a configuration file (give it on the command line)");
+          throw ConfigFileError(at + "no flag '" + e.key +
+                                "' (a key is a flag's long name without the dashes: see --help)");
+        if (opt == app_.get_config_ptr() || opt == app_.get_help_ptr() ||
+            opt == app_.get_version_ptr())
+          throw ConfigFileError(
+              at + "'" + e.key +
+              "' is not read from a configuration file (give it on the command line)");
         if (opt->get_expected_min() == 0) {  // a flag without a value
           if (e.list || (e.values[0] != "true" && e.values[0] != "false"))
-            throw ConfigFileError(at + "'" + e.key + "' is a flag without a value: give true or false");
+            throw ConfigFileError(at + "'" + e.key +
+                                  "' is a flag without a value: give true or false");
         } else if (e.list && opt->get_expected_max() == 1) {
           throw ConfigFileError(at + "'" + e.key + "' takes one value, not a list");
         }
@@ -475,27 +515,30 @@ class CommandLine {
     }
   }
 
-  CLI::Option* add_text(const std::string& flag, const std::string& help, const std::string& type_name,
+  CLI::Option* add_text(const std::string& flag, const std::string& help,
+                        const std::string& type_name,
                         std::function<void(const std::string&)> store) {
     auto* o = app_.add_option_function<std::string>(
         flag,
         [flag, store = std::move(store)](const std::string& v) {
           if (v.find_first_of("#\n\r") != std::string::npos)
-            fail(flag, "'" + v + "' holds '#' or a line break, which the run's configuration file cannot "
-                       "hold; choose another name");
+            fail(flag, "'" + v +
+                           "' holds '#' or a line break, which the run's configuration file cannot "
+                           "hold; choose another name");
           store(v);
         },
         help);
     return o->type_name(type_name);
   }
 
-  CLI::Option* add_number(const std::string& flag, const std::string& help, std::optional<Bound> bound,
-                          std::function<void(double)> store) {
+  CLI::Option* add_number(const std::string& flag, const std::string& help,
+                          std::optional<Bound> bound, std::function<void(double)> store) {
     auto* o = app_.add_option_function<std::string>(
         flag,
         [flag, bound = std::move(bound), store = std::move(store)](const std::string& v) {
           const auto x = finite_number(v);
-          if (!x) fail(flag, "needs a finite number, got '" + v + "'" + std::string(not_a_double_hint));
+          if (!x)
+            fail(flag, "needs a finite number, got '" + v + "'" + std::string(not_a_double_hint));
           if (bound && !bound->ok(*x)) fail(flag, "must be " + bound->what + ", got " + num(*x));
           store(*x);
         },

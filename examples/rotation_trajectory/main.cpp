@@ -5,14 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
-#include <iostream>
-#include <limits>
-#include <map>
-#include <sstream>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
 #include <grains/core/time_step_limit.hpp>
 #include <grains/drivers/rigid_body_run.hpp>
 #include <grains/io/safe_output.hpp>
@@ -20,6 +12,13 @@
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "../common/command_line.hpp"
 
@@ -57,7 +56,8 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
     return [&v](const std::vector<double>& x) { v = {x[0], x[1], x[2]}; };
   };
   cli.text("--scheme", o.scheme,
-           "iqa (the paper's implicit quaternion leapfrog, iterated to 1e-12), iqa3 (the same, fixed 3 "
+           "iqa (the paper's implicit quaternion leapfrog, iterated to 1e-12), iqa3 (the same, "
+           "fixed 3 "
            "iterations), nosquish, fincham, euler",
            "NAME")
       ->required();
@@ -70,23 +70,27 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
          },
          "principal moments [kg m^2], all > 0", "I1,I2,I3")
       ->required();
-  cli.numbers("--omega", 3, vec3(o.omega), "initial angular velocity, body frame [rad/s]", "W1,W2,W3")->required();
+  cli.numbers("--omega", 3, vec3(o.omega), "initial angular velocity, body frame [rad/s]",
+              "W1,W2,W3")
+      ->required();
   cli.numbers(
       "--q0", 4,
       [&o](const std::vector<double>& x) {
         o.q0 = Eigen::Quaterniond(x[0], x[1], x[2], x[3]);
-        if (o.q0.norm() == 0.0) throw CLI::ValidationError("--q0", "the zero quaternion is not an orientation");
+        if (o.q0.norm() == 0.0)
+          throw CLI::ValidationError("--q0", "the zero quaternion is not an orientation");
         // Refused, not normalised: a typo should not become another orientation silently.
         if (!(std::abs(o.q0.norm() - 1.0) <= 1e-9))
-          throw CLI::ValidationError("--q0", "must be a unit quaternion, |q| = " + num(o.q0.norm()) +
-                                                 "; give it normalised");
+          throw CLI::ValidationError("--q0", "must be a unit quaternion, |q| = " +
+                                                 num(o.q0.norm()) + "; give it normalised");
       },
       "initial orientation body -> world, scalar first (default 1,0,0,0)", "W,X,Y,Z");
   cli.number("--dt", o.dt, "time step [s]", positive())->required();
   cli.integer("--steps", o.steps, "steps, at most 1e12", 0, 1'000'000'000'000LL)->required();
-  cli.integer("--every", o.every, "a row every K steps", 1, std::numeric_limits<long long>::max())->required();
-  auto* dipole = cli.numbers("--dipole", 3, vec3(o.dipole.moment_body), "body-fixed dipole [A m^2]; with --field",
-                             "MX,MY,MZ");
+  cli.integer("--every", o.every, "a row every K steps", 1, std::numeric_limits<long long>::max())
+      ->required();
+  auto* dipole = cli.numbers("--dipole", 3, vec3(o.dipole.moment_body),
+                             "body-fixed dipole [A m^2]; with --field", "MX,MY,MZ");
   auto* field = cli.numbers("--field", 3, vec3(o.dipole.field),
                             "uniform field [T]; with --dipole: torque (R mu) x B", "BX,BY,BZ");
   dipole->needs(field);
@@ -119,14 +123,18 @@ int run(const Options& o, Scheme scheme) {
     const Eigen::Quaterniond q = body.orientation(0);
     const Eigen::Vector3d w = body.omega_body(0);
     if (q.coeffs().allFinite() && w.allFinite() && std::isfinite(body.energy(0))) return true;
-    std::fprintf(stderr,
-                 "rotation_trajectory: error: step %lld (t = %.6g s): the state is not finite (q = %g,%g,%g,%g, "
-                 "omega = %g,%g,%g rad/s, energy %g J)%s; the run stopped there, its rows before are kept\n",
-                 n, body.time(), q.w(), q.x(), q.y(), q.z(), w.x(), w.y(), w.z(), body.energy(0),
-                 o.dipole.active() ? (", with the dipole torque up to |mu| |B| = " +
-                                      grains::message_number(o.dipole.moment_body.norm() * o.dipole.field.norm(), 4) +
-                                      " N m: give a smaller --dipole, --field or --dt").c_str()
-                                   : "");
+    std::fprintf(
+        stderr,
+        "rotation_trajectory: error: step %lld (t = %.6g s): the state is not finite (q = "
+        "%g,%g,%g,%g, "
+        "omega = %g,%g,%g rad/s, energy %g J)%s; the run stopped there, its rows before are kept\n",
+        n, body.time(), q.w(), q.x(), q.y(), q.z(), w.x(), w.y(), w.z(), body.energy(0),
+        o.dipole.active()
+            ? (", with the dipole torque up to |mu| |B| = " +
+               grains::message_number(o.dipole.moment_body.norm() * o.dipole.field.norm(), 4) +
+               " N m: give a smaller --dipole, --field or --dt")
+                  .c_str()
+            : "");
     return false;
   };
   if (!finite_state(0)) return 3;
@@ -137,14 +145,18 @@ int run(const Options& o, Scheme scheme) {
     if (!finite_state(n)) return 3;
     if (body.last_report().not_converged != 0) {
       if (failed++ == 0)
-        std::fprintf(stderr, "rotation_trajectory: step %lld: the fixed-point iteration did not "
-                             "converge\n", n);
+        std::fprintf(stderr,
+                     "rotation_trajectory: step %lld: the fixed-point iteration did not "
+                     "converge\n",
+                     n);
     }
     if (n % o.every == 0) row();
   }
   if (failed) {
-    std::fprintf(stderr, "rotation_trajectory: the iteration did not converge in %lld of %lld steps; the "
-                 "rows after the first such step are not the scheme's answer (exit 1)\n", failed, o.steps);
+    std::fprintf(stderr,
+                 "rotation_trajectory: the iteration did not converge in %lld of %lld steps; the "
+                 "rows after the first such step are not the scheme's answer (exit 1)\n",
+                 failed, o.steps);
     return 1;
   }
   return 0;
@@ -158,7 +170,8 @@ static int run_main(int argc, char** argv) {
     if (auto rc = parse(argc, argv, o)) return *rc;
     const std::map<std::string, std::function<int()>> schemes{
         {"iqa", [&] { return run(o, grains::ImplicitQuaternionLeapfrog{}); }},
-        {"iqa3", [&] {
+        {"iqa3",
+         [&] {
            return run(o, grains::ImplicitQuaternionLeapfrog{.mode = grains::IterationMode::fixed,
                                                             .fixed_iterations = 3});
          }},
@@ -177,4 +190,6 @@ static int run_main(int argc, char** argv) {
   }
 }
 
-int main(int argc, char** argv) { return grains::io::checked_exit("rotation_trajectory", run_main(argc, argv)); }
+int main(int argc, char** argv) {
+  return grains::io::checked_exit("rotation_trajectory", run_main(argc, argv));
+}

@@ -1,30 +1,54 @@
 // triplet_packing: random packing of Σ2v(2π/3) triplets settling under gravity, the scene of
 // C. H. A. Ferraz, "Random packing dynamics of Σ2v(2π/3)-triplets" (docs/scene.md,
-// examples/triplet_packing/README.md). One triplet per cubic cell of edge a0 = 2 (b + 2a), centre of
-// mass at the cell centre, orientation uniform on SO(3), at rest; gravity -z; six walls.
+// examples/triplet_packing/README.md). One triplet per cubic cell of edge a0 = 2 (b + 2a), centre
+// of mass at the cell centre, orientation uniform on SO(3), at rest; gravity -z; six walls.
 //
-// The scene is one instantiation of grains::Simulation; with ε = 0 the long-range policy is left out
-// of the type (not merely set to zero), so such a run pays nothing for it.
+// The scene is one instantiation of grains::Simulation; with ε = 0 the long-range policy is left
+// out of the type (not merely set to zero), so such a run pays nothing for it.
 //
 // Units: SI everywhere, except the command-line ε, which is given in zJ (1e-21 J) because the
 // paper's "µJ" cannot be literal (docs/validation.md, "The unit of ε").
+#include <time.h>
+#include <unistd.h>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <csignal>
-#include <time.h>
-#include <unistd.h>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <grains/analysis/bond_orientational.hpp>
+#include <grains/analysis/coordination.hpp>
+#include <grains/analysis/energy_ratio.hpp>
+#include <grains/analysis/force_ratios.hpp>
+#include <grains/analysis/histogram.hpp>
+#include <grains/analysis/packing_fraction.hpp>
+#include <grains/analysis/radial_distribution.hpp>
+#include <grains/analysis/region.hpp>
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/boundary/wall_cohesion.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/core/parallel.hpp>
+#include <grains/core/time_step_limit.hpp>
+#include <grains/io/analysis_csv.hpp>
+#include <grains/io/csv.hpp>
+#include <grains/io/safe_output.hpp>
+#include <grains/io/vtu.hpp>
+#include <grains/longrange/coarse_lennard_jones.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/particle/clump.hpp>
+#include <grains/rotation/implicit_quaternion_leapfrog.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
+#include <grains/simulation.hpp>
 #include <iostream>
 #include <limits>
 #include <mutex>
@@ -37,31 +61,6 @@
 #include <type_traits>
 #include <vector>
 
-#include <grains/analysis/bond_orientational.hpp>
-#include <grains/core/parallel.hpp>
-#include <grains/core/time_step_limit.hpp>
-#include <grains/analysis/coordination.hpp>
-#include <grains/analysis/energy_ratio.hpp>
-#include <grains/analysis/force_ratios.hpp>
-#include <grains/analysis/histogram.hpp>
-#include <grains/analysis/packing_fraction.hpp>
-#include <grains/analysis/radial_distribution.hpp>
-#include <grains/analysis/region.hpp>
-#include <grains/boundary/box_walls.hpp>
-#include <grains/boundary/gravity.hpp>
-#include <grains/boundary/wall_cohesion.hpp>
-#include <grains/contact/hertz_mindlin.hpp>
-#include <grains/io/analysis_csv.hpp>
-#include <grains/io/csv.hpp>
-#include <grains/io/safe_output.hpp>
-#include <grains/io/vtu.hpp>
-#include <grains/longrange/coarse_lennard_jones.hpp>
-#include <grains/neighbor/linked_cells.hpp>
-#include <grains/particle/clump.hpp>
-#include <grains/rotation/implicit_quaternion_leapfrog.hpp>
-#include <grains/shapes/sigma2v_triplet.hpp>
-#include <grains/simulation.hpp>
-
 #include "../common/command_line.hpp"
 #include "run_folder.hpp"
 #include "structure.hpp"
@@ -71,10 +70,10 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* program = "triplet_packing";
-constexpr double epsilon_unit = 1e-21;           ///< the command line's ε unit: 1 zJ [J]
-constexpr double gravity_g = 9.81;               ///< [m/s^2]
-constexpr double young_modulus = 1e8;            ///< Y [Pa] (Table 1)
-constexpr double poisson_ratio = 0.3;            ///< (Table 1)
+constexpr double epsilon_unit = 1e-21;  ///< the command line's ε unit: 1 zJ [J]
+constexpr double gravity_g = 9.81;      ///< [m/s^2]
+constexpr double young_modulus = 1e8;   ///< Y [Pa] (Table 1)
+constexpr double poisson_ratio = 0.3;   ///< (Table 1)
 constexpr std::size_t histogram_bins = 50;
 constexpr double fastest_triplet_step = 10e-9;  ///< [s] per triplet and step: see max_steps_default
 /// An explicit damping step limit this many times below the rest of the scene's marks gamma_n as
@@ -89,26 +88,30 @@ struct UsageError : std::runtime_error {
 };
 
 struct Options {
-  std::array<int, 3> cells{4, 4, 8};        ///< triplets per axis (one per cell)
-  int threads_per_simulation = 1;           ///< derived from --threads and --realizations
-  double epsilon = 0.0;                     ///< ε [zJ]
-  std::optional<double> gamma_n;            ///< Eq. 5 damping time [s]
-  bool unclamped = false;                   ///< Eq. 5 as printed (no clamp of F_n at 0)
-  bool stiff_damping = false;               ///< gamma_n integrated implicitly
-  double stiff_tolerance = grains::StiffDampingSolver{}.tolerance;  ///< its solve's stopping residual [1]
-  double stiff_relaxation = grains::StiffDampingSolver{}.relaxation;  ///< Gauss-Seidel's over-relaxation [1]
-  long long stiff_relaxation_from = static_cast<long long>(grains::StiffDampingSolver{}.relaxation_from);  ///< sweeps before it
-  std::string stiff_solver = "gauss-seidel";  ///< its solve: gauss-seidel, accelerated-gradient or conjugate-gradient
-  bool stiff_friction_elastic = false;          ///< Eq. 7's limit from the elastic force alone
-  std::optional<double> restitution;        ///< e; default 0.5 when neither is given
-  double friction = 0.3;                    ///< μ (γt of Eq. 7)
-  std::optional<double> dt;                 ///< [s]; default: the largest step every policy accepts
-  double steps_per_contact = 30.0;          ///< HertzMindlin accuracy knob
-  double rayleigh_fraction = 0.5;           ///< HertzMindlin accuracy knob
-  std::optional<double> end_time;           ///< [s]
+  std::array<int, 3> cells{4, 4, 8};  ///< triplets per axis (one per cell)
+  int threads_per_simulation = 1;     ///< derived from --threads and --realizations
+  double epsilon = 0.0;               ///< ε [zJ]
+  std::optional<double> gamma_n;      ///< Eq. 5 damping time [s]
+  bool unclamped = false;             ///< Eq. 5 as printed (no clamp of F_n at 0)
+  bool stiff_damping = false;         ///< gamma_n integrated implicitly
+  double stiff_tolerance =
+      grains::StiffDampingSolver{}.tolerance;  ///< its solve's stopping residual [1]
+  double stiff_relaxation =
+      grains::StiffDampingSolver{}.relaxation;  ///< Gauss-Seidel's over-relaxation [1]
+  long long stiff_relaxation_from =
+      static_cast<long long>(grains::StiffDampingSolver{}.relaxation_from);  ///< sweeps before it
+  std::string stiff_solver =
+      "gauss-seidel";  ///< its solve: gauss-seidel, accelerated-gradient or conjugate-gradient
+  bool stiff_friction_elastic = false;  ///< Eq. 7's limit from the elastic force alone
+  std::optional<double> restitution;    ///< e; default 0.5 when neither is given
+  double friction = 0.3;                ///< μ (γt of Eq. 7)
+  std::optional<double> dt;             ///< [s]; default: the largest step every policy accepts
+  double steps_per_contact = 30.0;      ///< HertzMindlin accuracy knob
+  double rayleigh_fraction = 0.5;       ///< HertzMindlin accuracy knob
+  std::optional<double> end_time;       ///< [s]
   bool until_relaxed = false;
-  double relax_threshold = 1e-4;            ///< K/U below which the bed counts as at rest
-  double relax_hold = 2e-4;                 ///< for this long [s]
+  double relax_threshold = 1e-4;  ///< K/U below which the bed counts as at rest
+  double relax_hold = 2e-4;       ///< for this long [s]
   std::uint64_t seed = 1;
   int realizations = 1;
   fs::path out = "triplet_out";
@@ -116,19 +119,22 @@ struct Options {
   std::optional<double> snapshot_interval;  ///< [s] VTU snapshots
   std::optional<int> threads;
   std::optional<double> checkpoint_interval;  ///< [s] between checkpoints (0: at the end only)
-  std::optional<fs::path> resume;           ///< continue the run recorded in this folder
-  std::optional<double> max_memory_gb;      ///< [GB] refuse scenes estimated larger; default: the RAM
-  std::optional<double> max_steps;          ///< refuse runs of more steps; default: a week's steps (max_steps_default)
-  bool overwrite = false;                   ///< remove another run's outputs from --out first
+  std::optional<fs::path> resume;             ///< continue the run recorded in this folder
+  std::optional<double> max_memory_gb;  ///< [GB] refuse scenes estimated larger; default: the RAM
+  std::optional<double>
+      max_steps;  ///< refuse runs of more steps; default: a week's steps (max_steps_default)
+  bool overwrite = false;  ///< remove another run's outputs from --out first
   /// The interval flags left to their defaults (derived from the end time): raised to one step
   /// where the step is longer, never refused.
-  bool default_output_interval = false, default_snapshot_interval = false, default_checkpoint_interval = false;
+  bool default_output_interval = false, default_snapshot_interval = false,
+       default_checkpoint_interval = false;
   bool paper = false;
   bool quiet = false;
-  packing::MeasureFlags measure;            ///< which φ and z the summaries give (both φ are written)
-  std::string placement = "centre-of-mass";  ///< the point put at each cell centre: centre-of-mass, large-sphere
-  std::string orientations = "so3";          ///< so3 (uniform on SO(3)) or euler (uniform Euler angles)
-  bool wall_cohesion = false;                ///< Eq. 9 between bodies and the walls too (grains::WallCohesion)
+  packing::MeasureFlags measure;  ///< which φ and z the summaries give (both φ are written)
+  std::string placement =
+      "centre-of-mass";  ///< the point put at each cell centre: centre-of-mass, large-sphere
+  std::string orientations = "so3";  ///< so3 (uniform on SO(3)) or euler (uniform Euler angles)
+  bool wall_cohesion = false;  ///< Eq. 9 between bodies and the walls too (grains::WallCohesion)
 };
 
 constexpr const char* description =
@@ -158,97 +164,118 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   using namespace grains_tools;
   CommandLine cli(program, description, footer);
   long long seed = 1, realizations = 1, threads = 0;
-  const std::string scene = "Scene", contacts = "Contacts (Hertz-Mindlin, Eq. 5, 7, 8)", stepping = "Time stepping",
-                    runs = "Runs and output";
-  auto* cells = cli.numbers(
-                       "--cells", 3,
-                       [&o](const std::vector<double>& c) {
-                         for (std::size_t k = 0; k < 3; ++k) {
-                           if (!(c[k] >= 1.0 && c[k] <= 1000.0 && c[k] == std::floor(c[k])))
-                             throw CLI::ValidationError("--cells", "each count must be an integer in [1, 1000], got " +
-                                                                       num(c[k]));
-                           o.cells[k] = static_cast<int>(c[k]);
-                         }
-                       },
-                       "cells (= triplets) per axis; box = 0.8 µm x cells. default 4,4,8", "NX,NY,NZ")
-                    ->group(scene);
-  cli.flag("--paper", o.paper, "the paper's scene: --cells 10,10,30 --end-time 5e-3 (3000 triplets)")
+  const std::string scene = "Scene", contacts = "Contacts (Hertz-Mindlin, Eq. 5, 7, 8)",
+                    stepping = "Time stepping", runs = "Runs and output";
+  auto* cells =
+      cli.numbers(
+             "--cells", 3,
+             [&o](const std::vector<double>& c) {
+               for (std::size_t k = 0; k < 3; ++k) {
+                 if (!(c[k] >= 1.0 && c[k] <= 1000.0 && c[k] == std::floor(c[k])))
+                   throw CLI::ValidationError(
+                       "--cells", "each count must be an integer in [1, 1000], got " + num(c[k]));
+                 o.cells[k] = static_cast<int>(c[k]);
+               }
+             },
+             "cells (= triplets) per axis; box = 0.8 µm x cells. default 4,4,8", "NX,NY,NZ")
+          ->group(scene);
+  cli.flag("--paper", o.paper,
+           "the paper's scene: --cells 10,10,30 --end-time 5e-3 (3000 triplets)")
       ->group(scene)
       ->excludes(cells);
   cli.number("--epsilon", o.epsilon,
-             "long-range strength ε of Eq. 9 in zJ (1 zJ = 1e-21 J); 0 leaves the long-range policy out of the "
+             "long-range strength ε of Eq. 9 in zJ (1 zJ = 1e-21 J); 0 leaves the long-range "
+             "policy out of the "
              "simulation. default 0",
              non_negative())
       ->group(scene);
-  auto* restitution = cli.number("--restitution", o.restitution,
-                                 "normal damping as a restitution coefficient in (0, 1]. default 0.5",
-                                 Bound{[](double e) { return e > 0.0 && e <= 1.0; }, "in (0, 1]"})
-                          ->group(contacts);
+  auto* restitution =
+      cli.number("--restitution", o.restitution,
+                 "normal damping as a restitution coefficient in (0, 1]. default 0.5",
+                 Bound{[](double e) { return e > 0.0 && e <= 1.0; }, "in (0, 1]"})
+          ->group(contacts);
   cli.number("--gamma-n", o.gamma_n,
-             "normal damping time γn of Eq. 5 [s] instead (the paper's 5e-4 s is refused as unstable for any "
+             "normal damping time γn of Eq. 5 [s] instead (the paper's 5e-4 s is refused as "
+             "unstable for any "
              "practical step; see README)",
              non_negative())
       ->group(contacts)
       ->excludes(restitution);
   cli.flag("--stiff-damping", o.stiff_damping,
-           "with --gamma-n: its damping integrated implicitly (stable for any gamma_n, the paper's 5e-4 s "
+           "with --gamma-n: its damping integrated implicitly (stable for any gamma_n, the paper's "
+           "5e-4 s "
            "included; docs/contacts.md \"Stiff damping\")")
       ->group(contacts);
   cli.number("--stiff-tolerance", o.stiff_tolerance,
-             "with --stiff-damping: the solve stops when no contact's impulse would change by more than this "
+             "with --stiff-damping: the solve stops when no contact's impulse would change by more "
+             "than this "
              "fraction of the largest impulse. default 1e-8",
              Bound{[](double x) { return x > 0.0 && x < 1.0; }, "in (0, 1)"})
       ->group(contacts);
   cli.number("--stiff-relaxation", o.stiff_relaxation,
-             "with --stiff-damping: Gauss-Seidel's over-relaxation factor (1 plain Gauss-Seidel). default 1.7",
+             "with --stiff-damping: Gauss-Seidel's over-relaxation factor (1 plain Gauss-Seidel). "
+             "default 1.7",
              Bound{[](double x) { return x > 0.0 && x < 2.0; }, "in (0, 2)"})
       ->group(contacts);
   cli.integer("--stiff-relaxation-from", o.stiff_relaxation_from,
-              "with --stiff-damping: the plain Gauss-Seidel sweeps each solve makes before over-relaxing. default 8", 0,
-              1000000)
+              "with --stiff-damping: the plain Gauss-Seidel sweeps each solve makes before "
+              "over-relaxing. default 8",
+              0, 1000000)
       ->group(contacts);
   cli.text("--stiff-solver", o.stiff_solver,
-           "with --stiff-damping: gauss-seidel (projected over-relaxed sweeps, the default), accelerated-gradient "
-           "(the independent check; slower than the default in every scene measured) or conjugate-gradient "
+           "with --stiff-damping: gauss-seidel (projected over-relaxed sweeps, the default), "
+           "accelerated-gradient "
+           "(the independent check; slower than the default in every scene measured) or "
+           "conjugate-gradient "
            "(with --unclamped only: Eq. 5 as printed bounds no impulse)",
            "NAME")
       ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient", "conjugate-gradient"}))
       ->group(contacts);
   cli.flag("--stiff-friction-elastic", o.stiff_friction_elastic,
-           "with --stiff-damping: Eq. 7's Coulomb limit from the elastic normal force alone instead of the paper's "
-           "F_n with the last step's damping force (with --unclamped it is the elastic force in any case)")
+           "with --stiff-damping: Eq. 7's Coulomb limit from the elastic normal force alone "
+           "instead of the paper's "
+           "F_n with the last step's damping force (with --unclamped it is the elastic force in "
+           "any case)")
       ->group(contacts);
   cli.flag("--unclamped", o.unclamped,
-           "with --gamma-n: Eq. 5 as printed, the normal force not clamped at 0 (the damping may pull)")
+           "with --gamma-n: Eq. 5 as printed, the normal force not clamped at 0 (the damping may "
+           "pull)")
       ->group(contacts);
-  cli.number("--friction", o.friction, "friction coefficient γt of Eq. 7. default 0.3", non_negative())
+  cli.number("--friction", o.friction, "friction coefficient γt of Eq. 7. default 0.3",
+             non_negative())
       ->group(contacts);
-  cli.number("--dt", o.dt, "time step [s]. default: the largest step all policies accept", positive())
+  cli.number("--dt", o.dt, "time step [s]. default: the largest step all policies accept",
+             positive())
       ->group(stepping);
-  cli.number("--steps-per-contact", o.steps_per_contact, "dt limit: Hertz contact time / N. default 30",
-             at_least(1.0))
+  cli.number("--steps-per-contact", o.steps_per_contact,
+             "dt limit: Hertz contact time / N. default 30", at_least(1.0))
       ->group(stepping);
-  cli.number("--rayleigh-fraction", o.rayleigh_fraction, "dt limit: F x Rayleigh time. default 0.5", positive())
+  cli.number("--rayleigh-fraction", o.rayleigh_fraction, "dt limit: F x Rayleigh time. default 0.5",
+             positive())
       ->group(stepping);
   cli.number("--end-time", o.end_time,
-             "simulated time [s] (cap with --until-relaxed). default 2e-3 (5e-3 with --paper)", positive())
+             "simulated time [s] (cap with --until-relaxed). default 2e-3 (5e-3 with --paper)",
+             positive())
       ->group(stepping);
   cli.flag("--until-relaxed", o.until_relaxed, "stop once K/U < --relax-threshold for --relax-hold")
       ->group(stepping);
   cli.number("--relax-threshold", o.relax_threshold, "default 1e-4", positive())->group(stepping);
   cli.number("--relax-hold", o.relax_hold, "[s] default 2e-4", positive())->group(stepping);
   cli.flag("--wall-cohesion", o.wall_cohesion,
-           "with --epsilon: Eq. 9 between each triplet and the walls too, a wall acting as the triplet's mirror "
+           "with --epsilon: Eq. 9 between each triplet and the walls too, a wall acting as the "
+           "triplet's mirror "
            "image (the paper does not say whether walls feel Eq. 9; off by default)")
       ->group(scene);
   cli.text("--placement", o.placement,
-           "the point of each triplet put at its cell centre: centre-of-mass (the default) or large-sphere (the "
+           "the point of each triplet put at its cell centre: centre-of-mass (the default) or "
+           "large-sphere (the "
            "large sphere's centre; the paper does not say which)",
            "POINT")
       ->check(CLI::IsMember({"centre-of-mass", "large-sphere"}))
       ->group(scene);
   cli.text("--orientations", o.orientations,
-           "the initial orientations: so3 (uniform on SO(3), the default) or euler (ZYZ Euler angles each uniform: "
+           "the initial orientations: so3 (uniform on SO(3), the default) or euler (ZYZ Euler "
+           "angles each uniform: "
            "not uniform on SO(3), the body axes crowd the poles; the paper does not say which)",
            "DRAW")
       ->check(CLI::IsMember({"so3", "euler"}))
@@ -256,48 +283,61 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   cli.integer("--seed", seed, "seed of realization 0; realization k uses (N, k). default 1", 0,
               std::numeric_limits<long long>::max())
       ->group(runs);
-  cli.integer("--realizations", realizations, "independent realizations (random orientations). default 1", 1, 10000)
+  cli.integer("--realizations", realizations,
+              "independent realizations (random orientations). default 1", 1, 10000)
       ->group(runs);
   cli.integer("--threads", threads,
-              "threads in all (results do not depend on T): min(R, T) realizations run side by side, each on "
-              "T / min(R, T) threads (rounded down), so one realization gets all T. default: the hardware "
+              "threads in all (results do not depend on T): min(R, T) realizations run side by "
+              "side, each on "
+              "T / min(R, T) threads (rounded down), so one realization gets all T. default: the "
+              "hardware "
               "threads (OMP_NUM_THREADS if set), one per realization below 1e4 triplets",
               1, 1024)
       ->group(runs);
   std::string out = o.out.string();
-  cli.text("--out", out, "output folder (one subfolder per realization when R > 1). default triplet_out", "DIR")
+  cli.text("--out", out,
+           "output folder (one subfolder per realization when R > 1). default triplet_out", "DIR")
       ->group(runs)
-      ->check([](const std::string& v) { return v.empty() ? std::string("needs a folder name") : std::string(); });
-  cli.number("--output-interval", o.output_interval, "[s] between rows of series.csv. default end-time/400, >= 1e-6",
-             positive())
+      ->check([](const std::string& v) {
+        return v.empty() ? std::string("needs a folder name") : std::string();
+      });
+  cli.number("--output-interval", o.output_interval,
+             "[s] between rows of series.csv. default end-time/400, >= 1e-6", positive())
       ->group(runs);
   cli.number("--snapshot-interval", o.snapshot_interval,
-             "[s] between VTU snapshots (0: first and last only). default end-time/10", non_negative())
+             "[s] between VTU snapshots (0: first and last only). default end-time/10",
+             non_negative())
       ->group(runs);
   cli.number("--checkpoint-interval", o.checkpoint_interval,
-             "[s] between checkpoints (DIR/checkpoint.grains, written atomically; also at the end and on "
+             "[s] between checkpoints (DIR/checkpoint.grains, written atomically; also at the end "
+             "and on "
              "SIGINT/SIGTERM; 0: those only). default end-time/20",
              non_negative())
       ->group(runs);
   std::optional<std::string> resume;
   cli.text("--resume", resume,
-           "continue the run recorded in DIR (its flags: DIR/config.toml) from its checkpoint, to its end time "
-           "or a later --end-time; only --end-time, --threads, --max-steps and --quiet may be given with it. "
+           "continue the run recorded in DIR (its flags: DIR/config.toml) from its checkpoint, to "
+           "its end time "
+           "or a later --end-time; only --end-time, --threads, --max-steps and --quiet may be "
+           "given with it. "
            "A folder of several realizations resumes each unfinished one.",
            "DIR")
       ->group(runs);
   cli.number("--max-memory", o.max_memory_gb,
-             "[GB] refuse a scene estimated larger (about 4 kB per triplet and realization at a time). default: "
+             "[GB] refuse a scene estimated larger (about 4 kB per triplet and realization at a "
+             "time). default: "
              "the machine's RAM",
              positive())
       ->group(runs);
   cli.number("--max-steps", o.max_steps,
-             "refuse a run of more steps (end-time / dt). default: as many as the scene could run in a week at the "
+             "refuse a run of more steps (end-time / dt). default: as many as the scene could run "
+             "in a week at the "
              "fastest measured step (10 ns per triplet-step)",
              positive())
       ->group(runs);
   cli.flag("--overwrite", o.overwrite,
-           "remove the outputs of an earlier run from --out before starting (without it such a folder is refused)")
+           "remove the outputs of an earlier run from --out before starting (without it such a "
+           "folder is refused)")
       ->group(runs);
   cli.flag("--quiet", o.quiet, "no progress line on stderr")->group(runs);
   packing::add_measure_flags(cli, o.measure);
@@ -305,19 +345,31 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   if (given) *given = cli.given();
   {
     const auto flags = cli.given();
-    const auto has = [&](const char* f) { return std::find(flags.begin(), flags.end(), f) != flags.end(); };
-    if (!o.stiff_damping && (has("--stiff-tolerance") || has("--stiff-solver") || has("--stiff-relaxation") ||
-                              has("--stiff-relaxation-from") || o.stiff_friction_elastic))
-      throw UsageError("--stiff-tolerance, --stiff-relaxation, --stiff-relaxation-from, --stiff-solver and "
-                       "--stiff-friction-elastic set --stiff-damping; give --stiff-damping too");
+    const auto has = [&](const char* f) {
+      return std::find(flags.begin(), flags.end(), f) != flags.end();
+    };
+    if (!o.stiff_damping &&
+        (has("--stiff-tolerance") || has("--stiff-solver") || has("--stiff-relaxation") ||
+         has("--stiff-relaxation-from") || o.stiff_friction_elastic))
+      throw UsageError(
+          "--stiff-tolerance, --stiff-relaxation, --stiff-relaxation-from, --stiff-solver and "
+          "--stiff-friction-elastic set --stiff-damping; give --stiff-damping too");
     if (o.wall_cohesion && !(o.epsilon > 0.0))
-      throw UsageError("--wall-cohesion applies Eq. 9 between the triplets and the walls; give an --epsilon > 0 too");
+      throw UsageError(
+          "--wall-cohesion applies Eq. 9 between the triplets and the walls; give an --epsilon > 0 "
+          "too");
     if (o.stiff_solver == "conjugate-gradient" && !o.unclamped)
-      throw UsageError("--stiff-solver conjugate-gradient solves Eq. 5 as printed only (no bounds on the impulses); "
-                       "give --unclamped too, or use gauss-seidel with the clamp");
-    if (o.stiff_solver != "gauss-seidel" && (has("--stiff-relaxation") || has("--stiff-relaxation-from")))
-      throw UsageError("--stiff-relaxation and --stiff-relaxation-from set Gauss-Seidel's over-relaxation, which "
-                       "--stiff-solver " + o.stiff_solver + " does not use; drop them, or use --stiff-solver gauss-seidel");
+      throw UsageError(
+          "--stiff-solver conjugate-gradient solves Eq. 5 as printed only (no bounds on the "
+          "impulses); "
+          "give --unclamped too, or use gauss-seidel with the clamp");
+    if (o.stiff_solver != "gauss-seidel" &&
+        (has("--stiff-relaxation") || has("--stiff-relaxation-from")))
+      throw UsageError(
+          "--stiff-relaxation and --stiff-relaxation-from set Gauss-Seidel's over-relaxation, "
+          "which "
+          "--stiff-solver " +
+          o.stiff_solver + " does not use; drop them, or use --stiff-solver gauss-seidel");
   }
   o.seed = static_cast<std::uint64_t>(seed);
   o.realizations = static_cast<int>(realizations);
@@ -332,11 +384,13 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
   o.default_output_interval = !o.output_interval;
   o.default_snapshot_interval = !o.snapshot_interval;
   o.default_checkpoint_interval = !o.checkpoint_interval;
-  if (!o.output_interval) o.output_interval = std::max(*o.end_time / 400.0, std::min(1e-6, *o.end_time));
+  if (!o.output_interval)
+    o.output_interval = std::max(*o.end_time / 400.0, std::min(1e-6, *o.end_time));
   if (!o.snapshot_interval) o.snapshot_interval = *o.end_time / 10.0;
   if (!o.checkpoint_interval) o.checkpoint_interval = *o.end_time / 20.0;
   if (*o.output_interval > *o.end_time)
-    throw UsageError("--output-interval exceeds the end time; choose at most " + num(*o.end_time) + " s");
+    throw UsageError("--output-interval exceeds the end time; choose at most " + num(*o.end_time) +
+                     " s");
   return std::nullopt;
 }
 
@@ -378,7 +432,8 @@ std::string configuration(const Options& o) {
   for (auto& m : packing::measure_config(o.measure)) e.push_back(std::move(m));
   // Written only when not the default, so that a default run's config.toml is what it was.
   if (o.placement != Options{}.placement) e.emplace_back("placement", toml_string(o.placement));
-  if (o.orientations != Options{}.orientations) e.emplace_back("orientations", toml_string(o.orientations));
+  if (o.orientations != Options{}.orientations)
+    e.emplace_back("orientations", toml_string(o.orientations));
   if (o.wall_cohesion) e.emplace_back("wall-cohesion", "true");
   return grains_tools::config_text(program, e);
 }
@@ -390,13 +445,15 @@ std::string run_identity(const Options& o, int k) {
   std::istringstream in(configuration(o));
   std::string out, line;
   while (std::getline(in, line))
-    if (!line.starts_with("#") && !line.starts_with("end-time = ") && !line.starts_with("out = ")) out += line + "\n";
+    if (!line.starts_with("#") && !line.starts_with("end-time = ") && !line.starts_with("out = "))
+      out += line + "\n";
   return out + "realization = " + std::to_string(k) + "\n";
 }
 
 /// The most steps a run may take unless --max-steps says otherwise: as many as the scene could
 /// run in a week at fastest_triplet_step per triplet-step, the fastest step measured (the dilute
-/// cloud on one core, docs/performance.md), so that only a run no machine of this kind can finish is refused.
+/// cloud on one core, docs/performance.md), so that only a run no machine of this kind can finish
+/// is refused.
 double max_steps_default(std::size_t triplets) {
   return 7.0 * 86400.0 / (double(std::max<std::size_t>(1, triplets)) * fastest_triplet_step);
 }
@@ -411,15 +468,18 @@ std::optional<int> parse_command_line(const std::vector<std::string>& args, Opti
   for (const std::string& flag : given)
     if (flag != "--resume" && flag != "--end-time" && flag != "--threads" && flag != "--quiet" &&
         flag != "--max-steps")
-      throw UsageError("--resume continues the run recorded in " + (dir / "config.toml").string() + "; " + flag +
-                       " cannot change there (only --end-time, --threads, --max-steps and --quiet can)");
+      throw UsageError(
+          "--resume continues the run recorded in " + (dir / "config.toml").string() + "; " + flag +
+          " cannot change there (only --end-time, --threads, --max-steps and --quiet can)");
   const fs::path file = dir / "config.toml";
   // A run in progress there may not have written config.toml yet: say that it is busy (the lock
   // is taken for real, and held, once the flags are read: run_all).
   if (fs::is_directory(dir)) packing::FolderLock probe(dir);
   if (!fs::exists(file))
-    throw UsageError("--resume " + dir.string() + ": no config.toml there (a run writes it with its first checkpoint); "
-                     "give the folder of a run (its --out) that wrote a checkpoint, or run it again with --overwrite");
+    throw UsageError("--resume " + dir.string() +
+                     ": no config.toml there (a run writes it with its first checkpoint); "
+                     "give the folder of a run (its --out) that wrote a checkpoint, or run it "
+                     "again with --overwrite");
   std::vector<std::string> all = args;
   all.insert(all.end(), {"--config", file.string()});
   o = Options{};
@@ -429,7 +489,8 @@ std::optional<int> parse_command_line(const std::vector<std::string>& args, Opti
   return std::nullopt;
 }
 
-// ---- the scene ------------------------------------------------------------------------------------
+// ---- the scene
+// ------------------------------------------------------------------------------------
 
 using grains::BoxWalls;
 using grains::CoarseLennardJones;
@@ -443,8 +504,9 @@ using SimDry = grains::Simulation<Triplet, HertzMindlin, ImplicitQuaternionLeapf
                                   BoxWalls, Gravity>;
 using SimCohesive = grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones,
                                        ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
-using SimCohesiveWalls = grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones, ImplicitQuaternionLeapfrog,
-                                            LinkedCells, BoxWalls, Gravity, grains::WallCohesion>;
+using SimCohesiveWalls =
+    grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones, ImplicitQuaternionLeapfrog,
+                       LinkedCells, BoxWalls, Gravity, grains::WallCohesion>;
 
 constexpr double cell_edge() {
   return 2.0 * (grains::shapes::paper_triplet::b + 2.0 * grains::shapes::paper_triplet::a);
@@ -452,12 +514,13 @@ constexpr double cell_edge() {
 
 grains::analysis::AxisBox container(const Options& o) {
   return {Eigen::Vector3d::Zero(),
-          Eigen::Vector3d(o.cells[0] * cell_edge(), o.cells[1] * cell_edge(), o.cells[2] * cell_edge())};
+          Eigen::Vector3d(o.cells[0] * cell_edge(), o.cells[1] * cell_edge(),
+                          o.cells[2] * cell_edge())};
 }
 
 HertzMindlin contact_law(const Options& o) {
-  HertzMindlin law{.young_modulus = young_modulus, .poisson_ratio = poisson_ratio,
-                   .friction = o.friction};
+  HertzMindlin law{
+      .young_modulus = young_modulus, .poisson_ratio = poisson_ratio, .friction = o.friction};
   law.gamma_n = o.gamma_n;
   law.restitution = o.restitution;
   law.steps_per_contact = o.steps_per_contact;
@@ -486,10 +549,13 @@ Sim make_simulation(const Options& o) {
   const BoxWalls walls{box.lo, box.hi};
   const Gravity gravity{Eigen::Vector3d(0.0, 0.0, -gravity_g)};
   if constexpr (Sim::has_long_range) {
-    const CoarseLennardJones lj{.epsilon = o.epsilon * epsilon_unit, .effective_radius = effective_radius};
+    const CoarseLennardJones lj{.epsilon = o.epsilon * epsilon_unit,
+                                .effective_radius = effective_radius};
     if constexpr (std::is_same_v<Sim, SimCohesiveWalls>) {
-      const grains::WallCohesion wall_lj{.potential = lj, .spheres_per_body = 3.0, .lower = box.lo, .upper = box.hi};
-      Sim sim{contact_law(o), lj, ImplicitQuaternionLeapfrog{}, LinkedCells{}, walls, gravity, wall_lj};
+      const grains::WallCohesion wall_lj{
+          .potential = lj, .spheres_per_body = 3.0, .lower = box.lo, .upper = box.hi};
+      Sim sim{contact_law(o), lj,     ImplicitQuaternionLeapfrog{}, LinkedCells{}, walls,
+              gravity,        wall_lj};
       sim.set_stiff_damping_solver(stiff_solver(o));
       return sim;
     } else {
@@ -527,7 +593,8 @@ Eigen::Quaterniond euler_orientation(std::mt19937_64& rng) {
 
 template <class Sim>
 void place_triplets(Sim& sim, const Options& o, std::uint64_t realization) {
-  const Triplet triplet(grains::shapes::paper_triplet::spheres(), grains::shapes::paper_triplet::density);
+  const Triplet triplet(grains::shapes::paper_triplet::spheres(),
+                        grains::shapes::paper_triplet::density);
   std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32),
                     static_cast<std::uint32_t>(realization)};
   std::mt19937_64 rng(seq);
@@ -535,14 +602,17 @@ void place_triplets(Sim& sim, const Options& o, std::uint64_t realization) {
   // --placement large-sphere: the centre of mass sits at the cell centre less the large sphere's
   // body-frame offset, turned by the orientation.
   const auto& body = triplet.body_spheres();
-  const auto large = std::max_element(body.begin(), body.end(), [](const auto& p, const auto& q) { return p.radius < q.radius; });
+  const auto large = std::max_element(
+      body.begin(), body.end(), [](const auto& p, const auto& q) { return p.radius < q.radius; });
   const bool at_large = o.placement == "large-sphere";
   for (int k = 0; k < o.cells[2]; ++k)
     for (int j = 0; j < o.cells[1]; ++j)
       for (int i = 0; i < o.cells[0]; ++i) {
-        const Eigen::Quaterniond q = o.orientations == "euler" ? euler_orientation(rng) : random_orientation(rng);
+        const Eigen::Quaterniond q =
+            o.orientations == "euler" ? euler_orientation(rng) : random_orientation(rng);
         const Eigen::Vector3d centre((i + 0.5) * a0, (j + 0.5) * a0, (k + 0.5) * a0);
-        sim.add_particle(triplet, at_large ? Eigen::Vector3d(centre - q * large->center) : centre, q);
+        sim.add_particle(triplet, at_large ? Eigen::Vector3d(centre - q * large->center) : centre,
+                         q);
       }
 }
 
@@ -551,7 +621,8 @@ double round_down_2(double x) {
   return std::floor(x / p) * p;
 }
 
-// ---- measurements ---------------------------------------------------------------------------------
+// ---- measurements
+// ---------------------------------------------------------------------------------
 
 struct Sample {
   double t = 0, phi = 0, z = 0, K = 0, U = 0, K_over_U = 0, dissipated = 0;
@@ -563,7 +634,8 @@ struct Sample {
 };
 
 template <class Sim>
-Sample measure(const Sim& sim, const grains::analysis::AxisBox& box, const packing::MeasureOptions& definitions) {
+Sample measure(const Sim& sim, const grains::analysis::AxisBox& box,
+               const packing::MeasureOptions& definitions) {
   Sample s;
   s.t = sim.time();
   try {
@@ -580,8 +652,8 @@ Sample measure(const Sim& sim, const grains::analysis::AxisBox& box, const packi
   } catch (const std::invalid_argument&) {
     // A bed too thin for the virtual box (its top layer below the 0.3 µm inset floor, or no centre
     // inside it): no data (docs/outputs.md), and the run goes on. The wall gaps need no box.
-    s.phi = s.z = s.phi_whole_bodies = s.phi_selected = s.z_offset_0_05 = s.z_ratio_1_15 = s.box_top =
-        std::numeric_limits<double>::quiet_NaN();
+    s.phi = s.z = s.phi_whole_bodies = s.phi_selected = s.z_offset_0_05 = s.z_ratio_1_15 =
+        s.box_top = std::numeric_limits<double>::quiet_NaN();
     s.region = box.shrunk(packing::phi_wall_inset);
     s.gaps = grains::analysis::lateral_gaps(sim.spheres(), box);
   }
@@ -627,25 +699,48 @@ std::array<std::vector<double>, 3> long_range_force_sums(const Sim& sim) {
   return f;
 }
 
-// ---- one realization ------------------------------------------------------------------------------
+// ---- one realization
+// ------------------------------------------------------------------------------
 
 /// Final quantities of one realization (also the columns of final.csv).
 struct Final {
-  static inline const std::vector<std::string> names{
-      "t_end", "phi", "z", "K_over_U", "kinetic", "potential", "dissipated", "contacts",
-      "relaxation_time", "zeta_n_mean", "zeta_n_max", "zeta_lj_mean", "zeta_lj_max", "steps",
-      "wall_seconds", "ns_per_triplet_step", "phi_whole_bodies", "z_offset_0.05", "z_ratio_1.15", "box_top",
-      "lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi", "phi_selected",
-      "cpu_seconds"};
-  std::vector<double> values = std::vector<double>(names.size(), std::numeric_limits<double>::quiet_NaN());
+  static inline const std::vector<std::string> names{"t_end",
+                                                     "phi",
+                                                     "z",
+                                                     "K_over_U",
+                                                     "kinetic",
+                                                     "potential",
+                                                     "dissipated",
+                                                     "contacts",
+                                                     "relaxation_time",
+                                                     "zeta_n_mean",
+                                                     "zeta_n_max",
+                                                     "zeta_lj_mean",
+                                                     "zeta_lj_max",
+                                                     "steps",
+                                                     "wall_seconds",
+                                                     "ns_per_triplet_step",
+                                                     "phi_whole_bodies",
+                                                     "z_offset_0.05",
+                                                     "z_ratio_1.15",
+                                                     "box_top",
+                                                     "lateral_gap",
+                                                     "lateral_gap_x_lo",
+                                                     "lateral_gap_x_hi",
+                                                     "lateral_gap_y_lo",
+                                                     "lateral_gap_y_hi",
+                                                     "phi_selected",
+                                                     "cpu_seconds"};
+  std::vector<double> values =
+      std::vector<double>(names.size(), std::numeric_limits<double>::quiet_NaN());
 };
 
 struct Progress {
   std::mutex mutex;
   bool quiet = false;
   int realizations = 1;
-  bool alone = true;         ///< one realization at a time: the process's CPU time is its own
-  std::string config;        ///< config.toml's text, until written (empty: written, or resuming)
+  bool alone = true;   ///< one realization at a time: the process's CPU time is its own
+  std::string config;  ///< config.toml's text, until written (empty: written, or resuming)
   fs::path config_file;
   /// Writes config.toml before a realization's first checkpoint (once for the run).
   void before_checkpoint() {
@@ -686,21 +781,23 @@ struct Interrupted {
 
 /// What the run loop keeps besides the simulation, saved in the checkpoint with it.
 struct LoopState {
-  std::vector<char> identity;       ///< run_identity() of the run the checkpoint belongs to
-  std::uintmax_t series_bytes = 0;  ///< series.csv up to the last row at a multiple of the row steps
-  std::size_t series_step = 0;      ///< the step of that row
-  std::uint64_t series_digest = 0;  ///< packing::file_digest of those bytes
-  std::vector<double> snapshot_times;  ///< [s] of snapshot_0000.vtu, ... (series.pvd)
+  std::vector<char> identity;  ///< run_identity() of the run the checkpoint belongs to
+  std::uintmax_t series_bytes =
+      0;                        ///< series.csv up to the last row at a multiple of the row steps
+  std::size_t series_step = 0;  ///< the step of that row
+  std::uint64_t series_digest = 0;              ///< packing::file_digest of those bytes
+  std::vector<double> snapshot_times;           ///< [s] of snapshot_0000.vtu, ... (series.pvd)
   std::vector<std::uint64_t> snapshot_digests;  ///< packing::file_digest of snapshot_0000.vtu, ...
-  std::size_t scheduled_snapshots = 0;  ///< the snapshots on the schedule (a later one is the end's)
-  double next_snapshot = 0.0;       ///< [s]
-  double next_checkpoint = 0.0;     ///< [s]
+  std::size_t scheduled_snapshots =
+      0;                         ///< the snapshots on the schedule (a later one is the end's)
+  double next_snapshot = 0.0;    ///< [s]
+  double next_checkpoint = 0.0;  ///< [s]
   double below_since = std::numeric_limits<double>::quiet_NaN();  ///< [s]
   double relaxed_at = std::numeric_limits<double>::quiet_NaN();   ///< [s]
   double iterations_sum = 0.0;
   std::size_t iterations_samples = 0, iterations_max = 0, not_converged = 0;
-  double wall_before = 0.0;         ///< [s] wall time of the earlier sessions of this run
-  double cpu_before = 0.0;          ///< [s] CPU time of the earlier sessions (NaN: not measured)
+  double wall_before = 0.0;  ///< [s] wall time of the earlier sessions of this run
+  double cpu_before = 0.0;   ///< [s] CPU time of the earlier sessions (NaN: not measured)
   template <class Archive>
   void checkpoint(Archive& a) {
     a.state("run_identity", identity);
@@ -710,9 +807,11 @@ struct LoopState {
     a.state("snapshot_times", snapshot_times);
     a.state("snapshot_digests", snapshot_digests);
     a.state("scheduled_snapshots", scheduled_snapshots);
-    for (double* v : {&next_snapshot, &next_checkpoint, &below_since, &relaxed_at, &iterations_sum, &wall_before, &cpu_before})
+    for (double* v : {&next_snapshot, &next_checkpoint, &below_since, &relaxed_at, &iterations_sum,
+                      &wall_before, &cpu_before})
       a.state("loop", *v);
-    for (std::size_t* v : {&iterations_samples, &iterations_max, &not_converged}) a.state("loop", *v);
+    for (std::size_t* v : {&iterations_samples, &iterations_max, &not_converged})
+      a.state("loop", *v);
   }
 };
 
@@ -742,10 +841,14 @@ fs::path realization_dir(const Options& o, int k) {
   return o.realizations > 1 ? o.out / ("realization_" + std::to_string(k)) : o.out;
 }
 /// Realization k's checkpoint.
-fs::path checkpoint_path(const Options& o, int k) { return realization_dir(o, k) / "checkpoint.grains"; }
+fs::path checkpoint_path(const Options& o, int k) {
+  return realization_dir(o, k) / "checkpoint.grains";
+}
 /// With --resume: whether realization k has a checkpoint to continue from (a run killed before
 /// its first checkpoint has none and starts again from its first step).
-bool resumes_from_checkpoint(const Options& o, int k) { return o.resume && fs::exists(checkpoint_path(o, k)); }
+bool resumes_from_checkpoint(const Options& o, int k) {
+  return o.resume && fs::exists(checkpoint_path(o, k));
+}
 
 /// Runs realization k on `sim` (its built scene, initialised here unless already; with --resume
 /// an empty scene that loads the checkpoint in the run's folder).
@@ -757,9 +860,10 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   const auto box = container(o);
   const fs::path checkpoint_file = checkpoint_path(o, k);
   const std::vector<std::string> series_columns{
-      "elastic",          "long_range",   "long_range_jumps", "energy_total",     "contacts",
-      "wall_contacts",    "phi_whole_bodies", "z_offset_0.05", "z_ratio_1.15",   "box_top",
-      "lateral_gap",      "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi"};
+      "elastic",          "long_range",       "long_range_jumps", "energy_total",
+      "contacts",         "wall_contacts",    "phi_whole_bodies", "z_offset_0.05",
+      "z_ratio_1.15",     "box_top",          "lateral_gap",      "lateral_gap_x_lo",
+      "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi"};
   const packing::MeasureOptions definitions = o.measure.options();
   LoopState L;
   const double end_time = *o.end_time;
@@ -768,7 +872,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   std::optional<grains::io::PvdWriter> pvd;
   const auto pvd_entries = [&] {
     std::vector<std::pair<double, std::string>> e;
-    for (std::size_t j = 0; j < L.snapshot_times.size(); ++j) e.emplace_back(L.snapshot_times[j], snapshot_name(j));
+    for (std::size_t j = 0; j < L.snapshot_times.size(); ++j)
+      e.emplace_back(L.snapshot_times[j], snapshot_name(j));
     return e;
   };
   const bool resuming = resumes_from_checkpoint(o, k);
@@ -776,18 +881,24 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   if (resuming) {
     sim.load_checkpoint(checkpoint_file, [&](auto& a) { L.checkpoint(a); });
     // The checkpoint is this run's, and the files it was written beside are as it left them.
-    if (const std::string d = packing::first_difference(std::string(L.identity.begin(), L.identity.end()), identity);
+    if (const std::string d =
+            packing::first_difference(std::string(L.identity.begin(), L.identity.end()), identity);
         !d.empty())
       throw packing::FolderError(checkpoint_file.string() + " belongs to another run: " + d +
-                                 "; resume a checkpoint in the folder of the run that wrote it, or run again with --overwrite");
+                                 "; resume a checkpoint in the folder of the run that wrote it, or "
+                                 "run again with --overwrite");
     const auto changed = [&](const std::string& name) {
-      return packing::FolderError(name + " in " + dir.string() + " was changed since its checkpoint was written beside "
-                                  "it (another run wrote there, or it was edited); the run cannot continue these "
-                                  "files: run it again with --overwrite, or into another --out");
+      return packing::FolderError(
+          name + " in " + dir.string() +
+          " was changed since its checkpoint was written beside "
+          "it (another run wrote there, or it was edited); the run cannot continue these "
+          "files: run it again with --overwrite, or into another --out");
     };
-    if (packing::file_digest(dir / "series.csv", L.series_bytes) != L.series_digest) throw changed("series.csv");
+    if (packing::file_digest(dir / "series.csv", L.series_bytes) != L.series_digest)
+      throw changed("series.csv");
     for (std::size_t j = 0; j < L.snapshot_digests.size(); ++j)
-      if (packing::file_digest(dir / snapshot_name(j)) != L.snapshot_digests[j]) throw changed(snapshot_name(j));
+      if (packing::file_digest(dir / snapshot_name(j)) != L.snapshot_digests[j])
+        throw changed(snapshot_name(j));
     // A snapshot after the schedule's last is the end's: a longer run continues the schedule.
     L.snapshot_times.resize(std::min(L.snapshot_times.size(), L.scheduled_snapshots));
     L.snapshot_digests.resize(L.snapshot_times.size());
@@ -796,9 +907,11 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
                                " s differs from this run's " + num(dt) + " s");
     // Before anything in the folder is rewritten: a run goes forward only.
     if (sim.step_count() > total_steps)
-      throw UsageError("--end-time " + num(end_time) + " s lies before the time the run in " + dir.string() +
-                       " has reached (" + grains::message_number(sim.time(), 12) + " s, its checkpoint): a run "
-                       "continues forward only; give --end-time " + grains::message_number(sim.time(), 12) +
+      throw UsageError("--end-time " + num(end_time) + " s lies before the time the run in " +
+                       dir.string() + " has reached (" + grains::message_number(sim.time(), 12) +
+                       " s, its checkpoint): a run "
+                       "continues forward only; give --end-time " +
+                       grains::message_number(sim.time(), 12) +
                        " or later (or run again into a new --out)");
     series.emplace(dir / "series.csv", series_columns, L.series_bytes);
     pvd.emplace(dir / "series.pvd", pvd_entries());
@@ -807,8 +920,10 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     sim.initialize();
     series.emplace(dir / "series.csv", series_columns);
     pvd.emplace(dir / "series.pvd");
-    L.next_snapshot = *o.snapshot_interval > 0.0 ? *o.snapshot_interval : std::numeric_limits<double>::infinity();
-    L.next_checkpoint = *o.checkpoint_interval > 0.0 ? *o.checkpoint_interval : std::numeric_limits<double>::infinity();
+    L.next_snapshot =
+        *o.snapshot_interval > 0.0 ? *o.snapshot_interval : std::numeric_limits<double>::infinity();
+    L.next_checkpoint = *o.checkpoint_interval > 0.0 ? *o.checkpoint_interval
+                                                     : std::numeric_limits<double>::infinity();
   }
   const auto snapshot = [&] {
     const std::string name = snapshot_name(L.snapshot_times.size());
@@ -817,18 +932,19 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     L.snapshot_digests.push_back(packing::file_digest(dir / name));
   };
   const auto write_row = [&](const Sample& s) {
-    const std::array<double, 15> extra{s.elastic,          s.long_range,    s.long_range_jumps, s.energy_total,
-                                       s.contacts,         s.wall_contacts, s.phi_whole_bodies, s.z_offset_0_05,
-                                       s.z_ratio_1_15,     s.box_top,       s.gaps.min,         s.gaps.x_lo,
-                                       s.gaps.x_hi,        s.gaps.y_lo,     s.gaps.y_hi};
+    const std::array<double, 15> extra{
+        s.elastic,       s.long_range,       s.long_range_jumps, s.energy_total, s.contacts,
+        s.wall_contacts, s.phi_whole_bodies, s.z_offset_0_05,    s.z_ratio_1_15, s.box_top,
+        s.gaps.min,      s.gaps.x_lo,        s.gaps.x_hi,        s.gaps.y_lo,    s.gaps.y_hi};
     series->write({s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated}, extra);
   };
   const auto start = clock::now();
   // This realization's CPU time: its thread's when it runs on one thread (its team is the worker
   // thread itself), the process's when it runs alone; else not measured (NaN).
   const bool thread_clock = o.threads_per_simulation == 1;
-  const double cpu_start = thread_clock || progress.alone ? cpu_seconds(thread_clock)
-                                                          : std::numeric_limits<double>::quiet_NaN();
+  const double cpu_start = thread_clock || progress.alone
+                               ? cpu_seconds(thread_clock)
+                               : std::numeric_limits<double>::quiet_NaN();
   const auto cpu_now = [&] { return L.cpu_before + (cpu_seconds(thread_clock) - cpu_start); };
   L.identity.assign(identity.begin(), identity.end());
   const auto save = [&] {
@@ -842,7 +958,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     L.cpu_before = cpu_before;
   };
 
-  const auto steps_per_row = std::max<std::size_t>(1, std::size_t(std::llround(*o.output_interval / dt)));
+  const auto steps_per_row =
+      std::max<std::size_t>(1, std::size_t(std::llround(*o.output_interval / dt)));
   const double snap_every = *o.snapshot_interval;
   const double checkpoint_every = *o.checkpoint_interval;
 
@@ -882,14 +999,17 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     last_print = now;
     steps_at_print = sim.step_count();
     std::lock_guard lock(progress.mutex);
-    std::fprintf(stderr, "[%s r%d/%d] t = %.4g / %.4g s  %.0f steps/s  ETA %.0f s%s  phi = %.4f  K/U = %.3g\n",
-                 program, k, progress.realizations, sim.time(), end_time, steps_per_s, eta,
-                 o.until_relaxed ? " (or earlier, once relaxed)" : "", s.phi, s.K_over_U);
+    std::fprintf(
+        stderr,
+        "[%s r%d/%d] t = %.4g / %.4g s  %.0f steps/s  ETA %.0f s%s  phi = %.4f  K/U = %.3g\n",
+        program, k, progress.realizations, sim.time(), end_time, steps_per_s, eta,
+        o.until_relaxed ? " (or earlier, once relaxed)" : "", s.phi, s.K_over_U);
   };
   // The rotation scheme's fixed-point iterations, sampled at the last step of every output row.
   while (sim.step_count() < total_steps && !(o.until_relaxed && !std::isnan(L.relaxed_at))) {
     // Rows fall on multiples of steps_per_row (so a run resumed mid-row completes that row).
-    const std::size_t n = std::min(steps_per_row - sim.step_count() % steps_per_row, total_steps - sim.step_count());
+    const std::size_t n =
+        std::min(steps_per_row - sim.step_count() % steps_per_row, total_steps - sim.step_count());
     const std::size_t row_end = sim.step_count() + n;
     while (sim.step_count() < row_end && !stop_signal) {
       sim.run(std::min(piece, row_end - sim.step_count()));
@@ -899,8 +1019,9 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       save();
       std::ostringstream info;
       info << "interrupted by signal " << stop_signal << " at t = " << sim.time() << " s (step "
-           << sim.step_count() << " of " << total_steps << "); checkpoint " << checkpoint_file.string()
-           << "\nresume: " << program << " --resume " << packing::shell_quoted(o.out.string()) << "\n";
+           << sim.step_count() << " of " << total_steps << "); checkpoint "
+           << checkpoint_file.string() << "\nresume: " << program << " --resume "
+           << packing::shell_quoted(o.out.string()) << "\n";
       grains::io::write_atomically(dir / "run.txt", info.str());
       throw Interrupted{static_cast<int>(stop_signal)};
     }
@@ -922,7 +1043,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     row(s);
     if (s.K_over_U < o.relax_threshold) {
       if (std::isnan(L.below_since)) L.below_since = s.t;
-      if (std::isnan(L.relaxed_at) && s.t - L.below_since >= o.relax_hold - 0.5 * dt) L.relaxed_at = L.below_since;
+      if (std::isnan(L.relaxed_at) && s.t - L.below_since >= o.relax_hold - 0.5 * dt)
+        L.relaxed_at = L.below_since;
     } else {
       L.below_since = std::numeric_limits<double>::quiet_NaN();
     }
@@ -940,7 +1062,8 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   const double iterations_sum = L.iterations_sum;
   const std::size_t iterations_samples = L.iterations_samples, iterations_max = L.iterations_max,
                     not_converged = L.not_converged;
-  if (row_step != sim.step_count()) row(s = measure(sim, box, definitions));  // resumed at its end: the last row again
+  if (row_step != sim.step_count())
+    row(s = measure(sim, box, definitions));  // resumed at its end: the last row again
   save();  // the end is a checkpoint too: a later --end-time continues from it
   if (L.snapshot_times.empty() || sim.time() > L.snapshot_times.back()) snapshot();
   const double wall = L.wall_before + std::chrono::duration<double>(clock::now() - start).count();
@@ -953,27 +1076,50 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   const std::string bulk_note = packing::write_structure(dir, S, B, box, s.region);
   const std::span bx(B.x.data(), nb), by(B.y.data(), nb), bz(B.z.data(), nb), bm(B.mass.data(), nb);
   const auto fn = normal_force_sums(sim);
-  const auto zeta_n = grains::analysis::force_ratios_in_region(fn[0], fn[1], fn[2], bm, gravity_g, bx, by,
-                                                               bz, s.region);
+  const auto zeta_n = grains::analysis::force_ratios_in_region(fn[0], fn[1], fn[2], bm, gravity_g,
+                                                               bx, by, bz, s.region);
   std::vector<double> zeta_lj(zeta_n.size(), 0.0);
   if constexpr (Sim::has_long_range) {
     const auto fl = long_range_force_sums(sim);
-    zeta_lj = grains::analysis::force_ratios_in_region(fl[0], fl[1], fl[2], bm, gravity_g, bx, by, bz,
-                                                       s.region);
+    zeta_lj = grains::analysis::force_ratios_in_region(fl[0], fl[1], fl[2], bm, gravity_g, bx, by,
+                                                       bz, s.region);
   }
-  grains::io::write_histogram(dir / "zeta_n.csv", grains::analysis::histogram_from_zero(zeta_n, histogram_bins));
-  grains::io::write_histogram(dir / "zeta_lj.csv", grains::analysis::histogram_from_zero(zeta_lj, histogram_bins));
+  grains::io::write_histogram(dir / "zeta_n.csv",
+                              grains::analysis::histogram_from_zero(zeta_n, histogram_bins));
+  grains::io::write_histogram(dir / "zeta_lj.csv",
+                              grains::analysis::histogram_from_zero(zeta_lj, histogram_bins));
   grains::io::write_spheres(dir / "final_spheres.csv", S);
 
   Final f;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double steps = double(sim.step_count());
-  f.values = {s.t, s.phi, s.z, s.K_over_U, s.K, s.U, s.dissipated, s.contacts,
-              relaxed_at, mean(zeta_n),
-              zeta_n.empty() ? nan : *std::max_element(zeta_n.begin(), zeta_n.end()), mean(zeta_lj),
-              zeta_lj.empty() ? nan : *std::max_element(zeta_lj.begin(), zeta_lj.end()), steps, wall,
-              wall / (steps * double(nb)) * 1e9, s.phi_whole_bodies, s.z_offset_0_05, s.z_ratio_1_15, s.box_top,
-              s.gaps.min, s.gaps.x_lo, s.gaps.x_hi, s.gaps.y_lo, s.gaps.y_hi, s.phi_selected, cpu};
+  f.values = {s.t,
+              s.phi,
+              s.z,
+              s.K_over_U,
+              s.K,
+              s.U,
+              s.dissipated,
+              s.contacts,
+              relaxed_at,
+              mean(zeta_n),
+              zeta_n.empty() ? nan : *std::max_element(zeta_n.begin(), zeta_n.end()),
+              mean(zeta_lj),
+              zeta_lj.empty() ? nan : *std::max_element(zeta_lj.begin(), zeta_lj.end()),
+              steps,
+              wall,
+              wall / (steps * double(nb)) * 1e9,
+              s.phi_whole_bodies,
+              s.z_offset_0_05,
+              s.z_ratio_1_15,
+              s.box_top,
+              s.gaps.min,
+              s.gaps.x_lo,
+              s.gaps.x_hi,
+              s.gaps.y_lo,
+              s.gaps.y_hi,
+              s.phi_selected,
+              cpu};
   {
     grains::io::CsvWriter w(dir / "final.csv", Final::names);
     w.row(f.values);
@@ -981,40 +1127,45 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   }
   {
     std::ostringstream info;
-    info << "realization " << k << " of " << o.realizations << ", seed (" << o.seed << ", " << k << ")\n"
-         << "cells " << o.cells[0] << "," << o.cells[1] << "," << o.cells[2] << " (" << nb << " triplets), box "
-         << box.hi.x() << " x " << box.hi.y() << " x " << box.hi.z() << " m\n"
+    info << "realization " << k << " of " << o.realizations << ", seed (" << o.seed << ", " << k
+         << ")\n"
+         << "cells " << o.cells[0] << "," << o.cells[1] << "," << o.cells[2] << " (" << nb
+         << " triplets), box " << box.hi.x() << " x " << box.hi.y() << " x " << box.hi.z() << " m\n"
          << "epsilon " << o.epsilon << " zJ = " << o.epsilon * epsilon_unit << " J"
          << (Sim::has_long_range ? "" : " (long-range policy not in the simulation)") << "\n"
-         << "damping " << (o.gamma_n ? "gamma_n = " + grains::message_number(*o.gamma_n, 6) + " s"
-                                     : "restitution e = " + grains::message_number(*o.restitution, 6))
+         << "damping "
+         << (o.gamma_n ? "gamma_n = " + grains::message_number(*o.gamma_n, 6) + " s"
+                       : "restitution e = " + grains::message_number(*o.restitution, 6))
          << (o.stiff_damping ? ", implicit (stiff damping)" : "")
-         << (o.stiff_friction_elastic ? ", Coulomb limit from the elastic force" : "") << (o.unclamped ? ", Eq. 5 unclamped" : "")
-         << ", friction " << o.friction << "\n"
+         << (o.stiff_friction_elastic ? ", Coulomb limit from the elastic force" : "")
+         << (o.unclamped ? ", Eq. 5 unclamped" : "") << ", friction " << o.friction << "\n"
          << "dt " << dt << " s, steps " << sim.step_count() << ", end time " << sim.time() << " s\n"
-         << "wall time " << wall << " s, " << wall / (steps * double(nb)) * 1e9 << " ns per triplet-step, CPU time "
-         << cpu << " s\n"
+         << "wall time " << wall << " s, " << wall / (steps * double(nb)) * 1e9
+         << " ns per triplet-step, CPU time " << cpu << " s\n"
          << "neighbour-list rebuilds " << sim.rebuild_count() << "\n"
          << "rotation fixed point (sampled at the last step of each output row): mean "
          << (iterations_samples ? iterations_sum / double(iterations_samples) : 0.0)
-         << " iterations per body, max " << iterations_max << ", bodies not converged " << not_converged << "\n";
+         << " iterations per body, max " << iterations_max << ", bodies not converged "
+         << not_converged << "\n";
     if (o.stiff_damping) {
       const grains::StiffDampingReport& r = sim.stiff_damping_report();
       info << "stiff damping solve (" << o.stiff_solver << ", tolerance " << o.stiff_tolerance;
       if (o.stiff_solver == "gauss-seidel")
         info << ", relaxation " << o.stiff_relaxation << " from sweep " << o.stiff_relaxation_from;
-      info << "): " << r.solves << " solves, mean " << r.mean_iterations()
-           << " iterations, max " << r.max_iterations << "; the last over " << r.last_contacts << " contacts, "
+      info << "): " << r.solves << " solves, mean " << r.mean_iterations() << " iterations, max "
+           << r.max_iterations << "; the last over " << r.last_contacts << " contacts, "
            << r.last_iterations << " iterations, residual " << r.last_residual << "\n";
     }
-    info
-         << "relaxed (K/U < " << o.relax_threshold << " for " << o.relax_hold << " s) "
-         << (std::isnan(relaxed_at) ? std::string("never") : "from t = " + grains::message_number(relaxed_at, 6) + " s") << "\n"
+    info << "relaxed (K/U < " << o.relax_threshold << " for " << o.relax_hold << " s) "
+         << (std::isnan(relaxed_at) ? std::string("never")
+                                    : "from t = " + grains::message_number(relaxed_at, 6) + " s")
+         << "\n"
          << bulk_note << "\n"
          << "G6 points: triplet centres of mass, bonds to centres closer than 2 R_eff = "
          << 2.0 * effective_radius << " m (g6.csv); primary-sphere centres, bonds shorter than "
          << g6_sphere_cutoff << " m (g6_spheres.csv)\n"
-         << "zeta_n: |sum of Eq. 5 normal forces (spheres and walls)| / (m g); zeta_lj: |sum of Eq. 9 "
+         << "zeta_n: |sum of Eq. 5 normal forces (spheres and walls)| / (m g); zeta_lj: |sum of "
+            "Eq. 9 "
             "forces| / (m g); bodies in the phi box\n";
     grains::io::write_atomically(dir / "run.txt", info.str());
   }
@@ -1042,8 +1193,10 @@ int run_all(Options o) {
   const std::size_t triplets = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
   const int per_simulation = !o.threads && triplets < 10000 ? 1 : std::max(1, total / threads);
   if (per_simulation > 1 && !grains::parallel::available) {
-    std::fprintf(stderr, "%s: error: --threads %d asks for %d threads per realization, but this build has "
-                 "no OpenMP; rebuild with OpenMP or use --threads %d\n", program, total, per_simulation, threads);
+    std::fprintf(stderr,
+                 "%s: error: --threads %d asks for %d threads per realization, but this build has "
+                 "no OpenMP; rebuild with OpenMP or use --threads %d\n",
+                 program, total, per_simulation, threads);
     return 2;
   }
   o.threads_per_simulation = per_simulation;
@@ -1055,10 +1208,12 @@ int run_all(Options o) {
     const double estimate = double(nb) * bytes_per_triplet * double(threads);
     const double limit_bytes = o.max_memory_gb ? *o.max_memory_gb * 1e9 : physical_memory();
     if (limit_bytes > 0.0 && estimate > limit_bytes) {
-      std::fprintf(stderr, "%s: error: %zu triplets x %d realization(s) at a time need about %.3g GB (%.0f bytes "
-                   "per triplet), more than the %.3g GB %s; use fewer --cells or raise --max-memory GB\n",
-                   program, nb, threads, estimate / 1e9, bytes_per_triplet, limit_bytes / 1e9,
-                   o.max_memory_gb ? "--max-memory allows" : "this machine has");
+      std::fprintf(
+          stderr,
+          "%s: error: %zu triplets x %d realization(s) at a time need about %.3g GB (%.0f bytes "
+          "per triplet), more than the %.3g GB %s; use fewer --cells or raise --max-memory GB\n",
+          program, nb, threads, estimate / 1e9, bytes_per_triplet, limit_bytes / 1e9,
+          o.max_memory_gb ? "--max-memory allows" : "this machine has");
       return 2;
     }
   }
@@ -1068,7 +1223,8 @@ int run_all(Options o) {
     packing::check_contact_offset(o.measure, first->spheres());
     dt = choose_time_step<Sim>(o, *first, limit);
   } catch (const grains::UnsafeTimeStep& e) {
-    std::fprintf(stderr, "%s: error: %s\n  (set --dt below the limit, or damp with --restitution)\n",
+    std::fprintf(stderr,
+                 "%s: error: %s\n  (set --dt below the limit, or damp with --restitution)\n",
                  program, e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
@@ -1083,9 +1239,13 @@ int run_all(Options o) {
     implicit.stiff_damping = true;
     const double rest = build_scene<Sim>(implicit, 0).time_step_limit().max_dt;
     if (limit.max_dt * stiff_step_ratio < rest) {
-      std::fprintf(stderr, "%s: error: --gamma-n %s s integrated explicitly limits the step to %.3g s (%s), %.3g times "
-                   "below the %.3g s the rest of the scene allows; give --stiff-damping to integrate it implicitly, "
-                   "or a --gamma-n below %.3g s\n", program, num(*o.gamma_n).c_str(), limit.max_dt, limit.term.c_str(),
+      std::fprintf(stderr,
+                   "%s: error: --gamma-n %s s integrated explicitly limits the step to %.3g s "
+                   "(%s), %.3g times "
+                   "below the %.3g s the rest of the scene allows; give --stiff-damping to "
+                   "integrate it implicitly, "
+                   "or a --gamma-n below %.3g s\n",
+                   program, num(*o.gamma_n).c_str(), limit.max_dt, limit.term.c_str(),
                    rest / limit.max_dt, rest, *o.gamma_n * limit.max_dt * stiff_step_ratio / rest);
       return 2;
     }
@@ -1094,30 +1254,41 @@ int run_all(Options o) {
   // derived from the end time, so it is raised to one step rather than refused.
   const double steps = std::ceil(*o.end_time / dt);
   if (std::ceil(*o.end_time / dt - 1e-9) < 1.0) {  // (the run loop's step count)
-    std::fprintf(stderr, "%s: error: --end-time %g s is less than one step (dt = %.3g s): the run would take no "
-                 "step; give an --end-time of at least %.3g s\n", program, *o.end_time, dt, dt);
+    std::fprintf(
+        stderr,
+        "%s: error: --end-time %g s is less than one step (dt = %.3g s): the run would take no "
+        "step; give an --end-time of at least %.3g s\n",
+        program, *o.end_time, dt, dt);
     return 2;
   }
   const double max_steps = o.max_steps ? *o.max_steps : max_steps_default(nb);
   if (!(steps <= max_steps)) {
-    std::fprintf(stderr, "%s: error: --end-time %g s at dt = %.3g s%s is %.3g steps, more than %s %.3g (%zu triplets at "
-                 "10 ns per triplet-step, the fastest measured, would take %.3g days); shorten --end-time%s, or "
+    std::fprintf(stderr,
+                 "%s: error: --end-time %g s at dt = %.3g s%s is %.3g steps, more than %s %.3g "
+                 "(%zu triplets at "
+                 "10 ns per triplet-step, the fastest measured, would take %.3g days); shorten "
+                 "--end-time%s, or "
                  "raise --max-steps\n",
                  program, *o.end_time, dt, o.dt ? " (--dt)" : "", steps,
-                 o.max_steps ? "--max-steps" : "the default --max-steps (a week's steps)", max_steps, nb,
-                 steps * double(nb) * fastest_triplet_step / 86400.0, o.dt ? ", lengthen --dt" : "");
+                 o.max_steps ? "--max-steps" : "the default --max-steps (a week's steps)",
+                 max_steps, nb, steps * double(nb) * fastest_triplet_step / 86400.0,
+                 o.dt ? ", lengthen --dt" : "");
     return 2;
   }
-  for (auto [defaulted, value] : {std::pair{o.default_output_interval, &*o.output_interval},
-                                  std::pair{o.default_snapshot_interval, &*o.snapshot_interval},
-                                  std::pair{o.default_checkpoint_interval, &*o.checkpoint_interval}})
+  for (auto [defaulted, value] :
+       {std::pair{o.default_output_interval, &*o.output_interval},
+        std::pair{o.default_snapshot_interval, &*o.snapshot_interval},
+        std::pair{o.default_checkpoint_interval, &*o.checkpoint_interval}})
     if (defaulted && *value > 0.0 && *value < dt) *value = dt;
   for (const auto& [name, value] : {std::pair{"--output-interval", *o.output_interval},
                                     std::pair{"--snapshot-interval", *o.snapshot_interval},
                                     std::pair{"--checkpoint-interval", *o.checkpoint_interval}})
     if (value > 0.0 && value < dt) {
-      std::fprintf(stderr, "%s: error: %s %g s is shorter than the time step %.3g s; give at least one step "
-                   "(or 0 where it turns the output off)\n", program, name, value, dt);
+      std::fprintf(
+          stderr,
+          "%s: error: %s %g s is shorter than the time step %.3g s; give at least one step "
+          "(or 0 where it turns the output off)\n",
+          program, name, value, dt);
       return 2;
     }
   // The folder is this run's for its whole life; a new run does not mix with an old one's files.
@@ -1131,19 +1302,24 @@ int run_all(Options o) {
   }
   std::fprintf(stderr,
                "%s: %zu triplets (%d x %d x %d cells), epsilon = %g zJ (%g J)%s, %s, friction %g, "
-               "dt = %.3g s, end time %.3g s%s, %d realization(s), %d at a time on %d thread(s) each -> %s\n",
+               "dt = %.3g s, end time %.3g s%s, %d realization(s), %d at a time on %d thread(s) "
+               "each -> %s\n",
                program, nb, o.cells[0], o.cells[1], o.cells[2], o.epsilon, o.epsilon * epsilon_unit,
                Sim::has_long_range ? "" : " (no long-range policy)",
                o.gamma_n ? ("gamma_n = " + grains::message_number(*o.gamma_n, 6) + " s").c_str()
                          : ("restitution " + grains::message_number(*o.restitution, 6)).c_str(),
-               o.friction, dt, *o.end_time, o.until_relaxed ? " (or until relaxed)" : "", R, threads,
-               per_simulation, o.out.string().c_str());
-  std::fprintf(stderr, "%s: largest accepted step %.3g s, set by the %s (%s); %.3g steps to the end time\n",
-               program, limit.max_dt, limit.term.c_str(), limit.detail.c_str(), std::ceil(*o.end_time / dt));
+               o.friction, dt, *o.end_time, o.until_relaxed ? " (or until relaxed)" : "", R,
+               threads, per_simulation, o.out.string().c_str());
+  std::fprintf(
+      stderr, "%s: largest accepted step %.3g s, set by the %s (%s); %.3g steps to the end time\n",
+      program, limit.max_dt, limit.term.c_str(), limit.detail.c_str(), std::ceil(*o.end_time / dt));
   if (!o.paper && o.cells == Options{}.cells)
-    std::fprintf(stderr, "%s: default scene, shrunk from the paper's 10 x 10 x 30 cells (3000 triplets) "
-                 "and 5 ms to 4 x 4 x 8 cells (128 triplets, a bed about 1 µm deep) and %g ms; --paper "
-                 "runs the full scene\n", program, *o.end_time * 1e3);
+    std::fprintf(
+        stderr,
+        "%s: default scene, shrunk from the paper's 10 x 10 x 30 cells (3000 triplets) "
+        "and 5 ms to 4 x 4 x 8 cells (128 triplets, a bed about 1 µm deep) and %g ms; --paper "
+        "runs the full scene\n",
+        program, *o.end_time * 1e3);
 
   Progress progress;
   progress.quiet = o.quiet;
@@ -1162,7 +1338,9 @@ int run_all(Options o) {
       try {
         // With --resume an empty scene loads the checkpoint (run_realization).
         const bool has_checkpoint = resumes_from_checkpoint(o, k);
-        Sim scene = has_checkpoint ? make_simulation<Sim>(o) : k == 0 ? std::move(*first) : build_scene<Sim>(o, k);
+        Sim scene = has_checkpoint ? make_simulation<Sim>(o)
+                    : k == 0       ? std::move(*first)
+                                   : build_scene<Sim>(o, k);
         if (has_checkpoint) scene.set_threads(o.threads_per_simulation);
         finals[k] = run_realization<Sim>(o, k, dt, progress, std::move(scene));
       } catch (const Interrupted& i) {
@@ -1179,8 +1357,9 @@ int run_all(Options o) {
         // state on disk.
         const fs::path cp = checkpoint_path(o, k);
         errors[k] = std::string(e.what()) +
-                    (fs::exists(cp) ? "; " + cp.string() + " keeps the state of the last checkpoint before it"
-                                    : std::string("; no checkpoint was written before it"));
+                    (fs::exists(cp)
+                         ? "; " + cp.string() + " keeps the state of the last checkpoint before it"
+                         : std::string("; no checkpoint was written before it"));
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
@@ -1194,14 +1373,20 @@ int run_all(Options o) {
   worker();
   for (auto& t : pool) t.join();
   if (interrupted) {
-    std::fprintf(stderr, "%s: stopped by %s; checkpoint written in %s; continue with: %s --resume %s\n", program,
-                 interrupted == SIGINT ? "SIGINT" : interrupted == SIGTERM ? "SIGTERM" : interrupted == SIGHUP ? "SIGHUP" : "a signal",
+    std::fprintf(stderr,
+                 "%s: stopped by %s; checkpoint written in %s; continue with: %s --resume %s\n",
+                 program,
+                 interrupted == SIGINT    ? "SIGINT"
+                 : interrupted == SIGTERM ? "SIGTERM"
+                 : interrupted == SIGHUP  ? "SIGHUP"
+                                          : "a signal",
                  o.out.string().c_str(), program, packing::shell_quoted(o.out.string()).c_str());
     return 128 + interrupted;
   }
   if (usage_error) {
     for (int k = 0; k < R; ++k)
-      if (!errors[k].empty()) std::fprintf(stderr, "%s: %s (see --help)\n", program, errors[k].c_str());
+      if (!errors[k].empty())
+        std::fprintf(stderr, "%s: %s (see --help)\n", program, errors[k].c_str());
     return 2;
   }
   int failed = 0;
@@ -1241,16 +1426,17 @@ int run_all(Options o) {
     w.close();
   }
   const auto idx = [&](const std::string& name) {
-    return std::size_t(std::find(Final::names.begin(), Final::names.end(), name) - Final::names.begin());
+    return std::size_t(std::find(Final::names.begin(), Final::names.end(), name) -
+                       Final::names.begin());
   };
   // summary.csv: the φ that --phi-definition names.
-  const grains::io::SummaryRow row{o.epsilon, m[idx("phi_selected")], se[idx("phi_selected")], m[idx("z")], se[idx("z")],
-                                   double(R)};
+  const grains::io::SummaryRow row{o.epsilon,   m[idx("phi_selected")], se[idx("phi_selected")],
+                                   m[idx("z")], se[idx("z")],           double(R)};
   grains::io::write_summary(o.out / "summary.csv", std::span(&row, 1));
 
   // One realization has values, not a mean with an error: printed as such (no "+- nan").
-  std::printf("# triplet_packing: %zu triplets, epsilon = %g zJ, %d realization(s)%s\n", nb, o.epsilon, R,
-              R > 1 ? "; mean +- standard error" : "");
+  std::printf("# triplet_packing: %zu triplets, epsilon = %g zJ, %d realization(s)%s\n", nb,
+              o.epsilon, R, R > 1 ? "; mean +- standard error" : "");
   for (std::size_t q = 0; q < nq; ++q)
     if (R > 1)
       std::printf("%-20s %.6g +- %.2g\n", Final::names[q].c_str(), m[q], se[q]);
@@ -1264,7 +1450,8 @@ int run_all(Options o) {
 static int run_main(int argc, char** argv) {
   Options o;
   try {
-    if (auto rc = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), o)) return *rc;
+    if (auto rc = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), o))
+      return *rc;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s (see --help)\n", program, e.what());
     return 2;
@@ -1274,7 +1461,8 @@ static int run_main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
-  std::signal(SIGHUP, on_stop_signal);  // a closed terminal stops the run as SIGTERM does, checkpointed
+  std::signal(SIGHUP,
+              on_stop_signal);  // a closed terminal stops the run as SIGTERM does, checkpointed
   try {
     if (o.wall_cohesion) return run_all<SimCohesiveWalls>(o);
     return o.epsilon > 0.0 ? run_all<SimCohesive>(o) : run_all<SimDry>(o);

@@ -2,9 +2,8 @@
 // Test geometries with known answers.
 #include <Eigen/Core>
 #include <cstdint>
-#include <vector>
-
 #include <grains/state/body_arrays.hpp>
+#include <vector>
 
 namespace grains_test {
 
@@ -20,8 +19,8 @@ inline std::vector<Eigen::Vector3d> fcc_sites(int n, double A) {
 }
 
 /// One single-sphere body of radius r at every point (mass 1 kg, for completeness).
-inline void single_sphere_bodies(const std::vector<Eigen::Vector3d>& p, double r, grains::SphereArrays& s,
-                                 grains::BodyArrays& b) {
+inline void single_sphere_bodies(const std::vector<Eigen::Vector3d>& p, double r,
+                                 grains::SphereArrays& s, grains::BodyArrays& b) {
   s.resize(p.size());
   b.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {

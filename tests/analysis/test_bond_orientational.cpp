@@ -4,15 +4,14 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <complex>
+#include <grains/analysis/bond_orientational.hpp>
+#include <grains/analysis/spherical_harmonics.hpp>
 #include <numbers>
 #include <random>
 #include <vector>
 
 #include "grains_test.hpp"
 #include "lattices.hpp"
-
-#include <grains/analysis/bond_orientational.hpp>
-#include <grains/analysis/spherical_harmonics.hpp>
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_bond_orientational {
@@ -25,9 +24,12 @@ namespace {
 // Legendre polynomials, closed forms.
 double legendre(int l, double x) {
   switch (l) {
-    case 4: return (35 * std::pow(x, 4) - 30 * x * x + 3) / 8;
-    case 6: return (231 * std::pow(x, 6) - 315 * std::pow(x, 4) + 105 * x * x - 5) / 16;
-    default: throw std::logic_error("legendre: degree not tabulated");
+    case 4:
+      return (35 * std::pow(x, 4) - 30 * x * x + 3) / 8;
+    case 6:
+      return (231 * std::pow(x, 6) - 315 * std::pow(x, 4) + 105 * x * x - 5) / 16;
+    default:
+      throw std::logic_error("legendre: degree not tabulated");
   }
 }
 }  // namespace
@@ -54,8 +56,10 @@ TEST_CASE("spherical harmonics match their closed forms", "[analysis][bond]") {
     CHECK(near(y[3], -std::sqrt(15 / (8 * pi)) * s * c * e(1)));
     CHECK(near(y[4], 0.25 * std::sqrt(15 / (2 * pi)) * s * s * e(2)));
     grains::analysis::spherical_harmonics(6, v.x(), v.y(), v.z(), y.data());
-    CHECK(near(y[6], std::sqrt(13 / pi) / 32 * (231 * std::pow(c, 6) - 315 * std::pow(c, 4) + 105 * c * c - 5)));
-    CHECK(near(y[9], -std::sqrt(1365 / pi) / 32 * std::pow(s, 3) * (11 * c * c * c - 3 * c) * e(3)));
+    CHECK(near(y[6], std::sqrt(13 / pi) / 32 *
+                         (231 * std::pow(c, 6) - 315 * std::pow(c, 4) + 105 * c * c - 5)));
+    CHECK(
+        near(y[9], -std::sqrt(1365 / pi) / 32 * std::pow(s, 3) * (11 * c * c * c - 3 * c) * e(3)));
     CHECK(near(y[12], std::sqrt(3003 / pi) / 64 * std::pow(s, 6) * e(6)));
     CHECK(near(y[3], -std::conj(y[9])));  // Y_6^{-3} = (-1)^3 conj(Y_6^3)
     // Addition theorem: sum_m |Y_l^m|^2 = (2l+1)/(4 pi), for a high degree as well.
@@ -66,7 +70,8 @@ TEST_CASE("spherical harmonics match their closed forms", "[analysis][bond]") {
       CHECK(std::abs(sum - (2 * l + 1) / (4 * pi)) <= 1e-12 * (2 * l + 1) / (4 * pi));
     }
   }
-  CHECK_THROWS_WITH(grains::analysis::spherical_harmonics(17, 0, 0, 1, y.data()), grains_test::contains("l = 17"));
+  CHECK_THROWS_WITH(grains::analysis::spherical_harmonics(17, 0, 0, 1, y.data()),
+                    grains_test::contains("l = 17"));
 }
 
 TEST_CASE("perfect FCC: Steinhardt q4, q6 and G6 = 1", "[analysis][bond]") {
@@ -107,7 +112,8 @@ TEST_CASE("perfect FCC: Steinhardt q4, q6 and G6 = 1", "[analysis][bond]") {
   }
   const auto order = grains::analysis::bond_order(s, {.l = 6, .neighbor_cutoff = cutoff});
   // Reference points whose partners up to r_max = 1 µm are all interior sites too.
-  const AxisBox core{Eigen::Vector3d::Constant(0.9 * A + 1e-6), Eigen::Vector3d::Constant(5.1 * A - 1e-6)};
+  const AxisBox core{Eigen::Vector3d::Constant(0.9 * A + 1e-6),
+                     Eigen::Vector3d::Constant(5.1 * A - 1e-6)};
   const auto g6 = grains::analysis::bond_correlation(s.x, s.y, s.z, order, core);
   int shells_with_pairs = 0;
   for (std::size_t k = 0; k < g6.G.size(); ++k) {
@@ -133,7 +139,8 @@ TEST_CASE("G6 of random points equals brute force via the addition theorem", "[a
   }
   const double cutoff = 0.45e-6;
   const std::vector<std::uint32_t> owner;
-  const auto order = grains::analysis::bond_order(x, y, z, owner, {.l = 6, .neighbor_cutoff = cutoff});
+  const auto order =
+      grains::analysis::bond_order(x, y, z, owner, {.l = 6, .neighbor_cutoff = cutoff});
   const AxisBox region{Eigen::Vector3d::Constant(0.5e-6), Eigen::Vector3d::Constant(1.5e-6)};
   const grains::analysis::BondCorrelationOptions copt{.shell_width = 0.05e-6, .shells = 20};
   const auto g6 = grains::analysis::bond_correlation(x, y, z, order, region, copt);
@@ -158,7 +165,8 @@ TEST_CASE("G6 of random points equals brute force via the addition theorem", "[a
     if (nb[i].empty() || !region.contains(x[i], y[i], z[i])) continue;
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i || nb[j].empty()) continue;
-      const double r = std::sqrt(std::pow(x[j] - x[i], 2) + std::pow(y[j] - y[i], 2) + std::pow(z[j] - z[i], 2));
+      const double r =
+          std::sqrt(std::pow(x[j] - x[i], 2) + std::pow(y[j] - y[i], 2) + std::pow(z[j] - z[i], 2));
       const auto k = static_cast<std::size_t>(r / 0.05e-6);
       if (k >= 20) continue;
       sum[k] += S(i, j) / std::sqrt(self[i] * self[j]);
@@ -175,8 +183,10 @@ TEST_CASE("G6 of random points equals brute force via the addition theorem", "[a
 TEST_CASE("bond order refuses bad input", "[analysis][bond]") {
   const std::vector<double> x{0.0}, y{0.0}, z{0.0};
   const std::vector<std::uint32_t> owner;
-  CHECK_THROWS_WITH(grains::analysis::bond_order(x, y, z, owner, {}), grains_test::contains("neighbor_cutoff"));
-  CHECK_THROWS_WITH(grains::analysis::bond_order(x, y, z, owner, {.neighbor_cutoff = 1e-6, .include_intra_body = false}),
+  CHECK_THROWS_WITH(grains::analysis::bond_order(x, y, z, owner, {}),
+                    grains_test::contains("neighbor_cutoff"));
+  CHECK_THROWS_WITH(grains::analysis::bond_order(
+                        x, y, z, owner, {.neighbor_cutoff = 1e-6, .include_intra_body = false}),
                     grains_test::contains("owner"));
 }
 

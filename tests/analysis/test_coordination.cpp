@@ -2,6 +2,7 @@
 // multi-sphere bodies.
 #include <Eigen/Geometry>
 #include <cmath>
+#include <grains/analysis/coordination.hpp>
 #include <random>
 #include <set>
 #include <utility>
@@ -9,19 +10,19 @@
 #include "grains_test.hpp"
 #include "lattices.hpp"
 
-#include <grains/analysis/coordination.hpp>
-
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_coordination {
 
 using grains::analysis::AxisBox;
 
-TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact", "[analysis][coordination]") {
+TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact",
+          "[analysis][coordination]") {
   const double a_nn = 0.4e-6, A = a_nn * std::sqrt(2.0);
   grains::SphereArrays s;
   grains::BodyArrays b;
   grains_test::single_sphere_bodies(grains_test::fcc_sites(6, A), 0.5 * a_nn, s, b);
-  // Touch threshold 2 r + 0.15 µm = 0.55 µm: above a_nn = 0.4 µm, below the second shell A = 0.566 µm.
+  // Touch threshold 2 r + 0.15 µm = 0.55 µm: above a_nn = 0.4 µm, below the second shell A = 0.566
+  // µm.
   const AxisBox interior{Eigen::Vector3d::Constant(0.9 * A), Eigen::Vector3d::Constant(4.1 * A)};
   const auto res = grains::analysis::mean_coordination(s, b, interior, {.contact_offset = 0.15e-6});
   std::size_t inside = 0;
@@ -37,8 +38,12 @@ TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact", "[
   // Radii 0.18 µm leave a 0.04 µm gap: an offset of 0.03 µm does not bridge it, 0.05 µm does.
   grains::SphereArrays shrunk = s;
   for (auto& r : shrunk.radius) r = 0.45 * a_nn;
-  CHECK(grains::analysis::mean_coordination(shrunk, b, interior, {.contact_offset = 0.03e-6}).mean == 0.0);
-  CHECK(grains::analysis::mean_coordination(shrunk, b, interior, {.contact_offset = 0.05e-6}).mean == 12.0);
+  CHECK(
+      grains::analysis::mean_coordination(shrunk, b, interior, {.contact_offset = 0.03e-6}).mean ==
+      0.0);
+  CHECK(
+      grains::analysis::mean_coordination(shrunk, b, interior, {.contact_offset = 0.05e-6}).mean ==
+      12.0);
 }
 
 TEST_CASE("coordination and sphere contacts of random triplets equal brute force over sphere pairs",
@@ -55,7 +60,8 @@ TEST_CASE("coordination and sphere contacts of random triplets equal brute force
     const Eigen::Vector3d c(L * u(rng), L * u(rng), L * u(rng));
     const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
     bodies.set_position(i, c);
-    const Eigen::Vector3d off[3] = {{0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
+    const Eigen::Vector3d off[3] = {
+        {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d p = c + q * off[k];
       s.x[3 * i + k] = p.x();
@@ -71,7 +77,8 @@ TEST_CASE("coordination and sphere contacts of random triplets equal brute force
   for (std::size_t p = 0; p < s.size(); ++p)
     for (std::size_t q = 0; q < s.size(); ++q) {
       if (s.owner[p] == s.owner[q]) continue;
-      const double lim = s.radius[p] + s.radius[q] + offset, d2 = (s.position(p) - s.position(q)).squaredNorm();
+      const double lim = s.radius[p] + s.radius[q] + offset,
+                   d2 = (s.position(p) - s.position(q)).squaredNorm();
       if (d2 < lim * lim) {
         touching.insert({static_cast<int>(s.owner[p]), static_cast<int>(s.owner[q])});
         sphere_pairs += p < q;
@@ -87,7 +94,8 @@ TEST_CASE("coordination and sphere contacts of random triplets equal brute force
   for (const auto& [i, j] : touching) ++brute[static_cast<std::size_t>(i)];
   const auto fast = grains::analysis::coordination_numbers(s, n, {.contact_offset = offset});
   REQUIRE(fast.size() == brute.size());
-  for (int i = 0; i < n; ++i) CHECK(fast[static_cast<std::size_t>(i)] == brute[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    CHECK(fast[static_cast<std::size_t>(i)] == brute[static_cast<std::size_t>(i)]);
   // Centre bodies in the middle half only.
   const AxisBox mid{Eigen::Vector3d::Constant(0.25 * L), Eigen::Vector3d::Constant(0.75 * L)};
   double sum = 0;
@@ -116,7 +124,8 @@ TEST_CASE("coordination refuses bad input", "[analysis][coordination]") {
   s.owner[1] = 1;
   b.z.resize(1);
   const AxisBox all{Eigen::Vector3d::Constant(-1e-6), Eigen::Vector3d::Constant(2e-6)};
-  CHECK_THROWS_WITH(grains::analysis::mean_coordination(s, b, all), grains_test::contains("BodyArrays::z has 1 entries, x has 2"));
+  CHECK_THROWS_WITH(grains::analysis::mean_coordination(s, b, all),
+                    grains_test::contains("BodyArrays::z has 1 entries, x has 2"));
 }
 
 }  // namespace file_test_coordination

@@ -4,23 +4,22 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <grains/analysis/coordination.hpp>
+#include <grains/analysis/lateral_gap.hpp>
+#include <grains/analysis/packing_fraction.hpp>
+#include <grains/particle/mass_properties.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
 #include <limits>
 #include <numbers>
 #include <vector>
 
 #include "grains_test.hpp"
 
-#include <grains/analysis/coordination.hpp>
-#include <grains/analysis/lateral_gap.hpp>
-#include <grains/analysis/packing_fraction.hpp>
-#include <grains/particle/mass_properties.hpp>
-#include <grains/shapes/sigma2v_triplet.hpp>
-
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_definitions {
 
-using grains::analysis::AxisBox;
 using Eigen::Vector3d;
+using grains::analysis::AxisBox;
 
 namespace {
 
@@ -34,7 +33,8 @@ double triplet_volume() {
   namespace t = grains::shapes::paper_triplet;
   const double a = t::a, b = t::b, d = t::d;
   return 4.0 * pi / 3.0 * (2 * a * a * a + b * b * b) -
-         pi * (a + b - d) * (a + b - d) * (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) / (6 * d);
+         pi * (a + b - d) * (a + b - d) *
+             (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) / (6 * d);
 }
 
 /// Bodies built one by one: spheres (centre offsets from the body's centre of mass) placed at a
@@ -71,9 +71,11 @@ std::vector<grains::PrimarySphere> triplet_frame() {
 
 }  // namespace
 
-TEST_CASE("body_volume is the union volume: the scene's closed form and mass / density", "[analysis][packing]") {
+TEST_CASE("body_volume is the union volume: the scene's closed form and mass / density",
+          "[analysis][packing]") {
   Bed bed;
-  bed.add(Vector3d(1, 2, 3) * um, triplet_frame(), Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized())));
+  bed.add(Vector3d(1, 2, 3) * um, triplet_frame(),
+          Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized())));
   const auto ranges = grains::analysis::body_sphere_ranges(bed.s.owner, 1, "test");
   const double v = grains::analysis::body_volume(bed.s, ranges[0]);
   CHECK(std::abs(v / triplet_volume() - 1.0) <= 1e-13);
@@ -83,21 +85,23 @@ TEST_CASE("body_volume is the union volume: the scene's closed form and mass / d
   CHECK(std::abs(v / (grains::mass_properties(shape, rho).mass / rho) - 1.0) <= 1e-13);
 }
 
-TEST_CASE("whole-bodies phi counts the bodies by centre of mass, each with its own volume", "[analysis][packing]") {
+TEST_CASE("whole-bodies phi counts the bodies by centre of mass, each with its own volume",
+          "[analysis][packing]") {
   // Container [0, 4 µm]^3, virtual box [0.3, 3.7]^2 x [0.3, 3] µm (top given).
   const AxisBox container{Vector3d::Zero(), Vector3d::Constant(4 * um)};
   const auto tri = triplet_frame();
   const Eigen::Quaterniond q(Eigen::AngleAxisd(1.1, Vector3d(0.3, -1, 0.5).normalized()));
   Bed bed;
-  bed.add(Vector3d(1, 1, 1) * um, tri, q);        // inside: 1
-  bed.add(Vector3d(2, 2, 2) * um, tri);           // inside: 1
-  bed.add(Vector3d(0.2, 2, 2) * um, tri, q);      // centre outside (spheres partly inside): 0
-  bed.add(Vector3d(3.65, 2, 1) * um, tri, q);     // centre inside, spheres out through x = 3.7: 1
-  bed.add(Vector3d(2, 2, 3) * um, tri, q);        // centre on the top face: 1/2
-  bed.add(Vector3d(0.3, 0.3, 1.5) * um, tri, q);  // centre on the edge x = y = 0.3 µm: 1/4
-  bed.add(Vector3d(2, 2, 3.5) * um, tri);         // above the top: 0
+  bed.add(Vector3d(1, 1, 1) * um, tri, q);          // inside: 1
+  bed.add(Vector3d(2, 2, 2) * um, tri);             // inside: 1
+  bed.add(Vector3d(0.2, 2, 2) * um, tri, q);        // centre outside (spheres partly inside): 0
+  bed.add(Vector3d(3.65, 2, 1) * um, tri, q);       // centre inside, spheres out through x = 3.7: 1
+  bed.add(Vector3d(2, 2, 3) * um, tri, q);          // centre on the top face: 1/2
+  bed.add(Vector3d(0.3, 0.3, 1.5) * um, tri, q);    // centre on the edge x = y = 0.3 µm: 1/4
+  bed.add(Vector3d(2, 2, 3.5) * um, tri);           // above the top: 0
   bed.sphere(Vector3d(2.5, 1, 1) * um, 0.15 * um);  // another kind of body, inside: its own volume
-  const auto res = grains::analysis::packing_fraction(bed.s, bed.b, container, {.wall_inset = 0.3 * um, .top_height = 3 * um});
+  const auto res = grains::analysis::packing_fraction(
+      bed.s, bed.b, container, {.wall_inset = 0.3 * um, .top_height = 3 * um});
   CHECK(res.region.lo.x() == 0.3 * um);
   CHECK(res.region.hi.z() == 3 * um);
   CHECK(res.whole_bodies == 4.75);
@@ -121,7 +125,8 @@ TEST_CASE("whole-bodies phi counts the bodies by centre of mass, each with its o
                     grains_test::contains("face_tolerance"));
 }
 
-TEST_CASE("whole-bodies phi of a lattice: the top layer on the box top counts half", "[analysis][packing]") {
+TEST_CASE("whole-bodies phi of a lattice: the top layer on the box top counts half",
+          "[analysis][packing]") {
   // The paper's start on 3 x 3 x 4 cells of 0.8 µm: one triplet per cell centre, random
   // orientations. Virtual box [0.3, 2.1]^2 x [0.3, 2.8] µm, its top the top layer's (equal) height:
   // 27 centres inside, the 9 of the top layer on the top face: 31.5 bodies.
@@ -134,9 +139,11 @@ TEST_CASE("whole-bodies phi of a lattice: the top layer on the box top counts ha
     for (int j = 0; j < 3; ++j)
       for (int i = 0; i < 3; ++i, ++n)
         bed.add(Vector3d((i + 0.5) * a0, (j + 0.5) * a0, (k + 0.5) * a0), tri,
-                Eigen::Quaterniond(Eigen::AngleAxisd(0.37 * n, Vector3d(std::sin(n), std::cos(2.0 * n), 0.4).normalized())));
+                Eigen::Quaterniond(Eigen::AngleAxisd(
+                    0.37 * n, Vector3d(std::sin(n), std::cos(2.0 * n), 0.4).normalized())));
   const auto res = grains::analysis::packing_fraction(bed.s, bed.b, container);
-  // The mean of equal heights, rounded (within a few ulps): the top layer on the face within its tolerance.
+  // The mean of equal heights, rounded (within a few ulps): the top layer on the face within its
+  // tolerance.
   CHECK(std::abs(res.top_layer_height - 3.5 * a0) <= 1e-15 * 3.5 * a0);
   CHECK(res.top_layer_columns == 9);
   CHECK(res.whole_bodies == 31.5);
@@ -156,7 +163,8 @@ Bed star(int partners) {
   return bed;
 }
 
-TEST_CASE("z by offset or ratio: pairs on either side of each threshold", "[analysis][coordination]") {
+TEST_CASE("z by offset or ratio: pairs on either side of each threshold",
+          "[analysis][coordination]") {
   // A centre body C and four single-sphere partners (r = 0.1 µm) at centre distances 0.22, 0.24,
   // 0.34 and 0.36 µm, far enough from one another (>= 0.405 µm) never to touch. Thresholds:
   // offset 0.15 µm: 0.35; offset 0.05: 0.25; ratio 1.15: 0.23; ratio 1.75: 0.35.
@@ -172,15 +180,18 @@ TEST_CASE("z by offset or ratio: pairs on either side of each threshold", "[anal
   CHECK(z({.contact_offset = 0.15 * um}) == 3.0);
   CHECK(z({.contact_offset = 0.05 * um}) == 2.0);
   CHECK(z({.contact_ratio = 1.15}) == 1.0);
-  CHECK(z({.contact_offset = 0.05 * um, .contact_ratio = 1.75}) == 3.0);  // the ratio replaces the offset
+  CHECK(z({.contact_offset = 0.05 * um, .contact_ratio = 1.75}) ==
+        3.0);  // the ratio replaces the offset
   CHECK(z({.contact_offset = 0.0}) == 0.0);
   // Every body: C's partners, and each touching partner has C.
-  const auto all = grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.contact_ratio = 1.15});
+  const auto all =
+      grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.contact_ratio = 1.15});
   CHECK(all == std::vector<std::uint32_t>{1, 1, 0, 0, 0});
   CHECK(grains::analysis::sphere_contacts(bed.s, {.contact_offset = 0.05 * um}) == 2);
   CHECK(grains::analysis::sphere_contacts(bed.s, {.contact_ratio = 1.15}) == 1);
   CHECK_THROWS_WITH(z({.contact_ratio = 0.0}), grains_test::contains("contact_ratio = 0"));
-  CHECK_THROWS_WITH(z({.contact_ratio = std::numeric_limits<double>::quiet_NaN()}), grains_test::contains("contact_ratio"));
+  CHECK_THROWS_WITH(z({.contact_ratio = std::numeric_limits<double>::quiet_NaN()}),
+                    grains_test::contains("contact_ratio"));
 }
 
 TEST_CASE("z with partners only in the region", "[analysis][coordination]") {
@@ -192,45 +203,56 @@ TEST_CASE("z with partners only in the region", "[analysis][coordination]") {
   const auto anywhere = grains::analysis::mean_coordination(bed.s, bed.b, region);
   CHECK(anywhere.bodies == 2);
   CHECK(anywhere.partner_sum == 4);
-  const auto in_region = grains::analysis::mean_coordination(bed.s, bed.b, region, {.partners_in_region = true});
+  const auto in_region =
+      grains::analysis::mean_coordination(bed.s, bed.b, region, {.partners_in_region = true});
   CHECK(in_region.bodies == 2);
   CHECK(in_region.partner_sum == 2);
   CHECK(in_region.mean == 1.0);
-  CHECK_THROWS_WITH(grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.partners_in_region = true}),
-                    grains_test::contains("use mean_coordination"));
+  CHECK_THROWS_WITH(
+      grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.partners_in_region = true}),
+      grains_test::contains("use mean_coordination"));
 }
 
-TEST_CASE("z with wall partners: each wall face a body reaches counts once", "[analysis][coordination]") {
+TEST_CASE("z with wall partners: each wall face a body reaches counts once",
+          "[analysis][coordination]") {
   // Container [0, 4 µm]^3, spheres of r = 0.1 µm; reach to a wall: centre-to-plane distance
   // < r + offset (0.25 µm at 0.15 µm) or < ratio r.
   const double r = 0.1 * um;
   const AxisBox container{Vector3d::Zero(), Vector3d::Constant(4 * um)};
   Bed bed;
-  bed.sphere(Vector3d(0.2, 2, 2) * um, r);    // 0: x lo at 0.2 µm: reached at offset 0.15, not 0.05
+  bed.sphere(Vector3d(0.2, 2, 2) * um, r);  // 0: x lo at 0.2 µm: reached at offset 0.15, not 0.05
   bed.sphere(Vector3d(0.2, 0.2, 0.2) * um, r);  // 1: a corner: x lo, y lo and the floor
-  bed.sphere(Vector3d(3.82, 2, 3) * um, r);    // 2: x hi at 0.18 µm: reached at offset 0.15, not 0.05
-  bed.sphere(Vector3d(2, 2, 2) * um, r);       // 3: no wall
+  bed.sphere(Vector3d(3.82, 2, 3) * um, r);  // 2: x hi at 0.18 µm: reached at offset 0.15, not 0.05
+  bed.sphere(Vector3d(2, 2, 2) * um, r);     // 3: no wall
   // 4: a two-sphere body whose both spheres reach the top wall: once.
-  bed.add(Vector3d(1, 3, 3.8) * um, {{Vector3d(-0.1, 0, 0) * um, r}, {Vector3d(0.1, 0, 0) * um, r}});
-  const auto with = grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.walls = container});
+  bed.add(Vector3d(1, 3, 3.8) * um,
+          {{Vector3d(-0.1, 0, 0) * um, r}, {Vector3d(0.1, 0, 0) * um, r}});
+  const auto with =
+      grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.walls = container});
   CHECK(with == std::vector<std::uint32_t>{1, 3, 1, 0, 1});
-  CHECK(grains::analysis::coordination_numbers(bed.s, bed.b.size()) == std::vector<std::uint32_t>{0, 0, 0, 0, 0});
-  CHECK(grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.contact_offset = 0.05 * um, .walls = container}) ==
+  CHECK(grains::analysis::coordination_numbers(bed.s, bed.b.size()) ==
+        std::vector<std::uint32_t>{0, 0, 0, 0, 0});
+  CHECK(grains::analysis::coordination_numbers(bed.s, bed.b.size(),
+                                               {.contact_offset = 0.05 * um, .walls = container}) ==
         std::vector<std::uint32_t>{0, 0, 0, 0, 0});
   // Ratio 2.5: reach 0.25 µm, as offset 0.15.
-  CHECK(grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.contact_ratio = 2.5, .walls = container}) ==
+  CHECK(grains::analysis::coordination_numbers(bed.s, bed.b.size(),
+                                               {.contact_ratio = 2.5, .walls = container}) ==
         std::vector<std::uint32_t>{1, 3, 1, 0, 1});
-  const auto res = grains::analysis::mean_coordination(bed.s, bed.b, container, {.walls = container});
+  const auto res =
+      grains::analysis::mean_coordination(bed.s, bed.b, container, {.walls = container});
   CHECK(res.bodies == 5);
   CHECK(res.partner_sum == 6);
   CHECK(res.wall_partner_sum == 6);
   // Walls are partners also with partners_in_region (they are no bodies).
   const AxisBox corner{Vector3d::Zero(), Vector3d::Constant(0.5 * um)};
-  const auto c = grains::analysis::mean_coordination(bed.s, bed.b, corner, {.walls = container, .partners_in_region = true});
+  const auto c = grains::analysis::mean_coordination(
+      bed.s, bed.b, corner, {.walls = container, .partners_in_region = true});
   CHECK(c.bodies == 1);
   CHECK(c.mean == 3.0);
-  CHECK_THROWS_WITH(grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.walls = AxisBox{}}),
-                    grains_test::contains("walls"));
+  CHECK_THROWS_WITH(
+      grains::analysis::coordination_numbers(bed.s, bed.b.size(), {.walls = AxisBox{}}),
+      grains_test::contains("walls"));
 }
 
 TEST_CASE("lateral gaps: each side wall to the nearest sphere surface", "[analysis][gaps]") {
@@ -255,10 +277,12 @@ TEST_CASE("lateral gaps: each side wall to the nearest sphere surface", "[analys
   CHECK(std::abs(grains::analysis::lateral_gaps(bed.s, container).min + 0.05 * um) <= tol);
   // No sphere: NaN; a bad container or short array refused.
   CHECK(std::isnan(grains::analysis::lateral_gaps(s, container).min));
-  CHECK_THROWS_WITH(grains::analysis::lateral_gaps(bed.s, AxisBox{}), grains_test::contains("container"));
+  CHECK_THROWS_WITH(grains::analysis::lateral_gaps(bed.s, AxisBox{}),
+                    grains_test::contains("container"));
   auto short_s = bed.s;
   short_s.radius.pop_back();
-  CHECK_THROWS_WITH(grains::analysis::lateral_gaps(short_s, container), grains_test::contains("SphereArrays::radius"));
+  CHECK_THROWS_WITH(grains::analysis::lateral_gaps(short_s, container),
+                    grains_test::contains("SphereArrays::radius"));
 }
 
 }  // namespace file_test_definitions

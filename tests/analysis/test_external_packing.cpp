@@ -3,18 +3,18 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <grains/analysis/external_packing.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
 #include <random>
 #include <vector>
 
 #include "grains_test.hpp"
 
-#include <grains/analysis/external_packing.hpp>
-#include <grains/shapes/sigma2v_triplet.hpp>
-
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_external_packing {
 
-TEST_CASE("the triplet's centre weights reproduce its centre of mass in any placement", "[analysis][external]") {
+TEST_CASE("the triplet's centre weights reproduce its centre of mass in any placement",
+          "[analysis][external]") {
   const auto shape = grains::shapes::paper_triplet::spheres();
   const auto w = grains::analysis::centre_weights(shape);
   REQUIRE(w.size() == 3);
@@ -55,7 +55,8 @@ TEST_CASE("the triplet's centre weights reproduce its centre of mass in any plac
   }
 }
 
-TEST_CASE("per-sphere masses give the mass-weighted centre; bad input is refused", "[analysis][external]") {
+TEST_CASE("per-sphere masses give the mass-weighted centre; bad input is refused",
+          "[analysis][external]") {
   const std::vector<double> x{0.0, 4e-7}, y{0.0, 0.0}, z{0.0, 0.0}, r{1e-7, 1e-7}, m{1e-17, 3e-17};
   const std::vector<long long> id{7, 7};
   const auto p = grains::analysis::group_into_bodies(x, y, z, r, id, m, {});

@@ -1,12 +1,11 @@
 // Force ratios, histograms and the energy ratio K/U on hand-computed cases.
 #include <cmath>
-#include <vector>
-
-#include "grains_test.hpp"
-
 #include <grains/analysis/energy_ratio.hpp>
 #include <grains/analysis/force_ratios.hpp>
 #include <grains/analysis/histogram.hpp>
+#include <vector>
+
+#include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_force_energy {
@@ -21,11 +20,13 @@ TEST_CASE("force ratio is |F| over the body's weight", "[analysis][force]") {
   CHECK(std::abs(zeta[1] - 1.0) <= 1e-15);
   const std::vector<double> x{0.5, 2.0}, y{0.5, 0.5}, z{0.5, 0.5};
   const grains::analysis::AxisBox region{{0, 0, 0}, {1, 1, 1}};
-  const auto inside = grains::analysis::force_ratios_in_region(fx, fy, fz, mass, g, x, y, z, region);
+  const auto inside =
+      grains::analysis::force_ratios_in_region(fx, fy, fz, mass, g, x, y, z, region);
   REQUIRE(inside.size() == 1);
   CHECK(inside[0] == zeta[0]);
   const std::vector<double> bad_mass{m1, 0.0};
-  CHECK_THROWS_WITH(grains::analysis::force_ratios(fx, fy, fz, bad_mass, g, zeta), grains_test::contains("mass of body 1"));
+  CHECK_THROWS_WITH(grains::analysis::force_ratios(fx, fy, fz, bad_mass, g, zeta),
+                    grains_test::contains("mass of body 1"));
 }
 
 TEST_CASE("histogram bins, edges and out-of-range counts", "[analysis][force]") {

@@ -4,15 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <grains/analysis/packing_fraction.hpp>
+#include <grains/analysis/sphere_box_volume.hpp>
 #include <numbers>
 #include <random>
 #include <vector>
 
 #include "grains_test.hpp"
 #include "numeric_integration.hpp"
-
-#include <grains/analysis/packing_fraction.hpp>
-#include <grains/analysis/sphere_box_volume.hpp>
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_packing_fraction {
@@ -112,7 +111,8 @@ double numeric_lens_volume(const Ball& p, const Ball& q, const AxisBox& box, dou
   const auto chord = [&](double y, double z) {
     double lo = box.lo.x(), hi = box.hi.x();
     for (const Ball* b : {&p, &q}) {
-      const double w2 = b->r * b->r - (y - b->c.y()) * (y - b->c.y()) - (z - b->c.z()) * (z - b->c.z());
+      const double w2 =
+          b->r * b->r - (y - b->c.y()) * (y - b->c.y()) - (z - b->c.z()) * (z - b->c.z());
       if (w2 <= 0.0) return 0.0;
       const double w = std::sqrt(w2);
       lo = std::max(lo, b->c.x() - w);
@@ -224,7 +224,8 @@ TEST_CASE("triplet union inside a box: 39.85e-21 m^3 and the scene's closed form
   const double a = 0.1e-6, b = 0.2e-6, d = 0.225e-6;
   const double closed = 4.0 * pi / 3.0 * (2 * a * a * a + b * b * b) -
                         pi * (a + b - d) * (a + b - d) *
-                            (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) / (6.0 * d);
+                            (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) /
+                            (6.0 * d);
   const Eigen::Matrix3d rot =
       Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const auto spheres = to_spheres({triplet({1e-6, 1e-6, 1e-6}, rot)});
@@ -254,7 +255,8 @@ TEST_CASE("triplet cut by box faces: bracketed lens within its bound of quadratu
     const auto balls = triplet(com, rot);
     const auto spheres = to_spheres({balls});
     std::size_t straddling = 0;
-    const auto v = grains::analysis::body_box_volume(spheres, {0, 3}, box, 1e-6, scratch, &straddling);
+    const auto v =
+        grains::analysis::body_box_volume(spheres, {0, 3}, box, 1e-6, scratch, &straddling);
     straddled += static_cast<int>(straddling);
     // Independent reference: the exact single-sphere volumes (tested above) less the two lenses
     // (large-small), each by quadrature of its own chord. Its square-root edges cap that
@@ -263,7 +265,8 @@ TEST_CASE("triplet cut by box faces: bracketed lens within its bound of quadratu
     const double lens = 1.02e-21;
     double reference = 0.0;
     for (const Ball& b : balls) reference += grains::analysis::sphere_box_volume(b.c, b.r, box);
-    for (int k = 1; k <= 2; ++k) reference -= numeric_lens_volume(balls[0], balls[k], box, 1e-11 * lens);
+    for (int k = 1; k <= 2; ++k)
+      reference -= numeric_lens_volume(balls[0], balls[k], box, 1e-11 * lens);
     INFO("trial " << trial << " value - reference " << (v.value - reference) / lens
                   << " lens volumes, bound " << v.error_bound / lens);
     CHECK(std::abs(v.value - reference) <= v.error_bound + 1e-8 * lens);
@@ -289,14 +292,14 @@ TEST_CASE("packing_fraction: virtual box, top layer and exact phi", "[analysis][
   const AxisBox container{{0, 0, 0}, {4e-6, 4e-6, 6e-6}};
   // Four single-sphere bodies: two columns (edge 2 µm), tops at 3 µm and 2 µm; one sphere is cut
   // by the virtual wall x = 0.3 µm at its centre (half inside).
-  const std::vector<Eigen::Vector3d> com{{1e-6, 1e-6, 1e-6}, {1.2e-6, 1.1e-6, 3e-6},
-                                         {3e-6, 3e-6, 2e-6}, {0.3e-6, 3e-6, 1e-6}};
+  const std::vector<Eigen::Vector3d> com{
+      {1e-6, 1e-6, 1e-6}, {1.2e-6, 1.1e-6, 3e-6}, {3e-6, 3e-6, 2e-6}, {0.3e-6, 3e-6, 1e-6}};
   std::vector<std::vector<Ball>> balls;
   for (const auto& c : com) balls.push_back({{c, r}});
   const auto spheres = to_spheres(balls);
   const auto bodies = bodies_at(com);
-  const auto res = grains::analysis::packing_fraction(spheres, bodies, container,
-                                                      {.wall_inset = 0.3e-6, .column_width = 1.7e-6});
+  const auto res = grains::analysis::packing_fraction(
+      spheres, bodies, container, {.wall_inset = 0.3e-6, .column_width = 1.7e-6});
   // Columns of 1.7 µm from x, y = 0.3 µm: (0,0) holds bodies 0 and 1 (top 3 µm), (1,1) body 2
   // (2 µm), (0,1) body 3 (1 µm): mean 2 µm.
   CHECK(res.top_layer_columns == 3);
@@ -320,16 +323,19 @@ TEST_CASE("packing_fraction refuses bad input", "[analysis][packing]") {
   const AxisBox container{{0, 0, 0}, {1e-6, 1e-6, 1e-6}};
   const auto spheres = to_spheres({{{{0.5e-6, 0.5e-6, 0.5e-6}, 0.1e-6}}});
   const auto bodies = bodies_at({{0.5e-6, 0.5e-6, 0.5e-6}});
-  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, bodies, container, {.wall_inset = 0.6e-6}),
-                    grains_test::contains("lo < hi"));
-  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, bodies, container, {.wall_inset = -1.0}),
-                    grains_test::contains("wall_inset"));
+  CHECK_THROWS_WITH(
+      grains::analysis::packing_fraction(spheres, bodies, container, {.wall_inset = 0.6e-6}),
+      grains_test::contains("lo < hi"));
+  CHECK_THROWS_WITH(
+      grains::analysis::packing_fraction(spheres, bodies, container, {.wall_inset = -1.0}),
+      grains_test::contains("wall_inset"));
   // Three mutually overlapping spheres in one body: the pairwise formula would not be exact.
   const auto triple = to_spheres({{{{0.5e-6, 0.5e-6, 0.5e-6}, 0.1e-6},
                                    {{0.55e-6, 0.5e-6, 0.5e-6}, 0.1e-6},
                                    {{0.5e-6, 0.55e-6, 0.5e-6}, 0.1e-6}}});
-  CHECK_THROWS_WITH(grains::analysis::packing_fraction(triple, bodies, container, {.top_height = 1e-6}),
-                    grains_test::contains("pairwise"));
+  CHECK_THROWS_WITH(
+      grains::analysis::packing_fraction(triple, bodies, container, {.top_height = 1e-6}),
+      grains_test::contains("pairwise"));
   // Arrays filled by hand with one missing entry are refused, naming the array.
   auto short_spheres = spheres;
   short_spheres.z.clear();
@@ -340,13 +346,15 @@ TEST_CASE("packing_fraction refuses bad input", "[analysis][packing]") {
   CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, short_bodies, container),
                     grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
   // Read with an explicit top too: the whole-bodies count needs the body centres.
-  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, short_bodies, container, {.top_height = 1e-6}),
-                    grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
+  CHECK_THROWS_WITH(
+      grains::analysis::packing_fraction(spheres, short_bodies, container, {.top_height = 1e-6}),
+      grains_test::contains("BodyArrays::y has 0 entries, x has 1"));
   // Walls far larger than the packing (a unit slip): the dense grid of top-layer columns is refused
   // before it is sized (was: an overflowing size and a heap overrun, found by the flag fuzzer).
   const AxisBox huge{{0, 0, 0}, {1e300, 1e300, 1e300}};
   CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, bodies, huge),
-                    grains_test::contains("columns of") && grains_test::contains("are the walls those of the packing"));
+                    grains_test::contains("columns of") &&
+                        grains_test::contains("are the walls those of the packing"));
 }
 
 TEST_CASE("lens along a box edge: rounding noise in empty slices does not spoil the bound",
@@ -359,10 +367,12 @@ TEST_CASE("lens along a box edge: rounding noise in empty slices does not spoil 
   const double lens = grains::analysis::lens_volume(big.c, big.r, small.c, small.r);
   std::vector<double> scratch;
   for (const double tol : {1e-3, 1e-6}) {
-    const auto v = grains::analysis::lens_box_volume(big.c, big.r, small.c, small.r, box, tol, scratch);
+    const auto v =
+        grains::analysis::lens_box_volume(big.c, big.r, small.c, small.r, box, tol, scratch);
     INFO("tolerance " << tol << " value " << v.value / lens << " bound " << v.error_bound / lens);
     CHECK(v.error_bound <= tol * lens);
-    CHECK(std::abs(v.value - numeric_lens_volume(big, small, box, 1e-11 * lens)) <= v.error_bound + 1e-8 * lens);
+    CHECK(std::abs(v.value - numeric_lens_volume(big, small, box, 1e-11 * lens)) <=
+          v.error_bound + 1e-8 * lens);
   }
 }
 

@@ -3,13 +3,12 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <grains/analysis/radial_distribution.hpp>
 #include <numbers>
 #include <random>
 
 #include "grains_test.hpp"
 #include "lattices.hpp"
-
-#include <grains/analysis/radial_distribution.hpp>
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_radial_distribution {
@@ -39,7 +38,8 @@ TEST_CASE("ideal gas: g(r) = 1 within the statistical error", "[analysis][rdf]")
   int tested = 0;
   for (std::size_t k = 0; k < rdf.g.size(); ++k) {
     const double a = k * 0.01e-6, b = a + 0.01e-6;
-    const double mu = rdf.reference_spheres * rdf.density * 4.0 / 3.0 * std::numbers::pi * (b * b * b - a * a * a);
+    const double mu = rdf.reference_spheres * rdf.density * 4.0 / 3.0 * std::numbers::pi *
+                      (b * b * b - a * a * a);
     if (mu < 100.0) continue;
     ++tested;
     INFO("shell " << k << " g " << rdf.g[k] << " mu " << mu);
@@ -48,7 +48,8 @@ TEST_CASE("ideal gas: g(r) = 1 within the statistical error", "[analysis][rdf]")
   CHECK(tested >= 80);
   // The density is the true one up to its own Poisson error (N_ref ~ 9500: 1.1 %, 5 sigma).
   const double rho = 30000 / std::pow(6e-6, 3);
-  CHECK(std::abs(rdf.density / rho - 1.0) <= 5.0 / std::sqrt(static_cast<double>(rdf.reference_spheres)));
+  CHECK(std::abs(rdf.density / rho - 1.0) <=
+        5.0 / std::sqrt(static_cast<double>(rdf.reference_spheres)));
 }
 
 TEST_CASE("FCC lattice: 12 neighbours in the shell at a_nn", "[analysis][rdf]") {
@@ -66,7 +67,8 @@ TEST_CASE("FCC lattice: 12 neighbours in the shell at a_nn", "[analysis][rdf]") 
   };
   const double n_ref = static_cast<double>(rdf.reference_spheres);
   CHECK(rdf.pairs[40] == 12.0 * n_ref);
-  CHECK(std::abs(rdf.g[40] * n_ref * rho * shell_volume(40) - 12.0 * n_ref) <= 1e-12 * 12.0 * n_ref);
+  CHECK(std::abs(rdf.g[40] * n_ref * rho * shell_volume(40) - 12.0 * n_ref) <=
+        1e-12 * 12.0 * n_ref);
   CHECK(rdf.pairs[57] == 6.0 * n_ref);
   double others = 0.0;
   for (std::size_t k = 0; k < 58; ++k)
@@ -91,7 +93,8 @@ TEST_CASE("randomly oriented triplets: the intra-body bond peak in the shell hol
         const Eigen::Quaterniond q(Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()) *
                                    Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitY()) *
                                    Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitX()));
-        const Eigen::Vector3d off[3] = {{0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
+        const Eigen::Vector3d off[3] = {
+            {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
         for (int m = 0; m < 3; ++m) {
           const Eigen::Vector3d p = c + q * off[m];
           s.x[3 * body + m] = p.x();
@@ -104,7 +107,7 @@ TEST_CASE("randomly oriented triplets: the intra-body bond peak in the shell hol
   const AxisBox all{Eigen::Vector3d::Constant(-1e-6), Eigen::Vector3d::Constant(6e-6)};
   const auto rdf = grains::analysis::radial_distribution(s, all);
   const auto peak = std::max_element(rdf.g.begin(), rdf.g.end()) - rdf.g.begin();
-  CHECK(peak == 22);  // [0.22, 0.23) µm
+  CHECK(peak == 22);                // [0.22, 0.23) µm
   CHECK(rdf.pairs[22] == 4.0 * n);  // two bonds per triplet, each seen from both ends
   // The small-small distance 2 d sin(60°) = 0.3897 µm: shell 38.
   CHECK(rdf.pairs[38] == 2.0 * n);
@@ -117,7 +120,8 @@ TEST_CASE("bulk region: 1 µm in from the walls and below the bed top", "[analys
   const auto b = grains::analysis::bulk_region(container, 12e-6);
   CHECK(b.lo == Eigen::Vector3d(1e-6, 1e-6, 1e-6));
   CHECK(b.hi == Eigen::Vector3d(7e-6, 7e-6, 11e-6));
-  CHECK_THROWS_WITH(grains::analysis::bulk_region(container, 1.5e-6), grains_test::contains("lo < hi"));
+  CHECK_THROWS_WITH(grains::analysis::bulk_region(container, 1.5e-6),
+                    grains_test::contains("lo < hi"));
 }
 
 TEST_CASE("radial_distribution refuses bad input", "[analysis][rdf]") {
@@ -128,7 +132,8 @@ TEST_CASE("radial_distribution refuses bad input", "[analysis][rdf]") {
   CHECK_THROWS_WITH(grains::analysis::radial_distribution(s, box, {.shell_width = 0.0}),
                     grains_test::contains("shell_width"));
   const AxisBox empty{Eigen::Vector3d::Constant(1e-6), Eigen::Vector3d::Constant(2e-6)};
-  CHECK_THROWS_WITH(grains::analysis::radial_distribution(s, empty), grains_test::contains("no sphere centre"));
+  CHECK_THROWS_WITH(grains::analysis::radial_distribution(s, empty),
+                    grains_test::contains("no sphere centre"));
 }
 
 }  // namespace file_test_radial_distribution

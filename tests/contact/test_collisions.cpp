@@ -1,10 +1,9 @@
 // Binary collisions through the full step, against the analytic Hertz answers.
-#include "grains_test.hpp"
-
+#include <cmath>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/drivers/collision.hpp>
 
-#include <cmath>
+#include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_collisions {
@@ -27,8 +26,10 @@ TEST_CASE("elastic head-on impact lasts 2.87 (m*^2 / (R* E*^2 v))^(1/5)", "[cont
       CollisionSetup s{.radius1 = 1e-7, .radius2 = r2, .density = 1672.91, .speed = v};
       const auto r = simulate_collision(law, s);
       // Independent of the law's own helper: m*, R*, E* from the set-up.
-      const double m1 = 1672.91 * 4.0 / 3.0 * M_PI * 1e-21, m2 = 1672.91 * 4.0 / 3.0 * M_PI * r2 * r2 * r2;
-      const double ms = m1 * m2 / (m1 + m2), rs = 1e-7 * r2 / (1e-7 + r2), es = 1e8 / (2 * (1 - 0.09));
+      const double m1 = 1672.91 * 4.0 / 3.0 * M_PI * 1e-21,
+                   m2 = 1672.91 * 4.0 / 3.0 * M_PI * r2 * r2 * r2;
+      const double ms = m1 * m2 / (m1 + m2), rs = 1e-7 * r2 / (1e-7 + r2),
+                   es = 1e8 / (2 * (1 - 0.09));
       const double tc = 2.868 * std::pow(ms * ms / (rs * es * es * v), 0.2);
       INFO("v = " << v << " r2 = " << r2 << " t_c = " << r.contact_duration << " analytic " << tc
                   << " dt = " << r.dt);
@@ -63,10 +64,12 @@ TEST_CASE("the restitution that comes out is the restitution asked for", "[conta
   }
 }
 
-TEST_CASE("Eq. 5 damping: 1 - e grows as v^(1/5) (Brilliantov et al. 1996)", "[contact][restitution]") {
+TEST_CASE("Eq. 5 damping: 1 - e grows as v^(1/5) (Brilliantov et al. 1996)",
+          "[contact][restitution]") {
   // Weak viscoelastic damping: 1 - e = C v^{1/5} to leading order, so a 100-fold speed ratio
   // multiplies 1 - e by 100^{1/5} = 2.512; the next order is (1 - e)^2 relative, about 1 % here.
-  const HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .gamma_n = 2e-11};
+  const HertzMindlin law{
+      .young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .gamma_n = 2e-11};
   CollisionSetup slow{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.002};
   CollisionSetup fast = slow;
   fast.speed = 0.2;
@@ -87,7 +90,8 @@ TEST_CASE("oblique impact in gross sliding: tangential impulse mu (1 + e) m* v_n
   // R^2 / I = 5 / (2 m)), so e_t = -1 + 7/2 mu (1 + e_n) / tan(angle) (Walton's sliding regime).
   for (double deg : {65.0, 75.0, 85.0}) {
     const double mu = 0.3, th = deg * M_PI / 180.0;
-    CollisionSetup s{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02, .angle = th};
+    CollisionSetup s{
+        .radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02, .angle = th};
     const auto r = simulate_collision(paper_material(0.5, mu), s);
     const double expected = -1.0 + 3.5 * mu * (1.0 + r.restitution_normal) / std::tan(th);
     INFO("angle " << deg << " e_n " << r.restitution_normal << " e_t " << r.restitution_tangential
@@ -105,7 +109,10 @@ TEST_CASE("elastic frictional impacts conserve energy (nothing dissipated, nothi
   // e = 1 and mu = 0: kinetic energy before = after; with mu > 0 the balance includes friction.
   for (double deg : {0.0, 30.0, 60.0}) {
     for (double mu : {0.0, 0.3}) {
-      CollisionSetup s{.radius1 = 1e-7, .radius2 = 1.5e-7, .density = 1672.91, .speed = 0.02,
+      CollisionSetup s{.radius1 = 1e-7,
+                       .radius2 = 1.5e-7,
+                       .density = 1672.91,
+                       .speed = 0.02,
                        .angle = deg * M_PI / 180.0};
       const auto r = simulate_collision(paper_material(1.0, mu), s);
       const double q = r.dt / r.hertz_duration;
@@ -121,7 +128,10 @@ TEST_CASE("grazing impacts (overlap -> 0) stay finite and balanced", "[contact][
   // The sqrt(d) terms have unbounded derivatives at d = 0; at 89.9 degrees the overlap is ~1e-6 of
   // the head-on one and the contact lasts only a few steps.
   for (double deg : {89.0, 89.9, 89.99}) {
-    CollisionSetup s{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02,
+    CollisionSetup s{.radius1 = 1e-7,
+                     .radius2 = 1e-7,
+                     .density = 1672.91,
+                     .speed = 0.02,
                      .angle = deg * M_PI / 180.0};
     const auto r = simulate_collision(paper_material(0.5), s);
     INFO("angle " << deg << " overlap " << r.max_overlap << " e_n " << r.restitution_normal);
@@ -137,13 +147,16 @@ TEST_CASE("grazing impacts (overlap -> 0) stay finite and balanced", "[contact][
   }
 }
 
-TEST_CASE("a friction coefficient near the smallest double acts as none (no NaN)", "[contact][hard]") {
+TEST_CASE("a friction coefficient near the smallest double acts as none (no NaN)",
+          "[contact][hard]") {
   // mu = 1e-300 or a subnormal makes the sliding distance mu (2 - nu) / (2 (1 - nu)) delta
   // underflow to 0 (it made the force NaN: the flag fuzzer found it). The impact must then be the
   // frictionless one: same normal restitution, tangential contact-point velocity kept (the
-  // tangential impulse is at most mu (1 + e) m* v_n, ~1e-300 of it), nothing dissipated by friction.
+  // tangential impulse is at most mu (1 + e) m* v_n, ~1e-300 of it), nothing dissipated by
+  // friction.
   for (double mu : {1e-300, 4.9e-324}) {
-    CollisionSetup s{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02, .angle = 0.5};
+    CollisionSetup s{
+        .radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02, .angle = 0.5};
     const auto r = simulate_collision(paper_material(0.5, mu), s);
     const auto none = simulate_collision(paper_material(0.5, 0.0), s);
     INFO("mu " << mu << " e_n " << r.restitution_normal << " e_t " << r.restitution_tangential);
@@ -157,8 +170,8 @@ TEST_CASE("a friction coefficient near the smallest double acts as none (no NaN)
 
 namespace {
 /// Restitution of a head-on Hertz impact with Eq. 5's damping from an RK4 integration of
-/// m* w' = -F(d, w), d' = w (w > 0 approaching), F = 4/3 E* sqrt(R*) d^{3/2} + 2 gamma_n E* sqrt(R* d) w,
-/// clamped at F >= 0 or not, from d = 0 to the return to d = 0 (linear interpolation there).
+/// m* w' = -F(d, w), d' = w (w > 0 approaching), F = 4/3 E* sqrt(R*) d^{3/2} + 2 gamma_n E* sqrt(R*
+/// d) w, clamped at F >= 0 or not, from d = 0 to the return to d = 0 (linear interpolation there).
 double rk4_restitution(double ms, double rs, double es, double gamma_n, double v, bool clamp) {
   auto accel = [&](double d, double w) {
     const double dd = std::max(d, 0.0), a = std::sqrt(rs * dd);
@@ -173,7 +186,8 @@ double rk4_restitution(double ms, double rs, double es, double gamma_n, double v
     const double k2d = w + 0.5 * h * k1w, k2w = accel(d + 0.5 * h * k1d, w + 0.5 * h * k1w);
     const double k3d = w + 0.5 * h * k2w, k3w = accel(d + 0.5 * h * k2d, w + 0.5 * h * k2w);
     const double k4d = w + h * k3w, k4w = accel(d + h * k3d, w + h * k3w);
-    const double dn = d + h / 6 * (k1d + 2 * k2d + 2 * k3d + k4d), wn = w + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w);
+    const double dn = d + h / 6 * (k1d + 2 * k2d + 2 * k3d + k4d),
+                 wn = w + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w);
     if (k > 0 && dn <= 0.0) return -(w + (wn - w) * d / (d - dn)) / v;
     d = dn;
     w = wn;
@@ -182,20 +196,26 @@ double rk4_restitution(double ms, double rs, double es, double gamma_n, double v
 }
 }  // namespace
 
-TEST_CASE("Eq. 5 read both ways: clamped at F_n >= 0 and as printed, each as an RK4 integration gives it",
-          "[contact][restitution]") {
+TEST_CASE(
+    "Eq. 5 read both ways: clamped at F_n >= 0 and as printed, each as an RK4 integration gives it",
+    "[contact][restitution]") {
   // Strong viscoelastic damping (gamma_n / t_c ~ 0.07): at the end of the contact the damping
   // term exceeds the elastic force; clamped, the spheres leave once F_n reaches 0; as printed, the
   // damping pulls them back and they leave slower.
   for (const bool clamp : {true, false}) {
-    HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .gamma_n = 1e-9,
-                     .steps_per_contact = 200, .clamp_normal_force = clamp};
+    HertzMindlin law{.young_modulus = 1e8,
+                     .poisson_ratio = 0.3,
+                     .friction = 0.0,
+                     .gamma_n = 1e-9,
+                     .steps_per_contact = 200,
+                     .clamp_normal_force = clamp};
     CollisionSetup s{.radius1 = 1e-7, .radius2 = 1e-7, .density = 1672.91, .speed = 0.02};
     const auto r = simulate_collision(law, s);
     const double m = 1672.91 * 4.0 / 3.0 * M_PI * 1e-21;
     const double e = rk4_restitution(0.5 * m, 0.5e-7, 1e8 / (2 * (1 - 0.09)), 1e-9, 0.02, clamp);
-    INFO((clamp ? "clamped" : "as printed") << ": e = " << r.restitution_normal << ", RK4 " << e << ", dt " << r.dt
-                                            << ", energy error " << r.energy_error);
+    INFO((clamp ? "clamped" : "as printed")
+         << ": e = " << r.restitution_normal << ", RK4 " << e << ", dt " << r.dt
+         << ", energy error " << r.energy_error);
     REQUIRE(r.separated);
     REQUIRE(std::abs(r.restitution_normal - e) <= 0.005 * e);
     // The balance closes in both readings (the pulling force's work is damping work): clamped to
@@ -221,8 +241,11 @@ TEST_CASE("Eq. 5 read both ways: clamped at F_n >= 0 and as printed, each as an 
   // tells them apart.
   REQUIRE(printed < clamped - 0.005);
   // Restitution damping is solved for the clamped force: the printed reading is refused with it.
-  HertzMindlin tsuji{.young_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .clamp_normal_force = false};
-  REQUIRE_THROWS_WITH(tsuji.validate(), Catch::Contains("clamp_normal_force = false with a damping solved for the clamped"));
+  HertzMindlin tsuji{
+      .young_modulus = 1e8, .poisson_ratio = 0.3, .restitution = 0.5, .clamp_normal_force = false};
+  REQUIRE_THROWS_WITH(
+      tsuji.validate(),
+      Catch::Contains("clamp_normal_force = false with a damping solved for the clamped"));
 }
 
 }  // namespace file_test_collisions

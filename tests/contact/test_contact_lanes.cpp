@@ -1,18 +1,17 @@
 // The lane-wise Hertz-Mindlin kernel against the law one contact at a time, and the simulation's
 // lane path against its contact-by-contact path for a law without a lane kernel.
-#include "grains_test.hpp"
-#include "step/particles.hpp"
-#include "step/pile.hpp"
-
+#include <cmath>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
-
-#include <cmath>
 #include <random>
 #include <vector>
+
+#include "grains_test.hpp"
+#include "step/particles.hpp"
+#include "step/pile.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_contact_lanes {
@@ -29,11 +28,15 @@ struct ContactByContact {
   using History = HertzMindlin::History;
   struct Kernel {
     HertzMindlin::Prepared k;
-    ContactForce force(const ContactPoint& p, History& h, double dt) const { return k.force(p, h, dt); }
+    ContactForce force(const ContactPoint& p, History& h, double dt) const {
+      return k.force(p, h, dt);
+    }
   };
   void validate() const { law.validate(); }
   Kernel prepared() const { return {law.prepared()}; }
-  ContactForce force(const ContactPoint& p, History& h, double dt) const { return law.force(p, h, dt); }
+  ContactForce force(const ContactPoint& p, History& h, double dt) const {
+    return law.force(p, h, dt);
+  }
   TimeStepLimit time_step_limit(const ContactScale& s) const { return law.time_step_limit(s); }
 };
 static_assert(ContactLaw<ContactByContact>);
@@ -50,8 +53,10 @@ TEST_CASE("the lane kernel gives every contact of a block what force() gives it 
   for (const bool eq5 : {false, true})
     for (const double mu : {0.0, 0.3}) {
       HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = mu};
-      if (eq5) law.gamma_n = 2e-9;
-      else law.restitution = 0.5;
+      if (eq5)
+        law.gamma_n = 2e-9;
+      else
+        law.restitution = 0.5;
       const auto k = law.prepared();
       const std::size_t n = 61;
       const double dt = 1e-9;
@@ -64,12 +69,16 @@ TEST_CASE("the lane kernel gives every contact of a block what force() gives it 
         std::vector<double> fx(n), fy(n), fz(n), el(n), dd(n), fd(n);
         for (std::size_t i = 0; i < n; ++i) {
           const Eigen::Vector3d nn = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-          nx[i] = nn.x(); ny[i] = nn.y(); nz[i] = nn.z();
+          nx[i] = nn.x();
+          ny[i] = nn.y();
+          nz[i] = nn.z();
           d[i] = 1e-11 * std::pow(100.0, 0.5 * (1.0 + u(rng)));
           r[i] = 1e-7 * (1.5 + u(rng));
           m[i] = 3e-17 * (1.5 + u(rng));
           const double speed = i % 3 == 0 ? 1e-4 : 0.05;  // slow contacts stick, fast ones slide
-          vx[i] = speed * u(rng); vy[i] = speed * u(rng); vz[i] = speed * u(rng);
+          vx[i] = speed * u(rng);
+          vy[i] = speed * u(rng);
+          vz[i] = speed * u(rng);
         }
         constexpr std::size_t fields = sizeof(HertzMindlin::History) / sizeof(double);
         std::vector<double> columns(fields * n);
@@ -77,9 +86,9 @@ TEST_CASE("the lane kernel gives every contact of a block what force() gives it 
           const auto v = std::bit_cast<std::array<double, fields>>(lanes[i]);
           for (std::size_t f = 0; f < fields; ++f) columns[f * n + i] = v[f];
         }
-        const ContactLanes c{n, nx.data(), ny.data(), nz.data(), d.data(), r.data(), m.data(),
-                             vx.data(), vy.data(), vz.data(), fx.data(), fy.data(), fz.data(),
-                             el.data(), dd.data(), fd.data(), columns.data(), n};
+        const ContactLanes c{n,         nx.data(), ny.data(), nz.data(), d.data(),       r.data(),
+                             m.data(),  vx.data(), vy.data(), vz.data(), fx.data(),      fy.data(),
+                             fz.data(), el.data(), dd.data(), fd.data(), columns.data(), n};
         k.force_lanes(c, dt);
         for (std::size_t i = 0; i < n; ++i) {
           std::array<double, fields> v;
@@ -93,7 +102,8 @@ TEST_CASE("the lane kernel gives every contact of a block what force() gives it 
           REQUIRE(close(fx[i], f.force.x(), 1e-12, fs));
           REQUIRE(close(fy[i], f.force.y(), 1e-12, fs));
           REQUIRE(close(fz[i], f.force.z(), 1e-12, fs));
-          const double es = std::abs(f.elastic_energy) + std::abs(f.damping_dissipated) + std::abs(f.friction_dissipated);
+          const double es = std::abs(f.elastic_energy) + std::abs(f.damping_dissipated) +
+                            std::abs(f.friction_dissipated);
           REQUIRE(close(el[i], f.elastic_energy, 1e-12, es));
           REQUIRE(close(dd[i], f.damping_dissipated, 1e-12, es));
           REQUIRE(close(fd[i], f.friction_dissipated, 1e-10, es));
@@ -130,7 +140,8 @@ TEST_CASE("a bed through the lane kernel follows the contact-by-contact path",
   Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity> a{
       law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = box}, Gravity{{0, 0, -2e5}}};
   Simulation<PaperTriplet, ContactByContact, LinkedCells, BoxWalls, Gravity> b{
-      ContactByContact{law}, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = box}, Gravity{{0, 0, -2e5}}};
+      ContactByContact{law}, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = box},
+      Gravity{{0, 0, -2e5}}};
   place(a);
   place(b);
   std::size_t most = 0;

@@ -1,8 +1,7 @@
 // Contact laws assembled from parts (grains::ContactModel): HertzMindlin is its composition, and
 // a linear spring-dashpot with a Coulomb-limited spring, written as one line, against the
 // analytic and independently integrated answers.
-#include "grains_test.hpp"
-
+#include <cmath>
 #include <grains/contact/contact_model.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/parts/coulomb_spring.hpp>
@@ -13,9 +12,9 @@
 #include <grains/contact/parts/restitution.hpp>
 #include <grains/contact/parts/viscous.hpp>
 #include <grains/drivers/collision.hpp>
-
-#include <cmath>
 #include <random>
+
+#include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_contact_model {
@@ -49,7 +48,8 @@ std::pair<double, double> spring_dashpot_rk4(double c, double v0) {
     const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
     const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
     const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x), vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x),
+                 vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
     if (xn <= 0.0 && t > 0.0) return {-vn / v0, t + h * x / (x - xn)};
     x = xn, v = vn, t += h;
   }
@@ -57,21 +57,27 @@ std::pair<double, double> spring_dashpot_rk4(double c, double v0) {
 
 }  // namespace
 
-TEST_CASE("HertzMindlin is the composition ContactModel<Hertz, Restitution or Viscous, MindlinDeresiewicz>",
-          "[contact][model]") {
+TEST_CASE(
+    "HertzMindlin is the composition ContactModel<Hertz, Restitution or Viscous, "
+    "MindlinDeresiewicz>",
+    "[contact][model]") {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (bool eq5 : {false, true}) {
     HertzMindlin law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3};
-    if (eq5) law.gamma_n = 2e-9;
-    else law.restitution = 0.5;
+    if (eq5)
+      law.gamma_n = 2e-9;
+    else
+      law.restitution = 0.5;
     const ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz> tsuji{
         {1e8, 0.3}, {0.5}, {0.3}};
-    const ContactModel<contact::Hertz, contact::Viscous, contact::MindlinDeresiewicz> viscous{{1e8, 0.3}, {2e-9}, {0.3}};
+    const ContactModel<contact::Hertz, contact::Viscous, contact::MindlinDeresiewicz> viscous{
+        {1e8, 0.3}, {2e-9}, {0.3}};
     HertzMindlin::History h1{}, h2{};
     for (int step = 0; step < 200; ++step) {
       const Eigen::Vector3d n = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-      const ContactPoint p{n, 1e-9 * (1.0 + u(rng)), 5e-8, 3.5e-18, 0.02 * Eigen::Vector3d(u(rng), u(rng), u(rng))};
+      const ContactPoint p{n, 1e-9 * (1.0 + u(rng)), 5e-8, 3.5e-18,
+                           0.02 * Eigen::Vector3d(u(rng), u(rng), u(rng))};
       const ContactForce a = law.force(p, h1, 5e-10);
       const ContactForce b = eq5 ? viscous.force(p, h2, 5e-10) : tsuji.force(p, h2, 5e-10);
       REQUIRE(a.force == b.force);
@@ -87,17 +93,19 @@ TEST_CASE("HertzMindlin is the composition ContactModel<Hertz, Restitution or Vi
   }
 }
 
-TEST_CASE("Hooke without damping: the impact lasts pi sqrt(m*/k) and is elastic", "[contact][model]") {
+TEST_CASE("Hooke without damping: the impact lasts pi sqrt(m*/k) and is elastic",
+          "[contact][model]") {
   const ContactModel<contact::Hooke, contact::Undamped> law{{k_n}, {}};
   for (double v : {0.005, 0.02}) {
-    const auto r = simulate_collision(law, CollisionSetup{.radius1 = radius, .radius2 = radius, .density = density,
-                                                          .speed = v});
+    const auto r = simulate_collision(
+        law, CollisionSetup{.radius1 = radius, .radius2 = radius, .density = density, .speed = v});
     const double tc = M_PI * std::sqrt(mstar / k_n);
     INFO("v = " << v << ": t_c " << r.contact_duration << " analytic " << tc);
     REQUIRE(r.separated);
     CHECK(std::abs(r.contact_duration - tc) <= 0.01 * tc);
     CHECK(std::abs(r.restitution_normal - 1.0) <= 2e-3);
-    CHECK(std::abs(r.max_overlap - v * std::sqrt(mstar / k_n)) <= 0.01 * v * std::sqrt(mstar / k_n));
+    CHECK(std::abs(r.max_overlap - v * std::sqrt(mstar / k_n)) <=
+          0.01 * v * std::sqrt(mstar / k_n));
     CHECK(std::abs(r.energy_error) <= 1e-3);
   }
 }
@@ -115,13 +123,15 @@ void check_convergence(const Law& law, double v, double e_ref, double t_ref) {
   const auto coarse = simulate_collision(law, s);
   s.dt = coarse.dt / 4.0;
   const auto fine = simulate_collision(law, s);
-  INFO("e: " << coarse.restitution_normal << " at dt " << coarse.dt << ", " << fine.restitution_normal
-             << " at dt/4, reference " << e_ref << "; t_c " << coarse.contact_duration << ", "
-             << fine.contact_duration << ", reference " << t_ref);
+  INFO("e: " << coarse.restitution_normal << " at dt " << coarse.dt << ", "
+             << fine.restitution_normal << " at dt/4, reference " << e_ref << "; t_c "
+             << coarse.contact_duration << ", " << fine.contact_duration << ", reference "
+             << t_ref);
   REQUIRE(coarse.separated);
   REQUIRE(fine.separated);
   CHECK(rel(coarse.restitution_normal, e_ref) <= 0.025);
-  CHECK(rel(fine.restitution_normal, e_ref) <= std::max(rel(coarse.restitution_normal, e_ref) / 3.0, 2e-4));
+  CHECK(rel(fine.restitution_normal, e_ref) <=
+        std::max(rel(coarse.restitution_normal, e_ref) / 3.0, 2e-4));
   CHECK(rel(fine.restitution_normal, e_ref) <= 0.005);
   if (t_ref > 0.0) CHECK(rel(fine.contact_duration, t_ref) <= 0.005);
   // The energy balance: what left the motion went to damping (head-on: no friction).
@@ -151,8 +161,10 @@ TEST_CASE("Hooke with a restitution part: the restitution that comes out is the 
                     grains_test::contains("critically damped"));
 }
 
-TEST_CASE("an oblique impact that slides throughout: the contact point's tangential speed drops by "
-          "7/2 mu (1 + e) v_n", "[contact][model]") {
+TEST_CASE(
+    "an oblique impact that slides throughout: the contact point's tangential speed drops by "
+    "7/2 mu (1 + e) v_n",
+    "[contact][model]") {
   // Solid spheres, Coulomb sliding for the whole contact: the tangential impulse is mu times the
   // normal one, (1 + e) m* v_n; it slows the centres (1/m*) and spins both spheres up
   // (r x J / I with I = 2/5 m r^2): the contact point's tangential velocity changes by
@@ -160,8 +172,10 @@ TEST_CASE("an oblique impact that slides throughout: the contact point's tangent
   const double mu = 0.1, angle = 60.0 * M_PI / 180.0, v = 0.02;
   const double vn = v * std::cos(angle), ut = v * std::sin(angle);
   auto check = [&](const auto& law, const char* name) {
-    const auto r = simulate_collision(law, CollisionSetup{.radius1 = radius, .radius2 = radius, .density = density,
-                                                          .speed = v, .angle = angle});
+    const auto r = simulate_collision(
+        law,
+        CollisionSetup{
+            .radius1 = radius, .radius2 = radius, .density = density, .speed = v, .angle = angle});
     // (e_t = -u'_t / u_t: the contact point keeps sliding forwards, e_t < 0.)
     const double expected = -(1.0 - 3.5 * mu * (1.0 + r.restitution_normal) * vn / ut);
     INFO(name << ": e_t " << r.restitution_tangential << " expected " << expected << " (e_n "
@@ -169,8 +183,10 @@ TEST_CASE("an oblique impact that slides throughout: the contact point's tangent
     CHECK(std::abs(r.restitution_tangential - expected) <= 0.005);  // (measured 0.0016 and 0.0005)
   };
   check(LinearSpringDashpot{{k_n}, {0.2 * std::sqrt(mstar / k_n)}, {mu}}, "Hooke + Coulomb spring");
-  check(ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz>{{1e8, 0.3}, {0.8}, {mu}},
-        "Hertz + Mindlin-Deresiewicz");
+  check(
+      ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz>{
+          {1e8, 0.3}, {0.8}, {mu}},
+      "Hertz + Mindlin-Deresiewicz");
 }
 
 TEST_CASE("a part's bad parameter is refused with its name", "[contact][model]") {
@@ -178,7 +194,8 @@ TEST_CASE("a part's bad parameter is refused with its name", "[contact][model]")
                     grains_test::contains("Hooke: stiffness must be positive"));
   CHECK_THROWS_WITH((LinearSpringDashpot{{k_n}, {0.0}, {0.3, 0.0}}.validate()),
                     grains_test::contains("stiffness_ratio"));
-  CHECK_THROWS_WITH((LinearSpringDashpot{{k_n}, {-1.0}, {0.3}}.validate()), grains_test::contains("gamma_n"));
+  CHECK_THROWS_WITH((LinearSpringDashpot{{k_n}, {-1.0}, {0.3}}.validate()),
+                    grains_test::contains("gamma_n"));
 }
 
 }  // namespace file_test_contact_model

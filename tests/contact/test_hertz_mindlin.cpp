@@ -1,11 +1,10 @@
 // HertzMindlin as a single law: formulas at given overlaps, the sliding limit, validation, and
 // the restitution-damping relation.
-#include "grains_test.hpp"
-
+#include <cmath>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/tsuji_restitution.hpp>
 
-#include <cmath>
+#include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_hertz_mindlin {
@@ -23,15 +22,18 @@ ContactPoint point(double overlap, Eigen::Vector3d v, double R = 5e-8, double m 
 static_assert(ContactLaw<HertzMindlin>);
 static_assert(!ContactLaw<int>);
 
-TEST_CASE("normal force is 4/3 E* sqrt(R*) d^{3/2}, energy 8/15 E* sqrt(R*) d^{5/2}", "[contact][hertz]") {
-  const HertzMindlin law{.young_modulus = Y, .poisson_ratio = nu, .friction = 0.3, .restitution = 1.0};
+TEST_CASE("normal force is 4/3 E* sqrt(R*) d^{3/2}, energy 8/15 E* sqrt(R*) d^{5/2}",
+          "[contact][hertz]") {
+  const HertzMindlin law{
+      .young_modulus = Y, .poisson_ratio = nu, .friction = 0.3, .restitution = 1.0};
   for (double d : {1e-13, 1e-11, 1e-9}) {
     HertzMindlin::History h{};
     const auto f = law.force(point(d, Eigen::Vector3d::Zero()), h, 1e-10);
     const double fn = 4.0 / 3.0 * Es * std::sqrt(5e-8) * std::pow(d, 1.5);
     REQUIRE(f.force.z() == Approx(fn).epsilon(1e-12));
     REQUIRE(f.force.head<2>().norm() == 0.0);
-    REQUIRE(f.elastic_energy == Approx(8.0 / 15.0 * Es * std::sqrt(5e-8) * std::pow(d, 2.5)).epsilon(1e-12));
+    REQUIRE(f.elastic_energy ==
+            Approx(8.0 / 15.0 * Es * std::sqrt(5e-8) * std::pow(d, 2.5)).epsilon(1e-12));
   }
 }
 
@@ -42,16 +44,19 @@ TEST_CASE("Eq. 5 damping: gamma_n E sqrt(R* d) v_n with E = Y/(1 - nu^2)", "[con
   HertzMindlin::History h{};
   const auto f = law.force(point(d, Eigen::Vector3d(0, 0, -v)), h, 1e-10);  // approaching
   const double E = Y / (1 - nu * nu);
-  const double expected = 2.0 / 3.0 * E * std::sqrt(5e-8) * std::pow(d, 1.5) + g * E * std::sqrt(5e-8 * d) * v;
+  const double expected =
+      2.0 / 3.0 * E * std::sqrt(5e-8) * std::pow(d, 1.5) + g * E * std::sqrt(5e-8 * d) * v;
   REQUIRE(f.force.z() == Approx(expected).epsilon(1e-12));
   // Separating fast: the damping term would pull; the force is clamped at zero.
   HertzMindlin::History h2{};
   REQUIRE(law.force(point(d, Eigen::Vector3d(0, 0, 1e3)), h2, 1e-10).force.norm() == 0.0);
 }
 
-TEST_CASE("tangential force: Mindlin stiffness at small slip, mu F_n at d_t,max", "[contact][mindlin]") {
+TEST_CASE("tangential force: Mindlin stiffness at small slip, mu F_n at d_t,max",
+          "[contact][mindlin]") {
   const double mu = 0.3, d = 1e-9, R = 5e-8, dt = 1e-10;
-  const HertzMindlin law{.young_modulus = Y, .poisson_ratio = nu, .friction = mu, .restitution = 1.0};
+  const HertzMindlin law{
+      .young_modulus = Y, .poisson_ratio = nu, .friction = mu, .restitution = 1.0};
   const double fn = 4.0 / 3.0 * Es * std::sqrt(R) * std::pow(d, 1.5);
   const double G = Y / (2 * (1 + nu)), Gs = G / (2 * (2 - nu));
   const double dmax = mu * d * (2 - nu) / (2 * (1 - nu));
@@ -77,8 +82,10 @@ TEST_CASE("tangential force: Mindlin stiffness at small slip, mu F_n at d_t,max"
   }
 }
 
-TEST_CASE("tangential displacement turns with the contact plane, keeping its length", "[contact][mindlin]") {
-  const HertzMindlin law{.young_modulus = Y, .poisson_ratio = nu, .friction = 0.3, .restitution = 1.0};
+TEST_CASE("tangential displacement turns with the contact plane, keeping its length",
+          "[contact][mindlin]") {
+  const HertzMindlin law{
+      .young_modulus = Y, .poisson_ratio = nu, .friction = 0.3, .restitution = 1.0};
   HertzMindlin::History h{};
   h.dtx = 1e-12;
   ContactPoint p = point(1e-9, Eigen::Vector3d::Zero());
@@ -94,25 +101,44 @@ TEST_CASE("bad material is refused with a clear message", "[contact][validation]
     REQUIRE_THROWS_AS(law.validate(), std::invalid_argument);
     REQUIRE_THROWS_WITH(law.validate(), grains_test::contains(what));
   };
-  check({.young_modulus = 0.0, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5}, "young_modulus");
-  check({.young_modulus = -1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5}, "young_modulus");
-  check({.young_modulus = 1e8, .poisson_ratio = 0.5, .friction = 0.3, .restitution = 0.5}, "poisson_ratio");
-  check({.young_modulus = 1e8, .poisson_ratio = -1.0, .friction = 0.3, .restitution = 0.5}, "poisson_ratio");
-  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = -0.1, .restitution = 0.5}, "friction");
+  check({.young_modulus = 0.0, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5},
+        "young_modulus");
+  check({.young_modulus = -1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5},
+        "young_modulus");
+  check({.young_modulus = 1e8, .poisson_ratio = 0.5, .friction = 0.3, .restitution = 0.5},
+        "poisson_ratio");
+  check({.young_modulus = 1e8, .poisson_ratio = -1.0, .friction = 0.3, .restitution = 0.5},
+        "poisson_ratio");
+  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = -0.1, .restitution = 0.5},
+        "friction");
   // mu = 1.8e308 overflowed the sliding distance into NaN energies (the flag fuzzer found it).
-  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 1.7976931348623157e308, .restitution = 0.5},
+  check({.young_modulus = 1e8,
+         .poisson_ratio = 0.3,
+         .friction = 1.7976931348623157e308,
+         .restitution = 0.5},
         "friction (mu) must lie in [0, 1e6]");
-  REQUIRE_NOTHROW(HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 1e6, .restitution = 0.5}.validate());
-  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.0}, "restitution");
-  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 1.01}, "restitution");
+  REQUIRE_NOTHROW(
+      HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 1e6, .restitution = 0.5}
+          .validate());
+  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.0},
+        "restitution");
+  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 1.01},
+        "restitution");
   check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3}, "either as gamma_n");
-  check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .gamma_n = 1e-9, .restitution = 0.5},
+  check({.young_modulus = 1e8,
+         .poisson_ratio = 0.3,
+         .friction = 0.3,
+         .gamma_n = 1e-9,
+         .restitution = 0.5},
         "not both");
   check({.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .gamma_n = -1e-9}, "gamma_n");
-  REQUIRE_NOTHROW(HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .restitution = 1.0}.validate());
+  REQUIRE_NOTHROW(
+      HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .restitution = 1.0}
+          .validate());
 }
 
-TEST_CASE("Tsuji damping: e(alpha) is inverted exactly and falls monotonically", "[contact][restitution]") {
+TEST_CASE("Tsuji damping: e(alpha) is inverted exactly and falls monotonically",
+          "[contact][restitution]") {
   double last = 1.0;
   for (double e : {0.95, 0.8, 0.6, 0.4, 0.2, 0.05}) {
     const double a = contact::tsuji_alpha_for_restitution(e);

@@ -3,22 +3,20 @@
 // the over-damped creep of a pressed pair, exp(-2t / (3 gamma_n)); an impact stopped without
 // rebound; a column of spheres at the static Hertz overlaps; two step sizes; the energy balance;
 // agreement with the explicit scheme where that one is stable.
-#include "grains_test.hpp"
-
+#include <algorithm>
+#include <cmath>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/drivers/collision.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
-
-#include "step/particles.hpp"
-
-#include <algorithm>
-#include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
+
+#include "grains_test.hpp"
+#include "step/particles.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_stiff_damping {
@@ -29,8 +27,12 @@ using contact::CollisionSphere;
 namespace {
 constexpr double radius = 1e-5, density = 1672.91, gamma_paper = 5e-4;
 HertzMindlin paper_stiff(bool clamp) {
-  return HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .gamma_n = gamma_paper,
-                      .clamp_normal_force = clamp, .stiff_damping = true};
+  return HertzMindlin{.young_modulus = 1e8,
+                      .poisson_ratio = 0.3,
+                      .friction = 0.0,
+                      .gamma_n = gamma_paper,
+                      .clamp_normal_force = clamp,
+                      .stiff_damping = true};
 }
 double mass() { return density * 4.0 / 3.0 * M_PI * radius * radius * radius; }
 double effective_modulus() { return 1e8 / (2 * (1 - 0.09)); }
@@ -72,14 +74,15 @@ TEST_CASE("stiff damping: a pressed pair creeps apart as exp(-2t / (3 gamma_n)),
     }
     const double d = 2 * radius - (sim.bodies().position(1) - sim.bodies().position(0)).norm();
     rates.push_back(std::log(d0 / d) / sim.time());
-    INFO("dt " << sim.time_step() << ", worst relative error " << worst << ", rate " << rates.back() << " (analytic "
-               << 2 / (3 * gamma_paper) << ")");
+    INFO("dt " << sim.time_step() << ", worst relative error " << worst << ", rate " << rates.back()
+               << " (analytic " << 2 / (3 * gamma_paper) << ")");
     REQUIRE(worst < 0.01);
     // The damping work is what the elastic energy lost: the balance closes to the velocity
     // Verlet's error at whole steps, O((w dt)^2) with w = sqrt(k_n / m*) (the velocity at whole
     // steps carries half an elastic kick, F dt / 2m, that the damping takes back in the drift).
     const auto e = sim.energy();
-    INFO("E_total " << e.total() << " at the start " << e0 << ", dissipated " << e.dissipated_damping);
+    INFO("E_total " << e.total() << " at the start " << e0 << ", dissipated "
+                    << e.dissipated_damping);
     REQUIRE(e.dissipated_damping > 0.5 * e0);
     balance.push_back(std::abs(e.total() - e0) / e0);
   }
@@ -89,26 +92,35 @@ TEST_CASE("stiff damping: a pressed pair creeps apart as exp(-2t / (3 gamma_n)),
   REQUIRE(balance[1] < 0.3 * balance[0]);
 }
 
-TEST_CASE("stiff damping: a column of five spheres settles at each contact's static Hertz overlap, without "
-          "overshoot, at two step sizes", "[contact][stiff][walls]") {
+TEST_CASE(
+    "stiff damping: a column of five spheres settles at each contact's static Hertz overlap, "
+    "without "
+    "overshoot, at two step sizes",
+    "[contact][stiff][walls]") {
   // Contact j from the floor carries (5 - j) m g: the floor F = 5 m g with R* = r, the pair j
   // (spheres j - 1 and j) F = (5 - j) m g with R* = r/2; at rest 4/3 E* sqrt(R*) d^{3/2} = F.
   // Over-damped: each contact a Kelvin-Voigt element with c = gamma_n k_n, so the column relaxes
   // with the one time gamma_n (linearised), 14 gamma_n to 1e-6.
   const double g = 1e3;
   std::vector<double> expected(5);
-  expected[0] = std::pow(3 * 5 * mass() * g / (4 * effective_modulus() * std::sqrt(radius)), 2.0 / 3.0);
+  expected[0] =
+      std::pow(3 * 5 * mass() * g / (4 * effective_modulus() * std::sqrt(radius)), 2.0 / 3.0);
   for (int j = 1; j < 5; ++j)
-    expected[j] = std::pow(3 * (5 - j) * mass() * g / (4 * effective_modulus() * std::sqrt(0.5 * radius)), 2.0 / 3.0);
+    expected[j] = std::pow(
+        3 * (5 - j) * mass() * g / (4 * effective_modulus() * std::sqrt(0.5 * radius)), 2.0 / 3.0);
   std::vector<std::vector<double>> found;
   for (const double scale : {1.0, 0.5}) {
     for (const bool clamp : {true, false}) {
-      if (scale < 1.0 && !clamp) continue;  // the readings agree at rest (no pull); one of them at dt / 2
+      if (scale < 1.0 && !clamp)
+        continue;  // the readings agree at rest (no pull); one of them at dt / 2
       using S = Simulation<CollisionSphere, HertzMindlin, BoxWalls, Gravity>;
-      S sim(paper_stiff(clamp), BoxWalls{.lower = {-5 * radius, -5 * radius, 0}, .upper = {5 * radius, 5 * radius, 20 * radius}},
+      S sim(paper_stiff(clamp),
+            BoxWalls{.lower = {-5 * radius, -5 * radius, 0},
+                     .upper = {5 * radius, 5 * radius, 20 * radius}},
             Gravity{{0, 0, -g}});
       for (int j = 0; j < 5; ++j)  // touching, a rounding apart
-        sim.add_particle(CollisionSphere{radius, density}, {0, 0, (2 * j + 1) * radius * (1 + 1e-9)});
+        sim.add_particle(CollisionSphere{radius, density},
+                         {0, 0, (2 * j + 1) * radius * (1 + 1e-9)});
       sim.set_expected_impact_speed(1e-3);
       sim.set_time_step(scale * sim.time_step_limit().max_dt);
       sim.initialize();
@@ -127,8 +139,9 @@ TEST_CASE("stiff damping: a column of five spheres settles at each contact's sta
         for (int j = 0; j < 5; ++j) overshoot = std::max(overshoot, d[j] / expected[j] - 1.0);
       }
       const auto d = overlaps();
-      INFO("dt " << sim.time_step() << (clamp ? " clamped" : " as printed") << ": floor " << d[0] << " (" << expected[0]
-                 << "), top pair " << d[4] << " (" << expected[4] << "), largest overshoot " << overshoot);
+      INFO("dt " << sim.time_step() << (clamp ? " clamped" : " as printed") << ": floor " << d[0]
+                 << " (" << expected[0] << "), top pair " << d[4] << " (" << expected[4]
+                 << "), largest overshoot " << overshoot);
       for (int j = 0; j < 5; ++j) REQUIRE(std::abs(d[j] - expected[j]) < 1e-6 * expected[j]);
       REQUIRE(overshoot < 1e-6);
       found.push_back(d);
@@ -138,7 +151,8 @@ TEST_CASE("stiff damping: a column of five spheres settles at each contact's sta
     for (int j = 0; j < 5; ++j) REQUIRE(std::abs(found[r][j] - found[0][j]) < 2e-6 * expected[j]);
 }
 
-TEST_CASE("stiff damping: an impact with the paper's gamma_n stops without rebound", "[contact][stiff]") {
+TEST_CASE("stiff damping: an impact with the paper's gamma_n stops without rebound",
+          "[contact][stiff]") {
   // Clamped or as printed, the approach is stopped within the contact's first steps and the pair
   // then creeps apart at the over-damped speed (2/3) d / gamma_n, below 1e-5 of the approach speed
   // (as printed it slows down with d; clamped it keeps that speed, the deceleration needing a pull,
@@ -147,9 +161,10 @@ TEST_CASE("stiff damping: an impact with the paper's gamma_n stops without rebou
     using S = Simulation<CollisionSphere, HertzMindlin>;
     S sim(paper_stiff(clamp));
     const double v = 0.02;
-    sim.add_particle(CollisionSphere{radius, density}, {0, 0, 0}, Eigen::Quaterniond::Identity(), {0.5 * v, 0, 0});
-    sim.add_particle(CollisionSphere{radius, density}, {2.001 * radius, 0, 0}, Eigen::Quaterniond::Identity(),
-                     {-0.5 * v, 0, 0});
+    sim.add_particle(CollisionSphere{radius, density}, {0, 0, 0}, Eigen::Quaterniond::Identity(),
+                     {0.5 * v, 0, 0});
+    sim.add_particle(CollisionSphere{radius, density}, {2.001 * radius, 0, 0},
+                     Eigen::Quaterniond::Identity(), {-0.5 * v, 0, 0});
     sim.set_expected_impact_speed(v);
     sim.set_time_step(sim.time_step_limit().max_dt);
     sim.initialize();
@@ -163,15 +178,16 @@ TEST_CASE("stiff damping: an impact with the paper's gamma_n stops without rebou
       // The separation speed from the positions (in the over-damped regime the velocities at whole
       // steps carry half an elastic kick the damping takes back in the next drift).
       const double d = 2 * radius - (B.position(1) - B.position(0)).norm();
-      if (touched && d < deepest) fastest_out = std::max(fastest_out, (d_prev - d) / sim.time_step());
+      if (touched && d < deepest)
+        fastest_out = std::max(fastest_out, (d_prev - d) / sim.time_step());
       touched = touched || d > 0.0;
       deepest = std::max(deepest, d);
       d_prev = d;
     }
     const auto e = sim.energy();
-    INFO((clamp ? "clamped" : "as printed") << ": deepest " << deepest << " m, fastest separation " << fastest_out
-                                            << " m/s, kinetic " << e.kinetic() << " of " << k0 << ", balance "
-                                            << (e.total() - e0) / k0);
+    INFO((clamp ? "clamped" : "as printed")
+         << ": deepest " << deepest << " m, fastest separation " << fastest_out << " m/s, kinetic "
+         << e.kinetic() << " of " << k0 << ", balance " << (e.total() - e0) / k0);
     REQUIRE(touched);
     REQUIRE(fastest_out > 0.0);  // it does creep apart, at the over-damped speed (2/3) d / gamma_n
     REQUIRE(std::abs(fastest_out - 2.0 / 3.0 * deepest / gamma_paper) < 0.05 * fastest_out);
@@ -186,7 +202,10 @@ TEST_CASE("stiff damping with a weak gamma_n agrees with the explicit scheme", "
   // Where the explicit scheme is stable and accurate (gamma_n = 1e-9 s on the paper's 0.1 um
   // spheres: e = 0.708, within 4e-5 of RK4), the implicit impulse gives the same restitution to
   // the first order of its splitting.
-  HertzMindlin explicit_law{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.0, .gamma_n = 1e-9,
+  HertzMindlin explicit_law{.young_modulus = 1e8,
+                            .poisson_ratio = 0.3,
+                            .friction = 0.0,
+                            .gamma_n = 1e-9,
                             .steps_per_contact = 200};
   HertzMindlin stiff = explicit_law;
   stiff.stiff_damping = true;
@@ -194,7 +213,8 @@ TEST_CASE("stiff damping with a weak gamma_n agrees with the explicit scheme", "
   const auto a = contact::simulate_collision(explicit_law, s);
   s.dt = a.dt;  // the same step (the stiff law drops the damping limit)
   const auto b = contact::simulate_collision(stiff, s);
-  INFO("explicit e = " << a.restitution_normal << ", implicit " << b.restitution_normal << ", dt " << a.dt);
+  INFO("explicit e = " << a.restitution_normal << ", implicit " << b.restitution_normal << ", dt "
+                       << a.dt);
   // Measured 2.5e-4 apart (relative) at this step; the splitting converges slowly (collision --dt:
   // 1.8e-4, 7.9e-5, 3.7e-5 absolute at dt, dt/2, dt/4); twice the measured is the bound.
   REQUIRE(std::abs(b.restitution_normal - a.restitution_normal) < 5e-4 * a.restitution_normal);
@@ -202,14 +222,16 @@ TEST_CASE("stiff damping with a weak gamma_n agrees with the explicit scheme", "
 }
 
 namespace {
-using FloorScene = Simulation<test::PaperTriplet, HertzMindlin, ImplicitQuaternionLeapfrog, BoxWalls, Gravity>;
+using FloorScene =
+    Simulation<test::PaperTriplet, HertzMindlin, ImplicitQuaternionLeapfrog, BoxWalls, Gravity>;
 /// The paper's triplet tilted so that its three spheres touch the floor (sin theta = (b - a) /
 /// (y_b - y_a) about its x axis), a hair above it, moving at v and w [m/s, rad/s], in a 2 um box
 /// under gravity g [m/s^2], at the largest step the law allows for impacts at impact_speed [m/s].
-FloorScene triplet_on_its_feet(const HertzMindlin& law, double g, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
-                               double impact_speed) {
+FloorScene triplet_on_its_feet(const HertzMindlin& law, double g, const Eigen::Vector3d& v,
+                               const Eigen::Vector3d& w, double impact_speed) {
   using test::PaperTriplet;
-  FloorScene sim(law, ImplicitQuaternionLeapfrog{}, BoxWalls{.lower = {-1e-6, -1e-6, 0}, .upper = {1e-6, 1e-6, 2e-6}},
+  FloorScene sim(law, ImplicitQuaternionLeapfrog{},
+                 BoxWalls{.lower = {-1e-6, -1e-6, 0}, .upper = {1e-6, 1e-6, 2e-6}},
                  Gravity{{0, 0, -g}});
   const PaperTriplet t;
   const auto s = t.body_spheres();
@@ -223,8 +245,11 @@ FloorScene triplet_on_its_feet(const HertzMindlin& law, double g, const Eigen::V
 }
 }  // namespace
 
-TEST_CASE("stiff damping: the paper's triplet comes to rest on the floor at the static Hertz overlaps of its "
-          "three feet", "[contact][stiff][walls][rotation]") {
+TEST_CASE(
+    "stiff damping: the paper's triplet comes to rest on the floor at the static Hertz overlaps of "
+    "its "
+    "three feet",
+    "[contact][stiff][walls][rotation]") {
   // The Sigma2v triplet (test::PaperTriplet) tilted so that its three spheres touch the floor
   // (sin theta = (b - a) / (y_b - y_a) about its x axis), dropped from rest under g = 1e5 m/s^2.
   // At rest each foot k carries F_k from the statics of the body (sum F_k = m g, sum F_k (x_k - X)
@@ -234,7 +259,8 @@ TEST_CASE("stiff damping: the paper's triplet comes to rest on the floor at the 
   HertzMindlin law = paper_stiff(true);
   law.gamma_n = 5e-6;
   const double g = 1e5;
-  FloorScene sim = triplet_on_its_feet(law, g, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1e-3);
+  FloorScene sim =
+      triplet_on_its_feet(law, g, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1e-3);
   const test::PaperTriplet t;
   sim.initialize();
   sim.run(static_cast<std::size_t>(16 * law.gamma_n.value() / sim.time_step()));
@@ -246,15 +272,19 @@ TEST_CASE("stiff damping: the paper's triplet comes to rest on the floor at the 
   REQUIRE(sim.wall_contact_count() == 3);
   for (int k = 0; k < 3; ++k) {
     const double r = S3.radius[k], d = r - S3.z[k];
-    const double expected = std::pow(3 * F[k] / (4 * effective_modulus() * std::sqrt(r)), 2.0 / 3.0);
-    INFO("foot " << k << ": load " << F[k] << " N, overlap " << d << " (static " << expected << ")");
+    const double expected =
+        std::pow(3 * F[k] / (4 * effective_modulus() * std::sqrt(r)), 2.0 / 3.0);
+    INFO("foot " << k << ": load " << F[k] << " N, overlap " << d << " (static " << expected
+                 << ")");
     REQUIRE(F[k] > 0.0);
     REQUIRE(std::abs(d - expected) < 1e-5 * expected);
   }
 }
 
-TEST_CASE("stiff damping: a spinning triplet landing with friction loses its spin (friction stays stable "
-          "beside the implicit normal damping)", "[contact][stiff][walls][rotation]") {
+TEST_CASE(
+    "stiff damping: a spinning triplet landing with friction loses its spin (friction stays stable "
+    "beside the implicit normal damping)",
+    "[contact][stiff][walls][rotation]") {
   // The triplet on its three feet, as above, with the literal gamma_n, friction 0.3, spinning at
   // 2e4 rad/s about the vertical and sliding at 1 mm/s. Friction (explicit) and the implicit
   // normal impulses couple through the body's rotation: at a foot the effective mass is
@@ -283,8 +313,11 @@ TEST_CASE("stiff damping: a spinning triplet landing with friction loses its spi
   }
 }
 
-TEST_CASE("stiff damping: Eq. 7's Coulomb limit takes the elastic plus the last step's damping force where "
-          "clamped (the elastic force alone with stiff_friction_elastic, and always as printed)", "[contact][stiff]") {
+TEST_CASE(
+    "stiff damping: Eq. 7's Coulomb limit takes the elastic plus the last step's damping force "
+    "where "
+    "clamped (the elastic force alone with stiff_friction_elastic, and always as printed)",
+    "[contact][stiff]") {
   // One sliding contact through the law's own kernel (HertzMindlin::force): a tangential
   // displacement far past Mindlin-Deresiewicz's s_max, so |F_t| = mu |F_n| for the F_n the limit
   // takes; the last step's damping force (kept in the history by the solve) is 3 F_el.
@@ -300,16 +333,19 @@ TEST_CASE("stiff damping: Eq. 7's Coulomb limit takes the elastic plus the last 
       h.started = 1.0;
       h.damping = 3.0 * f_el;
       h.dtx = 1e-6;  // [m], s_max here is ~1e-10 m
-      const ContactPoint p{Eigen::Vector3d::UnitZ(), d, r_star, m_star, Eigen::Vector3d(1e-3, 0, 0)};
+      const ContactPoint p{Eigen::Vector3d::UnitZ(), d, r_star, m_star,
+                           Eigen::Vector3d(1e-3, 0, 0)};
       const ContactForce f = law.force(p, h, dt);
-      CHECK(f.force.z() == Approx(f_el).epsilon(1e-12));  // the normal force is elastic: the solve adds the damping
+      CHECK(f.force.z() == Approx(f_el).epsilon(
+                               1e-12));  // the normal force is elastic: the solve adds the damping
       const double tangential = std::hypot(f.force.x(), f.force.y());
       CHECK(tangential == Approx(0.3 * (clamp && !elastic ? 4.0 : 1.0) * f_el).epsilon(1e-12));
     }
   HertzMindlin bad = paper_stiff(true);
   bad.stiff_damping = false;
   bad.stiff_friction_elastic = true;
-  REQUIRE_THROWS_WITH(bad.validate(), grains_test::contains("stiff_friction_elastic chooses the Coulomb limit"));
+  REQUIRE_THROWS_WITH(bad.validate(),
+                      grains_test::contains("stiff_friction_elastic chooses the Coulomb limit"));
 }
 
 namespace {
@@ -337,7 +373,8 @@ Network random_network(std::uint64_t seed, std::size_t bodies, std::size_t conta
     const double m = 1e-11 * pos(rng);
     net.inv_mass.push_back(1.0 / m);
     const Eigen::Vector3d moments = m * 1e-10 * Eigen::Vector3d(pos(rng), pos(rng), pos(rng));
-    const Eigen::Matrix3d R = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
     net.inv_inertia.push_back(R * moments.cwiseInverse().asDiagonal() * R.transpose());
     net.v.push_back(1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
     net.w.push_back(1e2 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
@@ -346,8 +383,10 @@ Network random_network(std::uint64_t seed, std::size_t bodies, std::size_t conta
   for (std::size_t k = 0; k < contacts; ++k) {
     const std::uint32_t i = body(rng);
     std::uint32_t j = body(rng);
-    if (k % 5 == 0) j = detail::StiffDamping::no_body;  // a wall
-    else if (j == i) j = (i + 1) % static_cast<std::uint32_t>(bodies);
+    if (k % 5 == 0)
+      j = detail::StiffDamping::no_body;  // a wall
+    else if (j == i)
+      j = (i + 1) % static_cast<std::uint32_t>(bodies);
     const double c = 10.0 * pos(rng);  // [kg/s]: c dt / m ~ 1e4
     net.contacts.push_back({i, j, unit(), 1e-5 * unit(), 1e-5 * unit(), c, 1e-7 * pos(rng),
                             k % 3 == 0 ? 0.0 : 1e-15 * u(rng)});
@@ -366,8 +405,9 @@ Solved solve_network(const Network& net, StiffDampingSolver settings, bool clamp
   sd.settings = settings;
   for (const auto& c : net.contacts) sd.add(c);
   Solved s{{}, net.v, net.w, {}};
-  sd.solve(s.v, s.w, net.v, net.w, net.inv_mass.data(), [&](std::uint32_t b) { return net.inv_inertia[b]; }, net.dt,
-           clamp, threads, 1);
+  sd.solve(
+      s.v, s.w, net.v, net.w, net.inv_mass.data(),
+      [&](std::uint32_t b) { return net.inv_inertia[b]; }, net.dt, clamp, threads, 1);
   for (std::size_t k = 0; k < sd.size(); ++k) s.lambda.push_back(sd.impulse(k));
   s.report = sd.report();
   return s;
@@ -395,7 +435,8 @@ Dense dense_system(const Network& net) {
       d.vstar[6 * b + r] = net.v[b](r);
       d.vstar[6 * b + 3 + r] = net.w[b](r);
     }
-  for (std::size_t k = 0; k < n; ++k) {  // separation speed = (v_I + w_I x r_I - v_J - w_J x r_J) . n
+  for (std::size_t k = 0; k < n;
+       ++k) {  // separation speed = (v_I + w_I x r_I - v_J - w_J x r_J) . n
     const auto& c = net.contacts[k];
     const Eigen::Vector3d ai = c.ri.cross(c.n), aj = c.rj.cross(c.n);
     for (int r = 0; r < 3; ++r) {
@@ -465,7 +506,8 @@ double max_abs(const std::vector<double>& x) {
 
 /// The largest relative difference of a body's velocity or angular velocity from those of
 /// impulses lambda through the dense system.
-double velocity_error(const Network& net, const Solved& s, const std::vector<double>& lambda, const Dense& d) {
+double velocity_error(const Network& net, const Solved& s, const std::vector<double>& lambda,
+                      const Dense& d) {
   std::vector<double> jl(d.vstar.size(), 0.0);  // J^T lambda
   for (std::size_t k = 0; k < lambda.size(); ++k)
     for (std::size_t q = 0; q < jl.size(); ++q) jl[q] += d.J[k][q] * lambda[k];
@@ -473,17 +515,23 @@ double velocity_error(const Network& net, const Solved& s, const std::vector<dou
   for (std::size_t q = 0; q < v.size(); ++q) v[q] += d.vstar[q];
   double worst = 0.0;
   for (std::size_t b = 0; b < net.v.size(); ++b) {
-    const Eigen::Vector3d lin(v[6 * b], v[6 * b + 1], v[6 * b + 2]), ang(v[6 * b + 3], v[6 * b + 4], v[6 * b + 5]);
-    worst = std::max({worst, (s.v[b] - lin).norm() / lin.norm(), (s.w[b] - ang).norm() / ang.norm()});
+    const Eigen::Vector3d lin(v[6 * b], v[6 * b + 1], v[6 * b + 2]),
+        ang(v[6 * b + 3], v[6 * b + 4], v[6 * b + 5]);
+    worst =
+        std::max({worst, (s.v[b] - lin).norm() / lin.norm(), (s.w[b] - ang).norm() / ang.norm()});
   }
   return worst;
 }
 }  // namespace
 
-TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and under-relaxed; conjugate gradients unclamped) reaches the dense backward-Euler solution of a redundant network",
-          "[contact][stiff]") {
+TEST_CASE(
+    "stiff damping's solve: every method (Gauss-Seidel also over- and under-relaxed; conjugate "
+    "gradients unclamped) reaches the dense backward-Euler solution of a redundant network",
+    "[contact][stiff]") {
   using Method = StiffDampingSolver::Method;
-  for (const std::size_t contacts : {std::size_t{20}, std::size_t{40}}) {  // 60 degrees of freedom (a bed: ~3 contacts per triplet)
+  for (const std::size_t contacts :
+       {std::size_t{20},
+        std::size_t{40}}) {  // 60 degrees of freedom (a bed: ~3 contacts per triplet)
     const Network net = random_network(7 + contacts, 10, contacts);
     const Dense d = dense_system(net);
     INFO(contacts << " contacts");
@@ -500,13 +548,19 @@ TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and unde
         {.method = Method::accelerated_gradient, .tolerance = 1e-12},
         {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 1.0},
         {.method = Method::gauss_seidel, .tolerance = 1e-12},
-        {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 1.9, .relaxation_from = 0},
-        {.method = Method::gauss_seidel, .tolerance = 1e-12, .relaxation = 0.6, .relaxation_from = 0}};
+        {.method = Method::gauss_seidel,
+         .tolerance = 1e-12,
+         .relaxation = 1.9,
+         .relaxation_from = 0},
+        {.method = Method::gauss_seidel,
+         .tolerance = 1e-12,
+         .relaxation = 0.6,
+         .relaxation_from = 0}};
     std::vector<StiffDampingSolver> unclamped = solvers;  // conjugate gradients: as printed only
     unclamped.push_back({.method = Method::conjugate_gradient, .tolerance = 1e-12});
     for (const StiffDampingSolver& solver : unclamped) {
-      INFO("method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation << " from sweep "
-                     << solver.relaxation_from);
+      INFO("method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation
+                     << " from sweep " << solver.relaxation_from);
       const Solved s = solve_network(net, solver, false);
       CHECK(s.report.last_residual <= 1e-12);
       CHECK(s.report.solves == 1);
@@ -516,13 +570,14 @@ TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and unde
       // the weak 1/(c dt) alone).
       CHECK(velocity_error(net, s, exact, d) <= 1e-8);
       double worst = 0.0;
-      for (std::size_t k = 0; k < contacts; ++k) worst = std::max(worst, std::abs(s.lambda[k] - exact[k]));
+      for (std::size_t k = 0; k < contacts; ++k)
+        worst = std::max(worst, std::abs(s.lambda[k] - exact[k]));
       CHECK(worst <= 1e-6 * max_abs(exact));
     }
     // Clamped: the KKT conditions of the bound-constrained problem, checked with the dense H.
     for (const StiffDampingSolver& solver : solvers) {
-      INFO("clamped, method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation
-                              << " from sweep " << solver.relaxation_from);
+      INFO("clamped, method " << static_cast<int>(solver.method) << ", relaxation "
+                              << solver.relaxation << " from sweep " << solver.relaxation_from);
       const Solved s = solve_network(net, solver, true);
       std::vector<double> g = times(d.H, s.lambda);
       for (std::size_t k = 0; k < contacts; ++k) g[k] -= d.ustar[k];
@@ -545,13 +600,17 @@ TEST_CASE("stiff damping's solve: every method (Gauss-Seidel also over- and unde
                         grains_test::contains("solves Eq. 5 as printed only") &&
                             grains_test::contains("use gauss_seidel or accelerated_gradient"));
     // The two methods agree with each other at the default tolerance too.
-    const Solved a = solve_network(net, {.method = Method::accelerated_gradient}, true), b = solve_network(net, {}, true);
+    const Solved a = solve_network(net, {.method = Method::accelerated_gradient}, true),
+                 b = solve_network(net, {}, true);
     CHECK(velocity_error(net, a, b.lambda, d) <= 1e-5);
   }
 }
 
-TEST_CASE("stiff damping's solve: Gauss-Seidel and conjugate gradients give the same bits on 1 to 4 threads, and "
-          "each other's velocities", "[contact][stiff]") {
+TEST_CASE(
+    "stiff damping's solve: Gauss-Seidel and conjugate gradients give the same bits on 1 to 4 "
+    "threads, and "
+    "each other's velocities",
+    "[contact][stiff]") {
   using Method = StiffDampingSolver::Method;
   const auto same_bits = [](const Solved& a, const Solved& b) {
     CHECK(a.report.last_iterations == b.report.last_iterations);
@@ -588,8 +647,9 @@ TEST_CASE("stiff damping's solve: Gauss-Seidel and conjugate gradients give the 
     CHECK(max_velocity_gap(cg1, gs1) <= 1e-8);
     // A solve that runs out of iterations on a team is the same error as on one thread.
     for (const Method method : {Method::conjugate_gradient, Method::gauss_seidel})
-      REQUIRE_THROWS_WITH(solve_network(net, {.method = method, .tolerance = 1e-12, .max_iterations = 2}, false, 3),
-                          grains_test::contains("did not converge in 2 iterations"));
+      REQUIRE_THROWS_WITH(
+          solve_network(net, {.method = method, .tolerance = 1e-12, .max_iterations = 2}, false, 3),
+          grains_test::contains("did not converge in 2 iterations"));
   }
   // A hub: body 0 in 80 of 160 rows, more than Gauss-Seidel's 64 colours, so its last group (rows
   // for which no colour is free, visited in order on one thread) is in use. Heavy, as a body with
@@ -598,8 +658,10 @@ TEST_CASE("stiff damping's solve: Gauss-Seidel and conjugate gradients give the 
   {
     Network net = random_network(13, 40, 160);
     for (std::size_t k = 0; k < net.contacts.size(); k += 2)
-      if (net.contacts[k].j != 0) net.contacts[k].i = 0;
-      else net.contacts[k].j = detail::StiffDamping::no_body;  // 0 against a wall instead
+      if (net.contacts[k].j != 0)
+        net.contacts[k].i = 0;
+      else
+        net.contacts[k].j = detail::StiffDamping::no_body;  // 0 against a wall instead
     net.inv_mass[0] *= 1e-3;
     net.inv_inertia[0] *= 1e-3;
     const Dense d = dense_system(net);
@@ -614,8 +676,10 @@ TEST_CASE("stiff damping's solve: Gauss-Seidel and conjugate gradients give the 
   }
 }
 
-TEST_CASE("stiff damping's solve: a network that does not converge in the cap is an error naming the residual",
-          "[contact][stiff]") {
+TEST_CASE(
+    "stiff damping's solve: a network that does not converge in the cap is an error naming the "
+    "residual",
+    "[contact][stiff]") {
   const Network net = random_network(3, 10, 40);
   REQUIRE_THROWS_WITH(solve_network(net, {.tolerance = 1e-12, .max_iterations = 3}, true),
                       grains_test::contains("did not converge in 3 iterations") &&
@@ -623,10 +687,13 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   using S = Simulation<CollisionSphere, HertzMindlin>;
   S sim(paper_stiff(true));
   for (const double bad : {0.0, 1.0, -1e-8, std::nan("")})
-    REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.tolerance = bad}), grains_test::contains("tolerance"));
-  REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.max_iterations = 0}), grains_test::contains("max_iterations"));
+    REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.tolerance = bad}),
+                        grains_test::contains("tolerance"));
+  REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.max_iterations = 0}),
+                      grains_test::contains("max_iterations"));
   for (const double bad : {0.0, 2.0, -0.5, std::nan("")})
-    REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.relaxation = bad}), grains_test::contains("relaxation"));
+    REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.relaxation = bad}),
+                        grains_test::contains("relaxation"));
   // Conjugate gradients keep no bounds: refused where the law clamps, when set and, for a law
   // clamped after it was set, by initialize() before any work; accepted as printed.
   using Method = StiffDampingSolver::Method;
@@ -647,9 +714,11 @@ TEST_CASE("stiff damping's solve: a network that does not converge in the cap is
   CHECK(printed.stiff_damping_report().solves == 11);
 }
 
-TEST_CASE("stiff damping's solve: a contact without a dashpot (c = 0, the touch test's zero overlap) takes no "
-          "impulse and leaves the rest as the network without it, in every method",
-          "[contact][stiff]") {
+TEST_CASE(
+    "stiff damping's solve: a contact without a dashpot (c = 0, the touch test's zero overlap) "
+    "takes no "
+    "impulse and leaves the rest as the network without it, in every method",
+    "[contact][stiff]") {
   // The touch test counts a pair at d^2 < (r_a + r_b)^2 where the overlap r_a + r_b - d can round
   // to exactly 0; there Hertz's force and stiffness, and so c, are 0, and the row's 1/(c dt) is
   // infinite. Such contacts (a sphere pair with a warm start, a wall, a plain pair) must take
@@ -677,7 +746,8 @@ TEST_CASE("stiff damping's solve: a contact without a dashpot (c = 0, the touch 
       {{.method = Method::conjugate_gradient}, false}};
   for (const auto& [solver, clamp] : cases) {
     INFO("method " << static_cast<int>(solver.method) << (clamp ? ", clamped" : ", as printed"));
-    const Solved a = solve_network(with_zero, solver, clamp), b = solve_network(without, solver, clamp);
+    const Solved a = solve_network(with_zero, solver, clamp),
+                 b = solve_network(without, solver, clamp);
     REQUIRE(a.lambda.size() == 30);
     std::size_t q = 0;
     for (std::size_t k = 0; k < 30; ++k) {
@@ -714,19 +784,27 @@ TEST_CASE("stiff damping's solve: a contact without a dashpot (c = 0, the touch 
   }
 }
 
-TEST_CASE("stiff damping's solve: a contact whose dashpot, elastic force or warm start is not finite is refused "
-          "before the solve, naming it",
-          "[contact][stiff]") {
+TEST_CASE(
+    "stiff damping's solve: a contact whose dashpot, elastic force or warm start is not finite is "
+    "refused "
+    "before the solve, naming it",
+    "[contact][stiff]") {
   using Method = StiffDampingSolver::Method;
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   for (const int field : {0, 1, 2, 3}) {
     Network net = random_network(5, 10, 30);
     auto& c = net.contacts[6];
-    if (field == 0) c.c = nan;
-    else if (field == 1) c.c = -1.0;
-    else if (field == 2) c.elastic = inf;
-    else c.start = nan;
-    for (const Method method : {Method::gauss_seidel, Method::accelerated_gradient, Method::conjugate_gradient}) {
+    if (field == 0)
+      c.c = nan;
+    else if (field == 1)
+      c.c = -1.0;
+    else if (field == 2)
+      c.elastic = inf;
+    else
+      c.start = nan;
+    for (const Method method :
+         {Method::gauss_seidel, Method::accelerated_gradient, Method::conjugate_gradient}) {
       INFO("field " << field << ", method " << static_cast<int>(method));
       REQUIRE_THROWS_WITH(solve_network(net, {.method = method}, false),
                           grains_test::contains("the stiff damping's contact 6 (bodies") &&

@@ -1,9 +1,9 @@
 // Simulation finds each policy by the concept it models, in any order; absent ones cost nothing.
-#include "grains_test.hpp"
-#include "test_policies.hpp"
-
 #include <grains/boundary/gravity.hpp>
 #include <grains/simulation.hpp>
+
+#include "grains_test.hpp"
+#include "test_policies.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_composition {
@@ -21,7 +21,6 @@ static_assert(SimA::field_count == 1);
 using Bare = Simulation<Ball>;
 using WithGravity = Simulation<Ball, Gravity>;
 static_assert(!Bare::has_contact_law && !Bare::has_rotation_integrator && Bare::field_count == 0);
-
 
 TEST_CASE("policies are found in any order and reached by type", "[core][composition]") {
   SimA a{FakeContact{}, FakeRotation{}, FakeNeighbors{}, Gravity{{0, 0, -1}}};
@@ -59,7 +58,8 @@ TEST_CASE("storage is structure of arrays, spheres contiguous per body", "[core]
 TEST_CASE("bad set-up is refused before any step", "[core][validation]") {
   WithGravity sim{Gravity{}};
   REQUIRE_THROWS_WITH(sim.set_time_step(-1.0), grains_test::contains("dt must be positive"));
-  REQUIRE_THROWS_WITH(sim.add_particle(Ball{}, {std::nan(""), 0, 0}), grains_test::contains("position"));
+  REQUIRE_THROWS_WITH(sim.add_particle(Ball{}, {std::nan(""), 0, 0}),
+                      grains_test::contains("position"));
   REQUIRE_THROWS_WITH(sim.add_particle(Ball{}, {0, 0, 0}, Eigen::Quaterniond(0, 0, 0, 0)),
                       grains_test::contains("orientation"));
   REQUIRE_THROWS_WITH(sim.add_particle(Ball{-1.0, 0.5}, {0, 0, 0}), grains_test::contains("mass"));

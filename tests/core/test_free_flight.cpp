@@ -1,12 +1,11 @@
 // Free flight under gravity against the analytic parabola x(t) = x0 + v0 t + g t^2 / 2.
-#include "grains_test.hpp"
-#include "test_policies.hpp"
-
+#include <cmath>
 #include <grains/boundary/gravity.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <grains/simulation.hpp>
 
-#include <cmath>
+#include "grains_test.hpp"
+#include "test_policies.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_free_flight {
@@ -68,7 +67,8 @@ TEST_CASE("an isotropic body spins at constant world omega, orientation turns ex
   REQUIRE((sim.bodies().omega_world(0) - w).norm() == 0.0);
 }
 
-TEST_CASE("the isotropic drift is the exact exponential for turns up to 64 rad", "[core][rotation]") {
+TEST_CASE("the isotropic drift is the exact exponential for turns up to 64 rad",
+          "[core][rotation]") {
   // Independent answer: Eigen's angle-axis rotation composed with the start orientation.
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
   for (double angle : {1e-12, 1e-6, 1e-3, 0.01, 0.5, 1.0, 3.0, 10.0, 30.0, 64.0}) {
@@ -79,7 +79,8 @@ TEST_CASE("the isotropic drift is the exact exponential for turns up to 64 rad",
     b.set_omega_world(0, w);
     b.set_orientation(0, q0);
     rot::isotropic_kick_drift(b, 0.0, 1.0);  // no kick: the turn alone
-    const Eigen::Quaterniond exact = Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized())) * q0;
+    const Eigen::Quaterniond exact =
+        Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized())) * q0;
     // Rounding grows with the number of half-turns folded into the series (five doublings).
     REQUIRE(b.orientation(0).angularDistance(exact) <= 64 * 2.2e-16 * std::max(1.0, angle));
     REQUIRE(std::abs(b.orientation(0).norm() - 1.0) <= 4 * 2.2e-16);

@@ -1,8 +1,7 @@
 #pragma once
 // Minimal policies that model each concept, for the core tests of composition and storage.
-#include <grains/concepts.hpp>
-
 #include <array>
+#include <grains/concepts.hpp>
 #include <span>
 #include <vector>
 
@@ -11,8 +10,8 @@ namespace grains::test {
 struct Ball {
   static constexpr std::size_t sphere_count = 1;
   static constexpr bool isotropic = true;
-  double m = 2.0;    ///< [kg]
-  double r = 0.5;    ///< [m]
+  double m = 2.0;  ///< [kg]
+  double r = 0.5;  ///< [m]
   double mass() const { return m; }
   Eigen::Vector3d principal_moments() const { return Eigen::Vector3d::Constant(0.4 * m * r * r); }
   std::array<PrimarySphere, 1> body_spheres() const { return {PrimarySphere{{0, 0, 0}, r}}; }
@@ -32,7 +31,9 @@ struct Dumbbell {
 };
 
 struct FakeContact {
-  struct History { double s = 0; };
+  struct History {
+    double s = 0;
+  };
   ContactForce force(const ContactPoint&, History&, double) const { return {}; }
   TimeStepLimit time_step_limit(const ContactScale&) const { return {}; }
   void validate() const {}
@@ -53,7 +54,9 @@ struct FakeRotation {
   void initialize(const RotationBatch&, double) { ++initialized; }
   void pre_force(const RotationBatch&, double) {}
   RotationReport post_force(const RotationBatch&, double) { return {}; }
-  TimeStepLimit time_step_limit(const RotationBatch&) const { return {"fake rotation", 1.0, "test"}; }
+  TimeStepLimit time_step_limit(const RotationBatch&) const {
+    return {"fake rotation", 1.0, "test"};
+  }
 };
 
 struct FakeNeighbors {

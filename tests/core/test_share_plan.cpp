@@ -1,12 +1,11 @@
 // How a step team splits the bodies among its threads (grains/core/share_plan.hpp): the split
 // follows the weights, then the measured times; it always covers every body once, in order, on
 // the alignment asked for. (That the split never changes a result is tests/step/test_threads.cpp.)
-#include "grains_test.hpp"
-
-#include <grains/core/share_plan.hpp>
-
 #include <cstddef>
+#include <grains/core/share_plan.hpp>
 #include <vector>
+
+#include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_share_plan {

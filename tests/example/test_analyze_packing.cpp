@@ -1,15 +1,15 @@
 // Runs examples/analyze_packing as a user would: on hand-made LAMMPS dumps whose φ (both
 // definitions), z (each rule), box top and lateral gaps are known in closed form, on a packing
 // written by triplet_packing (the same numbers back, to rounding), and on bad input and flags.
-#include "grains_test.hpp"
-#include "tool_runs.hpp"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <numbers>
 #include <string>
+
+#include "grains_test.hpp"
+#include "tool_runs.hpp"
 
 namespace fs = std::filesystem;
 using grains_test::read_csv;
@@ -42,7 +42,8 @@ TEST_CASE("analyze_packing: a simple cubic lattice gives phi = pi/6 and the z co
     // A first snapshot that must be skipped (only the last is read).
     f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
       << "ITEM: ATOMS id mol type x y z radius mass\n1 1 1 0.5 0.5 0.5 0.1 1\n";
-    f << "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n216\nITEM: BOX BOUNDS ff ff ff\n-1e-6 3e-6\n-1e-6 3e-6\n"
+    f << "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n216\nITEM: BOX BOUNDS ff ff ff\n-1e-6 "
+         "3e-6\n-1e-6 3e-6\n"
       << "-1e-6 4e-6\nITEM: ATOMS id mol type x y z radius mass\n";
     int id = 0;
     for (int k = 0; k < 6; ++k)
@@ -50,14 +51,14 @@ TEST_CASE("analyze_packing: a simple cubic lattice gives phi = pi/6 and the z co
         for (int i = 0; i < 6; ++i) {
           ++id;
           const double shift = k == 5 ? ((i + j) % 2 ? delta : -delta) : 0.0;
-          f << id << " " << id << " 1 " << (i + 0.5) * a << " " << (j + 0.5) * a << " " << (k + 0.5) * a + shift
-            << " " << 0.5 * a << " 1.5e-17\n";
+          f << id << " " << id << " 1 " << (i + 0.5) * a << " " << (j + 0.5) * a << " "
+            << (k + 0.5) * a + shift << " " << 0.5 * a << " 1.5e-17\n";
         }
   }
   const fs::path out = workdir / "lattice_out";
   std::string err;
-  REQUIRE(analyze("--lammps-dump " + dump.string() + " --walls 0,1.8e-6,0,1.8e-6,0,3e-6 --centres mass --out " +
-                      out.string(),
+  REQUIRE(analyze("--lammps-dump " + dump.string() +
+                      " --walls 0,1.8e-6,0,1.8e-6,0,3e-6 --centres mass --out " + out.string(),
                   "lattice", &err) == 0);
   const auto f = read_csv(out / "final.csv");
   REQUIRE(f.rows.size() == 1);
@@ -73,29 +74,34 @@ TEST_CASE("analyze_packing: a simple cubic lattice gives phi = pi/6 and the z co
   CHECK(f.column("z_offset_0.05")[0] == 424.0 / 72.0);
   CHECK(f.column("z_ratio_1.15")[0] == 424.0 / 72.0);
   CHECK(std::abs(f.column("box_top")[0] - 5.5 * a) <= 1e-12 * a);
-  for (const char* gap : {"lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo", "lateral_gap_y_hi"}) {
+  for (const char* gap : {"lateral_gap", "lateral_gap_x_lo", "lateral_gap_x_hi", "lateral_gap_y_lo",
+                          "lateral_gap_y_hi"}) {
     INFO(gap);
     CHECK(std::abs(f.column(gap)[0]) <= 1e-12 * a);
   }
   for (const char* name : {"rdf.csv", "g6.csv", "g6_spheres.csv"}) CHECK(fs::exists(out / name));
   // The triplet shape (the default rule) does not fit single spheres: refused, naming the body.
-  CHECK(analyze("--lammps-dump " + dump.string() + " --walls 0,1.8e-6,0,1.8e-6,0,3e-6 --out " + out.string(),
+  CHECK(analyze("--lammps-dump " + dump.string() + " --walls 0,1.8e-6,0,1.8e-6,0,3e-6 --out " +
+                    out.string(),
                 "lattice_shape", &err) == 2);
   CHECK(err.find("body 1 has 1 spheres, the shape 3") != std::string::npos);
 }
 
-TEST_CASE("analyze_packing reads triplet_packing's packing back to the same numbers", "[example][analysis]") {
+TEST_CASE("analyze_packing reads triplet_packing's packing back to the same numbers",
+          "[example][analysis]") {
   const fs::path run = workdir / "run", out = workdir / "run_out";
   fs::remove_all(run);
   // 54 triplets fallen into a bed (1.5 ms: contacts and z > 0).
-  REQUIRE(run_tool(GRAINS_TRIPLET_PACKING, "--cells 3,3,6 --end-time 1.5e-3 --quiet --out " + run.string(),
+  REQUIRE(run_tool(GRAINS_TRIPLET_PACKING,
+                   "--cells 3,3,6 --end-time 1.5e-3 --quiet --out " + run.string(),
                    workdir / "run") == 0);
   std::string err;
   REQUIRE(analyze("--final-csv " + run.string() + " --out " + out.string(), "readback", &err) == 0);
   const auto mine = read_csv(out / "final.csv"), theirs = read_csv(run / "final.csv");
   INFO("phi " << mine.column("phi")[0] << " against " << theirs.column("phi")[0]);
   // Body centres come back from the sphere centres (shape weights): equal to rounding.
-  CHECK(std::abs(mine.column("phi")[0] - theirs.column("phi")[0]) <= 1e-12 * theirs.column("phi")[0]);
+  CHECK(std::abs(mine.column("phi")[0] - theirs.column("phi")[0]) <=
+        1e-12 * theirs.column("phi")[0]);
   CHECK(mine.column("z")[0] == theirs.column("z")[0]);
   CHECK(theirs.column("z")[0] > 0.0);
   CHECK(mine.column("bodies")[0] == 54.0);
@@ -110,7 +116,8 @@ TEST_CASE("analyze_packing reads triplet_packing's packing back to the same numb
     CHECK(a.column("pairs") == b.column("pairs"));
     for (std::size_t r = 0; r < a.rows.size(); ++r)
       for (std::size_t c = 0; c < a.header.size(); ++c)
-        if (!std::isnan(b.rows[r][c])) CHECK(std::abs(a.rows[r][c] - b.rows[r][c]) <= 1e-12 * std::abs(b.rows[r][c]));
+        if (!std::isnan(b.rows[r][c]))
+          CHECK(std::abs(a.rows[r][c] - b.rows[r][c]) <= 1e-12 * std::abs(b.rows[r][c]));
   }
 }
 
@@ -124,23 +131,25 @@ fs::path star_dump() {
     double x, y, z, r;  // [µm]
   };
   const S spheres[] = {
-      {1.0, 1.0, 0.5, 0.1},    // C
-      {1.22, 1.0, 0.5, 0.1},   // P1: 0.22 from C
-      {0.76, 1.0, 0.5, 0.1},   // P2: 0.24
-      {1.0, 1.34, 0.5, 0.1},   // P3: 0.34
-      {1.0, 0.64, 0.5, 0.1},   // P4: 0.36
-      {0.32, 1.5, 0.5, 0.2},   // W: 0.32 from the wall x = 0
-      {1.22, 1.0, 0.8, 0.1},   // O: 0.3 above P1, above the box
-      {1.65, 0.3, 1.5, 0.1},   // H: high, alone
+      {1.0, 1.0, 0.5, 0.1},   // C
+      {1.22, 1.0, 0.5, 0.1},  // P1: 0.22 from C
+      {0.76, 1.0, 0.5, 0.1},  // P2: 0.24
+      {1.0, 1.34, 0.5, 0.1},  // P3: 0.34
+      {1.0, 0.64, 0.5, 0.1},  // P4: 0.36
+      {0.32, 1.5, 0.5, 0.2},  // W: 0.32 from the wall x = 0
+      {1.22, 1.0, 0.8, 0.1},  // O: 0.3 above P1, above the box
+      {1.65, 0.3, 1.5, 0.1},  // H: high, alone
   };
   std::ofstream f(dump);
   f.precision(17);
-  f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n8\nITEM: BOX BOUNDS ff ff ff\n0 2e-6\n0 2e-6\n0 2e-6\n"
+  f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n8\nITEM: BOX BOUNDS ff ff ff\n0 2e-6\n0 2e-6\n0 "
+       "2e-6\n"
     << "ITEM: ATOMS id mol x y z radius mass\n";
   int id = 0;
   for (const S& p : spheres) {
     ++id;
-    f << id << " " << id << " " << p.x * 1e-6 << " " << p.y * 1e-6 << " " << p.z * 1e-6 << " " << p.r * 1e-6 << " 1e-17\n";
+    f << id << " " << id << " " << p.x * 1e-6 << " " << p.y * 1e-6 << " " << p.z * 1e-6 << " "
+      << p.r * 1e-6 << " 1e-17\n";
   }
   return dump;
 }
@@ -149,14 +158,14 @@ fs::path star_dump() {
 TEST_CASE("analyze_packing: whole-bodies phi, z options, box top and lateral gaps counted by hand",
           "[example][analysis]") {
   // Top-layer columns of 0.4 µm (one body diameter) over [0.3, 1.7]^2 µm: C and P2 share one (top
-  // 0.5 µm), P1 and O one (0.8), P3, P4, W one each (0.5), H one (1.5): box top 4.3/6 µm. In the box:
-  // C, P1, P2, P3, P4, W (O and H above it).
-  // z, offset 0.15 µm (r + r + 0.15 = 0.35 µm): C has P1, P2, P3 (3), P1 has C and O (2), P2 and P3
-  // C (1 each), P4 and W none: 7/6. Offset 0.05 (0.25 µm): C 2, P1 1, P2 1: 4/6. Ratio 1.15
-  // (0.23 µm): C 1, P1 1: 2/6. Walls in: W reaches x = 0 (0.32 < 0.2 + 0.15 µm) by the offset 0.15
-  // only: +1. Partners in the box: P1 loses O.
+  // 0.5 µm), P1 and O one (0.8), P3, P4, W one each (0.5), H one (1.5): box top 4.3/6 µm. In the
+  // box: C, P1, P2, P3, P4, W (O and H above it). z, offset 0.15 µm (r + r + 0.15 = 0.35 µm): C has
+  // P1, P2, P3 (3), P1 has C and O (2), P2 and P3 C (1 each), P4 and W none: 7/6. Offset 0.05 (0.25
+  // µm): C 2, P1 1, P2 1: 4/6. Ratio 1.15 (0.23 µm): C 1, P1 1: 2/6. Walls in: W reaches x = 0
+  // (0.32 < 0.2 + 0.15 µm) by the offset 0.15 only: +1. Partners in the box: P1 loses O.
   const fs::path dump = star_dump();
-  const std::string in = "--lammps-dump " + dump.string() + " --walls 0,2e-6,0,2e-6,0,2e-6 --centres mass ";
+  const std::string in =
+      "--lammps-dump " + dump.string() + " --walls 0,2e-6,0,2e-6,0,2e-6 --centres mass ";
   const auto run = [&](const std::string& flags, const std::string& tag) {
     const fs::path out = workdir / ("star_" + tag);
     std::string err;
@@ -193,12 +202,14 @@ TEST_CASE("analyze_packing: whole-bodies phi, z options, box top and lateral gap
   CHECK(run("--wall-partners in --partners in-box", "walls_in_box").column("z")[0] == 7.0 / 6.0);
   CHECK(run("--contact-offset 5e-8", "offset").column("z")[0] == 4.0 / 6.0);
   CHECK(run("--contact-ratio 1.15", "ratio").column("z")[0] == 2.0 / 6.0);
-  CHECK(run("--contact-ratio 1.75", "ratio_175").column("z")[0] == 7.0 / 6.0);  // 0.35 µm, as the offset
+  CHECK(run("--contact-ratio 1.75", "ratio_175").column("z")[0] ==
+        7.0 / 6.0);  // 0.35 µm, as the offset
   {
     // --phi-definition changes the summary's phi only; the columns stay; the config repeats it.
     const auto f = run("--phi-definition whole-bodies --contact-ratio 1.15", "whole");
     CHECK(std::abs(f.column("phi_whole_bodies")[0] / phi_whole - 1.0) <= 1e-12);
-    const auto again = run("--config " + (workdir / "star_whole" / "config.toml").string(), "whole_again");
+    const auto again =
+        run("--config " + (workdir / "star_whole" / "config.toml").string(), "whole_again");
     CHECK(again.rows == f.rows);
     std::ifstream cfg(workdir / "star_whole" / "config.toml");
     const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
@@ -209,7 +220,8 @@ TEST_CASE("analyze_packing: whole-bodies phi, z options, box top and lateral gap
 
 TEST_CASE("analyze_packing refuses bad measure flags, naming the flag", "[example][analysis]") {
   const fs::path dump = star_dump();
-  const std::string in = "--lammps-dump " + dump.string() + " --walls 0,2e-6,0,2e-6,0,2e-6 --centres mass --out " +
+  const std::string in = "--lammps-dump " + dump.string() +
+                         " --walls 0,2e-6,0,2e-6,0,2e-6 --centres mass --out " +
                          (workdir / "star_bad").string() + " ";
   const struct {
     const char* flags;
@@ -223,7 +235,8 @@ TEST_CASE("analyze_packing refuses bad measure flags, naming the flag", "[exampl
       {"--contact-offset 1e-7 --contact-ratio 1.1", "--contact-offset excludes --contact-ratio"},
       {"--wall-partners yes", "--wall-partners: yes not in {in,out}"},
       {"--partners box", "--partners: box not in {anywhere,in-box}"},
-      {"--contact-offset 5e-7", "--contact-offset = 5e-07 m is more than the largest sphere diameter, 4e-07 m"},
+      {"--contact-offset 5e-7",
+       "--contact-offset = 5e-07 m is more than the largest sphere diameter, 4e-07 m"},
   };
   for (const auto& c : cases) {
     std::string err;
@@ -241,13 +254,15 @@ TEST_CASE("analyze_packing refuses bad input with one message", "[example][analy
   CHECK(err.find("z range must have lo < hi") != std::string::npos);
   const fs::path bad = workdir / "bad.dump";
   fs::create_directories(workdir);
-  std::ofstream(bad) << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
-                     << "ITEM: ATOMS id type x y z radius\n1 1 0.5 0.5 0.5 0.1\n";
-  CHECK(analyze("--lammps-dump " + bad.string() + " --walls 0,1,0,1,0,1 --out " + (workdir / "bad_out").string(),
+  std::ofstream(bad)
+      << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+      << "ITEM: ATOMS id type x y z radius\n1 1 0.5 0.5 0.5 0.1\n";
+  CHECK(analyze("--lammps-dump " + bad.string() + " --walls 0,1,0,1,0,1 --out " +
+                    (workdir / "bad_out").string(),
                 "no_mol", &err) == 2);
   CHECK(err.find("line 9: the ATOMS columns lack mol") != std::string::npos);
-  CHECK(analyze("--lammps-dump " + (workdir / "missing.dump").string() + " --walls 0,1,0,1,0,1 --out " +
-                    (workdir / "bad_out").string(),
+  CHECK(analyze("--lammps-dump " + (workdir / "missing.dump").string() +
+                    " --walls 0,1,0,1,0,1 --out " + (workdir / "bad_out").string(),
                 "missing", &err) == 2);
   CHECK(err.find("cannot open") != std::string::npos);
 }

@@ -16,12 +16,12 @@ namespace grains_test {
 
 /// Exit status of `exe args` (-1 if it did not exit), its stdout and stderr in log_base.stdout and
 /// log_base.stderr, its stderr also in `err`.
-inline int run_tool(const std::string& exe, const std::string& args, const std::filesystem::path& log_base,
-                    std::string* err = nullptr) {
+inline int run_tool(const std::string& exe, const std::string& args,
+                    const std::filesystem::path& log_base, std::string* err = nullptr) {
   std::filesystem::create_directories(log_base.parent_path());
   const std::filesystem::path log = log_base.string() + ".stderr";
-  const std::string cmd = std::string("\"") + exe + "\" " + args + " > \"" + log_base.string() + ".stdout\" 2> \"" +
-                          log.string() + "\"";
+  const std::string cmd = std::string("\"") + exe + "\" " + args + " > \"" + log_base.string() +
+                          ".stdout\" 2> \"" + log.string() + "\"";
   const int status = std::system(cmd.c_str());
   if (err) {
     std::ifstream in(log);
@@ -68,8 +68,8 @@ inline Table read_csv(const std::filesystem::path& p) {
 
 /// The CSV text of p without the columns whose names start with one of `drop` (so "wall_seconds"
 /// drops final_summary.csv's wall_seconds_mean and _err too); cells compared as written.
-inline std::vector<std::vector<std::string>> csv_cells_without(const std::filesystem::path& p,
-                                                               const std::vector<std::string>& drop) {
+inline std::vector<std::vector<std::string>> csv_cells_without(
+    const std::filesystem::path& p, const std::vector<std::string>& drop) {
   std::ifstream in(p);
   std::vector<std::vector<std::string>> rows;
   std::vector<bool> keep;
@@ -79,7 +79,8 @@ inline std::vector<std::vector<std::string>> csv_cells_without(const std::filesy
     std::vector<std::string> row;
     for (std::size_t c = 0; std::getline(ls, cell, ','); ++c) {
       if (rows.empty())
-        keep.push_back(std::none_of(drop.begin(), drop.end(), [&](const std::string& d) { return cell.rfind(d, 0) == 0; }));
+        keep.push_back(std::none_of(drop.begin(), drop.end(),
+                                    [&](const std::string& d) { return cell.rfind(d, 0) == 0; }));
       if (c < keep.size() && keep[c]) row.push_back(cell);
     }
     rows.push_back(row);

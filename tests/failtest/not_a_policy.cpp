@@ -1,7 +1,8 @@
 // GRAINS_EXPECT_ERROR: models no grains policy concept
-#include "../core/test_policies.hpp"
 #include <grains/boundary/gravity.hpp>
 #include <grains/simulation.hpp>
+
+#include "../core/test_policies.hpp"
 
 int main() {
 #ifdef GRAINS_FAILTEST_CONTROL

@@ -1,10 +1,11 @@
 // GRAINS_EXPECT_ERROR: at most one RotationIntegrator may be given
-#include "../core/test_policies.hpp"
 #include <grains/simulation.hpp>
+
+#include "../core/test_policies.hpp"
 
 namespace {
 struct OtherRotation : grains::test::FakeRotation {};
-}
+}  // namespace
 
 int main() {
 #ifdef GRAINS_FAILTEST_CONTROL

@@ -4,10 +4,9 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <grains/io/analysis_csv.hpp>
 #include <limits>
 #include <vector>
-
-#include <grains/io/analysis_csv.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -22,8 +21,13 @@ int main(int argc, char** argv) {
       grains::io::SeriesCsv series(dir / "series.csv");
       for (int k = 0; k <= 20; ++k) {
         const double t = 2.5e-4 * k, relax = std::exp(-t / 5e-4);
-        series.write({.t = t, .phi = 0.55 - 0.46 * relax, .z = 9.3 * (1 - relax), .K_over_U = 0.5 * relax + 1e-9,
-                      .kinetic = 1e-16 * relax, .potential = 2e-16, .dissipated = 1e-16 * (1 - relax)});
+        series.write({.t = t,
+                      .phi = 0.55 - 0.46 * relax,
+                      .z = 9.3 * (1 - relax),
+                      .K_over_U = 0.5 * relax + 1e-9,
+                      .kinetic = 1e-16 * relax,
+                      .potential = 2e-16,
+                      .dissipated = 1e-16 * (1 - relax)});
       }
     }
     ga::RadialDistribution rdf;
@@ -34,7 +38,8 @@ int main(int argc, char** argv) {
       rdf.g.push_back(k < 18 ? 0.0 : 1.0 + 2.0 * std::exp(-std::pow((r - 0.225e-6) / 0.01e-6, 2)));
       rdf.pairs.push_back(100.0 * k);
       g6.r.push_back(r);
-      g6.G.push_back(k < 15 ? std::numeric_limits<double>::quiet_NaN() : 0.086 + 0.5 * std::exp(-r / 0.3e-6));
+      g6.G.push_back(k < 15 ? std::numeric_limits<double>::quiet_NaN()
+                            : 0.086 + 0.5 * std::exp(-r / 0.3e-6));
       g6.pairs.push_back(k < 15 ? 0.0 : 10.0 * k);
     }
     grains::io::write_rdf(dir / "rdf.csv", rdf);

@@ -7,15 +7,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <grains/io/analysis_csv.hpp>
+#include <grains/io/csv.hpp>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "grains_test.hpp"
-
-#include <grains/io/analysis_csv.hpp>
-#include <grains/io/csv.hpp>
 
 namespace {
 std::vector<std::string> lines_of(const std::filesystem::path& p) {
@@ -40,8 +39,8 @@ std::filesystem::path temp_dir() {
 
 TEST_CASE("CSV rows round-trip every double exactly", "[io][csv]") {
   const auto dir = temp_dir();
-  const std::vector<double> values{0.1, 1.0 / 3.0, 6.02214076e23, -2.5e-21, 5e-324,
-                                   std::numeric_limits<double>::max(), 0.0};
+  const std::vector<double> values{
+      0.1, 1.0 / 3.0, 6.02214076e23, -2.5e-21, 5e-324, std::numeric_limits<double>::max(), 0.0};
   {
     grains::io::CsvWriter w(dir / "a.csv", {"v", "twice"});
     for (double v : values) w.row({v, 2 * v});
@@ -65,7 +64,12 @@ TEST_CASE("analysis CSV formats carry the documented columns", "[io][csv]") {
   {
     grains::io::SeriesCsv series(dir / "series.csv", {"wall_time"});
     const std::vector<double> extra{1.5};
-    series.write({.t = 1e-6, .phi = 0.5, .z = 9.0, .K_over_U = 1e-3, .kinetic = 1e-20, .potential = 1e-17,
+    series.write({.t = 1e-6,
+                  .phi = 0.5,
+                  .z = 9.0,
+                  .K_over_U = 1e-3,
+                  .kinetic = 1e-20,
+                  .potential = 1e-17,
                   .dissipated = 2e-18},
                  extra);
   }
@@ -101,11 +105,13 @@ TEST_CASE("CSV writer refuses bad input", "[io][csv]") {
   CHECK_THROWS_WITH(grains::io::CsvWriter(dir / "b.csv", {"a,b"}), grains_test::contains("comma"));
   grains::io::CsvWriter w(dir / "c.csv", {"a", "b"});
   CHECK_THROWS_WITH(w.row({1.0}), grains_test::contains("a row of 1 values for 2 columns"));
-  CHECK_THROWS_WITH(grains::io::CsvWriter(dir / "missing" / "d.csv", {"a"}), grains_test::contains("cannot open"));
+  CHECK_THROWS_WITH(grains::io::CsvWriter(dir / "missing" / "d.csv", {"a"}),
+                    grains_test::contains("cannot open"));
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("a CSV table written to a full disk fails at its close, not silently", "[io][csv][reliability]") {
+TEST_CASE("a CSV table written to a full disk fails at its close, not silently",
+          "[io][csv][reliability]") {
   // A device like /dev/full (made here: a regression that renamed over it would replace the
   // system's /dev/full when the tests run as root) accepts the open and fails every write: the
   // table is written at its close, which must report it (was: write_spheres, write_histogram,
@@ -120,7 +126,8 @@ TEST_CASE("a CSV table written to a full disk fails at its close, not silently",
   {
     grains::io::CsvWriter w(full, {"a", "b"});
     w.row({1.0, 2.0});
-    CHECK_THROWS_WITH(w.close(), grains_test::contains("full' failed") && grains_test::contains(std::strerror(ENOSPC)));
+    CHECK_THROWS_WITH(w.close(), grains_test::contains("full' failed") &&
+                                     grains_test::contains(std::strerror(ENOSPC)));
   }
   grains::SphereArrays s;
   s.x = {0.0};
@@ -130,7 +137,8 @@ TEST_CASE("a CSV table written to a full disk fails at its close, not silently",
   s.owner = {0};
   CHECK_THROWS_WITH(grains::io::write_spheres(full, s), grains_test::contains("failed"));
   const std::vector<double> r{1.0, 2.0};
-  CHECK_THROWS_WITH(grains::io::write_columns(full, {"r", "g"}, {r, r}), grains_test::contains("failed"));
+  CHECK_THROWS_WITH(grains::io::write_columns(full, {"r", "g"}, {r, r}),
+                    grains_test::contains("failed"));
   CHECK(std::filesystem::is_character_file(std::filesystem::symlink_status(full)));
   // The same table on a writable disk closes cleanly.
   grains::io::CsvWriter ok(dir / "ok.csv", {"a"});

@@ -13,6 +13,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <grains/io/analysis_csv.hpp>
+#include <grains/io/csv.hpp>
+#include <grains/io/safe_output.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -20,10 +23,6 @@
 
 #include "grains_test.hpp"
 #include "special_files.hpp"
-
-#include <grains/io/analysis_csv.hpp>
-#include <grains/io/csv.hpp>
-#include <grains/io/safe_output.hpp>
 
 namespace safe_output_test {
 namespace fs = std::filesystem;
@@ -59,7 +58,8 @@ bool make_device(const fs::path& p, unsigned minor) {
   if (::mknod(p.c_str(), S_IFCHR | 0666, makedev(1, minor)) == 0) return true;
   const int e = errno;
   if (e == EPERM || e == EACCES) {
-    WARN("mknod is not permitted here (" << std::strerror(e) << "): the device case is not checked");
+    WARN("mknod is not permitted here (" << std::strerror(e)
+                                         << "): the device case is not checked");
     return false;
   }
   FAIL("mknod " << p << ": " << std::strerror(e));
@@ -69,7 +69,8 @@ bool make_device(const fs::path& p, unsigned minor) {
 
 using namespace safe_output_test;
 
-TEST_CASE("write_atomically replaces a regular file and creates an absent one", "[io][safe_output]") {
+TEST_CASE("write_atomically replaces a regular file and creates an absent one",
+          "[io][safe_output]") {
   const auto d = fresh_dir("regular");
   grains::io::write_atomically(d / "a.txt", "first\n");
   CHECK(slurp(d / "a.txt") == "first\n");
@@ -85,12 +86,13 @@ TEST_CASE("write_atomically replaces a regular file and creates an absent one", 
   CHECK(slurp(d / "victim.txt") == "keep");
 }
 
-TEST_CASE("write_atomically writes a symbolic link's target and keeps the link", "[io][safe_output][reliability]") {
+TEST_CASE("write_atomically writes a symbolic link's target and keeps the link",
+          "[io][safe_output][reliability]") {
   const auto d = fresh_dir("symlink");
   fs::create_directories(d / "real");
   std::ofstream(d / "real" / "target.csv") << "old\n";
   fs::create_symlink("real/target.csv", d / "link.csv");  // relative, as `ln -s` makes them
-  fs::create_symlink(d / "link.csv", d / "link2.csv");     // a chain of two
+  fs::create_symlink(d / "link.csv", d / "link2.csv");    // a chain of two
   grains::io::write_atomically(d / "link2.csv", "new\n");
   CHECK(fs::is_symlink(d / "link.csv"));
   CHECK(fs::is_symlink(d / "link2.csv"));
@@ -112,7 +114,8 @@ TEST_CASE("write_atomically writes a symbolic link's target and keeps the link",
   CHECK(fs::is_symlink(d / "loop_a"));
 }
 
-TEST_CASE("write_atomically writes a device in place and never replaces it", "[io][safe_output][reliability]") {
+TEST_CASE("write_atomically writes a device in place and never replaces it",
+          "[io][safe_output][reliability]") {
   const auto d = fresh_dir("device");
   const fs::path dev = d / "null";
   if (!make_device(dev, 3)) return;
@@ -144,16 +147,19 @@ TEST_CASE("write_atomically writes a FIFO in place", "[io][safe_output][reliabil
   const auto d = fresh_dir("fifo");
   const fs::path fifo = d / "pipe";
   REQUIRE(::mkfifo(fifo.c_str(), 0666) == 0);
-  const std::string got = read_fifo_while(fifo, [&] { grains::io::write_atomically(fifo, "through the pipe\n"); });
+  const std::string got =
+      read_fifo_while(fifo, [&] { grains::io::write_atomically(fifo, "through the pipe\n"); });
   CHECK(got == "through the pipe\n");
   CHECK(fs::is_fifo(fs::symlink_status(fifo)));
   CHECK_FALSE(fs::exists(d / "pipe.tmp"));
 }
 
-TEST_CASE("write_atomically refuses a folder and names the reason of every failure", "[io][safe_output][reliability]") {
+TEST_CASE("write_atomically refuses a folder and names the reason of every failure",
+          "[io][safe_output][reliability]") {
   const auto d = fresh_dir("refused");
   fs::create_directories(d / "folder");
-  CHECK_THAT(thrown([&] { grains::io::write_atomically(d / "folder", "x"); }), grains_test::contains("a folder"));
+  CHECK_THAT(thrown([&] { grains::io::write_atomically(d / "folder", "x"); }),
+             grains_test::contains("a folder"));
   CHECK(fs::is_directory(d / "folder"));
   fs::create_symlink("folder", d / "to_folder");
   CHECK_THAT(thrown([&] { grains::io::write_atomically(d / "to_folder", "x"); }),
@@ -163,7 +169,8 @@ TEST_CASE("write_atomically refuses a folder and names the reason of every failu
   CHECK_THAT(thrown([&] { grains::io::write_atomically(d / "missing" / "a.txt", "x"); }),
              grains_test::contains(std::strerror(ENOENT)));
   if (const fs::path full = d / "full"; make_device(full, 7)) {
-    CHECK_THAT(thrown([&] { grains::io::write_atomically(full, "x"); }), grains_test::contains(std::strerror(ENOSPC)));
+    CHECK_THAT(thrown([&] { grains::io::write_atomically(full, "x"); }),
+               grains_test::contains(std::strerror(ENOSPC)));
     CHECK(fs::is_character_file(fs::symlink_status(full)));
   }
 }
@@ -198,7 +205,8 @@ TEST_CASE("a CSV table is written whole at its close", "[io][csv][reliability]")
   }
 }
 
-TEST_CASE("a streamed CSV (series.csv) appends row by row and names the reason of a failure", "[io][csv][reliability]") {
+TEST_CASE("a streamed CSV (series.csv) appends row by row and names the reason of a failure",
+          "[io][csv][reliability]") {
   const auto d = fresh_dir("stream");
   std::uintmax_t kept = 0;
   {

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-
 #include <grains/io/vtu.hpp>
 
 int main(int argc, char** argv) {

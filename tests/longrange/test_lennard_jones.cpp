@@ -1,16 +1,14 @@
 // CoarseLennardJones (Eq. 9) and its shifted-force variant against formulas written out here,
 // finite differences of the energy, numerical integrals of the force, and bad input.
-#include "grains_test.hpp"
-
 #include <cmath>
-#include <limits>
-
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/longrange/shifted_force_lennard_jones.hpp>
+#include <limits>
 
 #include "eq9.hpp"
+#include "grains_test.hpp"
 
 using namespace grains;
 
@@ -35,8 +33,8 @@ double simpson(F f, double a, double b, int n) {
 struct Case {
   double eps, R, m;
 };
-// The paper's triplets (R_eff = 3.15e-7 m, m = 3) with eps giving forces of order a triplet's weight,
-// and a unit-scale case.
+// The paper's triplets (R_eff = 3.15e-7 m, m = 3) with eps giving forces of order a triplet's
+// weight, and a unit-scale case.
 constexpr Case cases[] = {{6e-20, 3.15e-7, 3.0}, {1.0, 1.0, 1.0}, {2.5, 0.7, 2.0}};
 
 }  // namespace
@@ -56,7 +54,8 @@ TEST_CASE("coarse LJ force is Eq. 9 inside (2 R_eff, 3 R_eff) and zero outside",
       const LongRangePair p = lj.pair(r, c.m);
       REQUIRE(std::fabs(p.force_over_r * r - expect) <= 1e-12 * std::fabs(expect));
     }
-    for (const double r : {0.5 * c.R, 1.999999 * c.R, 2.0 * c.R, 3.0 * c.R, 3.000001 * c.R, 10.0 * c.R}) {
+    for (const double r :
+         {0.5 * c.R, 1.999999 * c.R, 2.0 * c.R, 3.0 * c.R, 3.000001 * c.R, 10.0 * c.R}) {
       REQUIRE(lj.force(r, c.m) == 0.0);
       REQUIRE(lj.pair(r, c.m).force_over_r == 0.0);
     }
@@ -65,11 +64,13 @@ TEST_CASE("coarse LJ force is Eq. 9 inside (2 R_eff, 3 R_eff) and zero outside",
     REQUIRE(std::fabs(jump_out / f_scale - std::pow(2.0 / 3.0, 7)) < 2e-3);  // ~5.9 % of F(2 R_eff)
     REQUIRE(std::fabs(lj.max_force_jump(c.m) - f_scale) <= 1e-9 * f_scale);
     const double v = 0.02, dt = 1e-9;
-    REQUIRE(std::fabs(lj.crossing_energy_error_bound(c.m, v, dt) - f_scale * v * dt) <= 1e-9 * f_scale * v * dt);
+    REQUIRE(std::fabs(lj.crossing_energy_error_bound(c.m, v, dt) - f_scale * v * dt) <=
+            1e-9 * f_scale * v * dt);
   }
 }
 
-TEST_CASE("coarse LJ energy is the integral of the force: F = -dV/dr, V continuous", "[longrange]") {
+TEST_CASE("coarse LJ energy is the integral of the force: F = -dV/dr, V continuous",
+          "[longrange]") {
   for (const Case c : cases) {
     const CoarseLennardJones lj{.epsilon = c.eps, .effective_radius = c.R};
     const double e_scale = std::fabs(lj.energy(2.0 * c.R, c.m));
@@ -90,7 +91,8 @@ TEST_CASE("coarse LJ energy is the integral of the force: F = -dV/dr, V continuo
     REQUIRE(std::fabs(lj.energy(3.0 * c.R * (1 - 1e-9), c.m)) <= 1e-7 * e_scale);
     REQUIRE(lj.energy(3.0 * c.R, c.m) == 0.0);
     REQUIRE(lj.energy(5.0 * c.R, c.m) == 0.0);
-    REQUIRE(std::fabs(lj.energy(2.0 * c.R * (1 + 1e-9), c.m) - lj.energy(2.0 * c.R, c.m)) <= 1e-7 * e_scale);
+    REQUIRE(std::fabs(lj.energy(2.0 * c.R * (1 + 1e-9), c.m) - lj.energy(2.0 * c.R, c.m)) <=
+            1e-7 * e_scale);
     REQUIRE(lj.energy(1.2 * c.R, c.m) == lj.energy(2.0 * c.R, c.m));
     REQUIRE(lj.energy(2.0 * c.R, c.m) < 0.0);
   }
@@ -116,7 +118,8 @@ TEST_CASE("shifted-force LJ: Eq. 9 minus F(r_c), continuous at the cut-off", "[l
     // Continuity at r_c: force and energy go to zero as r -> r_c from inside.
     for (const double d : {1e-3, 1e-6, 1e-9}) {
       REQUIRE(std::fabs(sf.force(rc * (1 - d), c.m)) <= 20.0 * d * f_scale);
-      REQUIRE(std::fabs(sf.energy(rc * (1 - d), c.m)) <= 20.0 * d * d * f_scale * c.R + 1e-12 * e_scale);
+      REQUIRE(std::fabs(sf.energy(rc * (1 - d), c.m)) <=
+              20.0 * d * d * f_scale * c.R + 1e-12 * e_scale);
     }
     REQUIRE(sf.force(rc, c.m) == 0.0);
     REQUIRE(sf.energy(rc, c.m) == 0.0);
@@ -139,12 +142,14 @@ TEST_CASE("LJ time-step limit from the largest stiffness", "[longrange][dt]") {
   REQUIRE(std::fabs(lim.max_dt - expect) <= 1e-4 * expect);
   REQUIRE_THAT(lim.term, grains_test::contains("Lennard-Jones"));
   REQUIRE(lim.max_dt > 1e-6);  // ε of order the weight scale: far from limiting a 1e-9 s step
-  // The paper's literal "25 µJ" would need a step below a picosecond: the check must be able to say so.
+  // The paper's literal "25 µJ" would need a step below a picosecond: the check must be able to say
+  // so.
   const CoarseLennardJones literal{.epsilon = 25e-6, .effective_radius = R};
   REQUIRE(literal.time_step_limit(mass, m).max_dt < 1e-11);
   const ShiftedForceLennardJones sf{.epsilon = eps, .effective_radius = R};
   REQUIRE(std::fabs(sf.time_step_limit(mass, m).max_dt - lim.max_dt) <= 1e-12 * lim.max_dt);
-  REQUIRE(std::isinf(CoarseLennardJones{.epsilon = 0.0, .effective_radius = R}.time_step_limit(mass, m).max_dt));
+  REQUIRE(std::isinf(
+      CoarseLennardJones{.epsilon = 0.0, .effective_radius = R}.time_step_limit(mass, m).max_dt));
   REQUIRE_THROWS_WITH(lj.time_step_limit(0.0, m), grains_test::contains("min_mass"));
 }
 
@@ -162,12 +167,15 @@ TEST_CASE("LJ rejects bad parameters with clear errors", "[longrange][errors]") 
                       contains("effective_radius"));
   REQUIRE_THROWS_WITH((CoarseLennardJones{.epsilon = 1e-20, .effective_radius = inf}.validate()),
                       contains("effective_radius"));
-  REQUIRE_THROWS_WITH((CoarseLennardJones{.epsilon = 1e-20, .effective_radius = 3e-7, .omega_dt = 0.0}.validate()),
-                      contains("omega_dt"));
-  REQUIRE_THROWS_WITH((ShiftedForceLennardJones{.epsilon = -1.0, .effective_radius = 1.0}.validate()),
-                      contains("grains::ShiftedForceLennardJones: epsilon"));
-  REQUIRE_THROWS_WITH((ShiftedForceLennardJones{.epsilon = 1.0, .effective_radius = nan}.validate()),
-                      contains("effective_radius"));
+  REQUIRE_THROWS_WITH(
+      (CoarseLennardJones{.epsilon = 1e-20, .effective_radius = 3e-7, .omega_dt = 0.0}.validate()),
+      contains("omega_dt"));
+  REQUIRE_THROWS_WITH(
+      (ShiftedForceLennardJones{.epsilon = -1.0, .effective_radius = 1.0}.validate()),
+      contains("grains::ShiftedForceLennardJones: epsilon"));
+  REQUIRE_THROWS_WITH(
+      (ShiftedForceLennardJones{.epsilon = 1.0, .effective_radius = nan}.validate()),
+      contains("effective_radius"));
   REQUIRE_NOTHROW(CoarseLennardJones{.epsilon = 0.0, .effective_radius = 3e-7}.validate());
 }
 
@@ -186,8 +194,9 @@ TEST_CASE("Eq. 9's pair kernel from r^2 gives pair(r, m) to rounding", "[long-ra
   }
 }
 
-TEST_CASE("Eq. 9's pair kernel: beyond the cut-off nothing, inside 2 R_eff and at r = 0 the constant V",
-          "[long-range]") {
+TEST_CASE(
+    "Eq. 9's pair kernel: beyond the cut-off nothing, inside 2 R_eff and at r = 0 the constant V",
+    "[long-range]") {
   const grains::CoarseLennardJones lj{.epsilon = 2.5e-20, .effective_radius = 3.15e-7};
   const auto k = lj.pair_kernel(3.0);
   const double R = lj.effective_radius;

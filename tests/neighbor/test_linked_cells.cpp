@@ -1,17 +1,16 @@
 // LinkedCells and BruteForceNeighbors against an independent O(n^2) pair set written here, on
 // random polydisperse clump configurations, before and after many moves and rebuilds.
-#include "grains_test.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <grains/concepts/neighbor_search.hpp>
+#include <grains/neighbor/brute_force.hpp>
+#include <grains/neighbor/linked_cells.hpp>
 #include <limits>
 #include <random>
 #include <vector>
 
-#include <grains/concepts/neighbor_search.hpp>
-#include <grains/neighbor/brute_force.hpp>
-#include <grains/neighbor/linked_cells.hpp>
+#include "grains_test.hpp"
 
 using namespace grains;
 
@@ -25,8 +24,8 @@ namespace {
 
 /// Spheres of `bodies` clumps of 1–3 spheres (contiguous owners), radii in [r0, ratio r0], each
 /// clump's spheres within a radius of one another, clump centres uniform in a cube of edge L.
-SphereArrays random_spheres(std::mt19937_64& rng, std::size_t bodies, double r0, double ratio, double L,
-                            double offset) {
+SphereArrays random_spheres(std::mt19937_64& rng, std::size_t bodies, double r0, double ratio,
+                            double L, double offset) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::uniform_int_distribution<int> count(1, 3);
   SphereArrays s;
@@ -63,7 +62,8 @@ double dist(const SphereArrays& s, std::size_t i, std::size_t j) {
 /// The reference: every i < j of different owners with |x_i - x_j| < r_i + r_j + margin.
 /// Pairs within a relative 1e-12 of the threshold are reported in `ties` so that the comparison
 /// does not depend on the last bit of a square root (they never occur in practice).
-std::vector<SpherePair> reference_pairs(const SphereArrays& s, double margin, std::size_t* ties = nullptr) {
+std::vector<SpherePair> reference_pairs(const SphereArrays& s, double margin,
+                                        std::size_t* ties = nullptr) {
   std::vector<SpherePair> out;
   for (std::size_t i = 0; i < s.size(); ++i)
     for (std::size_t j = i + 1; j < s.size(); ++j) {
@@ -131,7 +131,8 @@ TEST_CASE("linked cells give exactly the brute-force sphere pairs", "[neighbor]"
   }
 }
 
-TEST_CASE("a rebuild on several threads lists exactly the brute-force pairs", "[neighbor][threads]") {
+TEST_CASE("a rebuild on several threads lists exactly the brute-force pairs",
+          "[neighbor][threads]") {
   // Enough spheres and bodies for several pieces of the threaded scan and of the expansion
   // through bodies (pieces of 2048 points and 1024 bodies); the lists must equal the reference,
   // so they cannot depend on the thread count.
@@ -148,7 +149,8 @@ TEST_CASE("a rebuild on several threads lists exactly the brute-force pairs", "[
       LinkedCells cells{VerletSkin{.skin = skin}, search};
       cells.set_threads(threads);
       cells.rebuild(s, 0.0);
-      INFO("threads " << threads << ", search " << (search == SphereSearch::direct ? "direct" : "through bodies"));
+      INFO("threads " << threads << ", search "
+                      << (search == SphereSearch::direct ? "direct" : "through bodies"));
       REQUIRE(as_vector(cells.pairs()) == ref);
     }
   LinkedCells cells;
@@ -170,7 +172,8 @@ TEST_CASE("through_bodies handles owners that are not contiguous", "[neighbor]")
   REQUIRE(as_vector(direct.pairs()) == ref);
 }
 
-TEST_CASE("Verlet guarantee holds over many moves; rebuilds happen exactly when needed", "[neighbor]") {
+TEST_CASE("Verlet guarantee holds over many moves; rebuilds happen exactly when needed",
+          "[neighbor]") {
   for (const double r0 : {1.0, 1e-7}) {
     std::mt19937_64 rng(99);
     std::normal_distribution<double> g(0.0, 1.0);
@@ -183,7 +186,8 @@ TEST_CASE("Verlet guarantee holds over many moves; rebuilds happen exactly when 
     cells.rebuild(s, 0.0);
     through.rebuild(s, 0.0);
     brute.rebuild(s, 0.0);
-    std::vector<double> x0(s.x.begin(), s.x.end()), y0(s.y.begin(), s.y.end()), z0(s.z.begin(), s.z.end());
+    std::vector<double> x0(s.x.begin(), s.x.end()), y0(s.y.begin(), s.y.end()),
+        z0(s.z.begin(), s.z.end());
     int rebuilds = 0, moves = 200;
     for (int step = 0; step < moves; ++step) {
       // Each clump moves rigidly by a random step of ~0.01 r0 per axis, like a DEM step.
@@ -253,7 +257,8 @@ TEST_CASE("body-pair list for the long-range cut-off matches brute force and kee
       std::vector<BodyPair> out;
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i + 1; j < n; ++j)
-          if (std::sqrt((b.x[i] - b.x[j]) * (b.x[i] - b.x[j]) + (b.y[i] - b.y[j]) * (b.y[i] - b.y[j]) +
+          if (std::sqrt((b.x[i] - b.x[j]) * (b.x[i] - b.x[j]) +
+                        (b.y[i] - b.y[j]) * (b.y[i] - b.y[j]) +
                         (b.z[i] - b.z[j]) * (b.z[i] - b.z[j])) < reach)
             out.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
       return out;
@@ -337,11 +342,15 @@ TEST_CASE("degenerate configurations", "[neighbor]") {
 
 TEST_CASE("neighbour search rejects bad input with clear errors", "[neighbor][errors]") {
   using grains_test::contains;
-  REQUIRE_THROWS_WITH(LinkedCells(VerletSkin{.skin = -1e-9}), contains("skin must be finite and >= 0"));
-  REQUIRE_THROWS_WITH(LinkedCells(VerletSkin{.body_skin = std::numeric_limits<double>::quiet_NaN()}),
-                      contains("body_skin"));
-  REQUIRE_THROWS_WITH(BruteForceNeighbors(VerletSkin{.skin_fraction = 0.0}), contains("skin_fraction"));
-  REQUIRE_THROWS_WITH(LinkedCells(VerletSkin{}, SphereSearch::direct, 0), contains("subdivision must be 1 to 4"));
+  REQUIRE_THROWS_WITH(LinkedCells(VerletSkin{.skin = -1e-9}),
+                      contains("skin must be finite and >= 0"));
+  REQUIRE_THROWS_WITH(
+      LinkedCells(VerletSkin{.body_skin = std::numeric_limits<double>::quiet_NaN()}),
+      contains("body_skin"));
+  REQUIRE_THROWS_WITH(BruteForceNeighbors(VerletSkin{.skin_fraction = 0.0}),
+                      contains("skin_fraction"));
+  REQUIRE_THROWS_WITH(LinkedCells(VerletSkin{}, SphereSearch::direct, 0),
+                      contains("subdivision must be 1 to 4"));
   SphereArrays s;
   s.resize(3);
   s.x = {0.0, 1.0, 2.0};

@@ -16,21 +16,22 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <grains/particle/primary_sphere.hpp>
 #include <numbers>
 #include <span>
 #include <utility>
 #include <vector>
 
-#include <grains/particle/primary_sphere.hpp>
-
 namespace grains_test {
 
 struct ReferenceMoments {
-  double volume = 0;                                  ///< [m^3]
-  Eigen::Vector3d first = Eigen::Vector3d::Zero();    ///< Int x dV about `origin` [m^4]
-  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();   ///< Int x x^T dV about `origin` [m^5]
-  double error_estimate = 0;                          ///< [-] sum of |bisection differences|, relative
-  Eigen::Vector3d center_of_mass(const Eigen::Vector3d& origin) const { return origin + first / volume; }
+  double volume = 0;                                 ///< [m^3]
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();   ///< Int x dV about `origin` [m^4]
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  ///< Int x x^T dV about `origin` [m^5]
+  double error_estimate = 0;  ///< [-] sum of |bisection differences|, relative
+  Eigen::Vector3d center_of_mass(const Eigen::Vector3d& origin) const {
+    return origin + first / volume;
+  }
   /// Inertia about the COM [kg m^2].
   Eigen::Matrix3d inertia(double density) const {
     const Eigen::Vector3d g = first / volume;
@@ -79,7 +80,8 @@ class ReferenceIntegrator {
     double worst = 0;
     for (std::size_t k = 0; k < 2 * x_.size(); ++k) {
       double q = 0;
-      for (std::size_t i = 0; i < x_.size(); ++i) q += w_[i] * std::pow(x_[i], static_cast<double>(k));
+      for (std::size_t i = 0; i < x_.size(); ++i)
+        q += w_[i] * std::pow(x_[i], static_cast<double>(k));
       worst = std::max(worst, std::abs(q - (k % 2 ? 0.0 : 2.0 / (k + 1.0))));
     }
     return worst;
@@ -119,7 +121,8 @@ class ReferenceIntegrator {
           const Eigen::Matrix2d G = A * A.transpose();
           if (!(std::abs(G.determinant()) > 1e-12 * G.squaredNorm())) continue;
           const Eigen::Vector3d y0 = A.transpose() * G.inverse() * beta;
-          Eigen::Vector3d w = Eigen::Vector3d(A.row(0).transpose()).cross(Eigen::Vector3d(A.row(1).transpose()));
+          Eigen::Vector3d w =
+              Eigen::Vector3d(A.row(0).transpose()).cross(Eigen::Vector3d(A.row(1).transpose()));
           w.normalize();
           const double disc = ri * ri - y0.squaredNorm() + (y0.dot(w)) * (y0.dot(w));
           if (disc < 0) continue;
@@ -136,7 +139,8 @@ class ReferenceIntegrator {
     Vec total{};
     double err = 0;
     for (std::size_t i = 0; i + 1 < zb.size(); ++i) {
-      const Vec q = piece(zb[i], zb[i + 1], [this](double z) { return slice(z); }, 40, err);
+      const Vec q = piece(
+          zb[i], zb[i + 1], [this](double z) { return slice(z); }, 40, err);
       for (int c = 0; c < 10; ++c) total[c] += q[c];
     }
     ReferenceMoments m;
@@ -211,7 +215,8 @@ class ReferenceIntegrator {
     std::vector<Disc> discs;
     for (const auto& b : balls_) {
       const double dz = z - b.c.z();
-      if (std::abs(dz) < b.r) discs.push_back({b.c.x(), b.c.y(), std::sqrt((b.r - dz) * (b.r + dz))});
+      if (std::abs(dz) < b.r)
+        discs.push_back({b.c.x(), b.c.y(), std::sqrt((b.r - dz) * (b.r + dz))});
     }
     std::vector<double> xb;
     for (const auto& d : discs) {
@@ -251,12 +256,14 @@ class ReferenceIntegrator {
       std::size_t k = 0;
       while (k < chords.size()) {
         double lo = chords[k].first, hi = chords[k].second;
-        for (++k; k < chords.size() && chords[k].first <= hi; ++k) hi = std::max(hi, chords[k].second);
+        for (++k; k < chords.size() && chords[k].first <= hi; ++k)
+          hi = std::max(hi, chords[k].second);
         len += hi - lo;
         y1 += 0.5 * (hi - lo) * (hi + lo);
         y2 += (hi - lo) * (hi * hi + hi * lo + lo * lo) / 3.0;
       }
-      return Vec{len, x * len, y1, z * len, x * x * len, y2, z * z * len, x * y1, x * z * len, z * y1};
+      return Vec{len, x * len,     y1,     z * len,     x * x * len,
+                 y2,  z * z * len, x * y1, x * z * len, z * y1};
     };
     Vec total{};
     double unused = 0;

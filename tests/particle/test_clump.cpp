@@ -1,13 +1,12 @@
 // grains::Clump<N> and grains::Sphere: body frame at the COM on the principal axes.
-#include <grains/concepts/particle_shape.hpp>
-#include <grains/particle/clump.hpp>
-#include <grains/particle/sphere.hpp>
-#include <grains/shapes/sigma2v_triplet.hpp>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <grains/concepts/particle_shape.hpp>
+#include <grains/particle/clump.hpp>
+#include <grains/particle/sphere.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
 #include <numbers>
 #include <random>
 
@@ -75,7 +74,8 @@ TEST_CASE("Clump<3> of the paper triplet in a rotated, translated frame", "[part
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 4; ++k) {
-    const Eigen::Matrix3d Q = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
+    const Eigen::Matrix3d Q =
+        Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
     const Eigen::Vector3d t = 1e-6 * Eigen::Vector3d(n(rng), n(rng), n(rng));
     auto s = paper_triplet::spheres();
     for (auto& x : s) x.center = Q * x.center + t;
@@ -84,7 +84,8 @@ TEST_CASE("Clump<3> of the paper triplet in a rotated, translated frame", "[part
     // Principal moments against the independent integration's eigenvalues.
     const auto r = grains_test::reference_moments(s, s[0].center);
     const Eigen::Vector3d ev =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(r.inertia(paper_triplet::density)).eigenvalues();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(r.inertia(paper_triplet::density))
+            .eigenvalues();
     CHECK((c.principal_moments() - ev).cwiseAbs().maxCoeff() < 1e-12 * ev.maxCoeff());
     CHECK(std::abs(c.mass() / (paper_triplet::density * r.volume) - 1) < 1e-12);
   }
@@ -106,14 +107,16 @@ TEST_CASE("Clump with repeated principal moments keeps an orthonormal right-hand
           "[particle][clump]") {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Matrix3d Q = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
+  const Eigen::Matrix3d Q =
+      Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
   SECTION("one sphere: three equal moments") {
     const std::array<PrimarySphere, 1> s{PrimarySphere{Eigen::Vector3d(0.3, 0.2, 0.1), 0.5}};
     const Clump<1> c(s, 2.0);
     check_frame(c, s, 2.0);
     const double m = 2.0 * 4.0 / 3.0 * pi * 0.125;
-    CHECK((c.principal_moments() - Eigen::Vector3d::Constant(0.4 * m * 0.25)).cwiseAbs().maxCoeff() <
-          1e-14 * m);
+    CHECK(
+        (c.principal_moments() - Eigen::Vector3d::Constant(0.4 * m * 0.25)).cwiseAbs().maxCoeff() <
+        1e-14 * m);
     CHECK(c.body_spheres()[0].center.norm() < 1e-15);
   }
   SECTION("two equal spheres: axisymmetric, two equal moments") {
@@ -147,11 +150,13 @@ TEST_CASE("Clump at 1e-7 m and at 1 m: same dimensionless frame and moments", "[
 }
 
 TEST_CASE("Clump rejects bad input", "[particle][clump]") {
-  const std::array<PrimarySphere, 2> two{PrimarySphere{{0, 0, 0}, 1.0}, PrimarySphere{{1, 0, 0}, 1.0}};
+  const std::array<PrimarySphere, 2> two{PrimarySphere{{0, 0, 0}, 1.0},
+                                         PrimarySphere{{1, 0, 0}, 1.0}};
   CHECK_THROWS_AS(Clump<3>(two, 1.0), std::invalid_argument);
   CHECK_THROWS_WITH(Clump<3>(two, 1.0), contains("got 2 spheres") && contains("exactly 3"));
   CHECK_THROWS_WITH(Clump<2>(two, -1.0), contains("density -1"));
-  const std::array<PrimarySphere, 2> apart{PrimarySphere{{0, 0, 0}, 1.0}, PrimarySphere{{5, 0, 0}, 1.0}};
+  const std::array<PrimarySphere, 2> apart{PrimarySphere{{0, 0, 0}, 1.0},
+                                           PrimarySphere{{5, 0, 0}, 1.0}};
   CHECK_THROWS_WITH(Clump<2>(apart, 1.0), contains("sphere 1") && contains("detached"));
 }
 
@@ -176,5 +181,6 @@ TEST_CASE("Sphere: 2/5 m r^2, body sphere at the origin", "[particle][sphere]") 
 
   CHECK_THROWS_WITH(grains::Sphere(-1.0, 1.0), contains("radius -1"));
   CHECK_THROWS_WITH(grains::Sphere(1.0, 0.0), contains("density 0"));
-  CHECK_THROWS_WITH(grains::Sphere(std::numeric_limits<double>::infinity(), 1.0), contains("radius inf"));
+  CHECK_THROWS_WITH(grains::Sphere(std::numeric_limits<double>::infinity(), 1.0),
+                    contains("radius inf"));
 }

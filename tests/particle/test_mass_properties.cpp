@@ -1,8 +1,5 @@
 // grains::mass_properties against closed forms and an independent integration
 // (reference_integration.hpp: exact chords in y, adaptive Gauss-Legendre in x and z).
-#include <grains/particle/mass_properties.hpp>
-#include <grains/shapes/sigma2v_triplet.hpp>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -10,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <grains/particle/mass_properties.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -33,8 +32,8 @@ double ball_volume(double r) { return 4.0 / 3.0 * pi * r * r * r; }
 /// Lens of two balls, Weisstein, "Sphere-Sphere Intersection", MathWorld, Eq. (16)
 /// (== Kern & Bland 1948): V = pi (R + r - d)^2 (d^2 + 2dr - 3r^2 + 2dR + 6rR - 3R^2) / (12 d).
 double lens_volume(double R, double r, double d) {
-  return pi * (R + r - d) * (R + r - d) * (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) /
-         (12 * d);
+  return pi * (R + r - d) * (R + r - d) *
+         (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) / (12 * d);
 }
 
 double bounding_radius(std::span<const PrimarySphere> s, const Eigen::Vector3d& com) {
@@ -55,7 +54,8 @@ Errors errors(const MassProperties& p, const Eigen::Vector3d& com, double volume
           (p.inertia - inertia).cwiseAbs().maxCoeff() / inertia.diagonal().maxCoeff()};
 }
 
-Errors against_reference(const MassProperties& p, double density, std::span<const PrimarySphere> s) {
+Errors against_reference(const MassProperties& p, double density,
+                         std::span<const PrimarySphere> s) {
   const Eigen::Vector3d o = s[0].center;
   const grains_test::ReferenceMoments r = grains_test::reference_moments(s, o);
   return errors(p, r.center_of_mass(o), r.volume, r.inertia(density), s);
@@ -136,7 +136,8 @@ double triple_depth(const PrimarySphere& a, const PrimarySphere& b, const Primar
 TEST_CASE("reference integration reproduces closed forms and converges", "[particle][mass]") {
   const std::array<PrimarySphere, 1> unit{PrimarySphere{{0, 0, 0}, 1.0}};
   for (const int n : {10, 16})
-    CHECK(grains_test::ReferenceIntegrator(unit, Eigen::Vector3d::Zero(), 1e-14, n).rule_defect() < 1e-14);
+    CHECK(grains_test::ReferenceIntegrator(unit, Eigen::Vector3d::Zero(), 1e-14, n).rule_defect() <
+          1e-14);
   // A ball: V = 4/3 pi r^3, I = 2/5 m r^2.
   const std::array<PrimarySphere, 1> one{PrimarySphere{{0.3, -0.2, 0.1}, 0.7}};
   const auto r1 = grains_test::reference_moments(one, Eigen::Vector3d::Zero());
@@ -171,7 +172,8 @@ TEST_CASE("paper triplet: volume equals the closed form, method is exact", "[par
   // Scene doc: V = 4 pi/3 (2a^3 + b^3) - pi (a+b-d)^2 (d^2 + 2ad - 3a^2 + 2bd + 6ab - 3b^2) / (6d).
   const double v = 4 * pi / 3 * (2 * a * a * a + b * b * b) -
                    pi * (a + b - d) * (a + b - d) *
-                       (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) / (6 * d);
+                       (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) /
+                       (6 * d);
   CHECK(p.method == MassMethod::exact_pairwise);
   CHECK(p.relative_error_bound == 0.0);
   CHECK(std::abs(p.volume / v - 1) < 1e-14);
@@ -179,7 +181,8 @@ TEST_CASE("paper triplet: volume equals the closed form, method is exact", "[par
   CHECK(std::abs(p.mass / (paper_triplet::density * v) - 1) < 1e-14);
 }
 
-TEST_CASE("paper triplet: mass, COM and inertia match independent integration", "[particle][mass]") {
+TEST_CASE("paper triplet: mass, COM and inertia match independent integration",
+          "[particle][mass]") {
   using namespace grains::shapes;
   const double rho = paper_triplet::density;
   const auto s = paper_triplet::spheres();
@@ -213,7 +216,8 @@ TEST_CASE("single sphere: 2/5 m r^2, exact", "[particle][mass]") {
   CHECK((p.inertia - I).cwiseAbs().maxCoeff() < 1e-15 * I(0, 0));
 }
 
-TEST_CASE("tangent spheres: the union is the plain sum (parallel-axis theorem)", "[particle][mass]") {
+TEST_CASE("tangent spheres: the union is the plain sum (parallel-axis theorem)",
+          "[particle][mass]") {
   // An L of three mutually tangent-in-chain spheres of different radii; masses and parallel-axis
   // sums written out independently.
   const std::array<PrimarySphere, 3> s{PrimarySphere{{0, 0, 0}, 1.0},
@@ -237,19 +241,21 @@ TEST_CASE("tangent spheres: the union is the plain sum (parallel-axis theorem)",
   for (int rotated = 0; rotated < 2; ++rotated) {
     // Rotated, |c_i - c_j| is r_i + r_j only to rounding: the connectivity slack must hold.
     std::mt19937_64 rng(7);
-    const Eigen::Matrix3d R = rotated ? random_rotation(rng).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R =
+        rotated ? random_rotation(rng).toRotationMatrix() : Eigen::Matrix3d::Identity();
     const auto t = transformed(s, R, Eigen::Vector3d(0.1, 0.2, 0.3));
     const MassProperties p = grains::mass_properties(t, rho);
     CHECK(p.method == MassMethod::exact_pairwise);
-    const Errors e = errors(p, R * com + Eigen::Vector3d(0.1, 0.2, 0.3), M / rho,
-                            R * I * R.transpose(), t);
+    const Errors e =
+        errors(p, R * com + Eigen::Vector3d(0.1, 0.2, 0.3), M / rho, R * I * R.transpose(), t);
     CHECK(e.volume < 1e-14);
     CHECK(e.com < 1e-14);
     CHECK(e.inertia < 1e-14);
   }
 }
 
-TEST_CASE("two overlapping spheres: lens closed form and independent integration", "[particle][mass]") {
+TEST_CASE("two overlapping spheres: lens closed form and independent integration",
+          "[particle][mass]") {
   const std::array<PrimarySphere, 2> s{PrimarySphere{{0, 0, 0}, 1.0},
                                        PrimarySphere{{0.9, 0.6, -0.3}, 0.7}};
   const MassProperties p = grains::mass_properties(s, 1.0);
@@ -263,7 +269,8 @@ TEST_CASE("two overlapping spheres: lens closed form and independent integration
   const std::array<PrimarySphere, 2> deep{PrimarySphere{{0, 0, 0}, 1.0},
                                           PrimarySphere{{0.45, 0.0, 0.2}, 0.6}};
   const MassProperties q = grains::mass_properties(deep, 1.0);
-  const double vd = ball_volume(1.0) + ball_volume(0.6) - lens_volume(1.0, 0.6, deep[1].center.norm());
+  const double vd =
+      ball_volume(1.0) + ball_volume(0.6) - lens_volume(1.0, 0.6, deep[1].center.norm());
   CHECK(std::abs(q.volume / vd - 1) < 1e-14);
   const Errors f = against_reference(q, 1.0, deep);
   CHECK(f.com < 1e-12);
@@ -330,7 +337,7 @@ TEST_CASE("three-sphere test agrees with brute-force minimisation", "[particle][
     const bool expected = depth < 0;
     for (int perm = 0; perm < 3; ++perm) {
       const bool got = grains::detail::mass::three_balls_share_interior(s[perm], s[(perm + 1) % 3],
-                                                                       s[(perm + 2) % 3]);
+                                                                        s[(perm + 2) % 3]);
       CHECK(got == expected);
     }
     for (int i = 0; i < 3; ++i)
@@ -440,7 +447,8 @@ TEST_CASE("rotation and translation: COM moves, inertia turns as R I R^T", "[par
   std::uniform_real_distribution<double> shift(-5.0, 5.0);
   const auto check = [&](std::span<const PrimarySphere> base, double tol) {
     const MassProperties p0 = grains::mass_properties(base, 1.0);
-    const Eigen::Vector3d ev0 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(p0.inertia).eigenvalues();
+    const Eigen::Vector3d ev0 =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(p0.inertia).eigenvalues();
     // Shifts of a few body sizes: a shift of 5 m on a 1e-7 m body would itself perturb the
     // input by ~1e-8 of its size (the spacing of doubles near 5 m).
     const double L0 = bounding_radius(base, p0.center_of_mass);
@@ -451,13 +459,14 @@ TEST_CASE("rotation and translation: COM moves, inertia turns as R I R^T", "[par
       for (auto& x : s) x.center = R * x.center + t;
       const MassProperties p = grains::mass_properties(s, 1.0);
       CHECK(p.method == p0.method);
-      const Errors e = errors(p, R * p0.center_of_mass + t, p0.volume,
-                              R * p0.inertia * R.transpose(), s);
+      const Errors e =
+          errors(p, R * p0.center_of_mass + t, p0.volume, R * p0.inertia * R.transpose(), s);
       const double allowed = tol + 2 * (p.relative_error_bound + p0.relative_error_bound);
       CHECK(e.volume <= allowed);
       CHECK(e.com <= allowed);
       CHECK(e.inertia <= allowed);
-      const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(p.inertia).eigenvalues();
+      const Eigen::Vector3d ev =
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(p.inertia).eigenvalues();
       CHECK((ev - ev0).cwiseAbs().maxCoeff() <= allowed * ev0.maxCoeff());
     }
   };
@@ -488,14 +497,16 @@ TEST_CASE("scale: 1e-7 m and 1 m give the same dimensionless answers", "[particl
       const Eigen::Matrix3d ia = a.inertia / std::pow(scales[0], 5);
       const Eigen::Matrix3d ib = b.inertia / std::pow(scales[i], 5);
       CHECK((ia - ib).cwiseAbs().maxCoeff() < 1e-12 * ia.diagonal().maxCoeff());
-      CHECK(std::abs(a.relative_error_bound - b.relative_error_bound) <= 1e-3 * a.relative_error_bound + 1e-15);
+      CHECK(std::abs(a.relative_error_bound - b.relative_error_bound) <=
+            1e-3 * a.relative_error_bound + 1e-15);
     }
   };
   const auto t = grains::shapes::sigma2v_triplet(1.0, 2.0, 2.25, 2 * pi / 3);
   check(t);
   check(four_common);
   // And the paper's own grain: I ~ 1e-30 kg m^2, nothing treated as zero.
-  const MassProperties p = grains::mass_properties(grains::shapes::paper_triplet::spheres(), 1672.91);
+  const MassProperties p =
+      grains::mass_properties(grains::shapes::paper_triplet::spheres(), 1672.91);
   CHECK(p.inertia.diagonal().minCoeff() > 1e-31);
   CHECK(p.inertia.diagonal().maxCoeff() < 1e-29);
 }
@@ -508,7 +519,8 @@ TEST_CASE("bad input throws with a message naming the culprit", "[particle][mass
   CHECK_THROWS_AS(mass_properties({}, 1.0), std::invalid_argument);
   CHECK_THROWS_WITH(mass_properties({}, 1.0), contains("no spheres"));
   {
-    const std::array<PrimarySphere, 3> s{ok, PrimarySphere{{0.5, 0, 0}, 1.0}, PrimarySphere{{1, 0, 0}, -1.0}};
+    const std::array<PrimarySphere, 3> s{ok, PrimarySphere{{0.5, 0, 0}, 1.0},
+                                         PrimarySphere{{1, 0, 0}, -1.0}};
     CHECK_THROWS_AS(mass_properties(s, 1.0), std::invalid_argument);
     CHECK_THROWS_WITH(mass_properties(s, 1.0), contains("sphere 2") && contains("radius -1"));
   }
@@ -522,7 +534,8 @@ TEST_CASE("bad input throws with a message naming the culprit", "[particle][mass
   }
   {
     const std::array<PrimarySphere, 2> s{ok, PrimarySphere{{0.5, inf, 0}, 1.0}};
-    CHECK_THROWS_WITH(mass_properties(s, 1.0), contains("sphere 1") && contains("non-finite centre"));
+    CHECK_THROWS_WITH(mass_properties(s, 1.0),
+                      contains("sphere 1") && contains("non-finite centre"));
   }
   const std::array<PrimarySphere, 1> one{ok};
   CHECK_THROWS_WITH(mass_properties(one, 0.0), contains("density 0"));
@@ -532,7 +545,8 @@ TEST_CASE("bad input throws with a message naming the culprit", "[particle][mass
                     contains("relative_tolerance 0"));
   {
     // 0-1 overlap, 2 is far away: sphere 2 is the detached one.
-    const std::array<PrimarySphere, 3> s{ok, PrimarySphere{{1.5, 0, 0}, 1.0}, PrimarySphere{{10, 0, 0}, 1.0}};
+    const std::array<PrimarySphere, 3> s{ok, PrimarySphere{{1.5, 0, 0}, 1.0},
+                                         PrimarySphere{{10, 0, 0}, 1.0}};
     CHECK_THROWS_AS(mass_properties(s, 1.0), std::invalid_argument);
     CHECK_THROWS_WITH(mass_properties(s, 1.0), contains("sphere 2") && contains("detached"));
   }
@@ -555,32 +569,39 @@ TEST_CASE("validation report for docs/mass-properties.md", "[.report]") {
   const double a = pt::a, b = pt::b, d = pt::d;
   const double v_closed = 4 * pi / 3 * (2 * a * a * a + b * b * b) -
                           pi * (a + b - d) * (a + b - d) *
-                              (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) / (6 * d);
+                              (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) /
+                              (6 * d);
   auto t0 = clock::now();
   const MassProperties ex = grains::mass_properties(t, pt::density);
   auto t1 = clock::now();
-  const MassProperties nu =
-      grains::mass_properties(t, pt::density, {.relative_tolerance = 1e-12, .force_numerical = true});
+  const MassProperties nu = grains::mass_properties(
+      t, pt::density, {.relative_tolerance = 1e-12, .force_numerical = true});
   auto t2 = clock::now();
   const Errors er = against_reference(ex, pt::density, t);
   const Errors en = errors(nu, ex.center_of_mass, ex.volume, ex.inertia, t);
-  std::printf("paper triplet: V = %.15g m^3, closed form %.15g, rel diff %.2g\n", ex.volume, v_closed,
-              ex.volume / v_closed - 1);
+  std::printf("paper triplet: V = %.15g m^3, closed form %.15g, rel diff %.2g\n", ex.volume,
+              v_closed, ex.volume / v_closed - 1);
   std::printf("  m = %.15g kg, COM = (%.15g, %.3g, %.3g) m\n", ex.mass, ex.center_of_mass.x(),
               ex.center_of_mass.y(), ex.center_of_mass.z());
-  std::printf("  I diag = (%.15g, %.15g, %.15g) kg m^2\n", ex.inertia(0, 0), ex.inertia(1, 1), ex.inertia(2, 2));
-  std::printf("  exact vs reference: dV %.2g dCOM %.2g dI %.2g (%.3f ms)\n", er.volume, er.com, er.inertia, ms(t0, t1));
-  std::printf("  forced numerical (tol 1e-12) vs exact: dV %.2g dCOM %.2g dI %.2g, bound %.2g (%.3f ms)\n",
-              en.volume, en.com, en.inertia, nu.relative_error_bound, ms(t1, t2));
-  for (const auto& [name, s] : {std::pair{"three_common", std::vector<PrimarySphere>(three_common.begin(), three_common.end())},
-                                std::pair{"four_common", std::vector<PrimarySphere>(four_common.begin(), four_common.end())}}) {
+  std::printf("  I diag = (%.15g, %.15g, %.15g) kg m^2\n", ex.inertia(0, 0), ex.inertia(1, 1),
+              ex.inertia(2, 2));
+  std::printf("  exact vs reference: dV %.2g dCOM %.2g dI %.2g (%.3f ms)\n", er.volume, er.com,
+              er.inertia, ms(t0, t1));
+  std::printf(
+      "  forced numerical (tol 1e-12) vs exact: dV %.2g dCOM %.2g dI %.2g, bound %.2g (%.3f ms)\n",
+      en.volume, en.com, en.inertia, nu.relative_error_bound, ms(t1, t2));
+  for (const auto& [name, s] :
+       {std::pair{"three_common",
+                  std::vector<PrimarySphere>(three_common.begin(), three_common.end())},
+        std::pair{"four_common",
+                  std::vector<PrimarySphere>(four_common.begin(), four_common.end())}}) {
     for (const double tol : {1e-6, 1e-8, 1e-10, 1e-12}) {
       const auto c0 = clock::now();
       const MassProperties p = grains::mass_properties(s, 1.0, {.relative_tolerance = tol});
       const auto c1 = clock::now();
       const Errors e = against_reference(p, 1.0, s);
-      std::printf("%s tol %.0e: bound %.2g, true error max(dV, dCOM, dI) = %.2g (%.3f ms)\n", name, tol,
-                  p.relative_error_bound, std::max({e.volume, e.com, e.inertia}), ms(c0, c1));
+      std::printf("%s tol %.0e: bound %.2g, true error max(dV, dCOM, dI) = %.2g (%.3f ms)\n", name,
+                  tol, p.relative_error_bound, std::max({e.volume, e.com, e.inertia}), ms(c0, c1));
     }
   }
   std::mt19937_64 rng(1);
@@ -606,6 +627,8 @@ TEST_CASE("validation report for docs/mass-properties.md", "[.report]") {
     worst = std::max(worst, err);
     worst_ratio = std::max(worst_ratio, err / p.relative_error_bound);
   }
-  std::printf("150 random numerical clusters (3-6 spheres), default tol: worst true error %.2g, "
-              "worst error/bound %.3f, slowest call %.1f ms\n", worst, worst_ratio, slowest);
+  std::printf(
+      "150 random numerical clusters (3-6 spheres), default tol: worst true error %.2g, "
+      "worst error/bound %.3f, slowest call %.1f ms\n",
+      worst, worst_ratio, slowest);
 }

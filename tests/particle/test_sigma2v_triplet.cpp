@@ -1,8 +1,7 @@
 // grains::shapes::sigma2v_triplet and the paper's constants.
+#include <cmath>
 #include <grains/particle/mass_properties.hpp>
 #include <grains/shapes/sigma2v_triplet.hpp>
-
-#include <cmath>
 #include <limits>
 #include <numbers>
 
@@ -51,13 +50,16 @@ TEST_CASE("paper triplet constants", "[particle][shapes]") {
 TEST_CASE("sigma2v_triplet rejects bad arguments", "[particle][shapes]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_AS(shapes::sigma2v_triplet(-0.1, 0.2, 0.2, 1.0), std::invalid_argument);
-  CHECK_THROWS_WITH(shapes::sigma2v_triplet(-0.1, 0.2, 0.2, 1.0), contains("a (small radius) = -0.1"));
-  CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, nan, 0.2, 1.0), contains("b (large radius) = nan"));
+  CHECK_THROWS_WITH(shapes::sigma2v_triplet(-0.1, 0.2, 0.2, 1.0),
+                    contains("a (small radius) = -0.1"));
+  CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, nan, 0.2, 1.0),
+                    contains("b (large radius) = nan"));
   CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, 0.2, 0.0, 1.0), contains("d (bond length) = 0"));
   CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, 0.2, 0.2, 0.0), contains("theta = 0"));
   CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, 0.2, 0.2, 3.5), contains("theta = 3.5"));
   CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, 0.2, 0.2, nan), contains("theta = nan"));
-  CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, 0.2, 0.31, 1.0), contains("detached") && contains("d = 0.31"));
+  CHECK_THROWS_WITH(shapes::sigma2v_triplet(0.1, 0.2, 0.31, 1.0),
+                    contains("detached") && contains("d = 0.31"));
   // Touching is connected.
   CHECK_NOTHROW(shapes::sigma2v_triplet(0.1, 0.2, 0.3, 1.0));
 }

@@ -1,13 +1,12 @@
 #pragma once
 // The rotation schemes under test, and helpers shared by the rotation tests.
+#include <Eigen/Geometry>
 #include <grains/drivers/rigid_body_run.hpp>
 #include <grains/rotation/default.hpp>
 #include <grains/rotation/explicit_euler.hpp>
 #include <grains/rotation/fincham_leapfrog.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
-
-#include <Eigen/Geometry>
 
 namespace grains_test {
 

@@ -1,11 +1,11 @@
 // Rotation schemes against the exact asymmetric top (Jacobi elliptic functions), the Dzhanibekov
 // flip, conservation over 1e5 steps and the long-run energy error with a conservative torque.
+#include <cmath>
+#include <vector>
+
 #include "grains_test.hpp"
 #include "rotation/exact_top.hpp"
 #include "rotation/schemes.hpp"
-
-#include <cmath>
-#include <vector>
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_rotation_exact {
@@ -201,8 +201,8 @@ TEST_CASE("norm treatments: renormalising q alone is the trap, the Cayley drift 
   const LongRun renormalize = with(NormTreatment::renormalize);
   const LongRun none = with(NormTreatment::none);
   INFO("cayley " << cayley.all << ", renormalize " << renormalize.all << " (early "
-                      << renormalize.early << "), none " << none.all << " |q| drift "
-                      << none.norm_drift);
+                 << renormalize.early << "), none " << none.all << " |q| drift "
+                 << none.norm_drift);
   CHECK(cayley.all <= 1e-4);
   // The common practice: O(1) energy error after 2e5 steps, and still growing.
   CHECK(renormalize.all >= 0.1);

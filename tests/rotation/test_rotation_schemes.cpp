@@ -1,11 +1,11 @@
 // Every rotation scheme against exact answers: the 1-rad turn in both frames, rest, the symmetric
 // top and its convergence order, unit versus SI micro-grain scaling, fast spin, extreme inertia.
+#include <cmath>
+#include <limits>
+
 #include "grains_test.hpp"
 #include "rotation/exact_top.hpp"
 #include "rotation/schemes.hpp"
-
-#include <cmath>
-#include <limits>
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_rotation_schemes {
@@ -112,8 +112,10 @@ TEST_CASE("explicit Euler is first order on the symmetric top", "[rotation][orde
   CHECK(e1 / e2 == Approx(2.0).epsilon(0.1));
 }
 
-TEST_CASE("extreme inertia ratios 1e-3 and 1e-6 (a needle): the implicit leapfrog follows the "
-          "exact top", "[rotation][hard]") {
+TEST_CASE(
+    "extreme inertia ratios 1e-3 and 1e-6 (a needle): the implicit leapfrog follows the "
+    "exact top",
+    "[rotation][hard]") {
   // A needle along body z: I = (1, 1, r). The exact solution is the symmetric top's; a scheme
   // that treats I_z as zero or divides its errors by I_z shows up at once. |ω| dt = 0.009.
   for (double r : {1e-3, 1e-6}) {
@@ -125,9 +127,10 @@ TEST_CASE("extreme inertia ratios 1e-3 and 1e-6 (a needle): the implicit leapfro
   }
 }
 
-TEMPLATE_TEST_CASE("extreme inertia ratios: NO_SQUISH and Fincham are second order in the rate "
-                   "of their fastest rotor, and refuse a step it cannot take",
-                   "[rotation][hard]", NoSquish, FinchamLeapfrog) {
+TEMPLATE_TEST_CASE(
+    "extreme inertia ratios: NO_SQUISH and Fincham are second order in the rate "
+    "of their fastest rotor, and refuse a step it cannot take",
+    "[rotation][hard]", NoSquish, FinchamLeapfrog) {
   // Both divide body angular momentum by each moment; for the needle I = (1, 1, r) the free
   // rotor about z runs at up to sqrt(2E / I_z) (18 rad/s for r = 1e-3, 580 for 1e-6) although
   // |ω| = 0.91, and their error constant is set by that rate: the needle needs small steps.
@@ -173,8 +176,8 @@ TEMPLATE_TEST_CASE("SI micro-grain inertia gives the same dimensionless trajecto
   CHECK((w_unit - w_si).norm() <= 1e-11 * w_unit.norm());
 }
 
-TEMPLATE_TEST_CASE("fast spin, |omega| dt = 0.5, stays bounded and converges",
-                   "[rotation][hard]", ImplicitQuaternionLeapfrog, NoSquish) {
+TEMPLATE_TEST_CASE("fast spin, |omega| dt = 0.5, stays bounded and converges", "[rotation][hard]",
+                   ImplicitQuaternionLeapfrog, NoSquish) {
   // Free asymmetric top near its stable axis; 2000 steps = 1000 rad of rotation.
   const Eigen::Vector3d I(1.0, 2.0, 3.0), w0(0.1, 0.2, 1.0);
   const double dt = 0.5 / w0.norm();
@@ -239,8 +242,8 @@ TEST_CASE("bad options are refused before any work", "[rotation]") {
 }
 
 TEST_CASE("fixed-count mode reports bodies that did not reach the tolerance", "[rotation]") {
-  ImplicitQuaternionLeapfrog s{.tolerance = 1e-14, .mode = IterationMode::fixed,
-                               .fixed_iterations = 1};
+  ImplicitQuaternionLeapfrog s{
+      .tolerance = 1e-14, .mode = IterationMode::fixed, .fixed_iterations = 1};
   RigidBodyRun<ImplicitQuaternionLeapfrog> run(s, 0.05);
   run.add_body({1.0, 2.0, 3.0}, {1.0, 0.5, 0.3});
   run.add_body({1.0, 2.0, 3.0}, Eigen::Vector3d::Zero());
@@ -262,7 +265,8 @@ TEST_CASE("fixed-count mode flags a body exactly when tolerance mode would itera
   // after K - 1; a fixed count of K - 1 must report the body, a fixed count of K must not.
   for (const double wdt : {0.01, 0.1, 0.4}) {
     const Eigen::Vector3d I(1.0, 2.0, 3.0), w0 = Eigen::Vector3d(1.0, 0.5, 0.3).normalized();
-    RigidBodyRun<ImplicitQuaternionLeapfrog> tol(ImplicitQuaternionLeapfrog{.max_iterations = 50}, wdt);
+    RigidBodyRun<ImplicitQuaternionLeapfrog> tol(ImplicitQuaternionLeapfrog{.max_iterations = 50},
+                                                 wdt);
     tol.add_body(I, w0, grains_test::generic_orientation());
     tol.step();
     const std::size_t K = tol.last_report().max_iterations;
@@ -279,8 +283,7 @@ TEST_CASE("fixed-count mode flags a body exactly when tolerance mode would itera
   }
 }
 
-TEST_CASE("the implicit leapfrog gives each body of a batch its single-body result",
-          "[rotation]") {
+TEST_CASE("the implicit leapfrog gives each body of a batch its single-body result", "[rotation]") {
   // 37 bodies cross the 32-body blocks of the iteration; every body must come out as if alone,
   // up to the tolerance: a block iterates until its slowest body converges, so a body may take
   // extra iterations that move ω by less than tolerance |ω| per step.

@@ -1,9 +1,8 @@
 #pragma once
 // What a run shows, as bytes, for tests that compare two runs to the bit (thread counts,
 // checkpoints).
-#include <grains/simulation.hpp>
-
 #include <cstdint>
+#include <grains/simulation.hpp>
 #include <set>
 #include <utility>
 #include <vector>
@@ -31,11 +30,13 @@ std::vector<unsigned char> fingerprint(const Sim& s) {
     put(&c.overlap, sizeof c.overlap);
   });
   const grains::EnergyReport e = s.energy();
-  for (const double v : {e.kinetic_translation, e.kinetic_rotation, e.field_potential, e.elastic, e.long_range,
-                         e.dissipated_damping, e.dissipated_friction, e.long_range_jumps})
+  for (const double v :
+       {e.kinetic_translation, e.kinetic_rotation, e.field_potential, e.elastic, e.long_range,
+        e.dissipated_damping, e.dissipated_friction, e.long_range_jumps})
     put(&v, sizeof v);
-  for (const std::size_t v : {s.contact_count(), s.wall_contact_count(), s.rebuild_count(),
-                              s.last_rotation_report().max_iterations, s.last_rotation_report().not_converged})
+  for (const std::size_t v :
+       {s.contact_count(), s.wall_contact_count(), s.rebuild_count(),
+        s.last_rotation_report().max_iterations, s.last_rotation_report().not_converged})
     put(&v, sizeof v);
   put(&s.last_rotation_report().mean_iterations, sizeof(double));
   return out;
@@ -45,7 +46,9 @@ std::vector<unsigned char> fingerprint(const Sim& s) {
 template <class Sim>
 std::set<std::pair<std::uint32_t, std::uint32_t>> touching(const Sim& s) {
   std::set<std::pair<std::uint32_t, std::uint32_t>> t;
-  s.for_each_contact([&](const grains::ContactView& c) { t.insert({c.sphere_i, c.wall() ? ~c.sphere_j : c.sphere_j}); });
+  s.for_each_contact([&](const grains::ContactView& c) {
+    t.insert({c.sphere_i, c.wall() ? ~c.sphere_j : c.sphere_j});
+  });
   return t;
 }
 

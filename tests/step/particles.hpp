@@ -2,23 +2,24 @@
 // Small particle types for the contact and step tests, independent of grains' own particle
 // headers: a solid sphere and a regular tetrahedron of four equal spheres (isotropic inertia, so
 // the isotropic rotation path applies, and it stands on three feet, so it cannot roll).
-#include <grains/particle/primary_sphere.hpp>
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <grains/particle/primary_sphere.hpp>
 
 namespace grains::test {
 
 struct SolidSphere {
   static constexpr std::size_t sphere_count = 1;
   static constexpr bool isotropic = true;
-  double r = 1e-7;           ///< radius [m]
-  double rho = 1672.91;      ///< density [kg/m^3]
+  double r = 1e-7;       ///< radius [m]
+  double rho = 1672.91;  ///< density [kg/m^3]
   double volume() const { return 4.0 / 3.0 * M_PI * r * r * r; }
   double mass() const { return rho * volume(); }
-  Eigen::Vector3d principal_moments() const { return Eigen::Vector3d::Constant(0.4 * mass() * r * r); }
+  Eigen::Vector3d principal_moments() const {
+    return Eigen::Vector3d::Constant(0.4 * mass() * r * r);
+  }
   std::array<PrimarySphere, 1> body_spheres() const { return {PrimarySphere{{0, 0, 0}, r}}; }
   double bounding_radius() const { return r; }
 };
@@ -37,7 +38,8 @@ struct Tetra {
   double vertex_distance() const { return 2.0 * r * std::sqrt(3.0 / 8.0); }
   Eigen::Vector3d principal_moments() const {
     const double rv = vertex_distance();
-    return Eigen::Vector3d::Constant(2.0 / 3.0 * mass() * rv * rv + 4.0 * 0.4 * sphere_mass() * r * r);
+    return Eigen::Vector3d::Constant(2.0 / 3.0 * mass() * rv * rv +
+                                     4.0 * 0.4 * sphere_mass() * r * r);
   }
   /// Three feet in the plane z = -h/4 (h the tetrahedron's height), apex up.
   std::array<PrimarySphere, 4> body_spheres() const {
@@ -100,12 +102,14 @@ struct PaperTriplet {
   double volume() const {
     const double h = a + b - d;
     return 4.0 * M_PI / 3.0 * (2 * a * a * a + b * b * b) -
-           M_PI * h * h * (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) / (6 * d);
+           M_PI * h * h * (d * d + 2 * a * d - 3 * a * a + 2 * b * d + 6 * a * b - 3 * b * b) /
+               (6 * d);
   }
   double mass() const { return rho * volume(); }
   std::array<PrimarySphere, 3> raw() const {
     const double half = M_PI / 3.0;  // half the bond angle
-    return {PrimarySphere{{0, 0, 0}, b}, PrimarySphere{{d * std::sin(half), -d * std::cos(half), 0}, a},
+    return {PrimarySphere{{0, 0, 0}, b},
+            PrimarySphere{{d * std::sin(half), -d * std::cos(half), 0}, a},
             PrimarySphere{{-d * std::sin(half), -d * std::cos(half), 0}, a}};
   }
   Eigen::Vector3d com() const {
@@ -123,7 +127,8 @@ struct PaperTriplet {
       const double m = rho * 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
       const Eigen::Vector3d c = p.center;
       I += Eigen::Vector3d(c.y() * c.y() + c.z() * c.z(), c.x() * c.x() + c.z() * c.z(),
-                           c.x() * c.x() + c.y() * c.y()) * m +
+                           c.x() * c.x() + c.y() * c.y()) *
+               m +
            Eigen::Vector3d::Constant(0.4 * m * p.radius * p.radius);
     }
     return I;

@@ -2,22 +2,21 @@
 // A pile scene for the step tests: paper triplets on a close lattice of 0.75 um cells (3 x 3 per
 // layer) with random orientations and velocities, so that they collide at once and pile up on the
 // floor under a strong gravity.
-#include "step/particles.hpp"
-
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-#include <algorithm>
 #include <memory>
 #include <numeric>
 #include <random>
 #include <vector>
+
+#include "step/particles.hpp"
 
 namespace grains::test {
 
@@ -27,17 +26,23 @@ namespace grains::test {
 /// limit: these tests of the numerics (threads, order, checkpoints) accept that explicitly
 /// (max_overlap_ratio), as a user must.
 inline HertzMindlin pile_law() {
-  return HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .restitution = 0.5,
+  return HertzMindlin{.young_modulus = 1e8,
+                      .poisson_ratio = 0.3,
+                      .friction = 0.3,
+                      .restitution = 0.5,
                       .max_overlap_ratio = 10.0};
 }
 
 /// The box of a pile of `count` triplets (3 x 3 per layer, room above for count / 9 layers).
-inline Eigen::Vector3d pile_box(int count) { return {2.25e-6, 2.25e-6, 1.0e-6 + 0.75e-6 * ((count + 8) / 9)}; }
+inline Eigen::Vector3d pile_box(int count) {
+  return {2.25e-6, 2.25e-6, 1.0e-6 + 0.75e-6 * ((count + 8) / 9)};
+}
 
 /// A pile scene of contact law Law (no particles yet): triplets, the implicit quaternion
 /// leapfrog, linked cells, the box of `count` triplets and a strong gravity (2e5 m/s^2).
 template <class Law>
-using PileScene = Simulation<PaperTriplet, Law, ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
+using PileScene =
+    Simulation<PaperTriplet, Law, ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
 template <class Law>
 std::unique_ptr<PileScene<Law>> pile_scene(const Law& law, int count) {
   return std::make_unique<PileScene<Law>>(law, ImplicitQuaternionLeapfrog{}, LinkedCells{},
@@ -47,7 +52,8 @@ std::unique_ptr<PileScene<Law>> pile_scene(const Law& law, int count) {
 
 /// A paper triplet at x with orientation q lies within its 0.75 um lattice cell (so none overlaps
 /// another or a wall at the start).
-inline bool fits_cell(const Eigen::Quaterniond& q, const Eigen::Vector3d& x, const Eigen::Vector3d& box) {
+inline bool fits_cell(const Eigen::Quaterniond& q, const Eigen::Vector3d& x,
+                      const Eigen::Vector3d& box) {
   for (const auto& s : PaperTriplet{}.body_spheres()) {
     const Eigen::Vector3d c = q * s.center;
     if ((c.array().abs() + s.radius).maxCoeff() >= 0.375e-6) return false;
@@ -60,8 +66,9 @@ inline bool fits_cell(const Eigen::Quaterniond& q, const Eigen::Vector3d& x, con
 /// Adds triplet i (position, orientation, velocity) for each i of `order`, then sets the expected
 /// impact speed of the piles (6 m/s) and half the safe step.
 template <class Sim>
-void add_in_order(Sim& sim, const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Quaterniond>& q,
-                  const std::vector<Eigen::Vector3d>& v, const std::vector<int>& order) {
+void add_in_order(Sim& sim, const std::vector<Eigen::Vector3d>& x,
+                  const std::vector<Eigen::Quaterniond>& q, const std::vector<Eigen::Vector3d>& v,
+                  const std::vector<int>& order) {
   for (const int i : order) sim.add_particle(PaperTriplet{}, x[i], q[i], v[i]);
   sim.set_expected_impact_speed(6.0);
   sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
@@ -78,7 +85,8 @@ void place_pile(Sim& sim, int count, std::vector<int> order = {}) {
   std::vector<Eigen::Vector3d> x(count), v(count);
   std::vector<Eigen::Quaterniond> q(count);
   for (int i = 0; i < count; ++i) {
-    x[i] = Eigen::Vector3d(0.375e-6 + 0.75e-6 * (i % 3), 0.375e-6 + 0.75e-6 * ((i / 3) % 3), 0.4e-6 + 0.75e-6 * (i / 9));
+    x[i] = Eigen::Vector3d(0.375e-6 + 0.75e-6 * (i % 3), 0.375e-6 + 0.75e-6 * ((i / 3) % 3),
+                           0.4e-6 + 0.75e-6 * (i / 9));
     do {  // an orientation that fits the lattice cell
       q[i] = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
     } while (!fits_cell(q[i], x[i], box));
@@ -102,7 +110,8 @@ void place_jammed(Sim& sim, int count, const std::vector<int>& order) {
   std::vector<Eigen::Vector3d> x(count), v(count);
   std::vector<Eigen::Quaterniond> q(count);
   for (int i = 0; i < count; ++i) {
-    x[i] = Eigen::Vector3d(0.6e-6 + 0.45e-6 * (i % 3), 0.6e-6 + 0.45e-6 * ((i / 3) % 3), 0.6e-6 + 0.45e-6 * (i / 9));
+    x[i] = Eigen::Vector3d(0.6e-6 + 0.45e-6 * (i % 3), 0.6e-6 + 0.45e-6 * ((i / 3) % 3),
+                           0.6e-6 + 0.45e-6 * (i / 9));
     q[i] = Eigen::Quaterniond(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).normalized());
     v[i] = Eigen::Vector3d(g(rng), g(rng), g(rng));
   }

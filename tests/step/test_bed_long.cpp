@@ -1,15 +1,14 @@
 // A dense bed of clumps held for 1e6 steps: no creep, no energy gain (a separate, longer test).
-#include "grains_test.hpp"
-#include "step/particles.hpp"
-
+#include <cmath>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
-
-#include <cmath>
 #include <random>
+
+#include "grains_test.hpp"
+#include "step/particles.hpp"
 
 using namespace grains;
 using namespace grains::test;
@@ -22,14 +21,21 @@ TEST_CASE("a settled bed of clumps held for 1e6 steps neither creeps nor gains e
   const double g = 9.81;
   using Sim = Simulation<FlatTriangle, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
   // The soft material's 0.5 m/s impacts overlap 0.12 R*, a little past the small-strain default.
-  Sim sim{HertzMindlin{.young_modulus = 1e7, .poisson_ratio = 0.3, .friction = 0.5, .restitution = 0.3,
+  Sim sim{HertzMindlin{.young_modulus = 1e7,
+                       .poisson_ratio = 0.3,
+                       .friction = 0.5,
+                       .restitution = 0.3,
                        .max_overlap_ratio = 0.2},
-          LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = {9e-3, 9e-3, 40e-3}}, Gravity{{0, 0, -g}}};
+          LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = {9e-3, 9e-3, 40e-3}},
+          Gravity{{0, 0, -g}}};
   std::mt19937 rng(11);
   std::normal_distribution<double> n01;
   for (int k = 0; k < 8; ++k) {
-    const Eigen::Quaterniond q(Eigen::Vector4d(n01(rng), n01(rng), n01(rng), n01(rng)).normalized());
-    sim.add_particle(tri, {(k % 2 ? 2.2e-3 : 6.7e-3), ((k / 2) % 2 ? 2.2e-3 : 6.7e-3), 3e-3 + 4.4e-3 * (k / 4)}, q);
+    const Eigen::Quaterniond q(
+        Eigen::Vector4d(n01(rng), n01(rng), n01(rng), n01(rng)).normalized());
+    sim.add_particle(
+        tri, {(k % 2 ? 2.2e-3 : 6.7e-3), ((k / 2) % 2 ? 2.2e-3 : 6.7e-3), 3e-3 + 4.4e-3 * (k / 4)},
+        q);
   }
   sim.set_expected_impact_speed(0.5);
   sim.set_time_step(sim.time_step_limit().max_dt);
@@ -40,7 +46,8 @@ TEST_CASE("a settled bed of clumps held for 1e6 steps neither creeps nor gains e
     sim.run(20000);
     settle += 20000;
   } while (sim.energy().kinetic() > 1e-20 * scale && settle < 2000000);
-  INFO("settled after " << settle << " steps, kinetic " << sim.energy().kinetic() / scale << " of m g r");
+  INFO("settled after " << settle << " steps, kinetic " << sim.energy().kinetic() / scale
+                        << " of m g r");
   REQUIRE(sim.energy().kinetic() <= 1e-20 * scale);
   REQUIRE(sim.contact_count() >= 6);
 
@@ -58,8 +65,9 @@ TEST_CASE("a settled bed of clumps held for 1e6 steps neither creeps nor gains e
     drift = std::max(drift, (sim.bodies().position(b) - x0.position(b)).norm());
     turn = std::max(turn, sim.bodies().orientation(b).angularDistance(x0.orientation(b)));
   }
-  INFO("drift " << drift / tri.r << " r, turn " << turn << " rad, energy change " << (e1.total() - e0.total()) / scale
-                << " of 8 m g r, worst kinetic " << worst_kinetic / scale);
+  INFO("drift " << drift / tri.r << " r, turn " << turn << " rad, energy change "
+                << (e1.total() - e0.total()) / scale << " of 8 m g r, worst kinetic "
+                << worst_kinetic / scale);
   REQUIRE(drift <= 1e-9 * tri.r);
   REQUIRE(turn <= 1e-9);
   REQUIRE(worst_kinetic <= 1e-14 * scale);

@@ -1,8 +1,6 @@
 // Bodies are stored along a space-filling curve; the API must not show it: every index handed
 // out or taken is the add_particle() index, and the physics is the same as in the order added.
-#include "grains_test.hpp"
-#include "step/pile.hpp"
-
+#include <algorithm>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
@@ -10,14 +8,15 @@
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
 #include <grains/state/body_order.hpp>
-
-#include <algorithm>
 #include <map>
 #include <random>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
+
+#include "grains_test.hpp"
+#include "step/pile.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_body_order {
@@ -29,7 +28,8 @@ namespace {
 const HertzMindlin law = test::pile_law();
 using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
 Pile pile(int count) {
-  return Pile{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(count)}, Gravity{{0, 0, -2e5}}};
+  return Pile{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(count)},
+              Gravity{{0, 0, -2e5}}};
 }
 }  // namespace
 
@@ -38,7 +38,8 @@ TEST_CASE("Morton keys interleave the bits of the three cell indices", "[order]"
   REQUIRE(detail::morton_key(0, 1, 0) == 2);
   REQUIRE(detail::morton_key(0, 0, 1) == 4);
   REQUIRE(detail::morton_key(2, 0, 0) == 8);
-  REQUIRE(detail::morton_key(3, 5, 6) == 0b110'101'011);  // x = 011, y = 101, z = 110: (z y x) per bit
+  REQUIRE(detail::morton_key(3, 5, 6) ==
+          0b110'101'011);              // x = 011, y = 101, z = 110: (z y x) per bit
   const std::uint64_t top = 0x1fffff;  // all 21 bits of each: all 63 bits of the key
   REQUIRE(detail::morton_key(top, top, top) == 0x7fffffffffffffffULL);
   REQUIRE(detail::morton_key(top, 0, 0) == 0x1249249249249249ULL);
@@ -81,8 +82,10 @@ using Key = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_
 std::map<Key, Eigen::Vector3d> contacts_of(const Pile& s) {
   std::map<Key, Eigen::Vector3d> m;
   s.for_each_contact([&](const ContactView& c) {
-    if (!c.wall() && c.body_i > c.body_j) m[{c.body_j, c.body_i, c.sphere_j, c.sphere_i}] = -c.force;
-    else m[{c.body_i, c.body_j, c.sphere_i, c.sphere_j}] = c.force;
+    if (!c.wall() && c.body_i > c.body_j)
+      m[{c.body_j, c.body_i, c.sphere_j, c.sphere_i}] = -c.force;
+    else
+      m[{c.body_i, c.body_j, c.sphere_i, c.sphere_j}] = c.force;
   });
   return m;
 }
@@ -100,11 +103,13 @@ std::pair<Pile, Pile> as_added_and_sorted(int n, Place place) {
 }
 }  // namespace
 
-TEST_CASE("the API numbers bodies as add_particle did, whatever the storage order", "[order][step]") {
+TEST_CASE("the API numbers bodies as add_particle did, whatever the storage order",
+          "[order][step]") {
   // 36 triplets overlapping on a 0.45 um lattice, added in a random order, stored as added and
   // along the curve: at t0 the same contacts and forces, seen through the same indices.
   const int n = 36;
-  auto [a, b] = as_added_and_sorted(n, [](Pile& s, int count, const auto& order) { test::place_jammed(s, count, order); });
+  auto [a, b] = as_added_and_sorted(
+      n, [](Pile& s, int count, const auto& order) { test::place_jammed(s, count, order); });
   a.initialize();
   b.initialize();
   REQUIRE_THROWS_WITH(b.set_body_order(BodyOrder::as_added), grains_test::contains("before"));
@@ -142,7 +147,8 @@ TEST_CASE("a pile stored along the curve follows the pile stored as added", "[or
   // 2e-17 m after 5000 steps, 6e-13 m after 15 000); after 15 000 steps it must still be rounding,
   // far below the overlaps (~1e-10 m) that a wrong force would reach within steps.
   const int n = 36;
-  auto [a, b] = as_added_and_sorted(n, [](Pile& s, int count, const auto& order) { test::place_pile(s, count, order); });
+  auto [a, b] = as_added_and_sorted(
+      n, [](Pile& s, int count, const auto& order) { test::place_pile(s, count, order); });
   std::size_t contacts = 0;
   for (int chunk = 0; chunk < 3; ++chunk) {
     a.run(5000);
@@ -153,21 +159,24 @@ TEST_CASE("a pile stored along the curve follows the pile stored as added", "[or
   }
   REQUIRE(contacts >= 5);
   double dx = 0.0;
-  for (std::size_t i = 0; i < n; ++i) dx = std::max(dx, (a.bodies().position(i) - b.bodies().position(i)).norm());
+  for (std::size_t i = 0; i < n; ++i)
+    dx = std::max(dx, (a.bodies().position(i) - b.bodies().position(i)).norm());
   INFO("largest position difference " << dx << " m");
   REQUIRE(dx <= 1e-11);
   REQUIRE(std::abs(a.energy().total() - b.energy().total()) <= 1e-9 * std::abs(a.energy().total()));
 }
 
 TEST_CASE("errors before the run name the bodies as the user numbered them", "[order][step]") {
-  // Particles 0 and 7 of a shuffled lattice overlap: the message names them, not their storage places.
+  // Particles 0 and 7 of a shuffled lattice overlap: the message names them, not their storage
+  // places.
   Pile s = pile(18);
   auto order = test::shuffled_cells(18);
   test::place_pile(s, 18, order);
   Pile t = pile(19);
   test::place_pile(t, 18, order);
   // A copy of particle 7 moved by a tenth of its small sphere's radius overlaps it.
-  t.add_particle(PaperTriplet{}, t.bodies().position(7) + Eigen::Vector3d(1e-8, 0, 0), t.bodies().orientation(7));
+  t.add_particle(PaperTriplet{}, t.bodies().position(7) + Eigen::Vector3d(1e-8, 0, 0),
+                 t.bodies().orientation(7));
   REQUIRE_NOTHROW(s.initialize());
   try {
     t.initialize();
@@ -175,17 +184,20 @@ TEST_CASE("errors before the run name the bodies as the user numbered them", "[o
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
     INFO(m);
-    REQUIRE((m.find("particles 7 and 18 ") != std::string::npos || m.find("particles 18 and 7 ") != std::string::npos));
+    REQUIRE((m.find("particles 7 and 18 ") != std::string::npos ||
+             m.find("particles 18 and 7 ") != std::string::npos));
   }
 }
 
 TEST_CASE("long_range_force takes the add_particle index", "[order][longrange]") {
-  using Cohesive = Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+  using Cohesive =
+      Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
   const int n = 27;
   const auto order = test::shuffled_cells(n);
   const CoarseLennardJones lj{.epsilon = 1e-20, .effective_radius = 3.15e-7};
   auto make = [&](BodyOrder o) {
-    Cohesive s{law, lj, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -9.81}}};
+    Cohesive s{law, lj, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+               Gravity{{0, 0, -9.81}}};
     s.set_body_order(o);
     test::place_pile(s, n, order);
     s.initialize();

@@ -3,10 +3,9 @@
 // neighbour list's rebuilds, every rotation scheme, another thread count); files that are not
 // this scene's, cut off, corrupted or from another format version are refused with a message
 // that says what is wrong.
-#include "grains_test.hpp"
-#include "step/fingerprint.hpp"
-#include "step/pile.hpp"
-
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/contact_model.hpp>
@@ -24,14 +23,14 @@
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/rotation/no_squish.hpp>
 #include <grains/simulation.hpp>
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "grains_test.hpp"
+#include "step/fingerprint.hpp"
+#include "step/pile.hpp"
 
 using namespace grains;
 using test::PaperTriplet;
@@ -64,8 +63,8 @@ void write_bytes(const std::filesystem::path& f, const std::vector<char>& b) {
 /// make(threads_after) loads the file and runs `after`: both must agree to the bit, and on the
 /// way after the save contacts must have formed and ended and the neighbour list been rebuilt.
 template <class Make>
-void require_bit_identical_continuation(Make make, std::size_t before, std::size_t after, int threads_after = 1,
-                                        const char* name = "run.grains") {
+void require_bit_identical_continuation(Make make, std::size_t before, std::size_t after,
+                                        int threads_after = 1, const char* name = "run.grains") {
   auto first = make(1);
   first->run(before);
   const auto file = scratch(name);
@@ -92,7 +91,8 @@ void require_bit_identical_continuation(Make make, std::size_t before, std::size
     seen = now;
   }
   REQUIRE(second->time() == first->time());
-  INFO("contacts at the save " << at_save.size() << ", formed after " << formed << ", ended " << ended);
+  INFO("contacts at the save " << at_save.size() << ", formed after " << formed << ", ended "
+                               << ended);
   REQUIRE(at_save.size() > 10);
   REQUIRE(formed > 5);
   REQUIRE(ended > 5);
@@ -104,7 +104,8 @@ template <class Rotation, class Neighbors = LinkedCells>
 auto pile_maker(int n) {
   return [n](int threads) {
     using S = Simulation<PaperTriplet, HertzMindlin, Rotation, Neighbors, BoxWalls, Gravity>;
-    auto s = std::make_unique<S>(law, Rotation{}, Neighbors{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+    auto s = std::make_unique<S>(law, Rotation{}, Neighbors{},
+                                 BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
                                  Gravity{{0, 0, -2e5}});
     if (parallel::available) s->set_threads(threads);
     test::place_jammed(*s, n, test::shuffled_cells(n));
@@ -115,19 +116,22 @@ auto pile_maker(int n) {
 template <class Rotation>
 auto empty_pile(int n, HertzMindlin l = law, Gravity g = Gravity{{0, 0, -2e5}}) {
   using S = Simulation<PaperTriplet, HertzMindlin, Rotation, LinkedCells, BoxWalls, Gravity>;
-  return std::make_unique<S>(l, Rotation{}, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, g);
+  return std::make_unique<S>(l, Rotation{}, LinkedCells{},
+                             BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, g);
 }
 }  // namespace
 
-TEST_CASE("a cohesive pile continues bit-identically from its checkpoint", "[checkpoint][step][longrange]") {
-  using Cohesive = Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+TEST_CASE("a cohesive pile continues bit-identically from its checkpoint",
+          "[checkpoint][step][longrange]") {
+  using Cohesive =
+      Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
   const int n = 90;
   // The built scene: only what a resumed run needs before it loads (policies and parameters);
   // the particles are placed by the first run only (load_checkpoint refuses a scene that has any).
   auto build = [&] {
-    return std::make_unique<Cohesive>(law, CoarseLennardJones{.epsilon = 2e-20, .effective_radius = 3.15e-7},
-                                      LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
-                                      Gravity{{0, 0, -2e5}});
+    return std::make_unique<Cohesive>(
+        law, CoarseLennardJones{.epsilon = 2e-20, .effective_radius = 3.15e-7}, LinkedCells{},
+        BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}});
   };
   bool placed = false;
   auto make = [&](int threads) {
@@ -141,8 +145,9 @@ TEST_CASE("a cohesive pile continues bit-identically from its checkpoint", "[che
   require_bit_identical_continuation(make, 500, 4000, 2, "cohesive.grains");
 }
 
-TEMPLATE_TEST_CASE("every rotation scheme continues bit-identically from its checkpoint", "[checkpoint][rotation]",
-                   ImplicitQuaternionLeapfrog, NoSquish, FinchamLeapfrog, ExplicitEuler) {
+TEMPLATE_TEST_CASE("every rotation scheme continues bit-identically from its checkpoint",
+                   "[checkpoint][rotation]", ImplicitQuaternionLeapfrog, NoSquish, FinchamLeapfrog,
+                   ExplicitEuler) {
   const int n = 45;
   bool placed = false;
   auto full = pile_maker<TestType>(n);
@@ -158,7 +163,8 @@ TEMPLATE_TEST_CASE("every rotation scheme continues bit-identically from its che
   require_bit_identical_continuation(make, 200, 3000, 1, "rotation.grains");
 }
 
-TEST_CASE("a scene without a neighbour list's skin (brute force) continues bit-identically", "[checkpoint]") {
+TEST_CASE("a scene without a neighbour list's skin (brute force) continues bit-identically",
+          "[checkpoint]") {
   const int n = 45;
   auto full = pile_maker<ImplicitQuaternionLeapfrog, BruteForceNeighbors>(n);
   bool placed = false;
@@ -167,14 +173,17 @@ TEST_CASE("a scene without a neighbour list's skin (brute force) continues bit-i
       placed = true;
       return full(threads);
     }
-    using S = Simulation<PaperTriplet, HertzMindlin, ImplicitQuaternionLeapfrog, BruteForceNeighbors, BoxWalls, Gravity>;
+    using S = Simulation<PaperTriplet, HertzMindlin, ImplicitQuaternionLeapfrog,
+                         BruteForceNeighbors, BoxWalls, Gravity>;
     return std::make_unique<S>(law, ImplicitQuaternionLeapfrog{}, BruteForceNeighbors{},
-                               BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}});
+                               BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                               Gravity{{0, 0, -2e5}});
   };
   require_bit_identical_continuation(make, 200, 3000, 1, "brute.grains");
 }
 
-TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is left as it was", "[checkpoint]") {
+TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is left as it was",
+          "[checkpoint]") {
   const int n = 18;
   auto sim = pile_maker<NoSquish>(n)(1);
   sim->run(200);
@@ -200,9 +209,11 @@ TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is l
     }
   }
   SECTION("a cut-off file") {
-    for (const std::size_t keep : {std::size_t{0}, std::size_t{10}, bytes.size() / 3, bytes.size() - 1}) {
+    for (const std::size_t keep :
+         {std::size_t{0}, std::size_t{10}, bytes.size() / 3, bytes.size() - 1}) {
       const auto f = scratch("cut.grains");
-      write_bytes(f, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(keep)));
+      write_bytes(
+          f, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(keep)));
       refused(f, empty_pile<NoSquish>(n), keep < 24 ? "not a grains checkpoint" : "cut off");
     }
   }
@@ -223,25 +234,37 @@ TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is l
     HertzMindlin other = law;
     other.friction = 0.4;
     auto s = empty_pile<NoSquish>(n, other);
-    require_throws<CheckpointError>([&] { s->load_checkpoint(good); }, "friction = 0.29999999999999999");
-    require_throws<CheckpointError>([&] { s->load_checkpoint(good); }, "this scene has 0.40000000000000002");
+    require_throws<CheckpointError>([&] { s->load_checkpoint(good); },
+                                    "friction = 0.29999999999999999");
+    require_throws<CheckpointError>([&] { s->load_checkpoint(good); },
+                                    "this scene has 0.40000000000000002");
     REQUIRE(s->body_count() == 0);
-    require_throws<CheckpointError>([&] { empty_pile<NoSquish>(n, law, Gravity{{0, 0, -9.81}})->load_checkpoint(good); },
-                                    "acceleration = (0, 0, -200000)");
+    require_throws<CheckpointError>(
+        [&] {
+          empty_pile<NoSquish>(n, law, Gravity{{0, 0, -9.81}})->load_checkpoint(good);
+        },
+        "acceleration = (0, 0, -200000)");
   }
   SECTION("another scene type") {
     // Another rotation scheme, and a scene with one policy more.
-    require_throws<CheckpointError>([&] { empty_pile<FinchamLeapfrog>(n)->load_checkpoint(good); }, "NoSquish");
-    using WithCohesion = Simulation<PaperTriplet, HertzMindlin, NoSquish, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
-    WithCohesion c{law, NoSquish{}, CoarseLennardJones{.epsilon = 1e-20, .effective_radius = 3.15e-7}, LinkedCells{},
-                   BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}}};
+    require_throws<CheckpointError>([&] { empty_pile<FinchamLeapfrog>(n)->load_checkpoint(good); },
+                                    "NoSquish");
+    using WithCohesion = Simulation<PaperTriplet, HertzMindlin, NoSquish, CoarseLennardJones,
+                                    LinkedCells, BoxWalls, Gravity>;
+    WithCohesion c{law,
+                   NoSquish{},
+                   CoarseLennardJones{.epsilon = 1e-20, .effective_radius = 3.15e-7},
+                   LinkedCells{},
+                   BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+                   Gravity{{0, 0, -2e5}}};
     require_throws<CheckpointError>([&] { c.load_checkpoint(good); }, "another scene type");
     REQUIRE(c.body_count() == 0);
   }
   SECTION("a scene that already has particles, or saving before initialize") {
     auto s = pile_maker<NoSquish>(n)(1);
     require_throws<std::logic_error>([&] { s->load_checkpoint(good); }, "no particles");
-    require_throws<std::logic_error>([&] { s->save_checkpoint(scratch("early.grains")); }, "initialize");
+    require_throws<std::logic_error>([&] { s->save_checkpoint(scratch("early.grains")); },
+                                     "initialize");
   }
   SECTION("a folder that cannot be written: a clear error, no file left behind") {
     const auto f = scratch("no_such_dir") / "x.grains";
@@ -250,8 +273,9 @@ TEST_CASE("checkpoints that do not fit the scene are refused, and the scene is l
   }
 }
 
-TEST_CASE("a contact law assembled from parts continues bit-identically, its parts' parameters compared",
-          "[checkpoint][contact]") {
+TEST_CASE(
+    "a contact law assembled from parts continues bit-identically, its parts' parameters compared",
+    "[checkpoint][contact]") {
   // Hertz + restitution + a Coulomb-limited linear spring (ContactModel; docs/contacts.md): its
   // parameters and the parts' are written and compared like any policy's.
   using Law = ContactModel<contact::Hertz, contact::Restitution, contact::CoulombSpring>;
@@ -270,13 +294,16 @@ TEST_CASE("a contact law assembled from parts continues bit-identically, its par
   require_bit_identical_continuation(make, 200, 3000, 1, "parts.grains");
   Law other = parts;
   other.tangential.friction = 0.4;
-  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("parts.grains")); }, "friction");
+  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("parts.grains")); },
+                                  "friction");
   other = parts;
   other.tangential.stiffness_ratio = 0.5;
-  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("parts.grains")); }, "stiffness_ratio");
+  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("parts.grains")); },
+                                  "stiffness_ratio");
 }
 
-TEST_CASE("a pile of two materials continues bit-identically, the materials compared", "[checkpoint][materials]") {
+TEST_CASE("a pile of two materials continues bit-identically, the materials compared",
+          "[checkpoint][materials]") {
   // Bodies alternate between two materials, the walls have a third (grains::Materials): the
   // bodies' materials are state, every material's parameters are compared on load.
   HertzMindlin b = law, wall = law;
@@ -302,14 +329,15 @@ TEST_CASE("a pile of two materials continues bit-identically, the materials comp
   require_bit_identical_continuation(make, 200, 6000, 2, "materials.grains");
   Law other = materials;
   other.materials[1].young_modulus = 3.1e8;
-  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("materials.grains")); },
-                                  "material 1 young_modulus");
+  require_throws<CheckpointError>(
+      [&] { build(other)->load_checkpoint(scratch("materials.grains")); },
+      "material 1 young_modulus");
   other = materials;
   other.wall_material = 1;
-  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("materials.grains")); },
-                                  "wall_material");
+  require_throws<CheckpointError>(
+      [&] { build(other)->load_checkpoint(scratch("materials.grains")); }, "wall_material");
   other = materials;
   other.set_pair(0, 1, b);
-  require_throws<CheckpointError>([&] { build(other)->load_checkpoint(scratch("materials.grains")); },
-                                  "pair_laws");
+  require_throws<CheckpointError>(
+      [&] { build(other)->load_checkpoint(scratch("materials.grains")); }, "pair_laws");
 }

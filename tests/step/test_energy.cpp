@@ -1,17 +1,16 @@
 // Energy bookkeeping through the full step: long-range crossings of Eq. 9's window, the strongest
 // cohesion, and the neighbour list's history carry-over.
-#include "grains_test.hpp"
-#include "step/particles.hpp"
-
+#include <cmath>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
-
-#include <cmath>
 #include <random>
+
+#include "grains_test.hpp"
+#include "step/particles.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_energy {
@@ -65,11 +64,13 @@ TEST_CASE("a pair crossing Eq. 9's window at 3 and 2 R_eff: the jumps are bounde
     REQUIRE(std::abs(e1.long_range_jumps) <= 4 * bound);
     REQUIRE(e1.long_range == 0.0);
     // Mechanical energy: conserved up to the jumps and the Hertz integrator's tolerance.
-    const double q = sim.time_step() / HertzMindlin(paper_law(1.0)).contact_duration(ms, 5e-8, v_max);
+    const double q =
+        sim.time_step() / HertzMindlin(paper_law(1.0)).contact_duration(ms, 5e-8, v_max);
     const double raw = e1.kinetic() + e1.potential() - (e0.kinetic() + e0.potential());
     REQUIRE(std::abs(raw) <= 4 * bound + 3 * q * q * e0.kinetic());
     REQUIRE(std::abs(e1.total() - e0.total()) <= 3 * q * q * e0.kinetic() + 1e-9 * std::abs(raw));
-    REQUIRE(std::abs(sim.bodies().vx[1] - sim.bodies().vx[0] - v) <= 0.01 * v + 4 * bound / (ms * v));
+    REQUIRE(std::abs(sim.bodies().vx[1] - sim.bodies().vx[0] - v) <=
+            0.01 * v + 4 * bound / (ms * v));
   }
 }
 
@@ -79,15 +80,18 @@ TEST_CASE("strongest cohesion: a cluster of triplets under gravity and LJ force 
   const PaperTriplet t{};
   const double g = 9.81;
   const double eps = 10 * t.mass() * g / force_at_inner_per_epsilon(3.0);
-  using Sim = Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
-  Sim sim{paper_law(0.5), CoarseLennardJones{.epsilon = eps, .effective_radius = r_eff}, LinkedCells{},
-          BoxWalls{.lower = {0, 0, 0}, .upper = {4e-6, 4e-6, 4e-6}}, Gravity{{0, 0, -g}}};
+  using Sim =
+      Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+  Sim sim{paper_law(0.5), CoarseLennardJones{.epsilon = eps, .effective_radius = r_eff},
+          LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = {4e-6, 4e-6, 4e-6}},
+          Gravity{{0, 0, -g}}};
   std::mt19937 rng(7);
   std::normal_distribution<double> n01;
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j)
       for (int k = 0; k < 2; ++k) {
-        const Eigen::Quaterniond q(Eigen::Vector4d(n01(rng), n01(rng), n01(rng), n01(rng)).normalized());
+        const Eigen::Quaterniond q(
+            Eigen::Vector4d(n01(rng), n01(rng), n01(rng), n01(rng)).normalized());
         sim.add_particle(t, {1.6e-6 + 0.85e-6 * i, 1.6e-6 + 0.85e-6 * j, 0.5e-6 + 0.85e-6 * k}, q);
       }
   sim.set_time_step(sim.time_step_limit().max_dt);
@@ -95,16 +99,19 @@ TEST_CASE("strongest cohesion: a cluster of triplets under gravity and LJ force 
   const auto e0 = sim.energy();
   sim.run(100000);
   const auto e1 = sim.energy();
-  const double scale = e1.dissipated() + std::abs(e1.long_range) + std::abs(e1.field_potential - e0.field_potential);
-  INFO("dissipated " << e1.dissipated() << " V " << e1.long_range << " jumps " << e1.long_range_jumps
-                     << " error " << e1.total() - e0.total() << " of scale " << scale);
+  const double scale =
+      e1.dissipated() + std::abs(e1.long_range) + std::abs(e1.field_potential - e0.field_potential);
+  INFO("dissipated " << e1.dissipated() << " V " << e1.long_range << " jumps "
+                     << e1.long_range_jumps << " error " << e1.total() - e0.total() << " of scale "
+                     << scale);
   REQUIRE(std::isfinite(e1.total()));
   REQUIRE(scale > 0.0);
   REQUIRE(std::abs(e1.total() - e0.total()) <= 2e-3 * scale);
   REQUIRE(e1.dissipated_damping >= 0.0);
 }
 
-TEST_CASE("linked cells with many rebuilds give bit for bit the all-pairs trajectory", "[step][neighbor]") {
+TEST_CASE("linked cells with many rebuilds give bit for bit the all-pairs trajectory",
+          "[step][neighbor]") {
   // Both pair lists are sorted by (i, j), so the contacts are summed in the same order: any
   // history lost or misplaced at a rebuild would change the trajectory.
   auto make = [](auto& sim) {
@@ -114,17 +121,22 @@ TEST_CASE("linked cells with many rebuilds give bit for bit the all-pairs trajec
       for (int j = 0; j < 3; ++j)
         for (int k = 0; k < 5; ++k) {
           const double r = 0.6e-3 + 0.4e-3 * u(rng);
-          sim.add_particle(SolidSphere{r, 2500}, {2.4e-3 * (i + 1), 2.4e-3 * (j + 1), 2.4e-3 * (k + 1)},
+          sim.add_particle(SolidSphere{r, 2500},
+                           {2.4e-3 * (i + 1), 2.4e-3 * (j + 1), 2.4e-3 * (k + 1)},
                            Eigen::Quaterniond::Identity(),
                            {0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5)});
         }
     sim.set_expected_impact_speed(0.5);
   };
   // The soft material's 0.5 m/s impacts overlap 0.13 R*, a little past the small-strain default.
-  const HertzMindlin law{.young_modulus = 1e7, .poisson_ratio = 0.3, .friction = 0.4, .restitution = 0.6,
+  const HertzMindlin law{.young_modulus = 1e7,
+                         .poisson_ratio = 0.3,
+                         .friction = 0.4,
+                         .restitution = 0.6,
                          .max_overlap_ratio = 0.2};
   const BoxWalls box{.lower = {0, 0, 0}, .upper = {9.6e-3, 9.6e-3, 14e-3}};
-  Simulation<SolidSphere, HertzMindlin, LinkedCells, BoxWalls, Gravity> cells{law, LinkedCells{}, box, Gravity{}};
+  Simulation<SolidSphere, HertzMindlin, LinkedCells, BoxWalls, Gravity> cells{law, LinkedCells{},
+                                                                              box, Gravity{}};
   Simulation<SolidSphere, HertzMindlin, BoxWalls, Gravity> all{law, box, Gravity{}};
   make(cells);
   make(all);
@@ -139,7 +151,7 @@ TEST_CASE("linked cells with many rebuilds give bit for bit the all-pairs trajec
     REQUIRE(cells.contact_count() == all.contact_count());
   }
   INFO("rebuilds " << cells.rebuild_count() << ", most contacts " << max_contacts << " dt " << dt
-                     << " wall contacts " << all.wall_contact_count() << " z0 " << all.bodies().z[0]);
+                   << " wall contacts " << all.wall_contact_count() << " z0 " << all.bodies().z[0]);
   REQUIRE(cells.rebuild_count() > 20);
   REQUIRE(max_contacts > 10);
   for (std::size_t b = 0; b < all.body_count(); ++b) {

@@ -2,27 +2,26 @@
 // velocities, orientations, angular velocities, forces and torques of every body, every contact
 // with its force (the tangential part is the contact history), and the energy report, after
 // thousands of steps with contacts forming and breaking, walls, and Eq. 9 on.
-#include "grains_test.hpp"
-#include "step/fingerprint.hpp"
-#include "step/pile.hpp"
-
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
-#include <grains/rotation/no_squish.hpp>
 #include <grains/neighbor/linked_cells.hpp>
+#include <grains/rotation/no_squish.hpp>
 #include <grains/simulation.hpp>
-
 #include <memory>
 #include <set>
 #include <utility>
 #include <vector>
 
+#include "grains_test.hpp"
+#include "step/fingerprint.hpp"
+#include "step/pile.hpp"
+
 using namespace grains;
-using test::PaperTriplet;
 using test::fingerprint;
+using test::PaperTriplet;
 using test::touching;
 
 namespace {
@@ -32,7 +31,8 @@ const HertzMindlin law = test::pile_law();
 /// equal at the start and after every chunk, and on the way at least `min_changes` contacts must
 /// have formed and as many ended.
 template <class Make>
-void require_same_on_any_thread_count(Make make, int chunks, std::size_t steps, std::size_t min_changes) {
+void require_same_on_any_thread_count(Make make, int chunks, std::size_t steps,
+                                      std::size_t min_changes) {
   auto one = make(1), two = make(2), three = make(3);
   REQUIRE(one->threads() == 1);
   REQUIRE(two->threads() == 2);
@@ -69,7 +69,8 @@ TEST_CASE("a pile gives the same bits on 1, 2 and 3 threads", "[threads][step]")
   using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
   const int n = 600;
   auto make = [&](int threads) {
-    auto s = std::make_unique<Pile>(law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+    auto s = std::make_unique<Pile>(law, LinkedCells{},
+                                    BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
                                     Gravity{{0, 0, -2e5}});
     s->set_threads(threads);
     s->set_min_bodies_per_thread(8);  // every pass on every thread
@@ -79,17 +80,19 @@ TEST_CASE("a pile gives the same bits on 1, 2 and 3 threads", "[threads][step]")
   require_same_on_any_thread_count(make, 4, 1500, 100);
 }
 
-TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads", "[threads][step][longrange]") {
+TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads",
+          "[threads][step][longrange]") {
   if (!parallel::available) {
     WARN("compiled without OpenMP: one thread only");
     return;
   }
-  using Cohesive = Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
+  using Cohesive =
+      Simulation<PaperTriplet, HertzMindlin, CoarseLennardJones, LinkedCells, BoxWalls, Gravity>;
   const int n = 90;
   auto make = [&](int threads) {
-    auto s = std::make_unique<Cohesive>(law, CoarseLennardJones{.epsilon = 2e-20, .effective_radius = 3.15e-7},
-                                        LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
-                                        Gravity{{0, 0, -2e5}});
+    auto s = std::make_unique<Cohesive>(
+        law, CoarseLennardJones{.epsilon = 2e-20, .effective_radius = 3.15e-7}, LinkedCells{},
+        BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)}, Gravity{{0, 0, -2e5}});
     s->set_threads(threads);
     s->set_min_bodies_per_thread(8);  // every pass on every thread
     test::place_jammed(*s, n, test::shuffled_cells(n));
@@ -98,8 +101,10 @@ TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads", "
   require_same_on_any_thread_count(make, 4, 2500, 20);
 }
 
-TEST_CASE("a pile with the paper's stiff damping gives the same bits on 1, 2 and 3 threads, in both readings",
-          "[threads][step][stiff]") {
+TEST_CASE(
+    "a pile with the paper's stiff damping gives the same bits on 1, 2 and 3 threads, in both "
+    "readings",
+    "[threads][step][stiff]") {
   if (!parallel::available) {
     WARN("compiled without OpenMP: one thread only");
     return;
@@ -116,11 +121,13 @@ TEST_CASE("a pile with the paper's stiff damping gives the same bits on 1, 2 and
     stiff.stiff_damping = true;
     stiff.clamp_normal_force = clamp;
     auto make = [&](int threads) {
-      auto s = std::make_unique<Pile>(stiff, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
+      auto s = std::make_unique<Pile>(stiff, LinkedCells{},
+                                      BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(n)},
                                       Gravity{{0, 0, -2e5}});
       s->set_threads(threads);
       s->set_min_bodies_per_thread(8);  // every pass on every thread
-      if (!clamp) s->set_stiff_damping_solver({.method = StiffDampingSolver::Method::conjugate_gradient});
+      if (!clamp)
+        s->set_stiff_damping_solver({.method = StiffDampingSolver::Method::conjugate_gradient});
       test::place_jammed(*s, n, test::shuffled_cells(n));
       return s;
     };
@@ -135,11 +142,13 @@ TEST_CASE("a pile with the paper's stiff damping gives the same bits on 1, 2 and
 
 TEST_CASE("thread counts are checked", "[threads]") {
   using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
-  Pile s{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(9)}, Gravity{{0, 0, -9.81}}};
+  Pile s{law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(9)},
+         Gravity{{0, 0, -9.81}}};
   REQUIRE_THROWS_WITH(s.set_threads(-1), grains_test::contains(">= 0"));
   s.set_threads(0);
   REQUIRE(s.threads() == parallel::default_threads());
-  if (!parallel::available) REQUIRE_THROWS_WITH(s.set_threads(2), grains_test::contains("without OpenMP"));
+  if (!parallel::available)
+    REQUIRE_THROWS_WITH(s.set_threads(2), grains_test::contains("without OpenMP"));
 }
 
 namespace {
@@ -172,13 +181,15 @@ struct Sliced : RecordingScheme<true> {
 struct Whole : RecordingScheme<false> {};
 }  // namespace
 
-TEST_CASE("a rotation scheme gets slices only when it says it accepts them", "[threads][rotation]") {
+TEST_CASE("a rotation scheme gets slices only when it says it accepts them",
+          "[threads][rotation]") {
   // A scheme with per-body state of its own that ignores RotationBatch::first must get the
   // whole scene in one call (on one thread), as before threads.
   auto run = [](auto scheme) {
     using S = decltype(scheme);
     Simulation<PaperTriplet, HertzMindlin, S, LinkedCells, BoxWalls, Gravity> s{
-        law, scheme, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(600)}, Gravity{{0, 0, -9.81}}};
+        law, scheme, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = test::pile_box(600)},
+        Gravity{{0, 0, -9.81}}};
     if (parallel::available) s.set_threads(2);
     test::place_pile(s, 600);
     s.run(3);

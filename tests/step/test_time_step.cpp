@@ -1,14 +1,13 @@
 // Time-step safety: refused before the first step with the limiting term, its value and a safe
 // step; faster impacts than expected caught during the run.
-#include "grains_test.hpp"
-#include "step/particles.hpp"
-
+#include <cmath>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/simulation.hpp>
 
-#include <cmath>
+#include "grains_test.hpp"
+#include "step/particles.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_time_step {
@@ -27,7 +26,10 @@ void fill(TripletScene& sim) {
   }
 }
 HertzMindlin paper_law(std::optional<double> gamma_n, std::optional<double> e) {
-  return HertzMindlin{.young_modulus = 1e8, .poisson_ratio = 0.3, .friction = 0.3, .gamma_n = gamma_n,
+  return HertzMindlin{.young_modulus = 1e8,
+                      .poisson_ratio = 0.3,
+                      .friction = 0.3,
+                      .gamma_n = gamma_n,
                       .restitution = e};
 }
 const BoxWalls paper_box{.lower = {0, 0, 0}, .upper = {8e-6, 8e-6, 24e-6}};
@@ -65,8 +67,10 @@ TEST_CASE("the paper's literal gamma_n = 5e-4 s at dt = 1e-9 s is refused by the
   REQUIRE_NOTHROW(ok.initialize());
 }
 
-TEST_CASE("with a restitution the paper's dt = 1e-9 s is accepted; the expected impact is a fall "
-          "across the box", "[step][time-step]") {
+TEST_CASE(
+    "with a restitution the paper's dt = 1e-9 s is accepted; the expected impact is a fall "
+    "across the box",
+    "[step][time-step]") {
   TripletScene sim{paper_law(std::nullopt, 0.5), paper_box, Gravity{}};
   fill(sim);
   REQUIRE(sim.expected_impact_speed() == Approx(std::sqrt(2 * 9.81 * 24e-6)).epsilon(1e-12));
@@ -89,7 +93,8 @@ TEST_CASE("an impact faster than the step was checked for stops the run at its f
   Sim sim{paper_law(std::nullopt, 0.8)};
   const double r = 1e-7, v = 2.0;
   sim.add_particle(SolidSphere{r}, {0, 0, 0}, Eigen::Quaterniond::Identity(), {0.5 * v, 0, 0});
-  sim.add_particle(SolidSphere{r}, {2.2 * r, 0, 0}, Eigen::Quaterniond::Identity(), {-0.5 * v, 0, 0});
+  sim.add_particle(SolidSphere{r}, {2.2 * r, 0, 0}, Eigen::Quaterniond::Identity(),
+                   {-0.5 * v, 0, 0});
   sim.set_expected_impact_speed(0.002);  // a thousand times too slow
   sim.set_time_step(sim.time_step_limit().max_dt);
   sim.initialize();

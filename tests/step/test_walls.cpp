@@ -1,13 +1,12 @@
 // Walls and gravity through the full step: wall impacts, an incline, a clump coming to rest.
-#include "grains_test.hpp"
-#include "step/particles.hpp"
-
+#include <cmath>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/simulation.hpp>
 
-#include <cmath>
+#include "grains_test.hpp"
+#include "step/particles.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_walls {
@@ -57,7 +56,7 @@ TEST_CASE("a clump on an incline sticks below atan(mu) and slides with g (sin - 
   const Tetra tetra{1e-3, 2500};
   for (double factor : {0.8, 1.2}) {
     const double th = factor * std::atan(mu);
-    const Eigen::Vector3d n(-std::sin(th), 0.0, std::cos(th));     // incline normal
+    const Eigen::Vector3d n(-std::sin(th), 0.0, std::cos(th));      // incline normal
     const Eigen::Vector3d down(-std::cos(th), 0.0, -std::sin(th));  // downhill along the plane
     Simulation<Tetra, HertzMindlin, PlaneWalls, Gravity> sim{
         soft(0.3, mu), PlaneWalls{{Plane{n, 0.0}}}, Gravity{{0, 0, -g}}};
@@ -114,9 +113,11 @@ TEST_CASE("a clump dropped tilted onto the floor comes to rest without creep", "
   const auto E = sim.energy();
   const double scale = tri.mass() * g * tri.r;  // the energy scale of the problem
   INFO("drift " << (sim.bodies().position(0) - x1).norm() << " m, kinetic " << E.kinetic());
-  // At rest on three feet: each carries m g / 3 at the Hertz overlap (m g / 3 / (4/3 E* sqrt(r)))^{2/3}.
+  // At rest on three feet: each carries m g / 3 at the Hertz overlap (m g / 3 / (4/3 E*
+  // sqrt(r)))^{2/3}.
   const double es = 1e7 / (2 * (1 - 0.09));
-  const double overlap = std::pow(tri.mass() * g / 3.0 / (4.0 / 3.0 * es * std::sqrt(tri.r)), 2.0 / 3.0);
+  const double overlap =
+      std::pow(tri.mass() * g / 3.0 / (4.0 / 3.0 * es * std::sqrt(tri.r)), 2.0 / 3.0);
   REQUIRE(tri.r - sim.bodies().z[0] == Approx(overlap).epsilon(1e-6));
   REQUIRE((sim.bodies().position(0) - x1).norm() <= 1e-7 * tri.r);
   REQUIRE(sim.bodies().orientation(0).angularDistance(q1) <= 1e-7);
@@ -125,7 +126,8 @@ TEST_CASE("a clump dropped tilted onto the floor comes to rest without creep", "
   REQUIRE(E.total() <= e1 + 1e-9 * scale);
 }
 
-TEST_CASE("particles outside the walls or overlapping at the start are refused", "[step][validation]") {
+TEST_CASE("particles outside the walls or overlapping at the start are refused",
+          "[step][validation]") {
   using Sim = Simulation<SolidSphere, HertzMindlin, BoxWalls>;
   const SolidSphere ball{1e-3, 2500};
   const BoxWalls box{.lower = {0, 0, 0}, .upper = {0.01, 0.01, 0.01}};
@@ -163,14 +165,17 @@ TEST_CASE("particles outside the walls or overlapping at the start are refused",
     same.add_particle(ball, {0.005, 0.005, 0.005});
     same.set_time_step(1e-6);
     same.accept_initial_overlaps(true);
-    REQUIRE_THROWS_WITH(same.initialize(), grains_test::contains("particles 0 and 2 have coincident primary spheres") &&
-                                               grains_test::contains("no contact normal"));
+    REQUIRE_THROWS_WITH(
+        same.initialize(),
+        grains_test::contains("particles 0 and 2 have coincident primary spheres") &&
+            grains_test::contains("no contact normal"));
   }
   REQUIRE_THROWS_WITH((BoxWalls{.lower = {0, 0, 0}, .upper = {1, -1, 1}}.validate()),
                       grains_test::contains("upper must exceed lower"));
 }
 
-TEST_CASE("for_each_contact: two spheres stacked on the floor carry m g and 2 m g", "[step][walls]") {
+TEST_CASE("for_each_contact: two spheres stacked on the floor carry m g and 2 m g",
+          "[step][walls]") {
   // At rest, the Eq. 5 damping vanishes and statics fixes every normal force: the upper sphere
   // pushes on the lower with its weight, the floor carries both. Friction and damping on, so the
   // stack must settle first; an off-axis start makes the contacts oblique while it does.

@@ -15,9 +15,11 @@ inline void require_lengths(const char* who, const char* what, std::size_t n,
                             std::initializer_list<std::pair<const char*, std::size_t>> arrays) {
   for (const auto& [name, size] : arrays)
     if (size != n)
-      throw std::invalid_argument(std::string(who) + ": " + what + "::" + name + " has " + std::to_string(size) +
-                                  " entries, x has " + std::to_string(n) + "; fill every array this functor "
-                                  "reads with one entry each (docs/analysis.md, \"What each functor reads\")");
+      throw std::invalid_argument(
+          std::string(who) + ": " + what + "::" + name + " has " + std::to_string(size) +
+          " entries, x has " + std::to_string(n) +
+          "; fill every array this functor "
+          "reads with one entry each (docs/analysis.md, \"What each functor reads\")");
 }
 
 }  // namespace grains::analysis

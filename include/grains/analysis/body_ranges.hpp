@@ -27,8 +27,9 @@ inline std::vector<SphereRange> body_sphere_ranges(std::span<const std::uint32_t
                                   " has owner " + std::to_string(b) + " but there are only " +
                                   std::to_string(n_bodies) + " bodies; fix SphereArrays::owner");
     if (seen[b])
-      throw std::invalid_argument(std::string(caller) + ": the spheres of body " + std::to_string(b) +
-                                  " are not contiguous (again at sphere " + std::to_string(s) +
+      throw std::invalid_argument(std::string(caller) + ": the spheres of body " +
+                                  std::to_string(b) + " are not contiguous (again at sphere " +
+                                  std::to_string(s) +
                                   "); store each body's spheres next to each other");
     seen[b] = 1;
     std::size_t e = s;

@@ -7,8 +7,8 @@
 //   q_lm(i) = (1/N_b(i)) sum_j Y_l^m(r̂_ij),  m = -l .. l;
 //   local Steinhardt order q_l(i) = sqrt(4π/(2l+1) sum_m |q_lm(i)|^2);
 //   global Q_l = sqrt(4π/(2l+1) sum_m |Q_lm|^2), Q_lm = sum_i sum_j Y_l^m(r̂_ij) / sum_i N_b(i);
-//   ψ_i = q_l(i) / |q_l(i)|, the (2l+1)-vector normalised to |ψ_i|^2 = sum_m |q_lm(i)|^2 / |.|^2 = 1;
-//   G_l(r_k) = < Re sum_m ψ_i,m conj(ψ_j,m) > over ordered pairs (i, j), i a reference point (in
+//   ψ_i = q_l(i) / |q_l(i)|, the (2l+1)-vector normalised to |ψ_i|^2 = sum_m |q_lm(i)|^2 / |.|^2 =
+//   1; G_l(r_k) = < Re sum_m ψ_i,m conj(ψ_j,m) > over ordered pairs (i, j), i a reference point (in
 //     `reference_region`), j != i any point, k δr <= |x_i - x_j| < (k+1) δr, both with N_b > 0.
 // With this normalisation G_l = 1 for identical environments (a perfect crystal) and G_l -> 0 for
 // uncorrelated ones; G_l is NaN in a shell with no pair. Points without neighbours have no ψ.
@@ -18,6 +18,11 @@
 #include <complex>
 #include <cstddef>
 #include <cstdint>
+#include <grains/analysis/radius_query.hpp>
+#include <grains/analysis/region.hpp>
+#include <grains/analysis/spherical_harmonics.hpp>
+#include <grains/core/message_number.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <limits>
 #include <numbers>
 #include <span>
@@ -25,43 +30,39 @@
 #include <string>
 #include <vector>
 
-#include <grains/analysis/radius_query.hpp>
-#include <grains/analysis/region.hpp>
-#include <grains/analysis/spherical_harmonics.hpp>
-#include <grains/core/message_number.hpp>
-#include <grains/state/body_arrays.hpp>
-
 namespace grains::analysis {
 
 /// Options of bond_order(); fill with designated initialisers.
 struct BondOrderOptions {
-  int l = 6;                        ///< degree [-], 0 .. max_harmonic_degree
-  double neighbor_cutoff = 0.0;     ///< bond length limit [m] (> 0, required: no universal default)
-  bool include_intra_body = true;   ///< bonds between points of the same body count (needs owner)
+  int l = 6;                       ///< degree [-], 0 .. max_harmonic_degree
+  double neighbor_cutoff = 0.0;    ///< bond length limit [m] (> 0, required: no universal default)
+  bool include_intra_body = true;  ///< bonds between points of the same body count (needs owner)
 };
 
 /// q_lm of every point.
 struct BondOrder {
-  int l = 6;                                ///< degree [-]
-  std::vector<std::complex<double>> qlm;    ///< q_lm(i) at [i (2l+1) + m + l] [-]
-  std::vector<std::uint32_t> neighbors;     ///< N_b(i) [-]
-  std::vector<double> q_local;              ///< Steinhardt q_l(i) [-]; 0 without neighbours
-  double global_q = 0.0;                    ///< Q_l [-]; NaN without any bond
+  int l = 6;                              ///< degree [-]
+  std::vector<std::complex<double>> qlm;  ///< q_lm(i) at [i (2l+1) + m + l] [-]
+  std::vector<std::uint32_t> neighbors;   ///< N_b(i) [-]
+  std::vector<double> q_local;            ///< Steinhardt q_l(i) [-]; 0 without neighbours
+  double global_q = 0.0;                  ///< Q_l [-]; NaN without any bond
   std::size_t stride() const noexcept { return static_cast<std::size_t>(2 * l + 1); }
 };
 
 /// q_lm(i) for points (x, y, z) [m]; `owner` (empty or one body index per point) is needed only
 /// when intra-body bonds are excluded. O(N) with linked cells of edge neighbor_cutoff.
-inline BondOrder bond_order(std::span<const double> x, std::span<const double> y, std::span<const double> z,
-                            std::span<const std::uint32_t> owner, const BondOrderOptions& options) {
+inline BondOrder bond_order(std::span<const double> x, std::span<const double> y,
+                            std::span<const double> z, std::span<const std::uint32_t> owner,
+                            const BondOrderOptions& options) {
   constexpr const char* who = "grains::analysis::bond_order";
   if (options.l < 0 || options.l > max_harmonic_degree)
     throw std::invalid_argument(std::string(who) + ": l = " + std::to_string(options.l) +
-                                "; supported degrees are 0 .. " + std::to_string(max_harmonic_degree));
+                                "; supported degrees are 0 .. " +
+                                std::to_string(max_harmonic_degree));
   if (!(std::isfinite(options.neighbor_cutoff) && options.neighbor_cutoff > 0.0))
-    throw std::invalid_argument(std::string(who) + ": neighbor_cutoff = " +
-                                message_number(options.neighbor_cutoff) +
-                                " m; set it (> 0), e.g. between the first and second neighbour shells");
+    throw std::invalid_argument(
+        std::string(who) + ": neighbor_cutoff = " + message_number(options.neighbor_cutoff) +
+        " m; set it (> 0), e.g. between the first and second neighbour shells");
   if (!options.include_intra_body && owner.size() != x.size())
     throw std::invalid_argument(std::string(who) +
                                 ": include_intra_body = false needs one owner index per point");
@@ -79,13 +80,14 @@ inline BondOrder bond_order(std::span<const double> x, std::span<const double> y
   std::size_t bonds = 0;
   for (std::size_t i = 0; i < n; ++i) {
     std::complex<double>* q = out.qlm.data() + i * stride;
-    cells.for_each_within(x[i], y[i], z[i], [&](std::size_t j, double dx, double dy, double dz, double r2) {
-      if (j == i || r2 == 0.0 || (!options.include_intra_body && owner[j] == owner[i])) return;
-      const double inv = 1.0 / std::sqrt(r2);
-      spherical_harmonics(l, dx * inv, dy * inv, dz * inv, ylm.data());
-      for (std::size_t m = 0; m < stride; ++m) q[m] += ylm[m];
-      ++out.neighbors[i];
-    });
+    cells.for_each_within(
+        x[i], y[i], z[i], [&](std::size_t j, double dx, double dy, double dz, double r2) {
+          if (j == i || r2 == 0.0 || (!options.include_intra_body && owner[j] == owner[i])) return;
+          const double inv = 1.0 / std::sqrt(r2);
+          spherical_harmonics(l, dx * inv, dy * inv, dz * inv, ylm.data());
+          for (std::size_t m = 0; m < stride; ++m) q[m] += ylm[m];
+          ++out.neighbors[i];
+        });
     if (out.neighbors[i] == 0) continue;
     bonds += out.neighbors[i];
     double norm2 = 0.0;
@@ -133,9 +135,9 @@ inline BondCorrelation bond_correlation(std::span<const double> x, std::span<con
   constexpr const char* who = "grains::analysis::bond_correlation";
   reference_region.validate(std::string(who) + ": reference_region");
   if (!(std::isfinite(options.shell_width) && options.shell_width > 0.0) || options.shells == 0)
-    throw std::invalid_argument(std::string(who) + ": shell_width = " + message_number(options.shell_width) +
-                                " m, shells = " + std::to_string(options.shells) +
-                                "; both must be > 0");
+    throw std::invalid_argument(
+        std::string(who) + ": shell_width = " + message_number(options.shell_width) +
+        " m, shells = " + std::to_string(options.shells) + "; both must be > 0");
   if (order.neighbors.size() != x.size() || order.qlm.size() != x.size() * order.stride())
     throw std::invalid_argument(std::string(who) +
                                 ": `order` was computed for a different number of points; call "
@@ -171,7 +173,8 @@ inline BondCorrelation bond_correlation(std::span<const double> x, std::span<con
   }
   for (std::size_t k = 0; k < nk; ++k) {
     out.r[k] = (static_cast<double>(k) + 0.5) * dr;
-    out.G[k] = out.pairs[k] > 0.0 ? out.G[k] / out.pairs[k] : std::numeric_limits<double>::quiet_NaN();
+    out.G[k] =
+        out.pairs[k] > 0.0 ? out.G[k] / out.pairs[k] : std::numeric_limits<double>::quiet_NaN();
   }
   return out;
 }

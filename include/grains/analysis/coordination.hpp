@@ -19,30 +19,31 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
-#include <optional>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
 #include <grains/analysis/array_lengths.hpp>
 #include <grains/analysis/body_ranges.hpp>
 #include <grains/analysis/radius_query.hpp>
 #include <grains/analysis/region.hpp>
 #include <grains/core/message_number.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace grains::analysis {
 
 /// Options of coordination_numbers() and mean_coordination(); fill with designated initialisers.
 struct CoordinationOptions {
-  double contact_offset = 0.15e-6;  ///< gap added to r_i + r_j below which spheres "touch" [m] (>= 0)
-  /// Relative rule instead of the offset: spheres touch when |x_i - x_j| < contact_ratio (r_i + r_j)
+  double contact_offset =
+      0.15e-6;  ///< gap added to r_i + r_j below which spheres "touch" [m] (>= 0)
+  /// Relative rule instead of the offset: spheres touch when |x_i - x_j| < contact_ratio (r_i +
+  /// r_j)
   /// [-] (finite, > 0); when given, contact_offset is not read.
   std::optional<double> contact_ratio = std::nullopt;
-  /// The container's walls [m]: when given, each of the box's six face planes that a sphere of a body
-  /// reaches (centre-to-plane distance < r + contact_offset, or < contact_ratio r) counts as one
-  /// partner of that body. Not given (the default): walls are no partners.
+  /// The container's walls [m]: when given, each of the box's six face planes that a sphere of a
+  /// body reaches (centre-to-plane distance < r + contact_offset, or < contact_ratio r) counts as
+  /// one partner of that body. Not given (the default): walls are no partners.
   std::optional<AxisBox> walls = std::nullopt;
   /// mean_coordination only: count only partner bodies whose centre of mass lies in the region
   /// (false, the default: partners anywhere). Walls, when counted, are partners either way.
@@ -54,18 +55,22 @@ namespace detail {
 struct TouchRule {
   double scale = 1.0;   ///< [-]
   double offset = 0.0;  ///< [m]
-  double sphere_pair(double ri, double rj) const noexcept { return scale * (ri + rj) + offset; }  ///< [m]
-  double wall(double r) const noexcept { return scale * r + offset; }                              ///< [m]
+  double sphere_pair(double ri, double rj) const noexcept {
+    return scale * (ri + rj) + offset;
+  }                                                                    ///< [m]
+  double wall(double r) const noexcept { return scale * r + offset; }  ///< [m]
 };
 inline TouchRule touch_rule(const CoordinationOptions& options, const std::string& who) {
   if (options.contact_ratio) {
     if (!(std::isfinite(*options.contact_ratio) && *options.contact_ratio > 0.0))
-      throw std::invalid_argument(who + ": contact_ratio = " + message_number(*options.contact_ratio) +
+      throw std::invalid_argument(who +
+                                  ": contact_ratio = " + message_number(*options.contact_ratio) +
                                   "; it must be finite and > 0");
     return {*options.contact_ratio, 0.0};
   }
   if (!(std::isfinite(options.contact_offset) && options.contact_offset >= 0.0))
-    throw std::invalid_argument(who + ": contact_offset = " + message_number(options.contact_offset) +
+    throw std::invalid_argument(who +
+                                ": contact_offset = " + message_number(options.contact_offset) +
                                 " m; it must be finite and >= 0");
   return {1.0, options.contact_offset};
 }
@@ -74,8 +79,8 @@ inline TouchRule touch_rule(const CoordinationOptions& options, const std::strin
 /// rule of `options`, s in storage order (so a body's contiguous spheres come together), after
 /// checking the options and the array lengths. One linked-cell pass, O(N).
 template <class Visit>
-void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& options, const char* who,
-                       Visit&& visit) {
+void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& options,
+                       const char* who, Visit&& visit) {
   const TouchRule rule = touch_rule(options, who);
   require_lengths(who, "SphereArrays", spheres.size(),
                   {{"radius", spheres.radius.size()}, {"owner", spheres.owner.size()}});
@@ -100,10 +105,12 @@ void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& o
 /// reached when options.walls is given (added to `walls_reached` too, per body, if not null).
 template <class Accept>
 std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size_t n_bodies,
-                                          const CoordinationOptions& options, const char* who, Accept&& accept,
+                                          const CoordinationOptions& options, const char* who,
+                                          Accept&& accept,
                                           std::vector<std::uint32_t>* walls_reached = nullptr) {
   require_lengths(who, "SphereArrays", spheres.size(), {{"owner", spheres.owner.size()}});
-  body_sphere_ranges(spheres.owner, n_bodies, who);  // owners in range, each body's spheres contiguous
+  body_sphere_ranges(spheres.owner, n_bodies,
+                     who);  // owners in range, each body's spheres contiguous
   std::vector<std::uint32_t> count(n_bodies, 0);
   // A partner is counted once per body: stamp[o] = the body that last counted o (its spheres are
   // visited together).
@@ -118,15 +125,18 @@ std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size
   if (options.walls) {
     const AxisBox& w = *options.walls;
     w.validate(std::string(who) + ": walls");
-    require_lengths(who, "SphereArrays", spheres.size(), {{"y", spheres.y.size()}, {"z", spheres.z.size()}});
+    require_lengths(who, "SphereArrays", spheres.size(),
+                    {{"y", spheres.y.size()}, {"z", spheres.z.size()}});
     const TouchRule rule = touch_rule(options, who);
     std::vector<std::uint8_t> faces(n_bodies, 0);  // bit 2k: face lo of axis k, bit 2k+1: hi
     for (std::size_t s = 0; s < spheres.size(); ++s) {
       const double p[3] = {spheres.x[s], spheres.y[s], spheres.z[s]};
       const double reach = rule.wall(spheres.radius[s]);
       for (int k = 0; k < 3; ++k) {
-        if (p[k] - w.lo[k] < reach) faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k));
-        if (w.hi[k] - p[k] < reach) faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k + 1));
+        if (p[k] - w.lo[k] < reach)
+          faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k));
+        if (w.hi[k] - p[k] < reach)
+          faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k + 1));
       }
     }
     for (std::size_t b = 0; b < n_bodies; ++b) {
@@ -142,13 +152,16 @@ std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size
 /// Number of distinct touching partner bodies of every body 0 .. n_bodies-1 (see the header), plus
 /// the walls reached when options.walls is given. partners_in_region needs the region and the body
 /// centres: use mean_coordination (refused here).
-inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spheres, std::size_t n_bodies,
+inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spheres,
+                                                       std::size_t n_bodies,
                                                        const CoordinationOptions& options = {}) {
   constexpr const char* who = "grains::analysis::coordination_numbers";
   if (options.partners_in_region)
-    throw std::invalid_argument(std::string(who) + ": partners_in_region needs a region and the body centres; "
+    throw std::invalid_argument(std::string(who) +
+                                ": partners_in_region needs a region and the body centres; "
                                 "use mean_coordination");
-  return detail::count_partners(spheres, n_bodies, options, who, [](std::uint32_t) { return true; });
+  return detail::count_partners(spheres, n_bodies, options, who,
+                                [](std::uint32_t) { return true; });
 }
 
 /// Number of sphere-sphere contacts: pairs of primary spheres of different bodies closer than
@@ -156,7 +169,8 @@ inline std::vector<std::uint32_t> coordination_numbers(const SphereArrays& spher
 /// overlapping pairs, what a DEM code calls its contacts); walls and partners_in_region are not
 /// read. Reads SphereArrays x, y, z, radius and owner only (any owner order), so
 /// it serves data from other codes. One linked-cell pass, O(N).
-inline std::size_t sphere_contacts(const SphereArrays& spheres, const CoordinationOptions& options = {}) {
+inline std::size_t sphere_contacts(const SphereArrays& spheres,
+                                   const CoordinationOptions& options = {}) {
   std::size_t n = 0;
   detail::for_each_touching(spheres, options, "grains::analysis::sphere_contacts",
                             [&](std::size_t s, std::size_t j) { n += j > s; });
@@ -165,24 +179,29 @@ inline std::size_t sphere_contacts(const SphereArrays& spheres, const Coordinati
 
 /// Result of mean_coordination().
 struct CoordinationResult {
-  double mean = 0.0;               ///< z [-]; NaN when no body centre lies in the region
-  std::size_t bodies = 0;          ///< centre bodies counted [-]
-  std::size_t partner_sum = 0;     ///< sum of their partner counts, walls included [-]
+  double mean = 0.0;                 ///< z [-]; NaN when no body centre lies in the region
+  std::size_t bodies = 0;            ///< centre bodies counted [-]
+  std::size_t partner_sum = 0;       ///< sum of their partner counts, walls included [-]
   std::size_t wall_partner_sum = 0;  ///< the walls among them (0 unless options.walls) [-]
 };
 
 /// Mean coordination number z over the bodies whose centre of mass lies in `region`.
 inline CoordinationResult mean_coordination(const SphereArrays& spheres, const BodyArrays& bodies,
-                                            const AxisBox& region, const CoordinationOptions& options = {}) {
+                                            const AxisBox& region,
+                                            const CoordinationOptions& options = {}) {
   constexpr const char* who = "grains::analysis::mean_coordination";
   region.validate(std::string(who) + ": region");
-  require_lengths(who, "BodyArrays", bodies.size(), {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
-  const auto inside = [&](std::size_t b) { return region.contains(bodies.x[b], bodies.y[b], bodies.z[b]); };
+  require_lengths(who, "BodyArrays", bodies.size(),
+                  {{"y", bodies.y.size()}, {"z", bodies.z.size()}});
+  const auto inside = [&](std::size_t b) {
+    return region.contains(bodies.x[b], bodies.y[b], bodies.z[b]);
+  };
   std::vector<std::uint32_t> walls;
   const auto count =
       options.partners_in_region
           ? detail::count_partners(spheres, bodies.size(), options, who, inside, &walls)
-          : detail::count_partners(spheres, bodies.size(), options, who, [](std::uint32_t) { return true; }, &walls);
+          : detail::count_partners(
+                spheres, bodies.size(), options, who, [](std::uint32_t) { return true; }, &walls);
   CoordinationResult res;
   for (std::size_t b = 0; b < bodies.size(); ++b)
     if (inside(b)) {

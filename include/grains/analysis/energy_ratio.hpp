@@ -1,21 +1,20 @@
 #pragma once
 // Energies of the bodies and the relaxation indicator K/U (Ferraz, "Random packing dynamics of
 // Σ2v(2π/3)-triplets", Fig. 5: the bed is relaxed once K/U is flat and small):
-//   K = sum_i [ m_i |v_i|^2 / 2 + (I_x w_x^2 + I_y w_y^2 + I_z w_z^2) / 2 ]   (body frame = principal axes),
-//   U = sum_i m_i g (z_i - z_floor),
+//   K = sum_i [ m_i |v_i|^2 / 2 + (I_x w_x^2 + I_y w_y^2 + I_z w_z^2) / 2 ]   (body frame =
+//   principal axes), U = sum_i m_i g (z_i - z_floor),
 // U being the gravitational potential energy of the centres of mass measured from the floor
 // plane (the paper's "potential energy" of a bed settling under gravity; the elastic and
 // long-range energies are reported apart by the caller if wanted, so U stays a fixed, positive
 // reference that K is compared with).
 #include <cmath>
 #include <cstddef>
-#include <limits>
-#include <stdexcept>
-#include <string>
-
 #include <grains/analysis/array_lengths.hpp>
 #include <grains/core/message_number.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace grains::analysis {
 
@@ -37,14 +36,22 @@ struct EnergySummary {
 inline EnergySummary energies(const BodyArrays& bodies, double g, double z_floor) {
   constexpr const char* who = "grains::analysis::energies";
   if (!(std::isfinite(g) && g > 0.0))
-    throw std::invalid_argument(std::string(who) + ": g = " + message_number(g) + " m/s^2; it must be finite and > 0");
+    throw std::invalid_argument(std::string(who) + ": g = " + message_number(g) +
+                                " m/s^2; it must be finite and > 0");
   if (!std::isfinite(z_floor))
     throw std::invalid_argument(std::string(who) + ": z_floor must be finite");
   require_lengths(who, "BodyArrays", bodies.size(),
-                  {{"z", bodies.z.size()}, {"mass", bodies.mass.size()}, {"vx", bodies.vx.size()},
-                   {"vy", bodies.vy.size()}, {"vz", bodies.vz.size()}, {"wx", bodies.wx.size()},
-                   {"wy", bodies.wy.size()}, {"wz", bodies.wz.size()}, {"ix", bodies.ix.size()},
-                   {"iy", bodies.iy.size()}, {"iz", bodies.iz.size()}});
+                  {{"z", bodies.z.size()},
+                   {"mass", bodies.mass.size()},
+                   {"vx", bodies.vx.size()},
+                   {"vy", bodies.vy.size()},
+                   {"vz", bodies.vz.size()},
+                   {"wx", bodies.wx.size()},
+                   {"wy", bodies.wy.size()},
+                   {"wz", bodies.wz.size()},
+                   {"ix", bodies.ix.size()},
+                   {"iy", bodies.iy.size()},
+                   {"iz", bodies.iz.size()}});
   EnergySummary e;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const double m = bodies.mass[i];
@@ -52,7 +59,8 @@ inline EnergySummary energies(const BodyArrays& bodies, double g, double z_floor
       throw std::invalid_argument(std::string(who) + ": body " + std::to_string(i) +
                                   " has its centre of mass below z_floor; pass the floor height");
     e.kinetic_translational +=
-        0.5 * m * (bodies.vx[i] * bodies.vx[i] + bodies.vy[i] * bodies.vy[i] + bodies.vz[i] * bodies.vz[i]);
+        0.5 * m *
+        (bodies.vx[i] * bodies.vx[i] + bodies.vy[i] * bodies.vy[i] + bodies.vz[i] * bodies.vz[i]);
     e.kinetic_rotational += 0.5 * (bodies.ix[i] * bodies.wx[i] * bodies.wx[i] +
                                    bodies.iy[i] * bodies.wy[i] * bodies.wy[i] +
                                    bodies.iz[i] * bodies.wz[i] * bodies.wz[i]);

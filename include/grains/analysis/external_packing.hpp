@@ -15,17 +15,16 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/core/message_number.hpp>
+#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/primary_sphere.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <numeric>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <grains/core/message_number.hpp>
-#include <grains/particle/mass_properties.hpp>
-#include <grains/particle/primary_sphere.hpp>
-#include <grains/state/body_arrays.hpp>
 
 namespace grains::analysis {
 
@@ -35,10 +34,12 @@ namespace grains::analysis {
 /// l0 = 1 / (N - s . M^+ s); M^+ drops eigenvalues below 1e-12 of the largest (a flat or straight
 /// shape has no extent across).
 inline std::vector<double> centre_weights(std::span<const PrimarySphere> shape) {
-  if (shape.empty()) throw std::invalid_argument("grains::analysis::centre_weights: the shape has no sphere");
+  if (shape.empty())
+    throw std::invalid_argument("grains::analysis::centre_weights: the shape has no sphere");
   const MassProperties mp = mass_properties(shape, 1.0);
   double scale = 0.0;
-  for (const auto& sp : shape) scale = std::max(scale, (sp.center - mp.center_of_mass).norm() + sp.radius);
+  for (const auto& sp : shape)
+    scale = std::max(scale, (sp.center - mp.center_of_mass).norm() + sp.radius);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   for (const auto& sp : shape) {
@@ -52,7 +53,8 @@ inline std::vector<double> centre_weights(std::span<const PrimarySphere> shape) 
     const double top = eig.eigenvalues().maxCoeff();
     for (int k = 0; k < 3; ++k)
       if (eig.eigenvalues()[k] > 1e-12 * top)
-        Ms += eig.eigenvectors().col(k) * (eig.eigenvectors().col(k).dot(sum) / eig.eigenvalues()[k]);
+        Ms +=
+            eig.eigenvectors().col(k) * (eig.eigenvectors().col(k).dot(sum) / eig.eigenvalues()[k]);
   }
   const double l0 = 1.0 / (static_cast<double>(shape.size()) - sum.dot(Ms));
   std::vector<double> w;
@@ -63,16 +65,17 @@ inline std::vector<double> centre_weights(std::span<const PrimarySphere> shape) 
     back += w.back() * c;
   }
   if (!(back.norm() <= 1e-12) || !std::isfinite(l0))
-    throw std::invalid_argument("grains::analysis::centre_weights: the union's centre of mass is not an affine "
-                                "combination of the sphere centres (check the shape)");
+    throw std::invalid_argument(
+        "grains::analysis::centre_weights: the union's centre of mass is not an affine "
+        "combination of the sphere centres (check the shape)");
   return w;
 }
 
 /// Spheres and bodies ready for the functors, and each body's id in the input.
 struct ExternalPacking {
-  SphereArrays spheres;             ///< x, y, z, radius [m], owner (bodies in ascending id)
-  BodyArrays bodies;                ///< x, y, z: centres of mass [m]; mass [kg] when masses were given
-  std::vector<long long> body_id;   ///< the input's id of body b
+  SphereArrays spheres;  ///< x, y, z, radius [m], owner (bodies in ascending id)
+  BodyArrays bodies;     ///< x, y, z: centres of mass [m]; mass [kg] when masses were given
+  std::vector<long long> body_id;  ///< the input's id of body b
 };
 
 /// Groups spheres (x, y, z, r [m] and a body id each) into bodies. With a `shape` (its spheres in
@@ -81,25 +84,31 @@ struct ExternalPacking {
 /// centre. Throws std::invalid_argument naming the body and what is wrong.
 inline ExternalPacking group_into_bodies(std::span<const double> x, std::span<const double> y,
                                          std::span<const double> z, std::span<const double> r,
-                                         std::span<const long long> body, std::span<const double> mass,
+                                         std::span<const long long> body,
+                                         std::span<const double> mass,
                                          std::span<const PrimarySphere> shape) {
   constexpr const char* who = "grains::analysis::group_into_bodies";
   const std::size_t n = x.size();
-  if (y.size() != n || z.size() != n || r.size() != n || body.size() != n || (!mass.empty() && mass.size() != n))
+  if (y.size() != n || z.size() != n || r.size() != n || body.size() != n ||
+      (!mass.empty() && mass.size() != n))
     throw std::invalid_argument(std::string(who) + ": the per-sphere inputs differ in length");
   if (shape.empty() && mass.empty())
-    throw std::invalid_argument(std::string(who) + ": neither a shape nor per-sphere masses: the centres of mass "
+    throw std::invalid_argument(std::string(who) +
+                                ": neither a shape nor per-sphere masses: the centres of mass "
                                 "cannot be found; give the particle shape or dump the masses");
   for (std::size_t s = 0; s < n; ++s)
-    if (!(std::isfinite(x[s]) && std::isfinite(y[s]) && std::isfinite(z[s]) && std::isfinite(r[s]) && r[s] > 0.0) ||
+    if (!(std::isfinite(x[s]) && std::isfinite(y[s]) && std::isfinite(z[s]) &&
+          std::isfinite(r[s]) && r[s] > 0.0) ||
         (!mass.empty() && !(std::isfinite(mass[s]) && mass[s] > 0.0)))
       throw std::invalid_argument(std::string(who) + ": sphere " + std::to_string(s) + " (body " +
-                                  std::to_string(body[s]) + ") has a non-finite position or a radius or mass "
+                                  std::to_string(body[s]) +
+                                  ") has a non-finite position or a radius or mass "
                                   "that is not positive");
   // Spheres ordered by body id, then input order (stable).
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return body[a] < body[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return body[a] < body[b]; });
   // Shape: weights per sphere, and the radii sorted with their weights for matching.
   std::vector<std::pair<double, double>> shape_rw;
   if (!shape.empty()) {
@@ -109,9 +118,11 @@ inline ExternalPacking group_into_bodies(std::span<const double> x, std::span<co
     for (std::size_t k = 1; k < shape_rw.size(); ++k)
       if (std::abs(shape_rw[k].first - shape_rw[k - 1].first) <= 1e-9 * shape_rw[k].first &&
           std::abs(shape_rw[k].second - shape_rw[k - 1].second) > 1e-9)
-        throw std::invalid_argument(std::string(who) + ": the shape's spheres of radius " +
-                                    message_number(shape_rw[k].first) + " m carry different centre weights, so "
-                                    "they cannot be told apart by radius; give per-sphere masses instead");
+        throw std::invalid_argument(
+            std::string(who) + ": the shape's spheres of radius " +
+            message_number(shape_rw[k].first) +
+            " m carry different centre weights, so "
+            "they cannot be told apart by radius; give per-sphere masses instead");
   }
   ExternalPacking out;
   out.spheres.resize(n);
@@ -122,23 +133,26 @@ inline ExternalPacking group_into_bodies(std::span<const double> x, std::span<co
     while (last < n && body[order[last]] == body[order[first]]) ++last;
     const auto b = static_cast<std::uint32_t>(out.body_id.size());
     out.body_id.push_back(body[order[first]]);
-    members.assign(order.begin() + static_cast<std::ptrdiff_t>(first), order.begin() + static_cast<std::ptrdiff_t>(last));
+    members.assign(order.begin() + static_cast<std::ptrdiff_t>(first),
+                   order.begin() + static_cast<std::ptrdiff_t>(last));
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     double m = 0.0;
     if (!shape.empty()) {
       if (members.size() != shape.size())
-        throw std::invalid_argument(std::string(who) + ": body " + std::to_string(out.body_id.back()) + " has " +
-                                    std::to_string(members.size()) + " spheres, the shape " +
-                                    std::to_string(shape.size()));
+        throw std::invalid_argument(
+            std::string(who) + ": body " + std::to_string(out.body_id.back()) + " has " +
+            std::to_string(members.size()) + " spheres, the shape " + std::to_string(shape.size()));
       std::vector<std::size_t> by_radius = members;
-      std::stable_sort(by_radius.begin(), by_radius.end(), [&](std::size_t a, std::size_t q) { return r[a] < r[q]; });
+      std::stable_sort(by_radius.begin(), by_radius.end(),
+                       [&](std::size_t a, std::size_t q) { return r[a] < r[q]; });
       for (std::size_t k = 0; k < by_radius.size(); ++k) {
         const std::size_t s = by_radius[k];
         if (!(std::abs(r[s] - shape_rw[k].first) <= 1e-9 * shape_rw[k].first))
-          throw std::invalid_argument(std::string(who) + ": body " + std::to_string(out.body_id.back()) +
-                                      " has a sphere of radius " + message_number(r[s], 9) +
-                                      " m where the shape has " + message_number(shape_rw[k].first, 9) +
-                                      " m (sorted by radius); is it the shape of this packing, in these units?");
+          throw std::invalid_argument(
+              std::string(who) + ": body " + std::to_string(out.body_id.back()) +
+              " has a sphere of radius " + message_number(r[s], 9) + " m where the shape has " +
+              message_number(shape_rw[k].first, 9) +
+              " m (sorted by radius); is it the shape of this packing, in these units?");
         c += shape_rw[k].second * Eigen::Vector3d(x[s], y[s], z[s]);
       }
     } else {

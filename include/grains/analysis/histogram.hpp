@@ -5,12 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <grains/core/message_number.hpp>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <grains/core/message_number.hpp>
 
 namespace grains::analysis {
 
@@ -19,15 +18,19 @@ class Histogram {
   /// `bins` (> 0) uniform bins over [lo, hi] (finite, lo < hi), in the unit of the data.
   Histogram(double lo, double hi, std::size_t bins) : lo_(lo), hi_(hi), counts_(bins, 0.0) {
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-      throw std::invalid_argument("grains::analysis::Histogram: range [" + message_number(lo) + ", " +
-                                  message_number(hi) + "] is invalid; it needs finite lo < hi");
-    if (bins == 0) throw std::invalid_argument("grains::analysis::Histogram: bins = 0; ask for at least one");
+      throw std::invalid_argument("grains::analysis::Histogram: range [" + message_number(lo) +
+                                  ", " + message_number(hi) +
+                                  "] is invalid; it needs finite lo < hi");
+    if (bins == 0)
+      throw std::invalid_argument("grains::analysis::Histogram: bins = 0; ask for at least one");
     inv_width_ = static_cast<double>(bins) / (hi - lo);
   }
 
-  /// Adds weight w at value v; throws std::invalid_argument on NaN (a NaN sample is a bug upstream).
+  /// Adds weight w at value v; throws std::invalid_argument on NaN (a NaN sample is a bug
+  /// upstream).
   void add(double v, double w = 1.0) {
-    if (std::isnan(v)) throw std::invalid_argument("grains::analysis::Histogram::add: value is NaN");
+    if (std::isnan(v))
+      throw std::invalid_argument("grains::analysis::Histogram::add: value is NaN");
     if (v < lo_) {
       underflow_ += w;
     } else if (v > hi_) {
@@ -74,8 +77,9 @@ inline Histogram histogram_from_zero(std::span<const double> values, std::size_t
   double hi = 0.0;
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!(values[i] >= 0.0) || !std::isfinite(values[i]))
-      throw std::invalid_argument("grains::analysis::histogram_from_zero: value " + std::to_string(i) +
-                                  " = " + message_number(values[i]) + " is not finite and >= 0");
+      throw std::invalid_argument("grains::analysis::histogram_from_zero: value " +
+                                  std::to_string(i) + " = " + message_number(values[i]) +
+                                  " is not finite and >= 0");
     hi = std::max(hi, values[i]);
   }
   Histogram h(0.0, hi > 0.0 ? hi : 1.0, bins);

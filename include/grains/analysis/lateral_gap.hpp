@@ -8,18 +8,18 @@
 // (docs/analysis.md). O(N), one pass over the spheres.
 #include <algorithm>
 #include <cstddef>
-#include <limits>
-#include <string>
-
 #include <grains/analysis/array_lengths.hpp>
 #include <grains/analysis/region.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <limits>
+#include <string>
 
 namespace grains::analysis {
 
 /// Result of lateral_gaps(): every gap in metres; NaN when there is no sphere.
 struct LateralGaps {
-  double x_lo = std::numeric_limits<double>::quiet_NaN();  ///< wall x = lo.x to the nearest sphere surface [m]
+  double x_lo = std::numeric_limits<double>::quiet_NaN();  ///< wall x = lo.x to the nearest sphere
+                                                           ///< surface [m]
   double x_hi = std::numeric_limits<double>::quiet_NaN();  ///< wall x = hi.x [m]
   double y_lo = std::numeric_limits<double>::quiet_NaN();  ///< wall y = lo.y [m]
   double y_hi = std::numeric_limits<double>::quiet_NaN();  ///< wall y = hi.y [m]
@@ -31,7 +31,8 @@ struct LateralGaps {
 inline LateralGaps lateral_gaps(const SphereArrays& spheres, const AxisBox& container) {
   constexpr const char* who = "grains::analysis::lateral_gaps";
   container.validate(std::string(who) + ": container");
-  require_lengths(who, "SphereArrays", spheres.size(), {{"y", spheres.y.size()}, {"radius", spheres.radius.size()}});
+  require_lengths(who, "SphereArrays", spheres.size(),
+                  {{"y", spheres.y.size()}, {"radius", spheres.radius.size()}});
   LateralGaps g;
   if (spheres.size() == 0) return g;
   double x_min = std::numeric_limits<double>::infinity(), y_min = x_min;

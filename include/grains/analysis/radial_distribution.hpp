@@ -13,35 +13,34 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/analysis/radius_query.hpp>
+#include <grains/analysis/region.hpp>
+#include <grains/core/message_number.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <grains/analysis/radius_query.hpp>
-#include <grains/analysis/region.hpp>
-#include <grains/core/message_number.hpp>
-#include <grains/state/body_arrays.hpp>
-
 namespace grains::analysis {
 
 /// Options of radial_distribution(); fill with designated initialisers.
 struct RadialDistributionOptions {
-  double shell_width = 0.01e-6;          ///< δr [m] (> 0)
-  std::size_t shells = 100;              ///< number of shells [-] (> 0); r_max = shells δr
-  bool include_intra_body = true;        ///< count pairs of spheres of the same body
+  double shell_width = 0.01e-6;                  ///< δr [m] (> 0)
+  std::size_t shells = 100;                      ///< number of shells [-] (> 0); r_max = shells δr
+  bool include_intra_body = true;                ///< count pairs of spheres of the same body
   std::optional<double> density = std::nullopt;  ///< ρ [1/m^3]; default N_ref / V(region)
 };
 
 /// g(r) and what it was built from.
 struct RadialDistribution {
-  std::vector<double> r;       ///< shell centres (k + 1/2) δr [m]
-  std::vector<double> g;       ///< g(r_k) [-]
-  std::vector<double> pairs;   ///< C_k, ordered pairs counted per shell [-]
-  double density = 0.0;        ///< ρ used [1/m^3]
+  std::vector<double> r;              ///< shell centres (k + 1/2) δr [m]
+  std::vector<double> g;              ///< g(r_k) [-]
+  std::vector<double> pairs;          ///< C_k, ordered pairs counted per shell [-]
+  double density = 0.0;               ///< ρ used [1/m^3]
   std::size_t reference_spheres = 0;  ///< N_ref [-]
-  double shell_width = 0.0;    ///< δr [m]
+  double shell_width = 0.0;           ///< δr [m]
 };
 
 /// The paper's bulk region: `inset` [m] (default 1 µm) in from each wall of `container` and below
@@ -50,24 +49,28 @@ struct RadialDistribution {
 inline AxisBox bulk_region(const AxisBox& container, double top_height, double inset = 1e-6) {
   AxisBox b = container.shrunk(inset);
   b.hi.z() = top_height - inset;
-  b.validate("grains::analysis::bulk_region (container shrunk by inset, top at top_height - inset)");
+  b.validate(
+      "grains::analysis::bulk_region (container shrunk by inset, top at top_height - inset)");
   return b;
 }
 
 /// g(r) of the sphere centres with reference spheres in `reference_region` (see the header). O(N)
 /// for bounded density (linked cells of edge r_max). Throws std::invalid_argument on bad options,
 /// and when no sphere centre lies in the region.
-inline RadialDistribution radial_distribution(const SphereArrays& spheres, const AxisBox& reference_region,
+inline RadialDistribution radial_distribution(const SphereArrays& spheres,
+                                              const AxisBox& reference_region,
                                               const RadialDistributionOptions& options = {}) {
   constexpr const char* who = "grains::analysis::radial_distribution";
   reference_region.validate(std::string(who) + ": reference_region");
   if (!(std::isfinite(options.shell_width) && options.shell_width > 0.0))
-    throw std::invalid_argument(std::string(who) + ": shell_width = " + message_number(options.shell_width) +
+    throw std::invalid_argument(std::string(who) +
+                                ": shell_width = " + message_number(options.shell_width) +
                                 " m; it must be finite and > 0");
   if (options.shells == 0)
     throw std::invalid_argument(std::string(who) + ": shells = 0; ask for at least one shell");
   if (options.density && !(std::isfinite(*options.density) && *options.density > 0.0))
-    throw std::invalid_argument(std::string(who) + ": density = " + message_number(*options.density) +
+    throw std::invalid_argument(std::string(who) +
+                                ": density = " + message_number(*options.density) +
                                 " 1/m^3; it must be finite and > 0");
   if (spheres.owner.size() != spheres.size())
     throw std::invalid_argument(std::string(who) + ": SphereArrays has arrays of unequal length");
@@ -87,16 +90,19 @@ inline RadialDistribution radial_distribution(const SphereArrays& spheres, const
     const std::uint32_t me = spheres.owner[i];
     cells.for_each_within(spheres.x[i], spheres.y[i], spheres.z[i],
                           [&](std::size_t j, double, double, double, double r2) {
-                            if (j == i || (!options.include_intra_body && spheres.owner[j] == me)) return;
+                            if (j == i || (!options.include_intra_body && spheres.owner[j] == me))
+                              return;
                             const auto k = static_cast<std::size_t>(std::sqrt(r2) * inv_dr);
                             if (k < nk) ++counts[k];
                           });
   }
   if (out.reference_spheres == 0)
-    throw std::invalid_argument(std::string(who) +
-                                ": no sphere centre lies in reference_region; enlarge it or check the units");
-  out.density = options.density ? *options.density
-                                : static_cast<double>(out.reference_spheres) / reference_region.volume();
+    throw std::invalid_argument(
+        std::string(who) +
+        ": no sphere centre lies in reference_region; enlarge it or check the units");
+  out.density = options.density
+                    ? *options.density
+                    : static_cast<double>(out.reference_spheres) / reference_region.volume();
   out.r.resize(nk);
   out.g.resize(nk);
   const double norm = static_cast<double>(out.reference_spheres) * out.density;

@@ -11,12 +11,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/core/cell_binning.hpp>
+#include <grains/core/message_number.hpp>
 #include <span>
 #include <stdexcept>
 #include <string>
-
-#include <grains/core/cell_binning.hpp>
-#include <grains/core/message_number.hpp>
 
 namespace grains::analysis {
 
@@ -32,7 +31,8 @@ class RadiusQuery {
     if (x.size() != y.size() || x.size() != z.size())
       throw std::invalid_argument(std::string(who) + ": x, y, z have sizes " +
                                   std::to_string(x.size()) + ", " + std::to_string(y.size()) +
-                                  ", " + std::to_string(z.size()) + "; pass arrays of equal length");
+                                  ", " + std::to_string(z.size()) +
+                                  "; pass arrays of equal length");
     if (!(std::isfinite(cutoff) && cutoff > 0.0))
       throw std::invalid_argument(std::string(who) + ": cutoff = " + message_number(cutoff) +
                                   " m; it must be finite and > 0");

@@ -27,7 +27,8 @@ struct AxisBox {
       if (!(std::isfinite(lo[k]) && std::isfinite(hi[k]) && lo[k] < hi[k])) {
         std::ostringstream m;
         m.precision(17);
-        m << what << ": axis " << "xyz"[k] << " spans [" << lo[k] << ", " << hi[k]
+        m << what << ": axis "
+          << "xyz"[k] << " spans [" << lo[k] << ", " << hi[k]
           << "] m; a box needs finite bounds with lo < hi on every axis (an inset too large "
              "for the container also empties it)";
         throw std::invalid_argument(m.str());

@@ -10,7 +10,8 @@
 // Negative offsets reduce to non-negative ones by reflection (F(a,b,c) = Q(b,c) - F(-a,b,c), with
 // Q the two-plane wedge and C the cap), and for a, b, c >= 0, a^2 + b^2 + c^2 < r^2:
 //   F = Int_c^{zmax} A2(rho(z)) dz,  rho^2 = r^2 - z^2,  zmax^2 = r^2 - a^2 - b^2,
-//   A2(rho) = rho^2/2 (acos(a/rho) + acos(b/rho) - pi/2) - a/2 sqrt(rho^2-a^2) - b/2 sqrt(rho^2-b^2) + ab
+//   A2(rho) = rho^2/2 (acos(a/rho) + acos(b/rho) - pi/2) - a/2 sqrt(rho^2-a^2) - b/2
+//   sqrt(rho^2-b^2) + ab
 // (area of the disc in the quadrant x > a, y > b). Every term integrates in closed form; with
 // k_q^2 = r^2 - q^2 and v(z) = r^2 z - z^3/3 (integration by parts of the acos terms):
 //   Int rho^2 acos(q/rho) dz = v acos(q/rho) + q [ (k_q^2/2 asin(z/k_q) - z/2 sqrt(k_q^2-z^2))/3
@@ -32,14 +33,13 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <grains/analysis/region.hpp>
+#include <grains/core/message_number.hpp>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <grains/analysis/region.hpp>
-#include <grains/core/message_number.hpp>
 
 namespace grains::analysis {
 
@@ -166,7 +166,8 @@ inline double disc_rect_halfplane_area(double cu, double cv, double R, double u0
   std::array<Vec2, 8> poly{};
   int n = 0;
   for (int k = 0; k < 4; ++k) {
-    const Vec2 a = rect[static_cast<std::size_t>(k)], b = rect[static_cast<std::size_t>((k + 1) % 4)];
+    const Vec2 a = rect[static_cast<std::size_t>(k)],
+               b = rect[static_cast<std::size_t>((k + 1) % 4)];
     const double fa = alpha * a.u + beta * a.v - gamma, fb = alpha * b.u + beta * b.v - gamma;
     if (fa <= 0.0) poly[static_cast<std::size_t>(n++)] = a;
     if ((fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0)) {
@@ -177,7 +178,8 @@ inline double disc_rect_halfplane_area(double cu, double cv, double R, double u0
   if (n < 3) return 0.0;
   double area = 0.0;
   for (int k = 0; k < n; ++k) {
-    const Vec2 a = poly[static_cast<std::size_t>(k)], b = poly[static_cast<std::size_t>((k + 1) % n)];
+    const Vec2 a = poly[static_cast<std::size_t>(k)],
+               b = poly[static_cast<std::size_t>((k + 1) % n)];
     area += disc_triangle_area(R, Vec2{a.u - cu, a.v - cv}, Vec2{b.u - cu, b.v - cv});
   }
   return std::max(area, 0.0);
@@ -228,8 +230,8 @@ inline double squared_envelope_integral(double u, double v, const Line* lines, i
 /// rounding). r must be finite and >= 0.
 inline double sphere_box_volume(const Eigen::Vector3d& centre, double r, const AxisBox& box) {
   if (!(std::isfinite(r) && r >= 0.0))
-    throw std::invalid_argument("grains::analysis::sphere_box_volume: radius = " + message_number(r) +
-                                " m; it must be finite and >= 0");
+    throw std::invalid_argument("grains::analysis::sphere_box_volume: radius = " +
+                                message_number(r) + " m; it must be finite and >= 0");
   if (r == 0.0) return 0.0;
   bool inside = true;
   double dist2 = 0.0;
@@ -252,10 +254,12 @@ inline double sphere_box_volume(const Eigen::Vector3d& centre, double r, const A
 }
 
 /// Volume of the lens B_i ∩ B_j of two balls (exact, [m^3]); 0 when they do not overlap.
-inline double lens_volume(const Eigen::Vector3d& ci, double ri, const Eigen::Vector3d& cj, double rj) {
+inline double lens_volume(const Eigen::Vector3d& ci, double ri, const Eigen::Vector3d& cj,
+                          double rj) {
   const double dist = (cj - ci).norm();
   if (dist >= ri + rj) return 0.0;
-  if (dist + std::min(ri, rj) <= std::max(ri, rj)) return detail::sbv::ball_volume(std::min(ri, rj));
+  if (dist + std::min(ri, rj) <= std::max(ri, rj))
+    return detail::sbv::ball_volume(std::min(ri, rj));
   const double overlap = ri + rj - dist;
   const double si = overlap * (rj - ri + dist) / (2.0 * dist);
   const double sj = overlap * (ri - rj + dist) / (2.0 * dist);
@@ -266,9 +270,9 @@ inline double lens_volume(const Eigen::Vector3d& ci, double ri, const Eigen::Vec
 /// comment): exact where the lens lies wholly inside or outside the box, else rigorously
 /// bracketed to within relative_tolerance of the lens volume (or the sample cap of 2^14 slices,
 /// whichever comes first; the bound reports what was reached). `scratch` is reused storage.
-inline BoundedVolume lens_box_volume(const Eigen::Vector3d& ci, double ri, const Eigen::Vector3d& cj,
-                                     double rj, const AxisBox& box, double relative_tolerance,
-                                     std::vector<double>& scratch) {
+inline BoundedVolume lens_box_volume(const Eigen::Vector3d& ci, double ri,
+                                     const Eigen::Vector3d& cj, double rj, const AxisBox& box,
+                                     double relative_tolerance, std::vector<double>& scratch) {
   using namespace detail::sbv;
   const Eigen::Vector3d axis = cj - ci;
   const double dist = axis.norm();
@@ -305,7 +309,8 @@ inline BoundedVolume lens_box_volume(const Eigen::Vector3d& ci, double ri, const
   for (int k = 0; k < 3; ++k) {
     inside = inside && lo[k] >= box.lo[k] && hi[k] <= box.hi[k];
     outside = outside || hi[k] <= box.lo[k] || lo[k] >= box.hi[k];
-    if (axis_k < 0 && ((lo[k] < box.lo[k] && hi[k] > box.lo[k]) || (lo[k] < box.hi[k] && hi[k] > box.hi[k])))
+    if (axis_k < 0 &&
+        ((lo[k] < box.lo[k] && hi[k] > box.lo[k]) || (lo[k] < box.hi[k] && hi[k] > box.hi[k])))
       axis_k = k;
   }
   if (outside) return {};
@@ -316,7 +321,8 @@ inline BoundedVolume lens_box_volume(const Eigen::Vector3d& ci, double ri, const
   const double bound_radius = std::max({rho_c, si, sj});
   const double g_cap = std::sqrt(std::numbers::pi) * bound_radius;
   const double plane = c0.dot(n);
-  const double area_floor = 64.0 * std::numeric_limits<double>::epsilon() * std::max(ri * ri, rj * rj);
+  const double area_floor =
+      64.0 * std::numeric_limits<double>::epsilon() * std::max(ri * ri, rj * rj);
   const auto slice_sqrt_area = [&](double t) {
     double area = 0.0;
     for (int side = 0; side < 2; ++side) {

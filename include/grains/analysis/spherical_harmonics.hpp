@@ -24,14 +24,16 @@ namespace grains::analysis {
 inline constexpr int max_harmonic_degree = 16;
 
 /// Y_l^m(r̂) for m = -l .. l into out[m + l] (out has >= 2l+1 elements); (x, y, z) must be a unit
-/// vector (not checked in this inner-loop routine; callers normalise). 0 <= l <= max_harmonic_degree.
+/// vector (not checked in this inner-loop routine; callers normalise). 0 <= l <=
+/// max_harmonic_degree.
 inline void spherical_harmonics(int l, double x, double y, double z, std::complex<double>* out) {
   if (l < 0 || l > max_harmonic_degree)
     throw std::invalid_argument("grains::analysis::spherical_harmonics: l = " + std::to_string(l) +
-                                "; supported degrees are 0 .. " + std::to_string(max_harmonic_degree));
+                                "; supported degrees are 0 .. " +
+                                std::to_string(max_harmonic_degree));
   std::complex<double> power(1.0, 0.0);  // (x + i y)^m
   const std::complex<double> w(x, y);
-  double rmm = 1.0;                      // R_m^m
+  double rmm = 1.0;  // R_m^m
   for (int m = 0; m <= l; ++m) {
     if (m > 0) {
       rmm *= -(2.0 * m - 1.0);
@@ -40,8 +42,9 @@ inline void spherical_harmonics(int l, double x, double y, double z, std::comple
     // R_l^m by upward recurrence in degree from R_m^m.
     double r_prev = 0.0, r_cur = rmm;
     for (int d = m + 1; d <= l; ++d) {
-      const double r_next = d == m + 1 ? (2.0 * m + 1.0) * z * rmm
-                                       : ((2.0 * d - 1.0) * z * r_cur - (d + m - 1.0) * r_prev) / (d - m);
+      const double r_next = d == m + 1
+                                ? (2.0 * m + 1.0) * z * rmm
+                                : ((2.0 * d - 1.0) * z * r_cur - (d + m - 1.0) * r_prev) / (d - m);
       r_prev = r_cur;
       r_cur = r_next;
     }

@@ -5,12 +5,11 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <grains/concepts/boundary.hpp>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <grains/concepts/boundary.hpp>
 
 namespace grains {
 
@@ -21,8 +20,9 @@ struct BoxWalls {
 
   void validate() const {
     if (!lower.allFinite() || !upper.allFinite() || !((upper - lower).minCoeff() > 0.0))
-      throw std::invalid_argument("grains::BoxWalls: upper must exceed lower in x, y and z (finite "
-                                  "corners [m])");
+      throw std::invalid_argument(
+          "grains::BoxWalls: upper must exceed lower in x, y and z (finite "
+          "corners [m])");
   }
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
@@ -32,9 +32,9 @@ struct BoxWalls {
   }
   /// Order: -x, +x, -y, +y, -z (floor), +z (ceiling) faces; normals point into the box.
   std::array<Plane, 6> planes() const {
-    return {Plane{{1, 0, 0}, lower.x()},  Plane{{-1, 0, 0}, -upper.x()},
-            Plane{{0, 1, 0}, lower.y()},  Plane{{0, -1, 0}, -upper.y()},
-            Plane{{0, 0, 1}, lower.z()},  Plane{{0, 0, -1}, -upper.z()}};
+    return {Plane{{1, 0, 0}, lower.x()}, Plane{{-1, 0, 0}, -upper.x()},
+            Plane{{0, 1, 0}, lower.y()}, Plane{{0, -1, 0}, -upper.y()},
+            Plane{{0, 0, 1}, lower.z()}, Plane{{0, 0, -1}, -upper.z()}};
   }
 };
 

@@ -2,10 +2,9 @@
 // Uniform gravity: F = m g on every body, potential energy U = -m g . x.
 #include <Eigen/Core>
 #include <cmath>
+#include <grains/state/body_arrays.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <grains/state/body_arrays.hpp>
 
 namespace grains {
 
@@ -19,7 +18,9 @@ struct Gravity {
   }
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
-  void checkpoint(Archive& a) const { a.param("acceleration", acceleration); }
+  void checkpoint(Archive& a) const {
+    a.param("acceleration", acceleration);
+  }
 
   void add_forces(BodyArrays& b) const { add_forces(b, 0, b.size()); }
   /// The force on bodies [first, last) alone (each thread of a step adds it to its own share).
@@ -37,8 +38,8 @@ struct Gravity {
   double potential_energy(const BodyArrays& b) const {
     double u = 0.0;
     for (std::size_t i = 0; i < b.size(); ++i)
-      u -= b.mass[i] * (acceleration.x() * b.x[i] + acceleration.y() * b.y[i] +
-                        acceleration.z() * b.z[i]);
+      u -= b.mass[i] *
+           (acceleration.x() * b.x[i] + acceleration.y() * b.y[i] + acceleration.z() * b.z[i]);
     return u;
   }
 };

@@ -32,14 +32,13 @@
 #include <bit>
 #include <cmath>
 #include <cstddef>
-#include <stdexcept>
-#include <string>
-#include <type_traits>
-
 #include <grains/concepts/contact_law.hpp>
 #include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 
 namespace grains {
 
@@ -49,10 +48,10 @@ namespace contact {
 struct ContactHistory {
   double dtx = 0.0, dty = 0.0, dtz = 0.0;  ///< tangential displacement [m], world frame
   double ftx = 0.0, fty = 0.0, ftz = 0.0;  ///< tangential force of the last step [N]
-  double damping = 0.0;            ///< normal damping force of the last step [N]
-  double tangential_energy = 0.0;  ///< stored tangential energy of the last step [J]
-  double approach_speed = 0.0;     ///< v_n of the last step [m/s]
-  double started = 0.0;            ///< 0 on the contact's first step, then 1
+  double damping = 0.0;                    ///< normal damping force of the last step [N]
+  double tangential_energy = 0.0;          ///< stored tangential energy of the last step [J]
+  double approach_speed = 0.0;             ///< v_n of the last step [m/s]
+  double started = 0.0;                    ///< 0 on the contact's first step, then 1
 };
 
 /// The frictionless tangential part (also what an inactive part runs as).
@@ -77,12 +76,13 @@ struct Frictionless {
 /// part does not say elastic_friction_limit, else F_el alone; the tangential damping, which
 /// stays explicit, is capped at c dt / m* = tangential_cap: ContactModel::damping_resolution, the
 /// bound every explicit damping obeys. m* is the pair's translational effective mass; at an
-/// off-centre contact the bodies' rotation lowers the effective mass by a factor 1 + m (r x t)^2 / I
-/// (about 3.7 for the paper's triplet), so c dt / m* = 1 is past explicit stability there
+/// off-centre contact the bodies' rotation lowers the effective mass by a factor 1 + m (r x t)^2 /
+/// I (about 3.7 for the paper's triplet), so c dt / m* = 1 is past explicit stability there
 /// (docs/contacts.md, "Stiff damping").
 template <class V, bool Clamp, bool Implicit, class N, class D, class T>
-[[gnu::always_inline]] inline void model_lane(const N& n, const D& damping, const T& t, const ContactLanes& c,
-                                              std::size_t k, double dt, double tangential_cap = 0.0) {
+[[gnu::always_inline]] inline void model_lane(const N& n, const D& damping, const T& t,
+                                              const ContactLanes& c, std::size_t k, double dt,
+                                              double tangential_cap = 0.0) {
   using simd::load, simd::store, simd::select, simd::sqrt;
   using H = ContactHistory;
   double* const h_started = history_column<&H::started>(c, k);
@@ -94,10 +94,12 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
   const Elastic<V> el = n.template elastic<V>(d, load<V>(c.effective_radius + k));
   V fn_for_limit;  // the normal force Eq. 7's Coulomb limit takes
   const V vn = -(vx * nx + vy * ny + vz * nz);
-  const V vn_now = select(load<V>(h_started) != 0.0, 1.5 * vn - 0.5 * load<V>(h_approach_speed), vn);
+  const V vn_now =
+      select(load<V>(h_started) != 0.0, 1.5 * vn - 0.5 * load<V>(h_approach_speed), vn);
   store(h_approach_speed, vn);
   store(h_started, V(1.0));
-  V cd = damping.template coefficient<V>(el.stiffness, [&] { return load<V>(c.effective_mass + k); });
+  V cd =
+      damping.template coefficient<V>(el.stiffness, [&] { return load<V>(c.effective_mass + k); });
   V fn;
   if constexpr (Implicit) {
     fn = el.force;  // the damping's impulse comes from the solve, which also counts its work
@@ -108,7 +110,8 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
     V f_limit = el.force;
     if constexpr (Clamp) {
       bool total = true;
-      if constexpr (requires { damping.elastic_friction_limit; }) total = !damping.elastic_friction_limit;
+      if constexpr (requires { damping.elastic_friction_limit; })
+        total = !damping.elastic_friction_limit;
       if (total) f_limit = el.force + load<V>(h_damping);
     }
     fn_for_limit = Clamp ? select(f_limit < 0.0, V(0.0), f_limit) : f_limit;
@@ -149,14 +152,19 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
     sx = sx * turn + dt * vtx;
     sy = sy * turn + dt * vty;
     sz = sz * turn + dt * vtz;
-    const V fn_abs = Clamp ? fn_for_limit : select(fn_for_limit < 0.0, V(-fn_for_limit), fn_for_limit);  // Eq. 7's |F_n|
-    const Tangential<V> tf = t.template force<V>({sx, sy, sz, vtx, vty, vtz, fn_abs, d, el.stiffness, cd});
+    const V fn_abs =
+        Clamp ? fn_for_limit
+              : select(fn_for_limit < 0.0, V(-fn_for_limit), fn_for_limit);  // Eq. 7's |F_n|
+    const Tangential<V> tf =
+        t.template force<V>({sx, sy, sz, vtx, vty, vtz, fn_abs, d, el.stiffness, cd});
     ftx = tf.fx;
     fty = tf.fy;
     ftz = tf.fz;
     u_t = tf.energy;
     const V work =
-        0.5 * ((load<V>(h_ftx) + ftx) * vx + (load<V>(h_fty) + fty) * vy + (load<V>(h_ftz) + ftz) * vz) * dt;
+        0.5 *
+        ((load<V>(h_ftx) + ftx) * vx + (load<V>(h_fty) + fty) * vy + (load<V>(h_ftz) + ftz) * vz) *
+        dt;
     store(c.friction_dissipated + k, V(-work - (u_t - load<V>(h_tangential_energy))));
     store(h_tangential_energy, u_t);
     store(h_dtx, tf.sx);
@@ -196,19 +204,26 @@ struct ContactModel {
     normal.validate();
     damping.validate();
     tangential.validate();
-    auto fail = [](const std::string& what) { throw std::invalid_argument("grains::ContactModel: " + what); };
+    auto fail = [](const std::string& what) {
+      throw std::invalid_argument("grains::ContactModel: " + what);
+    };
     if (!(steps_per_contact >= 1.0) || !std::isfinite(steps_per_contact))
       fail("steps_per_contact must be finite and >= 1, got " + num(steps_per_contact));
     if (!(rayleigh_fraction > 0.0) || !std::isfinite(rayleigh_fraction))
       fail("rayleigh_fraction must be positive and finite, got " + num(rayleigh_fraction));
     if (!(damping_resolution > 0.0 && damping_resolution < 2.0))
-      fail("damping_resolution (largest c dt / m*) must lie in (0, 2), got " + num(damping_resolution));
+      fail("damping_resolution (largest c dt / m*) must lie in (0, 2), got " +
+           num(damping_resolution));
     if (!(max_overlap_ratio > 0.0) || !std::isfinite(max_overlap_ratio))
-      fail("max_overlap_ratio (largest delta_max / R*) must be positive and finite, got " + num(max_overlap_ratio));
+      fail("max_overlap_ratio (largest delta_max / R*) must be positive and finite, got " +
+           num(max_overlap_ratio));
     if constexpr (requires { Damping::solved_for_the_clamp; })
       if (!clamp_normal_force)
-        fail("clamp_normal_force = false with a damping solved for the clamped force (restitution): the restitution "
-             "would not come out as asked; give the damping as gamma_n (Eq. 5) to read Eq. 5 unclamped");
+        fail(
+            "clamp_normal_force = false with a damping solved for the clamped force (restitution): "
+            "the restitution "
+            "would not come out as asked; give the damping as gamma_n (Eq. 5) to read Eq. 5 "
+            "unclamped");
   }
 
   template <class Archive>
@@ -227,9 +242,14 @@ struct ContactModel {
   /// settings are the simulation's, so they must agree (refused otherwise, naming the setting).
   static ContactModel mix(const ContactModel& a, const ContactModel& b) {
     require_same_settings(a, b);
-    return {Normal::mix(a.normal, b.normal), Damping::mix(a.damping, b.damping),
-            Tangential::mix(a.tangential, b.tangential), a.steps_per_contact, a.rayleigh_fraction,
-            a.damping_resolution, a.max_overlap_ratio, a.clamp_normal_force};
+    return {Normal::mix(a.normal, b.normal),
+            Damping::mix(a.damping, b.damping),
+            Tangential::mix(a.tangential, b.tangential),
+            a.steps_per_contact,
+            a.rayleigh_fraction,
+            a.damping_resolution,
+            a.max_overlap_ratio,
+            a.clamp_normal_force};
   }
   /// Refuses two materials whose accuracy settings (steps_per_contact, rayleigh_fraction,
   /// damping_resolution, max_overlap_ratio) differ, naming the first.
@@ -237,17 +257,19 @@ struct ContactModel {
   static void require_same_settings(const L& a, const L& b) {
     auto same = [](const char* what, double x, double y) {
       if (x != y)
-        throw std::invalid_argument(std::string("grains::Materials: the materials differ in ") + what + " (" +
-                                    message_number(x) + " and " + message_number(y) +
-                                    "): it is an accuracy setting of the simulation, give every material the same");
+        throw std::invalid_argument(
+            std::string("grains::Materials: the materials differ in ") + what + " (" +
+            message_number(x) + " and " + message_number(y) +
+            "): it is an accuracy setting of the simulation, give every material the same");
     };
     same("steps_per_contact", a.steps_per_contact, b.steps_per_contact);
     same("rayleigh_fraction", a.rayleigh_fraction, b.rayleigh_fraction);
     same("damping_resolution", a.damping_resolution, b.damping_resolution);
     same("max_overlap_ratio", a.max_overlap_ratio, b.max_overlap_ratio);
     if (a.clamp_normal_force != b.clamp_normal_force)
-      throw std::invalid_argument("grains::Materials: the materials read Eq. 5 differently (clamp_normal_force): "
-                                  "give every material the same reading");
+      throw std::invalid_argument(
+          "grains::Materials: the materials read Eq. 5 differently (clamp_normal_force): "
+          "give every material the same reading");
   }
 
   /// The prepared parts: the kernel of the contact pass.
@@ -256,12 +278,15 @@ struct ContactModel {
     typename Damping::Prepared d{};
     typename Tangential::Prepared t{};
     bool clamp = true;  ///< clamp_normal_force
-    double tangential_cap = 0.0;  ///< damping_resolution: the implicit path's cap of c dt / m* (model_lane)
+    double tangential_cap =
+        0.0;  ///< damping_resolution: the implicit path's cap of c dt / m* (model_lane)
 
     /// Whether the normal damping is left to the Simulation's implicit solve.
     bool implicit_damping() const {
-      if constexpr (requires { d.implicit; }) return d.implicit;
-      else return false;
+      if constexpr (requires { d.implicit; })
+        return d.implicit;
+      else
+        return false;
     }
     /// For that solve: the elastic normal force F_el [N] and the damping coefficient c [kg/s] at
     /// overlap d [m], R* [m], m* [kg].
@@ -272,21 +297,38 @@ struct ContactModel {
 
     void force_lanes(const ContactLanes& c, double dt) const {
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
-        simd::lanewise(c.size,
-                       [&]<class V>(std::size_t k) { contact::model_lane<V, Clamp, Implicit>(n, d, t_part, c, k, dt, tangential_cap); });
+        simd::lanewise(c.size, [&]<class V>(std::size_t k) {
+          contact::model_lane<V, Clamp, Implicit>(n, d, t_part, c, k, dt, tangential_cap);
+        });
       });
     }
 
     /// One contact alone: the lane kernel on one lane.
     ContactForce force(const ContactPoint& p, History& h, double dt) const {
       const double nx = p.normal.x(), ny = p.normal.y(), nz = p.normal.z();
-      const double vx = p.relative_velocity.x(), vy = p.relative_velocity.y(), vz = p.relative_velocity.z();
+      const double vx = p.relative_velocity.x(), vy = p.relative_velocity.y(),
+                   vz = p.relative_velocity.z();
       ContactForce out;
       double fx, fy, fz;
       auto columns = std::bit_cast<std::array<double, sizeof(History) / sizeof(double)>>(h);
-      const ContactLanes one{1, &nx, &ny, &nz, &p.overlap, &p.effective_radius, &p.effective_mass,
-                             &vx, &vy, &vz, &fx, &fy, &fz, &out.elastic_energy,
-                             &out.damping_dissipated, &out.friction_dissipated, columns.data(), 1};
+      const ContactLanes one{1,
+                             &nx,
+                             &ny,
+                             &nz,
+                             &p.overlap,
+                             &p.effective_radius,
+                             &p.effective_mass,
+                             &vx,
+                             &vy,
+                             &vz,
+                             &fx,
+                             &fy,
+                             &fz,
+                             &out.elastic_energy,
+                             &out.damping_dissipated,
+                             &out.friction_dissipated,
+                             columns.data(),
+                             1};
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
         contact::model_lane<double, Clamp, Implicit>(n, d, t_part, one, 0, dt, tangential_cap);
       });
@@ -302,8 +344,10 @@ struct ContactModel {
     [[gnu::always_inline]] inline void with_parts(F&& f) const {
       auto with_clamp = [&](const auto& t_part) {
         if (implicit_damping()) {
-          if (clamp) f.template operator()<true, true>(t_part);
-          else f.template operator()<false, true>(t_part);
+          if (clamp)
+            f.template operator()<true, true>(t_part);
+          else
+            f.template operator()<false, true>(t_part);
         } else if (clamp) {
           f.template operator()<true, false>(t_part);
         } else {
@@ -329,7 +373,9 @@ struct ContactModel {
   }
 
   /// Convenience for single evaluations; the simulation caches prepared() instead.
-  ContactForce force(const ContactPoint& p, History& h, double dt) const { return prepared().force(p, h, dt); }
+  ContactForce force(const ContactPoint& p, History& h, double dt) const {
+    return prepared().force(p, h, dt);
+  }
 
   /// Refuses an impact the normal law cannot model: its elastic maximum overlap at the scale's
   /// impact speed, for the heaviest body on the smallest sphere (pair: m* = m / 2, R* = r / 2;
@@ -338,15 +384,17 @@ struct ContactModel {
     if (!(s.max_speed > 0.0)) return;
     for (int wall = 0; wall < 2; ++wall) {
       if (!(wall ? s.walls : s.sphere_pairs)) continue;
-      const double m = wall ? s.max_mass : 0.5 * s.max_mass, r = wall ? s.min_radius : 0.5 * s.min_radius;
+      const double m = wall ? s.max_mass : 0.5 * s.max_mass,
+                   r = wall ? s.min_radius : 0.5 * s.min_radius;
       const double dm = normal.max_overlap(m, r, s.max_speed);
       if (!(dm <= max_overlap_ratio * r))
-        throw ImpactBeyondModel("impact beyond the " + std::string(Normal::name) + " small-strain model: at " +
-                                num(s.max_speed) + " m/s the predicted " + (wall ? "sphere-wall" : "sphere-sphere") +
-                                " overlap is delta_max = " + num(dm) + " m = " + num(dm / r) + " R* (R* = " +
-                                num(r) + " m, m* = " + num(m) + " kg), above max_overlap_ratio = " +
-                                num(max_overlap_ratio) + "; lower the impact speed, or raise max_overlap_ratio "
-                                "to accept it knowingly");
+        throw ImpactBeyondModel(
+            "impact beyond the " + std::string(Normal::name) + " small-strain model: at " +
+            num(s.max_speed) + " m/s the predicted " + (wall ? "sphere-wall" : "sphere-sphere") +
+            " overlap is delta_max = " + num(dm) + " m = " + num(dm / r) + " R* (R* = " + num(r) +
+            " m, m* = " + num(m) + " kg), above max_overlap_ratio = " + num(max_overlap_ratio) +
+            "; lower the impact speed, or raise max_overlap_ratio "
+            "to accept it knowingly");
     }
   }
 
@@ -359,8 +407,8 @@ struct ContactModel {
       const double t_r = s.rayleigh ? normal.rayleigh_time(s.min_radius, s.min_density) : 0.0;
       if (s.rayleigh)
         best = tighter(best, {"Rayleigh time x " + num(rayleigh_fraction), rayleigh_fraction * t_r,
-                              "t_R = " + num(t_r) + " s for R = " + num(s.min_radius) + " m, rho = " +
-                                  num(s.min_density) + " kg/m^3"});
+                              "t_R = " + num(t_r) + " s for R = " + num(s.min_radius) +
+                                  " m, rho = " + num(s.min_density) + " kg/m^3"});
     }
     if (s.max_speed > 0.0) {
       const auto d = damping.prepared(normal);
@@ -370,19 +418,22 @@ struct ContactModel {
         const double r = wall ? s.max_radius : 0.5 * s.max_radius;
         const char* what = wall ? "sphere-wall" : "sphere-sphere";
         const double t_c = normal.contact_duration(m, r, s.max_speed);
-        best = tighter(best, {std::string(Normal::name) + " contact duration / " + num(steps_per_contact),
-                              t_c / steps_per_contact,
-                              std::string(what) + " t_c = " + num(t_c) + " s at impact speed " + num(s.max_speed) +
-                                  " m/s, m* = " + num(m) + " kg, R* = " + num(r) + " m"});
+        best = tighter(
+            best, {std::string(Normal::name) + " contact duration / " + num(steps_per_contact),
+                   t_c / steps_per_contact,
+                   std::string(what) + " t_c = " + num(t_c) + " s at impact speed " +
+                       num(s.max_speed) + " m/s, m* = " + num(m) + " kg, R* = " + num(r) + " m"});
         const double dm = normal.max_overlap(m, r, s.max_speed);
-        const double c = d.template coefficient<double>(normal.stiffness_at(dm, r), [m] { return m; });
+        const double c =
+            d.template coefficient<double>(normal.stiffness_at(dm, r), [m] { return m; });
         bool implicit = false;
         if constexpr (requires { damping.implicit; }) implicit = damping.implicit;
         if (c > 0.0 && !implicit)
-          best = tighter(best, {"damping limit " + num(damping_resolution) + " m*/c (explicit stability needs < 2 m*/c)",
+          best = tighter(best, {"damping limit " + num(damping_resolution) +
+                                    " m*/c (explicit stability needs < 2 m*/c)",
                                 damping_resolution * m / c,
-                                std::string(what) + " c = " + num(c) + " kg/s at overlap " + num(dm) + " m, m* = " +
-                                    num(m) + " kg" + damping.detail()});
+                                std::string(what) + " c = " + num(c) + " kg/s at overlap " +
+                                    num(dm) + " m, m* = " + num(m) + " kg" + damping.detail()});
       }
     }
     return best;

@@ -5,9 +5,11 @@
 //
 // Normal (Ferraz, Eq. 5; Hertz 1882):
 //   F_n = max(0, 4/3 E* sqrt(R*) d^{3/2} + c(d) v_n) n,   E* = Y / (2 (1 - nu^2)),
-//   R* = R_i R_j / (R_i + R_j) (R_i for a wall), d the overlap, v_n = -(v_i - v_j) . n > 0 approaching.
-//   (4/3 E* sqrt(R*) is the paper's 2/3 E sqrt(R) with E = Y/(1 - nu^2).) Damping, one of:
-//   - gamma_n [s] (Eq. 5; Brilliantov et al., Phys. Rev. E 53, 5382 (1996), doi:10.1103/PhysRevE.53.5382):
+//   R* = R_i R_j / (R_i + R_j) (R_i for a wall), d the overlap, v_n = -(v_i - v_j) . n > 0
+//   approaching. (4/3 E* sqrt(R*) is the paper's 2/3 E sqrt(R) with E = Y/(1 - nu^2).) Damping, one
+//   of:
+//   - gamma_n [s] (Eq. 5; Brilliantov et al., Phys. Rev. E 53, 5382 (1996),
+//   doi:10.1103/PhysRevE.53.5382):
 //       c = gamma_n E sqrt(R* d) = 2 gamma_n E* sqrt(R* d); restitution falls with impact speed.
 //   - restitution e in (0, 1] (Tsuji, Tanaka, Ishida, Powder Technol. 71, 239 (1992),
 //       doi:10.1016/0032-5910(92)88030-L): c = alpha(e) sqrt(m* k_n), k_n = 2 E* sqrt(R* d); the
@@ -49,12 +51,6 @@
 #include <bit>
 #include <cmath>
 #include <cstddef>
-#include <limits>
-#include <optional>
-#include <sstream>
-#include <stdexcept>
-#include <string>
-
 #include <grains/concepts/contact_law.hpp>
 #include <grains/contact/contact_model.hpp>
 #include <grains/contact/parts/hertz.hpp>
@@ -62,18 +58,23 @@
 #include <grains/contact/parts/restitution.hpp>
 #include <grains/contact/parts/viscous.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace grains {
 
 struct HertzMindlin {
-  double young_modulus = 0.0;          ///< Y [Pa], > 0
-  double poisson_ratio = 0.0;          ///< nu, in (-1, 0.5)
-  double friction = 0.0;               ///< mu (gamma_t of Eq. 7), >= 0
-  std::optional<double> gamma_n{};     ///< normal damping time of Eq. 5 [s], >= 0; or give:
-  std::optional<double> restitution{}; ///< e in (0, 1], speed independent (Tsuji damping)
-  double steps_per_contact = 30.0;     ///< a step may not exceed the fastest contact duration / this
-  double rayleigh_fraction = 0.5;      ///< a step may not exceed this fraction of the Rayleigh time
-  double damping_resolution = 0.07;    ///< largest c dt / m* allowed (explicit stability: < 2)
+  double young_modulus = 0.0;           ///< Y [Pa], > 0
+  double poisson_ratio = 0.0;           ///< nu, in (-1, 0.5)
+  double friction = 0.0;                ///< mu (gamma_t of Eq. 7), >= 0
+  std::optional<double> gamma_n{};      ///< normal damping time of Eq. 5 [s], >= 0; or give:
+  std::optional<double> restitution{};  ///< e in (0, 1], speed independent (Tsuji damping)
+  double steps_per_contact = 30.0;   ///< a step may not exceed the fastest contact duration / this
+  double rayleigh_fraction = 0.5;    ///< a step may not exceed this fraction of the Rayleigh time
+  double damping_resolution = 0.07;  ///< largest c dt / m* allowed (explicit stability: < 2)
   /// Largest predicted Hertz overlap delta_max / R* accepted at the checked impact speed (Hertz is
   /// a small-strain law: 0.1 by default; raise it to accept harder impacts knowingly).
   double max_overlap_ratio = 0.1;
@@ -94,7 +95,8 @@ struct HertzMindlin {
 
   /// The two compositions HertzMindlin is, by damping mode.
   using Eq5Model = ContactModel<contact::Hertz, contact::Viscous, contact::MindlinDeresiewicz>;
-  using RestitutionModel = ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz>;
+  using RestitutionModel =
+      ContactModel<contact::Hertz, contact::Restitution, contact::MindlinDeresiewicz>;
 
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
@@ -117,12 +119,14 @@ struct HertzMindlin {
   contact::Hertz hertz() const { return {young_modulus, poisson_ratio}; }
   /// The composition of the given damping mode, with this law's parameters.
   Eq5Model eq5_model() const {
-    return {hertz(), {gamma_n.value_or(0.0), stiff_damping, stiff_friction_elastic}, {friction}, steps_per_contact, rayleigh_fraction,
-            damping_resolution, max_overlap_ratio, clamp_normal_force};
+    return {hertz(),           {gamma_n.value_or(0.0), stiff_damping, stiff_friction_elastic},
+            {friction},        steps_per_contact,
+            rayleigh_fraction, damping_resolution,
+            max_overlap_ratio, clamp_normal_force};
   }
   RestitutionModel restitution_model() const {
-    return {hertz(), {restitution.value_or(1.0)}, {friction}, steps_per_contact, rayleigh_fraction,
-            damping_resolution, max_overlap_ratio, clamp_normal_force};
+    return {hertz(),           {restitution.value_or(1.0)}, {friction},        steps_per_contact,
+            rayleigh_fraction, damping_resolution,          max_overlap_ratio, clamp_normal_force};
   }
 
   /// f(the composition of the law's damping mode).
@@ -136,9 +140,11 @@ struct HertzMindlin {
   /// the mean friction, the mean gamma_n or restitution). Both must give their damping the same
   /// way, with the same accuracy settings (refused otherwise, named).
   static HertzMindlin mix(const HertzMindlin& a, const HertzMindlin& b) {
-    if (a.gamma_n.has_value() != b.gamma_n.has_value() || a.restitution.has_value() != b.restitution.has_value())
-      throw std::invalid_argument("grains::Materials: one material gives its damping as gamma_n and another as "
-                                  "restitution; give every HertzMindlin material the same kind of damping");
+    if (a.gamma_n.has_value() != b.gamma_n.has_value() ||
+        a.restitution.has_value() != b.restitution.has_value())
+      throw std::invalid_argument(
+          "grains::Materials: one material gives its damping as gamma_n and another as "
+          "restitution; give every HertzMindlin material the same kind of damping");
     HertzMindlin m = a;
     auto take = [&m](const auto& model) {
       m.young_modulus = model.normal.young_modulus;
@@ -146,8 +152,11 @@ struct HertzMindlin {
       m.friction = model.tangential.friction;
       return model.damping;
     };
-    if (a.gamma_n) m.gamma_n = take(Eq5Model::mix(a.eq5_model(), b.eq5_model())).gamma_n;
-    else m.restitution = take(RestitutionModel::mix(a.restitution_model(), b.restitution_model())).restitution;
+    if (a.gamma_n)
+      m.gamma_n = take(Eq5Model::mix(a.eq5_model(), b.eq5_model())).gamma_n;
+    else
+      m.restitution =
+          take(RestitutionModel::mix(a.restitution_model(), b.restitution_model())).restitution;
     return m;
   }
 
@@ -156,15 +165,18 @@ struct HertzMindlin {
   /// model (steps_per_contact, rayleigh_fraction, damping_resolution, max_overlap_ratio).
   void validate() const {
     if (gamma_n.has_value() == restitution.has_value())
-      throw std::invalid_argument("grains::HertzMindlin: give the normal damping either as gamma_n [s] (Eq. 5) or "
-                                  "as restitution e in (0, 1] (restitution = 1 for elastic contacts), not both and "
-                                  "not neither");
+      throw std::invalid_argument(
+          "grains::HertzMindlin: give the normal damping either as gamma_n [s] (Eq. 5) or "
+          "as restitution e in (0, 1] (restitution = 1 for elastic contacts), not both and "
+          "not neither");
     if (stiff_damping && !gamma_n)
-      throw std::invalid_argument("grains::HertzMindlin: stiff_damping integrates Eq. 5's gamma_n implicitly; give "
-                                  "gamma_n (restitution damping is explicit and needs no stiff treatment)");
+      throw std::invalid_argument(
+          "grains::HertzMindlin: stiff_damping integrates Eq. 5's gamma_n implicitly; give "
+          "gamma_n (restitution damping is explicit and needs no stiff treatment)");
     if (stiff_friction_elastic && !stiff_damping)
-      throw std::invalid_argument("grains::HertzMindlin: stiff_friction_elastic chooses the Coulomb limit of "
-                                  "stiff_damping; set stiff_damping too");
+      throw std::invalid_argument(
+          "grains::HertzMindlin: stiff_friction_elastic chooses the Coulomb limit of "
+          "stiff_damping; set stiff_damping too");
     with_model([](const auto& m) { m.validate(); });
   }
 
@@ -179,7 +191,9 @@ struct HertzMindlin {
   /// G = Y / (2 (1 + nu)) [Pa].
   double shear_modulus() const { return hertz().shear_modulus(); }
   /// Tsuji coefficient alpha (0 in the gamma_n mode).
-  double tsuji_alpha() const { return restitution ? hertz().restitution_factor(*restitution) : 0.0; }
+  double tsuji_alpha() const {
+    return restitution ? hertz().restitution_factor(*restitution) : 0.0;
+  }
 
   /// The law's kernel for the contact pass: the prepared composition of its damping mode.
   struct Prepared {
@@ -187,16 +201,20 @@ struct HertzMindlin {
     RestitutionModel::Prepared tsuji{};
     bool use_eq5 = false;
     void force_lanes(const ContactLanes& c, double dt) const {
-      if (use_eq5) eq5.force_lanes(c, dt);
-      else tsuji.force_lanes(c, dt);
+      if (use_eq5)
+        eq5.force_lanes(c, dt);
+      else
+        tsuji.force_lanes(c, dt);
     }
     ContactForce force(const ContactPoint& p, History& h, double dt) const {
       return use_eq5 ? eq5.force(p, h, dt) : tsuji.force(p, h, dt);
     }
     bool implicit_damping() const { return use_eq5 && eq5.implicit_damping(); }
     bool clamps() const { return use_eq5 ? eq5.clamp : tsuji.clamp; }
-    std::array<double, 2> elastic_and_damping(double overlap, double r, double m, std::uint32_t = 0) const {
-      return use_eq5 ? eq5.elastic_and_damping(overlap, r, m) : tsuji.elastic_and_damping(overlap, r, m);
+    std::array<double, 2> elastic_and_damping(double overlap, double r, double m,
+                                              std::uint32_t = 0) const {
+      return use_eq5 ? eq5.elastic_and_damping(overlap, r, m)
+                     : tsuji.elastic_and_damping(overlap, r, m);
     }
   };
 
@@ -204,13 +222,17 @@ struct HertzMindlin {
     validate();
     Prepared k;
     k.use_eq5 = gamma_n.has_value();
-    if (k.use_eq5) k.eq5 = eq5_model().prepared();
-    else k.tsuji = restitution_model().prepared();
+    if (k.use_eq5)
+      k.eq5 = eq5_model().prepared();
+    else
+      k.tsuji = restitution_model().prepared();
     return k;
   }
 
   /// Convenience for single evaluations; the simulation caches prepared() instead.
-  ContactForce force(const ContactPoint& p, History& h, double dt) const { return prepared().force(p, h, dt); }
+  ContactForce force(const ContactPoint& p, History& h, double dt) const {
+    return prepared().force(p, h, dt);
+  }
 
   /// Hertz contact duration of an elastic impact, 2.868 (m*^2 / (R* E*^2 v))^{1/5} [s].
   double contact_duration(double effective_mass, double effective_radius, double speed) const {
@@ -221,7 +243,9 @@ struct HertzMindlin {
     return hertz().max_overlap(effective_mass, effective_radius, speed);
   }
   /// Rayleigh time pi R sqrt(rho / G) / (0.1631 nu + 0.8766) [s] (Thornton; see docs/contacts.md).
-  double rayleigh_time(double radius, double density) const { return hertz().rayleigh_time(radius, density); }
+  double rayleigh_time(double radius, double density) const {
+    return hertz().rayleigh_time(radius, density);
+  }
 
   /// The step the law tolerates (ContactModel::time_step_limit): the tightest of the contact
   /// duration at the fastest impact (/ steps_per_contact), the Rayleigh time (x

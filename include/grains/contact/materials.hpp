@@ -19,16 +19,15 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <grains/concepts/contact_law.hpp>
+#include <grains/core/message_number.hpp>
+#include <grains/core/simd.hpp>
+#include <grains/core/time_step_limit.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include <grains/concepts/contact_law.hpp>
-#include <grains/core/message_number.hpp>
-#include <grains/core/simd.hpp>
-#include <grains/core/time_step_limit.hpp>
 
 namespace grains {
 
@@ -46,7 +45,7 @@ struct PrefixedArchive {
 }  // namespace detail
 
 template <class Law>
-  requires ContactLaw<Law>
+requires ContactLaw<Law>
 struct Materials {
   std::vector<Law> materials;       ///< [material index]; at least one
   std::uint32_t wall_material = 0;  ///< the walls' material, an index into materials
@@ -71,9 +70,13 @@ struct Materials {
 
   /// The law of a contact between materials a and b (symmetric; the material's own when a == b).
   Law pair_law(std::uint32_t a, std::uint32_t b) const {
-    static_assert(requires(const Law& x) { { Law::mix(x, x) } -> std::same_as<Law>; },
-                  "grains::Materials<Law>: Law has no mixing rule; give it static Law mix(const Law& a, const "
-                  "Law& b) (the law of a contact between materials a and b; docs/extending.md)");
+    static_assert(
+        requires(const Law& x) {
+          { Law::mix(x, x) } -> std::same_as<Law>;
+        },
+        "grains::Materials<Law>: Law has no mixing rule; give it static Law mix(const Law& a, "
+        "const "
+        "Law& b) (the law of a contact between materials a and b; docs/extending.md)");
     if (a > b) std::swap(a, b);
     for (const auto& p : pairs_)
       if (p.a == a && p.b == b) return p.law;
@@ -83,19 +86,23 @@ struct Materials {
   /// Every material, every pair law given, every mixture, and wall_material; each refusal names
   /// the material or pair.
   void validate() const {
-    auto fail = [](const std::string& what) { throw std::invalid_argument("grains::Materials: " + what); };
+    auto fail = [](const std::string& what) {
+      throw std::invalid_argument("grains::Materials: " + what);
+    };
     if (materials.empty()) fail("no materials; give at least one (materials = {law, ...})");
     const std::size_t n = size();
     if (wall_material >= n)
       fail("wall_material = " + std::to_string(wall_material) + " names no material (there are " +
            std::to_string(n) + ": 0 ... " + std::to_string(n - 1) + ")");
-    for (std::size_t k = 0; k < n; ++k) named("material " + std::to_string(k), [&] { materials[k].validate(); });
+    for (std::size_t k = 0; k < n; ++k)
+      named("material " + std::to_string(k), [&] { materials[k].validate(); });
     for (const auto& p : pairs_)
       if (p.b >= n)
-        fail("set_pair(" + std::to_string(p.a) + ", " + std::to_string(p.b) + ") names no material (there are " +
-             std::to_string(n) + ")");
+        fail("set_pair(" + std::to_string(p.a) + ", " + std::to_string(p.b) +
+             ") names no material (there are " + std::to_string(n) + ")");
     for_each_pair([&](std::uint32_t a, std::uint32_t b) {
-      named("materials " + std::to_string(a) + " and " + std::to_string(b), [&] { pair_law(a, b).validate(); });
+      named("materials " + std::to_string(a) + " and " + std::to_string(b),
+            [&] { pair_law(a, b).validate(); });
     });
   }
 
@@ -109,7 +116,8 @@ struct Materials {
     }
     a.param("pair_laws", std::uint64_t(pairs_.size()));
     for (const auto& p : pairs_) {
-      detail::PrefixedArchive<Archive> pa{a, "pair " + std::to_string(p.a) + " " + std::to_string(p.b) + " "};
+      detail::PrefixedArchive<Archive> pa{
+          a, "pair " + std::to_string(p.a) + " " + std::to_string(p.b) + " "};
       p.law.checkpoint(pa);
     }
   }
@@ -121,7 +129,8 @@ struct Materials {
   /// both kinds): each body material's Rayleigh time, each pair of body materials' sphere-sphere
   /// limits and each body material's sphere-wall limits with the walls' material, each as its
   /// law states it for the scene's scales, the material or pair named.
-  TimeStepLimit time_step_limit(const ContactScale& s, const std::vector<std::uint8_t>& in_use) const {
+  TimeStepLimit time_step_limit(const ContactScale& s,
+                                const std::vector<std::uint8_t>& in_use) const {
     validate();
     TimeStepLimit best;
     for_each_case(s, in_use, [&](std::uint32_t a, std::uint32_t b, const ContactScale& only) {
@@ -135,8 +144,11 @@ struct Materials {
   TimeStepLimit time_step_limit(const ContactScale& s) const { return time_step_limit(s, {}); }
 
   /// The law's impact check (where it has one) for the contacts that can occur (in_use as above).
-  void check_impact(const ContactScale& s, const std::vector<std::uint8_t>& in_use = {}) const
-    requires requires(const Law& l, const ContactScale& scale) { l.check_impact(scale); }
+  void check_impact(const ContactScale& s,
+                    const std::vector<std::uint8_t>& in_use = {}) const requires
+      requires(const Law& l, const ContactScale& scale) {
+    l.check_impact(scale);
+  }
   {
     for_each_case(s, in_use, [&](std::uint32_t a, std::uint32_t b, const ContactScale& only) {
       try {
@@ -155,47 +167,48 @@ struct Materials {
 
     /// The index of materials a and b in contact (either order: one index per pair, so that the
     /// contacts of a pair are one run whichever body is sphere i's).
-    std::uint32_t pair(std::uint32_t a, std::uint32_t b) const { return a < b ? a * n + b : b * n + a; }
+    std::uint32_t pair(std::uint32_t a, std::uint32_t b) const {
+      return a < b ? a * n + b : b * n + a;
+    }
     std::uint32_t wall_pair(std::uint32_t a) const { return pair(a, wall); }
 
     /// Contacts by pair, each pair through its kernel (no pair column: all of pair 0), in
     /// pieces of at most `piece` lanes: long runs of one pair in place; otherwise each pair's
     /// lanes gathered into scratch, evaluated together and scattered back (a random mixture
     /// keeps the SIMD lanes full; docs/performance.md "Materials").
-    void force_lanes(const ContactLanes& c, double dt) const
-      requires LaneContactKernel<Kernel, History>
-    {
+    void force_lanes(const ContactLanes& c,
+                     double dt) const requires LaneContactKernel<Kernel, History> {
       if (!c.pair) return table.front().force_lanes(c, dt);
-      for (std::size_t k0 = 0; k0 < c.size; k0 += piece) piece_lanes(c.sub(k0, std::min(piece, c.size - k0)), dt);
+      for (std::size_t k0 = 0; k0 < c.size; k0 += piece)
+        piece_lanes(c.sub(k0, std::min(piece, c.size - k0)), dt);
     }
-    ContactForce force(const ContactPoint& p, History& h, double dt) const { return table[p.pair].force(p, h, dt); }
+    ContactForce force(const ContactPoint& p, History& h, double dt) const {
+      return table[p.pair].force(p, h, dt);
+    }
     /// The implicit damping's solve (every material integrates its damping alike, validated).
-    bool implicit_damping() const
-      requires requires(const Kernel& k) { k.implicit_damping(); }
-    {
-      return table.front().implicit_damping();
+    bool implicit_damping() const requires requires(const Kernel& k) { k.implicit_damping(); }
+    { return table.front().implicit_damping(); }
+    bool clamps() const requires requires(const Kernel& k) { k.clamps(); }
+    { return table.front().clamps(); }
+    std::array<double, 2> elastic_and_damping(double overlap, double r, double m,
+                                              std::uint32_t pair) const requires
+        requires(const Kernel& k) {
+      k.elastic_and_damping(overlap, r, m, pair);
     }
-    bool clamps() const
-      requires requires(const Kernel& k) { k.clamps(); }
-    {
-      return table.front().clamps();
-    }
-    std::array<double, 2> elastic_and_damping(double overlap, double r, double m, std::uint32_t pair) const
-      requires requires(const Kernel& k) { k.elastic_and_damping(overlap, r, m, pair); }
-    {
-      return table[pair].elastic_and_damping(overlap, r, m, pair);
-    }
+    { return table[pair].elastic_and_damping(overlap, r, m, pair); }
 
    private:
-    static constexpr std::size_t piece = 64;   ///< lanes sorted at once (a contact block)
-    static constexpr std::size_t min_run = 8;  ///< mean run length evaluated in place (a SIMD width)
+    static constexpr std::size_t piece = 64;  ///< lanes sorted at once (a contact block)
+    static constexpr std::size_t min_run =
+        8;  ///< mean run length evaluated in place (a SIMD width)
     static constexpr std::size_t fields = sizeof(History) / sizeof(double);
     static constexpr std::size_t width = simd::width<simd::Double>;  ///< doubles per SIMD register
 
     void piece_lanes(const ContactLanes& c, double dt) const {
       std::size_t runs = 1;
       for (std::size_t k = 1; k < c.size; ++k) runs += c.pair[k] != c.pair[k - 1];
-      if (runs == 1 || runs * min_run <= c.size) {  // one pair (one material: the law's own lanes), or long runs
+      if (runs == 1 ||
+          runs * min_run <= c.size) {  // one pair (one material: the law's own lanes), or long runs
         for (std::size_t k = 0; k < c.size;) {
           const std::uint32_t p = c.pair[k];
           std::size_t e = k + 1;
@@ -205,8 +218,10 @@ struct Materials {
         }
         return;
       }
-      const double* const in[9] = {c.nx, c.ny, c.nz, c.overlap, c.effective_radius, c.effective_mass, c.vx, c.vy, c.vz};
-      double* const out[6] = {c.fx, c.fy, c.fz, c.elastic_energy, c.damping_dissipated, c.friction_dissipated};
+      const double* const in[9] = {
+          c.nx, c.ny, c.nz, c.overlap, c.effective_radius, c.effective_mass, c.vx, c.vy, c.vz};
+      double* const out[6] = {
+          c.fx, c.fy, c.fz, c.elastic_energy, c.damping_dissipated, c.friction_dissipated};
       alignas(64) double s_in[9][piece], s_out[6][piece], s_hist[fields * piece];
       std::uint32_t lane[piece];
       bool taken[piece] = {};
@@ -224,14 +239,17 @@ struct Materials {
         for (std::size_t a = 0; a < 9; ++a)
           for (std::size_t q = 0; q < padded; ++q) s_in[a][q] = in[a][lane[q]];
         for (std::size_t f = 0; f < fields; ++f)
-          for (std::size_t q = 0; q < padded; ++q) s_hist[f * piece + q] = c.history[f * c.history_stride + lane[q]];
-        const ContactLanes s{padded, s_in[0], s_in[1], s_in[2], s_in[3], s_in[4], s_in[5], s_in[6], s_in[7], s_in[8],
-                             s_out[0], s_out[1], s_out[2], s_out[3], s_out[4], s_out[5], s_hist, piece, nullptr};
+          for (std::size_t q = 0; q < padded; ++q)
+            s_hist[f * piece + q] = c.history[f * c.history_stride + lane[q]];
+        const ContactLanes s{padded,   s_in[0],  s_in[1], s_in[2],  s_in[3],  s_in[4],  s_in[5],
+                             s_in[6],  s_in[7],  s_in[8], s_out[0], s_out[1], s_out[2], s_out[3],
+                             s_out[4], s_out[5], s_hist,  piece,    nullptr};
         table[p].force_lanes(s, dt);
         for (std::size_t a = 0; a < 6; ++a)
           for (std::size_t q = 0; q < m; ++q) out[a][lane[q]] = s_out[a][q];
         for (std::size_t f = 0; f < fields; ++f)
-          for (std::size_t q = 0; q < m; ++q) c.history[f * c.history_stride + lane[q]] = s_hist[f * piece + q];
+          for (std::size_t q = 0; q < m; ++q)
+            c.history[f * c.history_stride + lane[q]] = s_hist[f * piece + q];
       }
     }
   };
@@ -243,12 +261,15 @@ struct Materials {
     k.wall = wall_material;
     k.table.resize(size() * size());
     for (std::uint32_t a = 0; a < k.n; ++a)
-      for (std::uint32_t b = 0; b < k.n; ++b) k.table[a * k.n + b] = detail::prepared_kernel(pair_law(a, b));
+      for (std::uint32_t b = 0; b < k.n; ++b)
+        k.table[a * k.n + b] = detail::prepared_kernel(pair_law(a, b));
     return k;
   }
 
   /// One contact alone (ContactPoint::pair as Prepared::pair numbers it).
-  ContactForce force(const ContactPoint& p, History& h, double dt) const { return prepared().force(p, h, dt); }
+  ContactForce force(const ContactPoint& p, History& h, double dt) const {
+    return prepared().force(p, h, dt);
+  }
 
  private:
   struct PairLaw {
@@ -286,7 +307,8 @@ struct Materials {
     }
   }
   static std::string pair_name(std::uint32_t a, std::uint32_t b) {
-    return a == b ? "material " + std::to_string(a) : "materials " + std::to_string(a) + " and " + std::to_string(b);
+    return a == b ? "material " + std::to_string(a)
+                  : "materials " + std::to_string(a) + " and " + std::to_string(b);
   }
   /// f(), its refusal (std::invalid_argument) prefixed with what it concerns.
   template <class F>

@@ -33,12 +33,12 @@ struct Elastic {
 /// integration, the tangential relative velocity, and the normal state.
 template <class V>
 struct TangentialInput {
-  V sx, sy, sz;     ///< tangential displacement [m]
-  V vx, vy, vz;     ///< tangential relative velocity v_t [m/s]
-  V normal_force;   ///< |F_n| after the clamp [N]
-  V overlap;        ///< [m]
-  V stiffness;      ///< normal stiffness [N/m]
-  V damping;        ///< normal damping coefficient c [kg/s]
+  V sx, sy, sz;    ///< tangential displacement [m]
+  V vx, vy, vz;    ///< tangential relative velocity v_t [m/s]
+  V normal_force;  ///< |F_n| after the clamp [N]
+  V overlap;       ///< [m]
+  V stiffness;     ///< normal stiffness [N/m]
+  V damping;       ///< normal damping coefficient c [kg/s]
 };
 
 /// A tangential part's answer: the force, the displacement to keep (held when sliding), the

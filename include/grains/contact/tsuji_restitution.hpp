@@ -14,17 +14,17 @@
 // time scale; tests check the simulated restitution against the request within 1 %), and
 // inverted by bisection. Valid for any e in (0, 1].
 #include <cmath>
+#include <grains/core/message_number.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <grains/core/message_number.hpp>
 
 namespace grains::contact {
 
 /// Restitution coefficient of a Hertz impact with Tsuji damping coefficient alpha (>= 0).
 inline double tsuji_restitution(double alpha) {
   if (!(alpha >= 0.0) || !std::isfinite(alpha))
-    throw std::invalid_argument("grains::contact::tsuji_restitution: alpha must be finite and >= 0");
+    throw std::invalid_argument(
+        "grains::contact::tsuji_restitution: alpha must be finite and >= 0");
   if (alpha == 0.0) return 1.0;
   const double beta = alpha * std::sqrt(1.5);
   auto accel = [beta](double x, double v) {
@@ -59,8 +59,10 @@ inline double tsuji_restitution(double alpha) {
 /// The Tsuji damping coefficient alpha that gives restitution e in (0, 1] (inverse of the above).
 inline double tsuji_alpha_for_restitution(double e) {
   if (!(e > 0.0 && e <= 1.0))
-    throw std::invalid_argument("grains::contact::tsuji_alpha_for_restitution: e must lie in "
-                                "(0, 1], got " + message_number(e));
+    throw std::invalid_argument(
+        "grains::contact::tsuji_alpha_for_restitution: e must lie in "
+        "(0, 1], got " +
+        message_number(e));
   if (e == 1.0) return 0.0;
   double lo = 0.0, hi = 1.0;
   while (tsuji_restitution(hi) > e) {

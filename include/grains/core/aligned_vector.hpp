@@ -6,7 +6,8 @@
 
 namespace grains {
 
-/// Allocator handing out storage aligned to Alignment bytes (default: one cache line / AVX-512 vector).
+/// Allocator handing out storage aligned to Alignment bytes (default: one cache line / AVX-512
+/// vector).
 template <class T, std::size_t Alignment = 64>
 struct AlignedAllocator {
   using value_type = T;
@@ -21,9 +22,11 @@ struct AlignedAllocator {
   AlignedAllocator(const AlignedAllocator<U, Alignment>&) noexcept {}
 
   T* allocate(std::size_t n) {
-    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{Alignment}));
+    return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{Alignment}));
   }
-  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{Alignment}); }
+  void deallocate(T* p, std::size_t) noexcept {
+    ::operator delete (p, std::align_val_t{Alignment});
+  }
 
   template <class U>
   bool operator==(const AlignedAllocator<U, Alignment>&) const noexcept {

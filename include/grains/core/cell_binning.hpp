@@ -14,10 +14,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
-#include <stdexcept>
-
 #include <grains/core/aligned_vector.hpp>
+#include <stdexcept>
+#include <string>
 
 namespace grains {
 
@@ -65,8 +64,8 @@ class CellBinning {
     const std::size_t ncell = dims_[0] * dims_[1] * dims_[2];
     cell_of_.resize(n);
     for (std::size_t i = 0; i < n; ++i)
-      cell_of_[i] = static_cast<std::uint32_t>(coord(x[i], 0) +
-                                               dims_[0] * (coord(y[i], 1) + dims_[1] * coord(z[i], 2)));
+      cell_of_[i] = static_cast<std::uint32_t>(
+          coord(x[i], 0) + dims_[0] * (coord(y[i], 1) + dims_[1] * coord(z[i], 2)));
     cell_start_.assign(ncell + 1, 0);
     for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_[i] + 1];
     for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
@@ -96,14 +95,18 @@ class CellBinning {
     return c < static_cast<double>(dims_[d]) ? static_cast<std::size_t>(c) : dims_[d] - 1;
   }
 
-  double edge() const noexcept { return edge_; }                  ///< [m]
+  double edge() const noexcept { return edge_; }  ///< [m]
   std::size_t dims(int d) const noexcept { return dims_[d]; }
-  std::size_t cell_count() const noexcept { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
+  std::size_t cell_count() const noexcept {
+    return cell_start_.empty() ? 0 : cell_start_.size() - 1;
+  }
   /// First sorted slot of cell c; cell_start(ncell) = n.
   std::uint32_t cell_start(std::size_t c) const noexcept { return cell_start_[c]; }
-  std::uint32_t order(std::size_t q) const noexcept { return order_[q]; }  ///< input index of slot q
+  std::uint32_t order(std::size_t q) const noexcept {
+    return order_[q];
+  }  ///< input index of slot q
   const std::uint32_t* order_data() const noexcept { return order_.data(); }
-  const double* sx() const noexcept { return sx_.data(); }        ///< coordinates in slot order [m]
+  const double* sx() const noexcept { return sx_.data(); }  ///< coordinates in slot order [m]
   const double* sy() const noexcept { return sy_.data(); }
   const double* sz() const noexcept { return sz_.data(); }
 

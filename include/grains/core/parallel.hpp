@@ -46,14 +46,17 @@ inline int default_threads() {
 /// without OpenMP is refused (it would silently run on one).
 inline int resolve_threads(int requested, const char* who) {
   if (requested < 0)
-    throw std::invalid_argument(std::string(who) + ": the thread count must be >= 0 (0: OpenMP's "
-                                "default, OMP_NUM_THREADS), got " + std::to_string(requested));
+    throw std::invalid_argument(std::string(who) +
+                                ": the thread count must be >= 0 (0: OpenMP's "
+                                "default, OMP_NUM_THREADS), got " +
+                                std::to_string(requested));
   if (requested == 0) return default_threads();
   if (requested > 1 && !available)
-    throw std::invalid_argument(std::string(who) + ": " + std::to_string(requested) +
-                                " threads asked for, but this program was compiled without OpenMP; "
-                                "build with OpenMP (-fopenmp, or CMake's OpenMP::OpenMP_CXX) or ask "
-                                "for 1 thread");
+    throw std::invalid_argument(
+        std::string(who) + ": " + std::to_string(requested) +
+        " threads asked for, but this program was compiled without OpenMP; "
+        "build with OpenMP (-fopenmp, or CMake's OpenMP::OpenMP_CXX) or ask "
+        "for 1 thread");
   return requested;
 }
 
@@ -61,7 +64,8 @@ inline int resolve_threads(int requested, const char* who) {
 /// `min_per_thread` of them (starting a team costs a few microseconds): at most `threads`.
 inline int team_for(int threads, std::size_t items, std::size_t min_per_thread) {
   const std::size_t useful = min_per_thread ? items / min_per_thread : items;
-  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), useful)));
+  return static_cast<int>(
+      std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), useful)));
 }
 
 /// Calls f(i, thread) for i in [0, n) on up to `threads` threads (each with at least
@@ -146,15 +150,16 @@ class Team {
     }
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    busy_[kind * static_cast<std::size_t>(seat.team) + static_cast<std::size_t>(seat.thread)].seconds +=
-        detail::seconds_since(t0);
+    busy_[kind * static_cast<std::size_t>(seat.team) + static_cast<std::size_t>(seat.thread)]
+        .seconds += detail::seconds_since(t0);
   }
   /// The seconds each thread spent on its shares of `kind` since the last call, and the count
   /// restarted (parallel::SharePlan::measured).
   std::vector<double> take_busy(std::size_t kind) {
     std::vector<double> s;
     const std::size_t T = busy_.size() / kinds;
-    for (std::size_t t = 0; t < T; ++t) s.push_back(std::exchange(busy_[kind * T + t].seconds, 0.0));
+    for (std::size_t t = 0; t < T; ++t)
+      s.push_back(std::exchange(busy_[kind * T + t].seconds, 0.0));
     return s;
   }
   /// Runs body() on `team` threads (body() alone for one) and rethrows a kept error afterwards.
@@ -163,7 +168,8 @@ class Team {
 #if defined(_OPENMP)
     if (team > 1) {
       error_ = nullptr;
-      if (busy_.size() != kinds * static_cast<std::size_t>(team)) busy_.assign(kinds * static_cast<std::size_t>(team), Busy{});
+      if (busy_.size() != kinds * static_cast<std::size_t>(team))
+        busy_.assign(kinds * static_cast<std::size_t>(team), Busy{});
 #pragma omp parallel num_threads(team)
       {
         seat = Seat{omp_get_thread_num(), omp_get_num_threads()};

@@ -24,8 +24,9 @@ template <template <class> class Trait, class Fallback, class... Ts>
 struct find_policy {
   static constexpr std::size_t index = index_of<Trait, Ts...>();
   static constexpr bool found = index < sizeof...(Ts);
-  using type = typename std::conditional_t<found, std::tuple_element<(found ? index : 0), std::tuple<Ts..., Fallback>>,
-                                           std::type_identity<Fallback>>::type;
+  using type = typename std::conditional_t<
+      found, std::tuple_element<(found ? index : 0), std::tuple<Ts..., Fallback>>,
+      std::type_identity<Fallback>>::type;
 };
 
 }  // namespace grains::detail

@@ -52,15 +52,18 @@ using std::sqrt;
 /// Lanes of V (1 for double).
 template <class V>
 inline constexpr std::size_t width = [] {
-  if constexpr (std::is_same_v<V, double>) return std::size_t{1};
-  else return V::size();
+  if constexpr (std::is_same_v<V, double>)
+    return std::size_t{1};
+  else
+    return V::size();
 }();
 
 /// V from width<V> consecutive doubles at p.
 template <class V>
 [[gnu::always_inline]] inline V load(const double* p) {
 #if GRAINS_SIMD_TS
-  if constexpr (!std::is_same_v<V, double>) return V(p, std::experimental::element_aligned);
+  if constexpr (!std::is_same_v<V, double>)
+    return V(p, std::experimental::element_aligned);
   else
 #endif
     return *p;
@@ -69,7 +72,8 @@ template <class V>
 template <class V>
 [[gnu::always_inline]] inline void store(double* p, const V& v) {
 #if GRAINS_SIMD_TS
-  if constexpr (!std::is_same_v<V, double>) v.copy_to(p, std::experimental::element_aligned);
+  if constexpr (!std::is_same_v<V, double>)
+    v.copy_to(p, std::experimental::element_aligned);
   else
 #endif
     *p = v;
@@ -91,8 +95,12 @@ template <class F>
 [[gnu::always_inline]] inline bool any(bool m) { return m; }
 [[gnu::always_inline]] inline bool all(bool m) { return m; }
 #if GRAINS_SIMD_TS
-[[gnu::always_inline]] inline bool any(const Double::mask_type& m) { return std::experimental::any_of(m); }
-[[gnu::always_inline]] inline bool all(const Double::mask_type& m) { return std::experimental::all_of(m); }
+[[gnu::always_inline]] inline bool any(const Double::mask_type& m) {
+  return std::experimental::any_of(m);
+}
+[[gnu::always_inline]] inline bool all(const Double::mask_type& m) {
+  return std::experimental::all_of(m);
+}
 #endif
 
 /// a where m holds, else b (lane by lane).

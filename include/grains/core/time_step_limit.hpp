@@ -1,19 +1,18 @@
 #pragma once
 // What a policy tolerates as a time step, and the error the simulation raises when it is exceeded.
+#include <grains/core/message_number.hpp>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
-#include <grains/core/message_number.hpp>
-
 namespace grains {
 
 /// The largest time step one physical term tolerates, with the term named for error messages.
 struct TimeStepLimit {
-  std::string term;                                    ///< e.g. "Hertz contact duration / 20"
+  std::string term;                                         ///< e.g. "Hertz contact duration / 20"
   double max_dt = std::numeric_limits<double>::infinity();  ///< [s] largest safe step
-  std::string detail;                                  ///< the values that set it, for the message
+  std::string detail;  ///< the values that set it, for the message
 };
 
 /// Thrown when a time step exceeds what some policy tolerates; names the limiting term.
@@ -21,15 +20,15 @@ class UnsafeTimeStep : public std::runtime_error {
  public:
   UnsafeTimeStep(double dt, const TimeStepLimit& limit)
       : std::runtime_error(make_message(dt, limit)), dt_(dt), limit_(limit) {}
-  double dt() const noexcept { return dt_; }                ///< [s] the refused step
+  double dt() const noexcept { return dt_; }  ///< [s] the refused step
   const TimeStepLimit& limit() const noexcept { return limit_; }
 
  private:
   static std::string make_message(double dt, const TimeStepLimit& limit) {
     std::ostringstream os;
     os.precision(4);
-    os << "unsafe time step dt = " << dt << " s: limited by " << limit.term << " ("
-       << limit.detail << "); use dt <= " << limit.max_dt << " s";
+    os << "unsafe time step dt = " << dt << " s: limited by " << limit.term << " (" << limit.detail
+       << "); use dt <= " << limit.max_dt << " s";
     return os.str();
   }
   double dt_;
@@ -54,9 +53,10 @@ inline const TimeStepLimit& tighter(const TimeStepLimit& a, const TimeStepLimit&
 /// term are outside what double precision resolves (an overflow gives NaN, an underflow 0).
 inline void require_resolvable(const TimeStepLimit& limit, const std::string& who) {
   if (!(limit.max_dt > 0.0))
-    throw std::invalid_argument(who + ": the largest safe step, set by " + limit.term + " (" + limit.detail +
-                                "), is " + message_number(limit.max_dt) +
-                                " s: no double-precision step resolves it; change the parameters that set it");
+    throw std::invalid_argument(
+        who + ": the largest safe step, set by " + limit.term + " (" + limit.detail + "), is " +
+        message_number(limit.max_dt) +
+        " s: no double-precision step resolves it; change the parameters that set it");
 }
 
 }  // namespace grains

@@ -7,8 +7,9 @@
 // tilted by `angle` from the approach direction (0 = head-on); no gravity, no walls.
 // Measured: contact duration (gap crossings interpolated linearly between steps), normal
 // restitution e_n = -v'_n / v_n of the centre velocities along the bisector of the normals at the
-// start and the end of the contact, tangential restitution e_t = -u'_t / u_t of the contact-point tangential
-// velocity (u_t = 0 for head-on impacts: reported as NaN), largest overlap, and the energy balance.
+// start and the end of the contact, tangential restitution e_t = -u'_t / u_t of the contact-point
+// tangential velocity (u_t = 0 for head-on impacts: reported as NaN), largest overlap, and the
+// energy balance.
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -16,16 +17,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <grains/concepts/contact_law.hpp>
+#include <grains/core/time_step_limit.hpp>
+#include <grains/particle/primary_sphere.hpp>
+#include <grains/simulation.hpp>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
-
-#include <grains/core/time_step_limit.hpp>
-#include <grains/concepts/contact_law.hpp>
-#include <grains/particle/primary_sphere.hpp>
-#include <grains/simulation.hpp>
 
 namespace grains::contact {
 
@@ -45,12 +45,12 @@ struct CollisionSphere {
 };
 
 struct CollisionSetup {
-  double radius1 = 0.0;   ///< [m]
-  double radius2 = 0.0;   ///< [m]
-  double density = 0.0;   ///< [kg/m^3]
-  double speed = 0.0;     ///< relative approach speed [m/s]
-  double angle = 0.0;     ///< impact angle between approach direction and line of centres [rad]
-  std::optional<double> dt{};  ///< time step [s]; default: the largest step the policies tolerate
+  double radius1 = 0.0;  ///< [m]
+  double radius2 = 0.0;  ///< [m]
+  double density = 0.0;  ///< [kg/m^3]
+  double speed = 0.0;    ///< relative approach speed [m/s]
+  double angle = 0.0;    ///< impact angle between approach direction and line of centres [rad]
+  std::optional<double> dt{};   ///< time step [s]; default: the largest step the policies tolerate
   std::uint32_t material1 = 0;  ///< sphere 1's material (a grains::Materials law only)
   std::uint32_t material2 = 0;  ///< sphere 2's material
   /// Run to this time [s] instead of stopping once the spheres separate (an over-damped contact
@@ -63,20 +63,20 @@ struct CollisionSetup {
 };
 
 struct CollisionResult {
-  double dt = 0.0;                  ///< step used [s]
-  bool dt_chosen = false;           ///< true when the step was picked from the limits
-  TimeStepLimit limit;              ///< tightest limit of the set-up
-  double contact_duration = 0.0;    ///< [s]
+  double dt = 0.0;                ///< step used [s]
+  bool dt_chosen = false;         ///< true when the step was picked from the limits
+  TimeStepLimit limit;            ///< tightest limit of the set-up
+  double contact_duration = 0.0;  ///< [s]
   double restitution_normal = 0.0;
   double restitution_tangential = std::numeric_limits<double>::quiet_NaN();
-  double max_overlap = 0.0;         ///< [m]
-  double kinetic_before = 0.0;      ///< [J]
-  double kinetic_after = 0.0;       ///< [J]
-  double dissipated_damping = 0.0;  ///< [J]
-  double dissipated_friction = 0.0; ///< [J]
-  double energy_error = 0.0;        ///< (E_total(end) - E_total(0)) / kinetic_before
-  double hertz_duration = 0.0;      ///< 2.868 (m*^2 / (R* E*^2 v))^{1/5} when the law offers it [s]
-  bool separated = false;           ///< false: still touching when the run was stopped
+  double max_overlap = 0.0;          ///< [m]
+  double kinetic_before = 0.0;       ///< [J]
+  double kinetic_after = 0.0;        ///< [J]
+  double dissipated_damping = 0.0;   ///< [J]
+  double dissipated_friction = 0.0;  ///< [J]
+  double energy_error = 0.0;         ///< (E_total(end) - E_total(0)) / kinetic_before
+  double hertz_duration = 0.0;  ///< 2.868 (m*^2 / (R* E*^2 v))^{1/5} when the law offers it [s]
+  bool separated = false;       ///< false: still touching when the run was stopped
   std::size_t steps = 0;
 };
 
@@ -91,12 +91,15 @@ inline void validate(const CollisionSetup& s) {
   positive(s.density, "density [kg/m^3]");
   positive(s.speed, "speed [m/s]");
   if (!(s.angle >= 0.0 && s.angle < 0.5 * M_PI))
-    throw std::invalid_argument("grains::contact::simulate_collision: angle must lie in [0, 90) "
-                                "degrees, got " + message_number(s.angle * 180.0 / M_PI));
+    throw std::invalid_argument(
+        "grains::contact::simulate_collision: angle must lie in [0, 90) "
+        "degrees, got " +
+        message_number(s.angle * 180.0 / M_PI));
   if (s.dt) positive(*s.dt, "dt [s]");
   if (s.end_time) positive(*s.end_time, "end_time [s]");
   if (s.trace_every < 1)
-    throw std::invalid_argument("grains::contact::simulate_collision: trace_every must be at least 1 step");
+    throw std::invalid_argument(
+        "grains::contact::simulate_collision: trace_every must be at least 1 step");
 }
 
 /// Refuses a result that is not a number (the state stayed finite, or the Simulation would have
@@ -106,21 +109,28 @@ inline void validate(const CollisionSetup& s) {
 /// when the impact is oblique (`oblique`: head-on it is NaN by definition, reported as none).
 inline void require_finite(const CollisionResult& r, const CollisionSetup& s, bool oblique) {
   const std::pair<const char*, double> measured[] = {
-      {"contact duration", r.contact_duration},   {"normal restitution", r.restitution_normal},
-      {"largest overlap", r.max_overlap},         {"kinetic energy after", r.kinetic_after},
-      {"damping dissipation", r.dissipated_damping}, {"friction dissipation", r.dissipated_friction},
+      {"contact duration", r.contact_duration},
+      {"normal restitution", r.restitution_normal},
+      {"largest overlap", r.max_overlap},
+      {"kinetic energy after", r.kinetic_after},
+      {"damping dissipation", r.dissipated_damping},
+      {"friction dissipation", r.dissipated_friction},
       {"energy balance", r.energy_error}};
   const double rstar = s.radius1 * s.radius2 / (s.radius1 + s.radius2);
   for (const auto& [what, v] : measured)
     if (!std::isfinite(v))
-      throw ImpactBeyondModel("grains::contact::simulate_collision: the " + std::string(what) + " came out " +
-                              message_number(v) + " (largest overlap " + message_number(r.max_overlap) + " m = " +
-                              message_number(r.max_overlap / rstar) + " R*): the impact lies beyond what the "
-                              "measurement defines (spheres passing through each other have no line of centres "
-                              "to measure along); lower the impact speed");
+      throw ImpactBeyondModel(
+          "grains::contact::simulate_collision: the " + std::string(what) + " came out " +
+          message_number(v) + " (largest overlap " + message_number(r.max_overlap) +
+          " m = " + message_number(r.max_overlap / rstar) +
+          " R*): the impact lies beyond what the "
+          "measurement defines (spheres passing through each other have no line of centres "
+          "to measure along); lower the impact speed");
   if (oblique && !std::isfinite(r.restitution_tangential))
-    throw ImpactBeyondModel("grains::contact::simulate_collision: the tangential restitution of an oblique impact "
-                            "came out " + message_number(r.restitution_tangential) + "; lower the impact speed");
+    throw ImpactBeyondModel(
+        "grains::contact::simulate_collision: the tangential restitution of an oblique impact "
+        "came out " +
+        message_number(r.restitution_tangential) + "; lower the impact speed");
 }
 
 /// The most steps simulate_collision takes; a longer collision is refused before its first step.
@@ -138,10 +148,11 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   const double m1 = p1.mass(), m2 = p2.mass(), reach = s.radius1 + s.radius2;
   for (const auto& [m, r] : {std::pair{m1, s.radius1}, std::pair{m2, s.radius2}})
     if (!(m > 0.0) || !std::isnormal(m) || !std::isnormal(0.4 * m * r * r) || !std::isfinite(reach))
-      throw std::invalid_argument("grains::contact::simulate_collision: a sphere of radius " + message_number(r) +
-                                  " m and density " + message_number(s.density) + " kg/m^3 has mass " +
-                                  message_number(m) + " kg and moment of inertia " + message_number(0.4 * m * r * r) +
-                                  " kg m^2, which a double cannot hold; give physical sizes and densities");
+      throw std::invalid_argument(
+          "grains::contact::simulate_collision: a sphere of radius " + message_number(r) +
+          " m and density " + message_number(s.density) + " kg/m^3 has mass " + message_number(m) +
+          " kg and moment of inertia " + message_number(0.4 * m * r * r) +
+          " kg m^2, which a double cannot hold; give physical sizes and densities");
   const Eigen::Vector3d n0(std::cos(s.angle), std::sin(s.angle), 0.0);  // from 1 to 2 at impact
   const double gap = 0.02 * reach;
   // Sphere 2 sits where the approach along x brings it to touch sphere 1 with normal n0.
@@ -160,25 +171,28 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   // beyond that models a contact (docs/contacts.md, "How deep an overlap can be modelled").
   if constexpr (requires { law.max_overlap_ratio; })
     if (!(law.max_overlap_ratio < 1.0))
-      throw std::invalid_argument("grains::contact::simulate_collision: max_overlap_ratio must lie in (0, 1), got " +
-                                  message_number(law.max_overlap_ratio) +
-                                  ": an overlap of R* or more lets a sphere's centre reach the other sphere or a "
-                                  "wall, where no contact law holds");
+      throw std::invalid_argument(
+          "grains::contact::simulate_collision: max_overlap_ratio must lie in (0, 1), got " +
+          message_number(law.max_overlap_ratio) +
+          ": an overlap of R* or more lets a sphere's centre reach the other sphere or a "
+          "wall, where no contact law holds");
   CollisionResult out;
   out.limit = sim.time_step_limit();
   // A limit below the smallest normal double is no step either (a subnormal step loses digits
   // and the collision takes more steps than a run has): refused as 0 is (require_resolvable),
   // naming the term and the values behind it, not proposing the step.
   if (!(out.limit.max_dt >= std::numeric_limits<double>::min()))
-    throw std::invalid_argument("grains::contact::simulate_collision: the largest safe step, set by " + out.limit.term +
-                                " (" + out.limit.detail + "), is " + message_number(out.limit.max_dt) +
-                                " s, below the smallest normal double (2.2e-308 s): no double-precision step "
-                                "resolves it; change the parameters that set it");
+    throw std::invalid_argument(
+        "grains::contact::simulate_collision: the largest safe step, set by " + out.limit.term +
+        " (" + out.limit.detail + "), is " + message_number(out.limit.max_dt) +
+        " s, below the smallest normal double (2.2e-308 s): no double-precision step "
+        "resolves it; change the parameters that set it");
   out.dt_chosen = !s.dt.has_value();
   out.dt = s.dt ? *s.dt : out.limit.max_dt;
   if (!std::isfinite(out.dt))
-    throw std::invalid_argument("grains::contact::simulate_collision: the contact law gives no "
-                                "time-step limit; pass dt");
+    throw std::invalid_argument(
+        "grains::contact::simulate_collision: the contact law gives no "
+        "time-step limit; pass dt");
   sim.set_time_step(out.dt);
   sim.initialize();  // throws UnsafeTimeStep for an unsafe dt
   const double mstar = m1 * m2 / (m1 + m2), rstar = s.radius1 * s.radius2 / reach;
@@ -189,26 +203,29 @@ CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
 
   const auto& B = sim.bodies();
   auto centre_gap = [&] { return (B.position(1) - B.position(0)).norm() - reach; };
-  auto contact_velocity = [&](const Eigen::Vector3d& n) {  // of 2 relative to 1 at the contact point
-    const Eigen::Vector3d c1 = B.position(0) + n * s.radius1, c2 = B.position(1) - n * s.radius2;
-    return Eigen::Vector3d(B.velocity(1) + B.omega_world(1).cross(c2 - B.position(1)) -
-                           B.velocity(0) - B.omega_world(0).cross(c1 - B.position(0)));
-  };
+  auto contact_velocity =
+      [&](const Eigen::Vector3d& n) {  // of 2 relative to 1 at the contact point
+        const Eigen::Vector3d c1 = B.position(0) + n * s.radius1,
+                              c2 = B.position(1) - n * s.radius2;
+        return Eigen::Vector3d(B.velocity(1) + B.omega_world(1).cross(c2 - B.position(1)) -
+                               B.velocity(0) - B.omega_world(0).cross(c1 - B.position(0)));
+      };
   const Eigen::Vector3d ut_in = vrel - vrel.dot(n0) * n0;
 
   // Horizon: the approach, then many elastic contact times (over-damped contacts end later).
   const double t_guess = out.hertz_duration > 0.0 ? out.hertz_duration : reach / s.speed;
-  const double horizon_steps =
-      s.end_time ? std::ceil(*s.end_time / out.dt) : (gap / s.speed + 50.0 * t_guess) / out.dt + 10.0;
+  const double horizon_steps = s.end_time ? std::ceil(*s.end_time / out.dt)
+                                          : (gap / s.speed + 50.0 * t_guess) / out.dt + 10.0;
   if (!(horizon_steps <= max_collision_steps))
-    throw std::invalid_argument("the collision would take up to " + message_number(horizon_steps) + " steps at dt = " +
-                                message_number(out.dt) + " s (approach " + message_number(gap / s.speed) +
-                                " s, contact about " + message_number(t_guess) + " s), more than " +
-                                message_number(max_collision_steps) +
-                                (out.dt_chosen ? "; the largest safe step is set by " + out.limit.term +
-                                                     ": change the inputs that set it (a weaker damping, a softer "
-                                                     "material) or the approach speed"
-                                               : std::string("; give a larger dt")));
+    throw std::invalid_argument(
+        "the collision would take up to " + message_number(horizon_steps) +
+        " steps at dt = " + message_number(out.dt) + " s (approach " +
+        message_number(gap / s.speed) + " s, contact about " + message_number(t_guess) +
+        " s), more than " + message_number(max_collision_steps) +
+        (out.dt_chosen ? "; the largest safe step is set by " + out.limit.term +
+                             ": change the inputs that set it (a weaker damping, a softer "
+                             "material) or the approach speed"
+                       : std::string("; give a larger dt")));
   const auto max_steps = static_cast<std::size_t>(horizon_steps);
   double g_prev = centre_gap(), t_start = -1.0, t_end = -1.0;
   auto trace = [&](double g) {

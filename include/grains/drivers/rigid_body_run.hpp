@@ -12,14 +12,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <grains/concepts/rotation_integrator.hpp>
+#include <grains/core/aligned_vector.hpp>
+#include <grains/core/time_step_limit.hpp>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
-
-#include <grains/concepts/rotation_integrator.hpp>
-#include <grains/core/aligned_vector.hpp>
-#include <grains/core/time_step_limit.hpp>
 
 namespace grains {
 
@@ -71,18 +70,29 @@ class RigidBodyRun {
     if (initialized_)
       throw std::logic_error("grains::RigidBodyRun::add_body: add bodies before initialize()");
     if (!(inertia.minCoeff() > 0.0) || !inertia.allFinite())
-      throw std::invalid_argument("grains::RigidBodyRun::add_body: principal moments must be "
-                                  "positive and finite");
+      throw std::invalid_argument(
+          "grains::RigidBodyRun::add_body: principal moments must be "
+          "positive and finite");
     if (!orientation.coeffs().allFinite() || orientation.norm() == 0.0)
-      throw std::invalid_argument("grains::RigidBodyRun::add_body: orientation must be a "
-                                  "non-zero finite quaternion");
+      throw std::invalid_argument(
+          "grains::RigidBodyRun::add_body: orientation must be a "
+          "non-zero finite quaternion");
     if (!omega_body.allFinite())
       throw std::invalid_argument("grains::RigidBodyRun::add_body: omega must be finite");
     const Eigen::Quaterniond q = orientation.normalized();
-    q0_.push_back(q.w()); q1_.push_back(q.x()); q2_.push_back(q.y()); q3_.push_back(q.z());
-    wx_.push_back(omega_body.x()); wy_.push_back(omega_body.y()); wz_.push_back(omega_body.z());
-    ix_.push_back(inertia.x()); iy_.push_back(inertia.y()); iz_.push_back(inertia.z());
-    tx_.push_back(0.0); ty_.push_back(0.0); tz_.push_back(0.0);
+    q0_.push_back(q.w());
+    q1_.push_back(q.x());
+    q2_.push_back(q.y());
+    q3_.push_back(q.z());
+    wx_.push_back(omega_body.x());
+    wy_.push_back(omega_body.y());
+    wz_.push_back(omega_body.z());
+    ix_.push_back(inertia.x());
+    iy_.push_back(inertia.y());
+    iz_.push_back(inertia.z());
+    tx_.push_back(0.0);
+    ty_.push_back(0.0);
+    tz_.push_back(0.0);
     return q0_.size() - 1;
   }
 
@@ -93,10 +103,12 @@ class RigidBodyRun {
     if (initialized_) return;
     for (std::size_t i = 0; i < size(); ++i) require_resolvable_body(i);
     const TimeStepLimit limit = scheme_.time_step_limit(batch());
-    if (!(limit.max_dt >= std::numeric_limits<double>::min()))  // (not reached after the checks above)
+    if (!(limit.max_dt >=
+          std::numeric_limits<double>::min()))  // (not reached after the checks above)
       throw BodyBeyondDouble(BodyBeyondDouble::Input::omega,
-                             "the largest safe step, set by " + limit.term + " (" + limit.detail + "), is " +
-                                 message_number(limit.max_dt) + " s: no double-precision step resolves it");
+                             "the largest safe step, set by " + limit.term + " (" + limit.detail +
+                                 "), is " + message_number(limit.max_dt) +
+                                 " s: no double-precision step resolves it");
     if (dt_ > limit.max_dt) throw UnsafeTimeStep(dt_, limit);
     compute_torques();
     scheme_.initialize(batch(), dt_);
@@ -154,7 +166,9 @@ class RigidBodyRun {
     for (std::size_t i = 0; i < q0_.size(); ++i) {
       const Eigen::Vector3d mu = orientation(i).normalized() * dipole_.moment_body;
       const Eigen::Vector3d t = mu.cross(dipole_.field);
-      tx_[i] = t.x(); ty_[i] = t.y(); tz_[i] = t.z();
+      tx_[i] = t.x();
+      ty_[i] = t.y();
+      tz_[i] = t.z();
     }
   }
 
@@ -172,27 +186,33 @@ class RigidBodyRun {
     const double ratio = I.maxCoeff() / I.minCoeff();
     if (!(ratio <= max_inertia_ratio))
       throw BodyBeyondDouble(BodyBeyondDouble::Input::inertia,
-                             body + "the principal moments " + list(I) + " kg m^2 differ by a factor of " +
-                                 message_number(ratio) + " (largest / smallest); the rotation's step limit is not a "
-                                 "double-precision number beyond " + message_number(max_inertia_ratio) +
+                             body + "the principal moments " + list(I) +
+                                 " kg m^2 differ by a factor of " + message_number(ratio) +
+                                 " (largest / smallest); the rotation's step limit is not a "
+                                 "double-precision number beyond " +
+                                 message_number(max_inertia_ratio) +
                                  ": give moments within that factor of each other");
     const double norm = std::hypot(w.x(), w.y(), w.z());
     if (norm == 0.0) return;
     // The scheme's limit at the same direction and |omega| = 1 rad/s (this body alone).
-    double q[4] = {q0_[i], q1_[i], q2_[i], q3_[i]}, u[3] = {w.x() / norm, w.y() / norm, w.z() / norm};
+    double q[4] = {q0_[i], q1_[i], q2_[i], q3_[i]},
+           u[3] = {w.x() / norm, w.y() / norm, w.z() / norm};
     const double zero[3] = {0.0, 0.0, 0.0}, m[3] = {I.x(), I.y(), I.z()};
     const double unit_limit =
-        scheme_.time_step_limit(RotationBatch{1, &q[0], &q[1], &q[2], &q[3], &u[0], &u[1], &u[2], &zero[0], &zero[1],
-                                              &zero[2], &m[0], &m[1], &m[2]})
+        scheme_
+            .time_step_limit(RotationBatch{1, &q[0], &q[1], &q[2], &q[3], &u[0], &u[1], &u[2],
+                                           &zero[0], &zero[1], &zero[2], &m[0], &m[1], &m[2]})
             .max_dt;
-    const double w_max = std::min({max_omega_norm, 0.5 * std::sqrt(std::numeric_limits<double>::max() / I.maxCoeff()),
-                                   unit_limit / std::numeric_limits<double>::min()});
+    const double w_max = std::min(
+        {max_omega_norm, 0.5 * std::sqrt(std::numeric_limits<double>::max() / I.maxCoeff()),
+         unit_limit / std::numeric_limits<double>::min()});
     if (!(norm <= w_max))
-      throw BodyBeyondDouble(BodyBeyondDouble::Input::omega,
-                             body + "|omega| = " + message_number(norm) + " rad/s (omega = " + list(w) +
-                                 ") puts the rotation's step limit or kinetic energy beyond double precision for "
-                                 "the moments " + list(I) + " kg m^2: give |omega| <= " + message_number(w_max) +
-                                 " rad/s");
+      throw BodyBeyondDouble(
+          BodyBeyondDouble::Input::omega,
+          body + "|omega| = " + message_number(norm) + " rad/s (omega = " + list(w) +
+              ") puts the rotation's step limit or kinetic energy beyond double precision for "
+              "the moments " +
+              list(I) + " kg m^2: give |omega| <= " + message_number(w_max) + " rad/s");
   }
 
   Scheme scheme_;

@@ -3,15 +3,14 @@
 // examples/triplet_packing/plot_figures.py). Every quantity in SI units; lengths in metres.
 #include <cstddef>
 #include <filesystem>
-#include <span>
-#include <string>
-#include <vector>
-
 #include <grains/analysis/bond_orientational.hpp>
 #include <grains/analysis/histogram.hpp>
 #include <grains/analysis/radial_distribution.hpp>
 #include <grains/io/csv.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <span>
+#include <string>
+#include <vector>
 
 namespace grains::io {
 
@@ -34,7 +33,8 @@ class SeriesCsv {
   explicit SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns = {})
       : writer_(path, header(std::move(extra_columns)), CsvWriter::streamed) {}
   /// Continues a series written earlier after its first `keep_bytes` bytes (CsvWriter's resume).
-  SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns, std::uintmax_t keep_bytes)
+  SeriesCsv(const std::filesystem::path& path, std::vector<std::string> extra_columns,
+            std::uintmax_t keep_bytes)
       : writer_(path, header(std::move(extra_columns)), keep_bytes) {}
   std::uintmax_t bytes() { return writer_.bytes(); }
   /// `extra` holds one value per extra column. Flushed each row: the file is readable mid-run.
@@ -60,7 +60,8 @@ inline void write_rdf(const std::filesystem::path& path, const analysis::RadialD
 }
 
 /// g6.csv: r [m], G6 [-] (NaN where a shell has no pair), pairs.
-inline void write_bond_correlation(const std::filesystem::path& path, const analysis::BondCorrelation& c,
+inline void write_bond_correlation(const std::filesystem::path& path,
+                                   const analysis::BondCorrelation& c,
                                    const std::string& name = "G6") {
   write_columns(path, {"r", name, "pairs"}, {c.r, c.G, c.pairs});
 }
@@ -85,18 +86,19 @@ inline void write_spheres(const std::filesystem::path& path, const SphereArrays&
 
 /// One line of summary.csv (figures 10-11): a case (ε) over its realizations.
 struct SummaryRow {
-  double epsilon = 0.0;   ///< long-range strength, in the unit the producing program states [-]
-  double phi_mean = 0.0;  ///< mean final φ over realizations [-]
-  double phi_err = 0.0;   ///< standard error of that mean [-]
-  double z_mean = 0.0;    ///< mean final z [-]
-  double z_err = 0.0;     ///< standard error of that mean [-]
+  double epsilon = 0.0;       ///< long-range strength, in the unit the producing program states [-]
+  double phi_mean = 0.0;      ///< mean final φ over realizations [-]
+  double phi_err = 0.0;       ///< standard error of that mean [-]
+  double z_mean = 0.0;        ///< mean final z [-]
+  double z_err = 0.0;         ///< standard error of that mean [-]
   double realizations = 0.0;  ///< number of realizations [-]
 };
 
 /// summary.csv: epsilon, phi_mean, phi_err, z_mean, z_err, realizations.
 inline void write_summary(const std::filesystem::path& path, std::span<const SummaryRow> rows) {
   CsvWriter w(path, {"epsilon", "phi_mean", "phi_err", "z_mean", "z_err", "realizations"});
-  for (const auto& r : rows) w.row({r.epsilon, r.phi_mean, r.phi_err, r.z_mean, r.z_err, r.realizations});
+  for (const auto& r : rows)
+    w.row({r.epsilon, r.phi_mean, r.phi_err, r.z_mean, r.z_err, r.realizations});
   w.close();
 }
 

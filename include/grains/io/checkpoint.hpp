@@ -3,12 +3,14 @@
 // on to the bit as the run that never stopped (docs/checkpoint.md has the format and the rules).
 //
 // One list of fields serves both ways: a policy (or the Simulation) names its fields once in
-//   template <class Archive> void checkpoint(Archive& a) { a.param("friction", friction); a.state("x0", x0_); }
+//   template <class Archive> void checkpoint(Archive& a) { a.param("friction", friction);
+//   a.state("x0", x0_); }
 // and the same function saves (Saver: every field appended as a named record) and loads (Loader:
 // a `state` field is read back; a `param` field is read and compared with the value the scene was
 // built with, and a difference is refused, naming the field and both values). Records carry their
 // name and element size, so a file from another scene type, another grains version or another
 // machine's layout is refused where it first differs, never read as something else.
+#include <Eigen/Core>
 #include <algorithm>
 #include <cerrno>
 #include <cstddef>
@@ -16,6 +18,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <grains/io/safe_output.hpp>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -24,10 +27,6 @@
 #include <string_view>
 #include <type_traits>
 #include <vector>
-
-#include <Eigen/Core>
-
-#include <grains/io/safe_output.hpp>
 
 namespace grains {
 
@@ -71,13 +70,18 @@ struct is_optional : std::false_type {};
 template <class T>
 struct is_optional<std::optional<T>> : std::true_type {};
 template <class T>
-concept fixed_eigen = requires { T::RowsAtCompileTime; T::ColsAtCompileTime; typename T::Scalar; } &&
-                      (T::RowsAtCompileTime > 0) && (T::ColsAtCompileTime > 0);
+concept fixed_eigen = requires {
+  T::RowsAtCompileTime;
+  T::ColsAtCompileTime;
+  typename T::Scalar;
+}
+&&(T::RowsAtCompileTime > 0) && (T::ColsAtCompileTime > 0);
 
 /// How one element is stored: its bytes (trivially copyable) or its coefficients (fixed Eigen).
 template <class T>
 constexpr std::size_t element_bytes() {
-  if constexpr (fixed_eigen<T>) return sizeof(typename T::Scalar) * T::RowsAtCompileTime * T::ColsAtCompileTime;
+  if constexpr (fixed_eigen<T>)
+    return sizeof(typename T::Scalar) * T::RowsAtCompileTime * T::ColsAtCompileTime;
   else {
     static_assert(std::is_trivially_copyable_v<T>,
                   "grains::checkpoint: a field must be trivially copyable, a fixed-size Eigen "
@@ -87,32 +91,42 @@ constexpr std::size_t element_bytes() {
 }
 template <class T>
 const char* element_data(const T& v) {
-  if constexpr (fixed_eigen<T>) return reinterpret_cast<const char*>(v.data());
-  else return reinterpret_cast<const char*>(&v);
+  if constexpr (fixed_eigen<T>)
+    return reinterpret_cast<const char*>(v.data());
+  else
+    return reinterpret_cast<const char*>(&v);
 }
 template <class T>
 char* element_data(T& v) {
-  if constexpr (fixed_eigen<T>) return reinterpret_cast<char*>(v.data());
-  else return reinterpret_cast<char*>(&v);
+  if constexpr (fixed_eigen<T>)
+    return reinterpret_cast<char*>(v.data());
+  else
+    return reinterpret_cast<char*>(&v);
 }
 
 template <class T>
 std::string show(const T& v) {
   std::ostringstream s;
   s.precision(17);
-  if constexpr (std::is_enum_v<T>) s << static_cast<long long>(v);
-  else if constexpr (std::is_same_v<T, bool>) s << (v ? "true" : "false");
-  else if constexpr (std::is_arithmetic_v<T>) s << +v;
+  if constexpr (std::is_enum_v<T>)
+    s << static_cast<long long>(v);
+  else if constexpr (std::is_same_v<T, bool>)
+    s << (v ? "true" : "false");
+  else if constexpr (std::is_arithmetic_v<T>)
+    s << +v;
   else if constexpr (fixed_eigen<T>) {
     s << "(";
     for (Eigen::Index k = 0; k < v.size(); ++k) s << (k ? ", " : "") << v.data()[k];
     s << ")";
-  }
-  else if constexpr (is_optional<T>::value) return v ? show(*v) : std::string("unset");
+  } else if constexpr (is_optional<T>::value)
+    return v ? show(*v) : std::string("unset");
   else if constexpr (is_vector<T>::value) {
-    if constexpr (std::is_same_v<typename T::value_type, char>) return "\"" + std::string(v.begin(), v.end()) + "\"";
-    else s << v.size() << " elements";
-  } else s << "(" << sizeof(T) << " bytes)";
+    if constexpr (std::is_same_v<typename T::value_type, char>)
+      return "\"" + std::string(v.begin(), v.end()) + "\"";
+    else
+      s << v.size() << " elements";
+  } else
+    s << "(" << sizeof(T) << " bytes)";
   return s.str();
 }
 }  // namespace detail
@@ -121,9 +135,13 @@ std::string show(const T& v) {
 class Saver {
  public:
   template <class T>
-  void param(std::string_view name, const T& v, const char* = nullptr) { put(name, v); }
+  void param(std::string_view name, const T& v, const char* = nullptr) {
+    put(name, v);
+  }
   template <class T>
-  void state(std::string_view name, const T& v) { put(name, v); }
+  void state(std::string_view name, const T& v) {
+    put(name, v);
+  }
   /// Opens the fields of one part (a policy, a pass), named by its type.
   void section(std::string_view name) { put(name, std::vector<char>{}); }
 
@@ -167,7 +185,8 @@ class Saver {
 /// Reads records back in the order they were saved (Archive for checkpoint(a) when loading).
 class Loader {
  public:
-  Loader(std::span<const char> payload, std::string source) : p_(payload), source_(std::move(source)) {}
+  Loader(std::span<const char> payload, std::string source)
+      : p_(payload), source_(std::move(source)) {}
 
   /// Reads a value the scene was built with and refuses the file if it differs (`advice`: what
   /// to do then; default: build the scene with the parameters of the run it continues).
@@ -183,7 +202,9 @@ class Loader {
   }
   /// Reads a field of the state into v.
   template <class T>
-  void state(std::string_view name, T& v) { get(name, v); }
+  void state(std::string_view name, T& v) {
+    get(name, v);
+  }
   /// The next record must open part `name` (header() refuses anything else, naming both).
   void section(std::string_view name) {
     std::vector<char> none;
@@ -198,14 +219,16 @@ class Loader {
  private:
   template <class T>
   static bool same(const T& a, const T& b) {
-    if constexpr (detail::is_optional<T>::value) return a.has_value() == b.has_value() && (!a || same(*a, *b));
+    if constexpr (detail::is_optional<T>::value)
+      return a.has_value() == b.has_value() && (!a || same(*a, *b));
     else if constexpr (detail::is_vector<T>::value) {
       if (a.size() != b.size()) return false;
       for (std::size_t k = 0; k < a.size(); ++k)
         if (!same(a[k], b[k])) return false;
       return true;
     } else {
-      return std::memcmp(detail::element_data(a), detail::element_data(b), detail::element_bytes<T>()) == 0;
+      return std::memcmp(detail::element_data(a), detail::element_data(b),
+                         detail::element_bytes<T>()) == 0;
     }
   }
   bool peek_name(std::string& name) const {
@@ -232,7 +255,8 @@ class Loader {
       using E = typename T::value_type;
       const std::uint64_t n = header(name, detail::element_bytes<E>(), 1);
       if (n > (p_.size() - at_) / std::max<std::size_t>(1, detail::element_bytes<E>()))
-        fail("is cut off in '" + std::string(name) + "' (" + std::to_string(n) + " elements announced)");
+        fail("is cut off in '" + std::string(name) + "' (" + std::to_string(n) +
+             " elements announced)");
       v.resize(static_cast<std::size_t>(n));
       if constexpr (detail::fixed_eigen<E>) {
         for (E& e : v) raw(detail::element_data(e), detail::element_bytes<E>());
@@ -241,7 +265,8 @@ class Loader {
       }
     } else {
       const std::uint64_t n = header(name, detail::element_bytes<T>(), 0);
-      if (n != 1) fail("has " + std::to_string(n) + " values in '" + std::string(name) + "', 1 expected");
+      if (n != 1)
+        fail("has " + std::to_string(n) + " values in '" + std::string(name) + "', 1 expected");
       raw(detail::element_data(v), detail::element_bytes<T>());
     }
   }
@@ -253,7 +278,8 @@ class Loader {
            "' belongs: it is cut off or from another scene type");
     if (found != name)
       fail("holds '" + found + "' where '" + std::string(name) + "' belongs (at byte " +
-           std::to_string(at) + " of the payload, in " + context_ + "): it was written by another "
+           std::to_string(at) + " of the payload, in " + context_ +
+           "): it was written by another "
            "scene type or another version of grains");
     at_ += 2 + found.size();
     std::uint8_t a = 0;
@@ -265,7 +291,8 @@ class Loader {
     if (a != array || el != element)
       fail("stores '" + std::string(name) + "' as " + std::to_string(el) + "-byte " +
            (a ? "arrays" : "values") + ", this build as " + std::to_string(element) + "-byte " +
-           (array ? "arrays" : "values") + ": it was written by another version of grains or "
+           (array ? "arrays" : "values") +
+           ": it was written by another version of grains or "
            "another platform");
     return count;
   }
@@ -285,13 +312,16 @@ class Loader {
 inline std::vector<char> read_file(const std::filesystem::path& file) {
   const std::string name = "'" + file.string() + "'";
   std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (!f) throw CheckpointError("grains: cannot open checkpoint " + name + ": " + std::strerror(errno));
+  if (!f)
+    throw CheckpointError("grains: cannot open checkpoint " + name + ": " + std::strerror(errno));
   std::vector<char> all;
   char chunk[1 << 16];
-  for (std::size_t got; (got = std::fread(chunk, 1, sizeof chunk, f)) > 0;) all.insert(all.end(), chunk, chunk + got);
+  for (std::size_t got; (got = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
+    all.insert(all.end(), chunk, chunk + got);
   const bool bad = std::ferror(f);
   std::fclose(f);
-  if (bad) throw CheckpointError("grains: cannot read checkpoint " + name + ": " + std::strerror(errno));
+  if (bad)
+    throw CheckpointError("grains: cannot read checkpoint " + name + ": " + std::strerror(errno));
   if (all.size() < header_bytes || std::memcmp(all.data(), magic, 8) != 0)
     throw CheckpointError("grains: " + name + " is not a grains checkpoint (no GRAINSCK header)");
   std::uint32_t version, bom;
@@ -300,20 +330,24 @@ inline std::vector<char> read_file(const std::filesystem::path& file) {
   std::memcpy(&bom, all.data() + 12, 4);
   std::memcpy(&size, all.data() + 16, 8);
   if (bom != byte_order_mark)
-    throw CheckpointError("grains: checkpoint " + name + " was written on a machine of the other byte order");
+    throw CheckpointError("grains: checkpoint " + name +
+                          " was written on a machine of the other byte order");
   if (version != format_version)
-    throw CheckpointError("grains: checkpoint " + name + " has format version " + std::to_string(version) +
-                          "; this build of grains reads version " + std::to_string(format_version) +
+    throw CheckpointError("grains: checkpoint " + name + " has format version " +
+                          std::to_string(version) + "; this build of grains reads version " +
+                          std::to_string(format_version) +
                           " (resume it with the grains version that wrote it)");
   if (all.size() - header_bytes < 8 || size != all.size() - header_bytes - 8)
-    throw CheckpointError("grains: checkpoint " + name + " is cut off or padded: its header announces " +
-                          std::to_string(size) + " bytes of state, the file holds " +
-                          std::to_string(all.size() < header_bytes + 8 ? 0 : all.size() - header_bytes - 8));
+    throw CheckpointError(
+        "grains: checkpoint " + name + " is cut off or padded: its header announces " +
+        std::to_string(size) + " bytes of state, the file holds " +
+        std::to_string(all.size() < header_bytes + 8 ? 0 : all.size() - header_bytes - 8));
   std::uint64_t sum;
   std::memcpy(&sum, all.data() + header_bytes + size, 8);
   const std::span<const char> payload(all.data() + header_bytes, size);
   if (sum != checksum(payload))
-    throw CheckpointError("grains: checkpoint " + name + " is corrupted (its checksum does not match its "
+    throw CheckpointError("grains: checkpoint " + name +
+                          " is corrupted (its checksum does not match its "
                           "contents); resume from an earlier copy");
   return std::vector<char>(payload.begin(), payload.end());
 }
@@ -329,7 +363,8 @@ inline void write_file(const std::filesystem::path& file, std::span<const char> 
   std::memcpy(all.data() + 12, &byte_order_mark, 4);
   std::memcpy(all.data() + 16, &size, 8);
   all.insert(all.end(), payload.begin(), payload.end());
-  all.insert(all.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  all.insert(all.end(), reinterpret_cast<const char*>(&sum),
+             reinterpret_cast<const char*>(&sum) + 8);
   try {
     io::write_atomically(file, std::string_view(all.data(), all.size()), true);
   } catch (const std::runtime_error& e) {

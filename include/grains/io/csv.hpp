@@ -12,6 +12,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <grains/io/safe_output.hpp>
 #include <initializer_list>
 #include <span>
 #include <stdexcept>
@@ -19,8 +20,6 @@
 #include <system_error>
 #include <utility>
 #include <vector>
-
-#include <grains/io/safe_output.hpp>
 
 #if defined(__unix__) || defined(__APPLE__)
 #include <unistd.h>
@@ -31,7 +30,8 @@ namespace grains::io {
 /// v with 17 significant digits (general format), "nan", "inf" or "-inf".
 inline std::string format_double(double v) {
   std::array<char, 64> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 17);
+  const auto res =
+      std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 17);
   return std::string(buf.data(), res.ptr);
 }
 
@@ -59,11 +59,13 @@ class CsvWriter {
     const OutputTarget target = output_target(path);
     const std::filesystem::path where =
         target.in_place ? target.path
-                        : (target.path.has_parent_path() ? target.path.parent_path() : std::filesystem::path("."));
+                        : (target.path.has_parent_path() ? target.path.parent_path()
+                                                         : std::filesystem::path("."));
 #if defined(__unix__) || defined(__APPLE__)
     if (::access(where.c_str(), W_OK) != 0)
-      throw std::runtime_error("grains::io::CsvWriter: cannot open '" + path.string() + "' for writing (" +
-                               where.string() + ": " + error_text(errno) + "); does its folder exist and is it writable?");
+      throw std::runtime_error("grains::io::CsvWriter: cannot open '" + path.string() +
+                               "' for writing (" + where.string() + ": " + error_text(errno) +
+                               "); does its folder exist and is it writable?");
 #else
     if (!target.in_place && !std::filesystem::is_directory(where))
       throw std::runtime_error("grains::io::CsvWriter: cannot open '" + path.string() +
@@ -84,8 +86,10 @@ class CsvWriter {
 
   /// Continues `path`, written earlier by a streamed CsvWriter with the same header, after its
   /// first `keep_bytes` bytes (what a checkpoint recorded; rows written after it are dropped): for
-  /// a run resumed from a checkpoint. Streamed. Refuses a file that is shorter or has another header.
-  CsvWriter(const std::filesystem::path& path, std::vector<std::string> header, std::uintmax_t keep_bytes)
+  /// a run resumed from a checkpoint. Streamed. Refuses a file that is shorter or has another
+  /// header.
+  CsvWriter(const std::filesystem::path& path, std::vector<std::string> header,
+            std::uintmax_t keep_bytes)
       : header_(std::move(header)), path_(path) {
     const std::string expected = header_line();
     std::string first;
@@ -97,10 +101,14 @@ class CsvWriter {
     const std::uintmax_t size = std::filesystem::file_size(path, ec);
     if (ec || size < keep_bytes || first != expected)
       throw std::runtime_error("grains::io::CsvWriter: cannot continue '" + path.string() + "': " +
-                               (ec ? ec.message() : size < keep_bytes ? "it is shorter than when the checkpoint was written"
-                                                                      : "its header is not this table's"));
+                               (ec ? ec.message()
+                                : size < keep_bytes
+                                    ? "it is shorter than when the checkpoint was written"
+                                    : "its header is not this table's"));
     std::filesystem::resize_file(path, keep_bytes, ec);
-    if (ec) throw std::runtime_error("grains::io::CsvWriter: cannot continue '" + path.string() + "': " + ec.message());
+    if (ec)
+      throw std::runtime_error("grains::io::CsvWriter: cannot continue '" + path.string() +
+                               "': " + ec.message());
     open_stream("ab", "open for appending");
   }
 
@@ -128,10 +136,12 @@ class CsvWriter {
   /// One record; values.size() must equal the number of columns.
   void row(std::span<const double> values) {
     if (values.size() != header_.size())
-      throw std::invalid_argument("grains::io::CsvWriter: a row of " + std::to_string(values.size()) +
-                                  " values for " + std::to_string(header_.size()) + " columns in '" +
-                                  path_.string() + "'");
-    if (closed_) throw std::logic_error("grains::io::CsvWriter: a row after close() of '" + path_.string() + "'");
+      throw std::invalid_argument(
+          "grains::io::CsvWriter: a row of " + std::to_string(values.size()) + " values for " +
+          std::to_string(header_.size()) + " columns in '" + path_.string() + "'");
+    if (closed_)
+      throw std::logic_error("grains::io::CsvWriter: a row after close() of '" + path_.string() +
+                             "'");
     for (std::size_t k = 0; k < values.size(); ++k) {
       if (k) text_ += ',';
       text_ += format_double(values[k]);
@@ -140,14 +150,17 @@ class CsvWriter {
     // A stream writes through stdio's buffer as rows come (the bytes so far are the file's).
     if (file_ && text_.size() >= 1 << 16) flush();
   }
-  void row(std::initializer_list<double> values) { row(std::span<const double>(values.begin(), values.size())); }
+  void row(std::initializer_list<double> values) {
+    row(std::span<const double>(values.begin(), values.size()));
+  }
 
   /// A stream: pushes the rows to the file (a time series stays readable while the run goes on).
   /// A table: nothing (it is written whole by close()).
   void flush() {
     if (!file_) return;
     errno = 0;
-    if ((!text_.empty() && std::fwrite(text_.data(), 1, text_.size(), file_) != text_.size()) || std::fflush(file_) != 0)
+    if ((!text_.empty() && std::fwrite(text_.data(), 1, text_.size(), file_) != text_.size()) ||
+        std::fflush(file_) != 0)
       fail_stream("writing", errno);
     text_.clear();
   }
@@ -169,7 +182,8 @@ class CsvWriter {
     try {
       write_atomically(path_, text_);
     } catch (const std::exception& e) {
-      throw std::runtime_error("grains::io::CsvWriter: closing '" + path_.string() + "' failed: " + e.what());
+      throw std::runtime_error("grains::io::CsvWriter: closing '" + path_.string() +
+                               "' failed: " + e.what());
     }
     text_.clear();
   }
@@ -187,7 +201,8 @@ class CsvWriter {
 
  private:
   static std::vector<std::string> check_header(std::vector<std::string> header) {
-    if (header.empty()) throw std::invalid_argument("grains::io::CsvWriter: the header needs at least one column");
+    if (header.empty())
+      throw std::invalid_argument("grains::io::CsvWriter: the header needs at least one column");
     for (const auto& name : header)
       if (name.empty() || name.find_first_of(",\"\r\n") != std::string::npos)
         throw std::invalid_argument("grains::io::CsvWriter: column name '" + name +
@@ -203,31 +218,33 @@ class CsvWriter {
     errno = 0;
     file_ = std::fopen(path_.c_str(), mode);
     if (!file_)
-      throw std::runtime_error("grains::io::CsvWriter: cannot " + std::string(what) + " '" + path_.string() + "' (" +
-                               error_text(errno) + "); does its folder exist and is it writable?");
+      throw std::runtime_error("grains::io::CsvWriter: cannot " + std::string(what) + " '" +
+                               path_.string() + "' (" + error_text(errno) +
+                               "); does its folder exist and is it writable?");
   }
   [[noreturn]] void fail_stream(const char* what, int e) {
-    throw std::runtime_error("grains::io::CsvWriter: " + std::string(what) + " '" + path_.string() + "' failed (" +
-                             error_text(e) + ")");
+    throw std::runtime_error("grains::io::CsvWriter: " + std::string(what) + " '" + path_.string() +
+                             "' failed (" + error_text(e) + ")");
   }
 
   std::vector<std::string> header_;
   std::filesystem::path path_;
-  std::string text_;             ///< a table's text; a stream's rows not yet written
-  std::FILE* file_ = nullptr;    ///< a stream's file; null for a table
+  std::string text_;           ///< a table's text; a stream's rows not yet written
+  std::FILE* file_ = nullptr;  ///< a stream's file; null for a table
   bool closed_ = false;
-  int uncaught_ = 0;             ///< std::uncaught_exceptions() when a table was made
+  int uncaught_ = 0;  ///< std::uncaught_exceptions() when a table was made
 };
 
 /// Writes equal-length columns under `header` (one name per column).
 inline void write_columns(const std::filesystem::path& path, std::vector<std::string> header,
                           const std::vector<std::span<const double>>& columns) {
   if (header.size() != columns.size())
-    throw std::invalid_argument("grains::io::write_columns: " + std::to_string(header.size()) + " names for " +
-                                std::to_string(columns.size()) + " columns");
+    throw std::invalid_argument("grains::io::write_columns: " + std::to_string(header.size()) +
+                                " names for " + std::to_string(columns.size()) + " columns");
   for (const auto& c : columns)
     if (c.size() != columns.front().size())
-      throw std::invalid_argument("grains::io::write_columns: columns of unequal length for '" + path.string() + "'");
+      throw std::invalid_argument("grains::io::write_columns: columns of unequal length for '" +
+                                  path.string() + "'");
   CsvWriter w(path, std::move(header));
   std::vector<double> buf(columns.size());
   const std::size_t rows = columns.empty() ? 0 : columns.front().size();

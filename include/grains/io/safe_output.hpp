@@ -38,7 +38,9 @@ struct OutputTarget {
 };
 
 /// The system's reason for errno value `e`, for messages.
-inline std::string error_text(int e) { return e ? std::strerror(e) : "unknown error (errno not set)"; }
+inline std::string error_text(int e) {
+  return e ? std::strerror(e) : "unknown error (errno not set)";
+}
 
 /// Follows the symbolic links of `file` (at most 40, as the kernel does) and says how it is
 /// written. Throws std::runtime_error for a target that is neither absent, a regular file, a
@@ -52,13 +54,16 @@ inline OutputTarget output_target(const std::filesystem::path& file) {
   for (int hops = 0;; ++hops) {
     std::error_code ec;
     const fs::file_status st = fs::symlink_status(p, ec);
-    if (ec && st.type() != fs::file_type::not_found) throw refused("cannot read the type of '" + p.string() + "' (" + ec.message() + ")");
+    if (ec && st.type() != fs::file_type::not_found)
+      throw refused("cannot read the type of '" + p.string() + "' (" + ec.message() + ")");
     switch (st.type()) {
       case fs::file_type::not_found:
-      case fs::file_type::regular: return {p, false};
+      case fs::file_type::regular:
+        return {p, false};
       case fs::file_type::character:
       case fs::file_type::block:
-      case fs::file_type::fifo: return {p, true};
+      case fs::file_type::fifo:
+        return {p, true};
       case fs::file_type::symlink: {
         if (hops == 40) throw refused(error_text(ELOOP));
         const fs::path to = fs::read_symlink(p, ec);
@@ -67,11 +72,13 @@ inline OutputTarget output_target(const std::filesystem::path& file) {
         break;
       }
       case fs::file_type::directory:
-        throw refused((p == file ? std::string("it is") : "its target '" + p.string() + "' is") +
-               " a folder; give a file name (a regular file, a device such as /dev/null, or a FIFO)");
+        throw refused(
+            (p == file ? std::string("it is") : "its target '" + p.string() + "' is") +
+            " a folder; give a file name (a regular file, a device such as /dev/null, or a FIFO)");
       default:
-        throw refused((p == file ? std::string("it is") : "its target '" + p.string() + "' is") +
-               " neither a regular file, a device nor a FIFO (a socket?); give another name");
+        throw refused(
+            (p == file ? std::string("it is") : "its target '" + p.string() + "' is") +
+            " neither a regular file, a device nor a FIFO (a socket?); give another name");
     }
   }
 }
@@ -83,9 +90,10 @@ namespace detail {
 inline void write_in_place(const std::filesystem::path& file, const std::filesystem::path& target,
                            std::string_view bytes) {
   auto fail = [&](const char* what, int e) {
-    throw std::runtime_error("cannot write '" + file.string() + "' (" + what +
-                             (target == file ? std::string() : " of its target '" + target.string() + "'") +
-                             "): " + error_text(e));
+    throw std::runtime_error(
+        "cannot write '" + file.string() + "' (" + what +
+        (target == file ? std::string() : " of its target '" + target.string() + "'") +
+        "): " + error_text(e));
   };
   int fd;
   do fd = ::open(target.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);  // no O_CREAT, no O_TRUNC
@@ -108,7 +116,8 @@ inline void write_in_place(const std::filesystem::path& file, const std::filesys
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      const int e = n < 0 ? errno : EIO;  // (a write of 0 bytes for a non-empty buffer: no progress)
+      const int e =
+          n < 0 ? errno : EIO;  // (a write of 0 bytes for a non-empty buffer: no progress)
       ::close(fd);
       fail("write", e);
     }
@@ -126,21 +135,24 @@ inline void write_in_place(const std::filesystem::path& file, const std::filesys
 /// With `durable`, a replaced file's data and its rename are flushed to the disk (fsync of the
 /// file and of its folder) before returning. Throws std::runtime_error naming the file, the step
 /// and the system's reason; the temporary is removed then.
-inline void write_atomically(const std::filesystem::path& file, std::string_view bytes, bool durable = false) {
+inline void write_atomically(const std::filesystem::path& file, std::string_view bytes,
+                             bool durable = false) {
   const OutputTarget target = output_target(file);
 #if defined(__unix__) || defined(__APPLE__)
   if (target.in_place) return detail::write_in_place(file, target.path, bytes);
 #else
-  if (target.in_place) throw std::runtime_error("cannot write '" + file.string() + "': not a regular file");
+  if (target.in_place)
+    throw std::runtime_error("cannot write '" + file.string() + "': not a regular file");
 #endif
   const std::filesystem::path& dest = target.path;
   const std::filesystem::path tmp = dest.string() + ".tmp";
   auto fail = [&](const char* what, int e) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot write '" + file.string() + "' (" + what +
-                             (dest == file ? std::string() : " of its target '" + dest.string() + "'") +
-                             "): " + error_text(e));
+    throw std::runtime_error(
+        "cannot write '" + file.string() + "' (" + what +
+        (dest == file ? std::string() : " of its target '" + dest.string() + "'") +
+        "): " + error_text(e));
   };
   // A stale temporary (a killed run's) is removed, not opened: were it a link, "wb" would write
   // through it. "x": created here, or the open fails.
@@ -168,7 +180,8 @@ inline void write_atomically(const std::filesystem::path& file, std::string_view
   if (ec) fail("rename", ec.value());
 #if defined(__unix__) || defined(__APPLE__)
   if (durable) {  // the rename reaches the disk with the folder's entry
-    const std::filesystem::path dir = dest.has_parent_path() ? dest.parent_path() : std::filesystem::path(".");
+    const std::filesystem::path dir =
+        dest.has_parent_path() ? dest.parent_path() : std::filesystem::path(".");
     if (const int d = ::open(dir.c_str(), O_RDONLY); d >= 0) {
       ::fsync(d);
       ::close(d);
@@ -190,7 +203,8 @@ inline int checked_exit(const char* program, int code) {
   const bool c_bad = std::fflush(stdout) != 0 || std::ferror(stdout);
   if (c_bad && !e) e = errno;
   if (!cpp_bad && !c_bad) return code;
-  std::fprintf(stderr, "%s: error: writing the standard output failed (%s)\n", program, error_text(e).c_str());
+  std::fprintf(stderr, "%s: error: writing the standard output failed (%s)\n", program,
+               error_text(e).c_str());
   return code == 0 ? 1 : code;
 }
 

@@ -13,15 +13,14 @@
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <grains/io/csv.hpp>
+#include <grains/io/safe_output.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <grains/io/csv.hpp>
-#include <grains/io/safe_output.hpp>
-#include <grains/state/body_arrays.hpp>
 
 namespace grains::io {
 
@@ -30,12 +29,23 @@ inline std::string xml_escape(const std::string& s) {
   std::string out;
   for (const char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -45,24 +55,26 @@ inline std::string xml_escape(const std::string& s) {
 /// Writes one snapshot of the spheres at time `time` [s] to `path` (.vtu). Throws
 /// std::invalid_argument when a sphere's owner is not a body of `bodies`, std::runtime_error when
 /// the file cannot be written.
-inline void write_vtu(const std::filesystem::path& path, const SphereArrays& spheres, const BodyArrays& bodies,
-                      double time) {
+inline void write_vtu(const std::filesystem::path& path, const SphereArrays& spheres,
+                      const BodyArrays& bodies, double time) {
   const std::size_t n = spheres.size();
   for (std::size_t s = 0; s < n; ++s)
     if (spheres.owner[s] >= bodies.size())
-      throw std::invalid_argument("grains::io::write_vtu: sphere " + std::to_string(s) + " has owner " +
-                                  std::to_string(spheres.owner[s]) + " but there are " +
-                                  std::to_string(bodies.size()) + " bodies");
+      throw std::invalid_argument("grains::io::write_vtu: sphere " + std::to_string(s) +
+                                  " has owner " + std::to_string(spheres.owner[s]) +
+                                  " but there are " + std::to_string(bodies.size()) + " bodies");
   // Composed in memory, then written whole and renamed into place (write_atomically): a file
   // listed in a .pvd always parses, even after a full disk or a kill.
   std::ostringstream out;
   const auto f = [](double v) { return format_double(v); };
   out << "<?xml version=\"1.0\"?>\n"
-      << "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+      << "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n"
       << "  <UnstructuredGrid>\n"
       << "    <FieldData>\n"
-      << "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">" << f(time)
-      << "</DataArray>\n"
+      << "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+         "format=\"ascii\">"
+      << f(time) << "</DataArray>\n"
       << "    </FieldData>\n"
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
       << "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
@@ -72,10 +84,12 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
   out << "        <DataArray type=\"Int64\" Name=\"particle_id\" format=\"ascii\">\n";
   for (std::size_t s = 0; s < n; ++s) out << spheres.owner[s] << '\n';
   out << "        </DataArray>\n";
-  out << "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  out << "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
   for (std::size_t s = 0; s < n; ++s) {
     const std::size_t b = spheres.owner[s];
-    const double rx = spheres.x[s] - bodies.x[b], ry = spheres.y[s] - bodies.y[b], rz = spheres.z[s] - bodies.z[b];
+    const double rx = spheres.x[s] - bodies.x[b], ry = spheres.y[s] - bodies.y[b],
+                 rz = spheres.z[s] - bodies.z[b];
     const double wx = bodies.owx[b], wy = bodies.owy[b], wz = bodies.owz[b];
     out << f(bodies.vx[b] + wy * rz - wz * ry) << ' ' << f(bodies.vy[b] + wz * rx - wx * rz) << ' '
         << f(bodies.vz[b] + wx * ry - wy * rx) << '\n';
@@ -84,14 +98,17 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
   out << "        <DataArray type=\"Float64\" Name=\"force_magnitude\" format=\"ascii\">\n";
   for (std::size_t s = 0; s < n; ++s) {
     const std::size_t b = spheres.owner[s];
-    out << f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] + bodies.fz[b] * bodies.fz[b]))
+    out << f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] +
+                       bodies.fz[b] * bodies.fz[b]))
         << '\n';
   }
   out << "        </DataArray>\n"
       << "      </PointData>\n"
       << "      <Points>\n"
-      << "        <DataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out << f(spheres.x[s]) << ' ' << f(spheres.y[s]) << ' ' << f(spheres.z[s]) << '\n';
+      << "        <DataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s)
+    out << f(spheres.x[s]) << ' ' << f(spheres.y[s]) << ' ' << f(spheres.z[s]) << '\n';
   out << "        </DataArray>\n"
       << "      </Points>\n"
       << "      <Cells>\n"
@@ -126,13 +143,15 @@ class PvdWriter {
     write();
   }
 
-  /// Registers `file` (a path relative to the .pvd's folder, as ParaView resolves it) at `time` [s].
+  /// Registers `file` (a path relative to the .pvd's folder, as ParaView resolves it) at `time`
+  /// [s].
   void add(double time, const std::string& file) {
     entries_.emplace_back(time, file);
     write();
   }
   /// write_vtu(dir/file) and add(time, file), dir = the .pvd's folder.
-  void write_snapshot(double time, const std::string& file, const SphereArrays& spheres, const BodyArrays& bodies) {
+  void write_snapshot(double time, const std::string& file, const SphereArrays& spheres,
+                      const BodyArrays& bodies) {
     write_vtu(path_.parent_path() / file, spheres, bodies, time);
     add(time, file);
   }

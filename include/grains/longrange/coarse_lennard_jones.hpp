@@ -14,10 +14,10 @@
 //   r ≥ 3 R_eff:          V = 0
 //   2 R_eff < r < 3 R_eff: V = m [U(r) − U(3 R_eff)],  U(r) = 4 ε [(σ/r)^12 − (σ/r)^6]
 //   r ≤ 2 R_eff:          V = m [U(2 R_eff) − U(3 R_eff)]   (constant: no force inside)
-// V is continuous; the FORCE jumps, as the paper defines it: at 3 R_eff from F(3 R_eff) (attractive,
-// = 5.85 % of F(2 R_eff)) to 0, and at 2 R_eff from F(2 R_eff) to 0. The whole window lies in the
-// attractive tail (the minimum of U is at 2^(1/6) σ = 0.63 R_eff), so F < 0 throughout. A step that
-// crosses an edge does work that differs from ΔV by at most |jump| · v_rel · Δt
+// V is continuous; the FORCE jumps, as the paper defines it: at 3 R_eff from F(3 R_eff)
+// (attractive, = 5.85 % of F(2 R_eff)) to 0, and at 2 R_eff from F(2 R_eff) to 0. The whole window
+// lies in the attractive tail (the minimum of U is at 2^(1/6) σ = 0.63 R_eff), so F < 0 throughout.
+// A step that crosses an edge does work that differs from ΔV by at most |jump| · v_rel · Δt
 // (crossing_energy_error_bound); the energy balance must allow for it.
 //
 // Units: ε in joules. The paper's "µJ" cannot be literal (shared/scene-triplet-packing.md, audit):
@@ -27,13 +27,12 @@
 // Validity: a phenomenological cohesion between bodies of similar size R_eff; it knows nothing of
 // their shapes or orientations.
 #include <cmath>
+#include <grains/concepts/long_range_potential.hpp>
+#include <grains/core/time_step_limit.hpp>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-
-#include <grains/concepts/long_range_potential.hpp>
-#include <grains/core/time_step_limit.hpp>
 
 namespace grains {
 
@@ -61,9 +60,7 @@ struct CoarseLennardJones {
   void validate() const { validate_as("grains::CoarseLennardJones"); }
 
   /// Radial force F(r) [N] (> 0 repulsive) between two particles of m spheres each.
-  double force(double r, double m) const noexcept {
-    return in_window(r) ? raw_force(r, m) : 0.0;
-  }
+  double force(double r, double m) const noexcept { return in_window(r) ? raw_force(r, m) : 0.0; }
 
   /// V(r) [J] as defined in the header comment (continuous, zero beyond the cut-off).
   double energy(double r, double m) const noexcept {
@@ -112,9 +109,7 @@ struct CoarseLennardJones {
   }
 
   /// The largest force discontinuity |F| at either edge of the window [N].
-  double max_force_jump(double m) const noexcept {
-    return std::fabs(raw_force(inner_radius(), m));
-  }
+  double max_force_jump(double m) const noexcept { return std::fabs(raw_force(inner_radius(), m)); }
   /// Bound on the energy error of one step that crosses a window edge [J]: |jump| · v_rel · Δt.
   double crossing_energy_error_bound(double m, double relative_speed, double dt) const noexcept {
     return max_force_jump(m) * std::fabs(relative_speed) * dt;
@@ -122,7 +117,8 @@ struct CoarseLennardJones {
 
   /// Largest stiffness |dF/dr| in the window [N/m]; dF/dr = m 24 ε/σ² [7 (σ/r)^8 − 26 (σ/r)^14].
   double max_stiffness(double m) const noexcept {
-    return std::fmax(std::fabs(raw_stiffness(inner_radius(), m)), std::fabs(raw_stiffness(cutoff(), m)));
+    return std::fmax(std::fabs(raw_stiffness(inner_radius(), m)),
+                     std::fabs(raw_stiffness(cutoff(), m)));
   }
 
   /// The step the potential tolerates for bodies of at least `min_mass` [kg] with m spheres each:
@@ -158,10 +154,13 @@ struct CoarseLennardJones {
   void validate_as(const char* who) const {
     if (!(epsilon >= 0.0) || !std::isfinite(epsilon))
       throw std::invalid_argument(std::string(who) + ": epsilon must be finite and >= 0 [J], got " +
-                                  message_number(epsilon) + " (it sets the strength of the attraction)");
+                                  message_number(epsilon) +
+                                  " (it sets the strength of the attraction)");
     if (!(effective_radius > 0.0) || !std::isfinite(effective_radius))
-      throw std::invalid_argument(std::string(who) + ": effective_radius must be finite and > 0 [m], "
-                                  "got " + message_number(effective_radius) +
+      throw std::invalid_argument(std::string(who) +
+                                  ": effective_radius must be finite and > 0 [m], "
+                                  "got " +
+                                  message_number(effective_radius) +
                                   " (3.15e-7 m for the paper's triplets)");
     if (!(omega_dt > 0.0 && omega_dt <= 1.0))
       throw std::invalid_argument(std::string(who) + ": omega_dt must be in (0, 1], got " +

@@ -19,7 +19,6 @@
 // The inner edge 2 R_eff keeps the paper's definition: the force still jumps there, from
 // F(2 R_eff) − F(r_c) to 0 (max_force_jump).
 #include <cmath>
-
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>

@@ -4,16 +4,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/concepts/neighbor_search.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/neighbor/verlet_skin.hpp>
+#include <grains/state/body_arrays.hpp>
 #include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <grains/concepts/neighbor_search.hpp>
-#include <grains/neighbor/linked_cells.hpp>
-#include <grains/neighbor/verlet_skin.hpp>
-#include <grains/state/body_arrays.hpp>
 
 namespace grains {
 
@@ -37,7 +36,8 @@ class BruteForceNeighbors {
     static constexpr const char* who = "grains::BruteForceNeighbors::rebuild";
     LinkedCells::check_gap(gap, who);
     check_finite(s.x.data(), s.y.data(), s.z.data(), s.size(), who);
-    const double skin = skins_.skin ? *skins_.skin : skins_.skin_fraction * LinkedCells::max_radius(s, who);
+    const double skin =
+        skins_.skin ? *skins_.skin : skins_.skin_fraction * LinkedCells::max_radius(s, who);
     const double margin = gap + skin;
     pairs_.clear();
     const std::size_t n = checked_size(s.size(), who);
@@ -67,7 +67,8 @@ class BruteForceNeighbors {
     LinkedCells::check_cutoff(cutoff, who);
     check_finite(b.x.data(), b.y.data(), b.z.data(), b.size(), who);
     const double skin = skins_.body_skin ? *skins_.body_skin : skins_.skin_fraction * 0.5 * cutoff;
-    // Same expression as the cell list (0.5 cutoff + margin + 0.5 cutoff), so ties agree bit for bit.
+    // Same expression as the cell list (0.5 cutoff + margin + 0.5 cutoff), so ties agree bit for
+    // bit.
     const double reach = 0.5 * cutoff + skin + 0.5 * cutoff;
     body_pairs_.clear();
     const std::size_t n = checked_size(b.size(), who);

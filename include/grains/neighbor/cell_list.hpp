@@ -19,15 +19,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/cell_binning.hpp>
 #include <grains/core/parallel.hpp>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace grains {
 
@@ -36,8 +35,9 @@ struct PointSet {
   const double* x = nullptr;  ///< [m]
   const double* y = nullptr;  ///< [m]
   const double* z = nullptr;  ///< [m]
-  const double* radius = nullptr;  ///< per-point reach r_i [m]; nullptr: every point has uniform_radius
-  double uniform_radius = 0.0;     ///< [m], used when radius == nullptr
+  const double* radius =
+      nullptr;  ///< per-point reach r_i [m]; nullptr: every point has uniform_radius
+  double uniform_radius = 0.0;           ///< [m], used when radius == nullptr
   const std::uint32_t* group = nullptr;  ///< pairs within one group are skipped; nullptr: no groups
   std::size_t n = 0;
 };
@@ -61,14 +61,17 @@ class CellList {
   /// (cleared first), sorted by (i, j). `who` names the caller in error messages. The scan runs
   /// on up to `threads` threads in pieces of `piece` points whose lists are joined in piece order,
   /// so the list is the same for any thread count.
-  void build(const PointSet& p, double margin, std::vector<IndexPair>& out, const char* who, int threads = 1) {
+  void build(const PointSet& p, double margin, std::vector<IndexPair>& out, const char* who,
+             int threads = 1) {
     out.clear();
     const std::size_t n = p.n;
     if (n > std::numeric_limits<std::uint32_t>::max())
       throw std::invalid_argument(std::string(who) + ": more than 2^32 - 1 points");
     if (!(margin >= 0.0) || !std::isfinite(margin))
-      throw std::invalid_argument(std::string(who) + ": margin (extra gap + skin) must be finite "
-                                  "and >= 0, got " + std::to_string(margin));
+      throw std::invalid_argument(std::string(who) +
+                                  ": margin (extra gap + skin) must be finite "
+                                  "and >= 0, got " +
+                                  std::to_string(margin));
     if (n < 2) return;
 
     double lo[3], hi[3];
@@ -101,41 +104,44 @@ class CellList {
     // Scan in index order so that the output is sorted by i; the j found for one i come from up to
     // nine rows and are sorted in a small local buffer (a few tens of entries).
     parallel::for_each_index(team, pieces, 1, [&](std::size_t pc, int thread) {
-    std::vector<IndexPair>& piece_out = piece_pairs_[pc];
-    piece_out.clear();
-    for (std::size_t i = pc * piece; i < std::min(n, (pc + 1) * piece); ++i) {
-      const std::size_t ix = grid_.coord(p.x[i], 0);
-      const std::size_t iy = grid_.coord(p.y[i], 1);
-      const std::size_t iz = grid_.coord(p.z[i], 2);
-      const std::size_t x0 = ix > k ? ix - k : 0, x1 = std::min(ix + k, nx - 1);
-      const std::size_t y0 = iy > k ? iy - k : 0, y1 = std::min(iy + k, ny - 1);
-      const std::size_t z0 = iz > k ? iz - k : 0, z1 = std::min(iz + k, nz - 1);
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-      const double ri = (p.radius ? p.radius[i] : p.uniform_radius) + margin;
-      const std::uint32_t gi = p.group ? p.group[i] : static_cast<std::uint32_t>(i);
-      const auto ui = static_cast<std::uint32_t>(i);
-      std::uint32_t* const found = local_[static_cast<std::size_t>(thread)].data();
-      std::size_t nfound = 0;
-      for (std::size_t cz = z0; cz <= z1; ++cz)
-        for (std::size_t cy = y0; cy <= y1; ++cy) {
-          const std::size_t row = nx * (cy + ny * cz);
-          const std::uint32_t q0 = grid_.cell_start(row + x0), q1 = grid_.cell_start(row + x1 + 1);
-          for (std::uint32_t q = q0; q < q1; ++q) {
-            const double dx = sx[q] - xi, dy = sy[q] - yi, dz = sz[q] - zi;
-            const double reach = ri + sr_[q];
-            // Branch-free append: the slot is written always and kept only if the pair qualifies.
-            found[nfound] = order[q];
-            nfound += (order[q] > ui) & (sg_[q] != gi) & (dx * dx + dy * dy + dz * dz < reach * reach);
+      std::vector<IndexPair>& piece_out = piece_pairs_[pc];
+      piece_out.clear();
+      for (std::size_t i = pc * piece; i < std::min(n, (pc + 1) * piece); ++i) {
+        const std::size_t ix = grid_.coord(p.x[i], 0);
+        const std::size_t iy = grid_.coord(p.y[i], 1);
+        const std::size_t iz = grid_.coord(p.z[i], 2);
+        const std::size_t x0 = ix > k ? ix - k : 0, x1 = std::min(ix + k, nx - 1);
+        const std::size_t y0 = iy > k ? iy - k : 0, y1 = std::min(iy + k, ny - 1);
+        const std::size_t z0 = iz > k ? iz - k : 0, z1 = std::min(iz + k, nz - 1);
+        const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+        const double ri = (p.radius ? p.radius[i] : p.uniform_radius) + margin;
+        const std::uint32_t gi = p.group ? p.group[i] : static_cast<std::uint32_t>(i);
+        const auto ui = static_cast<std::uint32_t>(i);
+        std::uint32_t* const found = local_[static_cast<std::size_t>(thread)].data();
+        std::size_t nfound = 0;
+        for (std::size_t cz = z0; cz <= z1; ++cz)
+          for (std::size_t cy = y0; cy <= y1; ++cy) {
+            const std::size_t row = nx * (cy + ny * cz);
+            const std::uint32_t q0 = grid_.cell_start(row + x0),
+                                q1 = grid_.cell_start(row + x1 + 1);
+            for (std::uint32_t q = q0; q < q1; ++q) {
+              const double dx = sx[q] - xi, dy = sy[q] - yi, dz = sz[q] - zi;
+              const double reach = ri + sr_[q];
+              // Branch-free append: the slot is written always and kept only if the pair qualifies.
+              found[nfound] = order[q];
+              nfound +=
+                  (order[q] > ui) & (sg_[q] != gi) & (dx * dx + dy * dy + dz * dz < reach * reach);
+            }
           }
-        }
-      if (nfound > 1) std::sort(found, found + nfound);
-      for (std::size_t t = 0; t < nfound; ++t) piece_out.push_back(IndexPair{ui, found[t]});
-    }
+        if (nfound > 1) std::sort(found, found + nfound);
+        for (std::size_t t = 0; t < nfound; ++t) piece_out.push_back(IndexPair{ui, found[t]});
+      }
     });
     std::size_t total = 0;
     for (std::size_t pc = 0; pc < pieces; ++pc) total += piece_pairs_[pc].size();
     out.reserve(total);
-    for (std::size_t pc = 0; pc < pieces; ++pc) out.insert(out.end(), piece_pairs_[pc].begin(), piece_pairs_[pc].end());
+    for (std::size_t pc = 0; pc < pieces; ++pc)
+      out.insert(out.end(), piece_pairs_[pc].begin(), piece_pairs_[pc].end());
   }
   /// Points per piece of the threaded scan.
   static constexpr std::size_t piece = 2048;
@@ -163,8 +169,8 @@ class CellList {
   }
 
   CellBinning grid_;
-  AlignedVector<double> sr_;         ///< reach in cell order
-  AlignedVector<std::uint32_t> sg_;  ///< group in cell order
+  AlignedVector<double> sr_;                         ///< reach in cell order
+  AlignedVector<std::uint32_t> sg_;                  ///< group in cell order
   std::vector<AlignedVector<std::uint32_t>> local_;  ///< [thread] partners of one point
   std::vector<std::vector<IndexPair>> piece_pairs_;  ///< [piece] its pairs, before the join
   int subdivision_ = 1;

@@ -25,18 +25,17 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <span>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/message_number.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/neighbor/cell_list.hpp>
 #include <grains/neighbor/verlet_skin.hpp>
 #include <grains/state/body_arrays.hpp>
-#include <grains/core/message_number.hpp>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace grains {
 
@@ -57,8 +56,9 @@ class LinkedCells {
   /// Threads a rebuild may use (Simulation sets its own count); the lists do not depend on it.
   void set_threads(int threads) {
     if (threads < 1)
-      throw std::invalid_argument("grains::LinkedCells::set_threads: the thread count must be >= 1, got " +
-                                  std::to_string(threads));
+      throw std::invalid_argument(
+          "grains::LinkedCells::set_threads: the thread count must be >= 1, got " +
+          std::to_string(threads));
     threads_ = threads;
   }
 
@@ -124,12 +124,15 @@ class LinkedCells {
 
   static void check_gap(double gap, const char* who) {
     if (!(gap >= 0.0) || !std::isfinite(gap))
-      throw std::invalid_argument(std::string(who) + ": the surface gap must be finite and >= 0 [m] "
-                                  "(0 for contacts), got " + message_number(gap));
+      throw std::invalid_argument(std::string(who) +
+                                  ": the surface gap must be finite and >= 0 [m] "
+                                  "(0 for contacts), got " +
+                                  message_number(gap));
   }
   static void check_cutoff(double cutoff, const char* who) {
     if (!(cutoff > 0.0) || !std::isfinite(cutoff))
-      throw std::invalid_argument(std::string(who) + ": the cut-off must be finite and > 0 [m], got " +
+      throw std::invalid_argument(std::string(who) +
+                                  ": the cut-off must be finite and > 0 [m], got " +
                                   message_number(cutoff));
   }
   static double max_radius(const SphereArrays& s, const char* who) {
@@ -160,7 +163,8 @@ class LinkedCells {
     for (std::uint32_t b = 0; b < nb; ++b) first_[b + 1] += first_[b];
     fill_.assign(first_.begin(), first_.end() - 1);
     members_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) members_[fill_[s.owner[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      members_[fill_[s.owner[i]]++] = static_cast<std::uint32_t>(i);
 
     cx_.assign(nb, 0.0);
     cy_.assign(nb, 0.0);
@@ -208,39 +212,42 @@ class LinkedCells {
                            [](const BodyPair& u, std::size_t v) { return u.i < v; }) -
           body_scratch_.begin());
     };
-    parallel::for_each_index(parallel::team_for(threads_, pieces, 1), pieces, 1, [&](std::size_t pc, int) {
-    std::vector<SpherePair>& out = piece_pairs_[pc];
-    out.clear();
-    std::size_t q = first_pair_of(pc * body_piece);
-    const std::size_t nq = first_pair_of(std::min<std::size_t>(nb, (pc + 1) * body_piece));
-    while (q < nq) {
-      const std::uint32_t a = body_scratch_[q].i;
-      std::size_t q1 = q;
-      while (q1 < nq && body_scratch_[q1].i == a) ++q1;
-      for (std::uint32_t ka = first_[a]; ka < first_[a + 1]; ++ka) {
-        const std::uint32_t i = members_[ka];
-        const double xi = s.x[i], yi = s.y[i], zi = s.z[i], ri = s.radius[i] + margin;
-        for (std::size_t t = q; t < q1; ++t) {
-          const std::uint32_t b = body_scratch_[t].j;
-          for (std::uint32_t kb = first_[b]; kb < first_[b + 1]; ++kb) {
-            const std::uint32_t j = members_[kb];
-            const double dx = s.x[j] - xi, dy = s.y[j] - yi, dz = s.z[j] - zi;
-            const double reach = ri + s.radius[j];
-            if (dx * dx + dy * dy + dz * dz < reach * reach)
-              out.push_back(i < j ? SpherePair{i, j} : SpherePair{j, i});
+    parallel::for_each_index(
+        parallel::team_for(threads_, pieces, 1), pieces, 1, [&](std::size_t pc, int) {
+          std::vector<SpherePair>& out = piece_pairs_[pc];
+          out.clear();
+          std::size_t q = first_pair_of(pc * body_piece);
+          const std::size_t nq = first_pair_of(std::min<std::size_t>(nb, (pc + 1) * body_piece));
+          while (q < nq) {
+            const std::uint32_t a = body_scratch_[q].i;
+            std::size_t q1 = q;
+            while (q1 < nq && body_scratch_[q1].i == a) ++q1;
+            for (std::uint32_t ka = first_[a]; ka < first_[a + 1]; ++ka) {
+              const std::uint32_t i = members_[ka];
+              const double xi = s.x[i], yi = s.y[i], zi = s.z[i], ri = s.radius[i] + margin;
+              for (std::size_t t = q; t < q1; ++t) {
+                const std::uint32_t b = body_scratch_[t].j;
+                for (std::uint32_t kb = first_[b]; kb < first_[b + 1]; ++kb) {
+                  const std::uint32_t j = members_[kb];
+                  const double dx = s.x[j] - xi, dy = s.y[j] - yi, dz = s.z[j] - zi;
+                  const double reach = ri + s.radius[j];
+                  if (dx * dx + dy * dy + dz * dz < reach * reach)
+                    out.push_back(i < j ? SpherePair{i, j} : SpherePair{j, i});
+                }
+              }
+            }
+            q = q1;
           }
-        }
-      }
-      q = q1;
-    }
-    });
+        });
     std::size_t total = 0;
     for (std::size_t pc = 0; pc < pieces; ++pc) total += piece_pairs_[pc].size();
     pairs_.reserve(total);
-    for (std::size_t pc = 0; pc < pieces; ++pc) pairs_.insert(pairs_.end(), piece_pairs_[pc].begin(), piece_pairs_[pc].end());
+    for (std::size_t pc = 0; pc < pieces; ++pc)
+      pairs_.insert(pairs_.end(), piece_pairs_[pc].begin(), piece_pairs_[pc].end());
     if (!monotone)
-      std::sort(pairs_.begin(), pairs_.end(),
-                [](const SpherePair& u, const SpherePair& v) { return u.i != v.i ? u.i < v.i : u.j < v.j; });
+      std::sort(pairs_.begin(), pairs_.end(), [](const SpherePair& u, const SpherePair& v) {
+        return u.i != v.i ? u.i < v.i : u.j < v.j;
+      });
   }
 
   VerletSkin skins_{};

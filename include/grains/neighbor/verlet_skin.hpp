@@ -8,12 +8,11 @@
 // Simulation of Liquids, the Verlet neighbour list.)
 #include <cmath>
 #include <cstddef>
+#include <grains/core/aligned_vector.hpp>
+#include <grains/core/message_number.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
-
-#include <grains/core/aligned_vector.hpp>
-#include <grains/core/message_number.hpp>
 
 namespace grains {
 
@@ -21,20 +20,21 @@ namespace grains {
 /// (the largest sphere radius for the sphere list, half the cut-off for the body list), fixed at
 /// each rebuild (radii and cut-off do not change during a run, so neither does the skin).
 struct VerletSkin {
-  std::optional<double> skin{};       ///< sphere-list skin [m]; default skin_fraction × largest radius
+  std::optional<double> skin{};  ///< sphere-list skin [m]; default skin_fraction × largest radius
   std::optional<double> body_skin{};  ///< body-list skin [m]; default skin_fraction × cut-off / 2
-  double skin_fraction = 0.1;       ///< [1] see docs/neighbor-search.md for how it was chosen
+  double skin_fraction = 0.1;         ///< [1] see docs/neighbor-search.md for how it was chosen
 
   void validate(const char* who) const {
     auto check = [&](const std::optional<double>& v, const char* name) {
       if (v && (!(*v >= 0.0) || !std::isfinite(*v)))
-        throw std::invalid_argument(std::string(who) + ": " + name + " must be finite and >= 0 [m], got " +
-                                    message_number(*v));
+        throw std::invalid_argument(std::string(who) + ": " + name +
+                                    " must be finite and >= 0 [m], got " + message_number(*v));
     };
     check(skin, "skin");
     check(body_skin, "body_skin");
     if (!(skin_fraction > 0.0) || !std::isfinite(skin_fraction))
-      throw std::invalid_argument(std::string(who) + ": skin_fraction must be finite and > 0, got " +
+      throw std::invalid_argument(std::string(who) +
+                                  ": skin_fraction must be finite and > 0, got " +
                                   message_number(skin_fraction) + " (typical 0.1 to 0.5)");
   }
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
@@ -59,7 +59,9 @@ class VerletAnchor {
 
   /// True before the first build, when n changed, or when some point moved more than skin/2.
   /// A branch-free OR over all points (vectorises); NaN counts as moved.
-  bool moved(const double* x, const double* y, const double* z, std::size_t n) const { return moved(x, y, z, n, 0, n); }
+  bool moved(const double* x, const double* y, const double* z, std::size_t n) const {
+    return moved(x, y, z, n, 0, n);
+  }
   /// The same test for points [first, last) of n (each thread its own share).
   bool moved(const double* x, const double* y, const double* z, std::size_t n, std::size_t first,
              std::size_t last) const {

@@ -7,12 +7,11 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/primary_sphere.hpp>
 #include <span>
 #include <stdexcept>
 #include <string>
-
-#include <grains/particle/mass_properties.hpp>
-#include <grains/particle/primary_sphere.hpp>
 
 namespace grains {
 
@@ -63,8 +62,8 @@ class Clump {
     }
   }
 
-  double mass() const noexcept { return props_.mass; }                              ///< [kg]
-  double volume() const noexcept { return props_.volume; }                          ///< [m^3]
+  double mass() const noexcept { return props_.mass; }      ///< [kg]
+  double volume() const noexcept { return props_.volume; }  ///< [m^3]
   /// [kg m^2], ascending; the body frame is the principal-axes frame.
   const Eigen::Vector3d& principal_moments() const noexcept { return principal_moments_; }
   /// Centres [m] in the body frame (origin at the COM) and radii [m].

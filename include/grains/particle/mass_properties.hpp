@@ -1,6 +1,6 @@
 #pragma once
-// Mass properties (volume, mass, centre of mass, inertia tensor) of the UNION of overlapping spheres,
-// overlap counted once. Derivations, error bounds and validation: docs/mass-properties.md.
+// Mass properties (volume, mass, centre of mass, inertia tensor) of the UNION of overlapping
+// spheres, overlap counted once. Derivations, error bounds and validation: docs/mass-properties.md.
 //
 // Exact method (MassMethod::exact_pairwise), used when no point lies inside three spheres:
 //   vol(U) = sum_i vol(B_i) - sum_{i<j} vol(B_i ∩ B_j),
@@ -35,6 +35,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <grains/particle/primary_sphere.hpp>
 #include <iomanip>
 #include <limits>
 #include <numbers>
@@ -45,8 +46,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <grains/particle/primary_sphere.hpp>
 
 namespace grains {
 
@@ -69,11 +68,11 @@ struct MassPropertiesOptions {
 
 /// Mass properties of a union of spheres of uniform density.
 struct MassProperties {
-  double volume = 0.0;                                        ///< [m^3]
-  double mass = 0.0;                                          ///< [kg]
-  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();   ///< [m] input frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();          ///< [kg m^2] about the COM, input frame
-  MassMethod method = MassMethod::exact_pairwise;             ///< how it was computed
+  double volume = 0.0;                                       ///< [m^3]
+  double mass = 0.0;                                         ///< [kg]
+  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< [m] input frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the COM, input frame
+  MassMethod method = MassMethod::exact_pairwise;     ///< how it was computed
   /// [-] 0 for exact_pairwise (rounding only). For numerical, with eps this value:
   /// |dV| <= eps V, |dm| <= eps m, |d COM| <= eps L, |d I_ab| <= eps max_c I_cc, where
   /// L = max_i (|c_i - COM| + r_i) is the bounding radius about the COM.
@@ -97,9 +96,9 @@ inline std::string format_sphere(std::size_t i, const PrimarySphere& s) {
 
 /// Int 1, Int x, Int x x^T over a region, coordinates relative to a reference point.
 struct VolumeMoments {
-  double volume = 0.0;                                  ///< [m^3]
-  Eigen::Vector3d first = Eigen::Vector3d::Zero();      ///< [m^4]
-  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();     ///< [m^5]
+  double volume = 0.0;                               ///< [m^3]
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();   ///< [m^4]
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  ///< [m^5]
 };
 
 /// Moments of a spherical cap about its ball centre (see the file header for the formulas).
@@ -454,12 +453,15 @@ class UnionSlicer {
     s.a += r * (X * t10 + r * t20);
     s.mx += 0.5 * r * (X * X * t10 + 2.0 * X * r * t20 + r * r * t30);
     s.my += 0.5 * r * (Y * Y * t01 + 2.0 * Y * r * t02 + r * r * t03);
-    s.sxx += r * (X * X * X * t10 + 3.0 * X * X * r * t20 + 3.0 * X * r * r * t30 +
-                  r * r * r * t40) / 3.0;
-    s.syy += r * (Y * Y * Y * t01 + 3.0 * Y * Y * r * t02 + 3.0 * Y * r * r * t03 +
-                  r * r * r * t04) / 3.0;
-    s.sxy += 0.5 * r * (X * X * Y * t10 + X * X * r * t11 + 2.0 * X * Y * r * t20 +
-                        2.0 * X * r * r * t21 + Y * r * r * t30 + r * r * r * t31);
+    s.sxx += r *
+             (X * X * X * t10 + 3.0 * X * X * r * t20 + 3.0 * X * r * r * t30 + r * r * r * t40) /
+             3.0;
+    s.syy += r *
+             (Y * Y * Y * t01 + 3.0 * Y * Y * r * t02 + 3.0 * Y * r * r * t03 + r * r * r * t04) /
+             3.0;
+    s.sxy += 0.5 * r *
+             (X * X * Y * t10 + X * X * r * t11 + 2.0 * X * Y * r * t20 + 2.0 * X * r * r * t21 +
+              Y * r * r * t30 + r * r * r * t31);
   }
 
   static constexpr double two_pi = 2.0 * std::numbers::pi;
@@ -474,7 +476,9 @@ inline std::vector<double> slice_breakpoints(const std::vector<UnionSlicer::Ball
   std::vector<double> z;
   const std::size_t n = balls.size();
   z.reserve(2 * n + n * n + n * n * n / 3);
-  const auto centre = [&](std::size_t i) { return Eigen::Vector3d(balls[i].x, balls[i].y, balls[i].z); };
+  const auto centre = [&](std::size_t i) {
+    return Eigen::Vector3d(balls[i].x, balls[i].y, balls[i].z);
+  };
   for (const auto& b : balls) {
     z.push_back(b.z - b.r);
     z.push_back(b.z + b.r);
@@ -526,8 +530,7 @@ inline double propagate_bound(const VolumeMoments& m, double e_v, double e_m1, d
   const Eigen::Vector3d g = m.first / V;
   const double gn = g.norm();
   double L = 0.0;
-  for (const auto& b : balls)
-    L = std::max(L, (Eigen::Vector3d(b.x, b.y, b.z) - g).norm() + b.r);
+  for (const auto& b : balls) L = std::max(L, (Eigen::Vector3d(b.x, b.y, b.z) - g).norm() + b.r);
   const double e_g = (std::sqrt(3.0) * e_m1 + gn * e_v) / V;
   const double e_j = e_s + e_v * gn * gn + 2.0 * V * gn * e_g;
   const Eigen::Matrix3d J = m.second - V * (g * g.transpose());
@@ -610,7 +613,9 @@ inline NumericalResult numerical(std::vector<UnionSlicer::Ball> balls,
     r.bound = propagate_bound(r.moments, e[0], e_m1, e_s, bs);
     return r;
   };
-  const auto worse = [&](std::size_t i, std::size_t j) { return pieces[i].score < pieces[j].score; };
+  const auto worse = [&](std::size_t i, std::size_t j) {
+    return pieces[i].score < pieces[j].score;
+  };
   std::priority_queue<std::size_t, std::vector<std::size_t>, decltype(worse)> queue(worse);
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     pieces[i].score = score(pieces[i]);
@@ -670,8 +675,8 @@ inline MassProperties mass_properties(std::span<const PrimarySphere> spheres, do
   for (std::size_t a = 0; a < kept.size() && pairwise; ++a)
     for (std::size_t b = a + 1; b < kept.size() && pairwise; ++b)
       for (std::size_t c = b + 1; c < kept.size() && pairwise; ++c)
-        pairwise = !dm::three_balls_share_interior(spheres[kept[a]], spheres[kept[b]],
-                                                   spheres[kept[c]]);
+        pairwise =
+            !dm::three_balls_share_interior(spheres[kept[a]], spheres[kept[b]], spheres[kept[c]]);
 
   MassProperties out;
   dm::VolumeMoments m;

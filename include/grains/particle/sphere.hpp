@@ -5,11 +5,10 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <numbers>
-#include <stdexcept>
-
 #include <grains/particle/mass_properties.hpp>
 #include <grains/particle/primary_sphere.hpp>
+#include <numbers>
+#include <stdexcept>
 
 namespace grains {
 
@@ -26,8 +25,7 @@ class Sphere {
       throw std::invalid_argument("grains::Sphere: radius " + detail::mass::format_value(radius) +
                                   " m is invalid; it must be finite and > 0");
     if (!(std::isfinite(density) && density > 0.0))
-      throw std::invalid_argument("grains::Sphere: density " +
-                                  detail::mass::format_value(density) +
+      throw std::invalid_argument("grains::Sphere: density " + detail::mass::format_value(density) +
                                   " kg/m^3 is invalid; it must be finite and > 0");
     spheres_[0] = PrimarySphere{Eigen::Vector3d::Zero(), radius};
     props_.volume = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;

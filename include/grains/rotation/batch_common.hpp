@@ -4,15 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <grains/concepts/rotation_integrator.hpp>
+#include <grains/core/time_step_limit.hpp>
+#include <grains/rotation/quaternion_math.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
-
-#include <grains/concepts/rotation_integrator.hpp>
-#include <grains/core/time_step_limit.hpp>
-#include <grains/rotation/quaternion_math.hpp>
 
 namespace grains::rot {
 
@@ -32,9 +31,12 @@ inline void start_unit_batch(const RotationBatch& b, double dt, std::string_view
                                 "::initialize: dt must be positive and finite, got " +
                                 message_number(dt));
   for (std::size_t i = 0; i < b.size; ++i) {
-    const double inv = 1.0 / std::sqrt(b.q0[i] * b.q0[i] + b.q1[i] * b.q1[i] +
-                                       b.q2[i] * b.q2[i] + b.q3[i] * b.q3[i]);
-    b.q0[i] *= inv; b.q1[i] *= inv; b.q2[i] *= inv; b.q3[i] *= inv;
+    const double inv = 1.0 / std::sqrt(b.q0[i] * b.q0[i] + b.q1[i] * b.q1[i] + b.q2[i] * b.q2[i] +
+                                       b.q3[i] * b.q3[i]);
+    b.q0[i] *= inv;
+    b.q1[i] *= inv;
+    b.q2[i] *= inv;
+    b.q3[i] *= inv;
   }
 }
 
@@ -85,15 +87,16 @@ TimeStepLimit fastest_rate_limit(const RotationBatch& b, double max_rotation_per
 /// bounded by min(|π|, √(2E I_min)) / I_min (≥ |ω|, and ≫ |ω| for a needle).
 inline TimeStepLimit free_rotor_rate_limit(const RotationBatch& b, double max_rotation_per_step,
                                            std::string_view scheme) {
-  return fastest_rate_limit(
-      b, max_rotation_per_step, "rotation (" + std::string(scheme) + "): fastest free-rotor rate * dt",
-      "min(|I omega|, sqrt(2 E I_min)) / I_min", [&](std::size_t i) {
-        const double px = b.ix[i] * b.wx[i], py = b.iy[i] * b.wy[i], pz = b.iz[i] * b.wz[i];
-        const double imin = std::min({b.ix[i], b.iy[i], b.iz[i]});
-        const double p = std::sqrt(px * px + py * py + pz * pz);
-        const double e2 = px * b.wx[i] + py * b.wy[i] + pz * b.wz[i];
-        return std::min(p, std::sqrt(e2 * imin)) / imin;
-      });
+  return fastest_rate_limit(b, max_rotation_per_step,
+                            "rotation (" + std::string(scheme) + "): fastest free-rotor rate * dt",
+                            "min(|I omega|, sqrt(2 E I_min)) / I_min", [&](std::size_t i) {
+                              const double px = b.ix[i] * b.wx[i], py = b.iy[i] * b.wy[i],
+                                           pz = b.iz[i] * b.wz[i];
+                              const double imin = std::min({b.ix[i], b.iy[i], b.iz[i]});
+                              const double p = std::sqrt(px * px + py * py + pz * pz);
+                              const double e2 = px * b.wx[i] + py * b.wy[i] + pz * b.wz[i];
+                              return std::min(p, std::sqrt(e2 * imin)) / imin;
+                            });
 }
 
 }  // namespace grains::rot

@@ -11,20 +11,20 @@
 // ω(n+1)); post_force does nothing. No state of its own.
 #include <cmath>
 #include <cstddef>
-#include <stdexcept>
-#include <string>
-#include <string_view>
-
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/rotation/batch_common.hpp>
 #include <grains/rotation/quaternion_math.hpp>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 
 namespace grains {
 
 struct ExplicitEuler {
   static constexpr std::string_view name = "euler";
-  static constexpr bool accepts_slices = true;  ///< no per-body state of its own (RotationBatch::first)
+  static constexpr bool accepts_slices =
+      true;  ///< no per-body state of its own (RotationBatch::first)
 
   double max_rotation_per_step = 0.1;  ///< largest |ω| Δt accepted [rad] (first order: keep small)
 
@@ -52,19 +52,24 @@ struct ExplicitEuler {
                          (tb.z + (ix - iy) * w.x * w.y) / iz};
       rot::Quat qn = q + (0.5 * dt) * rot::mul(q, 0.0, w);
       qn = (1.0 / std::sqrt(rot::dot(qn, qn))) * qn;
-      b.q0[i] = qn.w; b.q1[i] = qn.x; b.q2[i] = qn.y; b.q3[i] = qn.z;
-      b.wx[i] = w.x + dt * wd.x; b.wy[i] = w.y + dt * wd.y; b.wz[i] = w.z + dt * wd.z;
+      b.q0[i] = qn.w;
+      b.q1[i] = qn.x;
+      b.q2[i] = qn.y;
+      b.q3[i] = qn.z;
+      b.wx[i] = w.x + dt * wd.x;
+      b.wy[i] = w.y + dt * wd.y;
+      b.wz[i] = w.z + dt * wd.z;
     }
   }
 
   RotationReport post_force(const RotationBatch&, double) const { return {}; }
 
   TimeStepLimit time_step_limit(const RotationBatch& b) const {
-    return rot::fastest_rate_limit(b, max_rotation_per_step, "rotation (explicit Euler): |omega| dt",
-                                   "|omega|", [&](std::size_t i) {
-                                     return std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] +
-                                                      b.wz[i] * b.wz[i]);
-                                   });
+    return rot::fastest_rate_limit(
+        b, max_rotation_per_step, "rotation (explicit Euler): |omega| dt", "|omega|",
+        [&](std::size_t i) {
+          return std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] + b.wz[i] * b.wz[i]);
+        });
   }
 };
 

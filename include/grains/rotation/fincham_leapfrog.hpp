@@ -20,21 +20,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <grains/concepts/rotation_integrator.hpp>
+#include <grains/core/time_step_limit.hpp>
+#include <grains/rotation/batch_common.hpp>
+#include <grains/rotation/quaternion_math.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
-#include <grains/concepts/rotation_integrator.hpp>
-#include <grains/core/time_step_limit.hpp>
-#include <grains/rotation/batch_common.hpp>
-#include <grains/rotation/quaternion_math.hpp>
-
 namespace grains {
 
 struct FinchamLeapfrog {
   static constexpr std::string_view name = "fincham";
-  static constexpr bool accepts_slices = true;  ///< no per-body state of its own (RotationBatch::first)
+  static constexpr bool accepts_slices =
+      true;  ///< no per-body state of its own (RotationBatch::first)
 
   double max_rotation_per_step = 0.25;  ///< largest free-rotor angle per step accepted [rad]
 
@@ -66,8 +66,13 @@ struct FinchamLeapfrog {
       rot::Quat qn = q + (0.5 * dt) * rot::mul(qh, 0.0, wh);
       qn = (1.0 / std::sqrt(rot::dot(qn, qn))) * qn;
       const rot::Vec3 ln = rot::rotate_inverse(qn, lh);
-      b.q0[i] = qn.w; b.q1[i] = qn.x; b.q2[i] = qn.y; b.q3[i] = qn.z;
-      b.wx[i] = ln.x / ix; b.wy[i] = ln.y / iy; b.wz[i] = ln.z / iz;
+      b.q0[i] = qn.w;
+      b.q1[i] = qn.x;
+      b.q2[i] = qn.y;
+      b.q3[i] = qn.z;
+      b.wx[i] = ln.x / ix;
+      b.wy[i] = ln.y / iy;
+      b.wz[i] = ln.z / iz;
     }
   }
 

@@ -29,14 +29,14 @@
 // velocity ν = 2 vec(q(n)* ⊗ q̇(n+½)) — and replaces the straight step by the unit-norm Cayley
 // chord in the same direction,
 //     u = ¼ Δt ν,   q(n+1) = q(n) ⊗ (1 − |u|², 2u) / (1 + |u|²)   (|q(n+1)| = 1 exactly),
-// which agrees with Eq. 24 to O(Δt²) per step (turn angle 4 atan(¼ Δt |ν|) = Δt|ν| (1 − Δt²|ν|²/48)),
-// and re-expresses q̇(n+½) = ½ q(n+1) ⊗ (0, ν) at the new orientation (the radial part dropped).
-// Then |q| = 1 to rounding, step 1 of the next level recovers ν exactly, and the ω recursion
-// becomes ω(n+1) = ω(n) + ½ Δt [ω̇(n) + ω̇(n+1)] in the body frame: the trapezoidal rule, which is
-// conjugate to the implicit midpoint rule and so keeps the free body's quadratic invariants
-// (energy, |L|²) to O(Δt²) without drift. It needs no square root, so the drift vectorises.
-// Since q̇(n+½) is then always ½ q ⊗ (0, ν), the scheme stores ν itself (three numbers, not
-// four): step 1 is ω_pred = ν, Eqs. 21–22 projected on the tangent space are ν ← ν + Δt ω̇(n)
+// which agrees with Eq. 24 to O(Δt²) per step (turn angle 4 atan(¼ Δt |ν|) = Δt|ν| (1 −
+// Δt²|ν|²/48)), and re-expresses q̇(n+½) = ½ q(n+1) ⊗ (0, ν) at the new orientation (the radial part
+// dropped). Then |q| = 1 to rounding, step 1 of the next level recovers ν exactly, and the ω
+// recursion becomes ω(n+1) = ω(n) + ½ Δt [ω̇(n) + ω̇(n+1)] in the body frame: the trapezoidal rule,
+// which is conjugate to the implicit midpoint rule and so keeps the free body's quadratic
+// invariants (energy, |L|²) to O(Δt²) without drift. It needs no square root, so the drift
+// vectorises. Since q̇(n+½) is then always ½ q ⊗ (0, ν), the scheme stores ν itself (three numbers,
+// not four): step 1 is ω_pred = ν, Eqs. 21–22 projected on the tangent space are ν ← ν + Δt ω̇(n)
 // (q* ⊗ q = 1; the radial part of q̈, −¼ |ω|² q, is the part the drift drops), and the drift
 // needs no quaternion velocity. Same scheme, same iterates, about a fifth fewer operations.
 // The other treatments are there to measure the trap: none (the paper as printed), renormalize
@@ -46,39 +46,38 @@
 // Validity: second order in Δt; |ω| Δt ≤ max_rotation_per_step (0.5 rad by default, where three
 // iterations reach 1e-12); body frame = principal axes; I_i > 0 in any unit system (no absolute
 // thresholds anywhere).
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
-#include <stdexcept>
-#include <string>
-#include <string_view>
-#include <type_traits>
-
-#include <Eigen/Core>
-
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/rotation/batch_common.hpp>
 #include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
 
 namespace grains {
 
 /// How the fixed point of steps 2–4 is ended.
 enum class IterationMode {
-  tolerance,  ///< iterate until the estimated error of ω ≤ tolerance |ω| for every body, at most max_iterations
-  fixed,      ///< exactly fixed_iterations; bodies still above tolerance are reported
+  tolerance,  ///< iterate until the estimated error of ω ≤ tolerance |ω| for every body, at most
+              ///< max_iterations
+  fixed,  ///< exactly fixed_iterations; bodies still above tolerance are reported
 };
 
 /// What keeps the quaternion on the unit sphere (see the header comment and docs/rotation.md).
 enum class NormTreatment {
-  cayley_drift,       ///< unit-norm Cayley chord along the tangential q̇ (bounded energy error)
-  none,               ///< Eq. 24 as printed: |q| drifts
-  renormalize,        ///< q /= |q| after Eq. 24, q̇ untouched (the common practice; the trap)
-  project_velocity,   ///< q /= |q| after Eq. 24 and the radial part of q̇(n) removed from q̇(n+½)
+  cayley_drift,      ///< unit-norm Cayley chord along the tangential q̇ (bounded energy error)
+  none,              ///< Eq. 24 as printed: |q| drifts
+  renormalize,       ///< q /= |q| after Eq. 24, q̇ untouched (the common practice; the trap)
+  project_velocity,  ///< q /= |q| after Eq. 24 and the radial part of q̇(n) removed from q̇(n+½)
 };
 
 /// The scheme's own state across steps, per body: with NormTreatment::cayley_drift the body-frame
@@ -94,13 +93,14 @@ struct ImplicitQuaternionLeapfrog {
   static constexpr std::string_view name = "iqa";
   static constexpr bool accepts_slices = true;  ///< its state is read at RotationBatch::first + i
 
-  double tolerance = 1e-12;            ///< estimated relative error of ω_b that ends the loop [1]
-  std::size_t max_iterations = 20;     ///< cap in IterationMode::tolerance; hitting it is reported
+  double tolerance = 1e-12;         ///< estimated relative error of ω_b that ends the loop [1]
+  std::size_t max_iterations = 20;  ///< cap in IterationMode::tolerance; hitting it is reported
   IterationMode mode = IterationMode::tolerance;
-  std::size_t fixed_iterations = 3;    ///< count in IterationMode::fixed
+  std::size_t fixed_iterations = 3;  ///< count in IterationMode::fixed
   NormTreatment norm = NormTreatment::cayley_drift;
-  double max_rotation_per_step = 0.5;  ///< largest |ω| Δt (times the gyroscopic factor) accepted [rad]
-  QuaternionRateState state{};         ///< q̇(n+½), sized by initialize (not an option)
+  double max_rotation_per_step =
+      0.5;                      ///< largest |ω| Δt (times the gyroscopic factor) accepted [rad]
+  QuaternionRateState state{};  ///< q̇(n+½), sized by initialize (not an option)
 
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
@@ -117,19 +117,27 @@ struct ImplicitQuaternionLeapfrog {
 
   void validate() const {
     if (!(tolerance > 0.0) || !(tolerance < 1.0))
-      throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: tolerance must be in (0, 1), "
-                                  "got " + message_number(tolerance));
+      throw std::invalid_argument(
+          "grains::ImplicitQuaternionLeapfrog: tolerance must be in (0, 1), "
+          "got " +
+          message_number(tolerance));
     if (max_iterations < 1 || max_iterations > 1000)
-      throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: max_iterations must be in "
-                                  "[1, 1000], got " + std::to_string(max_iterations));
+      throw std::invalid_argument(
+          "grains::ImplicitQuaternionLeapfrog: max_iterations must be in "
+          "[1, 1000], got " +
+          std::to_string(max_iterations));
     if (fixed_iterations < 1 || fixed_iterations > 1000)
-      throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: fixed_iterations must be "
-                                  "in [1, 1000], got " + std::to_string(fixed_iterations));
+      throw std::invalid_argument(
+          "grains::ImplicitQuaternionLeapfrog: fixed_iterations must be "
+          "in [1, 1000], got " +
+          std::to_string(fixed_iterations));
     // The fixed point contracts only for ½ Δt |∂ω̇/∂ω| < 1: a bound of 1.5 rad keeps it with
     // margin (and the drift's turn angle 4 atan(Δt|ν|/4) within 1.4 rad).
     if (!(max_rotation_per_step > 0.0) || !(max_rotation_per_step <= 1.5))
-      throw std::invalid_argument("grains::ImplicitQuaternionLeapfrog: max_rotation_per_step must "
-                                  "be in (0, 1.5] rad, got " + message_number(max_rotation_per_step));
+      throw std::invalid_argument(
+          "grains::ImplicitQuaternionLeapfrog: max_rotation_per_step must "
+          "be in (0, 1.5] rad, got " +
+          message_number(max_rotation_per_step));
   }
 
   void initialize(const RotationBatch& b, double dt) {
@@ -143,7 +151,10 @@ struct ImplicitQuaternionLeapfrog {
       // The scheme's invariant is |q| = 1 at whole steps; start there.
       rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
       q = (1.0 / std::sqrt(rot::dot(q, q))) * q;
-      b.q0[i] = q.w; b.q1[i] = q.x; b.q2[i] = q.y; b.q3[i] = q.z;
+      b.q0[i] = q.w;
+      b.q1[i] = q.x;
+      b.q2[i] = q.y;
+      b.q3[i] = q.z;
       const rot::Vec3 w{b.wx[i], b.wy[i], b.wz[i]};
       const rot::Vec3 tb = rot::rotate_inverse(q, {b.tx[i], b.ty[i], b.tz[i]});
       const rot::Vec3 wd = euler_rhs(w, tb, b.ix[i], b.iy[i], b.iz[i]);
@@ -156,7 +167,10 @@ struct ImplicitQuaternionLeapfrog {
         const rot::Quat qd = 0.5 * rot::mul(q, 0.0, w);
         const rot::Quat qdd = 0.5 * rot::mul(q, -0.5 * rot::dot(w, w), wd);
         const rot::Quat half = qd + (0.5 * dt) * qdd;
-        state.d0[i] = half.w; state.d1[i] = half.x; state.d2[i] = half.y; state.d3[i] = half.z;
+        state.d0[i] = half.w;
+        state.d1[i] = half.x;
+        state.d2[i] = half.y;
+        state.d3[i] = half.z;
       }
     }
   }
@@ -164,10 +178,18 @@ struct ImplicitQuaternionLeapfrog {
   void pre_force(const RotationBatch& b, double dt) {
     require_state(b, "pre_force");
     switch (norm) {
-      case NormTreatment::cayley_drift: drift_tangent(b, dt); break;
-      case NormTreatment::none: drift<NormTreatment::none>(b, dt); break;
-      case NormTreatment::renormalize: drift<NormTreatment::renormalize>(b, dt); break;
-      case NormTreatment::project_velocity: drift<NormTreatment::project_velocity>(b, dt); break;
+      case NormTreatment::cayley_drift:
+        drift_tangent(b, dt);
+        break;
+      case NormTreatment::none:
+        drift<NormTreatment::none>(b, dt);
+        break;
+      case NormTreatment::renormalize:
+        drift<NormTreatment::renormalize>(b, dt);
+        break;
+      case NormTreatment::project_velocity:
+        drift<NormTreatment::project_velocity>(b, dt);
+        break;
     }
   }
 
@@ -192,7 +214,8 @@ struct ImplicitQuaternionLeapfrog {
       state.vy[i] += dwy;
       state.vz[i] += dwz;
     } else {  // q-dot(n + 1/2) += 1/2 q(n) (0, dw)
-      const rot::Quat dq = 0.5 * rot::mul(rot::Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]}, 0.0, rot::Vec3{dwx, dwy, dwz});
+      const rot::Quat dq = 0.5 * rot::mul(rot::Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]}, 0.0,
+                                          rot::Vec3{dwx, dwy, dwz});
       state.d0[i] += dq.w;
       state.d1[i] += dq.x;
       state.d2[i] += dq.y;
@@ -253,7 +276,8 @@ struct ImplicitQuaternionLeapfrog {
     auto at = [&](const AlignedVector<double>& v) {
       return v.empty() ? nullptr : const_cast<double*>(v.data()) + b.first;
     };
-    return {at(state.vx), at(state.vy), at(state.vz), at(state.d0), at(state.d1), at(state.d2), at(state.d3)};
+    return {at(state.vx), at(state.vy), at(state.vz), at(state.d0),
+            at(state.d1), at(state.d2), at(state.d3)};
   }
 
   static rot::Vec3 euler_rhs(rot::Vec3 w, rot::Vec3 tb, double ix, double iy, double iz) {
@@ -304,8 +328,8 @@ struct ImplicitQuaternionLeapfrog {
         const std::size_t i = s + j;
         const rot::Quat q{b.q0[i], b.q1[i], b.q2[i], b.q3[i]};
         const rot::Vec3 t{b.tx[i], b.ty[i], b.tz[i]};
-        const rot::Vec3 tb = R == Rate::quaternion_any ? rot::rotate_inverse_any(q, t)
-                                                       : rot::rotate_inverse(q, t);
+        const rot::Vec3 tb =
+            R == Rate::quaternion_any ? rot::rotate_inverse_any(q, t) : rot::rotate_inverse(q, t);
         rot::Vec3 wp;
         double h = half_dt;
         if constexpr (tangent) {
@@ -319,8 +343,12 @@ struct ImplicitQuaternionLeapfrog {
         // the moments stays far inside double range for any grain (1e-90 for I ~ 1e-30).
         const double r = h / (ix * iy * iz);
         const double rx = iy * iz * r, ry = iz * ix * r, rz = ix * iy * r;
-        cx[j] = wp.x + tb.x * rx; cy[j] = wp.y + tb.y * ry; cz[j] = wp.z + tb.z * rz;
-        ex[j] = (iy - iz) * rx; ey[j] = (iz - ix) * ry; ez[j] = (ix - iy) * rz;
+        cx[j] = wp.x + tb.x * rx;
+        cy[j] = wp.y + tb.y * ry;
+        cz[j] = wp.z + tb.z * rz;
+        ex[j] = (iy - iz) * rx;
+        ey[j] = (iz - ix) * ry;
+        ez[j] = (ix - iy) * rz;
         // Iteration 1, from ω_pred.
         const double nx = cx[j] + ex[j] * wp.y * wp.z;
         const double ny = cy[j] + ey[j] * wp.z * wp.x;
@@ -329,7 +357,9 @@ struct ImplicitQuaternionLeapfrog {
         r2[j] = dx * dx + dy * dy + dz * dz;
         t2[j] = 0.5 * tol2 * (nx * nx + ny * ny + nz * nz);
         unconverged += !(r2[j] <= 0.0);
-        wx[j] = nx; wy[j] = ny; wz[j] = nz;
+        wx[j] = nx;
+        wy[j] = ny;
+        wz[j] = nz;
       }
       // Iterations 2..: Step::test records |Δ_k|² and applies the stopping test, Step::record
       // only records it (the iteration before a fixed count's last), Step::plain neither.
@@ -348,7 +378,9 @@ struct ImplicitQuaternionLeapfrog {
             if constexpr (S == Step::test) u += !(c2 * (c2 + 2.0 * t2[j]) <= t2[j] * r2[j]);
             r2[j] = c2;
           }
-          wx[j] = nx; wy[j] = ny; wz[j] = nz;
+          wx[j] = nx;
+          wy[j] = ny;
+          wz[j] = nz;
         }
         return u;
       };
@@ -397,9 +429,14 @@ struct ImplicitQuaternionLeapfrog {
             const double r = rot::dot(q, 0.5 * (old + nw)) / n2;
             nw = nw - r * q;
           }
-          st.d0[i] = nw.w; st.d1[i] = nw.x; st.d2[i] = nw.y; st.d3[i] = nw.z;
+          st.d0[i] = nw.w;
+          st.d1[i] = nw.x;
+          st.d2[i] = nw.y;
+          st.d3[i] = nw.z;
         }
-        b.wx[i] = w.x; b.wy[i] = w.y; b.wz[i] = w.z;
+        b.wx[i] = w.x;
+        b.wy[i] = w.y;
+        b.wz[i] = w.z;
       }
       // Every body of a block takes the block's iterations: that is what it costs.
       bad += static_cast<std::size_t>(unconverged);
@@ -432,9 +469,14 @@ struct ImplicitQuaternionLeapfrog {
       // The Cayley map is unit to rounding, but rounding has a bias that would let |q| drift
       // linearly; one Newton step towards |q| = 1 (no square root) removes it.
       qn = (0.5 * (3.0 - rot::dot(qn, qn))) * qn;
-      b.q0[i] = qn.w; b.q1[i] = qn.x; b.q2[i] = qn.y; b.q3[i] = qn.z;
+      b.q0[i] = qn.w;
+      b.q1[i] = qn.x;
+      b.q2[i] = qn.y;
+      b.q3[i] = qn.z;
       // Step 1 of the next post_force, ω_pred = ν: the estimate the forces see.
-      b.wx[i] = nu.x; b.wy[i] = nu.y; b.wz[i] = nu.z;
+      b.wx[i] = nu.x;
+      b.wy[i] = nu.y;
+      b.wz[i] = nu.z;
     }
   }
 
@@ -455,8 +497,13 @@ struct ImplicitQuaternionLeapfrog {
       if constexpr (Norm != NormTreatment::none) qn = (1.0 / std::sqrt(rot::dot(qn, qn))) * qn;
       // Step 1 of the next post_force: the estimate the forces see.
       const rot::Vec3 w = (2.0 / rot::dot(qn, qn)) * rot::vec_conj_mul(qn, qd);
-      b.q0[i] = qn.w; b.q1[i] = qn.x; b.q2[i] = qn.y; b.q3[i] = qn.z;
-      b.wx[i] = w.x; b.wy[i] = w.y; b.wz[i] = w.z;
+      b.q0[i] = qn.w;
+      b.q1[i] = qn.x;
+      b.q2[i] = qn.y;
+      b.q3[i] = qn.z;
+      b.wx[i] = w.x;
+      b.wy[i] = w.y;
+      b.wz[i] = w.z;
     }
   }
 };

@@ -6,7 +6,6 @@
 // Exact to rounding for |ω| h ≤ 64 rad (far beyond any stable DEM step) and any scale;
 // vectorised over bodies (no branch, no square root, no libm call).
 #include <cstddef>
-
 #include <grains/rotation/quaternion_math.hpp>
 #include <grains/state/body_arrays.hpp>
 
@@ -16,7 +15,9 @@ namespace grains::rot {
 GRAINS_INLINE Vec3 kick_world_omega(BodyArrays& b, std::size_t i, double h) {
   const double s = h / b.ix[i];
   const Vec3 w{b.owx[i] + s * b.tx[i], b.owy[i] + s * b.ty[i], b.owz[i] + s * b.tz[i]};
-  b.owx[i] = w.x; b.owy[i] = w.y; b.owz[i] = w.z;
+  b.owx[i] = w.x;
+  b.owy[i] = w.y;
+  b.owz[i] = w.z;
   return w;
 }
 
@@ -38,23 +39,38 @@ GRAINS_INLINE double even_series(double t, const double (&c)[N]) {
 
 /// sin(y)/y as a function of t = y², to rounding for t ≤ 1 (Taylor series through y^20).
 GRAINS_INLINE double even_sinc(double t) {
-  constexpr double c[] = {-1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880, -1.0 / 39916800,
-                          1.0 / 6227020800, -1.0 / 1307674368000, 1.0 / 355687428096000,
-                          -1.0 / 121645100408832000, 1.0 / 51090942171709440000.0};
+  constexpr double c[] = {-1.0 / 6,
+                          1.0 / 120,
+                          -1.0 / 5040,
+                          1.0 / 362880,
+                          -1.0 / 39916800,
+                          1.0 / 6227020800,
+                          -1.0 / 1307674368000,
+                          1.0 / 355687428096000,
+                          -1.0 / 121645100408832000,
+                          1.0 / 51090942171709440000.0};
   return even_series(t, c);
 }
 
 /// cos(y) as a function of t = y², to rounding for t ≤ 1 (Taylor series through y^20).
 GRAINS_INLINE double even_cos(double t) {
-  constexpr double c[] = {-1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320, -1.0 / 3628800,
-                          1.0 / 479001600, -1.0 / 87178291200, 1.0 / 20922789888000,
-                          -1.0 / 6402373705728000, 1.0 / 2432902008176640000.0};
+  constexpr double c[] = {-1.0 / 2,
+                          1.0 / 24,
+                          -1.0 / 720,
+                          1.0 / 40320,
+                          -1.0 / 3628800,
+                          1.0 / 479001600,
+                          -1.0 / 87178291200,
+                          1.0 / 20922789888000,
+                          -1.0 / 6402373705728000,
+                          1.0 / 2432902008176640000.0};
   return even_series(t, c);
 }
 
 /// The first half of a step: ω_world += h τ / I, then every body turns by the exact exponential of
 /// its world ω over dt and gets its body-frame ω (one pass over the bodies; h = 0: the turn alone).
-inline void isotropic_kick_drift(BodyArrays& b, double h, double dt, std::size_t first, std::size_t last) {
+inline void isotropic_kick_drift(BodyArrays& b, double h, double dt, std::size_t first,
+                                 std::size_t last) {
   GRAINS_VECTORIZE_LOOP
   for (std::size_t i = first; i < last; ++i) {
     const Vec3 w = kick_world_omega(b, i, h);
@@ -75,11 +91,18 @@ inline void isotropic_kick_drift(BodyArrays& b, double h, double dt, std::size_t
     // dq and q are unit to rounding; one Newton step towards |q| = 1 stops the rounding drift.
     q = (0.5 * (3.0 - dot(q, q))) * q;
     const Vec3 wb = rotate_inverse(q, w);
-    b.q0[i] = q.w; b.q1[i] = q.x; b.q2[i] = q.y; b.q3[i] = q.z;
-    b.wx[i] = wb.x; b.wy[i] = wb.y; b.wz[i] = wb.z;
+    b.q0[i] = q.w;
+    b.q1[i] = q.x;
+    b.q2[i] = q.y;
+    b.q3[i] = q.z;
+    b.wx[i] = wb.x;
+    b.wy[i] = wb.y;
+    b.wz[i] = wb.z;
   }
 }
-inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) { isotropic_kick_drift(b, h, dt, 0, b.size()); }
+inline void isotropic_kick_drift(BodyArrays& b, double h, double dt) {
+  isotropic_kick_drift(b, h, dt, 0, b.size());
+}
 
 /// The second half kick, ω_world += h τ / I, and the body-frame ω from it (one pass).
 inline void isotropic_kick_sync(BodyArrays& b, double h, std::size_t first, std::size_t last) {
@@ -87,7 +110,9 @@ inline void isotropic_kick_sync(BodyArrays& b, double h, std::size_t first, std:
   for (std::size_t i = first; i < last; ++i) {
     const Vec3 w = kick_world_omega(b, i, h);
     const Vec3 wb = rotate_inverse(Quat{b.q0[i], b.q1[i], b.q2[i], b.q3[i]}, w);
-    b.wx[i] = wb.x; b.wy[i] = wb.y; b.wz[i] = wb.z;
+    b.wx[i] = wb.x;
+    b.wy[i] = wb.y;
+    b.wz[i] = wb.z;
   }
 }
 inline void isotropic_kick_sync(BodyArrays& b, double h) { isotropic_kick_sync(b, h, 0, b.size()); }

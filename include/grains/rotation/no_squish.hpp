@@ -23,24 +23,25 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <grains/concepts/rotation_integrator.hpp>
+#include <grains/core/time_step_limit.hpp>
+#include <grains/rotation/batch_common.hpp>
+#include <grains/rotation/quaternion_math.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
-#include <grains/concepts/rotation_integrator.hpp>
-#include <grains/core/time_step_limit.hpp>
-#include <grains/rotation/batch_common.hpp>
-#include <grains/rotation/quaternion_math.hpp>
-
 namespace grains {
 
 struct NoSquish {
   static constexpr std::string_view name = "nosquish";
-  static constexpr bool accepts_slices = true;  ///< no per-body state of its own (RotationBatch::first)
+  static constexpr bool accepts_slices =
+      true;  ///< no per-body state of its own (RotationBatch::first)
 
-  std::size_t rotor_substeps = 1;     ///< m of the paper: repetitions of the rotor sequence with Δt/m
-  double max_rotation_per_step = 1.5;  ///< largest free-rotor angle per step accepted [rad] (accuracy)
+  std::size_t rotor_substeps = 1;  ///< m of the paper: repetitions of the rotor sequence with Δt/m
+  double max_rotation_per_step =
+      1.5;  ///< largest free-rotor angle per step accepted [rad] (accuracy)
 
   /// Its parameters (compared on load) and state, for checkpoints (grains/io/checkpoint.hpp).
   template <class Archive>
@@ -54,8 +55,10 @@ struct NoSquish {
       throw std::invalid_argument("grains::NoSquish: rotor_substeps must be in [1, 1000], got " +
                                   std::to_string(rotor_substeps));
     if (!(max_rotation_per_step > 0.0) || !std::isfinite(max_rotation_per_step))
-      throw std::invalid_argument("grains::NoSquish: max_rotation_per_step must be positive and "
-                                  "finite, got " + message_number(max_rotation_per_step));
+      throw std::invalid_argument(
+          "grains::NoSquish: max_rotation_per_step must be positive and "
+          "finite, got " +
+          message_number(max_rotation_per_step));
   }
 
   void initialize(const RotationBatch& b, double dt) {
@@ -66,8 +69,10 @@ struct NoSquish {
   void pre_force(const RotationBatch& b, double dt) const {
     // The paper's default m = 1 gets its own instantiation: a compile-time trip count of one
     // removes the inner loop that would keep the body loop scalar.
-    if (rotor_substeps == 1) advance<true>(b, dt);
-    else advance<false>(b, dt);
+    if (rotor_substeps == 1)
+      advance<true>(b, dt);
+    else
+      advance<false>(b, dt);
   }
 
   RotationReport post_force(const RotationBatch& b, double dt) const {
@@ -99,8 +104,13 @@ struct NoSquish {
         rotor_y(q, p, 0.5 * h / iy);
         rotor_z(q, p, 0.5 * h / iz);
       }
-      b.q0[i] = q.w; b.q1[i] = q.x; b.q2[i] = q.y; b.q3[i] = q.z;
-      b.wx[i] = p.x / ix; b.wy[i] = p.y / iy; b.wz[i] = p.z / iz;
+      b.q0[i] = q.w;
+      b.q1[i] = q.x;
+      b.q2[i] = q.y;
+      b.q3[i] = q.z;
+      b.wx[i] = p.x / ix;
+      b.wy[i] = p.y / iy;
+      b.wz[i] = p.z / iz;
     }
   }
 

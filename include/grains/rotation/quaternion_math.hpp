@@ -8,7 +8,6 @@
 // storage (no Eigen expression templates, no branches, no library calls except sqrt).
 #include <cmath>
 #include <cstdint>
-
 #include <grains/core/vectorize.hpp>
 
 namespace grains::rot {
@@ -37,10 +36,9 @@ inline Quat conj(Quat a) { return {a.w, -a.x, -a.y, -a.z}; }
 
 /// Hamilton product, Eq. 17.
 inline Quat mul(Quat a, Quat b) {
-  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-          a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+  return {
+      a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+      a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 
 /// q ⊗ (s, v): the product with a quaternion given as scalar and vector parts.
@@ -97,14 +95,14 @@ GRAINS_INLINE void sincos(double x, double& s, double& c) {
                                  r2 * (-1.0 / 39916800 +
                                        r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000)))))));
   const double cp =
-      1.0 + r2 * (-0.5 +
-                  r2 * (1.0 / 24 +
-                        r2 * (-1.0 / 720 +
-                              r2 * (1.0 / 40320 +
-                                    r2 * (-1.0 / 3628800 +
-                                          r2 * (1.0 / 479001600 +
-                                                r2 * (-1.0 / 87178291200 +
-                                                      r2 * (1.0 / 20922789888000))))))));
+      1.0 +
+      r2 * (-0.5 +
+            r2 * (1.0 / 24 +
+                  r2 * (-1.0 / 720 +
+                        r2 * (1.0 / 40320 +
+                              r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 +
+                                                           r2 * (-1.0 / 87178291200 +
+                                                                 r2 * (1.0 / 20922789888000))))))));
   const std::int64_t k = static_cast<std::int64_t>(kd);
   const bool swap = (k & 1) != 0;
   const double sa = swap ? cp : sp;

@@ -5,12 +5,11 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/primary_sphere.hpp>
 #include <numbers>
 #include <stdexcept>
 #include <string>
-
-#include <grains/particle/mass_properties.hpp>
-#include <grains/particle/primary_sphere.hpp>
 
 namespace grains::shapes {
 
@@ -38,17 +37,18 @@ inline std::array<PrimarySphere, 3> sigma2v_triplet(double a, double b, double d
                                 " m, so the small spheres are detached; use d <= a + b");
   const double c = std::cos(0.5 * theta);
   const double s = std::sin(0.5 * theta);
-  return {PrimarySphere{Eigen::Vector3d::Zero(), b}, PrimarySphere{Eigen::Vector3d(d * c, d * s, 0.0), a},
+  return {PrimarySphere{Eigen::Vector3d::Zero(), b},
+          PrimarySphere{Eigen::Vector3d(d * c, d * s, 0.0), a},
           PrimarySphere{Eigen::Vector3d(d * c, -d * s, 0.0), a}};
 }
 
 /// The paper's triplet (Table 1 and Sec. 2 of Ferraz): d = 3/4 (a + b), θ = 2π/3.
 namespace paper_triplet {
-inline constexpr double a = 0.1e-6;                        ///< small-sphere radius [m]
-inline constexpr double b = 0.2e-6;                        ///< large-sphere radius [m]
-inline constexpr double d = 0.225e-6;                      ///< bond length, centre to centre [m]
+inline constexpr double a = 0.1e-6;    ///< small-sphere radius [m]
+inline constexpr double b = 0.2e-6;    ///< large-sphere radius [m]
+inline constexpr double d = 0.225e-6;  ///< bond length, centre to centre [m]
 inline constexpr double theta = 2.0 * std::numbers::pi / 3.0;  ///< bond angle [rad]
-inline constexpr double density = 1672.91;                 ///< [kg/m^3]
+inline constexpr double density = 1672.91;                     ///< [kg/m^3]
 /// sigma2v_triplet(a, b, d, theta).
 inline std::array<PrimarySphere, 3> spheres() { return sigma2v_triplet(a, b, d, theta); }
 }  // namespace paper_triplet

@@ -12,11 +12,10 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <numeric>
-#include <vector>
-
 #include <grains/core/aligned_vector.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <numeric>
+#include <vector>
 
 namespace grains {
 
@@ -64,25 +63,27 @@ inline std::vector<std::uint32_t> space_filling_order(const BodyArrays& b) {
   for (std::size_t i = 0; i < n; ++i) {
     std::uint64_t q[3];
     for (int a = 0; a < 3; ++a)
-      q[a] = static_cast<std::uint64_t>(std::min(cells, std::max(0.0, (c[a][i] - lo[a]) * scale[a])));
+      q[a] =
+          static_cast<std::uint64_t>(std::min(cells, std::max(0.0, (c[a][i] - lo[a]) * scale[a])));
     key[i] = detail::morton_key(q[0], q[1], q[2]);
   }
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t u, std::uint32_t v) { return key[u] < key[v]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t u, std::uint32_t v) { return key[u] < key[v]; });
   return order;
 }
 
 /// out[k * block + m] = in[order[k] * block + m]: place k gets the block of element order[k].
 template <class T>
-void gather_blocks(const AlignedVector<T>& in, AlignedVector<T>& out, const std::vector<std::uint32_t>& order,
-                   std::size_t block) {
+void gather_blocks(const AlignedVector<T>& in, AlignedVector<T>& out,
+                   const std::vector<std::uint32_t>& order, std::size_t block) {
   out.resize(in.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     for (std::size_t m = 0; m < block; ++m) out[k * block + m] = in[order[k] * block + m];
 }
 /// out[order[k] * block + m] = in[k * block + m]: the inverse of gather_blocks.
 template <class T>
-void scatter_blocks(const AlignedVector<T>& in, AlignedVector<T>& out, const std::vector<std::uint32_t>& order,
-                    std::size_t block) {
+void scatter_blocks(const AlignedVector<T>& in, AlignedVector<T>& out,
+                    const std::vector<std::uint32_t>& order, std::size_t block) {
   out.resize(in.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     for (std::size_t m = 0; m < block; ++m) out[order[k] * block + m] = in[k * block + m];
@@ -107,8 +108,9 @@ inline void reorder_bodies(BodyArrays& b, SphereArrays& s, const std::vector<std
 }
 
 /// The arrays as the user numbered them (body order[k] is at place k of the stored ones).
-inline void user_order(const BodyArrays& b, const SphereArrays& s, const std::vector<std::uint32_t>& order,
-                       std::size_t spheres_per_body, BodyArrays& ub, SphereArrays& us) {
+inline void user_order(const BodyArrays& b, const SphereArrays& s,
+                       const std::vector<std::uint32_t>& order, std::size_t spheres_per_body,
+                       BodyArrays& ub, SphereArrays& us) {
   ub.resize(b.size());
   us.resize(s.size());
   auto ib = b.arrays();
@@ -116,7 +118,8 @@ inline void user_order(const BodyArrays& b, const SphereArrays& s, const std::ve
   for (std::size_t a = 0; a < ib.size(); ++a) scatter_blocks(*ib[a], *ob[a], order, 1);
   auto is = s.double_arrays();
   auto os = us.double_arrays();
-  for (std::size_t a = 0; a < is.size(); ++a) scatter_blocks(*is[a], *os[a], order, spheres_per_body);
+  for (std::size_t a = 0; a < is.size(); ++a)
+    scatter_blocks(*is[a], *os[a], order, spheres_per_body);
   for (std::size_t k = 0; k < order.size(); ++k)
     for (std::size_t m = 0; m < spheres_per_body; ++m)
       us.owner[order[k] * spheres_per_body + m] = order[k];

@@ -1,7 +1,6 @@
 // docs/extending.md, "A long-range potential": a pair force of your own between body centres.
-#include <grains/grains.hpp>
-
 #include <cmath>
+#include <grains/grains.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -10,12 +9,13 @@
 /// A harmonic bond V = k (r - r0)^2 / 2 between every two bodies closer than the cut-off (shifted
 /// to 0 there, so that a pair entering or leaving the range makes no energy jump).
 struct HarmonicPairs {
-  double k = 0.0;       ///< stiffness [N/m], > 0
-  double r0 = 0.0;      ///< rest length [m], > 0
-  double r_cut = 0.0;   ///< cut-off [m], > r0
+  double k = 0.0;      ///< stiffness [N/m], > 0
+  double r0 = 0.0;     ///< rest length [m], > 0
+  double r_cut = 0.0;  ///< cut-off [m], > r0
 
   void validate() const {
-    if (!(k > 0.0 && r0 > 0.0 && r_cut > r0)) throw std::invalid_argument("HarmonicPairs: need k > 0, 0 < r0 < r_cut");
+    if (!(k > 0.0 && r0 > 0.0 && r_cut > r0))
+      throw std::invalid_argument("HarmonicPairs: need k > 0, 0 < r0 < r_cut");
   }
   double cutoff() const { return r_cut; }
   /// Force over r and energy of one pair at distance r (m: spheres per body, unused here).
@@ -42,8 +42,10 @@ int main() {
   sim.set_time_step(period / 1000.0);
   // The separation follows r0 + stretch cos(w t): after half a period it is r0 - stretch.
   sim.run(500);
-  check_close("separation after half a period [m]", sim.bodies().x[1] - sim.bodies().x[0], r0 - stretch, 1e-5);
+  check_close("separation after half a period [m]", sim.bodies().x[1] - sim.bodies().x[0],
+              r0 - stretch, 1e-5);
   sim.run(500);
-  check_close("separation after a period [m]", sim.bodies().x[1] - sim.bodies().x[0], r0 + stretch, 1e-5);
+  check_close("separation after a period [m]", sim.bodies().x[1] - sim.bodies().x[0], r0 + stretch,
+              1e-5);
   return failures ? 1 : 0;
 }

@@ -1,12 +1,11 @@
 // docs/extending.md, "A rotation scheme": the explicit midpoint rule (second order), written with
 // the grains::rot helpers, checked on the free symmetric top.
+#include <cmath>
+#include <cstddef>
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/drivers/rigid_body_run.hpp>
 #include <grains/rotation/batch_common.hpp>
 #include <grains/rotation/quaternion_math.hpp>
-
-#include <cmath>
-#include <cstddef>
 #include <string_view>
 
 #include "check.hpp"
@@ -16,7 +15,9 @@ struct ExplicitMidpoint {
   static constexpr bool accepts_slices = true;  // no per-body state: slices may run on threads
   double max_rotation_per_step = 0.1;           ///< largest |omega| dt accepted [rad]
 
-  void validate() const { grains::rot::require_rotation_bound(max_rotation_per_step, "ExplicitMidpoint"); }
+  void validate() const {
+    grains::rot::require_rotation_bound(max_rotation_per_step, "ExplicitMidpoint");
+  }
   void initialize(const grains::RotationBatch& b, double dt) {
     validate();
     grains::rot::start_unit_batch(b, dt, "ExplicitMidpoint");
@@ -46,11 +47,11 @@ struct ExplicitMidpoint {
   }
   grains::RotationReport post_force(const grains::RotationBatch&, double) const { return {}; }
   grains::TimeStepLimit time_step_limit(const grains::RotationBatch& b) const {
-    return grains::rot::fastest_rate_limit(b, max_rotation_per_step, "rotation (explicit midpoint): |omega| dt",
-                                           "|omega|", [&](std::size_t i) {
-                                             return std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] +
-                                                              b.wz[i] * b.wz[i]);
-                                           });
+    return grains::rot::fastest_rate_limit(
+        b, max_rotation_per_step, "rotation (explicit midpoint): |omega| dt", "|omega|",
+        [&](std::size_t i) {
+          return std::sqrt(b.wx[i] * b.wx[i] + b.wy[i] * b.wy[i] + b.wz[i] * b.wz[i]);
+        });
   }
 };
 static_assert(grains::RotationIntegrator<ExplicitMidpoint>);

@@ -6,10 +6,9 @@
 // k_t s^2 / 2. A part of grains::ContactModel. Validity: a model choice; k_t / k_n = 2/7 makes the
 // tangential and normal oscillations of a sphere equally fast (Schafer et al. 1996).
 #include <cmath>
-#include <stdexcept>
-
 #include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
+#include <stdexcept>
 
 namespace grains::contact {
 
@@ -19,11 +18,13 @@ struct CoulombSpring {
 
   void validate() const {
     if (!(friction >= 0.0) || !(friction <= 1e6))
-      throw std::invalid_argument("grains::contact::CoulombSpring: friction must lie in [0, 1e6], got " +
-                                  message_number(friction));
+      throw std::invalid_argument(
+          "grains::contact::CoulombSpring: friction must lie in [0, 1e6], got " +
+          message_number(friction));
     if (!(stiffness_ratio > 0.0) || !std::isfinite(stiffness_ratio))
-      throw std::invalid_argument("grains::contact::CoulombSpring: stiffness_ratio must be positive, got " +
-                                  message_number(stiffness_ratio));
+      throw std::invalid_argument(
+          "grains::contact::CoulombSpring: stiffness_ratio must be positive, got " +
+          message_number(stiffness_ratio));
   }
   template <class A>
   void checkpoint(A& a) const {
@@ -42,7 +43,8 @@ struct CoulombSpring {
     template <class V>
     [[gnu::always_inline]] Tangential<V> force(const TangentialInput<V>& in) const {
       using simd::select;
-      const V k = ratio * in.stiffness, c = damping_ratio * in.damping, limit = mu * in.normal_force;
+      const V k = ratio * in.stiffness, c = damping_ratio * in.damping,
+              limit = mu * in.normal_force;
       V fx = -k * in.sx - c * in.vx, fy = -k * in.sy - c * in.vy, fz = -k * in.sz - c * in.vz;
       const V f2 = fx * fx + fy * fy + fz * fz;
       const auto sliding = f2 > limit * limit;

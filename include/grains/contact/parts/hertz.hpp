@@ -5,12 +5,11 @@
 // dF/dd = 2 E* sqrt(R* d); stored energy 2/5 F d. A part of grains::ContactModel.
 // Validity: elastic spheres, small overlaps (d << R), impacts far below the elastic wave speed.
 #include <cmath>
-#include <stdexcept>
-#include <string>
-
 #include <grains/contact/part_types.hpp>
 #include <grains/contact/tsuji_restitution.hpp>
 #include <grains/core/simd.hpp>
+#include <stdexcept>
+#include <string>
 
 namespace grains::contact {
 
@@ -21,11 +20,13 @@ struct Hertz {
 
   void validate() const {
     if (!(young_modulus > 0.0) || !std::isfinite(young_modulus))
-      throw std::invalid_argument("grains::contact::Hertz: young_modulus must be positive and finite [Pa], got " +
-                                  message_number(young_modulus));
+      throw std::invalid_argument(
+          "grains::contact::Hertz: young_modulus must be positive and finite [Pa], got " +
+          message_number(young_modulus));
     if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5))
-      throw std::invalid_argument("grains::contact::Hertz: poisson_ratio must lie in (-1, 0.5), got " +
-                                  message_number(poisson_ratio));
+      throw std::invalid_argument(
+          "grains::contact::Hertz: poisson_ratio must lie in (-1, 0.5), got " +
+          message_number(poisson_ratio));
   }
   template <class A>
   void checkpoint(A& a) const {
@@ -33,18 +34,24 @@ struct Hertz {
     a.param("poisson_ratio", poisson_ratio);
   }
 
-  double effective_modulus() const { return young_modulus / (2.0 * (1.0 - poisson_ratio * poisson_ratio)); }
+  double effective_modulus() const {
+    return young_modulus / (2.0 * (1.0 - poisson_ratio * poisson_ratio));
+  }
   double shear_modulus() const { return young_modulus / (2.0 * (1.0 + poisson_ratio)); }
 
   /// Two materials in contact as one equivalent material (grains::Materials): the (Y, nu) whose
-  /// one-material formulas give the pair's Hertz modulus, 1/E* = (1 - nu_a^2)/Y_a + (1 - nu_b^2)/Y_b,
-  /// and Mindlin's tangential modulus, 1/G* = (2 - nu_a)/G_a + (2 - nu_b)/G_b (Johnson, Contact
-  /// Mechanics, 1985, ch. 4 and 7): E*/(4 G*) = (2 - nu)/(2 (1 - nu)) sets nu, then Y =
-  /// 2 (1 - nu^2) E*. One material gives itself, unchanged.
+  /// one-material formulas give the pair's Hertz modulus, 1/E* = (1 - nu_a^2)/Y_a + (1 -
+  /// nu_b^2)/Y_b, and Mindlin's tangential modulus, 1/G* = (2 - nu_a)/G_a + (2 - nu_b)/G_b
+  /// (Johnson, Contact Mechanics, 1985, ch. 4 and 7): E*/(4 G*) = (2 - nu)/(2 (1 - nu)) sets nu,
+  /// then Y = 2 (1 - nu^2) E*. One material gives itself, unchanged.
   static Hertz mix(const Hertz& a, const Hertz& b) {
     if (a.young_modulus == b.young_modulus && a.poisson_ratio == b.poisson_ratio) return a;
-    auto compliance = [](const Hertz& h) { return (1.0 - h.poisson_ratio * h.poisson_ratio) / h.young_modulus; };
-    auto shear_compliance = [](const Hertz& h) { return (2.0 - h.poisson_ratio) / h.shear_modulus(); };
+    auto compliance = [](const Hertz& h) {
+      return (1.0 - h.poisson_ratio * h.poisson_ratio) / h.young_modulus;
+    };
+    auto shear_compliance = [](const Hertz& h) {
+      return (2.0 - h.poisson_ratio) / h.shear_modulus();
+    };
     const double ce = compliance(a) + compliance(b), cg = shear_compliance(a) + shear_compliance(b);
     const double ratio = cg / (4.0 * ce);  // E*/(4 G*), between the two materials' own
     const double nu = 2.0 * (ratio - 1.0) / (2.0 * ratio - 1.0);
@@ -63,7 +70,9 @@ struct Hertz {
   };
   Prepared prepared() const { return {4.0 / 3.0 * effective_modulus(), 2.0 * effective_modulus()}; }
 
-  double stiffness_at(double d, double r) const { return 2.0 * effective_modulus() * std::sqrt(r * d); }
+  double stiffness_at(double d, double r) const {
+    return 2.0 * effective_modulus() * std::sqrt(r * d);
+  }
   /// Contact duration of an elastic impact, 2.868 (m*^2 / (R* E*^2 v))^{1/5} [s].
   double contact_duration(double m, double r, double v) const {
     const double es = effective_modulus();

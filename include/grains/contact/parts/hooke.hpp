@@ -8,15 +8,15 @@
 // e = exp(-zeta w0 t*) (zeta w0 / w sin(w t*) - cos(w t*)).
 // Validity: a model choice (k chosen so that overlaps stay a few % of R), not a material law.
 #include <cmath>
-#include <stdexcept>
-
 #include <grains/contact/part_types.hpp>
+#include <stdexcept>
 
 namespace grains::contact {
 
 /// Restitution of the clamped linear spring-dashpot at damping ratio zeta in [0, 1) (header).
 inline double hooke_restitution(double zeta) {
-  const double s = std::sqrt(1.0 - zeta * zeta), theta = M_PI - std::atan2(2.0 * zeta * s, 1.0 - 2.0 * zeta * zeta);
+  const double s = std::sqrt(1.0 - zeta * zeta),
+               theta = M_PI - std::atan2(2.0 * zeta * s, 1.0 - 2.0 * zeta * zeta);
   return std::exp(-zeta * theta / s) * (zeta / s * std::sin(theta) - std::cos(theta));
 }
 
@@ -26,34 +26,43 @@ struct Hooke {
 
   void validate() const {
     if (!(stiffness > 0.0) || !std::isfinite(stiffness))
-      throw std::invalid_argument("grains::contact::Hooke: stiffness must be positive and finite [N/m], got " +
-                                  message_number(stiffness));
+      throw std::invalid_argument(
+          "grains::contact::Hooke: stiffness must be positive and finite [N/m], got " +
+          message_number(stiffness));
   }
   template <class A>
-  void checkpoint(A& a) const { a.param("stiffness", stiffness); }
+  void checkpoint(A& a) const {
+    a.param("stiffness", stiffness);
+  }
 
   struct Prepared {
     double k = 0.0;
     template <class V>
-    [[gnu::always_inline]] Elastic<V> elastic(V d, V) const { return {k * d, V(k), 0.5 * k * d * d}; }
+    [[gnu::always_inline]] Elastic<V> elastic(V d, V) const {
+      return {k * d, V(k), 0.5 * k * d * d};
+    }
   };
   Prepared prepared() const { return {stiffness}; }
-  /// Two materials (grains::Materials): each body a spring 2 k in series, k = 2 k_a k_b / (k_a + k_b).
+  /// Two materials (grains::Materials): each body a spring 2 k in series, k = 2 k_a k_b / (k_a +
+  /// k_b).
   static Hooke mix(const Hooke& a, const Hooke& b) {
     if (a.stiffness == b.stiffness) return a;
     return {2.0 * a.stiffness / (a.stiffness + b.stiffness) * b.stiffness};
   }
 
   double stiffness_at(double, double) const { return stiffness; }
-  double contact_duration(double m, double, double) const { return M_PI * std::sqrt(m / stiffness); }
+  double contact_duration(double m, double, double) const {
+    return M_PI * std::sqrt(m / stiffness);
+  }
   double max_overlap(double m, double, double v) const { return v * std::sqrt(m / stiffness); }
   /// alpha = 2 zeta of c = alpha sqrt(m* k) with hooke_restitution(zeta) = e (bisection; zeta
   /// < 1 reaches e down to exp(-2) = 0.1353, the critically damped contact).
   double restitution_factor(double e) const {
     if (!(e > 0.1354 && e <= 1.0))
-      throw std::invalid_argument("grains::contact::Hooke: restitution must lie in (0.1354, 1] (exp(-2) is the "
-                                  "critically damped contact; for less, give a viscous damping), got " +
-                                  message_number(e));
+      throw std::invalid_argument(
+          "grains::contact::Hooke: restitution must lie in (0.1354, 1] (exp(-2) is the "
+          "critically damped contact; for less, give a viscous damping), got " +
+          message_number(e));
     double lo = 0.0, hi = 1.0 - 1e-12;
     for (int i = 0; i < 200 && hi - lo > 1e-16; ++i)
       (hooke_restitution(0.5 * (lo + hi)) > e ? lo : hi) = 0.5 * (lo + hi);

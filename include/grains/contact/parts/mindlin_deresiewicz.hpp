@@ -10,11 +10,10 @@
 // at stiffness k_t, capped so that |F_t| <= mu |F_n|. Needs a normal part with a Poisson ratio
 // (Hertz). A part of grains::ContactModel. Validity: Hertzian contacts, monotonic loading.
 #include <cmath>
-#include <limits>
-#include <stdexcept>
-
 #include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
+#include <limits>
+#include <stdexcept>
 
 namespace grains::contact {
 
@@ -25,11 +24,15 @@ struct MindlinDeresiewicz {
     // mu is dimensionless; past 1e6 nothing slides in any scene, while mu F_n and s_max head for
     // overflow (mu = 1.8e308 made NaN energies).
     if (!(friction >= 0.0) || !(friction <= 1e6))
-      throw std::invalid_argument("grains::contact::MindlinDeresiewicz: friction (mu) must lie in [0, 1e6] (1e6 "
-                                  "already never slides), got " + message_number(friction));
+      throw std::invalid_argument(
+          "grains::contact::MindlinDeresiewicz: friction (mu) must lie in [0, 1e6] (1e6 "
+          "already never slides), got " +
+          message_number(friction));
   }
   template <class A>
-  void checkpoint(A& a) const { a.param("friction", friction); }
+  void checkpoint(A& a) const {
+    a.param("friction", friction);
+  }
   /// Two materials (grains::Materials): the mean friction (a convention; docs/contacts.md); the
   /// stiffness follows the Hertz part's mixed G*.
   static MindlinDeresiewicz mix(const MindlinDeresiewicz& a, const MindlinDeresiewicz& b) {
@@ -63,7 +66,8 @@ struct MindlinDeresiewicz {
       const V spring = limit * (1.0 - w * w_half) * inv_len;
       const V u_stick = limit * (len - 0.4 * s_max * (1.0 - w * w * w_half));
       const V damp = tangential_damping * in.damping;
-      const V gx = -spring * sx - damp * in.vx, gy = -spring * sy - damp * in.vy, gz = -spring * sz - damp * in.vz;
+      const V gx = -spring * sx - damp * in.vx, gy = -spring * sy - damp * in.vy,
+              gz = -spring * sz - damp * in.vz;
       const V g2 = gx * gx + gy * gy + gz * gz;
       const auto capped = g2 > limit * limit;
       V cap(1.0);
@@ -74,14 +78,20 @@ struct MindlinDeresiewicz {
       sy *= hold;
       sz *= hold;
       const V slide = -limit * inv_s_max;
-      return {select(sliding, slide * sx, cap * gx), select(sliding, slide * sy, cap * gy),
-              select(sliding, slide * sz, cap * gz), sx, sy, sz, select(sliding, 0.6 * limit * s_max, u_stick)};
+      return {select(sliding, slide * sx, cap * gx),
+              select(sliding, slide * sy, cap * gy),
+              select(sliding, slide * sz, cap * gz),
+              sx,
+              sy,
+              sz,
+              select(sliding, 0.6 * limit * s_max, u_stick)};
     }
   };
   template <class Normal, class Damping>
   Prepared prepared(const Normal& n, const Damping& d) const {
     const double nu = n.poisson_ratio;
-    return {friction, friction * (2.0 - nu) / (2.0 * (1.0 - nu)), d.ratio_factor(2.0 * (1.0 - nu) / (2.0 - nu))};
+    return {friction, friction * (2.0 - nu) / (2.0 * (1.0 - nu)),
+            d.ratio_factor(2.0 * (1.0 - nu) / (2.0 - nu))};
   }
 };
 

@@ -14,11 +14,15 @@ struct Undamped {
   static Undamped mix(const Undamped&, const Undamped&) { return {}; }
   struct Prepared {
     template <class V, class Mass>
-    [[gnu::always_inline]] V coefficient(V, const Mass&) const { return V(0.0); }
+    [[gnu::always_inline]] V coefficient(V, const Mass&) const {
+      return V(0.0);
+    }
     double ratio_factor(double) const { return 0.0; }
   };
   template <class Normal>
-  Prepared prepared(const Normal&) const { return {}; }
+  Prepared prepared(const Normal&) const {
+    return {};
+  }
 };
 
 }  // namespace grains::contact

@@ -6,10 +6,9 @@
 // Validity: explicit steps need c dt / m* < 2 (the model's damping limit); the paper's
 // gamma_n = 5e-4 s is far beyond any practical step (docs/contacts.md).
 #include <cmath>
+#include <grains/contact/part_types.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <grains/contact/part_types.hpp>
 
 namespace grains::contact {
 
@@ -26,11 +25,13 @@ struct Viscous {
 
   void validate() const {
     if (!(gamma_n >= 0.0) || !std::isfinite(gamma_n))
-      throw std::invalid_argument("grains::contact::Viscous: gamma_n must be finite and >= 0 [s], got " +
-                                  message_number(gamma_n));
+      throw std::invalid_argument(
+          "grains::contact::Viscous: gamma_n must be finite and >= 0 [s], got " +
+          message_number(gamma_n));
     if (elastic_friction_limit && !implicit)
-      throw std::invalid_argument("grains::contact::Viscous: elastic_friction_limit chooses the Coulomb limit of the "
-                                  "implicit damping; set implicit too");
+      throw std::invalid_argument(
+          "grains::contact::Viscous: elastic_friction_limit chooses the Coulomb limit of the "
+          "implicit damping; set implicit too");
   }
   template <class A>
   void checkpoint(A& a) const {
@@ -42,8 +43,9 @@ struct Viscous {
   /// Two materials (grains::Materials): the mean damping time (a convention; docs/contacts.md).
   static Viscous mix(const Viscous& a, const Viscous& b) {
     if (a.implicit != b.implicit || a.elastic_friction_limit != b.elastic_friction_limit)
-      throw std::invalid_argument("grains::Materials: the materials' dampings differ in implicit or "
-                                  "elastic_friction_limit; give every material the same");
+      throw std::invalid_argument(
+          "grains::Materials: the materials' dampings differ in implicit or "
+          "elastic_friction_limit; give every material the same");
     return {pair_mean(a.gamma_n, b.gamma_n), a.implicit, a.elastic_friction_limit};
   }
 
@@ -52,11 +54,15 @@ struct Viscous {
     bool implicit = false;
     bool elastic_friction_limit = false;
     template <class V, class Mass>
-    [[gnu::always_inline]] V coefficient(V stiffness, const Mass&) const { return gamma * stiffness; }
+    [[gnu::always_inline]] V coefficient(V stiffness, const Mass&) const {
+      return gamma * stiffness;
+    }
     double ratio_factor(double r) const { return r; }
   };
   template <class Normal>
-  Prepared prepared(const Normal&) const { return {gamma_n, implicit, elastic_friction_limit}; }
+  Prepared prepared(const Normal&) const {
+    return {gamma_n, implicit, elastic_friction_limit};
+  }
 };
 
 }  // namespace grains::contact
