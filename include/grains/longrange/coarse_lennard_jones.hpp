@@ -1,7 +1,7 @@
 #pragma once
 // grains::CoarseLennardJones: the coarse-grained Lennard-Jones attraction between clump centres of
 // mass, exactly as Eq. 9 of C. H. A. Ferraz, "Random packing dynamics of Σ2v(2π/3)-triplets"
-// (see shared/scene-triplet-packing.md, "Forces"):
+// (see docs/scene.md, "The forces"):
 //
 //   F(r) = m · 24 ε/σ · [2 (σ/r)^13 − (σ/r)^7] r̂      for 2 R_eff < r < 3 R_eff,  0 otherwise,
 //   σ = 2^(−5/6) R_eff,
@@ -20,9 +20,9 @@
 // A step that crosses an edge does work that differs from ΔV by at most |jump| · v_rel · Δt
 // (crossing_energy_error_bound); the energy balance must allow for it.
 //
-// Units: ε in joules. The paper's "µJ" cannot be literal (shared/scene-triplet-packing.md, audit):
-// 25 µJ would give forces ~1e15 triplet weights. Map the paper's ε through its reported
-// ζ_LJ = |Σ F_LJ| / (m g) instead.
+// Units: ε in joules. The paper's "µJ" cannot be literal (docs/scene.md, "What cannot be taken
+// literally"): 25 µJ would give forces ~1e15 triplet weights. Map the paper's ε through its
+// reported ζ_LJ = |Σ F_LJ| / (m g) instead.
 //
 // Validity: a phenomenological cohesion between bodies of similar size R_eff; it knows nothing of
 // their shapes or orientations.

@@ -1,5 +1,5 @@
 #pragma once
-// grains::ShiftedForceLennardJones: Eq. 9 of Ferraz (shared/scene-triplet-packing.md, "Forces")
+// grains::ShiftedForceLennardJones: Eq. 9 of Ferraz (docs/scene.md, "The forces")
 // with the force shifted by its cut-off value, so that force and energy are continuous at
 // r_c = 3 R_eff:
 //

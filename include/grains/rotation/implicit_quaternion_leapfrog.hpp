@@ -4,7 +4,7 @@
 // Simulation", 2nd ed., ch. 8 (Cambridge UP 2004, doi:10.1017/CBO9780511816581) and Omelyan,
 // Comput. Phys. 12, 97 (1998), doi:10.1063/1.168642.
 //
-// Equations (numbers of the paper, shared/scene-triplet-packing.md "Rotation"):
+// Equations (numbers of the paper, docs/scene.md, "Rotation"):
 //   Euler (14)   ω̇_b = I⁻¹ [τ_b − ω_b × (I ω_b)],            τ_b = R(q)ᵀ τ_world
 //   (20)         q̇ = ½ q ⊗ (0, ω_b)     ⇔  ω_b = 2 vec(q* ⊗ q̇)
 //   (21)         q̈ = ½ q ⊗ (−2 Σ q̇m², ω̇_b)   (−2 Σ q̇m² = −½ |ω_b|² when (20) holds)

@@ -1,7 +1,7 @@
 #pragma once
 // Small quaternion and vector helpers for the rotation integrators' batch loops.
 //
-// Conventions (shared/scene-triplet-packing.md, "Rotation"): q = (w, x, y, z) scalar first, maps
+// Conventions (docs/scene.md, "Rotation"): q = (w, x, y, z) scalar first, maps
 // body -> world; product (Eq. 17) q ⊗ p = (q0 p0 − q·p, q0 p + p0 q + q × p); a vector rotates as
 // u' = q ⊗ (0, u) ⊗ q* (Eq. 18). Everything is plain inline arithmetic on doubles so that GCC can
 // keep the structs in registers and vectorise the loops that call these over structure-of-arrays
