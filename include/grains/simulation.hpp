@@ -45,24 +45,24 @@ class Simulation : detail::SceneState<Particle, Policies...> {
 
  public:
   using particle_type = Particle;
-  static constexpr std::size_t spheres_per_body = Particle::sphere_count;
-  static constexpr bool has_contact_law = roles::has_contact_law;
-  static constexpr bool has_long_range = roles::has_long_range;
+  using Base::has_contact_law;
+  using Base::has_long_range;
+  using Base::spheres_per_body;
   /// True when the pack names a rotation integrator.
   static constexpr bool names_rotation_integrator = roles::names_rotation_integrator;
   /// An anisotropic particle in a pack without one gets grains::DefaultRotation.
-  static constexpr bool uses_default_rotation = roles::uses_default_rotation;
+  using Base::uses_default_rotation;
   /// True when rotation goes through a RotationIntegrator (named or default); false: the exact
   /// isotropic path (world-frame kick, exponential drift, no gyroscopic term).
-  static constexpr bool has_rotation_integrator = roles::has_rotation_integrator;
-  static constexpr bool has_neighbor_search = roles::has_neighbor_search;
-  static constexpr bool has_boundary = roles::has_boundary;
+  using Base::has_boundary;
+  using Base::has_neighbor_search;
+  using Base::has_rotation_integrator;
   static constexpr std::size_t field_count = roles::field_count;
   /// True when the contact law can integrate its normal damping implicitly (HertzMindlin's
   /// stiff_damping; passes/stiff_damping.hpp).
-  static constexpr bool implicit_damping_possible = roles::implicit_damping_possible;
+  using Base::implicit_damping_possible;
   /// True when the contact law has several materials (grains::Materials): set_material().
-  static constexpr bool has_materials = roles::has_materials;
+  using Base::has_materials;
   /// Steps between the cheap run-time checks (rotation limit, finite state).
   static constexpr std::size_t check_interval = 64;
 
