@@ -17,6 +17,7 @@
 // checkpoint included.
 #include <Eigen/Core>
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <grains/concepts/contact_law.hpp>
@@ -65,6 +66,8 @@ struct ContactPass {
   std::vector<std::uint32_t>
       i_first;  ///< [body + 1] pairs whose sphere i it owns: a run of the list
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
+  std::vector<std::uint32_t> j_slot;  ///< [pair] its place q in j_pairs (j_pairs[q] = pair)
+  AlignedVector<JOutput> j_out;       ///< [q] body J's part of pair j_pairs[q], where active
   std::vector<Block> block = std::vector<Block>(1);     ///< one per thread
   std::vector<BlockSums> block_sums;
   ContactOutputs out;  ///< [touching slot] of the sphere contacts
@@ -385,23 +388,34 @@ struct ContactPass {
     blk.sphere_geometry(m);
     blk.evaluate(c.kernel, m, dt);
     blk.torques(m);
-    c.block_sums[bi] = keep_block(blk, m, tk, was, hist, forces, c.out, [&](std::size_t k) {
-      if constexpr (Block::material_pairs)
-        return k0 + lane_of[k];
-      else
-        return k0 + k;
-    });
+    const std::uint32_t* __restrict j_slot = c.j_slot.data();
+    JOutput* __restrict j_out = c.j_out.data();
+    c.block_sums[bi] = keep_block(
+        blk, m, tk, was, hist, forces, c.out,
+        [&](std::size_t k) {
+          if constexpr (Block::material_pairs)
+            return k0 + lane_of[k];
+          else
+            return k0 + k;
+        },
+        [&](std::size_t k, std::uint32_t p) {
+          j_out[j_slot[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
+        });
   }
 
+  /// v where mask is all ones, +0 where it is zero (bitwise: exact for any v).
+  static double masked(double v, std::uint64_t mask) {
+    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(v) & mask);
+  }
   /// Bodies [b0, b1) sum the outputs of their sphere contacts (sphere_contacts, pass 3): as the
   /// owner of sphere i, the run of the touching list its pairs make; as the owner of sphere j,
-  /// the listed pairs that name it, ascending, each taken where it touches (a select, no branch:
-  /// a pair that does not touch adds zero from a stale but valid slot).
+  /// the listed pairs that name it, ascending (their outputs in that order, j_out: one stream),
+  /// each taken where it touches (a select, no branch: a pair that does not touch adds zero from
+  /// a stale but valid slot; the sums start at +0 and adding a zero to them changes no bit).
   template <class Before>
   void gather(std::size_t b0, std::size_t b1, std::size_t n, BodyArrays& B, Before&& before) const {
     const auto& c = *this;
     const std::uint8_t* __restrict act = c.active.data();
-    const std::uint32_t* __restrict slot_of = c.slot_of.data();
     const std::uint32_t* __restrict touch = c.touching.data();
     const std::uint32_t* __restrict ifirst = c.i_first.data();
     const std::uint32_t* __restrict jfirst = c.j_first.data();
@@ -412,9 +426,7 @@ struct ContactPass {
     const double* __restrict tix = c.out.tix.data();
     const double* __restrict tiy = c.out.tiy.data();
     const double* __restrict tiz = c.out.tiz.data();
-    const double* __restrict tjx = c.out.tjx.data();
-    const double* __restrict tjy = c.out.tjy.data();
-    const double* __restrict tjz = c.out.tjz.data();
+    const JOutput* __restrict jout = c.j_out.data();
     double* __restrict fx = B.fx.data();
     double* __restrict fy = B.fy.data();
     double* __restrict fz = B.fz.data();
@@ -436,14 +448,16 @@ struct ContactPass {
         bz += tiz[k];
       }
       for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
-        const std::uint32_t p = jpairs[q], s = slot_of[p];
-        const bool t = act[p];
-        ax -= t ? ofx[s] : 0.0;
-        ay -= t ? ofy[s] : 0.0;
-        az -= t ? ofz[s] : 0.0;
-        bx += t ? tjx[s] : 0.0;
-        by += t ? tjy[s] : 0.0;
-        bz += t ? tjz[s] : 0.0;
+        // All ones where the pair touches: a mask, not a branch (which half the pairs took at
+        // random: mispredicted, it was most of the gather's time).
+        const std::uint64_t t = std::uint64_t{0} - std::uint64_t{act[jpairs[q]]};
+        const JOutput& o = jout[q];
+        ax -= masked(o.fx, t);
+        ay -= masked(o.fy, t);
+        az -= masked(o.fz, t);
+        bx += masked(o.tx, t);
+        by += masked(o.ty, t);
+        bz += masked(o.tz, t);
       }
       fx[I] += ax;
       fy[I] += ay;
@@ -515,6 +529,9 @@ struct ContactPass {
         n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
     group_by(
         n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
+    c.j_slot.resize(n);
+    for (std::size_t q = 0; q < n; ++q) c.j_slot[c.j_pairs[q]] = static_cast<std::uint32_t>(q);
+    c.j_out.assign(n, JOutput{});
   }
 
   /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest

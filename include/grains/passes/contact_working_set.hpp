@@ -222,14 +222,22 @@ inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t
   return x - n * (r - 0.5 * overlap);
 }
 
-/// What each evaluated contact leaves for the bodies' gather, per touching contact: the force on
-/// body I [N] and the torques on I and J about their centres [N m], world frame.
+/// What each evaluated contact leaves for its body I's gather, per touching contact: the force on
+/// body I [N] and the torque on I about its centre [N m], world frame (in contact order, which is
+/// that body's order: the gather reads them as one stream).
 struct ContactOutputs {
-  AlignedVector<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
+  AlignedVector<double> fx, fy, fz, tix, tiy, tiz;
   void reserve(std::size_t n) {
     if (fx.size() >= n) return;
-    for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz, &tjx, &tjy, &tjz}) a->resize(n);
+    for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz}) a->resize(n);
   }
+};
+/// What a sphere contact leaves for the owner J of its sphere j: the force on body I [N] (J takes
+/// its negative) and the torque on J about its centre [N m], world frame. Stored at the pair's
+/// place among J's pairs, so that J's gather reads its contacts as one stream and the block
+/// writes each contact's six values to one place.
+struct JOutput {
+  double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
 };
 /// What a block of contacts sums: energies [J] and the fastest first impact [m/s].
 struct BlockSums {
@@ -296,24 +304,25 @@ template <class Block, class History>
   out.tix[slot] = blk.rix[k];
   out.tiy[slot] = blk.riy[k];
   out.tiz[slot] = blk.riz[k];
-  out.tjx[slot] = blk.rjx[k];
-  out.tjy[slot] = blk.rjy[k];
-  out.tjz[slot] = blk.rjz[k];
 }
 
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the history and force
-/// arrays and output slot slot(k)), and the block's energies summed in lane order.
-template <class Block, class History, class Slot>
+/// arrays and output slot slot(k); also(k, entry) for what else a pass keeps of it), and the
+/// block's energies summed in lane order.
+template <class Block, class History, class Slot, class Also = decltype([](std::size_t,
+                                                                           std::uint32_t) {})>
 [[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size,
                                                    const std::uint32_t* __restrict touch,
                                                    const std::uint8_t* __restrict was,
                                                    History* __restrict hist,
                                                    Eigen::Vector3d* __restrict forces,
-                                                   ContactOutputs& out, Slot&& slot) {
+                                                   ContactOutputs& out, Slot&& slot,
+                                                   Also&& also = {}) {
   BlockSums sums;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t p = touch[k];
     keep_contact(blk, k, was[k], hist[p], forces[p], out, slot(k), sums.fastest_new);
+    also(k, p);
     sums.elastic += blk.elastic[k];
     sums.damping += blk.damping[k];
     sums.friction += blk.friction[k];
