@@ -308,9 +308,12 @@ void BM_StepPackedLongRange(benchmark::State& state) {
 }
 /// The packed bed with the paper's own damping, gamma_n = 5e-4 s integrated implicitly
 /// (HertzMindlin::stiff_damping; docs/contacts.md "Stiff damping"), after 200 steps of it: second
-/// argument the solver (0 accelerated gradient, 1 Gauss-Seidel), third its tolerance as a power
-/// of ten, fourth Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
-/// Counter: the solve's iterations per step.
+/// argument the solver (0 accelerated gradient, 1 Gauss-Seidel, 2 conjugate gradients, 3 multilevel
+/// conjugate gradients with the coarse operators refreshed each step, 4 the same with them kept
+/// from the hierarchy's build; 2-4 as printed only), third its tolerance as a power of ten, fourth
+/// Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
+/// Counters: the solve's iterations per step (solve_iterations), and for the multilevel method
+/// the hierarchies built in the timed steps (multilevel_builds) and their levels.
 void packed_stiff(benchmark::State& state, bool clamp) {
   const auto n = static_cast<std::size_t>(state.range(0));
   grains::HertzMindlin stiff = law;
@@ -323,9 +326,11 @@ void packed_stiff(benchmark::State& state, bool clamp) {
       warm_steps(n, 200), grains::BodyOrder::space_filling);
   grains::StiffDampingSolver solver;
   using Method = grains::StiffDampingSolver::Method;
-  solver.method = state.range(1) == 2 ? Method::conjugate_gradient
-                  : state.range(1)    ? Method::gauss_seidel
-                                      : Method::accelerated_gradient;
+  solver.method = state.range(1) >= 3   ? Method::multilevel_conjugate_gradient
+                  : state.range(1) == 2 ? Method::conjugate_gradient
+                  : state.range(1)      ? Method::gauss_seidel
+                                        : Method::accelerated_gradient;
+  solver.multilevel_keep_coarse = state.range(1) == 4;
   solver.tolerance = std::pow(10.0, static_cast<double>(state.range(2)));
   solver.relaxation = 0.1 * static_cast<double>(state.range(3));
   sim->set_stiff_damping_solver(solver);
@@ -334,6 +339,11 @@ void packed_stiff(benchmark::State& state, bool clamp) {
   const grains::StiffDampingReport& after = sim->stiff_damping_report();
   state.counters["solve_iterations"] = static_cast<double>(after.iterations - before.iterations) /
                                        static_cast<double>(after.solves - before.solves);
+  if (state.range(1) >= 3) {
+    state.counters["multilevel_builds"] =
+        static_cast<double>(after.multilevel_builds - before.multilevel_builds);
+    state.counters["multilevel_levels"] = static_cast<double>(after.multilevel_levels);
+  }
 }
 void BM_StepPackedStiff(benchmark::State& state) { packed_stiff(state, true); }
 /// The same with Eq. 5 as printed (HertzMindlin::clamp_normal_force = false: the damping may
@@ -415,7 +425,7 @@ BENCHMARK(BM_StepPackedStiff)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_StepPackedStiffPrinted)
-    ->ArgsProduct({{3000}, {0, 1, 2}, {-8}, {10}})
+    ->ArgsProduct({{3000}, {0, 1, 2, 3, 4}, {-8}, {10}})
     ->ArgsProduct({{3000}, {1}, {-8}, {17}})
     ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)

@@ -5,6 +5,7 @@
 // agreement with the explicit scheme where that one is stable.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
@@ -12,11 +13,14 @@
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
 #include <limits>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include "grains_test.hpp"
+#include "step/fingerprint.hpp"
 #include "step/particles.hpp"
+#include "step/pile.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_stiff_damping {
@@ -699,6 +703,10 @@ TEST_CASE(
   using Method = StiffDampingSolver::Method;
   REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.method = Method::conjugate_gradient}),
                       grains_test::contains("solves Eq. 5 as printed only"));
+  REQUIRE_THROWS_WITH(
+      sim.set_stiff_damping_solver({.method = Method::multilevel_conjugate_gradient}),
+      grains_test::contains("multilevel_conjugate_gradient solves Eq. 5 as printed only") &&
+          grains_test::contains("use gauss_seidel or accelerated_gradient"));
   S printed(paper_stiff(false));
   printed.set_stiff_damping_solver({.method = Method::conjugate_gradient});
   printed.add_particle(CollisionSphere{radius, density}, {0, 0, 0});
@@ -743,7 +751,8 @@ TEST_CASE(
       {{.method = Method::gauss_seidel}, true},
       {{.method = Method::accelerated_gradient}, false},
       {{.method = Method::accelerated_gradient}, true},
-      {{.method = Method::conjugate_gradient}, false}};
+      {{.method = Method::conjugate_gradient}, false},
+      {{.method = Method::multilevel_conjugate_gradient}, false}};
   for (const auto& [solver, clamp] : cases) {
     INFO("method " << static_cast<int>(solver.method) << (clamp ? ", clamped" : ", as printed"));
     const Solved a = solve_network(with_zero, solver, clamp),
@@ -804,13 +813,372 @@ TEST_CASE(
     else
       c.start = nan;
     for (const Method method :
-         {Method::gauss_seidel, Method::accelerated_gradient, Method::conjugate_gradient}) {
+         {Method::gauss_seidel, Method::accelerated_gradient, Method::conjugate_gradient,
+          Method::multilevel_conjugate_gradient}) {
       INFO("field " << field << ", method " << static_cast<int>(method));
       REQUIRE_THROWS_WITH(solve_network(net, {.method = method}, false),
                           grains_test::contains("the stiff damping's contact 6 (bodies") &&
                               grains_test::contains("the solve needs finite values and c >= 0"));
     }
   }
+}
+
+// ---- The multilevel method (multilevel_conjugate_gradient; passes/stiff_multilevel.hpp) ----
+
+namespace {
+using Method = StiffDampingSolver::Method;
+
+/// solve_network's solve, keeping the solver (its assembled H and hierarchy) for a look.
+struct Kept {
+  detail::StiffDamping sd;
+  Solved s;
+};
+void solve_kept(const Network& net, StiffDampingSolver settings, Kept& k) {
+  k.sd.settings = settings;
+  k.sd.clear();
+  for (const auto& c : net.contacts) k.sd.add(c);
+  k.s = Solved{{}, net.v, net.w, {}};
+  k.sd.solve(
+      k.s.v, k.s.w, net.v, net.w, net.inv_mass.data(),
+      [&](std::uint32_t b) { return net.inv_inertia[b]; }, net.dt, false, 1, 1);
+  for (std::size_t q = 0; q < k.sd.size(); ++q) k.s.lambda.push_back(k.sd.impulse(q));
+  k.s.report = k.sd.report();
+}
+
+/// A column of `depth` layers of 3 x 3 bodies on a floor, about three contacts per body as in the
+/// settled bed (3.1): each body on the one below it, the bottom layer on the floor (wall
+/// contacts), and one lateral contact per body (to its x neighbour on even x + y + z, its y
+/// neighbour on odd); the normals tilted at random by up to ~0.1 rad, the arms off the line of
+/// centres by up to `off` R (rotation couples the contacts), the bodies' v*, w* at random, every
+/// impulse starting from 0: the network of a bed, whose condition grows with its depth.
+Network column_network(int depth, double off_centre = 0.3, std::uint64_t seed = 21) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
+  constexpr int w = 3;
+  constexpr double r = 1e-5;
+  Network net;
+  auto body = [&](int x, int y, int z) { return static_cast<std::uint32_t>((z * w + y) * w + x); };
+  for (int b = 0; b < w * w * depth; ++b) {
+    const double m = 1e-11 * pos(rng);
+    net.inv_mass.push_back(1.0 / m);
+    const Eigen::Vector3d moments = m * 1e-10 * Eigen::Vector3d(pos(rng), pos(rng), pos(rng));
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    net.inv_inertia.push_back(R * moments.cwiseInverse().asDiagonal() * R.transpose());
+    net.v.push_back(1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    net.w.push_back(1e2 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  }
+  auto contact = [&](std::uint32_t i, std::uint32_t j, Eigen::Vector3d n) {
+    n = (n.normalized() + 0.1 * Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
+    const Eigen::Vector3d off = off_centre * r * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    net.contacts.push_back(
+        {i, j, n, -r * n + off, r * n + off, 10.0 * pos(rng), 1e-7 * pos(rng), 0.0});
+  };
+  for (int z = 0; z < depth; ++z)
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::uint32_t i = body(x, y, z);
+        if (z == 0) contact(i, detail::StiffDamping::no_body, {0, 0, 1});
+        if ((x + y + z) % 2 == 0 && x > 0) contact(i, body(x - 1, y, z), {1, 0, 0});
+        if ((x + y + z) % 2 == 1 && y > 0) contact(i, body(x, y - 1, z), {0, 1, 0});
+        if (z > 0) contact(i, body(x, y, z - 1), {0, 0, 1});
+      }
+  return net;
+}
+}  // namespace
+
+TEST_CASE(
+    "stiff damping's multilevel solve: its assembled H is the matrix-free product's, and it "
+    "reaches the dense solution and conjugate gradients' velocities",
+    "[contact][stiff][multilevel]") {
+  const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient, .tolerance = 1e-12},
+      cg{.method = Method::conjugate_gradient, .tolerance = 1e-12};
+  // Small redundant networks (one level: the coarsest is the whole system, factored densely).
+  for (const std::size_t contacts : {std::size_t{20}, std::size_t{40}}) {
+    INFO(contacts << " contacts");
+    const Network net = random_network(7 + contacts, 10, contacts);
+    const Dense d = dense_system(net);
+    const std::vector<double> exact = cholesky_solve(d.H, d.ustar);
+    Kept k;
+    solve_kept(net, ml, k);
+    // Every contact here has a dashpot, so the rows are the contacts in order.
+    const detail::SparseRows& H = k.sd.system_matrix();
+    REQUIRE(H.rows == contacts);
+    double top = 0.0, gap = 0.0;
+    for (std::size_t a = 0; a < contacts; ++a)
+      for (std::size_t b = 0; b < contacts; ++b) {
+        top = std::max(top, std::abs(d.H[a][b]));
+        gap = std::max(gap, std::abs(H.at(a, b) - d.H[a][b]));
+        CHECK(H.at(a, b) == H.at(b, a));  // symmetric to the bit
+      }
+    CHECK(gap <= 1e-12 * top);
+    CHECK(k.s.report.last_residual <= 1e-12);
+    CHECK(velocity_error(net, k.s, exact, d) <= 1e-8);
+    double worst = 0.0;
+    for (std::size_t q = 0; q < contacts; ++q)
+      worst = std::max(worst, std::abs(k.s.lambda[q] - exact[q]));
+    CHECK(worst <= 1e-6 * max_abs(exact));
+  }
+  // Bed-like: the random network of 1 500 contacts and a 48-layer column (several levels).
+  for (const int which : {0, 1}) {
+    const Network net = which == 0 ? random_network(11, 400, 1500) : column_network(48);
+    INFO((which == 0 ? "random network" : "column"));
+    Kept k;
+    solve_kept(net, ml, k);
+    const Solved c = solve_network(net, cg, false);
+    REQUIRE(k.sd.hierarchy().levels() >= 2);
+    REQUIRE(k.s.report.multilevel_builds == 1);
+    REQUIRE(k.s.report.multilevel_levels == k.sd.hierarchy().levels());
+    CHECK(k.s.report.last_residual <= 1e-12);
+    // The assembled H against the matrix-free product, on an arbitrary vector.
+    const detail::SparseRows& H = k.sd.system_matrix();
+    std::vector<double> x(H.rows), a(H.rows), b;
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (double& v : x) v = 1e-15 * u(rng);
+    H.multiply(x.data(), a.data());
+    k.sd.system_product(x, b);
+    double gap = 0.0, top = 0.0;
+    for (std::size_t q = 0; q < H.rows; ++q) {
+      gap = std::max(gap, std::abs(a[q] - b[q]));
+      top = std::max(top, std::abs(b[q]));
+    }
+    CHECK(gap <= 1e-12 * top);
+    // The two conjugate gradients: the same velocities, the same impulses to the tolerance.
+    double vgap = 0.0, vtop = 0.0;
+    for (std::size_t q = 0; q < net.v.size(); ++q) {
+      vgap = std::max({vgap, (k.s.v[q] - c.v[q]).norm()});
+      vtop = std::max(vtop, c.v[q].norm());
+    }
+    CHECK(vgap <= 1e-8 * vtop);
+    double worst = 0.0;
+    for (std::size_t q = 0; q < k.s.lambda.size(); ++q)
+      worst = std::max(worst, std::abs(k.s.lambda[q] - c.lambda[q]));
+    CHECK(worst <= 1e-6 * max_abs(c.lambda));
+    // And it takes fewer iterations.
+    INFO("multilevel " << k.s.report.last_iterations << " iterations, Jacobi "
+                       << c.report.last_iterations);
+    CHECK(k.s.report.last_iterations < c.report.last_iterations);
+  }
+}
+
+TEST_CASE(
+    "stiff damping's multilevel solve: its iterations stay bounded as a column deepens, where "
+    "Jacobi-preconditioned conjugate gradients' grow",
+    "[contact][stiff][multilevel]") {
+  // From a cold start at 1e-10 (every impulse from 0), the 3 x 3 column 8, 32 and 192 layers deep
+  // (spheres: the arms on the lines of centres). At 8 layers the multilevel solve is one dense
+  // level (120 contacts: 1 iteration); at 32 and 192 it has 2 and 3.
+  const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient, .tolerance = 1e-10},
+      cg{.method = Method::conjugate_gradient, .tolerance = 1e-10};
+  std::vector<std::size_t> n_ml, n_cg;
+  for (const int depth : {8, 32, 192}) {
+    const Network net = column_network(depth, 0.0);
+    Kept k;
+    solve_kept(net, ml, k);
+    const Solved c = solve_network(net, cg, false);
+    n_ml.push_back(k.s.report.last_iterations);
+    n_cg.push_back(c.report.last_iterations);
+    INFO("depth " << depth << ": multilevel " << n_ml.back() << " iterations ("
+                  << k.sd.hierarchy().levels() << " levels), Jacobi " << n_cg.back());
+    CHECK(k.s.report.last_residual <= 1e-10);
+  }
+  INFO("multilevel " << n_ml[0] << ", " << n_ml[1] << ", " << n_ml[2] << "; Jacobi " << n_cg[0]
+                     << ", " << n_cg[1] << ", " << n_cg[2]);
+  // Jacobi's grow with the depth (measured 72, 197, 255); the multilevel ones 6 times deeper stay
+  // within 1.3 times the 32-deep column's (measured 24, 27), a fifth of Jacobi's or less.
+  CHECK(n_cg[2] >= 3 * n_cg[0]);
+  CHECK(n_cg[2] > n_cg[1]);
+  CHECK(10 * n_ml[2] <= 13 * n_ml[1]);
+  CHECK(5 * n_ml[2] <= n_cg[2]);
+}
+
+namespace {
+/// A lattice of touching spheres (radius 10 um, the paper's material, as printed) in a box
+/// 4 x 4 wide and `layers` high under gravity: every neighbour pair pressed together from the
+/// start (a hair inside contact), so that the contact graph stays as the solve's hierarchy was
+/// built for it. Solved by `solver`, on `threads` threads.
+using Lattice = Simulation<CollisionSphere, HertzMindlin, BoxWalls, Gravity>;
+std::unique_ptr<Lattice> lattice(int layers, const StiffDampingSolver& solver, int threads,
+                                 bool particles = true) {
+  const double pitch = 2 * radius * (1 - 1e-6);
+  auto sim = std::make_unique<Lattice>(
+      paper_stiff(false),
+      BoxWalls{.lower = {0, 0, 0},
+               .upper = {4 * pitch + 2 * radius * 1e-6, 4 * pitch + 2 * radius * 1e-6, 1e-3}},
+      Gravity{{0, 0, -1e3}});
+  sim->set_stiff_damping_solver(solver);
+  if (parallel::available) sim->set_threads(threads);
+  sim->set_min_bodies_per_thread(8);
+  if (!particles) return sim;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int z = 0; z < layers; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x)
+        sim->add_particle(CollisionSphere{radius, density},
+                          {(x + 0.5) * pitch, (y + 0.5) * pitch, radius * (1 - 1e-6) + z * pitch},
+                          Eigen::Quaterniond::Identity(),
+                          1e-5 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  sim->accept_initial_overlaps(true);
+  sim->set_expected_impact_speed(1e-3);
+  sim->set_time_step(sim->time_step_limit().max_dt);
+  sim->initialize();
+  return sim;
+}
+}  // namespace
+
+TEST_CASE(
+    "stiff damping's multilevel solve in a scene: the same bits on 1 and 2 threads, its hierarchy "
+    "kept while the contact graph stays, and a checkpoint continued bit-identically",
+    "[contact][stiff][multilevel][checkpoint]") {
+  for (const bool keep : {false, true}) {
+    INFO((keep ? "coarse operators kept" : "coarse operators refreshed"));
+    const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient,
+                                .multilevel_keep_coarse = keep};
+    auto one = lattice(12, ml, 1);
+    one->run(30);
+    const StiffDampingReport& r = one->stiff_damping_report();
+    INFO("contacts " << r.last_contacts << ", builds " << r.multilevel_builds << ", levels "
+                     << r.multilevel_levels << ", iterations " << r.mean_iterations());
+    REQUIRE(r.last_contacts > 400);  // past the dense limit: a coarse level
+    REQUIRE(r.multilevel_levels >= 2);
+    REQUIRE(r.multilevel_builds == 1);  // one graph from the start: built once, reused
+    REQUIRE(r.solves == 31);
+    REQUIRE(r.max_iterations > 1);
+    if (parallel::available) {
+      auto two = lattice(12, ml, 2);
+      two->run(30);
+      CHECK(test::fingerprint(*two) == test::fingerprint(*one));
+      CHECK(two->stiff_damping_report().iterations == r.iterations);
+    }
+    // Saved and continued: the hierarchy rebuilt from the matrix it was built from.
+    const auto file =
+        std::filesystem::temp_directory_path() /
+        (keep ? "grains_stiff_multilevel_keep.grains" : "grains_stiff_multilevel.grains");
+    one->save_checkpoint(file);
+    auto resumed = lattice(12, ml, 1, false);
+    resumed->load_checkpoint(file);
+    REQUIRE(test::fingerprint(*resumed) == test::fingerprint(*one));
+    one->run(20);
+    resumed->run(20);
+    CHECK(test::fingerprint(*resumed) == test::fingerprint(*one));
+    CHECK(resumed->stiff_damping_report().iterations == one->stiff_damping_report().iterations);
+    CHECK(one->stiff_damping_report().multilevel_builds == 1);
+    CHECK(resumed->stiff_damping_report().multilevel_builds == 1);
+    // A checkpoint of the other method (or the other keep_coarse) is refused, naming the setting.
+    StiffDampingSolver other = ml;
+    other.multilevel_keep_coarse = !keep;
+    auto wrong = lattice(12, other, 1, false);
+    REQUIRE_THROWS_WITH(wrong->load_checkpoint(file),
+                        grains_test::contains("multilevel_keep_coarse"));
+    std::filesystem::remove(file);
+  }
+}
+
+TEST_CASE(
+    "stiff damping's multilevel solve: with the coarse operators kept, its hierarchy outlives "
+    "small changes of the contact graph and still reaches conjugate gradients' velocities",
+    "[contact][stiff][multilevel]") {
+  // The 48-layer column solved, then again with 3 contacts ended and 4 new ones (7 of 864 rows
+  // differ: 0.8 %): kept at the default rebuild fraction (5 %), rebuilt at 0 or without
+  // multilevel_keep_coarse.
+  const Network built = column_network(48);
+  Network changed = built;
+  for (const std::size_t k : {500, 200, 17}) changed.contacts.erase(changed.contacts.begin() + k);
+  const std::size_t bodies = built.v.size();
+  std::mt19937_64 rng(8);
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    auto c = built.contacts[100 + 50 * k];
+    c.j = static_cast<std::uint32_t>((c.j + 7 * (k + 1)) % bodies);  // a new pair
+    if (c.j == c.i) c.j = (c.j + 1) % static_cast<std::uint32_t>(bodies);
+    changed.contacts.insert(changed.contacts.begin() + 300 + 100 * k, c);
+  }
+  const StiffDampingSolver cg{.method = Method::conjugate_gradient, .tolerance = 1e-12};
+  const Solved exact = solve_network(changed, cg, false);
+  struct Case {
+    bool keep;
+    double fraction;
+    std::size_t builds;
+  };
+  for (const Case c : {Case{true, 0.05, 1}, Case{true, 0.0, 2}, Case{false, 0.05, 2}}) {
+    INFO("keep_coarse " << c.keep << ", rebuild fraction " << c.fraction);
+    Kept k;
+    const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient,
+                                .tolerance = 1e-12,
+                                .multilevel_keep_coarse = c.keep,
+                                .multilevel_rebuild_fraction = c.fraction};
+    solve_kept(built, ml, k);
+    REQUIRE(k.sd.hierarchy().levels() >= 2);
+    solve_kept(changed, ml, k);
+    CHECK(k.s.report.multilevel_builds == c.builds);
+    CHECK(k.s.report.solves == 2);
+    CHECK(k.s.report.last_residual <= 1e-12);
+    REQUIRE(k.sd.system_matrix().rows == changed.contacts.size());
+    double gap = 0.0, top = 0.0;
+    for (std::size_t q = 0; q < bodies; ++q) {
+      gap = std::max(gap, (k.s.v[q] - exact.v[q]).norm());
+      top = std::max(top, exact.v[q].norm());
+    }
+    CHECK(gap <= 1e-8 * top);
+  }
+  // The rebuild fraction is checked when set.
+  using S = Simulation<CollisionSphere, HertzMindlin>;
+  S sim(paper_stiff(false));
+  for (const double bad : {-0.1, 1.5, std::nan("")})
+    REQUIRE_THROWS_WITH(
+        sim.set_stiff_damping_solver(
+            {.method = Method::multilevel_conjugate_gradient, .multilevel_rebuild_fraction = bad}),
+        grains_test::contains("multilevel_rebuild_fraction"));
+}
+
+TEST_CASE(
+    "stiff damping's multilevel solve: a settling pile, its contact graph changing, continues "
+    "bit-identically from a checkpoint with the hierarchy kept across the changes",
+    "[contact][stiff][multilevel][checkpoint]") {
+  // The jammed pile of the step tests (270 triplets under 2e5 m/s^2, contacts forming and ending
+  // every few steps) with the paper's gamma_n as printed.
+  HertzMindlin law = test::pile_law();
+  law.restitution.reset();
+  law.gamma_n = gamma_paper;
+  law.stiff_damping = true;
+  law.clamp_normal_force = false;
+  const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient,
+                              .multilevel_keep_coarse = true,
+                              .multilevel_rebuild_fraction = 0.2};
+  auto make = [&](bool particles) {
+    auto s = test::pile_scene(law, 270);
+    s->set_stiff_damping_solver(ml);
+    if (particles) {
+      test::place_jammed(*s, 270, test::shuffled_cells(270));
+      s->initialize();
+    }
+    return s;
+  };
+  auto first = make(true);
+  first->run(300);
+  const auto file = std::filesystem::temp_directory_path() / "grains_stiff_multilevel_pile.grains";
+  first->save_checkpoint(file);
+  auto second = make(false);
+  second->load_checkpoint(file);
+  const std::size_t builds_at_save = first->stiff_damping_report().multilevel_builds;
+  const auto at_save = test::touching(*first);
+  first->run(200);
+  second->run(200);
+  CHECK(test::fingerprint(*second) == test::fingerprint(*first));
+  const StiffDampingReport& r = first->stiff_damping_report();
+  std::size_t changed = 0;
+  for (const auto& c : test::touching(*first)) changed += at_save.count(c) == 0;
+  INFO("solves " << r.solves << ", builds " << r.multilevel_builds << " (" << builds_at_save
+                 << " at the save), levels " << r.multilevel_levels << ", contacts "
+                 << r.last_contacts << ", formed after the save " << changed);
+  CHECK(second->stiff_damping_report().iterations == r.iterations);
+  CHECK(second->stiff_damping_report().multilevel_builds == r.multilevel_builds);
+  REQUIRE(r.last_contacts > 400);
+  REQUIRE(r.multilevel_levels >= 2);
+  REQUIRE(changed > 5);                         // the graph changed after the save
+  REQUIRE(r.multilevel_builds < r.solves / 4);  // and the hierarchy was kept across changes
+  std::filesystem::remove(file);
 }
 
 }  // namespace file_test_stiff_damping

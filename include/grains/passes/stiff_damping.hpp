@@ -35,6 +35,20 @@
 //  - conjugate_gradient (Eq. 5 as printed only: no bounds, H lambda = u*): Jacobi-preconditioned
 //    conjugate gradients (see conjugate_gradient()); fewer iterations than over-relaxed
 //    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost).
+//  - multilevel_conjugate_gradient (Eq. 5 as printed only): conjugate gradients preconditioned by
+//    one V-cycle of smoothed-aggregation algebraic multigrid over the contact graph (Vanek, Mandel
+//    & Brezina, Computing 56, 179 (1996); passes/stiff_multilevel.hpp) on H assembled explicitly:
+//    contacts k and l sharing body b couple through
+//      H_kl = sum_b s_kb s_lb (n_k . n_l / m_b + (r_kb x n_k) . I_b^-1 (r_lb x n_l)),
+//    s_kb = +1 where b is the contact's body I, -1 where it is J, the product the matrix-free one
+//    (apply, multiply_rows) makes. The hierarchy (aggregates, prolongators, coarse operators) is
+//    built from one step's H and kept: each step the finest level takes the current H; with
+//    StiffDampingSolver::multilevel_keep_coarse (the default) the coarse operators stay the
+//    build's, also across changes of the contact graph (the rows' bodies, in order) until
+//    multilevel_rebuild_fraction of the rows differ (prepare_hierarchy); without it they are the
+//    Galerkin products of the current H through the kept prolongators, and any change of the graph
+//    rebuilds (the cycle is SPD either way). On one thread; the matrix and graph the hierarchy was
+//    built from are kept in checkpoints, so that a resumed run rebuilds the same hierarchy.
 //
 // Conjugate gradients run on a team of threads with the bits of one thread: their products with H
 // split by bodies (each body sums its contacts in list order) and by contacts, their dot products
@@ -61,18 +75,27 @@
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/parallel.hpp>
+#include <grains/passes/stiff_multilevel.hpp>
 #include <grains/state/body_arrays.hpp>
 #include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace grains {
 
 /// How the stiff normal damping's implicit impulses are solved (Simulation::stiff_damping_solver).
 struct StiffDampingSolver {
-  enum class Method : std::uint8_t { accelerated_gradient, gauss_seidel, conjugate_gradient };
+  enum class Method : std::uint8_t {
+    accelerated_gradient,
+    gauss_seidel,
+    conjugate_gradient,
+    /// Conjugate gradients preconditioned by a smoothed-aggregation V-cycle (Eq. 5 as printed
+    /// only; docs/contacts.md, "Stiff damping").
+    multilevel_conjugate_gradient
+  };
   /// Gauss-Seidel by default: over-relaxed, it took less time than the accelerated gradient in
   /// every scene measured (docs/contacts.md, "Stiff damping", Cost).
   Method method = Method::gauss_seidel;
@@ -91,6 +114,16 @@ struct StiffDampingSolver {
   /// A solve that has not converged after this many iterations (gradient steps or sweeps) stops
   /// the run with an error naming its residual.
   std::size_t max_iterations = 100000;
+  /// multilevel_conjugate_gradient only: keep the coarse operators of the step the hierarchy was
+  /// built, also across small changes of the contact graph (multilevel_rebuild_fraction), instead
+  /// of recomputing them from each step's H through the kept prolongators and rebuilding at every
+  /// change of the graph (a stale but still SPD preconditioner, and fewer builds: measured in
+  /// docs/contacts.md, "Stiff damping", Cost).
+  bool multilevel_keep_coarse = true;
+  /// multilevel_conjugate_gradient with multilevel_keep_coarse: the hierarchy is kept across
+  /// changes of the contact graph until this fraction of the contacts it was built on differ (new
+  /// plus ended, over those it was built on) [1]; 0 rebuilds it at every change.
+  double multilevel_rebuild_fraction = 0.05;
 };
 
 /// What the stiff damping's solves took, counted since initialize()
@@ -102,6 +135,10 @@ struct StiffDampingReport {
   std::size_t last_iterations = 0;
   std::size_t last_contacts = 0;  ///< contacts in the last solve (sphere pairs and walls)
   double last_residual = 0.0;     ///< the last solve's residual over its scale [1]
+  /// multilevel_conjugate_gradient: hierarchies built (the contact graph changed), and the last
+  /// one's levels.
+  std::size_t multilevel_builds = 0;
+  std::size_t multilevel_levels = 0;
   double mean_iterations() const {
     return solves ? static_cast<double>(iterations) / static_cast<double>(solves) : 0.0;
   }
@@ -152,10 +189,17 @@ class BasicStiffDamping {
           " must lie in (0, 2), where over-relaxed Gauss-Seidel converges (default 1.7)");
     if (s.method != StiffDampingSolver::Method::accelerated_gradient &&
         s.method != StiffDampingSolver::Method::gauss_seidel &&
-        s.method != StiffDampingSolver::Method::conjugate_gradient)
+        s.method != StiffDampingSolver::Method::conjugate_gradient &&
+        s.method != StiffDampingSolver::Method::multilevel_conjugate_gradient)
       throw std::invalid_argument(
-          "grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel "
-          "and conjugate_gradient");
+          "grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel, "
+          "conjugate_gradient and multilevel_conjugate_gradient");
+    if (!(s.multilevel_rebuild_fraction >= 0.0 && s.multilevel_rebuild_fraction <= 1.0))
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::multilevel_rebuild_fraction = " +
+          std::to_string(s.multilevel_rebuild_fraction) +
+          " must lie in [0, 1]: it is the fraction of the contacts that may differ from those "
+          "the multilevel hierarchy was built on before it is rebuilt (default 0.05)");
     if (kernel.implicit_damping()) check_method(s, kernel.clamps());
     settings = s;
   }
@@ -270,6 +314,8 @@ class BasicStiffDamping {
       gauss_seidel();
     else if (settings.method == StiffDampingSolver::Method::conjugate_gradient)
       conjugate_gradient(parallel::team_for(threads, n, min_per_thread));
+    else if (settings.method == StiffDampingSolver::Method::multilevel_conjugate_gradient)
+      multilevel_conjugate_gradient();
     else
       accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
@@ -306,14 +352,30 @@ class BasicStiffDamping {
     return work;
   }
 
-  /// Refuses a method that cannot keep the clamp's bounds (conjugate gradients with the clamp).
+  /// Refuses a method that cannot keep the clamp's bounds (either conjugate gradients with the
+  /// clamp).
   static void check_method(const StiffDampingSolver& s, bool clamp) {
     if (clamp && s.method == StiffDampingSolver::Method::conjugate_gradient)
       throw std::invalid_argument(
           "grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
           "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
           "with the clamp use gauss_seidel or accelerated_gradient");
+    if (clamp && s.method == StiffDampingSolver::Method::multilevel_conjugate_gradient)
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::Method::multilevel_conjugate_gradient solves Eq. 5 as "
+          "printed only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses; "
+          "no projected multilevel variant exists yet); with the clamp use gauss_seidel or "
+          "accelerated_gradient");
   }
+
+  /// multilevel_conjugate_gradient's assembled H over the last solve's rows (those with a
+  /// dashpot, in list order), for tests and diagnostics.
+  const SparseRows& system_matrix() const { return h_; }
+  /// The hierarchy of the last multilevel solve.
+  const SmoothedAggregation& hierarchy() const { return amg_; }
+  /// hx = H x through the matrix-free product of the other methods, over the last solve's rows
+  /// (for tests: the assembled H must agree with it).
+  void system_product(const std::vector<double>& x, std::vector<double>& hx) { multiply(x, hx); }
 
   /// Contact k's impulse over the step [N s] after solve() (0 for a contact without a dashpot).
   double impulse(std::size_t k) const { return impulse_[k]; }
@@ -333,7 +395,33 @@ class BasicStiffDamping {
     a.param("stiff_damping_relaxation_from", settings.relaxation_from,
             "the stiff damping's relaxation_from differs; set the same stiff_damping_solver()");
     a.state("stiff_damping_step_scale", lipschitz_);
-    a.state("stiff_damping_report", report_);
+    // The report's fields of before the multilevel method, as one record (files written then
+    // still load); the multilevel method's own state after it, only with that method.
+    struct Saved {
+      std::size_t solves, iterations, max_iterations, last_iterations, last_contacts;
+      double last_residual;
+    } saved{report_.solves,          report_.iterations,    report_.max_iterations,
+            report_.last_iterations, report_.last_contacts, report_.last_residual};
+    a.state("stiff_damping_report", saved);
+    report_.solves = saved.solves;
+    report_.iterations = saved.iterations;
+    report_.max_iterations = saved.max_iterations;
+    report_.last_iterations = saved.last_iterations;
+    report_.last_contacts = saved.last_contacts;
+    report_.last_residual = saved.last_residual;
+    if (settings.method != StiffDampingSolver::Method::multilevel_conjugate_gradient) return;
+    a.param("stiff_damping_multilevel_keep_coarse", settings.multilevel_keep_coarse,
+            "the stiff damping's multilevel_keep_coarse differs; set the same "
+            "stiff_damping_solver()");
+    a.param("stiff_damping_multilevel_rebuild_fraction", settings.multilevel_rebuild_fraction,
+            "the stiff damping's multilevel_rebuild_fraction differs; set the same "
+            "stiff_damping_solver()");
+    a.state("stiff_damping_multilevel_builds", report_.multilevel_builds);
+    a.state("stiff_damping_multilevel_levels", report_.multilevel_levels);
+    // The hierarchy is rebuilt, on the next solve, from the matrix it was built from.
+    a.state("stiff_damping_multilevel_graph", graph_);
+    a.state("stiff_damping_multilevel_built_from", built_from_);
+    amg_.clear();
   }
 
  private:
@@ -722,6 +810,222 @@ class BasicStiffDamping {
     return residual;
   }
 
+  /// The hierarchy for this solve's rows (the contact graph: each row's two global bodies, in
+  /// order; graph_now_). Built from this step's H where none is kept for this graph; kept while
+  /// the graph stays, the finest level taking this step's H and the coarse levels refreshed from
+  /// it unless settings.multilevel_keep_coarse. With multilevel_keep_coarse it is also kept
+  /// across changes of the graph while at most multilevel_rebuild_fraction of the rows differ
+  /// from those it was built on (remap). After a checkpoint was loaded (or saved), it is first
+  /// built again from the matrix it was built from (built_from_ on graph_), so that the run
+  /// continues with the same hierarchy.
+  void prepare_hierarchy() {
+    const std::size_t n = rows_.size();
+    graph_now_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Row& r = rows_[k];
+      const std::uint64_t j = r.j == no_body ? no_body : bodies_[r.j];
+      graph_now_[k] = (std::uint64_t{bodies_[r.i]} << 32) | j;
+    }
+    if (graph_now_ != pattern_graph_ || h_.rows != n) {
+      pattern_of(graph_now_, h_);
+      scatter_map();
+      pattern_graph_ = graph_now_;
+    }
+    assemble_values();
+    if (amg_.empty() && !graph_.empty() && built_from_.size() > 0) {
+      SparseRows built;
+      pattern_of(graph_, built);
+      if (built.nonzeros() == built_from_.size()) {
+        built.val = built_from_;
+        amg_.setup(built);
+        amg_graph_ = graph_;
+      }
+    }
+    if (!amg_.empty() && graph_now_ == amg_graph_) {
+      amg_.refresh(h_, settings.multilevel_keep_coarse);
+      return;
+    }
+    if (!amg_.empty() && settings.multilevel_keep_coarse && amg_.levels() > 1 && map_to_built()) {
+      amg_.remap(h_, built_row_);
+      amg_graph_ = graph_now_;
+      return;
+    }
+    graph_ = graph_now_;
+    amg_graph_ = graph_now_;
+    built_from_ = h_.val;
+    amg_.setup(h_);
+    ++report_.multilevel_builds;
+    report_.multilevel_levels = amg_.levels();
+  }
+
+  /// built_row_[k]: the row of graph_ that this solve's row k is (the same bodies, and the same
+  /// rank among the rows of those bodies), SmoothedAggregation::no_row for a new one. False where
+  /// more than settings.multilevel_rebuild_fraction of graph_'s rows differ (new plus ended).
+  bool map_to_built() {
+    auto ranked = [](const std::vector<std::uint64_t>& g,
+                     std::vector<std::pair<std::uint64_t, std::uint32_t>>& out) {
+      out.resize(g.size());
+      for (std::size_t k = 0; k < g.size(); ++k) out[k] = {g[k], static_cast<std::uint32_t>(k)};
+      std::sort(out.begin(), out.end());  // by bodies, then by row: equal keys in list order
+    };
+    ranked(graph_, built_sorted_);
+    ranked(graph_now_, now_sorted_);
+    built_row_.assign(graph_now_.size(), SmoothedAggregation::no_row);
+    std::size_t a = 0, b = 0, matched = 0;
+    while (a < built_sorted_.size() && b < now_sorted_.size()) {
+      if (built_sorted_[a].first < now_sorted_[b].first) {
+        ++a;
+      } else if (now_sorted_[b].first < built_sorted_[a].first) {
+        ++b;
+      } else {
+        built_row_[now_sorted_[b].second] = built_sorted_[a].second;
+        ++matched;
+        ++a;
+        ++b;
+      }
+    }
+    const double changed = static_cast<double>(graph_.size() - matched) +
+                           static_cast<double>(graph_now_.size() - matched);
+    return changed <= settings.multilevel_rebuild_fraction * static_cast<double>(graph_.size());
+  }
+
+  /// H's pattern for the rows of graph g (row k: itself and every row sharing a body with it,
+  /// ascending), values 0.
+  void pattern_of(const std::vector<std::uint64_t>& g, SparseRows& H) {
+    const std::size_t n = g.size();
+    ends_.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto row = static_cast<std::uint32_t>(k);
+      ends_.push_back({g[k] >> 32, row});
+      if ((g[k] & 0xffffffffu) != no_body) ends_.push_back({g[k] & 0xffffffffu, row});
+    }
+    std::sort(ends_.begin(), ends_.end());  // each body's rows together, ascending
+    // Each row's two runs of ends_ (its bodies').
+    run_.assign(2 * n, {0, 0});
+    for (std::size_t e = 0; e < ends_.size();) {
+      std::size_t f = e;
+      while (f < ends_.size() && ends_[f].first == ends_[e].first) ++f;
+      for (std::size_t q = e; q < f; ++q) {
+        const std::uint32_t k = ends_[q].second;
+        auto& slot = ends_[e].first == (g[k] >> 32) ? run_[2 * k] : run_[2 * k + 1];
+        slot = {static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(f)};
+      }
+      e = f;
+    }
+    H = SparseRows{};
+    H.rows = H.cols = n;
+    H.first.assign(n + 1, 0);
+    std::vector<std::uint32_t>& cols = order_;  // scratch
+    for (std::size_t k = 0; k < n; ++k) {
+      cols.clear();
+      for (const auto& [first, last] : {run_[2 * k], run_[2 * k + 1]})
+        for (std::uint32_t q = first; q < last; ++q) cols.push_back(ends_[q].second);
+      if (cols.empty()) cols.push_back(static_cast<std::uint32_t>(k));
+      std::sort(cols.begin(), cols.end());
+      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+      H.col.insert(H.col.end(), cols.begin(), cols.end());
+      H.first[k + 1] = static_cast<std::uint32_t>(H.col.size());
+    }
+    H.val.assign(H.col.size(), 0.0);
+  }
+
+  /// Where each body's pairs of rows add in h_ (h_pair_: for each body, for each pair q <= q' of
+  /// its entries in body_rows_, the positions of (k, k') and (k', k)), and the diagonal's.
+  void scatter_map() {
+    auto at = [&](std::uint32_t k, std::uint32_t l) {
+      const auto b = h_.col.begin() + h_.first[k], e = h_.col.begin() + h_.first[k + 1];
+      return static_cast<std::uint32_t>(std::lower_bound(b, e, l) - h_.col.begin());
+    };
+    h_pair_.clear();
+    for (std::size_t b = 0; b < body_.size(); ++b)
+      for (std::uint32_t q = body_first_[b]; q < body_first_[b + 1]; ++q)
+        for (std::uint32_t p = q; p < body_first_[b + 1]; ++p) {
+          const std::uint32_t k = body_rows_[q] >> 1, l = body_rows_[p] >> 1;
+          h_pair_.push_back(at(k, l));
+          h_pair_.push_back(at(l, k));
+        }
+    h_diag_.resize(rows_.size());
+    for (std::size_t k = 0; k < rows_.size(); ++k)
+      h_diag_[k] = at(static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k));
+  }
+
+  /// H's values on the pattern: each body's pairs of entries in order, then 1/(c dt) on the
+  /// diagonal (the same sums in the same order every time: the same bits on any thread count).
+  void assemble_values() {
+    std::fill(h_.val.begin(), h_.val.end(), 0.0);
+    std::size_t t = 0;
+    for (std::size_t b = 0; b < body_.size(); ++b)
+      for (std::uint32_t q = body_first_[b]; q < body_first_[b + 1]; ++q) {
+        const std::uint32_t e = body_rows_[q];
+        const Row& r = rows_[e >> 1];
+        const Eigen::Vector3d& a = e & 1u ? r.aj : r.ai;
+        const double sign = e & 1u ? -1.0 : 1.0;
+        for (std::uint32_t p = q; p < body_first_[b + 1]; ++p) {
+          const std::uint32_t f = body_rows_[p];
+          const Row& s = rows_[f >> 1];
+          const Eigen::Vector3d& w = f & 1u ? s.wj : s.wi;
+          const double h = (f & 1u ? -sign : sign) * (body_[b].inv_mass * r.n.dot(s.n) + a.dot(w));
+          h_.val[h_pair_[t]] += h;
+          if (h_pair_[t + 1] != h_pair_[t]) h_.val[h_pair_[t + 1]] += h;
+          t += 2;
+        }
+      }
+    for (std::size_t k = 0; k < rows_.size(); ++k) h_.val[h_diag_[k]] += 1.0 / rows_[k].cdt;
+  }
+
+  /// Conjugate gradients (Saad, Alg. 9.1) on H lambda = u* preconditioned by one V-cycle of the
+  /// smoothed-aggregation hierarchy (prepare_hierarchy), from the warm start, on one thread; the
+  /// residual and stopping rule as conjugate_gradient's (the natural residual max_k |g_k| / H_kk).
+  void multilevel_conjugate_gradient() {
+    const std::size_t n = rows_.size();
+    prepare_hierarchy();
+    std::vector<double>& x = lambda_;
+    std::vector<double>& r = grad_;  // u* - H x
+    std::vector<double>& d = y_;
+    std::vector<double>& hd = hy_;
+    std::vector<double>& z = xn_;
+    hx_.resize(n);
+    r.resize(n);
+    d.resize(n);
+    hd.resize(n);
+    h_.multiply(x.data(), hx_.data());
+    for (std::size_t k = 0; k < n; ++k) r[k] = rows_[k].ustar - hx_[k];
+    auto natural = [&] {
+      double worst = 0.0, scale = scale_;
+      for (std::size_t k = 0; k < n; ++k) {
+        worst = std::max(worst, std::abs(rows_[k].p * r[k]));
+        scale = std::max(scale, std::abs(x[k]));
+      }
+      return scale > 0.0 ? worst / scale : 0.0;
+    };
+    residual_ = natural();
+    if (residual_ <= settings.tolerance) return;
+    amg_.apply(r, z);
+    d = z;
+    double rz = 0.0;
+    for (std::size_t k = 0; k < n; ++k) rz += r[k] * z[k];
+    while (true) {
+      if (iterations_ >= settings.max_iterations) not_converged();
+      ++iterations_;
+      h_.multiply(d.data(), hd.data());
+      double dhd = 0.0;
+      for (std::size_t k = 0; k < n; ++k) dhd += d[k] * hd[k];
+      const double alpha = rz / dhd;
+      for (std::size_t k = 0; k < n; ++k) {
+        x[k] += alpha * d[k];
+        r[k] -= alpha * hd[k];
+      }
+      residual_ = natural();
+      if (residual_ <= settings.tolerance) break;
+      amg_.apply(r, z);
+      double rz_next = 0.0;
+      for (std::size_t k = 0; k < n; ++k) rz_next += r[k] * z[k];
+      const double beta = rz_next / rz;
+      rz = rz_next;
+      for (std::size_t k = 0; k < n; ++k) d[k] = z[k] + beta * d[k];
+    }
+  }
+
   /// Gauss-Seidel's order: the rows by colour, no two rows of a colour sharing a body (greedy in
   /// list order: each row takes the lowest of the `colours` its two bodies are both free in), the
   /// colours in turn and list order within each; rows for which no colour is free (a body with
@@ -824,6 +1128,17 @@ class BasicStiffDamping {
   std::vector<Partial> dot_,
       step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
   parallel::Team team_;
+  SmoothedAggregation amg_;                     ///< multilevel_conjugate_gradient's hierarchy
+  SparseRows h_;                                ///< its assembled H (this step's values)
+  std::vector<std::uint32_t> h_pair_, h_diag_;  ///< scatter_map()
+  /// [row] global bodies (I << 32 | J) of the rows the hierarchy was built on (graph_), of this
+  /// solve's (graph_now_), of h_'s pattern, of the hierarchy's finest level now (after remaps).
+  std::vector<std::uint64_t> graph_, graph_now_, pattern_graph_, amg_graph_;
+  std::vector<double> built_from_;        ///< the H values the hierarchy was built from (on graph_)
+  std::vector<std::uint32_t> built_row_;  ///< map_to_built()
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> built_sorted_, now_sorted_,
+      ends_;                                                  ///< scratch
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> run_;  ///< pattern_of()'s scratch
   double scale_ = 0.0;
   double residual_ = 0.0;
   double lipschitz_ = 1.0;  ///< the last solve's step scale L (the next one starts from it)
