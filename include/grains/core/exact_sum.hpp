@@ -1,0 +1,120 @@
+#pragma once
+// grains::ExactSum: the sum of a set of doubles, exact until one final rounding to nearest (ties
+// to even), so that its value depends only on the set of terms: not on the order they come in,
+// nor on how they are split among threads or ranks whose partial sums are merged. It is the
+// reduction a decomposition must not change (docs/design.md, "Threads").
+//
+// The running sum is a nonoverlapping expansion: partials p_0, p_1, ... of increasing magnitude
+// whose exact sum is the exact sum of the terms (Shewchuk, "Adaptive precision floating-point
+// arithmetic and fast robust geometric predicates", Discrete Comput. Geom. 18, 305 (1997),
+// Grow-Expansion with zero elimination). Adding x runs x through the partials: with |a| >= |b|,
+// hi = fl(a + b) and lo = b - (hi - a) are exact (Dekker's Fast-Two-Sum: a + b = hi + lo), lo is
+// kept where it is not zero and hi carried on. A merge adds the other sum's partials. value()
+// rounds the expansion once: the largest partials are summed from the top while that is exact,
+// and where the remainder is exactly half an ulp of the result, a next partial of the same sign
+// means the exact sum lies beyond the half-way point, so the result is rounded away from it.
+//
+// Valid for finite terms whose partial sums do not overflow (|sum| < DBL_MAX at every carry, else
+// std::overflow_error; SI energies of a DEM scene, near 1e-15 J, are far from it), under IEEE 754
+// binary64 arithmetic with round to nearest: not under -ffast-math or x87 extended precision, which
+// break Fast-Two-Sum. Non-finite terms are summed apart (an infinity, or NaN from opposite
+// infinities or a NaN term) and then are the value. An empty sum, and one whose terms cancel
+// exactly, is +0.0. The expansion's length does not grow with the number of terms: at most one
+// partial per bit of the binary64 range, in practice a few (tests/core/test_exact_sum.cpp).
+#include <cmath>
+#include <cstddef>
+#include <span>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace grains {
+
+class ExactSum {
+ public:
+  ExactSum() = default;
+
+  /// Adds one term.
+  void add(double x) {
+    if (!std::isfinite(x)) {
+      special_ += x;
+      return;
+    }
+    std::size_t kept = 0;
+    for (double y : partials_) {
+      if (std::abs(x) < std::abs(y)) std::swap(x, y);
+      const double hi = x + y;
+      if (!std::isfinite(hi))
+        throw std::overflow_error(
+            "grains::ExactSum: a partial sum overflowed (|sum| > DBL_MAX); scale the terms");
+      const double lo = y - (hi - x);
+      if (lo != 0.0) partials_[kept++] = lo;
+      x = hi;
+    }
+    partials_.resize(kept);
+    if (x != 0.0) partials_.push_back(x);
+  }
+  ExactSum& operator+=(double x) {
+    add(x);
+    return *this;
+  }
+  /// Adds every term of `other` (its exact sum): the merge of two threads' or ranks' sums.
+  void merge(const ExactSum& other) {
+    for (double p : other.partials_) add(p);
+    special_ += other.special_;
+  }
+  ExactSum& operator+=(const ExactSum& other) {
+    merge(other);
+    return *this;
+  }
+
+  /// The exact sum rounded to the nearest double (ties to even).
+  double value() const {
+    if (special_ != 0.0) return special_;  // also NaN
+    std::size_t n = partials_.size();
+    if (n == 0) return 0.0;
+    double hi = partials_[--n];
+    double lo = 0.0;
+    while (n > 0) {
+      const double x = hi;
+      const double y = partials_[--n];
+      hi = x + y;
+      lo = y - (hi - x);
+      if (lo != 0.0) break;
+    }
+    // hi + lo is exact and the partials below index n are smaller than half an ulp of lo. Where
+    // lo is exactly half an ulp of hi, x + y rounded to even; a further partial of lo's sign
+    // makes the exact sum larger in magnitude than the half-way point: round away from hi.
+    if (n > 0 && ((lo < 0.0 && partials_[n - 1] < 0.0) || (lo > 0.0 && partials_[n - 1] > 0.0))) {
+      const double y = 2.0 * lo;
+      const double x = hi + y;
+      if (y == x - hi) hi = x;
+    }
+    return hi;
+  }
+
+  /// The expansion (increasing magnitude, nonoverlapping, no zero) and the non-finite part: what
+  /// a rank sends for a merge elsewhere (from_parts rebuilds the sum).
+  std::span<const double> partials() const noexcept { return partials_; }
+  double non_finite() const noexcept { return special_; }
+  /// A sum from another's partials() and non_finite(), e.g. received from another rank.
+  static ExactSum from_parts(std::span<const double> partials, double non_finite = 0.0) {
+    ExactSum s;
+    for (double p : partials) s.add(p);
+    s.special_ = non_finite;
+    return s;
+  }
+
+ private:
+  std::vector<double> partials_;  ///< the expansion, increasing magnitude [the terms' unit]
+  double special_ = 0.0;          ///< the sum of the non-finite terms (0 when there are none)
+};
+
+/// The exact sum of `terms`, rounded once (ExactSum).
+inline double exact_sum(std::span<const double> terms) {
+  ExactSum s;
+  for (double x : terms) s.add(x);
+  return s.value();
+}
+
+}  // namespace grains
