@@ -13,6 +13,7 @@ option(GRAINS_SANITIZE "Build grains' own executables with AddressSanitizer + UB
 option(GRAINS_SANITIZE_USE_AFTER_SCOPE
        "With GRAINS_SANITIZE: also catch stack variables used after their scope ends" ON)
 option(GRAINS_OPENMP "Run each Simulation's passes on OpenMP threads when the compiler has OpenMP" ON)
+option(GRAINS_MPI "Provide grains::mpi (include/grains/mpi/) when MPI is found" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -31,6 +32,25 @@ if(GRAINS_OPENMP)
   if(OpenMP_CXX_FOUND)
     target_link_libraries(grains INTERFACE OpenMP::OpenMP_CXX)
     set(GRAINS_USES_OPENMP 1)
+  endif()
+endif()
+
+# MPI is optional and opt-in: grains::mpi adds MPI to what links it (the headers under
+# include/grains/mpi/ need it); grains::grains never links MPI, so serial users are untouched.
+set(GRAINS_USES_MPI 0)
+set(grains_export_targets grains grains_native)
+if(GRAINS_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    add_library(grains_mpi INTERFACE)
+    add_library(grains::mpi ALIAS grains_mpi)
+    set_target_properties(grains_mpi PROPERTIES EXPORT_NAME mpi)
+    target_link_libraries(grains_mpi INTERFACE grains MPI::MPI_CXX)
+    set(GRAINS_USES_MPI 1)
+    list(APPEND grains_export_targets grains_mpi)
+  else()
+    message(STATUS "grains: MPI not found (Debian: libopenmpi-dev); grains::mpi and its tests are "
+                   "skipped")
   endif()
 endif()
 
@@ -76,7 +96,7 @@ if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYP
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-install(TARGETS grains grains_native EXPORT grainsTargets)
+install(TARGETS ${grains_export_targets} EXPORT grainsTargets)
 install(DIRECTORY include/grains DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT grainsTargets NAMESPACE grains:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grains)
 configure_package_config_file(cmake/grainsConfig.cmake.in

@@ -3,7 +3,8 @@
 # Non-interactive; needs root (or sudo) only when something is missing.
 set -euo pipefail
 packages=(g++ cmake ninja-build libeigen3-dev catch2 libbenchmark-dev libboost-dev
-          python3 python3-numpy python3-matplotlib libcli11-dev clang-format-14)
+          python3 python3-numpy python3-matplotlib libcli11-dev clang-format-14
+          libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -11,10 +11,11 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=
 # Sanitizers: the run-time tests only (the build-only tests of the release pass need no second
 # run), without the whole-bed runs labelled slow (their physics is in the unit tests that do run
 # here). -g1: line tables only (stack traces keep file and line; 9 % less compile time than -g,
-# measured on test_materials.cpp).
+# measured on test_materials.cpp). Without the MPI layer: Open MPI's own allocations are reported
+# as leaks, and the release pass runs its tests (so the suite passes with GRAINS_MPI on and off).
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
       -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF -DGRAINS_BUILD_EXAMPLES=ON \
-      -DGRAINS_HEADER_CHECK=OFF
+      -DGRAINS_HEADER_CHECK=OFF -DGRAINS_MPI=OFF
 cmake --build build/release -j "$jobs"
 
 # The release tests run while the sanitizer build compiles: the tests alone leave cores idle

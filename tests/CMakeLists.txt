@@ -79,6 +79,9 @@ option(GRAINS_HEADER_CHECK "Compile every public header on its own" ON)
 if(GRAINS_HEADER_CHECK)
   file(GLOB_RECURSE grains_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/grains/*.hpp)
+  if(NOT TARGET grains_mpi)
+    list(FILTER grains_public_headers EXCLUDE REGEX "^grains/mpi/")  # they need <mpi.h>
+  endif()
   set(header_check_sources)
   foreach(header IN LISTS grains_public_headers)
     string(MAKE_C_IDENTIFIER ${header} id)
@@ -87,7 +90,8 @@ if(GRAINS_HEADER_CHECK)
     list(APPEND header_check_sources ${src})
   endforeach()
   add_library(grains_header_check OBJECT ${header_check_sources})
-  target_link_libraries(grains_header_check PRIVATE grains::grains grains_project_warnings)
+  target_link_libraries(grains_header_check PRIVATE grains::grains grains_project_warnings
+                        $<TARGET_NAME_IF_EXISTS:grains_mpi>)
 endif()
 
 # Must-not-compile tests: each file names the diagnostic it must produce in a line
