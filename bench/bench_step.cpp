@@ -426,6 +426,7 @@ BENCHMARK(BM_StepPackedStiff)
     ->UseRealTime();
 BENCHMARK(BM_StepPackedStiffPrinted)
     ->ArgsProduct({{3000}, {0, 1, 2, 3, 4}, {-8}, {10}})
+    ->ArgsProduct({{30000}, {2, 4}, {-8}, {10}})  // 10 copies side by side: wider, not deeper
     ->ArgsProduct({{3000}, {1}, {-8}, {17}})
     ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)

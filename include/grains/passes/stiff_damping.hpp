@@ -418,10 +418,10 @@ class BasicStiffDamping {
             "stiff_damping_solver()");
     a.state("stiff_damping_multilevel_builds", report_.multilevel_builds);
     a.state("stiff_damping_multilevel_levels", report_.multilevel_levels);
-    // The hierarchy is rebuilt, on the next solve, from the matrix it was built from.
+    // Loaded, the hierarchy is rebuilt on the next solve from the matrix it was built from.
     a.state("stiff_damping_multilevel_graph", graph_);
     a.state("stiff_damping_multilevel_built_from", built_from_);
-    amg_.clear();
+    if constexpr (requires { a.finished(); }) amg_.clear();
   }
 
  private:
@@ -815,9 +815,9 @@ class BasicStiffDamping {
   /// the graph stays, the finest level taking this step's H and the coarse levels refreshed from
   /// it unless settings.multilevel_keep_coarse. With multilevel_keep_coarse it is also kept
   /// across changes of the graph while at most multilevel_rebuild_fraction of the rows differ
-  /// from those it was built on (remap). After a checkpoint was loaded (or saved), it is first
-  /// built again from the matrix it was built from (built_from_ on graph_), so that the run
-  /// continues with the same hierarchy.
+  /// from those it was built on (remap). After a checkpoint was loaded, it is first built again
+  /// from the matrix it was built from (built_from_ on graph_), so that the run continues with
+  /// the same hierarchy.
   void prepare_hierarchy() {
     const std::size_t n = rows_.size();
     graph_now_.resize(n);
