@@ -144,8 +144,9 @@ class SmoothedAggregation {
   /// Block Gauss-Seidel over each level's aggregates (each aggregate's rows solved together,
   /// densely) instead of point Gauss-Seidel.
   bool block_smoothing = true;
-  /// The most rows of a smoothing block: a larger aggregate is smoothed in pieces of its rows.
-  std::size_t block_limit = 1000000;
+  /// The most rows of a smoothing block: a larger aggregate (a body in very many contacts) is
+  /// smoothed in pieces of its rows, so that no block's factor costs more than limit^3 / 3.
+  std::size_t block_limit = 64;
 
   /// Builds the hierarchy of A (levels, prolongators, coarse operators, the coarsest factor).
   /// Throws std::runtime_error where a coarse operator is not positive definite (a rank-deficient
