@@ -967,8 +967,7 @@ TEST_CASE(
     "Jacobi-preconditioned conjugate gradients' grow",
     "[contact][stiff][multilevel]") {
   // From a cold start at 1e-10 (every impulse from 0), the 3 x 3 column 8, 32 and 192 layers deep
-  // (spheres: the arms on the lines of centres). At 8 layers the multilevel solve is one dense
-  // level (120 contacts: 1 iteration); at 32 and 192 it has 2 and 3.
+  // (spheres: the arms on the lines of centres): 120, 480 and 2 880 contacts, 2 to 4 levels.
   const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient, .tolerance = 1e-10},
       cg{.method = Method::conjugate_gradient, .tolerance = 1e-10};
   std::vector<std::size_t> n_ml, n_cg;
@@ -986,7 +985,7 @@ TEST_CASE(
   INFO("multilevel " << n_ml[0] << ", " << n_ml[1] << ", " << n_ml[2] << "; Jacobi " << n_cg[0]
                      << ", " << n_cg[1] << ", " << n_cg[2]);
   // Jacobi's grow with the depth (measured 72, 197, 255); the multilevel ones 6 times deeper stay
-  // within 1.3 times the 32-deep column's (measured 24, 27), a fifth of Jacobi's or less.
+  // within 1.3 times the 32-deep column's (measured 14, 24, 27), a fifth of Jacobi's or less.
   CHECK(n_cg[2] >= 3 * n_cg[0]);
   CHECK(n_cg[2] > n_cg[1]);
   CHECK(10 * n_ml[2] <= 13 * n_ml[1]);

@@ -135,7 +135,7 @@ class SmoothedAggregation {
   /// theta, the finest level's strength threshold [1] (Vanek, Mandel & Brezina's 0.08).
   double strength = 0.08;
   /// The coarsest level is factored densely once it has at most this many rows.
-  std::size_t dense_limit = 400;
+  std::size_t dense_limit = 100;
   std::size_t max_levels = 12;
   /// Power steps for the spectral radius of D^-1 A^F (the prolongator's smoothing weight).
   int power_steps = 12;
@@ -189,14 +189,15 @@ class SmoothedAggregation {
   /// Replaces the finest matrix by A (the pattern the hierarchy was built on, new values) and,
   /// unless keep_coarse, the coarse operators by the Galerkin products of the new values through
   /// the prolongators built at setup(); with keep_coarse they stay those of setup()'s matrix (the
-  /// cycle stays SPD: see the file's head). A hierarchy of one level (the finest factored) is
-  /// factored again.
+  /// cycle stays SPD: see the file's head). A hierarchy of one level (the finest factored
+  /// densely) keeps its factor with keep_coarse (a stale exact solve: a factor costs rows^3 / 3,
+  /// a cycle rows^2) and is factored again without.
   void refresh(const SparseRows& A, bool keep_coarse) {
     levels_[0].A.val = A.val;
     diagonal(levels_[0]);
     refresh_blocks(levels_[0]);
     if (levels_.size() == 1) {
-      factor_coarsest();
+      if (!keep_coarse) factor_coarsest();
       return;
     }
     if (keep_coarse) return;
