@@ -3,6 +3,7 @@
 #include <grains/concepts/boundary.hpp>
 #include <grains/concepts/checkpointable.hpp>
 #include <grains/concepts/contact_law.hpp>
+#include <grains/concepts/contact_part.hpp>
 #include <grains/concepts/field.hpp>
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/concepts/neighbor_search.hpp>

@@ -5,6 +5,8 @@
 #include <grains/concepts.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/materials.hpp>
+#include <grains/contact/parts/coulomb_spring.hpp>
+#include <grains/contact/parts/hooke.hpp>
 #include <grains/io/checkpoint.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/brute_force.hpp>
@@ -102,6 +104,19 @@ static_assert(Validated<Gravity>);
 static_assert(Validated<BoxWalls>);
 static_assert(Validated<LinkedCells>);
 static_assert(!Validated<int>);
+// The contact parts (concepts/contact_part.hpp): every shipped part, with each other kind.
+static_assert(NormalPart<contact::Hertz>);
+static_assert(NormalPart<contact::Hooke>);
+static_assert(!NormalPart<contact::Viscous>);
+static_assert(!NormalPart<int>);
+static_assert(DampingPart<contact::Viscous, contact::Hertz>);
+static_assert(DampingPart<contact::Restitution, contact::Hooke>);
+static_assert(DampingPart<contact::Undamped, contact::Hertz>);
+static_assert(!DampingPart<contact::Hooke, contact::Hertz>);
+static_assert(TangentialPart<contact::MindlinDeresiewicz, contact::Hertz, contact::Restitution>);
+static_assert(TangentialPart<contact::CoulombSpring, contact::Hooke, contact::Viscous>);
+static_assert(TangentialPart<contact::Frictionless, contact::Hooke, contact::Undamped>);
+static_assert(!TangentialPart<contact::Viscous, contact::Hertz, contact::Viscous>);
 
 TEST_CASE("policy concepts are checked at compile time", "[core][concepts]") {
   // The static_asserts above are the test; this case makes the executable report them.

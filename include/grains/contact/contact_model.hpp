@@ -33,7 +33,9 @@
 #include <cmath>
 #include <cstddef>
 #include <grains/concepts/contact_law.hpp>
+#include <grains/concepts/contact_part.hpp>
 #include <grains/contact/part_types.hpp>
+#include <grains/contact/parts/none.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <stdexcept>
@@ -52,21 +54,6 @@ struct ContactHistory {
   double tangential_energy = 0.0;          ///< stored tangential energy of the last step [J]
   double approach_speed = 0.0;             ///< v_n of the last step [m/s]
   double started = 0.0;                    ///< 0 on the contact's first step, then 1
-};
-
-/// The frictionless tangential part (also what an inactive part runs as).
-struct Frictionless {
-  static Frictionless mix(const Frictionless&, const Frictionless&) { return {}; }
-  void validate() const {}
-  template <class A>
-  void checkpoint(A&) const {}
-  struct Prepared {
-    bool active() const { return false; }
-  };
-  template <class N, class D>
-  Prepared prepared(const N&, const D&) const {
-    return {};
-  }
 };
 
 /// Contacts k ... k + width<V> - 1 of c, with prepared parts n, d, t (t: Frictionless::Prepared
@@ -184,7 +171,8 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
 
 }  // namespace contact
 
-template <class Normal, class Damping, class Tangential = contact::Frictionless>
+template <NormalPart Normal, DampingPart<Normal> Damping,
+          TangentialPart<Normal, Damping> Tangential = contact::Frictionless>
 struct ContactModel {
   Normal normal{};
   Damping damping{};

@@ -4,7 +4,8 @@
 // includes it too, so every name is reachable through contact_model.hpp as before. It brings
 // grains::message_number (core/message_number.hpp), in which the parts' messages print values.
 //
-// What a part provides (the parts' headers in contact/parts/ are the examples; docs/extending.md):
+// What a part provides (the parts' headers in contact/parts/ are the examples; docs/extending.md;
+// the concepts NormalPart, DampingPart and TangentialPart of concepts/contact_part.hpp check it):
 //   Normal:  name; validate(); checkpoint(a); Prepared prepared() with
 //              template <class V> Elastic<V> elastic(V overlap, V effective_radius) const;
 //            and, for the limits, contact_duration(m, r, v), max_overlap(m, r, v),

@@ -1,7 +1,7 @@
 #pragma once
 // grains::contact::Undamped: no normal damping (elastic contacts; energy is conserved to the
-// integrator's accuracy). grains::contact::Frictionless (no tangential force) is in
-// contact_model.hpp. Parts of grains::ContactModel.
+// integrator's accuracy), and grains::contact::Frictionless: no tangential force (also what an
+// inactive tangential part runs as). Parts of grains::ContactModel.
 #include <string>
 
 namespace grains::contact {
@@ -21,6 +21,20 @@ struct Undamped {
   };
   template <class Normal>
   Prepared prepared(const Normal&) const {
+    return {};
+  }
+};
+
+struct Frictionless {
+  static Frictionless mix(const Frictionless&, const Frictionless&) { return {}; }
+  void validate() const {}
+  template <class A>
+  void checkpoint(A&) const {}
+  struct Prepared {
+    bool active() const { return false; }
+  };
+  template <class N, class D>
+  Prepared prepared(const N&, const D&) const {
     return {};
   }
 };

@@ -1,0 +1,87 @@
+#pragma once
+// NormalPart, DampingPart, TangentialPart: what grains::ContactModel<Normal, Damping, Tangential>
+// requires of its parts (contact/part_types.hpp describes each member; docs/extending.md shows
+// parts written from outside). ContactModel states them on its parameters, so a part that lacks
+// a member, or answers for double lanes only, is refused where the model is named, with the
+// requirement that fails, instead of deep inside the contact pass once a scene steps. The lane
+// kernel runs every part on doubles and on the SIMD type of core/simd.hpp (simd::Double), so the
+// lane-wise members are required for both. Not checked here: checkpoint(a), whose archive type
+// belongs to io/ (a part without it fails where a checkpoint is written), and mix(), needed only
+// by grains::Materials.
+#include <concepts>
+#include <grains/contact/part_types.hpp>
+#include <grains/contact/parts/none.hpp>
+#include <grains/core/simd.hpp>
+#include <string>
+
+namespace grains {
+
+namespace detail {
+/// The prepared normal part's lane-wise answer, on lanes V.
+template <class P, class V>
+concept ElasticOn = requires(const P& p, V v) {
+  { p.template elastic<V>(v, v) } -> std::same_as<contact::Elastic<V>>;
+};
+/// What the damping's coefficient is handed to load m* on demand (the contact pass's loader).
+template <class V>
+struct LoadsMass {
+  V operator()() const { return V(1.0); }
+};
+/// The prepared damping part's coefficient, on lanes V (the mass is loaded on demand).
+template <class P, class V>
+concept CoefficientOn = requires(const P& p, V v) {
+  { p.template coefficient<V>(v, LoadsMass<V>{}) } -> std::convertible_to<V>;
+};
+/// The prepared tangential part's force, on lanes V.
+template <class P, class V>
+concept TangentialForceOn = requires(const P& p, const contact::TangentialInput<V>& in) {
+  { p.template force<V>(in) } -> std::same_as<contact::Tangential<V>>;
+};
+}  // namespace detail
+
+/// A normal elastic part: its name, its parameters' check, its prepared kernel answering the
+/// elastic force, stiffness and energy at an overlap, and the quantities the time-step and impact
+/// checks need: contact_duration(m*, R*, v) [s], max_overlap(m*, R*, v) [m],
+/// stiffness_at(overlap, R*) [N/m]. (restitution_factor(e), which contact::Restitution asks of
+/// it, and rayleigh_time(R, rho), which the time-step limit takes where it exists, are optional.)
+template <class N>
+concept NormalPart = requires(const N& n, double x) {
+  { N::name } -> std::convertible_to<const char*>;
+  n.validate();
+  typename N::Prepared;
+  { n.prepared() } -> std::convertible_to<typename N::Prepared>;
+  { n.contact_duration(x, x, x) } -> std::convertible_to<double>;
+  { n.max_overlap(x, x, x) } -> std::convertible_to<double>;
+  { n.stiffness_at(x, x) } -> std::convertible_to<double>;
+}
+&&detail::ElasticOn<typename N::Prepared, double>&&
+    detail::ElasticOn<typename N::Prepared, simd::Double>;
+
+/// A normal damping part for the normal part N: its parameters' check, a prepared kernel built
+/// from N giving the damping coefficient c [kg/s] from the stiffness (and m* on demand) and
+/// ratio_factor(r), and detail() for messages.
+template <class D, class N>
+concept DampingPart = NormalPart<N> && requires(const D& d, const N& n, double x) {
+  d.validate();
+  typename D::Prepared;
+  { d.prepared(n) } -> std::convertible_to<typename D::Prepared>;
+  { d.prepared(n).ratio_factor(x) } -> std::convertible_to<double>;
+  { d.detail() } -> std::convertible_to<std::string>;
+} && detail::CoefficientOn<typename D::Prepared, double> &&
+    detail::CoefficientOn<typename D::Prepared, simd::Double>;
+
+/// A tangential part for the parts N and D: its parameters' check and a prepared kernel built
+/// from both, which says whether it acts at all (active(); false runs the frictionless kernel)
+/// and gives the tangential force, the displacement to keep and its stored energy.
+template <class T, class N, class D>
+concept TangentialPart = DampingPart<D, N> &&
+    requires(const T& t, const N& n, const typename D::Prepared& d) {
+  t.validate();
+  typename T::Prepared;
+  { t.prepared(n, d) } -> std::convertible_to<typename T::Prepared>;
+  { t.prepared(n, d).active() } -> std::convertible_to<bool>;
+} &&(std::same_as<typename T::Prepared, contact::Frictionless::Prepared> ||
+     (detail::TangentialForceOn<typename T::Prepared, double> &&
+      detail::TangentialForceOn<typename T::Prepared, simd::Double>));
+
+}  // namespace grains
