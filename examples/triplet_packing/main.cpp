@@ -100,15 +100,15 @@ struct Options {
       grains::StiffDampingSolver{}.relaxation;  ///< Gauss-Seidel's over-relaxation [1]
   long long stiff_relaxation_from =
       static_cast<long long>(grains::StiffDampingSolver{}.relaxation_from);  ///< sweeps before it
-  std::string stiff_solver =
-      "gauss-seidel";  ///< its solve: gauss-seidel, accelerated-gradient or conjugate-gradient
-  bool stiff_friction_elastic = false;  ///< Eq. 7's limit from the elastic force alone
-  std::optional<double> restitution;    ///< e; default 0.5 when neither is given
-  double friction = 0.3;                ///< μ (γt of Eq. 7)
-  std::optional<double> dt;             ///< [s]; default: the largest step every policy accepts
-  double steps_per_contact = 30.0;      ///< HertzMindlin accuracy knob
-  double rayleigh_fraction = 0.5;       ///< HertzMindlin accuracy knob
-  std::optional<double> end_time;       ///< [s]
+  std::string stiff_solver = "gauss-seidel";  ///< its solve: gauss-seidel, accelerated-gradient,
+                                              ///< (multilevel-)conjugate-gradient
+  bool stiff_friction_elastic = false;        ///< Eq. 7's limit from the elastic force alone
+  std::optional<double> restitution;          ///< e; default 0.5 when neither is given
+  double friction = 0.3;                      ///< μ (γt of Eq. 7)
+  std::optional<double> dt;         ///< [s]; default: the largest step every policy accepts
+  double steps_per_contact = 30.0;  ///< HertzMindlin accuracy knob
+  double rayleigh_fraction = 0.5;   ///< HertzMindlin accuracy knob
+  std::optional<double> end_time;   ///< [s]
   bool until_relaxed = false;
   double relax_threshold = 1e-4;  ///< K/U below which the bed counts as at rest
   double relax_hold = 2e-4;       ///< for this long [s]
@@ -227,9 +227,12 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
            "accelerated-gradient "
            "(the independent check; slower than the default in every scene measured) or "
            "conjugate-gradient "
-           "(with --unclamped only: Eq. 5 as printed bounds no impulse)",
+           "(with --unclamped only: Eq. 5 as printed bounds no impulse) or "
+           "multilevel-conjugate-gradient (with --unclamped only: preconditioned by an algebraic "
+           "multigrid cycle; fewer iterations, more time in the beds measured, docs/contacts.md)",
            "NAME")
-      ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient", "conjugate-gradient"}))
+      ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient", "conjugate-gradient",
+                             "multilevel-conjugate-gradient"}))
       ->group(contacts);
   cli.flag("--stiff-friction-elastic", o.stiff_friction_elastic,
            "with --stiff-damping: Eq. 7's Coulomb limit from the elastic normal force alone "
@@ -358,11 +361,12 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
       throw UsageError(
           "--wall-cohesion applies Eq. 9 between the triplets and the walls; give an --epsilon > 0 "
           "too");
-    if (o.stiff_solver == "conjugate-gradient" && !o.unclamped)
-      throw UsageError(
-          "--stiff-solver conjugate-gradient solves Eq. 5 as printed only (no bounds on the "
-          "impulses); "
-          "give --unclamped too, or use gauss-seidel with the clamp");
+    if ((o.stiff_solver == "conjugate-gradient" ||
+         o.stiff_solver == "multilevel-conjugate-gradient") &&
+        !o.unclamped)
+      throw UsageError("--stiff-solver " + o.stiff_solver +
+                       " solves Eq. 5 as printed only (no bounds on the impulses); give "
+                       "--unclamped too, or use gauss-seidel with the clamp");
     if (o.stiff_solver != "gauss-seidel" &&
         (has("--stiff-relaxation") || has("--stiff-relaxation-from")))
       throw UsageError(
@@ -539,7 +543,9 @@ grains::StiffDampingSolver stiff_solver(const Options& o) {
   using Method = grains::StiffDampingSolver::Method;
   s.method = o.stiff_solver == "accelerated-gradient" ? Method::accelerated_gradient
              : o.stiff_solver == "conjugate-gradient" ? Method::conjugate_gradient
-                                                      : Method::gauss_seidel;
+             : o.stiff_solver == "multilevel-conjugate-gradient"
+                 ? Method::multilevel_conjugate_gradient
+                 : Method::gauss_seidel;
   return s;
 }
 

@@ -248,8 +248,8 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   }
   /// How the stiff damping's impulses are solved (method, tolerance, iteration cap, relaxation);
   /// refused, naming the member, unless 0 < tolerance < 1, max_iterations >= 1 and
-  /// 0 < relaxation < 2, and conjugate_gradient where the law clamps Eq. 5 (also checked by
-  /// initialize(), for a law changed in between).
+  /// 0 < relaxation < 2, and the two conjugate-gradient methods where the law clamps Eq. 5 (also
+  /// checked by initialize(), for a law changed in between).
   void set_stiff_damping_solver(const StiffDampingSolver& s) requires implicit_damping_possible {
     stiff_.configure(s, detail::prepared_kernel(law()));
   }

@@ -179,6 +179,9 @@ TEST_CASE("triplet_packing refuses bad flags with exit code 2", "[example]") {
   CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-solver conjugate-gradient",
                     "cg_clamped", &err) == 2);
   CHECK_THAT(err, grains_test::contains("give --unclamped too"));
+  CHECK(run_example("--gamma-n 5e-4 --stiff-damping --stiff-solver multilevel-conjugate-gradient",
+                    "mlcg_clamped", &err) == 2);
+  CHECK_THAT(err, grains_test::contains("multilevel-conjugate-gradient solves Eq. 5 as printed"));
   // Over-relaxation is Gauss-Seidel's: refused with the solvers that would ignore it.
   CHECK(run_example("--gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver conjugate-gradient "
                     "--stiff-relaxation 1.5",
