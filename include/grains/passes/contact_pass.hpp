@@ -68,7 +68,7 @@ struct ContactPass {
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
   std::vector<std::uint32_t> j_slot;  ///< [pair] its place q in j_pairs (j_pairs[q] = pair)
   AlignedVector<JOutput> j_out;       ///< [q] body J's part of pair j_pairs[q], where active
-  std::vector<Block> block = std::vector<Block>(1);     ///< one per thread
+  std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
   std::vector<BlockSums> block_sums;
   ContactOutputs out;  ///< [touching slot] of the sphere contacts
   std::vector<SpherePair> saved_keys;

@@ -309,15 +309,12 @@ template <class Block, class History>
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the history and force
 /// arrays and output slot slot(k); also(k, entry) for what else a pass keeps of it), and the
 /// block's energies summed in lane order.
-template <class Block, class History, class Slot, class Also = decltype([](std::size_t,
-                                                                           std::uint32_t) {})>
-[[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size,
-                                                   const std::uint32_t* __restrict touch,
-                                                   const std::uint8_t* __restrict was,
-                                                   History* __restrict hist,
-                                                   Eigen::Vector3d* __restrict forces,
-                                                   ContactOutputs& out, Slot&& slot,
-                                                   Also&& also = {}) {
+template <class Block, class History, class Slot,
+          class Also = decltype([](std::size_t, std::uint32_t) {})>
+[[gnu::always_inline]] inline BlockSums keep_block(
+    const Block& blk, std::size_t size, const std::uint32_t* __restrict touch,
+    const std::uint8_t* __restrict was, History* __restrict hist,
+    Eigen::Vector3d* __restrict forces, ContactOutputs& out, Slot&& slot, Also&& also = {}) {
   BlockSums sums;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t p = touch[k];
