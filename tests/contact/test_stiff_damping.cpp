@@ -365,6 +365,19 @@ struct Network {
   double dt = 1e-8;
 };
 
+/// One body of random mass (1e-11 kg x 0.5 ... 2), principal moments and axes, v* and w*.
+void add_random_body(Network& net, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
+  const double m = 1e-11 * pos(rng);
+  net.inv_mass.push_back(1.0 / m);
+  const Eigen::Vector3d moments = m * 1e-10 * Eigen::Vector3d(pos(rng), pos(rng), pos(rng));
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+  net.inv_inertia.push_back(R * moments.cwiseInverse().asDiagonal() * R.transpose());
+  net.v.push_back(1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  net.w.push_back(1e2 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+}
+
 Network random_network(std::uint64_t seed, std::size_t bodies, std::size_t contacts) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
@@ -374,14 +387,7 @@ Network random_network(std::uint64_t seed, std::size_t bodies, std::size_t conta
   };
   Network net;
   for (std::size_t b = 0; b < bodies; ++b) {
-    const double m = 1e-11 * pos(rng);
-    net.inv_mass.push_back(1.0 / m);
-    const Eigen::Vector3d moments = m * 1e-10 * Eigen::Vector3d(pos(rng), pos(rng), pos(rng));
-    const Eigen::Matrix3d R =
-        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
-    net.inv_inertia.push_back(R * moments.cwiseInverse().asDiagonal() * R.transpose());
-    net.v.push_back(1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    net.w.push_back(1e2 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    add_random_body(net, rng);
   }
   std::uniform_int_distribution<std::uint32_t> body(0, static_cast<std::uint32_t>(bodies - 1));
   for (std::size_t k = 0; k < contacts; ++k) {
@@ -859,14 +865,7 @@ Network column_network(int depth, double off_centre = 0.3, std::uint64_t seed = 
   Network net;
   auto body = [&](int x, int y, int z) { return static_cast<std::uint32_t>((z * w + y) * w + x); };
   for (int b = 0; b < w * w * depth; ++b) {
-    const double m = 1e-11 * pos(rng);
-    net.inv_mass.push_back(1.0 / m);
-    const Eigen::Vector3d moments = m * 1e-10 * Eigen::Vector3d(pos(rng), pos(rng), pos(rng));
-    const Eigen::Matrix3d R =
-        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
-    net.inv_inertia.push_back(R * moments.cwiseInverse().asDiagonal() * R.transpose());
-    net.v.push_back(1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    net.w.push_back(1e2 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    add_random_body(net, rng);
   }
   auto contact = [&](std::uint32_t i, std::uint32_t j, Eigen::Vector3d n) {
     n = (n.normalized() + 0.1 * Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
