@@ -66,8 +66,7 @@ struct ContactPass {
   std::vector<std::uint32_t>
       i_first;  ///< [body + 1] pairs whose sphere i it owns: a run of the list
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
-  std::vector<std::uint32_t> j_slot;  ///< [pair] its place q in j_pairs (j_pairs[q] = pair)
-  AlignedVector<JOutput> j_out;       ///< [q] body J's part of pair j_pairs[q], where active
+  AlignedVector<JOutput> j_out;  ///< [touching slot] body J's part of the sphere contacts
   std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
   std::vector<BlockSums> block_sums;
   ContactOutputs out;  ///< [touching slot] of the sphere contacts
@@ -288,6 +287,9 @@ struct ContactPass {
     if (block_sums.size() < (n + block_size - 1) / block_size)
       block_sums.resize((n + block_size - 1) / block_size);
     out.reserve(n);
+    // At least one: J's gather reads the slot of every pair that names it (masked where it does
+    // not touch), a stale slot of an earlier evaluation or 0.
+    if (j_out.size() < std::max<std::size_t>(n, 1)) j_out.resize(std::max<std::size_t>(n, 1));
     return n;
   }
   /// The first touch-test chunk and the first block (of n touching) of body b's pairs: the list
@@ -388,18 +390,16 @@ struct ContactPass {
     blk.sphere_geometry(m);
     blk.evaluate(c.kernel, m, dt);
     blk.torques(m);
-    const std::uint32_t* __restrict j_slot = c.j_slot.data();
     JOutput* __restrict j_out = c.j_out.data();
-    c.block_sums[bi] = keep_block(
-        blk, m, tk, was, hist, forces, c.out,
-        [&](std::size_t k) {
-          if constexpr (Block::material_pairs)
-            return k0 + lane_of[k];
-          else
-            return k0 + k;
-        },
-        [&](std::size_t k, std::uint32_t p) {
-          j_out[j_slot[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
+    const auto slot = [&](std::size_t k) {
+      if constexpr (Block::material_pairs)
+        return k0 + lane_of[k];
+      else
+        return k0 + k;
+    };
+    c.block_sums[bi] =
+        keep_block(blk, m, tk, was, hist, forces, c.out, slot, [&](std::size_t k, std::uint32_t) {
+          j_out[slot(k)] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
         });
   }
 
@@ -409,13 +409,14 @@ struct ContactPass {
   }
   /// Bodies [b0, b1) sum the outputs of their sphere contacts (sphere_contacts, pass 3): as the
   /// owner of sphere i, the run of the touching list its pairs make; as the owner of sphere j,
-  /// the listed pairs that name it, ascending (their outputs in that order, j_out: one stream),
-  /// each taken where it touches (a select, no branch: a pair that does not touch adds zero from
-  /// a stale but valid slot; the sums start at +0 and adding a zero to them changes no bit).
+  /// the listed pairs that name it, ascending, each taken where it touches (a bit mask, no
+  /// branch: a pair that does not touch adds zero from a stale but valid slot; the sums start at
+  /// +0, and adding a zero to them changes no bit).
   template <class Before>
   void gather(std::size_t b0, std::size_t b1, std::size_t n, BodyArrays& B, Before&& before) const {
     const auto& c = *this;
     const std::uint8_t* __restrict act = c.active.data();
+    const std::uint32_t* __restrict slot_of = c.slot_of.data();
     const std::uint32_t* __restrict touch = c.touching.data();
     const std::uint32_t* __restrict ifirst = c.i_first.data();
     const std::uint32_t* __restrict jfirst = c.j_first.data();
@@ -450,8 +451,9 @@ struct ContactPass {
       for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
         // All ones where the pair touches: a mask, not a branch (which half the pairs took at
         // random: mispredicted, it was most of the gather's time).
-        const std::uint64_t t = std::uint64_t{0} - std::uint64_t{act[jpairs[q]]};
-        const JOutput& o = jout[q];
+        const std::uint32_t p = jpairs[q];
+        const std::uint64_t t = std::uint64_t{0} - std::uint64_t{act[p]};
+        const JOutput& o = jout[slot_of[p]];
         ax -= masked(o.fx, t);
         ay -= masked(o.fy, t);
         az -= masked(o.fz, t);
@@ -529,9 +531,6 @@ struct ContactPass {
         n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
     group_by(
         n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
-    c.j_slot.resize(n);
-    for (std::size_t q = 0; q < n; ++q) c.j_slot[c.j_pairs[q]] = static_cast<std::uint32_t>(q);
-    c.j_out.assign(n, JOutput{});
   }
 
   /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest

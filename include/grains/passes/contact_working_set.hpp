@@ -232,10 +232,10 @@ struct ContactOutputs {
     for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz}) a->resize(n);
   }
 };
-/// What a sphere contact leaves for the owner J of its sphere j: the force on body I [N] (J takes
-/// its negative) and the torque on J about its centre [N m], world frame. Stored at the pair's
-/// place among J's pairs, so that J's gather reads its contacts as one stream and the block
-/// writes each contact's six values to one place.
+/// What a sphere contact leaves for the owner J of its sphere j, per touching contact: the force
+/// on body I [N] (J takes its negative) and the torque on J about its centre [N m], world frame.
+/// Its six values side by side: J's gather, which takes its contacts out of contact order, reads
+/// one place per contact instead of six arrays.
 struct JOutput {
   double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
 };
