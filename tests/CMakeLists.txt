@@ -79,8 +79,13 @@ option(GRAINS_HEADER_CHECK "Compile every public header on its own" ON)
 if(GRAINS_HEADER_CHECK)
   file(GLOB_RECURSE grains_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/grains/*.hpp)
-  if(NOT TARGET grains_mpi)
-    list(FILTER grains_public_headers EXCLUDE REGEX "^grains/mpi/")  # they need <mpi.h>
+  if(NOT TARGET grains_mpi)  # without MPI, the headers that include <mpi.h> are left out
+    foreach(header IN LISTS grains_public_headers)
+      file(STRINGS ${PROJECT_SOURCE_DIR}/include/${header} needs_mpi REGEX "^#include <mpi.h>")
+      if(needs_mpi)
+        list(REMOVE_ITEM grains_public_headers ${header})
+      endif()
+    endforeach()
   endif()
   set(header_check_sources)
   foreach(header IN LISTS grains_public_headers)

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <grains/engine/scene_state.hpp>
+#include <grains/passes/stiff_damping_settings.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <span>
 #include <stdexcept>
@@ -278,19 +279,16 @@ class Simulation : detail::SceneState<Particle, Policies...> {
     require_initialized("for_each_contact");
     const auto& S = spheres_;
     contact_.for_each(
-        pair_list(), [&](std::uint32_t a, std::uint32_t b, const Eigen::Vector3d& force) {
-          const detail::ContactGeometry g = detail::sphere_pair_geometry(S, a, b);
+        pair_list(), S,
+        [&](std::uint32_t a, std::uint32_t b, const auto& g, const Eigen::Vector3d& force) {
           visit(ContactView{user_body(S.owner[a]), user_body(S.owner[b]), order_.user_sphere(a),
                             order_.user_sphere(b), g.normal, g.point, g.overlap, force});
         });
     if constexpr (has_boundary) {
       walls_.for_each(
-          [&](std::uint32_t s, std::uint32_t k, const Plane& pl, const Eigen::Vector3d& force) {
-            const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
-            visit(ContactView{
-                user_body(S.owner[s]), ContactView::no_body, order_.user_sphere(s), k, pl.normal,
-                detail::wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap), overlap,
-                force});
+          S, [&](std::uint32_t s, std::uint32_t k, const auto& g, const Eigen::Vector3d& force) {
+            visit(ContactView{user_body(S.owner[s]), ContactView::no_body, order_.user_sphere(s), k,
+                              g.normal, g.point, g.overlap, force});
           });
     }
   }

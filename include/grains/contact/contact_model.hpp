@@ -38,6 +38,7 @@
 #include <grains/contact/parts/none.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <grains/passes/contact_passes.hpp>
 #include <stdexcept>
 #include <string>
 #include <type_traits>

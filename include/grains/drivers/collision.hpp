@@ -20,6 +20,7 @@
 #include <grains/concepts/contact_law.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/particle/primary_sphere.hpp>
+#include <grains/passes/contact_passes.hpp>
 #include <grains/simulation.hpp>
 #include <limits>
 #include <optional>

@@ -5,7 +5,14 @@
 // which exist, which run on each thread's share, how shares align. A role the pack does not name
 // is detail::Absent, an empty type that is never called, so leaving it out costs nothing.
 #include <cstddef>
-#include <grains/concepts.hpp>
+#include <grains/concepts/boundary.hpp>
+#include <grains/concepts/checkpointable.hpp>
+#include <grains/concepts/contact_law.hpp>
+#include <grains/concepts/field.hpp>
+#include <grains/concepts/long_range_potential.hpp>
+#include <grains/concepts/neighbor_search.hpp>
+#include <grains/concepts/particle_shape.hpp>
+#include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/policy_pack.hpp>
 #include <grains/rotation/default.hpp>
 #include <tuple>

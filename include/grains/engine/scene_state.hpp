@@ -16,12 +16,10 @@
 #include <grains/engine/scene_checkpoint.hpp>
 #include <grains/engine/step_schedule.hpp>
 #include <grains/engine/time_step_guard.hpp>
-#include <grains/passes/contact_pass.hpp>
 #include <grains/passes/long_range_pass.hpp>
+#include <grains/passes/pass_declarations.hpp>
 #include <grains/passes/rotation_pass.hpp>
-#include <grains/passes/stiff_damping.hpp>
 #include <grains/passes/translation.hpp>
-#include <grains/passes/wall_pass.hpp>
 #include <grains/state/user_order.hpp>
 #include <limits>
 #include <span>
@@ -51,6 +49,10 @@ class SceneState {
   static constexpr bool has_boundary = roles::has_boundary;
   static constexpr bool implicit_damping_possible = roles::implicit_damping_possible;
   static constexpr bool has_materials = roles::has_materials;
+  static_assert(!has_contact_law || Defined<ContactPass<typename roles::contact_law_type>>,
+                "grains::Simulation: a scene with a contact law needs the contact passes: "
+                "#include <grains/passes/contact_passes.hpp> (grains' own laws include it; a law "
+                "of your own includes it beside <grains/concepts/contact_law.hpp>)");
 
   SceneState() requires(std::is_default_constructible_v<Policies>&&...) = default;
   explicit SceneState(Policies... policies) : policies_(std::move(policies)...) {}

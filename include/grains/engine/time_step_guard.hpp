@@ -11,7 +11,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <grains/concepts.hpp>
+#include <grains/concepts/boundary.hpp>
+#include <grains/concepts/checkpointable.hpp>
+#include <grains/concepts/contact_law.hpp>
+#include <grains/concepts/field.hpp>
+#include <grains/concepts/long_range_potential.hpp>
+#include <grains/concepts/neighbor_search.hpp>
+#include <grains/concepts/particle_shape.hpp>
+#include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/passes/rotation_pass.hpp>
 #include <grains/passes/translation.hpp>

@@ -35,6 +35,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <grains/particle/mass_record.hpp>
 #include <grains/particle/primary_sphere.hpp>
 #include <iomanip>
 #include <limits>
@@ -49,12 +50,6 @@
 
 namespace grains {
 
-/// How MassProperties were obtained.
-enum class MassMethod {
-  exact_pairwise,  ///< analytic inclusion-exclusion with lenses; exact to rounding
-  numerical,       ///< analytic slices integrated by adaptive Gauss-Legendre (three-sphere overlap)
-};
-
 /// Options of mass_properties(); fill with designated initialisers.
 struct MassPropertiesOptions {
   /// Target for MassProperties::relative_error_bound of the numerical method [-]. Finite and > 0;
@@ -66,26 +61,7 @@ struct MassPropertiesOptions {
   bool force_numerical = false;
 };
 
-/// Mass properties of a union of spheres of uniform density.
-struct MassProperties {
-  double volume = 0.0;                                       ///< [m^3]
-  double mass = 0.0;                                         ///< [kg]
-  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< [m] input frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the COM, input frame
-  MassMethod method = MassMethod::exact_pairwise;     ///< how it was computed
-  /// [-] 0 for exact_pairwise (rounding only). For numerical, with eps this value:
-  /// |dV| <= eps V, |dm| <= eps m, |d COM| <= eps L, |d I_ab| <= eps max_c I_cc, where
-  /// L = max_i (|c_i - COM| + r_i) is the bounding radius about the COM.
-  double relative_error_bound = 0.0;
-};
-
 namespace detail::mass {
-
-inline std::string format_value(double v) {
-  std::ostringstream os;
-  os << std::setprecision(9) << v;
-  return os.str();
-}
 
 inline std::string format_sphere(std::size_t i, const PrimarySphere& s) {
   std::ostringstream os;

@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <grains/particle/mass_properties.hpp>
+#include <grains/particle/mass_record.hpp>
 #include <grains/particle/primary_sphere.hpp>
 #include <numbers>
 #include <stdexcept>

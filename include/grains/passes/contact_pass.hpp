@@ -541,9 +541,10 @@ struct ContactPass {
 
   /// visit(sphere i, sphere j, force) for each contact of the last evaluation, in list order.
   template <class Visit>
-  void for_each(std::span<const SpherePair> pairs, Visit&& visit) const {
+  void for_each(std::span<const SpherePair> pairs, const SphereArrays& S, Visit&& visit) const {
     for (std::size_t p = 0; p < pairs.size(); ++p)
-      if (active[p]) visit(pairs[p].i, pairs[p].j, force[p]);
+      if (active[p])
+        visit(pairs[p].i, pairs[p].j, sphere_pair_geometry(S, pairs[p].i, pairs[p].j), force[p]);
   }
 };
 

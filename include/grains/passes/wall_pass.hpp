@@ -242,13 +242,21 @@ class WallPass {
     }
   }
 
-  /// visit(sphere, plane index, plane, force) for each contact of the last evaluation, plane by
-  /// plane, spheres ascending.
+  /// visit(sphere, plane index, geometry, force) for each contact of the last evaluation, plane
+  /// by plane, spheres ascending; the geometry from the current positions S.
   template <class Visit>
-  void for_each(Visit&& visit) const {
+  void for_each(const SphereArrays& S, Visit&& visit) const {
     for (std::size_t k = 0; k < planes_.size(); ++k)
       for (std::size_t m = offsets_[k]; m < offsets_[k + 1]; ++m)
-        if (active_[m]) visit(candidates_[m], static_cast<std::uint32_t>(k), planes_[k], force_[m]);
+        if (active_[m]) {
+          const std::uint32_t s = candidates_[m];
+          const Plane& pl = planes_[k];
+          const double overlap = S.radius[s] - pl.signed_distance(S.position(s));
+          const ContactGeometry g{
+              pl.normal, wall_contact_point(S.position(s), pl.normal, S.radius[s], overlap),
+              overlap};
+          visit(s, static_cast<std::uint32_t>(k), g, force_[m]);
+        }
   }
 
   /// visit(sphere, plane, history, force) for each contact of the last evaluation, in the same

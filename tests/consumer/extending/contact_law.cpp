@@ -2,6 +2,7 @@
 #include <cmath>
 #include <grains/concepts/contact_law.hpp>
 #include <grains/drivers/collision.hpp>
+#include <grains/passes/contact_passes.hpp>  // the passes that run a contact law
 #include <stdexcept>
 
 #include "check.hpp"
