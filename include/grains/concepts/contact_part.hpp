@@ -13,6 +13,7 @@
 #include <grains/contact/parts/none.hpp>
 #include <grains/core/simd.hpp>
 #include <string>
+#include <type_traits>
 
 namespace grains {
 
@@ -37,15 +38,38 @@ template <class P, class V>
 concept TangentialForceOn = requires(const P& p, const contact::TangentialInput<V>& in) {
   { p.template force<V>(in) } -> std::same_as<contact::Tangential<V>>;
 };
+/// N::may_pull, where N declares it, is a static constexpr bool (the concept's message names this).
+template <class N>
+constexpr bool may_pull_is_a_static_constexpr_bool() {
+  if constexpr (requires { N::may_pull; }) {
+    constexpr bool constant = requires { typename std::bool_constant<N::may_pull>; };
+    return constant && std::is_same_v<std::remove_cvref_t<decltype(N::may_pull)>, bool>;
+  } else {
+    return true;
+  }
+}
 }  // namespace detail
+
+/// Whether the normal part N's elastic force may be tensile (an adhesive part: it declares
+/// `static constexpr bool may_pull = true;`; absent, false). ContactModel's clamp then cuts only
+/// the damping's pull, never the part's own (contact/contact_model.hpp, docs/contacts.md).
+template <class N>
+inline constexpr bool may_pull = [] {
+  if constexpr (requires { N::may_pull; })
+    return bool(N::may_pull);
+  else
+    return false;
+}();
 
 /// A normal elastic part: its name, its parameters' check, its prepared kernel answering the
 /// elastic force, stiffness and energy at an overlap, and the quantities the time-step and impact
 /// checks need: contact_duration(m*, R*, v) [s], max_overlap(m*, R*, v) [m],
 /// stiffness_at(overlap, R*) [N/m]. (restitution_factor(e), which contact::Restitution asks of
-/// it, and rayleigh_time(R, rho), which the time-step limit takes where it exists, are optional.)
+/// it, and rayleigh_time(R, rho), which the time-step limit takes where it exists, are optional;
+/// so is may_pull, a static constexpr bool, true where the elastic force may be tensile.)
 template <class N>
-concept NormalPart = requires(const N& n, double x) {
+concept NormalPart = detail::may_pull_is_a_static_constexpr_bool<N>() &&
+    requires(const N& n, double x) {
   { N::name } -> std::convertible_to<const char*>;
   n.validate();
   typename N::Prepared;
@@ -53,8 +77,7 @@ concept NormalPart = requires(const N& n, double x) {
   { n.contact_duration(x, x, x) } -> std::convertible_to<double>;
   { n.max_overlap(x, x, x) } -> std::convertible_to<double>;
   { n.stiffness_at(x, x) } -> std::convertible_to<double>;
-}
-&&detail::ElasticOn<typename N::Prepared, double>&&
+} && detail::ElasticOn<typename N::Prepared, double> &&
     detail::ElasticOn<typename N::Prepared, simd::Double>;
 
 /// A normal damping part for the normal part N: its parameters' check, a prepared kernel built

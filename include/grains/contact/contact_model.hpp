@@ -6,7 +6,9 @@
 // model does the work every law shares, once (docs/contacts.md, "Contact models from parts"):
 //
 // - Normal force F_n = max(0, F_el(d) + c v_n) n (the clamp keeps the damping from pulling at the
-//   end of a contact; cohesion belongs to the long-range policy), or with clamp_normal_force =
+//   end of a contact; cohesion belongs to the long-range policy or to a normal part that may pull:
+//   for one, grains::may_pull, the clamp is max(min(F_el, 0), F_el + c v_n), which cuts the
+//   damping's pull and never the part's own), or with clamp_normal_force =
 //   false F_el + c v_n as Eq. 5 is printed (the damping may pull), with v_n at time t extrapolated
 //   from the two last half-step velocities, 1.5 v(t - dt/2) - 0.5 v(t - 3dt/2) (second order; the
 //   lagged v(t - dt/2) alone makes the restitution first-order wrong in dt).
@@ -57,7 +59,9 @@ struct ContactHistory {
 };
 
 /// Contacts k ... k + width<V> - 1 of c, with prepared parts n, d, t (t: Frictionless::Prepared
-/// for no tangential force); Clamp: the normal force clamped at zero; Implicit: the normal damping
+/// for no tangential force); Clamp: the normal force clamped at zero (Pull, a normal part that may
+/// pull: at min(F_el, 0), so that only the damping's pull is cut, and the tangential part takes
+/// |F_n|, as unclamped); Implicit: the normal damping
 /// left to the Simulation's implicit solve (the normal force here is elastic; the tangential
 /// limit takes the last step's damping force, kept in the history, where clamped and the damping
 /// part does not say elastic_friction_limit, else F_el alone; the tangential damping, which
@@ -66,7 +70,7 @@ struct ContactHistory {
 /// off-centre contact the bodies' rotation lowers the effective mass by a factor 1 + m (r x t)^2 /
 /// I (about 3.7 for the paper's triplet), so c dt / m* = 1 is past explicit stability there
 /// (docs/contacts.md, "Stiff damping").
-template <class V, bool Clamp, bool Implicit, class N, class D, class T>
+template <class V, bool Clamp, bool Implicit, bool Pull = false, class N, class D, class T>
 [[gnu::always_inline]] inline void model_lane(const N& n, const D& damping, const T& t,
                                               const ContactLanes& c, std::size_t k, double dt,
                                               double tangential_cap = 0.0) {
@@ -107,7 +111,12 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
     cd = select(cd < cap, cd, cap);  // for the tangential damping only
   } else {
     const V fn_raw = el.force + cd * vn_now;
-    fn = Clamp ? select(fn_raw < 0.0, V(0.0), fn_raw) : fn_raw;
+    if constexpr (Clamp && Pull) {
+      const V floor = select(el.force < 0.0, el.force, V(0.0));  // min(F_el, 0)
+      fn = select(fn_raw < floor, floor, fn_raw);
+    } else {
+      fn = Clamp ? select(fn_raw < 0.0, V(0.0), fn_raw) : fn_raw;
+    }
     const V f_d = fn - el.force;
     store(c.damping_dissipated + k, V(0.5 * (load<V>(h_damping) + f_d) * vn * dt));
     store(h_damping, f_d);
@@ -139,9 +148,9 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
     sx = sx * turn + dt * vtx;
     sy = sy * turn + dt * vty;
     sz = sz * turn + dt * vtz;
-    const V fn_abs =
-        Clamp ? fn_for_limit
-              : select(fn_for_limit < 0.0, V(-fn_for_limit), fn_for_limit);  // Eq. 7's |F_n|
+    const V fn_abs = Clamp && !Pull
+                         ? fn_for_limit
+                         : select(fn_for_limit < 0.0, V(-fn_for_limit), fn_for_limit);  // |F_n|
     const Tangential<V> tf =
         t.template force<V>({sx, sy, sz, vtx, vty, vtz, fn_abs, d, el.stiffness, cd});
     ftx = tf.fx;
@@ -183,7 +192,8 @@ struct ContactModel {
   double max_overlap_ratio = 0.1;    ///< largest predicted elastic overlap / R* accepted
   /// Eq. 5 read with the normal force clamped at zero (true: a contact pushes, never pulls) or as
   /// printed (false: the damping term may pull separating spheres together at the end of a
-  /// contact; docs/contacts.md "Two readings of Eq. 5").
+  /// contact; docs/contacts.md "Two readings of Eq. 5"). With a normal part that may pull
+  /// (grains::may_pull) the clamp is at min(F_el, 0): it cuts the damping's pull, not the part's.
   bool clamp_normal_force = true;
 
   using History = contact::ContactHistory;
@@ -212,6 +222,12 @@ struct ContactModel {
             "the restitution "
             "would not come out as asked; give the damping as gamma_n (Eq. 5) to read Eq. 5 "
             "unclamped");
+    if constexpr (may_pull<Normal> && requires { damping.implicit; })
+      if (damping.implicit && clamp_normal_force)
+        fail(std::string("implicit damping with the normal part ") + Normal::name +
+             ", which may pull, and clamp_normal_force = true: the implicit solve bounds the "
+             "total normal force at zero, which would cut the part's pull; use the explicit "
+             "damping (implicit = false) or clamp_normal_force = false");
   }
 
   template <class Archive>
@@ -286,7 +302,8 @@ struct ContactModel {
     void force_lanes(const ContactLanes& c, double dt) const {
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
         simd::lanewise(c.size, [&]<class V>(std::size_t k) {
-          contact::model_lane<V, Clamp, Implicit>(n, d, t_part, c, k, dt, tangential_cap);
+          contact::model_lane<V, Clamp, Implicit, may_pull<Normal>>(n, d, t_part, c, k, dt,
+                                                                    tangential_cap);
         });
       });
     }
@@ -318,7 +335,8 @@ struct ContactModel {
                              columns.data(),
                              1};
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
-        contact::model_lane<double, Clamp, Implicit>(n, d, t_part, one, 0, dt, tangential_cap);
+        contact::model_lane<double, Clamp, Implicit, may_pull<Normal>>(n, d, t_part, one, 0, dt,
+                                                                       tangential_cap);
       });
       h = std::bit_cast<History>(columns);
       out.force = Eigen::Vector3d(fx, fy, fz);

@@ -25,7 +25,7 @@ namespace grains::contact {
 /// A normal elastic part's answer at one overlap, lane by lane.
 template <class V>
 struct Elastic {
-  V force;      ///< elastic normal force F_el [N], >= 0
+  V force;      ///< elastic normal force F_el [N], >= 0 unless the part may pull (may_pull)
   V stiffness;  ///< dF_el / d(overlap) [N/m]
   V energy;     ///< stored elastic energy [J]
 };
@@ -36,7 +36,7 @@ template <class V>
 struct TangentialInput {
   V sx, sy, sz;    ///< tangential displacement [m]
   V vx, vy, vz;    ///< tangential relative velocity v_t [m/s]
-  V normal_force;  ///< |F_n| after the clamp [N]
+  V normal_force;  ///< |F_n| after the clamp [N] (>= 0)
   V overlap;       ///< [m]
   V stiffness;     ///< normal stiffness [N/m]
   V damping;       ///< normal damping coefficient c [kg/s]
