@@ -1,5 +1,7 @@
 grains_add_test(test_contact test_hertz_mindlin.cpp test_collisions.cpp test_contact_lanes.cpp test_contact_model.cpp
                 test_materials.cpp test_stiff_damping.cpp)
+# The adhesive normal part (contact::DmtAdhesion) and the clamp of parts that may pull.
+grains_add_test(test_dmt_adhesion test_dmt_adhesion.cpp)
 
 # The collision tool (examples/collision): JSON keys, exit code 2 for bad input, 3 for an unsafe dt
 # with the limiting term and a safe step on stderr.
