@@ -4,6 +4,7 @@
 // contact and in the lanes, the time-step limits, the energy terms and the thread count.
 #include <bit>
 #include <cmath>
+#include <filesystem>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/contact_model.hpp>
@@ -258,24 +259,38 @@ TEST_CASE("a DMT impact: the largest overlap and the duration bound of the time-
   REQUIRE(std::abs(res.energy_error) <= bound);
 }
 
-TEST_CASE("a pile of adhesive triplets gives the same bits on 1 and 2 threads", "[contact][dmt]") {
+TEST_CASE(
+    "a pile of adhesive triplets gives the same bits on 1 and 2 threads and from a checkpoint",
+    "[contact][dmt]") {
   using Law = ContactModel<contact::DmtAdhesion, contact::Viscous, contact::MindlinDeresiewicz>;
   Law law;
   law.normal = {.young_modulus = 1e8, .poisson_ratio = 0.3, .work_of_adhesion = 0.01};
   law.damping.gamma_n = 2e-9;
   law.tangential.friction = 0.3;
   law.max_overlap_ratio = 10.0;  // the pile's impacts (grains::test::pile_law)
-  auto run = [&](int threads) {
+  const auto file = std::filesystem::temp_directory_path() / "grains_test_dmt_pile.grains";
+  auto run = [&](int threads, bool resume) {
     auto s = grains::test::pile_scene(law, 27);
     if (parallel::available) s->set_threads(threads);
-    grains::test::place_pile(*s, 27);
-    s->run(400);
+    if (resume) {
+      s->load_checkpoint(file);
+    } else {
+      grains::test::place_jammed(*s, 27, grains::test::shuffled_cells(27));
+      s->run(1000);
+      if (threads == 1) s->save_checkpoint(file);
+    }
+    s->run(1000);
+    INFO("contacts " << s->contact_count());
+    REQUIRE(s->contact_count() > 10);  // each began tensile: the pull acts from first touch
     return std::pair{s->bodies(), s->energy().elastic};
   };
-  const auto [a, ea] = run(1);
-  const auto [b, eb] = run(2);
+  const auto [a, ea] = run(1, false);
+  const auto [b, eb] = run(2, false);
+  const auto [c, ec] = run(1, true);
+  std::filesystem::remove(file);
   auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
   REQUIRE(bits(ea) == bits(eb));
+  REQUIRE(bits(ea) == bits(ec));
   for (std::size_t i = 0; i < a.size(); ++i) {
     INFO("body " << i);
     REQUIRE(bits(a.x[i]) == bits(b.x[i]));
@@ -283,6 +298,8 @@ TEST_CASE("a pile of adhesive triplets gives the same bits on 1 and 2 threads", 
     REQUIRE(bits(a.z[i]) == bits(b.z[i]));
     REQUIRE(bits(a.vz[i]) == bits(b.vz[i]));
     REQUIRE(bits(a.wx[i]) == bits(b.wx[i]));
+    REQUIRE(bits(a.z[i]) == bits(c.z[i]));
+    REQUIRE(bits(a.vz[i]) == bits(c.vz[i]));
   }
 }
 
