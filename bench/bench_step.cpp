@@ -22,6 +22,7 @@
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/contact/materials.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/linked_cells.hpp>
@@ -139,6 +140,9 @@ std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t 
 
 using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::LinkedCells,
                                  grains::BoxWalls, grains::Gravity>;
+/// The same scene with the stiff damping's implicit solve.
+using Stiff = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::ImplicitDamping,
+                                 grains::LinkedCells, grains::BoxWalls, grains::Gravity>;
 
 constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
 
@@ -321,7 +325,7 @@ void packed_stiff(benchmark::State& state, bool clamp) {
   stiff.gamma_n = 5e-4;
   stiff.stiff_damping = true;
   stiff.clamp_normal_force = clamp;
-  auto sim = make_with<Plain>(
+  auto sim = make_with<Stiff>(
       stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, packed(n), strong_g, true,
       warm_steps(n, 200), grains::BodyOrder::space_filling);
   grains::StiffDampingSolver solver;

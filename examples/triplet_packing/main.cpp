@@ -37,6 +37,7 @@
 #include <grains/boundary/gravity.hpp>
 #include <grains/boundary/wall_cohesion.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/io/analysis_csv.hpp>
@@ -504,13 +505,14 @@ using grains::ImplicitQuaternionLeapfrog;
 using grains::LinkedCells;
 using Triplet = grains::Clump<3>;
 
-using SimDry = grains::Simulation<Triplet, HertzMindlin, ImplicitQuaternionLeapfrog, LinkedCells,
-                                  BoxWalls, Gravity>;
-using SimCohesive = grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones,
+using grains::ImplicitDamping;  // the stiff damping's solve (--stiff-damping)
+using SimDry = grains::Simulation<Triplet, HertzMindlin, ImplicitDamping,
+                                  ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
+using SimCohesive = grains::Simulation<Triplet, HertzMindlin, ImplicitDamping, CoarseLennardJones,
                                        ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
-using SimCohesiveWalls =
-    grains::Simulation<Triplet, HertzMindlin, CoarseLennardJones, ImplicitQuaternionLeapfrog,
-                       LinkedCells, BoxWalls, Gravity, grains::WallCohesion>;
+using SimCohesiveWalls = grains::Simulation<Triplet, HertzMindlin, ImplicitDamping,
+                                            CoarseLennardJones, ImplicitQuaternionLeapfrog,
+                                            LinkedCells, BoxWalls, Gravity, grains::WallCohesion>;
 
 constexpr double cell_edge() {
   return 2.0 * (grains::shapes::paper_triplet::b + 2.0 * grains::shapes::paper_triplet::a);

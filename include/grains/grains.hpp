@@ -6,6 +6,7 @@
 #include <grains/boundary/wall_cohesion.hpp>
 #include <grains/concepts.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/contact/materials.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/longrange/shifted_force_lennard_jones.hpp>

@@ -68,6 +68,15 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   static constexpr std::size_t check_interval = 64;
 
   explicit Simulation(Policies... policies) : Base(std::move(policies)...) { validate_policies(); }
+  /// Some of the policies, each once and in any order; those left out are default-constructed
+  /// (grains::ImplicitDamping, a default neighbour search, ...).
+  template <class... Given>
+  requires(sizeof...(Given) < sizeof...(Policies) &&
+           detail::PolicySelection<Given...>::template of<
+               Policies...>) explicit Simulation(Given... given)
+      : Base(std::move(given)...) {
+    validate_policies();
+  }
   Simulation() requires(std::is_default_constructible_v<Policies>&&...) { validate_policies(); }
 
   /// The policy of type P in the pack.

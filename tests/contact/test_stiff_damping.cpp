@@ -9,6 +9,7 @@
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/drivers/collision.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
@@ -42,6 +43,22 @@ double mass() { return density * 4.0 / 3.0 * M_PI * radius * radius * radius; }
 double effective_modulus() { return 1e8 / (2 * (1 - 0.09)); }
 }  // namespace
 
+TEST_CASE(
+    "stiff damping: a scene without grains::ImplicitDamping refuses a stiff law at "
+    "initialize(), naming the policy",
+    "[contact][stiff]") {
+  Simulation<CollisionSphere, HertzMindlin> sim(paper_stiff(true));  // compiles no implicit solve
+  sim.add_particle(CollisionSphere{radius, density}, {0, 0, 0});
+  sim.add_particle(CollisionSphere{radius, density}, {3 * radius, 0, 0});
+  sim.set_time_step(1e-9);
+  REQUIRE_THROWS_WITH(sim.initialize(), grains_test::contains("add grains::ImplicitDamping"));
+  HertzMindlin explicit_law = paper_stiff(true);  // the same law explicit: accepted
+  explicit_law.stiff_damping = false;
+  sim.policy<HertzMindlin>() = explicit_law;
+  sim.set_time_step(sim.time_step_limit().max_dt);
+  REQUIRE_NOTHROW(sim.initialize());
+}
+
 TEST_CASE("stiff damping: a pressed pair creeps apart as exp(-2t / (3 gamma_n)), at two step sizes",
           "[contact][stiff]") {
   // Over-damped (m*/c ~ 1e-9 s << gamma_n): F_el + c d' = 0, 4/3 E* sqrt(R*) d^{3/2} = -2 gamma_n
@@ -50,7 +67,7 @@ TEST_CASE("stiff damping: a pressed pair creeps apart as exp(-2t / (3 gamma_n)),
   // reached, the impact case below).
   std::vector<double> rates, balance;
   for (const double scale : {1.0, 0.5}) {
-    using S = Simulation<CollisionSphere, HertzMindlin>;
+    using S = Simulation<CollisionSphere, HertzMindlin, ImplicitDamping>;
     S sim(paper_stiff(false));
     const double d0 = 1e-3 * radius;
     sim.add_particle(CollisionSphere{radius, density}, {0, 0, 0});
@@ -117,7 +134,7 @@ TEST_CASE(
     for (const bool clamp : {true, false}) {
       if (scale < 1.0 && !clamp)
         continue;  // the readings agree at rest (no pull); one of them at dt / 2
-      using S = Simulation<CollisionSphere, HertzMindlin, BoxWalls, Gravity>;
+      using S = Simulation<CollisionSphere, HertzMindlin, ImplicitDamping, BoxWalls, Gravity>;
       S sim(paper_stiff(clamp),
             BoxWalls{.lower = {-5 * radius, -5 * radius, 0},
                      .upper = {5 * radius, 5 * radius, 20 * radius}},
@@ -162,7 +179,7 @@ TEST_CASE("stiff damping: an impact with the paper's gamma_n stops without rebou
   // (as printed it slows down with d; clamped it keeps that speed, the deceleration needing a pull,
   // and the contact ends after about 1.5 gamma_n).
   for (const bool clamp : {true, false}) {
-    using S = Simulation<CollisionSphere, HertzMindlin>;
+    using S = Simulation<CollisionSphere, HertzMindlin, ImplicitDamping>;
     S sim(paper_stiff(clamp));
     const double v = 0.02;
     sim.add_particle(CollisionSphere{radius, density}, {0, 0, 0}, Eigen::Quaterniond::Identity(),
@@ -226,8 +243,8 @@ TEST_CASE("stiff damping with a weak gamma_n agrees with the explicit scheme", "
 }
 
 namespace {
-using FloorScene =
-    Simulation<test::PaperTriplet, HertzMindlin, ImplicitQuaternionLeapfrog, BoxWalls, Gravity>;
+using FloorScene = Simulation<test::PaperTriplet, HertzMindlin, ImplicitDamping,
+                              ImplicitQuaternionLeapfrog, BoxWalls, Gravity>;
 /// The paper's triplet tilted so that its three spheres touch the floor (sin theta = (b - a) /
 /// (y_b - y_a) about its x axis), a hair above it, moving at v and w [m/s, rad/s], in a 2 um box
 /// under gravity g [m/s^2], at the largest step the law allows for impacts at impact_speed [m/s].
@@ -694,7 +711,7 @@ TEST_CASE(
   REQUIRE_THROWS_WITH(solve_network(net, {.tolerance = 1e-12, .max_iterations = 3}, true),
                       grains_test::contains("did not converge in 3 iterations") &&
                           grains_test::contains("raise StiffDampingSolver::max_iterations"));
-  using S = Simulation<CollisionSphere, HertzMindlin>;
+  using S = Simulation<CollisionSphere, HertzMindlin, ImplicitDamping>;
   S sim(paper_stiff(true));
   for (const double bad : {0.0, 1.0, -1e-8, std::nan("")})
     REQUIRE_THROWS_WITH(sim.set_stiff_damping_solver({.tolerance = bad}),
@@ -996,7 +1013,7 @@ namespace {
 /// 4 x 4 wide and `layers` high under gravity: every neighbour pair pressed together from the
 /// start (a hair inside contact), so that the contact graph stays as the solve's hierarchy was
 /// built for it. Solved by `solver`, on `threads` threads.
-using Lattice = Simulation<CollisionSphere, HertzMindlin, BoxWalls, Gravity>;
+using Lattice = Simulation<CollisionSphere, HertzMindlin, ImplicitDamping, BoxWalls, Gravity>;
 std::unique_ptr<Lattice> lattice(int layers, const StiffDampingSolver& solver, int threads,
                                  bool particles = true) {
   const double pitch = 2 * radius * (1 - 1e-6);
@@ -1121,7 +1138,7 @@ TEST_CASE(
     CHECK(gap <= 1e-8 * top);
   }
   // The rebuild fraction is checked when set.
-  using S = Simulation<CollisionSphere, HertzMindlin>;
+  using S = Simulation<CollisionSphere, HertzMindlin, ImplicitDamping>;
   S sim(paper_stiff(false));
   for (const double bad : {-0.1, 1.5, std::nan("")})
     REQUIRE_THROWS_WITH(
@@ -1145,7 +1162,7 @@ TEST_CASE(
                               .multilevel_keep_coarse = true,
                               .multilevel_rebuild_fraction = 0.2};
   auto make = [&](bool particles) {
-    auto s = test::pile_scene(law, 270);
+    auto s = test::stiff_pile_scene(law, 270);
     s->set_stiff_damping_solver(ml);
     if (particles) {
       test::place_jammed(*s, 270, test::shuffled_cells(270));

@@ -1,6 +1,7 @@
 // Simulation finds each policy by the concept it models, in any order; absent ones cost nothing.
 #include <grains/boundary/gravity.hpp>
 #include <grains/simulation.hpp>
+#include <type_traits>
 
 #include "grains_test.hpp"
 #include "test_policies.hpp"
@@ -31,6 +32,18 @@ TEST_CASE("policies are found in any order and reached by type", "[core][composi
   a.set_time_step(1e-3);
   a.step();
   REQUIRE(a.policy<FakeRotation>().initialized == 1);
+}
+
+TEST_CASE("the constructor takes some of the policies in any order, the rest defaulted",
+          "[core][composition]") {
+  FakeRotation turned;
+  turned.initialized = 7;  // a value the default does not have
+  SimA a{Gravity{{0, 0, -3}}, turned};
+  REQUIRE(a.policy<Gravity>().acceleration.z() == -3.0);
+  REQUIRE(a.policy<FakeRotation>().initialized == 7);
+  REQUIRE(a.policy<FakeNeighbors>().list.empty());
+  static_assert(!std::is_constructible_v<SimA, Gravity, Gravity>, "a policy given twice");
+  static_assert(!std::is_constructible_v<SimA, double>, "not a policy of the pack");
 }
 
 TEST_CASE("storage is structure of arrays, spheres contiguous per body", "[core][storage]") {

@@ -2,6 +2,7 @@
 // Minimal policies that model each concept, for the core tests of composition and storage.
 #include <array>
 #include <grains/concepts.hpp>
+#include <grains/passes/contact_passes.hpp>  // the passes that run the fake laws
 #include <span>
 #include <vector>
 

@@ -8,6 +8,7 @@
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
@@ -40,14 +41,20 @@ inline Eigen::Vector3d pile_box(int count) {
 
 /// A pile scene of contact law Law (no particles yet): triplets, the implicit quaternion
 /// leapfrog, linked cells, the box of `count` triplets and a strong gravity (2e5 m/s^2).
+/// Extra: more policies after the law (ImplicitDamping for a stiff law: stiff_pile_scene).
+template <class Law, class... Extra>
+using PileScene = Simulation<PaperTriplet, Law, Extra..., ImplicitQuaternionLeapfrog, LinkedCells,
+                             BoxWalls, Gravity>;
+template <class Law, class... Extra>
+std::unique_ptr<PileScene<Law, Extra...>> pile_scene(const Law& law, int count) {
+  return std::make_unique<PileScene<Law, Extra...>>(
+      law, Extra{}..., ImplicitQuaternionLeapfrog{}, LinkedCells{},
+      BoxWalls{.lower = {0, 0, 0}, .upper = pile_box(count)}, Gravity{{0, 0, -2e5}});
+}
+/// The pile with the stiff damping's implicit solve.
 template <class Law>
-using PileScene =
-    Simulation<PaperTriplet, Law, ImplicitQuaternionLeapfrog, LinkedCells, BoxWalls, Gravity>;
-template <class Law>
-std::unique_ptr<PileScene<Law>> pile_scene(const Law& law, int count) {
-  return std::make_unique<PileScene<Law>>(law, ImplicitQuaternionLeapfrog{}, LinkedCells{},
-                                          BoxWalls{.lower = {0, 0, 0}, .upper = pile_box(count)},
-                                          Gravity{{0, 0, -2e5}});
+auto stiff_pile_scene(const Law& law, int count) {
+  return pile_scene<Law, ImplicitDamping>(law, count);
 }
 
 /// A paper triplet at x with orientation q lies within its 0.75 um lattice cell (so none overlaps

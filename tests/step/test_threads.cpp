@@ -111,7 +111,8 @@ TEST_CASE(
   }
   // The literal gamma_n solved implicitly (the serial solve reads what the parallel passes
   // wrote); clamped with over-relaxed Gauss-Seidel, as printed with conjugate gradients.
-  using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
+  using Pile =
+      Simulation<PaperTriplet, HertzMindlin, ImplicitDamping, LinkedCells, BoxWalls, Gravity>;
   const int n = 90;
   for (const bool clamp : {true, false}) {
     INFO((clamp ? "clamped" : "as printed"));

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <grains/concepts/contact_law.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/core/time_step_limit.hpp>
 #include <grains/particle/primary_sphere.hpp>
 #include <grains/passes/contact_passes.hpp>
@@ -26,6 +27,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace grains::contact {
@@ -143,7 +145,10 @@ template <ContactLaw Law>
 CollisionResult simulate_collision(const Law& law, const CollisionSetup& s) {
   validate(s);
   law.validate();
-  using Sim = Simulation<CollisionSphere, Law>;
+  // The stiff damping's solve only for a law that may ask for it.
+  using Sim =
+      std::conditional_t<StiffDampingLaw<Law>, Simulation<CollisionSphere, Law, ImplicitDamping>,
+                         Simulation<CollisionSphere, Law>>;
   Sim sim{law};
   const CollisionSphere p1{s.radius1, s.density}, p2{s.radius2, s.density};
   const double m1 = p1.mass(), m2 = p2.mass(), reach = s.radius1 + s.radius2;

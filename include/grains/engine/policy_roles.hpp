@@ -8,6 +8,7 @@
 #include <grains/concepts/boundary.hpp>
 #include <grains/concepts/checkpointable.hpp>
 #include <grains/concepts/contact_law.hpp>
+#include <grains/concepts/damping_solver.hpp>
 #include <grains/concepts/field.hpp>
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/concepts/neighbor_search.hpp>
@@ -35,19 +36,21 @@ template <class T>
 struct is_boundary : std::bool_constant<Boundary<T>> {};
 template <class T>
 struct is_field : std::bool_constant<Field<T>> {};
+template <class T>
+struct is_damping_solver : std::bool_constant<DampingSolver<T>> {};
 
 template <class T>
 inline constexpr int policy_kinds =
     int{ContactLaw<T>} + int{LongRangePotential<T>} + int{RotationIntegrator<T>} +
-    int{NeighborSearch<T>} + int{Boundary<T>} + int{Field<T>};
+    int{NeighborSearch<T>} + int{Boundary<T>} + int{Field<T>} + int{DampingSolver<T>};
 
 /// Instantiated once per policy type, so that the compiler's note names the offending type.
 template <class T>
 struct check_policy_type {
   static_assert(policy_kinds<T> != 0,
                 "grains::Simulation: this policy type models no grains policy concept (ContactLaw, "
-                "LongRangePotential, RotationIntegrator, NeighborSearch, Boundary, Field); check "
-                "its members against the concept it is meant to model");
+                "LongRangePotential, RotationIntegrator, NeighborSearch, Boundary, Field, "
+                "DampingSolver); check its members against the concept it is meant to model");
   static_assert(policy_kinds<T> <= 1,
                 "grains::Simulation: this policy type models more than one policy concept, so its "
                 "role is ambiguous; split it into one type per role");
@@ -86,6 +89,9 @@ struct PolicyRoles {
       "grains::Simulation: at most one NeighborSearch may be given; this pack has several");
   static_assert(count_v<is_boundary, Policies...> <= 1,
                 "grains::Simulation: at most one Boundary may be given; this pack has several");
+  static_assert(count_v<is_damping_solver, Policies...> <= 1,
+                "grains::Simulation: at most one DampingSolver (grains::ImplicitDamping) may be "
+                "given; this pack has several");
 
   using Tuple = std::tuple<Policies...>;
   static constexpr std::size_t spheres_per_body = Particle::sphere_count;
@@ -109,7 +115,14 @@ struct PolicyRoles {
   using boundary_type = typename find_policy<is_boundary, Absent, Policies...>::type;
   using History = typename history_of<contact_law_type, has_contact_law>::type;
 
-  static constexpr bool implicit_damping_possible = StiffDampingLaw<contact_law_type>;
+  /// The law may leave its damping to an implicit solve (StiffDampingLaw).
+  static constexpr bool law_may_be_stiff = StiffDampingLaw<contact_law_type>;
+  static constexpr bool has_damping_solver = count_v<is_damping_solver, Policies...> == 1;
+  static_assert(!has_damping_solver || law_may_be_stiff,
+                "grains::Simulation: grains::ImplicitDamping solves a contact law's stiff damping, "
+                "but this scene's law has none (a StiffDampingLaw such as HertzMindlin); drop it");
+  /// The scene compiles the implicit solve: its law may ask for it and it names ImplicitDamping.
+  static constexpr bool implicit_damping_possible = law_may_be_stiff && has_damping_solver;
   static constexpr bool has_materials = MultiMaterialLaw<contact_law_type>;
   /// The neighbour search also lists body pairs for the long-range potential.
   static constexpr bool has_body_list = has_neighbor_search && BodyNeighborSearch<neighbor_type>;

@@ -32,6 +32,37 @@
 
 namespace grains::detail {
 
+/// G is named once among Types.
+template <class G, class... Types>
+concept given_once = ((std::is_same_v<G, Types> ? 1 : 0) + ... + 0) == 1;
+/// Given is a selection of the pack Policies: each given type one of them, none given twice.
+template <class... Given>
+struct PolicySelection {
+  template <class... Policies>
+  static constexpr bool of = (given_once<Given, Policies...> && ...) &&
+                             (given_once<Given, Given...> && ...);
+};
+
+template <class P, class First, class... Rest>
+const P& find_given(const First& first, const Rest&... rest) {
+  if constexpr (std::is_same_v<P, First>)
+    return first;
+  else
+    return find_given<P>(rest...);
+}
+/// Policy P: the one given, else P's default.
+template <class P, class... Given>
+P pick_policy(const Given&... given) {
+  if constexpr ((std::is_same_v<P, Given> || ...)) {
+    return find_given<P>(given...);
+  } else {
+    static_assert(std::is_default_constructible_v<P>,
+                  "grains::Simulation: a policy left out of the constructor is default-"
+                  "constructed, and this one has no default; give it");
+    return P{};
+  }
+}
+
 template <ParticleShape Particle, class... Policies>
 class SceneState {
  protected:
@@ -56,6 +87,11 @@ class SceneState {
 
   SceneState() requires(std::is_default_constructible_v<Policies>&&...) = default;
   explicit SceneState(Policies... policies) : policies_(std::move(policies)...) {}
+  /// Some of the policies, each type once, in any order; the others default-constructed.
+  template <class... Given>
+  requires(sizeof...(Given) < sizeof...(Policies) &&
+           PolicySelection<Given...>::template of<Policies...>) explicit SceneState(Given... given)
+      : policies_(pick_policy<Policies>(given...)...) {}
 
   /// Rebuilds the sphere list and carries the history of every live contact over: both lists are
   /// sorted by (i, j), so one merge pass pairs old and new entries (no hashing).
@@ -140,6 +176,13 @@ class SceneState {
     if constexpr (implicit_damping_possible)
       stiff_.template check_scene<std::remove_cvref_t<decltype(rotation())>>(
           prepared_kernel(law()));
+    else if constexpr (roles::law_may_be_stiff)
+      if (prepared_kernel(law()).implicit_damping())
+        throw std::logic_error(
+            "grains::Simulation::initialize: the contact law integrates its damping implicitly "
+            "(HertzMindlin::stiff_damping) but the scene has no implicit solve; add "
+            "grains::ImplicitDamping to the Simulation's policies "
+            "(#include <grains/contact/implicit_damping.hpp>)");
   }
   /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
   void start_contacts() {
