@@ -64,6 +64,12 @@ struct ContactLanes {
   /// Each lane's ContactPoint::pair, for a law that has several materials (grains::Materials);
   /// null otherwise.
   const std::uint32_t* pair = nullptr;
+  /// For a kernel that applies couples (CoupleKernel): the angular velocities of body I and of
+  /// body J (0 for a wall) [rad/s], world frame, and the couple on body I [N m] the kernel
+  /// writes (body J gets its negative); null otherwise.
+  const double *wix = nullptr, *wiy = nullptr, *wiz = nullptr;
+  const double *wjx = nullptr, *wjy = nullptr, *wjz = nullptr;
+  double *mx = nullptr, *my = nullptr, *mz = nullptr;
 
   /// Lanes first ... first + count - 1 of these, as lanes 0 ... count - 1.
   ContactLanes sub(std::size_t first, std::size_t count) const {
@@ -86,16 +92,24 @@ struct ContactLanes {
             at(friction_dissipated),
             at(history),
             history_stride,
-            at(pair)};
+            at(pair),
+            at(wix),
+            at(wiy),
+            at(wiz),
+            at(wjx),
+            at(wjy),
+            at(wjz),
+            at(mx),
+            at(my),
+            at(mz)};
   }
 };
 
 /// A History the lane-wise path stores as columns: doubles only (so that std::bit_cast to an
-/// array of doubles is its list of fields).
+/// array of doubles is its list of fields). Not required standard-layout: a history may extend
+/// another by inheritance (contact::CoupleHistory), the base's fields keeping their columns.
 template <class History>
-concept DoublesOnly = std::is_trivially_copyable_v<History> && std::is_standard_layout_v<History> &&
-                              sizeof(History) %
-                              sizeof(double) ==
+concept DoublesOnly = std::is_trivially_copyable_v<History> && sizeof(History) % sizeof(double) ==
                           0 &&
                       alignof(History) == alignof(double);
 
@@ -175,6 +189,14 @@ concept ContactLaw = std::is_trivially_copyable_v<typename C::History> &&
 template <class C>
 concept ImpactCheckedLaw = ContactLaw<C> && requires(const C& c, const ContactScale& scale) {
   c.check_impact(scale);
+};
+
+/// A prepared kernel that applies couples besides its force (ContactModel with a rolling or
+/// twisting part): the contact passes then hand it the angular velocities and add its couples to
+/// the torques (ContactLanes::wix ... mz). A kernel without applies_couples costs nothing.
+template <class K>
+concept CoupleKernel = requires {
+  requires K::applies_couples;
 };
 
 /// A prepared kernel of several materials (grains::Materials): contacts carry a material pair.

@@ -1,13 +1,13 @@
 #pragma once
-// NormalPart, DampingPart, TangentialPart: what grains::ContactModel<Normal, Damping, Tangential>
-// requires of its parts (contact/part_types.hpp describes each member; docs/extending.md shows
-// parts written from outside). ContactModel states them on its parameters, so a part that lacks
-// a member, or answers for double lanes only, is refused where the model is named, with the
-// requirement that fails, instead of deep inside the contact pass once a scene steps. The lane
-// kernel runs every part on doubles and on the SIMD type of core/simd.hpp (simd::Double), so the
-// lane-wise members are required for both. Not checked here: checkpoint(a), whose archive type
-// belongs to io/ (a part without it fails where a checkpoint is written), and mix(), needed only
-// by grains::Materials.
+// NormalPart, DampingPart, TangentialPart, RollingPart, TwistingPart: what
+// grains::ContactModel<Normal, Damping, Tangential, Rolling, Twisting> requires of its parts
+// (contact/part_types.hpp describes each member; docs/extending.md shows parts written from
+// outside). ContactModel states them on its parameters, so a part that lacks a member, or answers
+// for double lanes only, is refused where the model is named, with the requirement that fails,
+// instead of deep inside the contact pass once a scene steps. The lane kernel runs every part on
+// doubles and on the SIMD type of core/simd.hpp (simd::Double), so the lane-wise members are
+// required for both. Not checked here: checkpoint(a), whose archive type belongs to io/ (a part
+// without it fails where a checkpoint is written), and mix(), needed only by grains::Materials.
 #include <concepts>
 #include <grains/contact/part_types.hpp>
 #include <grains/contact/parts/none.hpp>
@@ -31,6 +31,27 @@ struct LoadsMass {
 template <class P, class V>
 concept CoefficientOn = requires(const P& p, V v) {
   { p.template coefficient<V>(v, LoadsMass<V>{}) } -> std::convertible_to<V>;
+};
+/// The prepared rolling part's couple, on lanes V.
+template <class P, class V>
+concept RollingCoupleOn = requires(const P& p, const contact::RollingInput<V>& in) {
+  { p.template couple<V>(in) } -> std::same_as<contact::Rolling<V>>;
+};
+/// The prepared twisting part's couple, on lanes V.
+template <class P, class V>
+concept TwistingCoupleOn = requires(const P& p, const contact::TwistingInput<V>& in) {
+  { p.template couple<V>(in) } -> std::same_as<contact::Twisting<V>>;
+};
+/// What a couple part (rolling or twisting) has besides its couple: its parameters' check, a
+/// prepared kernel built from the normal part, the damping's kernel and the tangential part,
+/// and the time-step limit of its own oscillation.
+template <class C, class N, class D, class T>
+concept CouplePartBase = requires(const C& c, const N& n, const typename D::Prepared& d, const T& t,
+                                  const contact::CoupleScale& s) {
+  c.validate();
+  typename C::Prepared;
+  { c.prepared(n, d, t) } -> std::convertible_to<typename C::Prepared>;
+  { c.time_step_limit(s) } -> std::convertible_to<TimeStepLimit>;
 };
 /// The prepared tangential part's force, on lanes V.
 template <class P, class V>
@@ -83,5 +104,21 @@ concept TangentialPart = DampingPart<D, N> &&
 } &&(std::same_as<typename T::Prepared, contact::Frictionless::Prepared> ||
      (detail::TangentialForceOn<typename T::Prepared, double> &&
       detail::TangentialForceOn<typename T::Prepared, simd::Double>));
+
+/// A rolling part for the parts N, D, T: its parameters' check, time-step limit and a prepared
+/// kernel (built from N, D's kernel and T) whose couple<V>(RollingInput) gives the couple on body
+/// i, the rolling angle to keep and its stored energy, on double and SIMD lanes (the empty slot
+/// contact::NoRolling answers zero, and ContactModel compiles no couple code for it).
+template <class R, class N, class D, class T>
+concept RollingPart = TangentialPart<T, N, D> && detail::CouplePartBase<R, N, D, T> &&
+    detail::RollingCoupleOn<typename R::Prepared, double> &&
+    detail::RollingCoupleOn<typename R::Prepared, simd::Double>;
+
+/// A twisting part for the parts N, D, T: as RollingPart, with couple<V>(TwistingInput) giving
+/// the couple about the normal, the twist angle to keep and its stored energy.
+template <class W, class N, class D, class T>
+concept TwistingPart = TangentialPart<T, N, D> && detail::CouplePartBase<W, N, D, T> &&
+    detail::TwistingCoupleOn<typename W::Prepared, double> &&
+    detail::TwistingCoupleOn<typename W::Prepared, simd::Double>;
 
 }  // namespace grains

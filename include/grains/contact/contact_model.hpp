@@ -1,8 +1,10 @@
 #pragma once
-// grains::ContactModel<Normal, Damping, Tangential>: a contact law assembled from parts — a normal
-// elastic force (contact/parts/hertz.hpp, hooke.hpp), a normal damping (viscous.hpp = Eq. 5's
-// gamma_n, restitution.hpp = a restitution coefficient, none.hpp) and a tangential force
-// (mindlin_deresiewicz.hpp = Eq. 7-8, coulomb_spring.hpp = linear spring + Coulomb, none.hpp). The
+// grains::ContactModel<Normal, Damping, Tangential, Rolling, Twisting>: a contact law assembled
+// from parts — a normal elastic force (contact/parts/hertz.hpp, hooke.hpp), a normal damping
+// (viscous.hpp = Eq. 5's gamma_n, restitution.hpp = a restitution coefficient, none.hpp), a
+// tangential force (mindlin_deresiewicz.hpp = Eq. 7-8, coulomb_spring.hpp = linear spring +
+// Coulomb, none.hpp) and optional couples (rolling_constant_torque.hpp, rolling_spring_dashpot.hpp,
+// twisting_spring_dashpot.hpp; none.hpp's NoRolling, NoTwisting by default). The
 // model does the work every law shares, once (docs/contacts.md, "Contact models from parts"):
 //
 // - Normal force F_n = max(0, F_el(d) + c v_n) n (the clamp keeps the damping from pulling at the
@@ -24,6 +26,15 @@
 //   0.07 keeps a restitution within 1 %).
 // - Impacts whose elastic maximum overlap exceeds max_overlap_ratio R* are refused (the normal
 //   laws are small-strain laws).
+// - Couples (ContactModel<..., Rolling, Twisting>; both default to none, and then no couple code
+//   is compiled and the history is ContactHistory): w = omega_i - omega_j splits into the rolling
+//   part w_r (tangent plane; v_r = -R* w x n) and the twist rate w . n; the rolling angle
+//   int w_r dt turns with the tangent plane as the tangential displacement does, the twist angle
+//   is integrated; the parts answer a couple M, applied +M to body i and -M to body j besides
+//   the forces' r x F. Their work is the trapezoid of M . w over the step; the stored part is
+//   elastic energy, the rest is dissipated (the friction term). Each part states its own
+//   time-step limit (checked with the others), its state lives in the contact's history
+//   (CoupleHistory: checkpointed with it), and it runs in the SIMD lanes.
 //
 // What a part provides, and the types it answers in: contact/part_types.hpp (docs/extending.md).
 // Validity: what the parts state; contacts between two spheres or a sphere and a plane wall.
@@ -56,20 +67,59 @@ struct ContactHistory {
   double started = 0.0;                    ///< 0 on the contact's first step, then 1
 };
 
+/// Per-contact memory of a ContactModel with a rolling or twisting part: ContactHistory's fields
+/// (in the same columns: the base comes first) and the couples'.
+struct CoupleHistory : ContactHistory {
+  double rolling_x = 0.0, rolling_y = 0.0, rolling_z = 0.0;  ///< rolling angle [rad], world frame
+  double twist = 0.0;                                        ///< twist angle [rad]
+  double mx = 0.0, my = 0.0, mz = 0.0;  ///< couple on body i of the last step [N m]
+  double couple_energy = 0.0;           ///< stored rolling and twisting energy of the last step [J]
+};
+
+/// Three lanes of a vector.
+template <class V>
+struct Lanes3 {
+  V x, y, z;
+};
+
+/// A history vector h turned into the current tangent plane (normal n), its length kept: scale
+/// its projection by sqrt(1 + x), x = sn^2 / proj2, which the normal's turn per step keeps tiny
+/// (the series is exact to rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0
+/// means h = 0 (or h along n), which no scale changes. The tangential displacement and the
+/// rolling angle both turn so.
+template <class V>
+[[gnu::always_inline]] inline Lanes3<V> into_tangent_plane(const V& hx, const V& hy, const V& hz,
+                                                           const V& nx, const V& ny, const V& nz) {
+  using simd::select, simd::sqrt;
+  const V sn = hx * nx + hy * ny + hz * nz;
+  const V sx = hx - sn * nx, sy = hy - sn * ny, sz = hz - sn * nz;
+  const V proj2 = sx * sx + sy * sy + sz * sz;
+  const V x = sn * sn / select(proj2 > 0.0, proj2, V(1.0));
+  const auto small_turn = x < 1e-5;
+  V turn = 1.0 + x * (0.5 - 0.125 * x);
+  if (!simd::all(small_turn)) [[unlikely]]
+    turn = select(small_turn, turn, sqrt(1.0 + x));
+  return {sx * turn, sy * turn, sz * turn};
+}
+
 /// Contacts k ... k + width<V> - 1 of c, with prepared parts n, d, t (t: Frictionless::Prepared
-/// for no tangential force); Clamp: the normal force clamped at zero; Implicit: the normal damping
-/// left to the Simulation's implicit solve (the normal force here is elastic; the tangential
-/// limit takes the last step's damping force, kept in the history, where clamped and the damping
-/// part does not say elastic_friction_limit, else F_el alone; the tangential damping, which
-/// stays explicit, is capped at c dt / m* = tangential_cap: ContactModel::damping_resolution, the
-/// bound every explicit damping obeys. m* is the pair's translational effective mass; at an
-/// off-centre contact the bodies' rotation lowers the effective mass by a factor 1 + m (r x t)^2 /
-/// I (about 3.7 for the paper's triplet), so c dt / m* = 1 is past explicit stability there
-/// (docs/contacts.md, "Stiff damping").
-template <class V, bool Clamp, bool Implicit, class N, class D, class T>
+/// for no tangential force), rolling and twisting (NoRolling::Prepared, NoTwisting::Prepared for
+/// none: no couple code is compiled, and c's couple pointers are not read); Clamp: the normal force
+/// clamped at zero; Implicit: the normal damping left to the Simulation's implicit solve (the
+/// normal force here is elastic; the tangential limit takes the last step's damping force, kept in
+/// the history, where clamped and the damping part does not say elastic_friction_limit, else F_el
+/// alone; the tangential damping, which stays explicit, is capped at c dt / m* = tangential_cap:
+/// ContactModel::damping_resolution, the bound every explicit damping obeys. m* is the pair's
+/// translational effective mass; at an off-centre contact the bodies' rotation lowers the effective
+/// mass by a factor 1 + m (r x t)^2 / I (about 3.7 for the paper's triplet), so c dt / m* = 1 is
+/// past explicit stability there (docs/contacts.md, "Stiff damping").
+template <class V, bool Clamp, bool Implicit, class N, class D, class T, class R, class W>
 [[gnu::always_inline]] inline void model_lane(const N& n, const D& damping, const T& t,
+                                              const R& rolling, const W& twisting,
                                               const ContactLanes& c, std::size_t k, double dt,
                                               double tangential_cap = 0.0) {
+  constexpr bool has_rolling = !std::is_same_v<R, NoRolling::Prepared>;
+  constexpr bool has_twisting = !std::is_same_v<W, NoTwisting::Prepared>;
   using simd::load, simd::store, simd::select, simd::sqrt;
   using H = ContactHistory;
   double* const h_started = history_column<&H::started>(c, k);
@@ -114,6 +164,9 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
     fn_for_limit = fn;
   }
   V u_t(0.0), ftx(0.0), fty(0.0), ftz(0.0);
+  const auto abs_fn = [&] {  // Eq. 7's |F_n|, which the couples' limits take too
+    return Clamp ? fn_for_limit : select(fn_for_limit < 0.0, V(-fn_for_limit), fn_for_limit);
+  };
   if constexpr (!std::is_same_v<T, Frictionless::Prepared>) {
     double* const h_dtx = history_column<&H::dtx>(c, k);
     double* const h_dty = history_column<&H::dty>(c, k);
@@ -122,26 +175,12 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
     double* const h_fty = history_column<&H::fty>(c, k);
     double* const h_ftz = history_column<&H::ftz>(c, k);
     double* const h_tangential_energy = history_column<&H::tangential_energy>(c, k);
-    // History into the current tangent plane, its length kept: scale by sqrt(1 + x),
-    // x = sn^2 / proj2, which the normal's turn per step keeps tiny (the series is exact to
-    // rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0 means s = 0, which no
-    // scale changes.
-    const V hx = load<V>(h_dtx), hy = load<V>(h_dty), hz = load<V>(h_dtz);
-    const V sn = hx * nx + hy * ny + hz * nz;
-    V sx = hx - sn * nx, sy = hy - sn * ny, sz = hz - sn * nz;
-    const V proj2 = sx * sx + sy * sy + sz * sz;
-    const V x = sn * sn / select(proj2 > 0.0, proj2, V(1.0));
-    const auto small_turn = x < 1e-5;
-    V turn = 1.0 + x * (0.5 - 0.125 * x);
-    if (!simd::all(small_turn)) [[unlikely]]
-      turn = select(small_turn, turn, sqrt(1.0 + x));
+    // History into the current tangent plane (its length kept), then integrated.
+    const Lanes3<V> h =
+        into_tangent_plane(load<V>(h_dtx), load<V>(h_dty), load<V>(h_dtz), nx, ny, nz);
     const V vtx = vx + vn * nx, vty = vy + vn * ny, vtz = vz + vn * nz;
-    sx = sx * turn + dt * vtx;
-    sy = sy * turn + dt * vty;
-    sz = sz * turn + dt * vtz;
-    const V fn_abs =
-        Clamp ? fn_for_limit
-              : select(fn_for_limit < 0.0, V(-fn_for_limit), fn_for_limit);  // Eq. 7's |F_n|
+    const V sx = h.x + dt * vtx, sy = h.y + dt * vty, sz = h.z + dt * vtz;
+    const V fn_abs = abs_fn();
     const Tangential<V> tf =
         t.template force<V>({sx, sy, sz, vtx, vty, vtz, fn_abs, d, el.stiffness, cd});
     ftx = tf.fx;
@@ -166,13 +205,75 @@ template <class V, bool Clamp, bool Implicit, class N, class D, class T>
   store(c.fx + k, V(fn * nx + ftx));
   store(c.fy + k, V(fn * ny + fty));
   store(c.fz + k, V(fn * nz + ftz));
-  store(c.elastic_energy + k, V(el.energy + u_t));
+  if constexpr (has_rolling || has_twisting) {
+    // The couples: w = omega_i - omega_j, its part along n twists, the rest rolls. Their work
+    // on the bodies is M . omega_i - M . omega_j = M . w (trapezoid over the step, as the
+    // tangential force's); what the springs do not store is dissipated (the friction term).
+    using CH = CoupleHistory;
+    double* const h_mx = history_column<&CH::mx>(c, k);
+    double* const h_my = history_column<&CH::my>(c, k);
+    double* const h_mz = history_column<&CH::mz>(c, k);
+    double* const h_energy = history_column<&CH::couple_energy>(c, k);
+    const V wx = load<V>(c.wix + k) - load<V>(c.wjx + k);
+    const V wy = load<V>(c.wiy + k) - load<V>(c.wjy + k);
+    const V wz = load<V>(c.wiz + k) - load<V>(c.wjz + k);
+    const V wn = wx * nx + wy * ny + wz * nz;
+    const V r = load<V>(c.effective_radius + k), m = load<V>(c.effective_mass + k);
+    const V fn_abs = abs_fn();
+    V mx(0.0), my(0.0), mz(0.0), u_c(0.0);
+    if constexpr (has_rolling) {
+      double* const h_rx = history_column<&CH::rolling_x>(c, k);
+      double* const h_ry = history_column<&CH::rolling_y>(c, k);
+      double* const h_rz = history_column<&CH::rolling_z>(c, k);
+      const Lanes3<V> a =
+          into_tangent_plane(load<V>(h_rx), load<V>(h_ry), load<V>(h_rz), nx, ny, nz);
+      const V rx = wx - wn * nx, ry = wy - wn * ny, rz = wz - wn * nz;
+      const Rolling<V> out = rolling.template couple<V>(
+          {a.x + dt * rx, a.y + dt * ry, a.z + dt * rz, rx, ry, rz, -r * (wy * nz - wz * ny),
+           -r * (wz * nx - wx * nz), -r * (wx * ny - wy * nx), r, m, fn_abs, d, el.stiffness, cd,
+           dt});
+      mx = out.mx;
+      my = out.my;
+      mz = out.mz;
+      u_c = out.energy;
+      store(h_rx, out.sx);
+      store(h_ry, out.sy);
+      store(h_rz, out.sz);
+    }
+    if constexpr (has_twisting) {
+      double* const h_twist = history_column<&CH::twist>(c, k);
+      const Twisting<V> out = twisting.template couple<V>(
+          {V(load<V>(h_twist) + dt * wn), wn, r, m, fn_abs, d, el.stiffness, cd, dt});
+      mx = mx + out.couple * nx;
+      my = my + out.couple * ny;
+      mz = mz + out.couple * nz;
+      u_c = u_c + out.energy;
+      store(h_twist, out.angle);
+    }
+    const V work =
+        0.5 * ((load<V>(h_mx) + mx) * wx + (load<V>(h_my) + my) * wy + (load<V>(h_mz) + mz) * wz) *
+        dt;
+    store(c.friction_dissipated + k,
+          V(load<V>(c.friction_dissipated + k) - work - (u_c - load<V>(h_energy))));
+    store(h_mx, mx);
+    store(h_my, my);
+    store(h_mz, mz);
+    store(h_energy, u_c);
+    store(c.mx + k, mx);
+    store(c.my + k, my);
+    store(c.mz + k, mz);
+    store(c.elastic_energy + k, V(el.energy + u_t + u_c));
+  } else {
+    store(c.elastic_energy + k, V(el.energy + u_t));
+  }
 }
 
 }  // namespace contact
 
 template <NormalPart Normal, DampingPart<Normal> Damping,
-          TangentialPart<Normal, Damping> Tangential = contact::Frictionless>
+          TangentialPart<Normal, Damping> Tangential = contact::Frictionless,
+          RollingPart<Normal, Damping, Tangential> Rolling = contact::NoRolling,
+          TwistingPart<Normal, Damping, Tangential> Twisting = contact::NoTwisting>
 struct ContactModel {
   Normal normal{};
   Damping damping{};
@@ -185,13 +286,23 @@ struct ContactModel {
   /// printed (false: the damping term may pull separating spheres together at the end of a
   /// contact; docs/contacts.md "Two readings of Eq. 5").
   bool clamp_normal_force = true;
+  /// The couples (last, so that the members above keep their places in a braced list): a
+  /// rolling resistance (contact/parts/rolling_*.hpp) and a twisting resistance
+  /// (twisting_spring_dashpot.hpp), each applied +M to body i and -M to body j.
+  Rolling rolling{};
+  Twisting twisting{};
 
-  using History = contact::ContactHistory;
+  /// Whether the law applies couples (any slot not empty): only then is their code compiled.
+  static constexpr bool couples = !std::is_same_v<Rolling, contact::NoRolling> ||
+                                  !std::is_same_v<Twisting, contact::NoTwisting>;
+  using History = std::conditional_t<couples, contact::CoupleHistory, contact::ContactHistory>;
 
   void validate() const {
     normal.validate();
     damping.validate();
     tangential.validate();
+    rolling.validate();
+    twisting.validate();
     auto fail = [](const std::string& what) {
       throw std::invalid_argument("grains::ContactModel: " + what);
     };
@@ -219,6 +330,8 @@ struct ContactModel {
     normal.checkpoint(a);
     damping.checkpoint(a);
     tangential.checkpoint(a);
+    rolling.checkpoint(a);
+    twisting.checkpoint(a);
     a.param("steps_per_contact", steps_per_contact);
     a.param("rayleigh_fraction", rayleigh_fraction);
     a.param("damping_resolution", damping_resolution);
@@ -237,7 +350,9 @@ struct ContactModel {
             a.rayleigh_fraction,
             a.damping_resolution,
             a.max_overlap_ratio,
-            a.clamp_normal_force};
+            a.clamp_normal_force,
+            Rolling::mix(a.rolling, b.rolling),
+            Twisting::mix(a.twisting, b.twisting)};
   }
   /// Refuses two materials whose accuracy settings (steps_per_contact, rayleigh_fraction,
   /// damping_resolution, max_overlap_ratio) differ, naming the first.
@@ -268,6 +383,10 @@ struct ContactModel {
     bool clamp = true;  ///< clamp_normal_force
     double tangential_cap =
         0.0;  ///< damping_resolution: the implicit path's cap of c dt / m* (model_lane)
+    [[no_unique_address]] typename Rolling::Prepared r{};
+    [[no_unique_address]] typename Twisting::Prepared w{};
+    /// The contact passes hand the angular velocities and take the couples (CoupleKernel).
+    static constexpr bool applies_couples = couples;
 
     /// Whether the normal damping is left to the Simulation's implicit solve.
     bool implicit_damping() const {
@@ -286,41 +405,54 @@ struct ContactModel {
     void force_lanes(const ContactLanes& c, double dt) const {
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
         simd::lanewise(c.size, [&]<class V>(std::size_t k) {
-          contact::model_lane<V, Clamp, Implicit>(n, d, t_part, c, k, dt, tangential_cap);
+          contact::model_lane<V, Clamp, Implicit>(n, d, t_part, r, w, c, k, dt, tangential_cap);
         });
       });
     }
 
-    /// One contact alone: the lane kernel on one lane.
-    ContactForce force(const ContactPoint& p, History& h, double dt) const {
+    /// One contact alone: the lane kernel on one lane. ContactPoint carries no rotation: a law
+    /// with couples sees the bodies' angular velocities w_i, w_j [rad/s] here and writes the
+    /// couple on body i [N m] to *couple (the contact passes use force_lanes, which has both).
+    ContactForce force(const ContactPoint& p, History& h, double dt,
+                       const Eigen::Vector3d& w_i = Eigen::Vector3d::Zero(),
+                       const Eigen::Vector3d& w_j = Eigen::Vector3d::Zero(),
+                       Eigen::Vector3d* couple = nullptr) const {
       const double nx = p.normal.x(), ny = p.normal.y(), nz = p.normal.z();
       const double vx = p.relative_velocity.x(), vy = p.relative_velocity.y(),
                    vz = p.relative_velocity.z();
       ContactForce out;
       double fx, fy, fz;
       auto columns = std::bit_cast<std::array<double, sizeof(History) / sizeof(double)>>(h);
-      const ContactLanes one{1,
-                             &nx,
-                             &ny,
-                             &nz,
-                             &p.overlap,
-                             &p.effective_radius,
-                             &p.effective_mass,
-                             &vx,
-                             &vy,
-                             &vz,
-                             &fx,
-                             &fy,
-                             &fz,
-                             &out.elastic_energy,
-                             &out.damping_dissipated,
-                             &out.friction_dissipated,
-                             columns.data(),
-                             1};
+      ContactLanes one{1,
+                       &nx,
+                       &ny,
+                       &nz,
+                       &p.overlap,
+                       &p.effective_radius,
+                       &p.effective_mass,
+                       &vx,
+                       &vy,
+                       &vz,
+                       &fx,
+                       &fy,
+                       &fz,
+                       &out.elastic_energy,
+                       &out.damping_dissipated,
+                       &out.friction_dissipated,
+                       columns.data(),
+                       1};
+      double mx = 0.0, my = 0.0, mz = 0.0;
+      if constexpr (couples) {
+        one.wix = &w_i.x(), one.wiy = &w_i.y(), one.wiz = &w_i.z();
+        one.wjx = &w_j.x(), one.wjy = &w_j.y(), one.wjz = &w_j.z();
+        one.mx = &mx, one.my = &my, one.mz = &mz;
+      }
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
-        contact::model_lane<double, Clamp, Implicit>(n, d, t_part, one, 0, dt, tangential_cap);
+        contact::model_lane<double, Clamp, Implicit>(n, d, t_part, r, w, one, 0, dt,
+                                                     tangential_cap);
       });
       h = std::bit_cast<History>(columns);
+      if (couple) *couple = Eigen::Vector3d(mx, my, mz);
       out.force = Eigen::Vector3d(fx, fy, fz);
       return out;
     }
@@ -357,12 +489,17 @@ struct ContactModel {
     k.t = tangential.prepared(normal, k.d);
     k.clamp = clamp_normal_force;
     k.tangential_cap = damping_resolution;
+    k.r = rolling.prepared(normal, k.d, tangential);
+    k.w = twisting.prepared(normal, k.d, tangential);
     return k;
   }
 
   /// Convenience for single evaluations; the simulation caches prepared() instead.
-  ContactForce force(const ContactPoint& p, History& h, double dt) const {
-    return prepared().force(p, h, dt);
+  ContactForce force(const ContactPoint& p, History& h, double dt,
+                     const Eigen::Vector3d& w_i = Eigen::Vector3d::Zero(),
+                     const Eigen::Vector3d& w_j = Eigen::Vector3d::Zero(),
+                     Eigen::Vector3d* couple = nullptr) const {
+    return prepared().force(p, h, dt, w_i, w_j, couple);
   }
 
   /// Refuses an impact the normal law cannot model: its elastic maximum overlap at the scale's
@@ -422,6 +559,18 @@ struct ContactModel {
                                 damping_resolution * m / c,
                                 std::string(what) + " c = " + num(c) + " kg/s at overlap " +
                                     num(dm) + " m, m* = " + num(m) + " kg" + damping.detail()});
+        if constexpr (couples) {
+          const contact::CoupleScale cs{m,
+                                        r,
+                                        dm,
+                                        normal.stiffness_at(dm, r),
+                                        implicit ? 0.0 : c,
+                                        steps_per_contact,
+                                        damping_resolution,
+                                        what};
+          best = tighter(best, rolling.time_step_limit(cs));
+          best = tighter(best, twisting.time_step_limit(cs));
+        }
       }
     }
     return best;

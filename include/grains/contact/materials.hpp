@@ -162,7 +162,9 @@ struct Materials {
   /// The contact pass's kernel: one prepared law per pair of materials.
   struct Prepared {
     static constexpr bool material_pairs = true;  ///< contacts carry ContactPoint::pair
-    std::vector<Kernel> table;                    ///< [a * n + b], the same law at [b * n + a]
+    /// The pairs' law applies couples (CoupleKernel): so does the table.
+    static constexpr bool applies_couples = CoupleKernel<Kernel>;
+    std::vector<Kernel> table;  ///< [a * n + b], the same law at [b * n + a]
     std::uint32_t n = 0, wall = 0;
 
     /// The index of materials a and b in contact (either order: one index per pair, so that the
@@ -207,8 +209,9 @@ struct Materials {
     void piece_lanes(const ContactLanes& c, double dt) const {
       std::size_t runs = 1;
       for (std::size_t k = 1; k < c.size; ++k) runs += c.pair[k] != c.pair[k - 1];
-      if (runs == 1 ||
-          runs * min_run <= c.size) {  // one pair (one material: the law's own lanes), or long runs
+      // One pair (one material: the law's own lanes), or long runs, or a law with couples (whose
+      // lanes the scratch below does not carry): in place.
+      if (runs == 1 || runs * min_run <= c.size || CoupleKernel<Kernel>) {
         for (std::size_t k = 0; k < c.size;) {
           const std::uint32_t p = c.pair[k];
           std::size_t e = k + 1;

@@ -51,6 +51,9 @@ struct ContactBlock {
   static constexpr std::size_t fields = lane_kernel ? sizeof(History) / sizeof(double) : 0;
   /// The law has several materials (grains::Materials): each contact carries its pair's index.
   static constexpr bool material_pairs = MaterialPairKernel<Kernel>;
+  /// The law applies couples (CoupleKernel): the angular velocities go to it and its couples
+  /// are added to the torques. Otherwise none of that code exists.
+  static constexpr bool couples = CoupleKernel<Kernel>;
 
   // Gathered state [m]. Sphere pairs: d = x_a - x_b, arms start as x_b - X_I and x_b - X_J and
   // become the contact point's arms (then the torques [N m]); `reach` is r_a + r_b, `radius_b` r_b.
@@ -77,6 +80,8 @@ struct ContactBlock {
   History history[lane_kernel ? 1 : capacity];
   // Last, so that a law of one material keeps the layout above (the stride's reason) unchanged.
   std::uint32_t pair[material_pairs ? capacity : 1];  ///< ContactPoint::pair, where material_pairs
+  alignas(64) double mx[couples ? capacity : 1], my[couples ? capacity : 1],
+      mz[couples ? capacity : 1];  ///< couple on I [N m], where couples
 
   void set_history(std::size_t k, const History& h) {
     if constexpr (lane_kernel) {
@@ -98,25 +103,30 @@ struct ContactBlock {
   }
 
   ContactLanes lanes(std::size_t n) {
-    return ContactLanes{n,
-                        nx,
-                        ny,
-                        nz,
-                        overlap,
-                        reff,
-                        meff,
-                        vx,
-                        vy,
-                        vz,
-                        fx,
-                        fy,
-                        fz,
-                        elastic,
-                        damping,
-                        friction,
-                        columns,
-                        stride,
-                        material_pairs ? pair : nullptr};
+    ContactLanes c{n,
+                   nx,
+                   ny,
+                   nz,
+                   overlap,
+                   reff,
+                   meff,
+                   vx,
+                   vy,
+                   vz,
+                   fx,
+                   fy,
+                   fz,
+                   elastic,
+                   damping,
+                   friction,
+                   columns,
+                   stride,
+                   material_pairs ? pair : nullptr};
+    if constexpr (couples) {
+      c.wix = wix, c.wiy = wiy, c.wiz = wiz, c.wjx = wjx, c.wjy = wjy, c.wjz = wjz;
+      c.mx = mx, c.my = my, c.mz = mz;
+    }
+    return c;
   }
 
   /// Sphere-pair geometry of lanes k ...: the normal from b to a, the overlap, the contact point
@@ -157,20 +167,31 @@ struct ContactBlock {
     simd::lanewise(n, [this]<class V>(std::size_t k) { sphere_geometry<V>(k); });
   }
 
-  /// Torques of lanes k ...: the arms become r_i x f and -(r_j x f) [N m] (for a wall contact the
-  /// second pair of arms is unused).
+  /// Torques of lanes k ...: the arms become r_i x f and -(r_j x f) [N m], plus the couple M on I
+  /// and -M on J where the law applies couples (for a wall contact the second pair of arms is
+  /// unused).
   template <class V>
   [[gnu::always_inline]] inline void torques(std::size_t k) {
     using simd::load, simd::store;
     const V f_x = load<V>(fx + k), f_y = load<V>(fy + k), f_z = load<V>(fz + k);
     const V ax = load<V>(rix + k), ay = load<V>(riy + k), az = load<V>(riz + k);
     const V bx = load<V>(rjx + k), by = load<V>(rjy + k), bz = load<V>(rjz + k);
-    store(rix + k, V(ay * f_z - az * f_y));
-    store(riy + k, V(az * f_x - ax * f_z));
-    store(riz + k, V(ax * f_y - ay * f_x));
-    store(rjx + k, V(bz * f_y - by * f_z));
-    store(rjy + k, V(bx * f_z - bz * f_x));
-    store(rjz + k, V(by * f_x - bx * f_y));
+    if constexpr (couples) {
+      const V m_x = load<V>(mx + k), m_y = load<V>(my + k), m_z = load<V>(mz + k);
+      store(rix + k, V(ay * f_z - az * f_y + m_x));
+      store(riy + k, V(az * f_x - ax * f_z + m_y));
+      store(riz + k, V(ax * f_y - ay * f_x + m_z));
+      store(rjx + k, V(bz * f_y - by * f_z - m_x));
+      store(rjy + k, V(bx * f_z - bz * f_x - m_y));
+      store(rjz + k, V(by * f_x - bx * f_y - m_z));
+    } else {
+      store(rix + k, V(ay * f_z - az * f_y));
+      store(riy + k, V(az * f_x - ax * f_z));
+      store(riz + k, V(ax * f_y - ay * f_x));
+      store(rjx + k, V(bz * f_y - by * f_z));
+      store(rjy + k, V(bx * f_z - bz * f_x));
+      store(rjz + k, V(by * f_x - bx * f_y));
+    }
   }
 
   GRAINS_NOINLINE void torques(std::size_t n) {
@@ -182,6 +203,7 @@ struct ContactBlock {
     if constexpr (lane_kernel) {
       kernel.force_lanes(lanes(n), dt);
     } else {
+      static_assert(!couples, "a law that applies couples needs its lane kernel (force_lanes)");
       for (std::size_t k = 0; k < n; ++k) {
         const ContactPoint p{Eigen::Vector3d(nx[k], ny[k], nz[k]),
                              overlap[k],

@@ -207,6 +207,10 @@ class WallPass {
       blk.riy[q] = ay;
       blk.riz[q] = az;
       blk.approach[q] = -(ux * nx + uy * ny + uz * nz);
+      if constexpr (Block::couples) {  // the wall does not turn
+        blk.wix[q] = wx, blk.wiy[q] = wy, blk.wiz[q] = wz;
+        blk.wjx[q] = 0.0, blk.wjy[q] = 0.0, blk.wjz[q] = 0.0;
+      }
       blk.set_history(q, was[q] ? hist[m] : History{});
       if constexpr (Block::material_pairs) blk.pair[q] = wall_pair(I);
     }

@@ -1,7 +1,10 @@
 #pragma once
 // grains::contact::Undamped: no normal damping (elastic contacts; energy is conserved to the
-// integrator's accuracy), and grains::contact::Frictionless: no tangential force (also what an
-// inactive tangential part runs as). Parts of grains::ContactModel.
+// integrator's accuracy), grains::contact::Frictionless: no tangential force (also what an
+// inactive tangential part runs as), and grains::contact::NoRolling, NoTwisting: no couple (the
+// model's default slots; their code is not compiled at all). Parts of grains::ContactModel.
+#include <grains/contact/part_types.hpp>
+#include <grains/core/time_step_limit.hpp>
 #include <string>
 
 namespace grains::contact {
@@ -38,5 +41,36 @@ struct Frictionless {
     return {};
   }
 };
+
+/// The empty couple slot (rolling or twisting): ContactModel compiles no couple code for it.
+template <int Tag>
+struct NoCouple {
+  static NoCouple mix(const NoCouple&, const NoCouple&) { return {}; }
+  void validate() const {}
+  template <class A>
+  void checkpoint(A&) const {}
+  /// No couple (never called: the model compiles no couple code for this slot; present so
+  /// that the concepts RollingPart and TwistingPart hold without exceptions).
+  struct Prepared {
+    template <class V>
+    Rolling<V> couple(const RollingInput<V>&) const {
+      return {V(0.0), V(0.0), V(0.0), V(0.0), V(0.0), V(0.0), V(0.0)};
+    }
+    template <class V>
+    Twisting<V> couple(const TwistingInput<V>&) const {
+      return {V(0.0), V(0.0), V(0.0)};
+    }
+  };
+  template <class N, class D, class T>
+  Prepared prepared(const N&, const D&, const T&) const {
+    return {};
+  }
+  template <class S>
+  TimeStepLimit time_step_limit(const S&) const {
+    return {};
+  }
+};
+using NoRolling = NoCouple<0>;
+using NoTwisting = NoCouple<1>;
 
 }  // namespace grains::contact
