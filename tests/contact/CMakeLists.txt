@@ -1,3 +1,4 @@
+grains_add_test(test_couples test_couples.cpp)
 grains_add_test(test_contact test_hertz_mindlin.cpp test_collisions.cpp test_contact_lanes.cpp test_contact_model.cpp
                 test_materials.cpp test_stiff_damping.cpp)
 

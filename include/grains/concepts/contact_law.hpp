@@ -33,7 +33,7 @@ struct ContactForce {
   double damping_dissipated =
       0.0;  ///< work of the normal damping force over the last step [J], >= 0
   double friction_dissipated =
-      0.0;  ///< tangential work over the last step not stored elastically [J]
+      0.0;  ///< tangential (and couple) work over the last step not stored elastically [J]
 };
 
 /// Many contacts at once, as structure of arrays (lane k is one contact), for a law's lane-wise

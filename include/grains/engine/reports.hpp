@@ -44,7 +44,7 @@ struct EnergyReport {
   double elastic = 0.0;              ///< stored in the contacts now [J]
   double long_range = 0.0;           ///< long-range potential energy now [J]
   double dissipated_damping = 0.0;   ///< work done by normal damping since t0 [J]
-  double dissipated_friction = 0.0;  ///< tangential work not stored elastically since t0 [J]
+  double dissipated_friction = 0.0;  ///< tangential and couple work not stored since t0 [J]
   double long_range_jumps = 0.0;     ///< change of V since t0 not done as work (cut-off jumps) [J]
   double kinetic() const { return kinetic_translation + kinetic_rotation; }
   double potential() const { return field_potential + elastic + long_range; }

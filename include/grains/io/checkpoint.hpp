@@ -121,9 +121,13 @@ std::string show(const T& v) {
   } else if constexpr (is_optional<T>::value)
     return v ? show(*v) : std::string("unset");
   else if constexpr (is_vector<T>::value) {
-    if constexpr (std::is_same_v<typename T::value_type, char>)
-      return "\"" + std::string(v.begin(), v.end()) + "\"";
-    else
+    if constexpr (std::is_same_v<typename T::value_type, char>) {
+      // Appended, not "\"" + std::string(...): GCC 12 at -O3 saw an impossible memcpy bound in
+      // that operator+ (-Wstringop-overflow, a false positive) once inlined into a test.
+      std::string quoted(1, '"');
+      quoted.append(v.begin(), v.end());
+      return quoted + '"';
+    } else
       s << v.size() << " elements";
   } else
     s << "(" << sizeof(T) << " bytes)";
