@@ -59,3 +59,16 @@ add_executable(test_contact_lanes_scalar test_contact_lanes.cpp)
 grains_test_settings(test_contact_lanes_scalar)
 target_compile_definitions(test_contact_lanes_scalar PRIVATE GRAINS_NO_SIMD)
 add_test(NAME test_contact_lanes_scalar COMMAND test_contact_lanes_scalar)
+
+# The rolling_sphere tool (examples/rolling_sphere): the JSON fields with the rolling distance of
+# the defaults (v0 = 0.1 m/s, mu_r = 0.05: 7 v0^2 / (10 mu_r g) = 0.014271 m), and one clear error,
+# exit 2, for a model that does not exist, a bad coefficient and a rolling that never stops.
+if(GRAINS_BUILD_TOOLS)
+  add_test(NAME rolling_sphere_tool_json COMMAND rolling_sphere --json)
+  set_tests_properties(rolling_sphere_tool_json PROPERTIES PASS_REGULAR_EXPRESSION
+    "\"distance\": 0\\.01427[0-9]*, \"stop_time\": 0\\.28[0-9]*, \"energy_error\": [-0-9.e]*, \"gravity\": 9\\.81")
+  add_test(NAME rolling_sphere_tool_spring_dashpot
+           COMMAND sh -c "$<TARGET_FILE:rolling_sphere> --rolling-model spring-dashpot --speed 0.05 --rolling-friction 0.1 | grep -q 'ratio 0\\.99[5-9]\\|ratio 1\\.00'")
+  add_test(NAME rolling_sphere_tool_bad_input
+           COMMAND sh -c "$<TARGET_FILE:rolling_sphere> --rolling-model rolls 2>&1 | grep -q 'give none, constant-torque or spring-dashpot' && { $<TARGET_FILE:rolling_sphere> --rolling-model rolls >/dev/null 2>&1; test $? -eq 2; } && { $<TARGET_FILE:rolling_sphere> --rolling-friction -1 >/dev/null 2>&1; test $? -eq 2; } && $<TARGET_FILE:rolling_sphere> --rolling-model none 2>&1 | grep -q 'give --end-time' && { $<TARGET_FILE:rolling_sphere> --radius 0 >/dev/null 2>&1; test $? -eq 2; }")
+endif()

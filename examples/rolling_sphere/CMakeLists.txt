@@ -1,0 +1,1 @@
+grains_add_example(rolling_sphere main.cpp)
