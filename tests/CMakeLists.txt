@@ -162,9 +162,9 @@ add_test(NAME consumer_find_package
                                  -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
                  --test-command grains_consumer)
 set_tests_properties(consumer_find_package PROPERTIES FIXTURES_REQUIRED grains_installed LABELS build)
-# The examples of docs/extending.md (a contact part, a whole law, a field, a long-range potential, a
-# rotation scheme), built against the installed package as a user's project would build them, each
-# checking its own physics.
+# The examples of docs/extending.md (a contact part, a couple part, a whole law, a field, a
+# long-range potential, a rotation scheme), built against the installed package as a user's
+# project would build them, each checking its own physics.
 add_test(NAME consumer_extending
          COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/extending

@@ -4,7 +4,7 @@
 // M = -mu_r R* |F_n| w_r / |w_r| on body i (-M on body j), w_r the rolling part of
 // omega_i - omega_j (its component in the tangent plane; the twist about n is another slot's).
 // The model reverses its torque whenever w_r changes sign, so a body at rest rocks with a
-// step-sized amplitude (Ai et al., section 2.1); the standard remedy used here limits the torque
+// step-sized amplitude (Ai et al.); the standard remedy used here limits the torque
 // to the one that brings w_r to zero within the step, |M| <= I_r |w_r| / dt, with
 // I_r = 2/5 m* R*^2 (a sphere's own moment about its centre for a wall contact, and below the
 // inertia of any pair's relative rotation, so the limit never reverses w_r). No spring: nothing
@@ -12,8 +12,8 @@
 // grains::ContactModel (its rolling slot).
 // Validity: a rolling resistance of given coefficient mu_r (a length ratio: the lever arm of the
 // normal force over R*), for rolling that persists; it has no static torque (a body on an
-// incline creeps at about the torque limit's rate g dt instead of resting; for that use
-// RollingSpringDashpot), and the limit makes the final stop take one step more than exact.
+// incline creeps instead of resting; for that use RollingSpringDashpot), and the limit ends the
+// stop over a few steps (geometrically) instead of at once.
 #include <cmath>
 #include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>

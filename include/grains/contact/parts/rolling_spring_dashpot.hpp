@@ -14,9 +14,9 @@
 //           damping ratio is half the one given).
 // M = M_k + M_d on body i (-M on body j); stored energy k_r theta_r^2 / 2. A part of
 // grains::ContactModel (its rolling slot).
-// Validity: a rolling resistance of coefficient mu_r with a static torque (a body rests on an
-// incline while tan(theta) < mu_r for a sphere on a wall, Ai et al. section 4); the spring's
-// period and the damping set a time-step limit (time_step_limit); k_r follows the overlap's k_n.
+// Validity: a rolling resistance of coefficient mu_r with a static torque (a sphere rests on an
+// incline while tan(theta) < mu_r); the spring's period and the damping set a time-step limit
+// (time_step_limit); k_r follows the overlap's k_n.
 #include <cmath>
 #include <grains/contact/part_types.hpp>
 #include <grains/core/simd.hpp>
