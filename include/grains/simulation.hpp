@@ -60,7 +60,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   using Base::has_rotation_integrator;
   static constexpr std::size_t field_count = roles::field_count;
   /// True when the contact law can integrate its normal damping implicitly (HertzMindlin's
-  /// stiff_damping; passes/stiff_damping.hpp).
+  /// stiff_damping) and the scene names grains::ImplicitDamping (passes/stiff_damping.hpp).
   using Base::implicit_damping_possible;
   /// True when the contact law has several materials (grains::Materials): set_material().
   using Base::has_materials;

@@ -1,8 +1,9 @@
 #pragma once
 // The contact passes' names, for the engine's state (engine/scene_state.hpp) to hold them without
 // parsing them: a scene without a contact law never reads their definitions, a scene with one gets
-// them with the law's header (passes/contact_passes.hpp, which every contact law's header
-// includes; a law of your own includes it too).
+// the sphere and wall passes with the law's header (passes/contact_passes.hpp, which every contact
+// law's header includes; a law of your own includes it too), and the stiff damping's solve with
+// grains::ImplicitDamping (contact/implicit_damping.hpp).
 namespace grains::detail {
 
 template <class Law>
