@@ -85,14 +85,18 @@ struct Lanes3 {
   V x, y, z;
 };
 
-/// A history vector h turned into the current tangent plane (normal n), its length kept: scale
-/// its projection by sqrt(1 + x), x = sn^2 / proj2, which the normal's turn per step keeps tiny
-/// (the series is exact to rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0
-/// means h = 0 (or h along n), which no scale changes. The tangential displacement and the
-/// rolling angle both turn so.
+/// A history vector h turned into the current tangent plane (normal n), its length kept, then
+/// advanced by the step's rate: h' = P(h) turn + dt u. The projection P(h) is scaled by
+/// turn = sqrt(1 + x), x = sn^2 / proj2, which the normal's turn per step keeps tiny (the series
+/// is exact to rounding for x < 1e-5; the root only when a lane needs it). proj2 = 0 means h = 0
+/// (or h along n), which no scale changes. The tangential displacement and the rolling angle both
+/// turn so. One expression, P(h) turn + dt u, so that its rounding (and the fused multiply-adds
+/// the compiler forms) is that of the tangential update before the couples shared it.
 template <class V>
 [[gnu::always_inline]] inline Lanes3<V> into_tangent_plane(const V& hx, const V& hy, const V& hz,
-                                                           const V& nx, const V& ny, const V& nz) {
+                                                           const V& nx, const V& ny, const V& nz,
+                                                           const V& dt, const V& ux, const V& uy,
+                                                           const V& uz) {
   using simd::select, simd::sqrt;
   const V sn = hx * nx + hy * ny + hz * nz;
   const V sx = hx - sn * nx, sy = hy - sn * ny, sz = hz - sn * nz;
@@ -102,7 +106,7 @@ template <class V>
   V turn = 1.0 + x * (0.5 - 0.125 * x);
   if (!simd::all(small_turn)) [[unlikely]]
     turn = select(small_turn, turn, sqrt(1.0 + x));
-  return {sx * turn, sy * turn, sz * turn};
+  return {sx * turn + dt * ux, sy * turn + dt * uy, sz * turn + dt * uz};
 }
 
 /// Contacts k ... k + width<V> - 1 of c, with prepared parts n, d, t (t: Frictionless::Prepared
@@ -188,10 +192,10 @@ template <class V, bool Clamp, bool Implicit, bool Pull = false, class N, class 
     double* const h_ftz = history_column<&H::ftz>(c, k);
     double* const h_tangential_energy = history_column<&H::tangential_energy>(c, k);
     // History into the current tangent plane (its length kept), then integrated.
-    const Lanes3<V> h =
-        into_tangent_plane(load<V>(h_dtx), load<V>(h_dty), load<V>(h_dtz), nx, ny, nz);
     const V vtx = vx + vn * nx, vty = vy + vn * ny, vtz = vz + vn * nz;
-    const V sx = h.x + dt * vtx, sy = h.y + dt * vty, sz = h.z + dt * vtz;
+    const Lanes3<V> h = into_tangent_plane(load<V>(h_dtx), load<V>(h_dty), load<V>(h_dtz), nx, ny,
+                                           nz, V(dt), vtx, vty, vtz);
+    const V sx = h.x, sy = h.y, sz = h.z;
     const V fn_abs = abs_fn();
     const Tangential<V> tf =
         t.template force<V>({sx, sy, sz, vtx, vty, vtz, fn_abs, d, el.stiffness, cd});
@@ -237,13 +241,12 @@ template <class V, bool Clamp, bool Implicit, bool Pull = false, class N, class 
       double* const h_rx = history_column<&CH::rolling_x>(c, k);
       double* const h_ry = history_column<&CH::rolling_y>(c, k);
       double* const h_rz = history_column<&CH::rolling_z>(c, k);
-      const Lanes3<V> a =
-          into_tangent_plane(load<V>(h_rx), load<V>(h_ry), load<V>(h_rz), nx, ny, nz);
       const V rx = wx - wn * nx, ry = wy - wn * ny, rz = wz - wn * nz;
+      const Lanes3<V> a = into_tangent_plane(load<V>(h_rx), load<V>(h_ry), load<V>(h_rz), nx, ny,
+                                             nz, V(dt), rx, ry, rz);
       const Rolling<V> out = rolling.template couple<V>(
-          {a.x + dt * rx, a.y + dt * ry, a.z + dt * rz, rx, ry, rz, -r * (wy * nz - wz * ny),
-           -r * (wz * nx - wx * nz), -r * (wx * ny - wy * nx), r, m, fn_abs, d, el.stiffness, cd,
-           dt});
+          {a.x, a.y, a.z, rx, ry, rz, -r * (wy * nz - wz * ny), -r * (wz * nx - wx * nz),
+           -r * (wx * ny - wy * nx), r, m, fn_abs, d, el.stiffness, cd, dt});
       mx = out.mx;
       my = out.my;
       mz = out.mz;
