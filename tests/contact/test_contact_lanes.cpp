@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "contact/history_columns.hpp"
 #include "grains_test.hpp"
 #include "step/particles.hpp"
 #include "step/pile.hpp"
@@ -80,20 +81,13 @@ TEST_CASE("the lane kernel gives every contact of a block what force() gives it 
           vy[i] = speed * u(rng);
           vz[i] = speed * u(rng);
         }
-        constexpr std::size_t fields = sizeof(HertzMindlin::History) / sizeof(double);
-        std::vector<double> columns(fields * n);
-        for (std::size_t i = 0; i < n; ++i) {
-          const auto v = std::bit_cast<std::array<double, fields>>(lanes[i]);
-          for (std::size_t f = 0; f < fields; ++f) columns[f * n + i] = v[f];
-        }
+        std::vector<double> columns = grains::test::to_columns(lanes);
         const ContactLanes c{n,         nx.data(), ny.data(), nz.data(), d.data(),       r.data(),
                              m.data(),  vx.data(), vy.data(), vz.data(), fx.data(),      fy.data(),
                              fz.data(), el.data(), dd.data(), fd.data(), columns.data(), n};
         k.force_lanes(c, dt);
+        grains::test::from_columns(columns, lanes);
         for (std::size_t i = 0; i < n; ++i) {
-          std::array<double, fields> v;
-          for (std::size_t f = 0; f < fields; ++f) v[f] = columns[f * n + i];
-          lanes[i] = std::bit_cast<HertzMindlin::History>(v);
           const ContactPoint p{Eigen::Vector3d(nx[i], ny[i], nz[i]), d[i], r[i], m[i],
                                Eigen::Vector3d(vx[i], vy[i], vz[i])};
           const ContactForce f = law.force(p, alone[i], dt);

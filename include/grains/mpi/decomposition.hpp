@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/state/body_order.hpp>
 #include <limits>
 #include <numeric>
 #include <span>
@@ -36,18 +37,10 @@ inline double ghost_width(double largest_body_reach, double skin, double long_ra
   return std::max(2.0 * largest_body_reach + skin, long_range_cutoff + long_range_skin);
 }
 
-/// The Morton key of tile (i, j, k): the bits of i, j and k interleaved (i lowest), 21 bits each.
+/// The Morton key of tile (i, j, k): the bits of i, j and k interleaved (i lowest), 21 bits each,
+/// the curve the bodies are stored along (state/body_order.hpp).
 inline std::uint64_t morton_key(std::uint32_t i, std::uint32_t j, std::uint32_t k) {
-  const auto spread = [](std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffull;
-    v = (v | v << 16) & 0x1f0000ff0000ffull;
-    v = (v | v << 8) & 0x100f00f00f00f00full;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ull;
-    v = (v | v << 2) & 0x1249249249249249ull;
-    return v;
-  };
-  return spread(i) | spread(j) << 1 | spread(k) << 2;
+  return grains::detail::morton_key(i, j, k);
 }
 
 /// A fixed grid of tiles over an axis-aligned box, each tile with a position on the Morton curve.
