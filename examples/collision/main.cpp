@@ -21,8 +21,12 @@
 #include <string>
 
 #include "../common/command_line.hpp"
+#include "../common/json.hpp"
 
 namespace {
+
+using grains::tools::json_number;
+using grains::tools::json_string;
 
 constexpr const char* program = "collision";
 
@@ -114,22 +118,6 @@ std::optional<int> parse(int argc, char** argv, grains::HertzMindlin& law,
     throw std::invalid_argument(
         "give the damping: --gamma-n S (Eq. 5) or --restitution E (1 = elastic)");
   return std::nullopt;
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace

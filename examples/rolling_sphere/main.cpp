@@ -15,8 +15,11 @@
 #include <string>
 
 #include "../common/command_line.hpp"
+#include "../common/json.hpp"
 
 namespace {
+
+using grains::tools::json_number;
 
 constexpr const char* program = "rolling_sphere";
 
@@ -63,13 +66,6 @@ std::optional<int> parse(int argc, char** argv, grains::contact::RollingSetup& s
                                 "' is not a model; give none, constant-torque or spring-dashpot");
   }
   return std::nullopt;
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
 }
 
 }  // namespace
