@@ -11,6 +11,9 @@
 // as LAMMPS counts them (2 x touching sphere pairs of different triplets / N), so the density can
 // be compared with the paper's bed and LAMMPS's, and the heap bytes per triplet of the packed
 // simulation; and the packed bed of two materials (grains::Materials), at random and by halves.
+// BM_StepPacked and BM_StepDilute also estimate the bytes their step streams (streamed_bytes);
+// the stiff damping's benchmarks (Eq. 5 implicit) time the bed and settled 4 x 4-cell columns
+// 30 and 120 paper cells deep (deep_column) with the solve's iterations per step.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -28,6 +31,7 @@
 #include <grains/contact/parts/twisting_spring_dashpot.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/linked_cells.hpp>
+#include <grains/shapes/sigma2v_triplet.hpp>
 #include <grains/simulation.hpp>
 #include <map>
 #include <memory>
@@ -150,13 +154,14 @@ using Stiff = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::Imp
 constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
 
 // GRAINS_BENCH_BED=file keeps the settled bed in a file (written when missing, read when
-// present), so that alternated runs of two builds time the same bed and skip the settling.
+// present), so that alternated runs of two builds time the same bed and skip the settling; the
+// deep columns go beside it (file.column30, file.column120).
 const char* bed_file() { return std::getenv("GRAINS_BENCH_BED"); }
-bool load_bed(Layout& L) {
-  if (!bed_file()) return false;
-  std::ifstream in(bed_file(), std::ios::binary);
-  std::uint64_t n = 0;
-  if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n != bed_tile) return false;
+/// Layout L read from `file` where it holds n bodies (else false, L unusable).
+bool load_layout(const std::string& file, std::size_t n, Layout& L) {
+  std::ifstream in(file, std::ios::binary);
+  std::uint64_t stored = 0;
+  if (!in.read(reinterpret_cast<char*>(&stored), sizeof stored) || stored != n) return false;
   L.x.resize(n);
   L.v.resize(n);
   L.q.resize(n);
@@ -168,9 +173,8 @@ bool load_bed(Layout& L) {
   }
   return static_cast<bool>(in);
 }
-void save_bed(const Layout& L) {
-  if (!bed_file()) return;
-  std::ofstream out(bed_file(), std::ios::binary);
+void save_layout(const std::string& file, const Layout& L) {
+  std::ofstream out(file, std::ios::binary);
   const std::uint64_t n = L.x.size();
   out.write(reinterpret_cast<const char*>(&n), sizeof n);
   out.write(reinterpret_cast<const char*>(L.box.data()), 3 * sizeof(double));
@@ -179,6 +183,23 @@ void save_bed(const Layout& L) {
     out.write(reinterpret_cast<const char*>(L.v[i].data()), 3 * sizeof(double));
     out.write(reinterpret_cast<const char*>(L.q[i].coeffs().data()), 4 * sizeof(double));
   }
+}
+bool load_bed(Layout& L) { return bed_file() && load_layout(bed_file(), bed_tile, L); }
+void save_bed(const Layout& L) {
+  if (bed_file()) save_layout(bed_file(), L);
+}
+/// The bodies of sim, as add_particle() numbered them, as a layout in `box`.
+template <class Sim>
+Layout settled(const Sim& sim, const Eigen::Vector3d& box) {
+  Layout L;
+  L.box = box;
+  const grains::BodyArrays& B = sim.bodies();
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    L.x.push_back(B.position(i));
+    L.q.push_back(B.orientation(i));
+    L.v.push_back(B.velocity(i));
+  }
+  return L;
 }
 
 /// The packed bed of n triplets (a multiple of bed_tile): one bed of bed_tile triplets settled
@@ -197,11 +218,7 @@ const Layout& packed(std::size_t n) {
       L = layout(n, 0.6e-6, 8);
       for (auto& v : L.v) v.setZero();
       auto sim = make<Plain>(L, strong_g, false, 30000, grains::BodyOrder::as_added);
-      for (std::size_t i = 0; i < L.x.size(); ++i) {
-        L.x[i] = sim->bodies().position(i);
-        L.q[i] = sim->bodies().orientation(i);
-        L.v[i] = sim->bodies().velocity(i);
-      }
+      L = settled(*sim, L.box);
       save_bed(L);
     }
     return cache.emplace(n, std::move(L)).first->second;
@@ -223,6 +240,95 @@ const Layout& packed(std::size_t n) {
         L.v.push_back(tile.v[i]);
       }
   return cache.emplace(n, std::move(L)).first->second;
+}
+
+/// The paper's cell, 2 (b + 2a) = 0.8 um: triplet_packing puts one triplet in each (--cells).
+constexpr double paper_cell =
+    2.0 * (grains::shapes::paper_triplet::b + 2.0 * grains::shapes::paper_triplet::a);
+/// Explicit steps in which a stacked column (deep_column) closes its seams, then settles.
+constexpr std::size_t column_fall_steps = 45000, column_settle_steps = 25000;
+
+/// A settled column of 4 x 4 paper cells (3.2 um square) holding as many triplets as
+/// `triplet_packing --cells 4,4,depth`, 16 x depth, at rest under the bed's gravity. Poured from
+/// the lattice it would take several times the bed's settling steps and land faster than the
+/// 2 m/s the step is checked for, so it is built from the settled bed: the bed's triplets that lie
+/// wholly inside a 3.2 um square at its centre, that cut stacked in copies, each raised by the
+/// least height at which none of its spheres overlaps one of the copy below, the lowest 16 x depth
+/// triplets kept, and explicit steps of the bed's law (column_fall_steps, column_settle_steps), in
+/// which the copies close onto each other and every contact comes to carry the weight above it. The
+/// stiff solve's iterations grow with the depth of the contact network (a Laplacian's condition
+/// number), so this column, the bed's own packing and contact network at 16 x depth triplets and at
+/// rest, is a fair deep one; it differs from a poured column only near the copies' seams. Kept like
+/// the bed (bed_file).
+const Layout& deep_column(std::size_t depth) {
+  static std::map<std::size_t, Layout> cache;
+  if (auto it = cache.find(depth); it != cache.end()) return it->second;
+  const std::size_t n = 16 * depth;
+  const std::string file = bed_file() ? bed_file() + (".column" + std::to_string(depth)) : "";
+  Layout C;
+  if (file.empty() || !load_layout(file, n, C)) {
+    const Layout& bed = packed(bed_tile);
+    const double side = 4 * paper_cell;
+    const Eigen::Vector3d corner(0.5 * (bed.box.x() - side), 0.5 * (bed.box.y() - side), 0.0);
+    const auto sph = PaperTriplet{}.body_spheres();
+    Layout cut;  // the bed's triplets wholly inside the square, its corner moved to the origin
+    std::vector<std::array<Eigen::Vector4d, 3>> balls;  // their spheres: centre, radius
+    for (std::size_t i = 0; i < bed.x.size(); ++i) {
+      std::array<Eigen::Vector4d, 3> b;
+      bool inside = true;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d c = bed.x[i] - corner + bed.q[i] * sph[k].center;
+        const double r = sph[k].radius;
+        inside = inside && c.x() > r && c.y() > r && c.x() < side - r && c.y() < side - r;
+        b[k] << c, r;
+      }
+      if (!inside) continue;
+      cut.x.push_back(bed.x[i] - corner);
+      cut.q.push_back(bed.q[i]);
+      cut.v.push_back(bed.v[i]);
+      balls.push_back(b);
+    }
+    // The least rise that puts every sphere of the copy above clear of every sphere below.
+    double rise = 0.0;
+    for (const auto& lower : balls)
+      for (const auto& upper : balls)
+        for (const Eigen::Vector4d& a : lower)
+          for (const Eigen::Vector4d& b : upper) {
+            const double reach = 1.0001 * (a.w() + b.w()), h2 = (a - b).head<2>().squaredNorm();
+            if (h2 < reach * reach)
+              rise = std::max(rise, a.z() - b.z() + std::sqrt(reach * reach - h2));
+          }
+    Layout L;
+    std::vector<std::size_t> order;
+    for (std::size_t copy = 0; L.x.size() < n; ++copy)
+      for (std::size_t i = 0; i < cut.x.size(); ++i) {
+        L.x.push_back(cut.x[i] + Eigen::Vector3d(0, 0, rise * static_cast<double>(copy)));
+        L.q.push_back(cut.q[i]);
+        L.v.push_back(cut.v[i]);
+        order.push_back(L.x.size() - 1);
+      }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return L.x[a].z() < L.x[b].z(); });
+    order.resize(n);
+    double top = 0.0;
+    for (const std::size_t i : order) {
+      C.x.push_back(L.x[i]);
+      C.q.push_back(L.q[i]);
+      C.v.push_back(L.v[i]);
+      top = std::max(top, L.x[i].z());
+    }
+    C.box = Eigen::Vector3d(side, side, top + side);
+    // The copies fall onto each other under a quarter of the bed's gravity (half the impact
+    // speeds: under the whole of it the deepest column's came near the 2 m/s the step is checked
+    // for), then settle under the whole.
+    auto sim =
+        make<Plain>(C, 0.25 * strong_g, true, column_fall_steps, grains::BodyOrder::space_filling);
+    sim->policy<grains::Gravity>().acceleration = Eigen::Vector3d(0, 0, -strong_g);
+    sim->run(column_settle_steps);
+    C = settled(*sim, C.box);
+    if (!file.empty()) save_layout(file, C);
+  }
+  return cache.emplace(depth, std::move(C)).first->second;
 }
 
 /// Bytes the allocator holds now (glibc mallinfo2: in-use heap plus mmapped blocks).
@@ -254,6 +360,54 @@ void run_steps(benchmark::State& state, Sim& sim, double heap_before = -1.0) {
                                               static_cast<double>(state.iterations());
 }
 
+/// Bytes one step of the plain scene (Plain) moves between the core and memory, estimated from
+/// the arrays its passes stream: every element a pass reads or writes counted once per pass (a
+/// read-modify-write twice), gathered elements once (the cache serves their repeats), the list's
+/// rebuilds (8 per 1000 steps in the packed bed) left out; the sum of the passes' streams
+/// (docs/performance.md, "The roofline", has the table), for `bodies` triplets, `listed` pairs of
+/// the sphere list, `contacts` touching sphere pairs and `walls` sphere-wall contacts, each
+/// contact's history `history` bytes.
+double streamed_bytes(double bodies, double listed, double contacts, double walls, double history) {
+  constexpr double d = 8.0, spheres = 3.0;  // bytes of a double, spheres of a triplet
+  // Per body, in doubles: two kicks (inv_mass, F, T and v read, v written: 13 each), the turns
+  // (Cayley drift: q, nu read, q, omega written, 14; the kick: q, T, nu, I read, omega, nu
+  // written, 19), two world omegas (q, omega read, world omega written: 10 each), the drift (x, v
+  // read, x written: 9), sphere placement (q, x read; per sphere the body-frame offset read and
+  // the centre written: 7 + 6 per sphere), force clearing (F, T: 6), gravity (m read, F read and
+  // written: 7), the skin check (per sphere the centre and its anchor: 6), and where pairs are
+  // listed the touch test's sphere centres (3 per sphere).
+  double per_body = d * (2 * 13 + 14 + 19 + 2 * 10 + 9 + 7 + 6 + 7 + spheres * (6 + 6));
+  if (listed > 0) per_body += d * spheres * 3;
+  if (contacts + walls > 0)
+    // The blocks' gathered state (per sphere centre and radius, per body x, v, world omega) and
+    // the gather (F and T read and written, 12; i_first, j_first and the walls' first: 12 bytes).
+    per_body += d * (spheres * 4 + 9 + 12) + 12;
+  // Per listed pair: the touch test (the pair's two indices 8, reach 8, active read and written
+  // 2, the piece's list 4 and flags 1), J's gather (its pair index 4, active 1, slot 4).
+  constexpr double per_listed = 8 + 8 + 2 + 4 + 1 + 4 + 1 + 4;
+  // Per sphere contact: list_touching (the piece's entry and flag read, touching, was_active and
+  // slot_of written: 14); the block (touching 4, was 1, the pair 8, reach, R*, m* 24, owners 8,
+  // the history read and written, the kept force 24, I's and J's outputs 48 each); the gather
+  // (touching 4, I's outputs 48, J's 48).
+  const double per_contact = 14 + (4 + 1 + 8 + 24 + 8 + 2 * history + 24 + 2 * 48) + (4 + 2 * 48);
+  // Per wall contact: the candidate and its plane 8, the flags 2, the history read and written,
+  // the kept force 24, the outputs written and gathered 2 x 48, the placing 9.
+  const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 9;
+  return bodies * per_body + listed * per_listed + contacts * per_contact + walls * per_wall;
+}
+/// The counter bytes_per_triplet_step of a plain scene's step (streamed_bytes), and the listed
+/// pairs per triplet it counts.
+void stream_counters(benchmark::State& state, const Plain& sim) {
+  const double n = static_cast<double>(sim.body_count()),
+               listed = static_cast<double>(sim.policy<grains::LinkedCells>().pairs().size());
+  state.counters["listed_pairs_per_triplet"] = listed / n;
+  state.counters["bytes_per_triplet_step"] =
+      streamed_bytes(n, listed, static_cast<double>(sim.contact_count()),
+                     static_cast<double>(sim.wall_contact_count()),
+                     sizeof(grains::HertzMindlin::History)) /
+      n;
+}
+
 /// Warm-up steps before timing: 2000, fewer for the largest scenes (at most about 6e8
 /// triplet-steps).
 std::size_t warm_steps(std::size_t n, std::size_t steps) {
@@ -265,6 +419,7 @@ void BM_StepDilute(benchmark::State& state) {
   auto sim = make<Plain>(layout(n, 2e-6), 9.81, false, warm_steps(n, 2000),
                          grains::BodyOrder::space_filling);
   run_steps(state, *sim);
+  stream_counters(state, *sim);
 }
 /// The dilute cloud stored in lattice order (rows, then layers), as added.
 void BM_StepDiluteAsAdded(benchmark::State& state) {
@@ -287,7 +442,7 @@ void packed_steps(benchmark::State& state, const Law& contact_law, After&& after
   after(*sim);
 }
 void BM_StepPacked(benchmark::State& state) {
-  packed_steps<Plain>(state, law, [](const Plain&) {});
+  packed_steps<Plain>(state, law, [&](const Plain& sim) { stream_counters(state, sim); });
 }
 /// The packed bed with couples: the law's own composition (HertzMindlin::restitution_model(): the
 /// same parts and settings) with a rolling resistance, Ai et al.'s model C at mu_r = 0.1
@@ -365,24 +520,40 @@ void BM_StepPackedLongRange(benchmark::State& state) {
       grains::CoarseLennardJones{.epsilon = lj_epsilon_zeta10(), .effective_radius = r_eff});
   run_steps(state, *sim);
 }
-/// The packed bed with the paper's own damping, gamma_n = 5e-4 s integrated implicitly
-/// (HertzMindlin::stiff_damping; docs/contacts.md "Stiff damping"), after 200 steps of it: second
-/// argument the solver (0 accelerated gradient, 1 Gauss-Seidel, 2 conjugate gradients, 3 multilevel
-/// conjugate gradients with the coarse operators refreshed each step, 4 the same with them kept
-/// from the hierarchy's build; 2-4 as printed only), third its tolerance as a power of ten, fourth
-/// Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
-/// Counters: the solve's iterations per step (solve_iterations), and for the multilevel method
-/// the hierarchies built in the timed steps (multilevel_builds) and their levels.
-void packed_stiff(benchmark::State& state, bool clamp) {
-  const auto n = static_cast<std::size_t>(state.range(0));
+/// Layout L with the paper's own damping, gamma_n = 5e-4 s integrated implicitly
+/// (HertzMindlin::stiff_damping; docs/contacts.md "Stiff damping"), Eq. 5 clamped at F_n = 0 or
+/// as printed (`clamp` false: the damping may pull, the solve has no bounds), after 200 steps of
+/// it with the default solver, then timed with `solver`. Counters: the solve's mean iterations per
+/// timed step (solver_iterations), and for the multilevel method the hierarchies built in the
+/// timed steps (multilevel_builds) and their levels.
+void stiff_steps(benchmark::State& state, const Layout& L, bool clamp,
+                 const grains::StiffDampingSolver& solver) {
   grains::HertzMindlin stiff = law;
   stiff.restitution.reset();
   stiff.gamma_n = 5e-4;
   stiff.stiff_damping = true;
   stiff.clamp_normal_force = clamp;
   auto sim = make_with<Stiff>(
-      stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, packed(n), strong_g, true,
-      warm_steps(n, 200), grains::BodyOrder::space_filling);
+      stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, L, strong_g, true,
+      warm_steps(L.x.size(), 200), grains::BodyOrder::space_filling);
+  sim->set_stiff_damping_solver(solver);
+  const grains::StiffDampingReport before = sim->stiff_damping_report();
+  run_steps(state, *sim);
+  const grains::StiffDampingReport& after = sim->stiff_damping_report();
+  state.counters["solver_iterations"] = static_cast<double>(after.iterations - before.iterations) /
+                                        static_cast<double>(after.solves - before.solves);
+  if (solver.method == grains::StiffDampingSolver::Method::multilevel_conjugate_gradient) {
+    state.counters["multilevel_builds"] =
+        static_cast<double>(after.multilevel_builds - before.multilevel_builds);
+    state.counters["multilevel_levels"] = static_cast<double>(after.multilevel_levels);
+  }
+}
+/// The packed bed of state.range(0) triplets with the stiff damping (stiff_steps): second argument
+/// the solver (0 accelerated gradient, 1 Gauss-Seidel, 2 conjugate gradients, 3 multilevel
+/// conjugate gradients with the coarse operators refreshed each step, 4 the same with them kept
+/// from the hierarchy's build; 2-4 as printed only), third its tolerance as a power of ten, fourth
+/// Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
+void packed_stiff(benchmark::State& state, bool clamp) {
   grains::StiffDampingSolver solver;
   using Method = grains::StiffDampingSolver::Method;
   solver.method = state.range(1) >= 3   ? Method::multilevel_conjugate_gradient
@@ -392,22 +563,22 @@ void packed_stiff(benchmark::State& state, bool clamp) {
   solver.multilevel_keep_coarse = state.range(1) == 4;
   solver.tolerance = std::pow(10.0, static_cast<double>(state.range(2)));
   solver.relaxation = 0.1 * static_cast<double>(state.range(3));
-  sim->set_stiff_damping_solver(solver);
-  const grains::StiffDampingReport before = sim->stiff_damping_report();
-  run_steps(state, *sim);
-  const grains::StiffDampingReport& after = sim->stiff_damping_report();
-  state.counters["solve_iterations"] = static_cast<double>(after.iterations - before.iterations) /
-                                       static_cast<double>(after.solves - before.solves);
-  if (state.range(1) >= 3) {
-    state.counters["multilevel_builds"] =
-        static_cast<double>(after.multilevel_builds - before.multilevel_builds);
-    state.counters["multilevel_levels"] = static_cast<double>(after.multilevel_levels);
-  }
+  stiff_steps(state, packed(static_cast<std::size_t>(state.range(0))), clamp, solver);
 }
 void BM_StepPackedStiff(benchmark::State& state) { packed_stiff(state, true); }
-/// The same with Eq. 5 as printed (HertzMindlin::clamp_normal_force = false: the damping may
-/// pull, the solve has no bounds), arguments as above.
+/// The same with Eq. 5 as printed (HertzMindlin::clamp_normal_force = false), arguments as above.
 void BM_StepPackedStiffPrinted(benchmark::State& state) { packed_stiff(state, false); }
+/// Eq. 5 as printed with the default solver and tolerance (grains::StiffDampingSolver{}, what
+/// `triplet_packing --stiff-damping --unclamped` solves with): the packed bed of state.range(0)
+/// triplets, to compare with BM_StepPacked.
+void BM_StepStiffPrinted(benchmark::State& state) {
+  stiff_steps(state, packed(static_cast<std::size_t>(state.range(0))), false, {});
+}
+/// The same in the settled 4 x 4-cell column state.range(0) paper cells deep (deep_column): how
+/// the solve's iterations grow with the bed's depth.
+void BM_StepStiffPrintedDeep(benchmark::State& state) {
+  stiff_steps(state, deep_column(static_cast<std::size_t>(state.range(0))), false, {});
+}
 /// The packed bed of two materials (grains::Materials; the second has e = 0.7 and mu = 0.2, the
 /// same stiffness, so the same step): second argument 0 gives the triplets their materials at
 /// random (each contact one of three pairs), 1 by halves of the box (long runs of one pair).
@@ -500,6 +671,8 @@ BENCHMARK(BM_StepPackedStiffPrinted)
     ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+BENCHMARK(BM_StepStiffPrinted)->Arg(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_StepStiffPrintedDeep)->Arg(30)->Arg(120)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_StepPackedMixture)
     ->ArgsProduct({{3000, 30000}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
