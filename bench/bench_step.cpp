@@ -671,8 +671,19 @@ BENCHMARK(BM_StepPackedStiffPrinted)
     ->Iterations(60)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
-BENCHMARK(BM_StepStiffPrinted)->Arg(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_StepStiffPrintedDeep)->Arg(30)->Arg(120)->Unit(benchmark::kMicrosecond)->UseRealTime();
+// 60 steps, as the solvers' benchmarks above: the iterations per step fall as a bed settles on,
+// so their mean compares only over the same steps.
+BENCHMARK(BM_StepStiffPrinted)
+    ->Arg(3000)
+    ->Iterations(60)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_StepStiffPrintedDeep)
+    ->Arg(30)
+    ->Arg(120)
+    ->Iterations(60)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(BM_StepPackedMixture)
     ->ArgsProduct({{3000, 30000}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
