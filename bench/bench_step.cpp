@@ -363,7 +363,7 @@ void run_steps(benchmark::State& state, Sim& sim, double heap_before = -1.0) {
 /// Bytes one step of the plain scene (Plain) moves between the core and memory, estimated from
 /// the arrays its passes stream: every element a pass reads or writes counted once per pass (a
 /// read-modify-write twice), gathered elements once (the cache serves their repeats), the list's
-/// rebuilds (8 per 1000 steps in the packed bed) and, on several threads, the share plans left out;
+/// rebuilds (a few per thousand steps) and, on several threads, the share plans left out;
 /// the sum of the passes' streams (docs/performance.md, "The roofline", has the table), for
 /// `bodies` triplets, `listed` pairs of the sphere list, `contacts` touching sphere pairs and
 /// `walls` sphere-wall contacts, each contact's history `history` bytes.
