@@ -69,8 +69,11 @@ target_compile_options(grains_native INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-m
 # grains_project_warnings: the warnings alone (the header check, which compiles for the baseline
 # instruction set); grains_project_options: those, GRAINS_NATIVE and GRAINS_SANITIZE.
 add_library(grains_project_warnings INTERFACE)
+# Clang: the loops marked for vectorization (core/vectorize.hpp) are hints; below -O2 Clang runs no
+# loop vectorizer and reports every one as failed (-Wpass-failed), which is no defect of the code.
 target_compile_options(grains_project_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>
+  $<$<CXX_COMPILER_ID:Clang>:-Wno-pass-failed>
   $<$<AND:$<BOOL:${GRAINS_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang>>:-Werror>)
 add_library(grains_project_options INTERFACE)
 target_link_libraries(grains_project_options INTERFACE grains_project_warnings)

@@ -8,14 +8,16 @@ scripts/check-format.sh  # one style: every tracked C++ source as clang-format-1
 jobs=$(nproc)
 
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=ON
-# Sanitizers: the run-time tests only (the build-only tests of the release pass need no second
-# run), without the whole-bed runs labelled slow (their physics is in the unit tests that do run
-# here). -g1: line tables only (stack traces keep file and line; 9 % less compile time than -g,
-# measured on test_materials.cpp). Without the MPI layer: Open MPI's own allocations are reported
-# as leaks, and the release pass runs its tests (so the suite passes with GRAINS_MPI on and off).
+# Sanitizers: the library's run-time tests, without the whole-bed runs labelled slow (their
+# physics is in the unit tests that do run here). No benchmarks, no header check and no
+# command-line tools: the tools are built once, in the release tree, whose tests run them
+# (docs/building.md, "The test suite"). -g1: line tables only (stack traces keep file and line;
+# 9 % less compile time than -g, measured on test_materials.cpp). Without the MPI layer: Open
+# MPI's own allocations are reported as leaks, and the release pass runs its tests (so the suite
+# passes with GRAINS_MPI on and off).
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
-      -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF -DGRAINS_BUILD_EXAMPLES=ON \
-      -DGRAINS_HEADER_CHECK=OFF -DGRAINS_MPI=OFF
+      -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF \
+      -DGRAINS_BUILD_EXAMPLES=OFF -DGRAINS_HEADER_CHECK=OFF -DGRAINS_MPI=OFF
 cmake --build build/release -j "$jobs"
 
 # The release tests run while the sanitizer build compiles: the tests alone leave cores idle
@@ -31,6 +33,9 @@ cat "$log"
 [ "$release" -eq 0 ] || { echo "grains: release tests failed" >&2; exit "$release"; }
 [ "$sanitize_build" -eq 0 ] || { echo "grains: the sanitizer build failed" >&2; exit "$sanitize_build"; }
 
+# The release run's test times order the sanitizer run: the longest start first.
+mkdir -p build/sanitize/Testing/Temporary
+cp build/release/Testing/Temporary/CTestCostData.txt build/sanitize/Testing/Temporary/ 2>/dev/null || true
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/sanitize --output-on-failure -j "$jobs" -LE "build|slow"
 echo "grains: all tests passed (release and ASan+UBSan)"

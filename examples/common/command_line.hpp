@@ -358,7 +358,7 @@ class CommandLine {
                        long long lo, long long hi) {
     auto* o = app_.add_option_function<std::string>(
         flag,
-        [this, flag, &target, lo, hi](const std::string& v) {
+        [flag, &target, lo, hi](const std::string& v) {
           const auto x = decimal_integer(v);
           if (!x) fail(flag, "needs an integer, got '" + v + "'");
           if (*x < lo || *x > hi)
@@ -376,7 +376,7 @@ class CommandLine {
                        const std::string& help, const std::string& type_name) {
     auto* o = app_.add_option_function<std::vector<std::string>>(
         flag,
-        [this, flag, n, take = std::move(take)](const std::vector<std::string>& items) {
+        [flag, n, take = std::move(take)](const std::vector<std::string>& items) {
           std::string joined;
           for (const auto& s : items) joined += (joined.empty() ? "" : ",") + s;
           if (items.size() != n)

@@ -1,5 +1,7 @@
-# Smoke test of examples/triplet_packing: runs the built program on tiny scenes (seconds, also
-# under ASan) and checks its outputs, its refusals and its thread independence.
+# Smoke test of examples/triplet_packing: runs the built program on tiny scenes (seconds) and
+# checks its outputs, its refusals and its thread independence. Registered where the tools are
+# built: the release tree of scripts/test.sh (its sanitizer tree builds no tools), or any tree
+# configured with them (a sanitizer tree with -DGRAINS_BUILD_EXAMPLES=ON runs these under ASan).
 if(GRAINS_BUILD_TOOLS)
   grains_add_test(test_example_triplet_packing test_triplet_packing.cpp)
   target_compile_definitions(test_example_triplet_packing PRIVATE
@@ -44,7 +46,7 @@ if(GRAINS_BUILD_TOOLS)
            COMMAND sh -c "$<TARGET_FILE:triplet_packing> --cells 2,2,2 --end-time 1e-6 --quiet --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/stdout_full > /dev/full 2>/dev/null; test $? -eq 1")
   # The flag fuzzer (scripts/fuzz_flags.py; 1200 cases and more seeds in docs/reliability.md) on
   # 150 cases of its own seed: every case exits 0 with finite outputs or 2/3 with one message, in
-  # time, with no crash or sanitizer report (under ASan+UBSan in that build).
+  # time, with no crash or sanitizer report (in a sanitizer tree that builds the tools).
   find_program(GRAINS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(GRAINS_PYTHON3)
     add_test(NAME fuzz_flags_150

@@ -80,7 +80,7 @@ class SceneState {
   static constexpr bool has_boundary = roles::has_boundary;
   static constexpr bool implicit_damping_possible = roles::implicit_damping_possible;
   static constexpr bool has_materials = roles::has_materials;
-  static_assert(!has_contact_law || Defined<ContactPass<typename roles::contact_law_type>>,
+  static_assert(contact_passes_included<has_contact_law, typename roles::contact_law_type>(),
                 "grains::Simulation: a scene with a contact law needs the contact passes: "
                 "#include <grains/passes/contact_passes.hpp> (grains' own laws include it; a law "
                 "of your own includes it beside <grains/concepts/contact_law.hpp>)");
@@ -141,20 +141,20 @@ class SceneState {
   }
   /// The material pair of bodies I and J, and of body I with the walls (0 for one material).
   auto pair_of_bodies() const {
-    return [this](std::uint32_t I, std::uint32_t J) -> std::uint32_t {
-      if constexpr (has_materials)
+    if constexpr (has_materials)
+      return [this](std::uint32_t I, std::uint32_t J) -> std::uint32_t {
         return contact_.kernel.pair(material_[I], material_[J]);
-      else
-        return (void)I, (void)J, 0u;
-    };
+      };
+    else
+      return [](std::uint32_t, std::uint32_t) -> std::uint32_t { return 0u; };
   }
   auto wall_pair() const {
-    return [this](std::uint32_t I) -> std::uint32_t {
-      if constexpr (has_materials)
+    if constexpr (has_materials)
+      return [this](std::uint32_t I) -> std::uint32_t {
         return contact_.kernel.wall_pair(material_[I]);
-      else
-        return (void)I, 0u;
-    };
+      };
+    else
+      return [](std::uint32_t) -> std::uint32_t { return 0u; };
   }
 
   // ---- set-up --------------------------------------------------------------------------------

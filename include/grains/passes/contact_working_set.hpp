@@ -164,7 +164,7 @@ struct ContactBlock {
   }
 
   GRAINS_NOINLINE void sphere_geometry(std::size_t n) {
-    simd::lanewise(n, [this]<class V>(std::size_t k) { sphere_geometry<V>(k); });
+    simd::lanewise(n, [this]<class V>(std::size_t k) { this->template sphere_geometry<V>(k); });
   }
 
   /// Torques of lanes k ...: the arms become r_i x f and -(r_j x f) [N m], plus the couple M on I
@@ -195,7 +195,7 @@ struct ContactBlock {
   }
 
   GRAINS_NOINLINE void torques(std::size_t n) {
-    simd::lanewise(n, [this]<class V>(std::size_t k) { torques<V>(k); });
+    simd::lanewise(n, [this]<class V>(std::size_t k) { this->template torques<V>(k); });
   }
 
   /// The law over lanes 0 ... n-1: its lane-wise kernel, else force() contact by contact.

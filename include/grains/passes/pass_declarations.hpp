@@ -20,4 +20,15 @@ concept Defined = requires {
   sizeof(T);
 };
 
+/// No contact law, or a law whose contact passes were included. The pass is named only where
+/// the scene has a law: naming ContactPass<Absent> would instantiate it (Clang does so inside a
+/// `||`), and it has no history type.
+template <bool has_law, class Law>
+consteval bool contact_passes_included() {
+  if constexpr (has_law)
+    return Defined<ContactPass<Law>>;
+  else
+    return true;
+}
+
 }  // namespace grains::detail
