@@ -55,6 +55,26 @@ TEST_CASE("the lane tests of the sanitizer tree run the SIMD lanes", "[contact][
 }
 #endif
 
+TEST_CASE("simd::select takes a where the mask holds and b elsewhere, lane by lane",
+          "[contact][lanes]") {
+  // The kernels' only masked blend. Clang 14 with libstdc++ 12's AVX-512 masks once returned b
+  // in every lane here (core/simd.hpp).
+  using V = simd::Double;
+  constexpr std::size_t w = simd::width<V>;
+  std::vector<double> x(w), a(w), b(w), out(w);
+  for (std::size_t i = 0; i < w; ++i) {
+    x[i] = static_cast<double>(i % 3) - 1.0;  // -1, 0, 1, -1, ...: the mask x > 0 holds in some
+    a[i] = 100.0 + static_cast<double>(i);
+    b[i] = -100.0 - static_cast<double>(i);
+  }
+  simd::store(out.data(), simd::select(simd::load<V>(x.data()) > V(0.0), simd::load<V>(a.data()),
+                                       simd::load<V>(b.data())));
+  for (std::size_t i = 0; i < w; ++i) {
+    INFO("lane " << i << " of " << w);
+    CHECK(out[i] == (x[i] > 0.0 ? a[i] : b[i]));
+  }
+}
+
 TEST_CASE("the lane kernel gives every contact of a block what force() gives it alone",
           "[contact][lanes]") {
   // 61 contacts (not a multiple of any lane width) through several steps, so that histories of

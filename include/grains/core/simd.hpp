@@ -107,8 +107,14 @@ template <class F>
 [[gnu::always_inline]] inline double select(bool m, double a, double b) { return m ? a : b; }
 #if GRAINS_SIMD_TS
 [[gnu::always_inline]] inline Double select(const Double::mask_type& m, const Double& a, Double b) {
+#if defined(__clang__) && defined(__AVX512F__)
+  // Clang 14 with libstdc++ 12: where(m, b) = a leaves b as it was for the AVX-512 (bit mask)
+  // ABI, while any_of and popcount read m right; lane by lane instead (docs/building.md).
+  return Double([&](auto i) { return m[i] ? a[i] : b[i]; });
+#else
   std::experimental::where(m, b) = a;
   return b;
+#endif
 }
 #endif
 
