@@ -40,6 +40,7 @@
 #include <grains/contact/implicit_damping.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/io/analysis_csv.hpp>
 #include <grains/io/csv.hpp>
 #include <grains/io/safe_output.hpp>

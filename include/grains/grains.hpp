@@ -8,6 +8,7 @@
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/implicit_damping.hpp>
 #include <grains/contact/materials.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/longrange/shifted_force_lennard_jones.hpp>
 #include <grains/neighbor/brute_force.hpp>

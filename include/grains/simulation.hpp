@@ -308,12 +308,16 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   /// The same with extra(archive): fields of the caller's own after the scene's, named as a
   /// policy's checkpoint() does (a program's loop state: rows written, next output time, ...);
   /// the same function given to load_checkpoint reads them back.
-  template <class Extra = detail::NoExtraFields>
-  void save_checkpoint(const std::filesystem::path& file, Extra&& extra = {}) const {
-    require_initialized("save_checkpoint");
-    auto& self = const_cast<Simulation&>(*this);  // the Saver only reads
-    detail::save_scene(
-        file, [&](auto& a) { self.template checkpoint_fields<Simulation>(a); }, extra);
+  /// `file` is a std::filesystem::path or a string naming one; the program includes
+  /// <grains/engine/scene_checkpoint.hpp> (or <grains/grains.hpp>).
+  template <class File, class Extra = detail::NoExtraFields>
+  void save_checkpoint(const File& file, Extra&& extra = {}) const {
+    if constexpr (checkpoint_io<File>()) {
+      require_initialized("save_checkpoint");
+      auto& self = const_cast<Simulation&>(*this);  // the Saver only reads
+      detail::SceneFile<File>::save(
+          file, [&](auto& a) { self.template checkpoint_fields<Simulation>(a); }, extra);
+    }
   }
   /// Replaces this scene by the one saved in `file`: bodies, spheres, contacts and their
   /// histories, time, step count, energies, the neighbour lists and the rotation scheme's state.
@@ -322,17 +326,19 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   /// type, another format version, with other parameters, cut off or corrupted is refused
   /// (CheckpointError, naming the first difference), and this Simulation is left as it was; extra
   /// (see save_checkpoint) may have run when a file is refused after it.
-  template <class Extra = detail::NoExtraFields>
-  void load_checkpoint(const std::filesystem::path& file, Extra&& extra = {}) {
-    if (initialized_ || bodies_.size() != 0)
-      throw std::logic_error(
-          "grains::Simulation::load_checkpoint: call it on a Simulation that has no "
-          "particles and has not stepped (the checkpoint holds the whole scene)");
-    Simulation loaded = *this;
-    detail::load_scene(
-        file, [&](auto& a) { loaded.template checkpoint_fields<Simulation>(a); }, extra);
-    loaded.derive_after_load();
-    *this = std::move(loaded);
+  template <class File, class Extra = detail::NoExtraFields>
+  void load_checkpoint(const File& file, Extra&& extra = {}) {
+    if constexpr (checkpoint_io<File>()) {
+      if (initialized_ || bodies_.size() != 0)
+        throw std::logic_error(
+            "grains::Simulation::load_checkpoint: call it on a Simulation that has no "
+            "particles and has not stepped (the checkpoint holds the whole scene)");
+      Simulation loaded = *this;
+      detail::SceneFile<File>::load(
+          file, [&](auto& a) { loaded.template checkpoint_fields<Simulation>(a); }, extra);
+      loaded.derive_after_load();
+      *this = std::move(loaded);
+    }
   }
 
   /// The long-range force on body i at the last force evaluation [N] (world frame).
@@ -373,6 +379,14 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   static constexpr bool shares_test_skin = roles::shares_test_skin;
   static constexpr std::size_t block_size =
       detail::ContactPass<typename roles::contact_law_type>::block_size;
+  /// Whether the checkpoint I/O was included; one clear error where it was not.
+  template <class File>
+  static constexpr bool checkpoint_io() {
+    static_assert(detail::Defined<detail::SceneFile<File>>,
+                  "grains::Simulation::save_checkpoint and load_checkpoint need the checkpoint "
+                  "I/O: #include <grains/engine/scene_checkpoint.hpp> (or <grains/grains.hpp>)");
+    return detail::Defined<detail::SceneFile<File>>;
+  }
 
   // ---- the step's stages, in step order ----------------------------------------------------
 

@@ -8,6 +8,7 @@
 #include <grains/contact/parts/rolling_spring_dashpot.hpp>
 #include <grains/contact/parts/twisting_spring_dashpot.hpp>
 #include <grains/drivers/rolling_sphere.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <random>
 #include <type_traits>
 #include <vector>

@@ -13,6 +13,7 @@
 #include <grains/contact/parts/mindlin_deresiewicz.hpp>
 #include <grains/contact/parts/viscous.hpp>
 #include <grains/drivers/collision.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/simulation.hpp>
 #include <random>
 #include <vector>

@@ -11,6 +11,7 @@
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/implicit_damping.hpp>
 #include <grains/drivers/collision.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
 #include <grains/simulation.hpp>
 #include <limits>

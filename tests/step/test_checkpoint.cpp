@@ -15,6 +15,7 @@
 #include <grains/contact/parts/hertz.hpp>
 #include <grains/contact/parts/restitution.hpp>
 #include <grains/core/parallel.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/brute_force.hpp>
 #include <grains/neighbor/linked_cells.hpp>

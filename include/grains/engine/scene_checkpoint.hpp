@@ -3,6 +3,9 @@
 // docs/checkpoint.md): the scene's fields named once by fields(archive), for saving and loading
 // alike, then the caller's own (extra(archive)) in the section "caller"; the pieces every scene
 // names the same way (its type, the body and sphere arrays, each policy in a section of its own).
+// A program that calls Simulation::save_checkpoint or load_checkpoint includes this header (or
+// <grains/grains.hpp>); a scene without checkpoints never parses it
+// (engine/checkpoint_declarations.hpp).
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -13,16 +16,11 @@
 #endif
 
 #include <grains/concepts/checkpointable.hpp>
+#include <grains/engine/checkpoint_declarations.hpp>
 #include <grains/io/checkpoint.hpp>
 #include <grains/state/body_arrays.hpp>
 
 namespace grains::detail {
-
-/// No fields of the caller's own.
-struct NoExtraFields {
-  template <class Archive>
-  void operator()(Archive&) const {}
-};
 
 inline std::string type_name(const char* mangled) {
 #if defined(__GNUG__)
@@ -72,27 +70,29 @@ void checkpoint_policy(Archive& a, P& p) {
   }
 }
 
-/// Writes fields(saver) and extra(saver) to `file`, atomically.
-template <class Fields, class Extra>
-void save_scene(const std::filesystem::path& file, Fields&& fields, Extra& extra) {
-  checkpoint::Saver s;
-  fields(s);
-  s.section("caller");
-  extra(s);
-  checkpoint::write_file(file, s.payload());
-}
-
-/// Reads fields(loader) and extra(loader) from `file`; refused (CheckpointError) where the file
-/// holds anything else.
-template <class Fields, class Extra>
-void load_scene(const std::filesystem::path& file, Fields&& fields, Extra& extra) {
-  const std::vector<char> payload = checkpoint::read_file(file);
-  checkpoint::Loader l(payload, "'" + file.string() + "'");
-  fields(l);
-  l.section("caller");
-  extra(l);
-  if (!l.finished())
-    l.fail("holds more than this scene type saves: it was written by another scene type");
-}
+template <class File>
+struct SceneFile {
+  /// Writes fields(saver) and extra(saver) to `file`, atomically.
+  template <class Fields, class Extra>
+  static void save(const std::filesystem::path& file, Fields&& fields, Extra& extra) {
+    checkpoint::Saver s;
+    fields(s);
+    s.section("caller");
+    extra(s);
+    checkpoint::write_file(file, s.payload());
+  }
+  /// Reads fields(loader) and extra(loader) from `file`; refused (CheckpointError) where the file
+  /// holds anything else.
+  template <class Fields, class Extra>
+  static void load(const std::filesystem::path& file, Fields&& fields, Extra& extra) {
+    const std::vector<char> payload = checkpoint::read_file(file);
+    checkpoint::Loader l(payload, "'" + file.string() + "'");
+    fields(l);
+    l.section("caller");
+    extra(l);
+    if (!l.finished())
+      l.fail("holds more than this scene type saves: it was written by another scene type");
+  }
+};
 
 }  // namespace grains::detail

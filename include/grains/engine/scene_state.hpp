@@ -2,18 +2,19 @@
 // grains::detail::SceneState<Particle, Policies...>: what a grains::Simulation holds (its
 // policies, bodies, spheres, passes, settings, schedule, user order and extent) and what follows
 // from that state alone: the lists (sphere pairs, body pairs, material pairs), the set-up of
-// initialize(), the checks and stops of a step, and the checkpoint layout (docs/checkpoint.md).
+// initialize(), the checks and stops of a step, and the checkpoint layout (docs/checkpoint.md; its
+// I/O is engine/scene_checkpoint.hpp's).
 // Simulation (simulation.hpp) derives from it and adds the API and the step; nothing here calls
 // into the step.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/engine/checkpoint_declarations.hpp>
 #include <grains/engine/particle_input.hpp>
 #include <grains/engine/policy_roles.hpp>
 #include <grains/engine/reports.hpp>
 #include <grains/engine/run_settings.hpp>
-#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/engine/step_schedule.hpp>
 #include <grains/engine/time_step_guard.hpp>
 #include <grains/passes/long_range_pass.hpp>
