@@ -4,8 +4,7 @@
 // without parsing it.
 #include <Eigen/Core>
 #include <cstddef>
-#include <iomanip>
-#include <sstream>
+#include <cstdio>
 #include <string>
 
 namespace grains {
@@ -31,10 +30,11 @@ struct MassProperties {
 
 namespace detail::mass {
 
-inline std::string format_value(double v) {
-  std::ostringstream os;
-  os << std::setprecision(9) << v;
-  return os.str();
+/// v with 9 significant digits (what std::ostream writes at precision 9: printf's %.9g).
+[[gnu::cold]] inline std::string format_value(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", v);
+  return text;
 }
 
 }  // namespace detail::mass
