@@ -10,7 +10,6 @@
 // in one Team (one parallel region, barriers between passes, serial parts on one thread); the
 // loops below serve passes outside a step (set-up, rebuilds).
 #include <algorithm>
-#include <chrono>
 #include <cstddef>
 #include <cstdlib>
 #include <exception>
@@ -21,6 +20,8 @@
 
 #if defined(_OPENMP)
 #include <omp.h>
+
+#include <chrono>
 #endif
 
 namespace grains::parallel {
@@ -96,17 +97,19 @@ struct Seat {
 };
 inline thread_local Seat seat;
 
+#if defined(_OPENMP)
 namespace detail {
 inline double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 }  // namespace detail
+#endif
 
 /// What a step team needs besides its seats: the error a serial part raised (an exception may not
 /// leave a parallel region; it is kept and rethrown after the region).
 class Team {
  public:
-  bool active() const noexcept { return seat.team > 1; }
+  bool active() const noexcept { return available && seat.team > 1; }
   /// Waits for the whole team (nothing outside a team).
   void sync() const noexcept {
 #if defined(_OPENMP)
@@ -141,17 +144,20 @@ class Team {
   bool failed() const noexcept { return error_ != nullptr; }
   /// Kinds of work timed apart (Simulation: per-body passes, contact pieces).
   static constexpr std::size_t kinds = 2;
-  /// f() on this thread's share, timed as work of `kind` when inside a team.
+  /// f() on this thread's share, timed as work of `kind` when inside a team (only with OpenMP).
   template <class F>
   void timed(std::size_t kind, F&& f) {
-    if (seat.team <= 1 || busy_.size() != kinds * static_cast<std::size_t>(seat.team)) {
+#if defined(_OPENMP)
+    if (seat.team > 1 && busy_.size() == kinds * static_cast<std::size_t>(seat.team)) {
+      const auto t0 = std::chrono::steady_clock::now();
       f();
+      busy_[kind * static_cast<std::size_t>(seat.team) + static_cast<std::size_t>(seat.thread)]
+          .seconds += detail::seconds_since(t0);
       return;
     }
-    const auto t0 = std::chrono::steady_clock::now();
+#endif
+    (void)kind;
     f();
-    busy_[kind * static_cast<std::size_t>(seat.team) + static_cast<std::size_t>(seat.thread)]
-        .seconds += detail::seconds_since(t0);
   }
   /// The seconds each thread spent on its shares of `kind` since the last call, and the count
   /// restarted (parallel::SharePlan::measured).

@@ -54,11 +54,14 @@ class StepSchedule {
 
   /// The team of a step over `bodies` bodies (at least min_bodies_per_thread() each), its shares
   /// planned and its flags cleared. load(per_body) fills the counts of each body, in
-  /// parallel::BodyLoad, when the lists changed.
+  /// parallel::BodyLoad, when the lists changed. Without OpenMP every team has one thread, and the
+  /// plans are not compiled.
   template <class Load>
   int start_step(std::size_t bodies, Load&& load) {
     const int team = parallel::team_for(threads_, bodies, std::max(Align, share_bodies_));
-    if (team > 1) plan(team, bodies, load);
+    if constexpr (parallel::available) {
+      if (team > 1) plan(team, bodies, load);
+    }
     bad_.assign(flag_kinds * static_cast<std::size_t>(team), 0);
     return team;
   }
