@@ -45,6 +45,23 @@ TEST_CASE("Morton keys interleave the bits of the three cell indices", "[order]"
   REQUIRE(detail::morton_key(top, 0, 0) == 0x1249249249249249ULL);
 }
 
+TEST_CASE("the keys' radix sort is std::stable_sort's permutation", "[order]") {
+  // Keys over all 64 bits drawn from 40 values (many equal keys), one byte the same in all.
+  std::mt19937_64 rng(7);
+  std::vector<std::uint64_t> pool(40);
+  for (std::uint64_t& k : pool) k = (rng() & ~0xff0000ULL) | 0x5a0000ULL;
+  for (const std::size_t n : {0u, 1u, 2u, 17u, 1000u}) {
+    std::vector<std::uint64_t> key(n);
+    for (std::uint64_t& k : key) k = pool[rng() % pool.size()];
+    std::vector<std::uint32_t> order(n), expected(n);
+    for (std::uint32_t i = 0; i < n; ++i) order[i] = expected[i] = (i * 7919u) % n;
+    std::stable_sort(expected.begin(), expected.end(),
+                     [&](std::uint32_t u, std::uint32_t v) { return key[u] < key[v]; });
+    detail::stable_sort_by_key(order, key);
+    REQUIRE(order == expected);
+  }
+}
+
 TEST_CASE("the space-filling order is a permutation that keeps close bodies close", "[order]") {
   // Bodies of an 8 x 8 x 8 lattice in a random order: sorted, each run of 8 fills one 2 x 2 x 2
   // cube of the lattice, as the Morton curve does.

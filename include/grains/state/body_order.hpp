@@ -6,8 +6,8 @@
 //
 // The curve is the Morton (Z-order) curve of the body centres, quantised to 2^21 cells per axis
 // of their bounding box: a key is the bits of the three cell indices interleaved. Sorting by the
-// key is a stable sort, so equal keys keep the order they were added in, and the order depends
-// only on the positions (never on threads or timing).
+// key is a stable sort (a radix sort, byte by byte), so equal keys keep the order they were added
+// in, and the order depends only on the positions (never on threads or timing).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -43,6 +43,22 @@ constexpr std::uint64_t morton_key(std::uint64_t a, std::uint64_t b, std::uint64
   return spread_bits_3(a) | spread_bits_3(b) << 1 | spread_bits_3(c) << 2;
 }
 
+/// `order` sorted stably by key[order[k]]: a least-significant-digit radix sort, each pass a
+/// stable counting sort by one byte of the key (a pass where every element has the same byte
+/// changes nothing and is skipped). The permutation is the one std::stable_sort gives.
+inline void stable_sort_by_key(std::vector<std::uint32_t>& order,
+                               const std::vector<std::uint64_t>& key) {
+  std::vector<std::uint32_t> sorted(order.size());
+  for (unsigned shift = 0; shift < 64; shift += 8) {
+    std::size_t start[257] = {};  // [byte + 1] elements with that byte, then where they start
+    for (const std::uint32_t i : order) ++start[((key[i] >> shift) & 0xff) + 1];
+    if (std::find(start + 1, start + 257, order.size()) != start + 257) continue;
+    for (std::size_t d = 1; d < 257; ++d) start[d] += start[d - 1];
+    for (const std::uint32_t i : order) sorted[start[(key[i] >> shift) & 0xff]++] = i;
+    order.swap(sorted);
+  }
+}
+
 }  // namespace detail
 
 /// order[k] = the body that goes to place k: the bodies sorted along the Morton curve of (x, y, z).
@@ -67,23 +83,24 @@ inline std::vector<std::uint32_t> space_filling_order(const BodyArrays& b) {
           static_cast<std::uint64_t>(std::min(cells, std::max(0.0, (c[a][i] - lo[a]) * scale[a])));
     key[i] = detail::morton_key(q[0], q[1], q[2]);
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::uint32_t u, std::uint32_t v) { return key[u] < key[v]; });
+  detail::stable_sort_by_key(order, key);
   return order;
 }
 
 /// out[k * block + m] = in[order[k] * block + m]: place k gets the block of element order[k].
+/// Not inlined (nor scatter_blocks): a copy of each array's loop in every caller would cost
+/// compile time and save nothing (set-up and output paths).
 template <class T>
-void gather_blocks(const AlignedVector<T>& in, AlignedVector<T>& out,
-                   const std::vector<std::uint32_t>& order, std::size_t block) {
+[[gnu::noinline]] void gather_blocks(const AlignedVector<T>& in, AlignedVector<T>& out,
+                                     const std::vector<std::uint32_t>& order, std::size_t block) {
   out.resize(in.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     for (std::size_t m = 0; m < block; ++m) out[k * block + m] = in[order[k] * block + m];
 }
 /// out[order[k] * block + m] = in[k * block + m]: the inverse of gather_blocks.
 template <class T>
-void scatter_blocks(const AlignedVector<T>& in, AlignedVector<T>& out,
-                    const std::vector<std::uint32_t>& order, std::size_t block) {
+[[gnu::noinline]] void scatter_blocks(const AlignedVector<T>& in, AlignedVector<T>& out,
+                                      const std::vector<std::uint32_t>& order, std::size_t block) {
   out.resize(in.size());
   for (std::size_t k = 0; k < order.size(); ++k)
     for (std::size_t m = 0; m < block; ++m) out[order[k] * block + m] = in[k * block + m];
