@@ -24,7 +24,7 @@ class UnsafeTimeStep : public std::runtime_error {
   const TimeStepLimit& limit() const noexcept { return limit_; }
 
  private:
-  static std::string make_message(double dt, const TimeStepLimit& limit) {
+  [[gnu::cold]] static std::string make_message(double dt, const TimeStepLimit& limit) {
     std::ostringstream os;
     os.precision(4);
     os << "unsafe time step dt = " << dt << " s: limited by " << limit.term << " (" << limit.detail

@@ -18,12 +18,17 @@
 
 namespace grains::detail {
 
-[[noreturn]] inline void refuse_particle(std::size_t b, const std::string& what) {
+[[noreturn, gnu::cold]] inline void refuse_particle(std::size_t b, const std::string& what) {
   throw std::invalid_argument("grains::Simulation::add_particle: particle " + std::to_string(b) +
                               " has " + what);
 }
+/// Every coordinate finite (the checks below read coordinates rather than Eigen's reductions:
+/// they only decide, and a scene compiles fewer expressions).
+inline bool finite(const Eigen::Vector3d& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
 inline void require_finite(const Eigen::Vector3d& v, const char* what, std::size_t b) {
-  if (!v.allFinite()) refuse_particle(b, std::string("a non-finite ") + what);
+  if (!finite(v)) refuse_particle(b, std::string("a non-finite ") + what);
 }
 
 /// Refuses particle b unless its state is finite, its orientation a non-zero quaternion, and its
@@ -35,15 +40,18 @@ void check_particle(const Particle& shape, std::size_t b, const Eigen::Vector3d&
   require_finite(position, "position", b);
   require_finite(velocity, "velocity", b);
   require_finite(omega_world, "omega_world", b);
-  if (!orientation.coeffs().allFinite() || orientation.norm() == 0.0)
+  const double w = orientation.w(), x = orientation.x(), y = orientation.y(), z = orientation.z();
+  // Finite, and a squared norm that is not 0 (as Eigen's norm() is not: squares that underflow).
+  if (!(std::isfinite(w) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) ||
+      !(w * w + x * x + y * y + z * z > 0.0))
     refuse_particle(b, "a zero or non-finite orientation quaternion");
   if (!(shape.mass() > 0.0) || !std::isfinite(shape.mass()))
     refuse_particle(b, "a non-positive or non-finite mass");
   const Eigen::Vector3d I = shape.principal_moments();
-  if (!(I.minCoeff() > 0.0) || !I.allFinite())
+  if (!(I.x() > 0.0 && I.y() > 0.0 && I.z() > 0.0) || !finite(I))
     refuse_particle(b, "a non-positive or non-finite principal moment");
   for (const PrimarySphere& ps : shape.body_spheres())
-    if (!(ps.radius > 0.0) || !std::isfinite(ps.radius) || !ps.center.allFinite())
+    if (!(ps.radius > 0.0) || !std::isfinite(ps.radius) || !finite(ps.center))
       refuse_particle(b, "a primary sphere with a non-positive or non-finite radius or centre");
 }
 

@@ -41,7 +41,9 @@ inline constexpr double tunnelling_fraction = 0.1;
 inline constexpr double speed_tolerance = 1.1;
 
 /// The limit a speed [m/s] sets on the step by tunnelling, `where` saying whose speed it is.
-inline TimeStepLimit tunnelling_limit(double speed, double min_radius, const std::string& where) {
+/// Cold (as the other message builders): set-up and error paths, compiled for size.
+[[gnu::cold]] inline TimeStepLimit tunnelling_limit(double speed, double min_radius,
+                                                    const std::string& where) {
   std::ostringstream d;
   d.precision(4);
   d << where << " " << speed << " m/s, smallest sphere radius " << min_radius << " m";
@@ -158,7 +160,7 @@ struct TimeStepGuard {
   /// The limit the fastest body sets by tunnelling at step `step` (user_body(b): stored body b's
   /// add_particle() index), for the error that stops a step.
   template <class UserBody>
-  TimeStepLimit too_fast(std::size_t step, UserBody&& user_body) const {
+  [[gnu::cold]] TimeStepLimit too_fast(std::size_t step, UserBody&& user_body) const {
     const Fastest f = fastest_body(bodies);
     return tunnelling(std::sqrt(f.speed2),
                       "particle " + std::to_string(user_body(static_cast<std::uint32_t>(f.body))) +

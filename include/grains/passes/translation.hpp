@@ -77,8 +77,8 @@ inline std::uint64_t non_finite(double v) noexcept {
 /// The first body whose force, torque, velocity, position or angular velocity is not finite,
 /// named (as user_body(i) numbers it) with the quantity, the step and the time; empty when none is.
 template <class UserBody>
-std::string non_finite_message(const BodyArrays& B, UserBody&& user_body, std::size_t step,
-                               double t, double dt) {
+[[gnu::cold]] std::string non_finite_message(const BodyArrays& B, UserBody&& user_body,
+                                             std::size_t step, double t, double dt) {
   struct Quantity {
     const char* name;
     const char* unit;
