@@ -2,7 +2,9 @@
 // Minimal policies that model each concept, for the core tests of composition and storage.
 #include <array>
 #include <grains/concepts.hpp>
-#include <grains/passes/contact_passes.hpp>  // the passes that run the fake laws
+#include <grains/passes/contact_passes.hpp>   // the passes that run the fake laws
+#include <grains/passes/long_range_pass.hpp>  // and the fake potential
+#include <grains/rotation/default.hpp>        // and turn the anisotropic particle
 #include <span>
 #include <vector>
 

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <grains/particle/primary_sphere.hpp>
+#include <grains/rotation/default.hpp>  // the anisotropic particles turn with it
 
 namespace grains::test {
 

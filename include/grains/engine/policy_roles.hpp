@@ -15,7 +15,8 @@
 #include <grains/concepts/particle_shape.hpp>
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/policy_pack.hpp>
-#include <grains/rotation/default.hpp>
+#include <grains/passes/pass_declarations.hpp>
+#include <grains/rotation/default_name.hpp>
 #include <tuple>
 #include <type_traits>
 
@@ -126,6 +127,10 @@ struct PolicyRoles {
   static constexpr bool has_materials = MultiMaterialLaw<contact_law_type>;
   /// The neighbour search also lists body pairs for the long-range potential.
   static constexpr bool has_body_list = has_neighbor_search && BodyNeighborSearch<neighbor_type>;
+  static_assert(!uses_default_rotation || Defined<DefaultRotation>,
+                "grains::Simulation: anisotropic particles in a scene that names no rotation "
+                "scheme turn with grains::DefaultRotation: #include <grains/rotation/default.hpp> "
+                "(particle/clump.hpp includes it), or name a scheme");
   /// Each share turns its own bodies: isotropic bodies, or a rotation scheme that takes slices of
   /// the scene (then the shares start and end on slice boundaries).
   static constexpr bool turns_by_share = !has_rotation_integrator || SlicedRotation<rotation_type>;

@@ -17,7 +17,6 @@
 #include <grains/engine/run_settings.hpp>
 #include <grains/engine/step_schedule.hpp>
 #include <grains/engine/time_step_guard.hpp>
-#include <grains/passes/long_range_pass.hpp>
 #include <grains/passes/pass_declarations.hpp>
 #include <grains/passes/rotation_pass.hpp>
 #include <grains/passes/translation.hpp>
@@ -85,6 +84,11 @@ class SceneState {
                 "grains::Simulation: a scene with a contact law needs the contact passes: "
                 "#include <grains/passes/contact_passes.hpp> (grains' own laws include it; a law "
                 "of your own includes it beside <grains/concepts/contact_law.hpp>)");
+  static_assert(!has_long_range || Defined<LongRangePass<typename roles::long_range_type>>,
+                "grains::Simulation: a scene with a long-range potential needs its pass: "
+                "#include <grains/passes/long_range_pass.hpp> (grains' own potentials include it; "
+                "a potential of your own includes it beside "
+                "<grains/concepts/long_range_potential.hpp>)");
 
   SceneState() requires(std::is_default_constructible_v<Policies>&&...) = default;
   explicit SceneState(Policies... policies) : policies_(std::move(policies)...) {}

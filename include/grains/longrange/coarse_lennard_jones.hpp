@@ -29,6 +29,7 @@
 #include <cmath>
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/core/time_step_limit.hpp>
+#include <grains/passes/long_range_pass.hpp>  // the pass that runs a potential
 #include <limits>
 #include <sstream>
 #include <stdexcept>

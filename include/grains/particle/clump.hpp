@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <grains/particle/mass_properties.hpp>
 #include <grains/particle/primary_sphere.hpp>
+#include <grains/rotation/default.hpp>  // a clump scene that names no rotation scheme turns with it
 #include <span>
 #include <stdexcept>
 #include <string>

@@ -3,7 +3,8 @@
 // parsing them: a scene without a contact law never reads their definitions, a scene with one gets
 // the sphere and wall passes with the law's header (passes/contact_passes.hpp, which every contact
 // law's header includes; a law of your own includes it too), and the stiff damping's solve with
-// grains::ImplicitDamping (contact/implicit_damping.hpp).
+// grains::ImplicitDamping (contact/implicit_damping.hpp); the long-range pass with a potential's
+// header (passes/long_range_pass.hpp, which grains' potentials include).
 namespace grains::detail {
 
 template <class Law>
@@ -13,6 +14,8 @@ class WallPass;
 template <class>
 class BasicStiffDamping;
 using StiffDamping = BasicStiffDamping<void>;
+template <class Potential>
+class LongRangePass;
 
 /// T is a complete type where this is asked (a pass whose header was included).
 template <class T>

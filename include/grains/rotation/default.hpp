@@ -5,10 +5,5 @@
 // long-run energy error bounded with a conservative torque, and the cheapest of the second-order
 // schemes per body-step in bench/bench_rotation.cpp. docs/rotation.md and docs/speed-vs-error.md
 // give the measurements behind this choice.
+#include <grains/rotation/default_name.hpp>  // grains::DefaultRotation
 #include <grains/rotation/implicit_quaternion_leapfrog.hpp>
-
-namespace grains {
-
-using DefaultRotation = ImplicitQuaternionLeapfrog;
-
-}  // namespace grains
