@@ -2,21 +2,21 @@
 // grains::detail::SceneState<Particle, Policies...>: what a grains::Simulation holds (its
 // policies, bodies, spheres, passes, settings, schedule, user order and extent) and what follows
 // from that state alone: the lists (sphere pairs, body pairs, material pairs), the set-up of
-// initialize(), the checks and stops of a step, and the checkpoint layout (docs/checkpoint.md).
+// initialize(), the checks and stops of a step, and the checkpoint layout (docs/checkpoint.md; its
+// I/O is engine/scene_checkpoint.hpp's).
 // Simulation (simulation.hpp) derives from it and adds the API and the step; nothing here calls
 // into the step.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/engine/checkpoint_declarations.hpp>
 #include <grains/engine/particle_input.hpp>
 #include <grains/engine/policy_roles.hpp>
 #include <grains/engine/reports.hpp>
 #include <grains/engine/run_settings.hpp>
-#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/engine/step_schedule.hpp>
 #include <grains/engine/time_step_guard.hpp>
-#include <grains/passes/long_range_pass.hpp>
 #include <grains/passes/pass_declarations.hpp>
 #include <grains/passes/rotation_pass.hpp>
 #include <grains/passes/translation.hpp>
@@ -84,6 +84,11 @@ class SceneState {
                 "grains::Simulation: a scene with a contact law needs the contact passes: "
                 "#include <grains/passes/contact_passes.hpp> (grains' own laws include it; a law "
                 "of your own includes it beside <grains/concepts/contact_law.hpp>)");
+  static_assert(!has_long_range || Defined<LongRangePass<typename roles::long_range_type>>,
+                "grains::Simulation: a scene with a long-range potential needs its pass: "
+                "#include <grains/passes/long_range_pass.hpp> (grains' own potentials include it; "
+                "a potential of your own includes it beside "
+                "<grains/concepts/long_range_potential.hpp>)");
 
   SceneState() requires(std::is_default_constructible_v<Policies>&&...) = default;
   explicit SceneState(Policies... policies) : policies_(std::move(policies)...) {}
