@@ -127,7 +127,7 @@ struct PolicyRoles {
   static constexpr bool has_materials = MultiMaterialLaw<contact_law_type>;
   /// The neighbour search also lists body pairs for the long-range potential.
   static constexpr bool has_body_list = has_neighbor_search && BodyNeighborSearch<neighbor_type>;
-  static_assert(!uses_default_rotation || Defined<DefaultRotation>,
+  static_assert(defined_where_needed<uses_default_rotation, DefaultRotation>(),
                 "grains::Simulation: anisotropic particles in a scene that names no rotation "
                 "scheme turn with grains::DefaultRotation: #include <grains/rotation/default.hpp> "
                 "(particle/clump.hpp includes it), or name a scheme");

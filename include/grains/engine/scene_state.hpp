@@ -80,15 +80,17 @@ class SceneState {
   static constexpr bool has_boundary = roles::has_boundary;
   static constexpr bool implicit_damping_possible = roles::implicit_damping_possible;
   static constexpr bool has_materials = roles::has_materials;
-  static_assert(contact_passes_included<has_contact_law, typename roles::contact_law_type>(),
-                "grains::Simulation: a scene with a contact law needs the contact passes: "
-                "#include <grains/passes/contact_passes.hpp> (grains' own laws include it; a law "
-                "of your own includes it beside <grains/concepts/contact_law.hpp>)");
-  static_assert(!has_long_range || Defined<LongRangePass<typename roles::long_range_type>>,
-                "grains::Simulation: a scene with a long-range potential needs its pass: "
-                "#include <grains/passes/long_range_pass.hpp> (grains' own potentials include it; "
-                "a potential of your own includes it beside "
-                "<grains/concepts/long_range_potential.hpp>)");
+  static_assert(
+      defined_where_needed<has_contact_law, ContactPass<typename roles::contact_law_type>>(),
+      "grains::Simulation: a scene with a contact law needs the contact passes: "
+      "#include <grains/passes/contact_passes.hpp> (grains' own laws include it; a law "
+      "of your own includes it beside <grains/concepts/contact_law.hpp>)");
+  static_assert(
+      defined_where_needed<has_long_range, LongRangePass<typename roles::long_range_type>>(),
+      "grains::Simulation: a scene with a long-range potential needs its pass: "
+      "#include <grains/passes/long_range_pass.hpp> (grains' own potentials include it; "
+      "a potential of your own includes it beside "
+      "<grains/concepts/long_range_potential.hpp>)");
 
   SceneState() requires(std::is_default_constructible_v<Policies>&&...) = default;
   explicit SceneState(Policies... policies) : policies_(std::move(policies)...) {}

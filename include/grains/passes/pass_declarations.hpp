@@ -23,13 +23,15 @@ concept Defined = requires {
   sizeof(T);
 };
 
-/// No contact law, or a law whose contact passes were included. The pass is named only where
-/// the scene has a law: naming ContactPass<Absent> would instantiate it (Clang does so inside a
-/// `||`), and it has no history type.
-template <bool has_law, class Law>
-consteval bool contact_passes_included() {
-  if constexpr (has_law)
-    return Defined<ContactPass<Law>>;
+/// T is defined where a scene that needs it is instantiated, or the scene does not need it. T is
+/// asked about only where needed: asking instantiates it (ContactPass<Absent> does not compile,
+/// and Clang asks inside a `||` too). And it is asked where the scene is instantiated, not where
+/// the engine is parsed: `needed` depends on the scene, so a header included after the engine's
+/// still counts (Clang answers a non-dependent Defined<T> at the engine's own line).
+template <bool needed, class T>
+consteval bool defined_where_needed() {
+  if constexpr (needed)
+    return Defined<T>;
   else
     return true;
 }
