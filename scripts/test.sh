@@ -18,20 +18,28 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
       -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF \
       -DGRAINS_BUILD_EXAMPLES=OFF -DGRAINS_HEADER_CHECK=OFF -DGRAINS_MPI=OFF
+# The sanitizer tree builds from the start at the lowest priority, so that it takes a core only
+# where the release build and its tests leave one idle (the tail of each, while their last, longest
+# jobs finish), and whatever is left after them.
+sanitize_log=build/sanitize/build-output.txt
+setsid nice -n 19 cmake --build build/sanitize -j "$jobs" > "$sanitize_log" 2>&1 &
+sanitize_build=$!  # its own process group: a failure below stops the whole build with the script
+trap 'kill -- "-$sanitize_build" 2>/dev/null || true' EXIT
 cmake --build build/release -j "$jobs"
 
-# The release tests run while the sanitizer build compiles: the tests alone leave cores idle
-# while their longest ones finish, the build fills them. The tests' output comes after the build's.
 log=build/release/ctest-output.txt
-ctest --test-dir build/release --output-on-failure -j "$jobs" > "$log" 2>&1 &
-release_tests=$!
-sanitize_build=0
-cmake --build build/sanitize -j "$jobs" || sanitize_build=$?
 release=0
-wait "$release_tests" || release=$?
+ctest --test-dir build/release --output-on-failure -j "$jobs" > "$log" 2>&1 || release=$?
 cat "$log"
 [ "$release" -eq 0 ] || { echo "grains: release tests failed" >&2; exit "$release"; }
-[ "$sanitize_build" -eq 0 ] || { echo "grains: the sanitizer build failed" >&2; exit "$sanitize_build"; }
+sanitize_rc=0
+wait "$sanitize_build" || sanitize_rc=$?
+if [ "$sanitize_rc" -ne 0 ]; then
+  cat "$sanitize_log"
+  echo "grains: the sanitizer build failed ($sanitize_log)" >&2
+  exit "$sanitize_rc"
+fi
+tail -n 1 "$sanitize_log"
 
 # The release run's test times order the sanitizer run: the longest start first.
 mkdir -p build/sanitize/Testing/Temporary
