@@ -11,11 +11,12 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=
 # Sanitizers: the library's run-time tests, without the whole-bed runs labelled slow (their
 # physics is in the unit tests that do run here). No benchmarks, no header check and no
 # command-line tools: the tools are built once, in the release tree, whose tests run them
-# (docs/building.md, "The test suite"). -g1: line tables only (stack traces keep file and line;
-# 9 % less compile time than -g, measured on test_materials.cpp). Without the MPI layer: Open
-# MPI's own allocations are reported as leaks, and the release pass runs its tests (so the suite
-# passes with GRAINS_MPI on and off).
-cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+# (docs/building.md, "The test suite"). -Og: GCC's level for debugging, every check of the
+# sanitizers kept, and cheaper to compile than -O1, whose code the tests do not need; -g1: line
+# tables only (stack traces keep file and line). Without the MPI layer: Open MPI's own
+# allocations are reported as leaks, and the release pass runs its tests (so the suite passes
+# with GRAINS_MPI on and off).
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-Og -g1" \
       -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF \
       -DGRAINS_BUILD_EXAMPLES=OFF -DGRAINS_HEADER_CHECK=OFF -DGRAINS_MPI=OFF
 # The sanitizer tree builds from the start at the lowest priority, so that it takes a core only
