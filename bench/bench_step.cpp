@@ -551,12 +551,14 @@ void stiff_steps(benchmark::State& state, const Layout& L, bool clamp,
 /// The packed bed of state.range(0) triplets with the stiff damping (stiff_steps): second argument
 /// the solver (0 accelerated gradient, 1 Gauss-Seidel, 2 conjugate gradients, 3 multilevel
 /// conjugate gradients with the coarse operators refreshed each step, 4 the same with them kept
-/// from the hierarchy's build; 2-4 as printed only), third its tolerance as a power of ten, fourth
-/// Gauss-Seidel's over-relaxation x 10 (after its default 8 plain sweeps).
+/// from the hierarchy's build, 5 conjugate gradients preconditioned by symmetric Gauss-Seidel;
+/// 2-5 as printed only), third its tolerance as a power of ten, fourth Gauss-Seidel's
+/// over-relaxation x 10 (after its default 8 plain sweeps).
 void packed_stiff(benchmark::State& state, bool clamp) {
   grains::StiffDampingSolver solver;
   using Method = grains::StiffDampingSolver::Method;
-  solver.method = state.range(1) >= 3   ? Method::multilevel_conjugate_gradient
+  solver.method = state.range(1) == 5   ? Method::gauss_seidel_conjugate_gradient
+                  : state.range(1) >= 3 ? Method::multilevel_conjugate_gradient
                   : state.range(1) == 2 ? Method::conjugate_gradient
                   : state.range(1)      ? Method::gauss_seidel
                                         : Method::accelerated_gradient;
@@ -568,9 +570,9 @@ void packed_stiff(benchmark::State& state, bool clamp) {
 void BM_StepPackedStiff(benchmark::State& state) { packed_stiff(state, true); }
 /// The same with Eq. 5 as printed (HertzMindlin::clamp_normal_force = false), arguments as above.
 void BM_StepPackedStiffPrinted(benchmark::State& state) { packed_stiff(state, false); }
-/// Eq. 5 as printed with the default solver and tolerance (grains::StiffDampingSolver{}, what
-/// `triplet_packing --stiff-damping --unclamped` solves with): the packed bed of state.range(0)
-/// triplets, to compare with BM_StepPacked.
+/// Eq. 5 as printed with the default solver and tolerance (grains::StiffDampingSolver{}: as
+/// printed, conjugate gradients preconditioned by symmetric Gauss-Seidel): the packed bed of
+/// state.range(0) triplets, to compare with BM_StepPacked.
 void BM_StepStiffPrinted(benchmark::State& state) {
   stiff_steps(state, packed(static_cast<std::size_t>(state.range(0))), false, {});
 }
@@ -665,7 +667,7 @@ BENCHMARK(BM_StepPackedStiff)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_StepPackedStiffPrinted)
-    ->ArgsProduct({{3000}, {0, 1, 2, 3, 4}, {-8}, {10}})
+    ->ArgsProduct({{3000}, {0, 1, 2, 3, 4, 5}, {-8}, {10}})
     ->ArgsProduct({{30000}, {2, 4}, {-8}, {10}})  // 10 copies side by side: wider, not deeper
     ->ArgsProduct({{3000}, {1}, {-8}, {17}})
     ->Iterations(60)

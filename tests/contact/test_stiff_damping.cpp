@@ -586,6 +586,8 @@ TEST_CASE(
          .relaxation_from = 0}};
     std::vector<StiffDampingSolver> unclamped = solvers;  // conjugate gradients: as printed only
     unclamped.push_back({.method = Method::conjugate_gradient, .tolerance = 1e-12});
+    unclamped.push_back({.method = Method::gauss_seidel_conjugate_gradient, .tolerance = 1e-12});
+    unclamped.push_back({.method = Method::automatic, .tolerance = 1e-12});
     for (const StiffDampingSolver& solver : unclamped) {
       INFO("method " << static_cast<int>(solver.method) << ", relaxation " << solver.relaxation
                      << " from sweep " << solver.relaxation_from);
@@ -624,9 +626,22 @@ TEST_CASE(
       CHECK(at_bound < contacts);
     }
     // Conjugate gradients have no bounds to keep: refused with the clamp, naming the remedy.
-    REQUIRE_THROWS_WITH(solve_network(net, {.method = Method::conjugate_gradient}, true),
-                        grains_test::contains("solves Eq. 5 as printed only") &&
-                            grains_test::contains("use gauss_seidel or accelerated_gradient"));
+    for (const Method method :
+         {Method::conjugate_gradient, Method::gauss_seidel_conjugate_gradient})
+      REQUIRE_THROWS_WITH(solve_network(net, {.method = method}, true),
+                          grains_test::contains("solves Eq. 5 as printed only") &&
+                              grains_test::contains("use gauss_seidel or accelerated_gradient"));
+    // The default (automatic) is Gauss-Seidel with the clamp and the Gauss-Seidel-preconditioned
+    // conjugate gradients as printed, to the bit.
+    const auto same = [](const Solved& a, const Solved& b) {
+      CHECK(a.lambda == b.lambda);
+      CHECK(a.v == b.v);
+      CHECK(a.w == b.w);
+      CHECK(a.report.iterations == b.report.iterations);
+    };
+    same(solve_network(net, {}, true), solve_network(net, {.method = Method::gauss_seidel}, true));
+    same(solve_network(net, {}, false),
+         solve_network(net, {.method = Method::gauss_seidel_conjugate_gradient}, false));
     // The two methods agree with each other at the default tolerance too.
     const Solved a = solve_network(net, {.method = Method::accelerated_gradient}, true),
                  b = solve_network(net, {}, true);
@@ -657,24 +672,34 @@ TEST_CASE(
   // 1500 contacts on 400 bodies: six blocks of conjugate gradients' dot products, so every team of
   // up to 4 splits them. (Gauss-Seidel runs on one thread whatever the team: checked alike.)
   const StiffDampingSolver cg{.method = Method::conjugate_gradient, .tolerance = 1e-12},
-      gs{.method = Method::gauss_seidel, .tolerance = 1e-12};
+      gs{.method = Method::gauss_seidel, .tolerance = 1e-12},
+      gscg{.method = Method::gauss_seidel_conjugate_gradient, .tolerance = 1e-12};
   {
     const Network net = random_network(11, 400, 1500);
     const Solved cg1 = solve_network(net, cg, false, 1), gs1 = solve_network(net, gs, false, 1),
-                 clamped1 = solve_network(net, gs, true, 1);
+                 clamped1 = solve_network(net, gs, true, 1),
+                 gscg1 = solve_network(net, gscg, false, 1);
     CHECK(cg1.report.last_residual <= 1e-12);
     CHECK(gs1.report.last_residual <= 1e-12);
+    CHECK(gscg1.report.last_residual <= 1e-12);
     CHECK(cg1.report.last_iterations > 1);
     for (const int threads : {2, 3, 4}) {
       INFO(threads << " threads");
       same_bits(solve_network(net, cg, false, threads), cg1);
       same_bits(solve_network(net, gs, false, threads), gs1);
       same_bits(solve_network(net, gs, true, threads), clamped1);
+      same_bits(solve_network(net, gscg, false, threads), gscg1);
     }
-    // The two methods' velocities agree (each its own order and sums).
+    // The methods' velocities agree (each its own order and sums).
     CHECK(max_velocity_gap(cg1, gs1) <= 1e-8);
+    CHECK(max_velocity_gap(cg1, gscg1) <= 1e-8);
+    // The symmetric Gauss-Seidel preconditioner takes fewer iterations than Jacobi's.
+    INFO("Gauss-Seidel-preconditioned " << gscg1.report.last_iterations << " iterations, Jacobi "
+                                        << cg1.report.last_iterations);
+    CHECK(gscg1.report.last_iterations < cg1.report.last_iterations);
     // A solve that runs out of iterations on a team is the same error as on one thread.
-    for (const Method method : {Method::conjugate_gradient, Method::gauss_seidel})
+    for (const Method method : {Method::conjugate_gradient, Method::gauss_seidel,
+                                Method::gauss_seidel_conjugate_gradient})
       REQUIRE_THROWS_WITH(
           solve_network(net, {.method = method, .tolerance = 1e-12, .max_iterations = 2}, false, 3),
           grains_test::contains("did not converge in 2 iterations"));
@@ -694,12 +719,15 @@ TEST_CASE(
     net.inv_inertia[0] *= 1e-3;
     const Dense d = dense_system(net);
     const std::vector<double> exact = cholesky_solve(d.H, d.ustar);
-    const Solved gs1 = solve_network(net, gs, false, 1), clamped1 = solve_network(net, gs, true, 1);
+    const Solved gs1 = solve_network(net, gs, false, 1), clamped1 = solve_network(net, gs, true, 1),
+                 gscg1 = solve_network(net, gscg, false, 1);
     CHECK(velocity_error(net, gs1, exact, d) <= 1e-8);
+    CHECK(velocity_error(net, gscg1, exact, d) <= 1e-8);
     for (const int threads : {2, 3}) {
       INFO(threads << " threads");
       same_bits(solve_network(net, gs, false, threads), gs1);
       same_bits(solve_network(net, gs, true, threads), clamped1);
+      same_bits(solve_network(net, gscg, false, threads), gscg1);
     }
   }
 }
@@ -776,7 +804,8 @@ TEST_CASE(
       {{.method = Method::accelerated_gradient}, false},
       {{.method = Method::accelerated_gradient}, true},
       {{.method = Method::conjugate_gradient}, false},
-      {{.method = Method::multilevel_conjugate_gradient}, false}};
+      {{.method = Method::multilevel_conjugate_gradient}, false},
+      {{.method = Method::gauss_seidel_conjugate_gradient}, false}};
   for (const auto& [solver, clamp] : cases) {
     INFO("method " << static_cast<int>(solver.method) << (clamp ? ", clamped" : ", as printed"));
     const Solved a = solve_network(with_zero, solver, clamp),
@@ -838,7 +867,7 @@ TEST_CASE(
       c.start = nan;
     for (const Method method :
          {Method::gauss_seidel, Method::accelerated_gradient, Method::conjugate_gradient,
-          Method::multilevel_conjugate_gradient}) {
+          Method::multilevel_conjugate_gradient, Method::gauss_seidel_conjugate_gradient}) {
       INFO("field " << field << ", method " << static_cast<int>(method));
       REQUIRE_THROWS_WITH(solve_network(net, {.method = method}, false),
                           grains_test::contains("the stiff damping's contact 6 (bodies") &&
@@ -987,26 +1016,36 @@ TEST_CASE(
   // (spheres: the arms on the lines of centres): 120, 480 and 2 880 contacts, 2 to 4 levels.
   const StiffDampingSolver ml{.method = Method::multilevel_conjugate_gradient, .tolerance = 1e-10},
       cg{.method = Method::conjugate_gradient, .tolerance = 1e-10};
-  std::vector<std::size_t> n_ml, n_cg;
+  std::vector<std::size_t> n_ml, n_cg, n_gs;
   for (const int depth : {8, 32, 192}) {
     const Network net = column_network(depth, 0.0);
     Kept k;
     solve_kept(net, ml, k);
-    const Solved c = solve_network(net, cg, false);
+    const Solved c = solve_network(net, cg, false),
+                 g = solve_network(
+                     net, {.method = Method::gauss_seidel_conjugate_gradient, .tolerance = 1e-10},
+                     false);
     n_ml.push_back(k.s.report.last_iterations);
     n_cg.push_back(c.report.last_iterations);
+    n_gs.push_back(g.report.last_iterations);
     INFO("depth " << depth << ": multilevel " << n_ml.back() << " iterations ("
-                  << k.sd.hierarchy().levels() << " levels), Jacobi " << n_cg.back());
+                  << k.sd.hierarchy().levels() << " levels), Jacobi " << n_cg.back()
+                  << ", symmetric Gauss-Seidel " << n_gs.back());
     CHECK(k.s.report.last_residual <= 1e-10);
+    CHECK(g.report.last_residual <= 1e-10);
   }
   INFO("multilevel " << n_ml[0] << ", " << n_ml[1] << ", " << n_ml[2] << "; Jacobi " << n_cg[0]
-                     << ", " << n_cg[1] << ", " << n_cg[2]);
+                     << ", " << n_cg[1] << ", " << n_cg[2] << "; symmetric Gauss-Seidel " << n_gs[0]
+                     << ", " << n_gs[1] << ", " << n_gs[2]);
+
   // Jacobi's grow with the depth (measured 72, 197, 255); the multilevel ones 6 times deeper stay
   // within 1.3 times the 32-deep column's (measured 14, 24, 27), a fifth of Jacobi's or less.
   CHECK(n_cg[2] >= 3 * n_cg[0]);
   CHECK(n_cg[2] > n_cg[1]);
   CHECK(10 * n_ml[2] <= 13 * n_ml[1]);
   CHECK(5 * n_ml[2] <= n_cg[2]);
+  // Symmetric Gauss-Seidel's grow as Jacobi's do, at about half of them (measured 39, 97, 127).
+  for (std::size_t d = 0; d < 3; ++d) CHECK(10 * n_gs[d] <= 6 * n_cg[d]);
 }
 
 namespace {

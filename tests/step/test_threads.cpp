@@ -114,8 +114,10 @@ TEST_CASE(
   using Pile =
       Simulation<PaperTriplet, HertzMindlin, ImplicitDamping, LinkedCells, BoxWalls, Gravity>;
   const int n = 90;
-  for (const bool clamp : {true, false}) {
-    INFO((clamp ? "clamped" : "as printed"));
+  // Clamped (Gauss-Seidel), as printed with conjugate gradients on the team, and as printed with
+  // the default solver (Gauss-Seidel-preconditioned conjugate gradients, one thread).
+  for (const auto& [clamp, jacobi] : {std::pair{true, false}, {false, true}, {false, false}}) {
+    INFO((clamp ? "clamped" : jacobi ? "as printed, conjugate gradients" : "as printed, default"));
     HertzMindlin stiff = law;
     stiff.restitution.reset();
     stiff.gamma_n = 5e-4;
@@ -127,7 +129,7 @@ TEST_CASE(
                                       Gravity{{0, 0, -2e5}});
       s->set_threads(threads);
       s->set_min_bodies_per_thread(8);  // every pass on every thread
-      if (!clamp)
+      if (jacobi)
         s->set_stiff_damping_solver({.method = StiffDampingSolver::Method::conjugate_gradient});
       test::place_jammed(*s, n, test::shuffled_cells(n));
       return s;

@@ -130,10 +130,13 @@ class BasicStiffDamping {
     if (s.method != StiffDampingSolver::Method::accelerated_gradient &&
         s.method != StiffDampingSolver::Method::gauss_seidel &&
         s.method != StiffDampingSolver::Method::conjugate_gradient &&
-        s.method != StiffDampingSolver::Method::multilevel_conjugate_gradient)
+        s.method != StiffDampingSolver::Method::multilevel_conjugate_gradient &&
+        s.method != StiffDampingSolver::Method::gauss_seidel_conjugate_gradient &&
+        s.method != StiffDampingSolver::Method::automatic)
       throw std::invalid_argument(
           "grains: StiffDampingSolver::method is none of accelerated_gradient, gauss_seidel, "
-          "conjugate_gradient and multilevel_conjugate_gradient");
+          "conjugate_gradient, multilevel_conjugate_gradient, gauss_seidel_conjugate_gradient "
+          "and automatic");
     if (!(s.multilevel_rebuild_fraction >= 0.0 && s.multilevel_rebuild_fraction <= 1.0))
       throw std::invalid_argument(
           "grains: StiffDampingSolver::multilevel_rebuild_fraction = " +
@@ -250,12 +253,18 @@ class BasicStiffDamping {
     scale_ = scale;
     iterations_ = 0;
     list_body_rows();
-    if (settings.method == StiffDampingSolver::Method::gauss_seidel)
+    using Method = StiffDampingSolver::Method;
+    const Method method = settings.method != Method::automatic ? settings.method
+                          : clamp                              ? Method::gauss_seidel
+                                  : Method::gauss_seidel_conjugate_gradient;
+    if (method == Method::gauss_seidel)
       gauss_seidel();
-    else if (settings.method == StiffDampingSolver::Method::conjugate_gradient)
+    else if (method == Method::conjugate_gradient)
       conjugate_gradient(parallel::team_for(threads, n, min_per_thread));
-    else if (settings.method == StiffDampingSolver::Method::multilevel_conjugate_gradient)
+    else if (method == Method::multilevel_conjugate_gradient)
       multilevel_conjugate_gradient();
+    else if (method == Method::gauss_seidel_conjugate_gradient)
+      gauss_seidel_conjugate_gradient();
     else
       accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
@@ -306,6 +315,11 @@ class BasicStiffDamping {
           "printed only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses; "
           "no projected multilevel variant exists yet); with the clamp use gauss_seidel or "
           "accelerated_gradient");
+    if (clamp && s.method == StiffDampingSolver::Method::gauss_seidel_conjugate_gradient)
+      throw std::invalid_argument(
+          "grains: StiffDampingSolver::Method::gauss_seidel_conjugate_gradient solves Eq. 5 as "
+          "printed only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
+          "with the clamp use gauss_seidel or accelerated_gradient");
   }
 
   /// multilevel_conjugate_gradient's assembled H over the last solve's rows (those with a
@@ -1045,6 +1059,127 @@ class BasicStiffDamping {
     for (std::size_t q = 0; q < n; ++q) lambda_[order_[q]] = sweep_lambda_[q];
   }
 
+  /// One triangular solve of the splitting H = L + D + L^T in Gauss-Seidel's order (L the rows
+  /// visited before, D = diag H = 1/p): y = (D + L)^-1 v (forward) or (D + L^T)^-1 v (backward),
+  /// the rows in sweep_rows_' order (v indexed by it), each y_q handed to put(q, y_q).
+  /// Matrix-free, as a sweep from zero: a row reads what the rows solved before it put on its
+  /// bodies, (L y)_k, and puts its own.
+  template <class Put>
+  void triangular_solve(const std::vector<double>& v, bool forward, Put&& put) {
+    const std::size_t n = sweep_rows_.size();
+    for (Body& b : body_) {
+      b.dv.setZero();
+      b.dw.setZero();
+    }
+    for (std::size_t t = 0; t < n; ++t) {
+      const std::size_t q = forward ? t : n - 1 - t;
+      const Row& r = sweep_rows_[q];
+      double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
+      if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
+      const double x = (v[q] - s) * r.p;
+      put(q, x);
+      body_[r.i].dv += (x * body_[r.i].inv_mass) * r.n;
+      body_[r.i].dw += x * r.wi;
+      if (r.j != no_body) {
+        body_[r.j].dv -= (x * body_[r.j].inv_mass) * r.n;
+        body_[r.j].dw -= x * r.wj;
+      }
+    }
+  }
+
+  /// The natural residual of impulses x (in Gauss-Seidel's order) over the scale, from the true
+  /// gradient H x - u* (the product in list order; lambda_ left holding x in list order).
+  double true_residual(const std::vector<double>& x) {
+    const std::size_t n = rows_.size();
+    for (std::size_t q = 0; q < n; ++q) lambda_[order_[q]] = x[q];
+    multiply(lambda_, hx_);
+    double worst = 0.0, scale = scale_;
+    for (std::size_t k = 0; k < n; ++k) {
+      worst = std::max(worst, std::abs(rows_[k].p * (rows_[k].ustar - hx_[k])));
+      scale = std::max(scale, std::abs(lambda_[k]));
+    }
+    return scale > 0.0 ? worst / scale : 0.0;
+  }
+
+  /// Conjugate gradients preconditioned by symmetric Gauss-Seidel, M = (D + L) D^-1 (D + L^T)
+  /// in Gauss-Seidel's colour order, through Eisenstat's trick (Eisenstat, SIAM J. Sci. Stat.
+  /// Comput. 2, 1 (1981); Saad, 2003, Sec. 9.2.2): conjugate gradients on the equivalent system
+  /// B y = (D + L)^-1 u*, B = (D + L)^-1 H (D + L^T)^-1, preconditioned by D, lambda = (D +
+  /// L^T)^-1 y. With H = (D + L) + (D + L^T) - D, a product B d is t + (D + L)^-1 (d - D t), t =
+  /// (D + L^T)^-1 d: two triangular solves (each a sweep's work) and no product with H, where the
+  /// preconditioned method written plainly would need two solves and a product. lambda is kept as
+  /// the sum of the steps alpha t. The residual of the equivalent system, r~ = (D + L)^-1 (u* -
+  /// H lambda), is recursive; the stopping rule is the other methods' natural residual of the
+  /// true gradient (true_residual), evaluated once max_k |r~_k| (a row's forward-substituted
+  /// change) has fallen below the tolerance. One thread.
+  void gauss_seidel_conjugate_gradient() {
+    const std::size_t n = rows_.size();
+    colour_rows();
+    sweep_rows_.resize(n);
+    sweep_lambda_.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      sweep_rows_[q] = rows_[order_[q]];
+      sweep_lambda_[q] = lambda_[order_[q]];
+    }
+    std::vector<double>& x = sweep_lambda_;
+    std::vector<double>& r = grad_;  // r~
+    std::vector<double>& d = y_;
+    std::vector<double>& t = hy_;
+    std::vector<double>& w = xn_;
+    std::vector<double>& g = gy_;           // scratch: the true residual, permuted
+    std::vector<double>& diag = hx_sweep_;  // H_qq
+    residual_ = true_residual(x);
+    if (residual_ <= settings.tolerance) return;
+    g.resize(n);
+    diag.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      g[q] = rows_[order_[q]].ustar - hx_[order_[q]];
+      diag[q] = 1.0 / sweep_rows_[q].p;
+    }
+    r.resize(n);
+    triangular_solve(g, true, [&](std::size_t q, double y) { r[q] = y; });
+    d.resize(n);
+    t.resize(n);
+    w.resize(n);
+    double rz = 0.0;
+    for (std::size_t q = 0; q < n; ++q) {
+      d[q] = r[q] * diag[q];
+      rz += r[q] * d[q];
+    }
+    while (true) {
+      if (iterations_ >= settings.max_iterations) {
+        residual_ = true_residual(x);
+        not_converged();
+      }
+      ++iterations_;
+      triangular_solve(d, false, [&](std::size_t q, double y) {
+        t[q] = y;
+        w[q] = d[q] - diag[q] * y;
+      });
+      double dbd = 0.0;  // B d = t + (D + L)^-1 (d - D t)
+      triangular_solve(w, true, [&](std::size_t q, double y) {
+        g[q] = t[q] + y;
+        dbd += d[q] * g[q];
+      });
+      const double alpha = rz / dbd;
+      double worst = 0.0, scale = scale_, rz_next = 0.0;
+      for (std::size_t q = 0; q < n; ++q) {
+        x[q] += alpha * t[q];
+        r[q] -= alpha * g[q];
+        worst = std::max(worst, std::abs(r[q]));
+        scale = std::max(scale, std::abs(x[q]));
+        rz_next += r[q] * (r[q] * diag[q]);
+      }
+      if (!(scale > 0.0) || worst <= settings.tolerance * scale) {
+        residual_ = true_residual(x);
+        if (residual_ <= settings.tolerance) return;
+      }
+      const double beta = rz_next / rz;
+      rz = rz_next;
+      for (std::size_t q = 0; q < n; ++q) d[q] = r[q] * diag[q] + beta * d[q];
+    }
+  }
+
   /// [body] after_step's velocities: the next drift's (solved in place) and before the solve,
   /// the ended drift's, translational and angular.
   std::vector<Eigen::Vector3d> kick_v_, kick_v0_, kick_w_, kick_w0_, kick_vd_, kick_wd_;
@@ -1065,6 +1200,7 @@ class BasicStiffDamping {
   std::vector<std::uint32_t> group_first_, order_;  ///< colour_rows()
   std::vector<Row> sweep_rows_;                     ///< the rows in Gauss-Seidel's order
   std::vector<double> sweep_lambda_;                ///< their impulses during the sweeps
+  std::vector<double> hx_sweep_;  ///< gauss_seidel_conjugate_gradient: H_qq in sweep order
   std::vector<Partial> dot_,
       step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
   parallel::Team team_;

@@ -15,11 +15,20 @@ struct StiffDampingSolver {
     conjugate_gradient,
     /// Conjugate gradients preconditioned by a smoothed-aggregation V-cycle (Eq. 5 as printed
     /// only; docs/contacts.md, "Stiff damping").
-    multilevel_conjugate_gradient
+    multilevel_conjugate_gradient,
+    /// Conjugate gradients preconditioned by symmetric Gauss-Seidel in Gauss-Seidel's colour
+    /// order, through Eisenstat's trick (Eq. 5 as printed only; docs/contacts.md, "Stiff
+    /// damping").
+    gauss_seidel_conjugate_gradient,
+    /// gauss_seidel where Eq. 5 is clamped, gauss_seidel_conjugate_gradient as printed.
+    automatic
   };
-  /// Gauss-Seidel by default: over-relaxed, it took less time than the accelerated gradient in
-  /// every scene measured (docs/contacts.md, "Stiff damping", Cost).
-  Method method = Method::gauss_seidel;
+  /// automatic by default: where the impulses have bounds (Eq. 5 clamped) over-relaxed
+  /// Gauss-Seidel, which took less time than the accelerated gradient in every scene measured;
+  /// as printed conjugate gradients preconditioned by symmetric Gauss-Seidel, which took less
+  /// time than Gauss-Seidel in the settled bed and the deep columns, and whose iterations grow
+  /// less with depth (docs/contacts.md, "Stiff damping", Cost).
+  Method method = Method::automatic;
   /// Stop when no contact's impulse would change by more than this fraction of the largest
   /// impulse (damping or elastic, F_el dt) in the network [1].
   double tolerance = 1e-8;
