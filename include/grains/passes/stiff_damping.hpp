@@ -1061,19 +1061,19 @@ class BasicStiffDamping {
 
   /// One triangular solve of the splitting H = L + D + L^T in Gauss-Seidel's order (L the rows
   /// visited before, D = diag H = 1/p): y = (D + L)^-1 v (forward) or (D + L^T)^-1 v (backward),
-  /// the rows in sweep_rows_' order (v indexed by it), each y_q handed to put(q, y_q).
+  /// the rows in tri_rows_' order (v indexed by it), each y_q handed to put(q, y_q).
   /// Matrix-free, as a sweep from zero: a row reads what the rows solved before it put on its
   /// bodies, (L y)_k, and puts its own.
   template <class Put>
   void triangular_solve(const std::vector<double>& v, bool forward, Put&& put) {
-    const std::size_t n = sweep_rows_.size();
+    const std::size_t n = tri_rows_.size();
     for (Body& b : body_) {
       b.dv.setZero();
       b.dw.setZero();
     }
     for (std::size_t t = 0; t < n; ++t) {
       const std::size_t q = forward ? t : n - 1 - t;
-      const Row& r = sweep_rows_[q];
+      const TriRow& r = tri_rows_[q];
       double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
       if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
       const double x = (v[q] - s) * r.p;
@@ -1115,10 +1115,11 @@ class BasicStiffDamping {
   void gauss_seidel_conjugate_gradient() {
     const std::size_t n = rows_.size();
     colour_rows();
-    sweep_rows_.resize(n);
+    tri_rows_.resize(n);
     sweep_lambda_.resize(n);
     for (std::size_t q = 0; q < n; ++q) {
-      sweep_rows_[q] = rows_[order_[q]];
+      const Row& r = rows_[order_[q]];
+      tri_rows_[q] = {r.n, r.ai, r.aj, r.wi, r.wj, r.p, r.i, r.j};
       sweep_lambda_[q] = lambda_[order_[q]];
     }
     std::vector<double>& x = sweep_lambda_;
@@ -1134,7 +1135,7 @@ class BasicStiffDamping {
     diag.resize(n);
     for (std::size_t q = 0; q < n; ++q) {
       g[q] = rows_[order_[q]].ustar - hx_[order_[q]];
-      diag[q] = 1.0 / sweep_rows_[q].p;
+      diag[q] = 1.0 / tri_rows_[q].p;
     }
     r.resize(n);
     triangular_solve(g, true, [&](std::size_t q, double y) { r[q] = y; });
@@ -1199,8 +1200,16 @@ class BasicStiffDamping {
   std::vector<std::uint8_t> colour_;                ///< [row] its colour (colours: the last group)
   std::vector<std::uint32_t> group_first_, order_;  ///< colour_rows()
   std::vector<Row> sweep_rows_;                     ///< the rows in Gauss-Seidel's order
-  std::vector<double> sweep_lambda_;                ///< their impulses during the sweeps
-  std::vector<double> hx_sweep_;  ///< gauss_seidel_conjugate_gradient: H_qq in sweep order
+  /// What a triangular solve reads of a row (gauss_seidel_conjugate_gradient), in sweep order:
+  /// 136 of a Row's 176 bytes, streamed twice per iteration.
+  struct TriRow {
+    Eigen::Vector3d n, ai, aj, wi, wj;
+    double p;
+    std::uint32_t i, j;
+  };
+  std::vector<TriRow> tri_rows_;
+  std::vector<double> sweep_lambda_;  ///< their impulses during the sweeps
+  std::vector<double> hx_sweep_;      ///< gauss_seidel_conjugate_gradient: H_qq in sweep order
   std::vector<Partial> dot_,
       step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
   parallel::Team team_;
