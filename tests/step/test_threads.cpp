@@ -110,7 +110,8 @@ TEST_CASE(
     return;
   }
   // The literal gamma_n solved implicitly (the serial solve reads what the parallel passes
-  // wrote); clamped with over-relaxed Gauss-Seidel, as printed with conjugate gradients.
+  // wrote); clamped with over-relaxed Gauss-Seidel, as printed with conjugate gradients (on the
+  // team) and with the default solver.
   using Pile =
       Simulation<PaperTriplet, HertzMindlin, ImplicitDamping, LinkedCells, BoxWalls, Gravity>;
   const int n = 90;

@@ -13,12 +13,13 @@
 //   minimise f(lambda) = 1/2 lambda^T H lambda - u*^T lambda,   H = J M^-1 J^T + (C dt)^-1,
 //   subject to lambda >= -F_el dt where Eq. 5 is clamped (the normal force F_el + lambda/dt >= 0),
 //
-// u* = -J v* the approach speeds before the impulses, H symmetric positive definite. Three solvers,
+// u* = -J v* the approach speeds before the impulses, H symmetric positive definite. Five solvers,
 // each giving the same bits for any thread count:
 //
-//  - gauss_seidel (the default): projected Gauss-Seidel sweeps; for contact k of approach speed u
-//    and impulse lambda, lambda_GS = (c dt u + b lambda) / (1 + b), b = c dt / m_eff,
-//    1/m_eff = H_kk - 1/(c dt), and lambda' = max(lower, lambda + omega (lambda_GS - lambda)):
+//  - gauss_seidel (the default with the clamp): projected Gauss-Seidel sweeps; for contact k of
+//    approach speed u and impulse lambda, lambda_GS = (c dt u + b lambda) / (1 + b), b = c dt /
+//    m_eff, 1/m_eff = H_kk - 1/(c dt), and lambda' = max(lower, lambda + omega (lambda_GS -
+//    lambda)):
 //    over-relaxed (omega = settings.relaxation) after settings.relaxation_from plain sweeps
 //    (projected SOR converges for SPD H and 0 < omega < 2: Cryer, SIAM J. Control 9, 385 (1971)).
 //    A plain first sweep is Shardlow's splitting for stiff pairwise dissipation (Shardlow, SIAM
@@ -49,6 +50,11 @@
 //    Galerkin products of the current H through the kept prolongators, and any change of the graph
 //    rebuilds (the cycle is SPD either way). On one thread; the matrix and graph the hierarchy was
 //    built from are kept in checkpoints, so that a resumed run rebuilds the same hierarchy.
+//  - gauss_seidel_conjugate_gradient (Eq. 5 as printed only; the default there through
+//    StiffDampingSolver::Method::automatic): conjugate gradients preconditioned by symmetric
+//    Gauss-Seidel in Gauss-Seidel's colour order, through Eisenstat's trick (see
+//    gauss_seidel_conjugate_gradient()); fewer iterations and less time than the others in the
+//    beds measured (docs/contacts.md, Cost).
 //
 // Conjugate gradients run on a team of threads with the bits of one thread: their products with H
 // split by bodies (each body sums its contacts in list order) and by contacts, their dot products
