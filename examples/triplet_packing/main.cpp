@@ -103,7 +103,7 @@ struct Options {
   long long stiff_relaxation_from =
       static_cast<long long>(grains::StiffDampingSolver{}.relaxation_from);  ///< sweeps before it
   std::string stiff_solver = "gauss-seidel";  ///< its solve: gauss-seidel, accelerated-gradient,
-                                              ///< (multilevel-)conjugate-gradient
+                                              ///< (multilevel-|gauss-seidel-)conjugate-gradient
   bool stiff_friction_elastic = false;        ///< Eq. 7's limit from the elastic force alone
   std::optional<double> restitution;          ///< e; default 0.5 when neither is given
   double friction = 0.3;                      ///< μ (γt of Eq. 7)
@@ -231,10 +231,13 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
            "conjugate-gradient "
            "(with --unclamped only: Eq. 5 as printed bounds no impulse) or "
            "multilevel-conjugate-gradient (with --unclamped only: preconditioned by an algebraic "
-           "multigrid cycle; fewer iterations, more time in the beds measured, docs/contacts.md)",
+           "multigrid cycle; fewer iterations, more time in the beds measured) or "
+           "gauss-seidel-conjugate-gradient (with --unclamped only: preconditioned by symmetric "
+           "Gauss-Seidel; the library's default as printed, the fastest in the beds measured; "
+           "docs/contacts.md)",
            "NAME")
       ->check(CLI::IsMember({"gauss-seidel", "accelerated-gradient", "conjugate-gradient",
-                             "multilevel-conjugate-gradient"}))
+                             "multilevel-conjugate-gradient", "gauss-seidel-conjugate-gradient"}))
       ->group(contacts);
   cli.flag("--stiff-friction-elastic", o.stiff_friction_elastic,
            "with --stiff-damping: Eq. 7's Coulomb limit from the elastic normal force alone "
@@ -363,9 +366,7 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
       throw UsageError(
           "--wall-cohesion applies Eq. 9 between the triplets and the walls; give an --epsilon > 0 "
           "too");
-    if ((o.stiff_solver == "conjugate-gradient" ||
-         o.stiff_solver == "multilevel-conjugate-gradient") &&
-        !o.unclamped)
+    if (o.stiff_solver.ends_with("conjugate-gradient") && !o.unclamped)
       throw UsageError("--stiff-solver " + o.stiff_solver +
                        " solves Eq. 5 as printed only (no bounds on the impulses); give "
                        "--unclamped too, or use gauss-seidel with the clamp");
@@ -548,6 +549,8 @@ grains::StiffDampingSolver stiff_solver(const Options& o) {
              : o.stiff_solver == "conjugate-gradient" ? Method::conjugate_gradient
              : o.stiff_solver == "multilevel-conjugate-gradient"
                  ? Method::multilevel_conjugate_gradient
+             : o.stiff_solver == "gauss-seidel-conjugate-gradient"
+                 ? Method::gauss_seidel_conjugate_gradient
                  : Method::gauss_seidel;
   return s;
 }

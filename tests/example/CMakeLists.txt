@@ -38,6 +38,12 @@ if(GRAINS_BUILD_TOOLS)
   # the solves counted under that name in run.txt.
   add_test(NAME triplet_packing_stiff_conjugate_gradient
            COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_cg && rm -rf $d && $<TARGET_FILE:triplet_packing> --cells 2,2,2 --gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver conjugate-gradient --end-time 3e-4 --output-interval 3e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (conjugate-gradient, tolerance 1e-08): [1-9][0-9]* solves' $d/run.txt && grep -q '^stiff-solver = \"conjugate-gradient\"' $d/config.toml")
+  add_test(NAME triplet_packing_stiff_gauss_seidel_conjugate_gradient
+           COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/stiff_gscg && rm -rf $d && $<TARGET_FILE:triplet_packing> --cells 2,2,2 --gamma-n 5e-4 --stiff-damping --unclamped --stiff-solver gauss-seidel-conjugate-gradient --end-time 3e-4 --output-interval 3e-5 --snapshot-interval 0 --quiet --out $d > /dev/null && grep -q '^stiff damping solve (gauss-seidel-conjugate-gradient, tolerance 1e-08): [1-9][0-9]* solves' $d/run.txt && grep -q '^stiff-solver = \"gauss-seidel-conjugate-gradient\"' $d/config.toml")
+  add_test(NAME triplet_packing_rejects_gscg_clamped
+           COMMAND triplet_packing --cells 2,2,2 --gamma-n 5e-4 --stiff-damping --stiff-solver gauss-seidel-conjugate-gradient --end-time 1e-6)
+  set_tests_properties(triplet_packing_rejects_gscg_clamped PROPERTIES
+                       PASS_REGULAR_EXPRESSION "solves Eq. 5 as printed only")
   # A whole bed for 4e5 steps: the release run only (label slow; the sanitizer pass runs the stiff
   # damping's unit tests in test_contact).
   set_tests_properties(triplet_packing_stiff_unclamped_bed PROPERTIES LABELS slow)
