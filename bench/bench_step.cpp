@@ -383,13 +383,14 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
     // the gather (F and T read and written, 12; i_first, j_first and the walls' first: 12 bytes).
     per_body += d * (spheres * 4 + 9 + 12) + 12;
   // Per listed pair: the touch test (the pair's two indices 8, reach 8, active read and written
-  // 2, the piece's list 4 and flags 1), J's gather (its pair index 4, active 1, slot 4).
-  constexpr double per_listed = 8 + 8 + 2 + 4 + 1 + 4 + 1 + 4;
-  // Per sphere contact: list_touching (the piece's entry and flag read, touching, was_active and
-  // slot_of written: 14); the block (touching 4, was 1, the pair 8, reach, R*, m* 24, owners 8,
-  // the history read and written, the kept force 24, I's and J's outputs 48 each); the gather
-  // (touching 4, I's outputs 48, J's 48).
-  const double per_contact = 14 + (4 + 1 + 8 + 24 + 8 + 2 * history + 24 + 2 * 48) + (4 + 2 * 48);
+  // 2, the piece's list 4 and flags 1), J's gather (its 48-byte entry of j_out, zeros where the
+  // pair does not touch).
+  constexpr double per_listed = 8 + 8 + 2 + 4 + 1 + 48;
+  // Per sphere contact: list_touching (the piece's entry and flag read, touching and was_active
+  // written: 10); the block (touching 4, was 1, the pair 8, reach, R*, m* 24, owners 8, J's place
+  // 4, the history read and written, the kept force 24, I's and J's outputs 48 each); the gather
+  // (touching 4, I's outputs 48).
+  const double per_contact = 10 + (4 + 1 + 8 + 24 + 8 + 4 + 2 * history + 24 + 2 * 48) + (4 + 48);
   // Per wall contact: the candidate and its plane 8, the flags 2, the history read and written,
   // the kept force 24, the outputs written and gathered 2 x 48, the placing 9.
   const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 9;

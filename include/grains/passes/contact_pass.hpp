@@ -17,7 +17,6 @@
 // checkpoint included.
 #include <Eigen/Core>
 #include <algorithm>
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <grains/concepts/contact_law.hpp>
@@ -59,14 +58,17 @@ struct ContactPass {
       pair_of;  ///< material pair of each listed pair (grains::Materials only)
   std::vector<std::uint32_t> touching;   ///< list (or candidate) indices of this step's contacts
   std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
-  std::vector<std::uint32_t> slot_of;    ///< [pair] its place in touching, where active
   std::vector<std::uint32_t> piece_touching;  ///< [pair] scratch of the touch test's pieces
   std::vector<std::uint8_t> piece_was;        ///< [pair] likewise
   std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
   std::vector<std::uint32_t>
       i_first;  ///< [body + 1] pairs whose sphere i it owns: a run of the list
   std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
-  AlignedVector<JOutput> j_out;  ///< [touching slot] body J's part of the sphere contacts
+  std::vector<std::uint32_t> j_place;  ///< [pair] its place in j_pairs (J's gather order)
+  /// [place in j_pairs] body J's part of each listed pair: its contact's outputs where the pair
+  /// touches, zeros where it does not (zeroed where a contact ends and when the list changes),
+  /// so that J's gather reads one stream, in its own order, with no index or touch flag.
+  AlignedVector<JOutput> j_out;
   std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
   std::vector<BlockSums> block_sums;
   ContactOutputs out;  ///< [touching slot] of the sphere contacts
@@ -287,9 +289,6 @@ struct ContactPass {
     if (block_sums.size() < (n + block_size - 1) / block_size)
       block_sums.resize((n + block_size - 1) / block_size);
     out.reserve(n);
-    // At least one: J's gather reads the slot of every pair that names it (masked where it does
-    // not touch), a stale slot of an earlier evaluation or 0.
-    if (j_out.size() < std::max<std::size_t>(n, 1)) j_out.resize(std::max<std::size_t>(n, 1));
     return n;
   }
   /// The first touch-test chunk and the first block (of n touching) of body b's pairs: the list
@@ -323,6 +322,7 @@ struct ContactPass {
     Eigen::Vector3d* __restrict forces = c.force.data();
     const std::size_t k0 = bi * bs, m = std::min(bs, n - k0);
     const std::uint32_t* __restrict tk = touch + k0;  // [lane] its pair
+    const std::uint32_t* __restrict jplace = c.j_place.data();
     // Several materials: the lanes grouped by pair, lane k being touching entry k0 + lane_of[k].
     static_assert(bs <= 64);
     std::uint32_t lane_of[Block::material_pairs ? bs : 1], lane_tk[Block::material_pairs ? bs : 1];
@@ -398,29 +398,22 @@ struct ContactPass {
         return k0 + k;
     };
     c.block_sums[bi] =
-        keep_block(blk, m, tk, was, hist, forces, c.out, slot, [&](std::size_t k, std::uint32_t) {
-          j_out[slot(k)] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
+        keep_block(blk, m, tk, was, hist, forces, c.out, slot, [&](std::size_t k, std::uint32_t p) {
+          j_out[jplace[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
         });
   }
 
-  /// v where mask is all ones, +0 where it is zero (bitwise: exact for any v).
-  static double masked(double v, std::uint64_t mask) {
-    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(v) & mask);
-  }
   /// Bodies [b0, b1) sum the outputs of their sphere contacts (sphere_contacts, pass 3): as the
   /// owner of sphere i, the run of the touching list its pairs make; as the owner of sphere j,
-  /// the listed pairs that name it, ascending, each taken where it touches (a bit mask, no
-  /// branch: a pair that does not touch adds zero from a stale but valid slot; the sums start at
-  /// +0, and adding a zero to them changes no bit).
+  /// the listed pairs that name it, ascending, from its stretch of j_out (one stream: a pair that
+  /// does not touch adds the +0 of its zeroed entry; the sums start at +0, and adding a zero to
+  /// them changes no bit, so the sums are those over the touching pairs alone).
   template <class Before>
   void gather(std::size_t b0, std::size_t b1, std::size_t n, BodyArrays& B, Before&& before) const {
     const auto& c = *this;
-    const std::uint8_t* __restrict act = c.active.data();
-    const std::uint32_t* __restrict slot_of = c.slot_of.data();
     const std::uint32_t* __restrict touch = c.touching.data();
     const std::uint32_t* __restrict ifirst = c.i_first.data();
     const std::uint32_t* __restrict jfirst = c.j_first.data();
-    const std::uint32_t* __restrict jpairs = c.j_pairs.data();
     const double* __restrict ofx = c.out.fx.data();
     const double* __restrict ofy = c.out.fy.data();
     const double* __restrict ofz = c.out.fz.data();
@@ -449,17 +442,13 @@ struct ContactPass {
         bz += tiz[k];
       }
       for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
-        // All ones where the pair touches: a mask, not a branch (which half the pairs took at
-        // random: mispredicted, it was most of the gather's time).
-        const std::uint32_t p = jpairs[q];
-        const std::uint64_t t = std::uint64_t{0} - std::uint64_t{act[p]};
-        const JOutput& o = jout[slot_of[p]];
-        ax -= masked(o.fx, t);
-        ay -= masked(o.fy, t);
-        az -= masked(o.fz, t);
-        bx += masked(o.tx, t);
-        by += masked(o.ty, t);
-        bz += masked(o.tz, t);
+        const JOutput& o = jout[q];
+        ax -= o.fx;
+        ay -= o.fy;
+        az -= o.fz;
+        bx += o.tx;
+        by += o.ty;
+        bz += o.tz;
       }
       fx[I] += ax;
       fy[I] += ay;
@@ -472,7 +461,8 @@ struct ContactPass {
 
   /// Piece q of the touch test over the listed pairs [q * chunk, ...) (of np), branch-free:
   /// which touch now, and the piece's touching pairs (with whether each touched before) listed
-  /// in the piece's own stretch of the scratch lists. Returns how many touch.
+  /// in the piece's own stretch of the scratch lists; a contact that ends zeroes its entry of
+  /// j_out (a branch taken rarely: contacts end a few at a time). Returns how many touch.
   std::uint32_t touch_test(std::size_t q, std::span<const SpherePair> pairs,
                            const SphereArrays& spheres) {
     auto& c = *this;
@@ -482,13 +472,18 @@ struct ContactPass {
     const double* __restrict sy = spheres.y.data();
     const double* __restrict sz = spheres.z.data();
     const double* __restrict reach = c.reach.data();
+    const std::uint8_t* __restrict act = c.active.data();
+    const std::uint32_t* __restrict jplace = c.j_place.data();
+    JOutput* __restrict jout = c.j_out.data();
     const std::size_t p0 = q * chunk;
     return touch_piece(
         p0, std::min(np, p0 + chunk),
         [&](std::size_t p) {
           const std::uint32_t a = pairs[p].i, b = pairs[p].j;
           const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
-          return dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
+          const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
+          if (act[p] > static_cast<std::uint8_t>(t)) jout[jplace[p]] = JOutput{};
+          return t;
         },
         c.active.data(), c.piece_touching.data() + p0, c.piece_was.data() + p0);
   }
@@ -498,7 +493,7 @@ struct ContactPass {
     constexpr std::size_t chunk = touch_chunk;
     const std::uint32_t k = c.chunk_touching[q], count = c.chunk_touching[q + 1] - k;
     place_touching(c.piece_touching.data() + q * chunk, c.piece_was.data() + q * chunk, k, count,
-                   c.touching.data(), c.was_active.data(), c.slot_of.data());
+                   c.touching.data(), c.was_active.data(), nullptr);
   }
 
   /// What the contact pass needs of each listed pair and never changes while it is listed.
@@ -522,7 +517,7 @@ struct ContactPass {
       c.bodies_of[p] = {I, J};
       if constexpr (Block::material_pairs) c.pair_of[p] = pair_of_bodies(I, J);
     }
-    for (auto* v : {&c.touching, &c.slot_of, &c.piece_touching})
+    for (auto* v : {&c.touching, &c.piece_touching})
       if (v->size() < n) v->resize(n);
     for (auto* v : {&c.was_active, &c.piece_was})
       if (v->size() < n) v->resize(n);
@@ -531,6 +526,9 @@ struct ContactPass {
         n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
     group_by(
         n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
+    c.j_place.resize(n);
+    for (std::size_t q = 0; q < n; ++q) c.j_place[c.j_pairs[q]] = static_cast<std::uint32_t>(q);
+    c.j_out.assign(n, JOutput{});  // the pairs that touch write theirs before any gather
   }
 
   /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest

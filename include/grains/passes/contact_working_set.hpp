@@ -287,14 +287,14 @@ template <class Touches>
   return count;
 }
 /// A piece's `count` touching entries (list, was) moved to touch and prev from k on, and each
-/// entry's place noted in slot_of.
+/// entry's place noted in slot_of (where not null: the wall pass's gather reads it).
 inline void place_touching(const std::uint32_t* __restrict list, const std::uint8_t* __restrict was,
                            std::uint32_t k, std::uint32_t count, std::uint32_t* __restrict touch,
                            std::uint8_t* __restrict prev, std::uint32_t* __restrict slot_of) {
   for (std::uint32_t m = 0; m < count; ++m) {
     touch[k + m] = list[m];
     prev[k + m] = was[m];
-    slot_of[list[m]] = k + m;
+    if (slot_of != nullptr) slot_of[list[m]] = k + m;
   }
 }
 /// Counts of pieces at [q + 1] turned into offsets (first[0] = 0); returns the total.
