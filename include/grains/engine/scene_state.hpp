@@ -329,6 +329,7 @@ class SceneState {
       }
       contact_.prepare_kernel(law());
       contact_.pair_constants(spheres_, bodies_, pair_of_bodies());
+      contact_.loaded();
     }
     if constexpr (has_long_range) lr_.list_changed();
     initialized_ = true;

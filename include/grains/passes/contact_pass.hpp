@@ -8,8 +8,12 @@
 //   list_touching (chunks) -> block_of (blocks of 64 through the law, the thread of each block's
 //   first body) -> add_energies (serial, block order) -> gather (each body, its thread).
 //
-// On a rebuild of the list, save_live() before and relist() after carry the history of every live
-// contact over (both lists sorted by (i, j): one merge, no hashing). Deterministic by
+// Each contact's history lives in contact order (entry k that of touching[k]), written by the
+// blocks into a second array as they read the last evaluation's (the place each contact had then,
+// prev_slot, grows with k: both lists are in list order), the two swapped at the tally; its force
+// is kept once, in the contact outputs. On a rebuild of the list, save_live() before and relist()
+// after carry the history of every live contact over (both lists sorted by (i, j): one merge, no
+// hashing). Deterministic by
 // construction: each contact writes its own outputs; each body sums its contacts in list order (as
 // sphere i's owner, then as sphere j's); energies are summed per block, then over blocks in order.
 // The result is the same to the bit for any number of threads. Its fields are public for the
@@ -46,18 +50,20 @@ struct ContactPass {
   Kernel kernel{};
   std::vector<SpherePair> own_pairs;  ///< all pairs, when the scene has no neighbour search
   std::vector<SpherePair> keys;       ///< the pair list the history belongs to
-  std::vector<History> history;
+  std::vector<History> history;       ///< [touching slot] at the last evaluation (after relist:
+                                      ///< the carried contacts', in list order)
+  std::vector<History> history_next;  ///< [touching slot] the blocks' scratch (swapped at tally)
   std::vector<std::uint8_t> active;
-  std::vector<Eigen::Vector3d>
-      force;                    ///< on sphere i's body at the last evaluation, where active [N]
-  AlignedVector<double> reach;  ///< r_i + r_j of each listed pair [m]
-  AlignedVector<double> reff;   ///< R* = r_i r_j / (r_i + r_j) [m]
-  AlignedVector<double> meff;   ///< m* = m_I m_J / (m_I + m_J) [kg]
+  AlignedVector<double> reach;           ///< r_i + r_j of each listed pair [m]
+  AlignedVector<double> reff;            ///< R* = r_i r_j / (r_i + r_j) [m]
+  AlignedVector<double> meff;            ///< m* = m_I m_J / (m_I + m_J) [kg]
   std::vector<BodyIndexPair> bodies_of;  ///< owners (I, J) of each listed pair
   std::vector<std::uint32_t>
       pair_of;  ///< material pair of each listed pair (grains::Materials only)
   std::vector<std::uint32_t> touching;   ///< list (or candidate) indices of this step's contacts
   std::vector<std::uint8_t> was_active;  ///< whether each of them touched at the last evaluation
+  std::vector<std::uint32_t> slot_of;  ///< [pair] its place in touching (and history), where active
+  std::vector<std::uint32_t> prev_slot;  ///< [touching slot] its place before, where it was active
   std::vector<std::uint32_t> piece_touching;  ///< [pair] scratch of the touch test's pieces
   std::vector<std::uint8_t> piece_was;        ///< [pair] likewise
   std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
@@ -74,6 +80,10 @@ struct ContactPass {
   ContactOutputs out;  ///< [touching slot] of the sphere contacts
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
+  /// [pair] a checkpoint's history and force of each listed pair (zeros where not active): the
+  /// layout of docs/checkpoint.md, made for a save and read back by a load (loaded()).
+  std::vector<History> pair_history;
+  std::vector<Eigen::Vector3d> pair_force;
   double elastic = 0.0;        ///< stored now [J]
   double damping = 0.0;        ///< dissipated so far [J]
   double friction = 0.0;       ///< dissipated so far [J]
@@ -92,12 +102,13 @@ struct ContactPass {
   /// tally (elastic now, the dissipated ones added), after check(fastest first impact [m/s]).
   template <class Check>
   void tally(std::size_t n, Check&& check) {
+    contacts = n;
+    history.swap(history_next);  // the blocks' histories are now the last evaluation's
     double e = 0.0, d = 0.0, f = 0.0;
     check(add_energies(n, e, d, f));
     elastic = e;
     damping += d;
     friction += f;
-    contacts = n;
   }
   /// Then the wall pass's blocks, likewise added.
   template <class Walls, class Check>
@@ -132,7 +143,7 @@ struct ContactPass {
       if constexpr (Block::material_pairs) pair = pair_of[p];
       const auto [el, c] = kernel.elastic_and_damping(g.overlap, reff[p], meff[p], pair);
       sd.add(typename Solve::Contact{I, J, g.normal, g.point - B.position(I),
-                                     g.point - B.position(J), c, el, history[p].damping * dt});
+                                     g.point - B.position(J), c, el, history[k].damping * dt});
     }
   }
   /// Its impulses back (the solve's first `contacts`): each contact's damping force (impulse /
@@ -142,22 +153,57 @@ struct ContactPass {
   void take_impulses(const Solve& sd, double dt, double work) {
     damping += work;
     for (std::size_t k = 0; k < contacts; ++k) {
-      const std::uint32_t p = touching[k];
       const double f = sd.impulse(k) / dt;
-      history[p].damping = f;
-      force[p] += f * sd.normal(k);
+      history[k].damping = f;
+      Eigen::Vector3d kept = kept_force(k);
+      kept += f * sd.normal(k);
+      out.fx[k] = kept.x();
+      out.fy[k] = kept.y();
+      out.fz[k] = kept.z();
     }
   }
+  /// The force on sphere i's body of the contact in touching slot k at the last evaluation [N].
+  Eigen::Vector3d kept_force(std::size_t k) const { return {out.fx[k], out.fy[k], out.fz[k]}; }
 
   /// The lists a checkpoint holds (the per-pair constants follow: pair_constants), and then,
   /// after the wall pass's lists, the tally and the count (docs/checkpoint.md).
   template <class Archive>
   void checkpoint_lists(Archive& a) {
+    // The per-pair layout, made from the contacts (a load overwrites it, then loaded()).
+    pair_history.assign(keys.size(), History{});
+    pair_force.assign(keys.size(), Eigen::Vector3d::Zero());
+    for (std::size_t k = 0; k < contacts; ++k) {
+      pair_history[touching[k]] = history[k];
+      pair_force[touching[k]] = kept_force(k);
+    }
     a.state("own_pairs", own_pairs);
     a.state("keys", keys);
-    a.state("history", history);
+    a.state("history", pair_history);
     a.state("active", active);
-    a.state("force", force);
+    a.state("force", pair_force);
+  }
+  /// After a load (and pair_constants): the contacts in list order, their histories and kept
+  /// forces, from the per-pair lists.
+  void loaded() {
+    std::size_t k = 0;
+    history.clear();
+    out.reserve(contacts);
+    for (std::size_t p = 0; p < keys.size(); ++p)
+      if (active[p]) {
+        if (k == contacts)
+          throw std::invalid_argument(
+              "grains::Simulation::load_checkpoint: more active contacts than the count saved");
+        touching[k] = static_cast<std::uint32_t>(p);
+        slot_of[p] = static_cast<std::uint32_t>(k);
+        history.push_back(pair_history[p]);
+        out.fx[k] = pair_force[p].x();
+        out.fy[k] = pair_force[p].y();
+        out.fz[k] = pair_force[p].z();
+        ++k;
+      }
+    contacts = k;
+    pair_history = {};
+    pair_force = {};
   }
   template <class Archive>
   void checkpoint_tally(Archive& a) {
@@ -233,8 +279,7 @@ struct ContactPass {
         if (spheres.owner[i] != spheres.owner[j])
           own_pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
     keys = own_pairs;
-    history.assign(own_pairs.size(), History{});
-    force.assign(own_pairs.size(), Eigen::Vector3d::Zero());
+    history.clear();
     active.assign(own_pairs.size(), 0);
     pair_constants(spheres, bodies, pair_of_bodies);
   }
@@ -246,7 +291,7 @@ struct ContactPass {
     for (std::size_t p = 0; p < keys.size(); ++p)
       if (active[p]) {
         saved_keys.push_back(keys[p]);
-        saved_history.push_back(history[p]);
+        saved_history.push_back(history[slot_of[p]]);
       }
   }
   /// After: the new list, its constants, and each saved contact's history in its new place (a
@@ -255,8 +300,7 @@ struct ContactPass {
   void relist(std::span<const SpherePair> pairs, const SphereArrays& spheres,
               const BodyArrays& bodies, PairOf&& pair_of_bodies) {
     keys.assign(pairs.begin(), pairs.end());
-    history.assign(pairs.size(), History{});
-    force.assign(pairs.size(), Eigen::Vector3d::Zero());
+    history.clear();
     active.assign(pairs.size(), 0);
     pair_constants(spheres, bodies, pair_of_bodies);
     std::size_t k = 0;
@@ -267,7 +311,8 @@ struct ContactPass {
             "sorted by (i, j); contact history cannot be carried over");
       while (k < saved_keys.size() && key_less(saved_keys[k], pairs[p])) ++k;
       if (k < saved_keys.size() && saved_keys[k].i == pairs[p].i && saved_keys[k].j == pairs[p].j) {
-        history[p] = saved_history[k];
+        slot_of[p] = static_cast<std::uint32_t>(history.size());  // the carried ones, in order
+        history.push_back(saved_history[k]);
         active[p] = 1;
         ++k;
       }
@@ -289,6 +334,7 @@ struct ContactPass {
     if (block_sums.size() < (n + block_size - 1) / block_size)
       block_sums.resize((n + block_size - 1) / block_size);
     out.reserve(n);
+    if (history_next.size() < n) history_next.resize(n);
     return n;
   }
   /// The first touch-test chunk and the first block (of n touching) of body b's pairs: the list
@@ -318,8 +364,9 @@ struct ContactPass {
     const double* __restrict rad = spheres.radius.data();
     const BodyIndexPair* __restrict owners = c.bodies_of.data();
     const BodyArrays& B = bodies;
-    History* __restrict hist = c.history.data();
-    Eigen::Vector3d* __restrict forces = c.force.data();
+    const History* __restrict hist = c.history.data();  // the last evaluation's
+    History* __restrict hist_next = c.history_next.data();
+    const std::uint32_t* __restrict prev = c.prev_slot.data();
     const std::size_t k0 = bi * bs, m = std::min(bs, n - k0);
     const std::uint32_t* __restrict tk = touch + k0;  // [lane] its pair
     const std::uint32_t* __restrict jplace = c.j_place.data();
@@ -330,14 +377,15 @@ struct ContactPass {
     if constexpr (Block::material_pairs)
       group_block(
           m, [&](std::size_t k) { return c.pair_of[tk[k]]; }, lane_of, lane_tk, lane_was, tk, was);
-    // Gathers in three loops, each with few live pointers (one loop spilled them). The history
-    // and force slots are fetched ahead: the history array is the largest the pass reads, and
-    // waiting on it cost a tenth of the pass.
+    const auto slot = [&](std::size_t k) {  // lane k's touching entry
+      if constexpr (Block::material_pairs)
+        return k0 + lane_of[k];
+      else
+        return k0 + k;
+    };
+    // Gathers in three loops, each with few live pointers (one loop spilled them).
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t p = tk[k], a = pairs[p].i, b = pairs[p].j;
-      prefetch(&hist[p]);
-      prefetch(reinterpret_cast<const char*>(&hist[p]) + sizeof(History) - 1);
-      prefetch(&forces[p]);
       blk.dx[k] = sx[a] - sx[b];
       blk.dy[k] = sy[a] - sy[b];
       blk.dz[k] = sz[a] - sz[b];
@@ -382,7 +430,7 @@ struct ContactPass {
         blk.wjx[k] = wx[J];
         blk.wjy[k] = wy[J];
         blk.wjz[k] = wz[J];
-        blk.set_history(k, was[k] ? hist[p] : History{});
+        blk.set_history(k, was[k] ? hist[prev[slot(k)]] : History{});
       }
     }
     if constexpr (Block::material_pairs)
@@ -391,14 +439,10 @@ struct ContactPass {
     blk.evaluate(c.kernel, m, dt);
     blk.torques(m);
     JOutput* __restrict j_out = c.j_out.data();
-    const auto slot = [&](std::size_t k) {
-      if constexpr (Block::material_pairs)
-        return k0 + lane_of[k];
-      else
-        return k0 + k;
-    };
-    c.block_sums[bi] =
-        keep_block(blk, m, tk, was, hist, forces, c.out, slot, [&](std::size_t k, std::uint32_t p) {
+    c.block_sums[bi] = keep_block(
+        blk, m, tk, was, [&](std::size_t k) -> History& { return hist_next[slot(k)]; },
+        [](std::size_t) -> double* { return nullptr; }, c.out, slot,
+        [&](std::size_t k, std::uint32_t p) {
           j_out[jplace[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
         });
   }
@@ -493,7 +537,7 @@ struct ContactPass {
     constexpr std::size_t chunk = touch_chunk;
     const std::uint32_t k = c.chunk_touching[q], count = c.chunk_touching[q + 1] - k;
     place_touching(c.piece_touching.data() + q * chunk, c.piece_was.data() + q * chunk, k, count,
-                   c.touching.data(), c.was_active.data(), nullptr);
+                   c.touching.data(), c.was_active.data(), c.slot_of.data(), c.prev_slot.data());
   }
 
   /// What the contact pass needs of each listed pair and never changes while it is listed.
@@ -517,7 +561,7 @@ struct ContactPass {
       c.bodies_of[p] = {I, J};
       if constexpr (Block::material_pairs) c.pair_of[p] = pair_of_bodies(I, J);
     }
-    for (auto* v : {&c.touching, &c.piece_touching})
+    for (auto* v : {&c.touching, &c.slot_of, &c.prev_slot, &c.piece_touching})
       if (v->size() < n) v->resize(n);
     for (auto* v : {&c.was_active, &c.piece_was})
       if (v->size() < n) v->resize(n);
@@ -540,9 +584,10 @@ struct ContactPass {
   /// visit(sphere i, sphere j, force) for each contact of the last evaluation, in list order.
   template <class Visit>
   void for_each(std::span<const SpherePair> pairs, const SphereArrays& S, Visit&& visit) const {
-    for (std::size_t p = 0; p < pairs.size(); ++p)
-      if (active[p])
-        visit(pairs[p].i, pairs[p].j, sphere_pair_geometry(S, pairs[p].i, pairs[p].j), force[p]);
+    for (std::size_t k = 0; k < contacts; ++k) {
+      const std::uint32_t p = touching[k];
+      visit(pairs[p].i, pairs[p].j, sphere_pair_geometry(S, pairs[p].i, pairs[p].j), kept_force(k));
+    }
   }
 };
 

@@ -287,14 +287,17 @@ template <class Touches>
   return count;
 }
 /// A piece's `count` touching entries (list, was) moved to touch and prev from k on, and each
-/// entry's place noted in slot_of (where not null: the wall pass's gather reads it).
+/// entry's place noted in slot_of; where prev_slot is not null, each entry's place before (its
+/// slot_of until now: meaningful where it was touching) first.
 inline void place_touching(const std::uint32_t* __restrict list, const std::uint8_t* __restrict was,
                            std::uint32_t k, std::uint32_t count, std::uint32_t* __restrict touch,
-                           std::uint8_t* __restrict prev, std::uint32_t* __restrict slot_of) {
+                           std::uint8_t* __restrict prev, std::uint32_t* __restrict slot_of,
+                           std::uint32_t* __restrict prev_slot = nullptr) {
   for (std::uint32_t m = 0; m < count; ++m) {
     touch[k + m] = list[m];
     prev[k + m] = was[m];
-    if (slot_of != nullptr) slot_of[list[m]] = k + m;
+    if (prev_slot != nullptr) prev_slot[k + m] = slot_of[list[m]];
+    slot_of[list[m]] = k + m;
   }
 }
 /// Counts of pieces at [q + 1] turned into offsets (first[0] = 0); returns the total.
@@ -305,21 +308,23 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
   return first.back();
 }
 
-/// After the law, for lane k of a block: its history back beside the list, its force kept for
-/// for_each_contact (stored as scalars: an Eigen vector built from two stored lanes is reloaded
-/// as one packet, which the store buffer cannot forward; measured: a quarter of the pass), its
-/// force and torques in the contact outputs, and the impact speed of a contact's first step
-/// (checked after the pass, in recheck_new_contacts).
+/// After the law, for lane k of a block: its history back (h), its force kept for
+/// for_each_contact where a pass keeps it apart from the outputs (kept, else null; stored as
+/// scalars: an Eigen vector built from two stored lanes is reloaded as one packet, which the store
+/// buffer cannot forward; measured: a quarter of the pass), its force and torques in the contact
+/// outputs, and the impact speed of a contact's first step (checked after the pass, in
+/// recheck_new_contacts).
 template <class Block, class History>
 [[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was,
-                                                History& h, Eigen::Vector3d& f, ContactOutputs& out,
+                                                History& h, double* kept, ContactOutputs& out,
                                                 std::size_t slot, double& fastest_new) {
   if (!was) fastest_new = std::max(fastest_new, blk.approach[k]);
   blk.get_history(k, h);
-  double* kept = f.data();
-  kept[0] = blk.fx[k];
-  kept[1] = blk.fy[k];
-  kept[2] = blk.fz[k];
+  if (kept != nullptr) {
+    kept[0] = blk.fx[k];
+    kept[1] = blk.fy[k];
+    kept[2] = blk.fz[k];
+  }
   out.fx[slot] = blk.fx[k];
   out.fy[slot] = blk.fy[k];
   out.fz[slot] = blk.fz[k];
@@ -328,19 +333,21 @@ template <class Block, class History>
   out.tiz[slot] = blk.riz[k];
 }
 
-/// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the history and force
-/// arrays and output slot slot(k); also(k, entry) for what else a pass keeps of it), and the
-/// block's energies summed in lane order.
-template <class Block, class History, class Slot,
+/// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the list, its history
+/// history_at(k), its kept force kept_at(k) (or null), its output slot slot(k); also(k, entry)
+/// for what else a pass keeps of it), and the block's energies summed in lane order.
+template <class Block, class HistoryAt, class KeptAt, class Slot,
           class Also = decltype([](std::size_t, std::uint32_t) {})>
-[[gnu::always_inline]] inline BlockSums keep_block(
-    const Block& blk, std::size_t size, const std::uint32_t* __restrict touch,
-    const std::uint8_t* __restrict was, History* __restrict hist,
-    Eigen::Vector3d* __restrict forces, ContactOutputs& out, Slot&& slot, Also&& also = {}) {
+[[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size,
+                                                   const std::uint32_t* __restrict touch,
+                                                   const std::uint8_t* __restrict was,
+                                                   HistoryAt&& history_at, KeptAt&& kept_at,
+                                                   ContactOutputs& out, Slot&& slot,
+                                                   Also&& also = {}) {
   BlockSums sums;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t p = touch[k];
-    keep_contact(blk, k, was[k], hist[p], forces[p], out, slot(k), sums.fastest_new);
+    keep_contact(blk, k, was[k], history_at(k), kept_at(k), out, slot(k), sums.fastest_new);
     also(k, p);
     sums.elastic += blk.elastic[k];
     sums.damping += blk.damping[k];

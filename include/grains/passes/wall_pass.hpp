@@ -216,12 +216,15 @@ class WallPass {
     }
     blk.evaluate(kernel, size, dt);
     blk.torques(size);
-    block_sums_[bi] = keep_block(blk, size, touch, was, hist, forces, out_, [&](std::size_t q) {
-      if constexpr (Block::material_pairs)
-        return k0 + lane_of[q];
-      else
-        return k0 + q;
-    });
+    block_sums_[bi] = keep_block(
+        blk, size, touch, was, [&](std::size_t q) -> History& { return hist[touch[q]]; },
+        [&](std::size_t q) { return forces[touch[q]].data(); }, out_,
+        [&](std::size_t q) {
+          if constexpr (Block::material_pairs)
+            return k0 + lane_of[q];
+          else
+            return k0 + q;
+        });
   }
 
   /// Serial: the blocks' energies added in block order; returns the fastest first impact [m/s].
