@@ -387,10 +387,11 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
   // pair does not touch).
   constexpr double per_listed = 8 + 8 + 2 + 4 + 1 + 48;
   // Per sphere contact: list_touching (the piece's entry and flag read, touching and was_active
-  // written: 10); the block (touching 4, was 1, the pair 8, reach, R*, m* 24, owners 8, J's place
-  // 4, the history read and written, the kept force 24, I's and J's outputs 48 each); the gather
-  // (touching 4, I's outputs 48).
-  const double per_contact = 10 + (4 + 1 + 8 + 24 + 8 + 4 + 2 * history + 24 + 2 * 48) + (4 + 48);
+  // written, its slot read and written, its slot before written: 22); the block (touching 4, was
+  // 1, the slot before 4, the pair 8, reach, R*, m* 24, owners 8, J's place 4, the history read
+  // in its old order and written in the new, I's and J's outputs 48 each: the force is kept in
+  // I's); the gather (touching 4, I's outputs 48).
+  const double per_contact = 22 + (4 + 1 + 4 + 8 + 24 + 8 + 4 + 2 * history + 2 * 48) + (4 + 48);
   // Per wall contact: the candidate and its plane 8, the flags 2, the history read and written,
   // the kept force 24, the outputs written and gathered 2 x 48, the placing 9.
   const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 9;
