@@ -23,8 +23,13 @@ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS
 # where the release build and its tests leave one idle (the tail of each, while their last, longest
 # jobs finish), and whatever is left after them.
 sanitize_log=build/sanitize/build-output.txt
-setsid nice -n 19 cmake --build build/sanitize -j "$jobs" > "$sanitize_log" 2>&1 &
-sanitize_build=$!  # its own process group: a failure below stops the whole build with the script
+# Its own process group (job control on for the launch; not setsid: a new session is a new
+# scheduler autogroup, in which nice would rank it only against itself), so that a failure below
+# stops the whole build with the script.
+set -m
+nice -n 19 cmake --build build/sanitize -j "$jobs" > "$sanitize_log" 2>&1 &
+sanitize_build=$!
+set +m
 trap 'kill -- "-$sanitize_build" 2>/dev/null || true' EXIT
 cmake --build build/release -j "$jobs"
 
