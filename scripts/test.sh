@@ -19,14 +19,14 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-Og -g1" \
       -DGRAINS_WERROR=ON -DGRAINS_SANITIZE=ON -DGRAINS_BUILD_BENCHMARKS=OFF \
       -DGRAINS_BUILD_EXAMPLES=OFF -DGRAINS_HEADER_CHECK=OFF -DGRAINS_MPI=OFF
+# The tests run two at a time beside a build: OpenMP threads that spin while they wait (libgomp's
+# default) take the cores from everything else there; sleeping at once, each wait costs a wake-up
+# instead, and no result changes (docs/building.md, "The test suite").
+export OMP_WAIT_POLICY=passive
 # The sanitizer tree builds from the start at the lowest priority, so that it takes a core only
 # where the release build and its tests leave one idle (the tail of each, while their last, longest
 # jobs finish), and whatever is left after them.
 sanitize_log=build/sanitize/build-output.txt
-# The tests run two at a time beside a build: OpenMP threads that spin while they wait (libgomp's
-# default) take the cores from everything else there; sleeping at once they cost a barrier a few
-# microseconds more and change no result (docs/building.md, "The test suite").
-export OMP_WAIT_POLICY=passive
 # Its own process group (job control on for the launch; not setsid: a new session is a new
 # scheduler autogroup, in which nice would rank it only against itself), so that a failure below
 # stops the whole build with the script.
