@@ -213,8 +213,7 @@ class GhostExchange {
   /// The fields update() sends: positions, velocities, orientations, both angular velocities.
   static constexpr std::size_t moving_fields = 16;
 
-  GhostExchange(const RankLayout& layout, const BodyBlock& owned, BodyBlock& ghosts)
-      : comm_(layout.comm()) {
+  GhostExchange(const RankLayout& layout, const BodyBlock& owned, BodyBlock& ghosts) {
     constexpr const char* where = "grains::mpi::GhostExchange";
     const auto mine =
         ghost_tiles(layout.grid(), layout.offsets(), layout.rank(), layout.ghost_width());
@@ -236,9 +235,9 @@ class GhostExchange {
         if (wanted[k][t]) send_[k].push_back(i);  // in owned order: ascending (curve, id)
     }
     const int degree = detail::as_count(neighbours_.size(), where);
-    detail::check(MPI_Dist_graph_create_adjacent(comm_, degree, neighbours_.data(), MPI_UNWEIGHTED,
-                                                 degree, neighbours_.data(), MPI_UNWEIGHTED,
-                                                 MPI_INFO_NULL, 0, &graph_),
+    detail::check(MPI_Dist_graph_create_adjacent(layout.comm(), degree, neighbours_.data(),
+                                                 MPI_UNWEIGHTED, degree, neighbours_.data(),
+                                                 MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph_),
                   where, "MPI_Dist_graph_create_adjacent");
     std::vector<int> bodies_out(neighbours_.size()), bodies_in(neighbours_.size());
     for (std::size_t k = 0; k < send_.size(); ++k)
@@ -271,7 +270,6 @@ class GhostExchange {
   GhostExchange& operator=(GhostExchange&& o) noexcept {
     if (this != &o) {
       free();
-      comm_ = o.comm_;
       graph_ = std::exchange(o.graph_, MPI_COMM_NULL);
       neighbours_ = std::move(o.neighbours_);
       send_ = std::move(o.send_);
@@ -344,7 +342,6 @@ class GhostExchange {
     if (graph_ != MPI_COMM_NULL) MPI_Comm_free(&graph_);
   }
 
-  MPI_Comm comm_ = MPI_COMM_NULL;
   MPI_Comm graph_ = MPI_COMM_NULL;              ///< the neighbour graph (this rank's neighbours)
   std::vector<int> neighbours_;                 ///< ascending ranks
   std::vector<std::vector<std::size_t>> send_;  ///< [neighbour] owned bodies it keeps, ascending

@@ -69,10 +69,10 @@ struct ContactPass {
   std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
   std::vector<std::uint32_t>
       i_first;  ///< [body + 1] pairs whose sphere i it owns: a run of the list
-  std::vector<std::uint32_t> j_first, j_pairs, j_fill;  ///< pairs whose sphere j it owns, ascending
-  std::vector<std::uint32_t> j_place;  ///< [pair] its place in j_pairs (J's gather order)
-  /// [place in j_pairs] body J's part of each listed pair: its contact's outputs where the pair
-  /// touches, zeros where it does not (zeroed where a contact ends and when the list changes),
+  std::vector<std::uint32_t> j_first;  ///< [body + 1] its stretch of J's gather order
+  std::vector<std::uint32_t> j_place;  ///< [pair] its place in J's gather order (by J, ascending)
+  /// [place in J's gather order] body J's part of each listed pair: its contact's outputs where the
+  /// pair touches, zeros where it does not (zeroed where a contact ends and when the list changes),
   /// so that J's gather reads one stream, in its own order, with no index or touch flag.
   AlignedVector<JOutput> j_out;
   std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
@@ -568,10 +568,11 @@ struct ContactPass {
     const std::size_t nb = bodies.size();
     runs_of(
         n, nb, [&](std::size_t p) { return c.bodies_of[p].i; }, c.i_first);
+    std::vector<std::uint32_t> j_pairs, j_fill;  // J's gather order: only its inverse is kept
     group_by(
-        n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, c.j_pairs, c.j_fill);
+        n, nb, [&](std::size_t p) { return c.bodies_of[p].j; }, c.j_first, j_pairs, j_fill);
     c.j_place.resize(n);
-    for (std::size_t q = 0; q < n; ++q) c.j_place[c.j_pairs[q]] = static_cast<std::uint32_t>(q);
+    for (std::size_t q = 0; q < n; ++q) c.j_place[j_pairs[q]] = static_cast<std::uint32_t>(q);
     c.j_out.assign(n, JOutput{});  // the pairs that touch write theirs before any gather
   }
 

@@ -307,25 +307,24 @@ class BasicStiffDamping {
     return work;
   }
 
-  /// Refuses a method that cannot keep the clamp's bounds (either conjugate gradients with the
-  /// clamp).
+  /// Refuses a method that cannot keep the clamp's bounds (the conjugate-gradient methods with
+  /// the clamp).
   static void check_method(const StiffDampingSolver& s, bool clamp) {
-    if (clamp && s.method == StiffDampingSolver::Method::conjugate_gradient)
-      throw std::invalid_argument(
-          "grains: StiffDampingSolver::Method::conjugate_gradient solves Eq. 5 as printed "
-          "only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
-          "with the clamp use gauss_seidel or accelerated_gradient");
-    if (clamp && s.method == StiffDampingSolver::Method::multilevel_conjugate_gradient)
-      throw std::invalid_argument(
-          "grains: StiffDampingSolver::Method::multilevel_conjugate_gradient solves Eq. 5 as "
-          "printed only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses; "
-          "no projected multilevel variant exists yet); with the clamp use gauss_seidel or "
-          "accelerated_gradient");
-    if (clamp && s.method == StiffDampingSolver::Method::gauss_seidel_conjugate_gradient)
-      throw std::invalid_argument(
-          "grains: StiffDampingSolver::Method::gauss_seidel_conjugate_gradient solves Eq. 5 as "
-          "printed only (HertzMindlin::clamp_normal_force = false: no bounds on the impulses); "
-          "with the clamp use gauss_seidel or accelerated_gradient");
+    using Method = StiffDampingSolver::Method;
+    const char* name =
+        s.method == Method::conjugate_gradient                ? "conjugate_gradient"
+        : s.method == Method::multilevel_conjugate_gradient   ? "multilevel_conjugate_gradient"
+        : s.method == Method::gauss_seidel_conjugate_gradient ? "gauss_seidel_conjugate_gradient"
+                                                              : nullptr;
+    if (!clamp || name == nullptr) return;
+    throw std::invalid_argument(
+        std::string("grains: StiffDampingSolver::Method::") + name +
+        " solves Eq. 5 as printed only (HertzMindlin::clamp_normal_force = false: no bounds on the "
+        "impulses" +
+        (s.method == Method::multilevel_conjugate_gradient
+             ? "; no projected multilevel variant exists yet"
+             : "") +
+        "); with the clamp use gauss_seidel or accelerated_gradient");
   }
 
   /// multilevel_conjugate_gradient's assembled H over the last solve's rows (those with a
