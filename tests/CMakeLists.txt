@@ -75,7 +75,40 @@ endforeach()
 # check: the sanitizer build turns it off, the Release build has already done it. It compiles for
 # the baseline instruction set (no GRAINS_NATIVE): the paths a user's build without -march=native
 # takes (the tests take the native ones).
+# <Eigen/Core> is parsed once for the check (a precompiled header), in the units of the headers
+# that include Eigen themselves, directly or through the grains headers they include: each such
+# unit reads Eigen/Core anyway (every Eigen module includes it), so reading it first changes no
+# verdict, and a header that does not reach Eigen is compiled without it. Parsing Eigen/Core was
+# most of such a unit's time (docs/building.md, "The test suite").
 option(GRAINS_HEADER_CHECK "Compile every public header on its own" ON)
+# grains_reaches_eigen(<file> <out>): whether <file> includes an Eigen header, itself or through
+# the grains headers it includes (every #include in include/ is unconditional; the answers are
+# cached in global properties).
+function(grains_reaches_eigen file out)
+  string(MAKE_C_IDENTIFIER "${file}" key)
+  get_property(known GLOBAL PROPERTY grains_eigen_${key} SET)
+  if(known)
+    get_property(reaches GLOBAL PROPERTY grains_eigen_${key})
+    set(${out} ${reaches} PARENT_SCOPE)
+    return()
+  endif()
+  file(STRINGS ${file} includes REGEX "^#include <(grains|Eigen)/")
+  set(reaches OFF)
+  foreach(line IN LISTS includes)
+    if(line MATCHES "^#include <Eigen/")
+      set(reaches ON)
+      break()
+    endif()
+    string(REGEX REPLACE "^#include <([^>]+)>.*" "\\1" included "${line}")
+    grains_reaches_eigen(${PROJECT_SOURCE_DIR}/include/${included} included_reaches)
+    if(included_reaches)
+      set(reaches ON)
+      break()
+    endif()
+  endforeach()
+  set_property(GLOBAL PROPERTY grains_eigen_${key} ${reaches})
+  set(${out} ${reaches} PARENT_SCOPE)
+endfunction()
 if(GRAINS_HEADER_CHECK)
   file(GLOB_RECURSE grains_public_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
        ${PROJECT_SOURCE_DIR}/include/grains/*.hpp)
@@ -93,10 +126,15 @@ if(GRAINS_HEADER_CHECK)
     set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
     file(CONFIGURE OUTPUT ${src} CONTENT "#include <${header}>\n#include <${header}>\n")
     list(APPEND header_check_sources ${src})
+    grains_reaches_eigen(${PROJECT_SOURCE_DIR}/include/${header} reaches)
+    if(NOT reaches)
+      set_source_files_properties(${src} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+    endif()
   endforeach()
   add_library(grains_header_check OBJECT ${header_check_sources})
   target_link_libraries(grains_header_check PRIVATE grains::grains grains_project_warnings
                         $<TARGET_NAME_IF_EXISTS:grains_mpi>)
+  target_precompile_headers(grains_header_check PRIVATE <Eigen/Core>)
 endif()
 
 # Must-not-compile tests: each file names the diagnostic it must produce in a line
@@ -104,7 +142,9 @@ endif()
 # Each file and its control are checked with -fsyntax-only (object libraries that write no
 # object): every diagnostic they are about is the front end's (concepts, static_assert, overload
 # resolution, template instantiation), which -fsyntax-only runs in full; code generation would add
-# CPU time and no check (docs/building.md, "The test suite").
+# CPU time and no check (docs/building.md, "The test suite"). Where the header check is built, a
+# file that reaches Eigen reads <Eigen/Core> from the check's precompiled header, as the header
+# check's units do (the same verdicts).
 file(GLOB grains_failtests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/failtest/*.cpp)
 foreach(src IN LISTS grains_failtests)
   get_filename_component(stem ${src} NAME_WE)
@@ -116,6 +156,12 @@ foreach(src IN LISTS grains_failtests)
   add_library(failtest_${stem} OBJECT EXCLUDE_FROM_ALL ${src})
   target_link_libraries(failtest_${stem} PRIVATE grains::grains)
   target_compile_options(failtest_${stem} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fsyntax-only>)
+  grains_reaches_eigen(${src} reaches)
+  set(failtest_pch OFF)
+  if(TARGET grains_header_check AND reaches)
+    set(failtest_pch ON)
+    target_precompile_headers(failtest_${stem} REUSE_FROM grains_header_check)
+  endif()
   add_test(NAME failtest_${stem}
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target failtest_${stem})
   set_tests_properties(failtest_${stem} PROPERTIES PASS_REGULAR_EXPRESSION "${expect}" LABELS build)
@@ -125,6 +171,9 @@ foreach(src IN LISTS grains_failtests)
   target_link_libraries(failtest_control_${stem} PRIVATE grains::grains)
   target_compile_options(failtest_control_${stem} PRIVATE
                          $<$<CXX_COMPILER_ID:GNU,Clang>:-fsyntax-only>)
+  if(failtest_pch)
+    target_precompile_headers(failtest_control_${stem} REUSE_FROM grains_header_check)
+  endif()
   add_test(NAME failtest_control_${stem}
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target failtest_control_${stem})
   set_tests_properties(failtest_control_${stem} PROPERTIES LABELS build)
