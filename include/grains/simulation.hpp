@@ -42,7 +42,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
       Base::stop_too_fast, Base::stop_non_finite, Base::require_initialized, Base::require_body,
       Base::derive_after_load, Base::pair_list, Base::body_pair_list, Base::current_body_pairs,
       Base::wall_pair, Base::pair_of_bodies, Base::validate_policies, Base::check_setup,
-      Base::start_contacts, Base::rebuild_neighbors;
+      Base::start_contacts, Base::rebuild_neighbors, Base::add_fields;
 
  public:
   using particle_type = Particle;
@@ -529,24 +529,6 @@ class Simulation : detail::SceneState<Particle, Policies...> {
                       dt(), at_start, schedule_.threads(), schedule_.min_bodies_per_thread());
   }
 
-  /// The fields' forces on bodies [b, e): with by_share, only the fields that offer a ranged
-  /// add_forces (each thread its own share, in the moves); else only the others (on one thread,
-  /// for every body).
-  void add_fields(bool by_share, std::size_t b, std::size_t e) {
-    std::apply(
-        [&](auto&... p) {
-          (
-              [&]<class P>(P& policy) {
-                if constexpr (RangedField<P>) {
-                  if (by_share) policy.add_forces(this->bodies_, b, e);
-                } else if constexpr (Field<P>) {
-                  if (!by_share) policy.add_forces(this->bodies_);
-                }
-              }(p),
-              ...);
-        },
-        policies_);
-  }
   void place_spheres(std::size_t first, std::size_t last) {
     detail::place_spheres<spheres_per_body>(bodies_, spheres_, first, last);
   }

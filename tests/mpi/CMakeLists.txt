@@ -11,13 +11,19 @@ if(grains_mpiexec_version MATCHES "Open MPI|OpenRTE")
   list(APPEND grains_mpiexec_flags --oversubscribe)
 endif()
 # mpi_exact_sum: grains::mpi::all_sum; mpi_step_vote: grains::mpi::all_vote; mpi_body_exchange:
-# grains::mpi::migrate and GhostExchange (also on 4 ranks, more than this machine's cores).
-foreach(program mpi_exact_sum mpi_step_vote mpi_body_exchange)
+# grains::mpi::migrate and GhostExchange; mpi_distributed_step: grains::mpi::DistributedSimulation
+# against the serial Simulation (these two also on 4 ranks, more than this machine's cores).
+foreach(program mpi_exact_sum mpi_step_vote mpi_body_exchange mpi_distributed_step)
   add_executable(${program} ${program}.cpp)
   target_link_libraries(${program} PRIVATE grains::mpi grains_project_options)
   set(rank_counts 1 2 3)
-  if(program STREQUAL "mpi_body_exchange")
+  if(program MATCHES "mpi_body_exchange|mpi_distributed_step")
     list(APPEND rank_counts 4)
+  endif()
+  if(program STREQUAL "mpi_distributed_step")
+    # A contact's force must not depend on its place in its block of 64: with FMA (-march=native)
+    # GCC contracts the SIMD lanes and the scalar remainder differently (docs/mpi.md, "Lanes").
+    target_compile_options(${program} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
   endif()
   foreach(ranks IN LISTS rank_counts)
     add_test(NAME ${program}_${ranks}

@@ -116,6 +116,24 @@ class SceneState {
     }
   }
 
+  /// The fields' forces on bodies [b, e): with by_share, only the fields that offer a ranged
+  /// add_forces (each thread its own share, in the moves); else only the others (on one thread,
+  /// for every body).
+  void add_fields(bool by_share, std::size_t b, std::size_t e) {
+    std::apply(
+        [&](auto&... p) {
+          (
+              [&]<class P>(P& policy) {
+                if constexpr (RangedField<P>) {
+                  if (by_share) policy.add_forces(this->bodies_, b, e);
+                } else if constexpr (Field<P>) {
+                  if (!by_share) policy.add_forces(this->bodies_);
+                }
+              }(p),
+              ...);
+        },
+        policies_);
+  }
   // ---- lists ---------------------------------------------------------------------------------
 
   std::span<const SpherePair> pair_list() const {

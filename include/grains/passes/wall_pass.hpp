@@ -70,7 +70,7 @@ class WallPass {
   /// next rebuild. Live contacts keep their history: old and new lists are both sorted by
   /// (plane, sphere), so one merge pairs them, as for the sphere pairs.
   void rebuild(const SphereArrays& S, std::size_t bodies, double skin) {
-    const std::size_t ns = S.size(), np = planes_.size();
+    const std::size_t ns = S.size();
     saved_keys_.clear();
     saved_history_.clear();
     for (std::size_t k = 0; k + 1 < offsets_.size(); ++k)
@@ -79,31 +79,24 @@ class WallPass {
           saved_keys_.push_back(std::uint64_t{k} * ns + candidates_[m]);
           saved_history_.push_back(history_[m]);
         }
-    candidates_.clear();
-    offsets_.assign(1, 0);
-    for (std::size_t k = 0; k < np; ++k) {
-      const Plane& pl = planes_[k];
-      for (std::size_t s = 0; s < ns; ++s)
-        if (pl.signed_distance(S.position(s)) < S.radius[s] + skin)
-          candidates_.push_back(static_cast<std::uint32_t>(s));
-      offsets_.push_back(candidates_.size());
-    }
-    const std::size_t n = candidates_.size();
-    history_.assign(n, History{});
-    active_.assign(n, 0);
-    force_.assign(n, Eigen::Vector3d::Zero());
-    std::size_t q = 0;
-    for (std::size_t k = 0; k < np; ++k)
-      for (std::size_t m = offsets_[k]; m < offsets_[k + 1] && q < saved_keys_.size(); ++m) {
-        const std::uint64_t key = std::uint64_t{k} * ns + candidates_[m];
-        while (q < saved_keys_.size() && saved_keys_[q] < key) ++q;
-        if (q < saved_keys_.size() && saved_keys_[q] == key) {
-          history_[m] = saved_history_[q];
-          active_[m] = 1;
-          ++q;
-        }
-      }
-    regroup(S, bodies);
+    relist(S, bodies, skin);
+  }
+  /// The same with the live contacts given, not taken from the list (whose sphere numbering a
+  /// decomposition over ranks renumbers at a rebuild: mpi/distributed_simulation.hpp): `keys`
+  /// plane * S.size() + sphere, ascending, each with its history.
+  void rebuild(const SphereArrays& S, std::size_t bodies, double skin,
+               std::vector<std::uint64_t> keys, std::vector<History> history) {
+    saved_keys_ = std::move(keys);
+    saved_history_ = std::move(history);
+    relist(S, bodies, skin);
+  }
+  /// visit(plane, sphere, history) for each contact of the last evaluation, plane by plane,
+  /// spheres ascending.
+  template <class Visit>
+  void for_each_live_key(Visit&& visit) const {
+    for (std::size_t k = 0; k + 1 < offsets_.size(); ++k)
+      for (std::size_t m = offsets_[k]; m < offsets_[k + 1]; ++m)
+        if (active_[m]) visit(static_cast<std::uint32_t>(k), candidates_[m], history_[m]);
   }
 
   /// The per-candidate plane and the candidates of each body, from the candidate list (after a
@@ -319,6 +312,36 @@ class WallPass {
   }
 
  private:
+  /// The candidates of every plane for `skin`, and the saved contacts' histories in their places.
+  void relist(const SphereArrays& S, std::size_t bodies, double skin) {
+    const std::size_t ns = S.size(), np = planes_.size();
+    candidates_.clear();
+    offsets_.assign(1, 0);
+    for (std::size_t k = 0; k < np; ++k) {
+      const Plane& pl = planes_[k];
+      for (std::size_t s = 0; s < ns; ++s)
+        if (pl.signed_distance(S.position(s)) < S.radius[s] + skin)
+          candidates_.push_back(static_cast<std::uint32_t>(s));
+      offsets_.push_back(candidates_.size());
+    }
+    const std::size_t n = candidates_.size();
+    history_.assign(n, History{});
+    active_.assign(n, 0);
+    force_.assign(n, Eigen::Vector3d::Zero());
+    std::size_t q = 0;
+    for (std::size_t k = 0; k < np; ++k)
+      for (std::size_t m = offsets_[k]; m < offsets_[k + 1] && q < saved_keys_.size(); ++m) {
+        const std::uint64_t key = std::uint64_t{k} * ns + candidates_[m];
+        while (q < saved_keys_.size() && saved_keys_[q] < key) ++q;
+        if (q < saved_keys_.size() && saved_keys_[q] == key) {
+          history_[m] = saved_history_[q];
+          active_[m] = 1;
+          ++q;
+        }
+      }
+    regroup(S, bodies);
+  }
+
   std::vector<Plane> planes_;
   // The candidates of plane k: candidates_[offsets_[k] ... offsets_[k+1]), ascending. Memory goes
   // with the spheres near walls, not spheres x planes.

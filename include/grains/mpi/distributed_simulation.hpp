@@ -1,0 +1,707 @@
+#pragma once
+// grains::mpi::DistributedSimulation<Particle, Policies...>: one DEM scene stepped over the ranks
+// of an MPI communicator, with the same bits on any rank count as grains::Simulation with the same
+// policies (docs/mpi.md, "The distributed step"). Whole bodies are owned by the rank of their
+// tile (mpi/decomposition.hpp), the bodies within the ghost width of a rank's tiles are its ghosts
+// (mpi/body_exchange.hpp), and each rank holds its owned bodies and ghosts in the serial run's
+// stored order: a body's global id is its place in that order, and a rank's bodies are sorted by
+// it. The contact pass then lists, tests and sums each owned body's contacts in the serial order
+// (each pair across a rank boundary is evaluated on both ranks; no force travels back). Per step:
+// the kicks and the drift of the owned bodies, one vote (all_vote: rebuild, failure, largest first
+// impact), one ghost update (the 16 moving doubles of each ghost), at a rebuild the migration of
+// bodies and of the contact histories they take part in (keyed by the global sphere pair) and a
+// new ghost exchange, then the forces. Needs MPI (link grains::mpi); every call that steps or
+// gathers is collective over the communicator, and every rank adds the same particles.
+//
+// What it takes (refused at compile time, naming why): a contact law with a neighbour search;
+// particles without a rotation integrator (grains::Sphere: the isotropic path); one material; no
+// long-range potential and no implicit (stiff) damping: their body lists, per-body rotation state
+// and global solves do not travel between ranks yet. One thread per rank.
+#include <mpi.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <grains/engine/scene_state.hpp>
+#include <grains/mpi/body_exchange.hpp>
+#include <grains/mpi/check.hpp>
+#include <grains/mpi/decomposition.hpp>
+#include <grains/mpi/step_vote.hpp>
+#include <grains/rotation/isotropic.hpp>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace grains::mpi {
+
+/// A live contact as gather_contacts() reports it: two spheres (a < b) or a sphere and a wall,
+/// numbered as the serial Simulation stores them (docs/mpi.md), and its history.
+template <class History>
+struct ContactRecord {
+  static constexpr std::uint64_t wall_flag = std::uint64_t{1} << 63;
+  std::uint64_t a = 0;  ///< sphere a, or wall_flag | plane index for a wall contact
+  std::uint64_t b = 0;  ///< sphere b (> a), or the sphere touching the wall
+  History history{};
+  bool wall() const noexcept { return (a & wall_flag) != 0; }
+};
+
+template <ParticleShape Particle, class... Policies>
+class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> {
+  using Base = grains::detail::SceneState<Particle, Policies...>;
+  using roles = typename Base::roles;
+  using History = typename roles::History;
+  using Base::law, Base::neighbors, Base::dt, Base::guard, Base::checked_speed_or_estimate,
+      Base::check_setup, Base::check_first_impacts, Base::pair_of_bodies, Base::wall_pair,
+      Base::boundary, Base::expected_speed, Base::validate_policies, Base::user_body,
+      Base::add_fields, Base::rotation;
+  using Base::policies_, Base::bodies_, Base::spheres_, Base::contact_, Base::walls_,
+      Base::settings_, Base::schedule_, Base::order_, Base::extent_, Base::material_, Base::time_,
+      Base::step_count_, Base::rebuilds_, Base::stamp_, Base::initialized_;
+  static constexpr std::size_t spb = Base::spheres_per_body;
+  static constexpr bool has_boundary = Base::has_boundary;
+  static constexpr std::size_t history_doubles = sizeof(History) / sizeof(double);
+  static_assert(Base::has_contact_law && Base::has_neighbor_search,
+                "grains::mpi::DistributedSimulation: the scene needs a contact law and a "
+                "neighbour search (grains::LinkedCells): ranks exchange the bodies within the "
+                "contacts' reach");
+  static_assert(!Base::has_long_range,
+                "grains::mpi::DistributedSimulation: a long-range potential is not decomposed yet "
+                "(its body list and energy would need the cut-off in the ghost width and an exact "
+                "global sum); run it with grains::Simulation");
+  static_assert(!Base::implicit_damping_possible,
+                "grains::mpi::DistributedSimulation: the implicit (stiff) damping solves one "
+                "system over all contacts, which is not decomposed yet; run it with "
+                "grains::Simulation");
+  static_assert(!Base::has_rotation_integrator,
+                "grains::mpi::DistributedSimulation: a rotation integrator keeps per-body state "
+                "that does not travel with migrating bodies yet; use isotropic particles "
+                "(grains::Sphere), which turn by the exact isotropic path");
+  static_assert(!Base::has_materials,
+                "grains::mpi::DistributedSimulation: one material only (grains::Materials' "
+                "per-body material does not travel with migrating bodies yet)");
+  static_assert(sizeof(History) % sizeof(double) == 0,
+                "grains::mpi::DistributedSimulation: a contact history travels as doubles");
+
+ public:
+  using particle_type = Particle;
+  using Record = ContactRecord<History>;
+  /// Steps between the cheap run-time checks (as grains::Simulation::check_interval).
+  static constexpr std::size_t check_interval = 64;
+
+  explicit DistributedSimulation(MPI_Comm comm, Policies... policies)
+      : Base(std::move(policies)...), comm_(comm) {
+    validate_policies();
+    schedule_.set_threads(1, "grains::mpi::DistributedSimulation");
+    grains::mpi::detail::check(MPI_Comm_rank(comm_, &rank_), who, "MPI_Comm_rank");
+    grains::mpi::detail::check(MPI_Comm_size(comm_, &ranks_), who, "MPI_Comm_size");
+  }
+
+  /// As grains::Simulation::add_particle; every rank adds every particle, in the same order.
+  std::size_t add_particle(const Particle& shape, const Eigen::Vector3d& position,
+                           const Eigen::Quaterniond& orientation = Eigen::Quaterniond::Identity(),
+                           const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero(),
+                           const Eigen::Vector3d& omega_world = Eigen::Vector3d::Zero()) {
+    if (initialized_)
+      throw std::logic_error(std::string(who) +
+                             "::add_particle: particles must be added before initialize()");
+    const std::size_t b = bodies_.size();
+    grains::detail::check_particle(shape, b, position, orientation, velocity, omega_world);
+    grains::detail::store_body(bodies_, shape, b, position, orientation.normalized(), velocity,
+                               omega_world);
+    grains::detail::store_spheres(spheres_, extent_, shape, b);
+    order_.added(static_cast<std::uint32_t>(b));
+    return b;
+  }
+  /// As grains::Simulation's setters.
+  void set_time_step(double step) {
+    if (!(step > 0.0) || !std::isfinite(step))
+      throw std::invalid_argument(std::string(who) +
+                                  "::set_time_step: dt must be positive and finite, got " +
+                                  message_number(step));
+    settings_.time_step = step;
+  }
+  void set_expected_impact_speed(double v) {
+    if (!(v >= 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string(who) +
+                                  "::set_expected_impact_speed: the speed must be finite and >= 0 "
+                                  "[m/s], got " +
+                                  message_number(v));
+    settings_.expected_impact_speed = v;
+  }
+  void accept_initial_overlaps(bool accept) { settings_.accept_initial_overlaps = accept; }
+  void set_body_order(BodyOrder order) {
+    if (initialized_)
+      throw std::logic_error(std::string(who) + "::set_body_order: call it before initialize()");
+    settings_.body_order = order;
+  }
+
+  /// Checks the whole scene as grains::Simulation::initialize does (every rank holds it, so every
+  /// rank refuses alike), sorts it into the serial stored order, cuts the tiles among the ranks,
+  /// sends each body to its rank and computes the forces at t0. Collective.
+  void initialize() {
+    if (initialized_) return;
+    check_setup();
+    contact_.set_checked_speed(expected_speed());
+    guard().refuse_unsafe(dt(), checked_speed_or_estimate());
+    if (settings_.body_order == BodyOrder::space_filling && order_.identity())
+      order_.sort(bodies_, spheres_, material_);
+    grains::detail::place_spheres<spb>(bodies_, spheres_, 0, bodies_.size());
+    contact_.prepare_kernel(law());
+    if constexpr (has_boundary)
+      walls_.start(boundary().planes(), spheres_, settings_.accept_initial_overlaps,
+                   [this](std::size_t s) {
+                     return "particle " + std::to_string(user_body(spheres_.owner[s])) +
+                            " (primary sphere " +
+                            std::to_string(order_.user_sphere(static_cast<std::uint32_t>(s))) + ")";
+                   });
+    neighbors().rebuild(spheres_, 0.0);
+    grains::detail::check_initial_overlaps(
+        neighbors().pairs(), spheres_, settings_.accept_initial_overlaps,
+        [this](std::uint32_t s) { return user_body(spheres_.owner[s]); },
+        [this](std::uint32_t s) { return order_.user_sphere(s); });
+    total_ = bodies_.size();
+    make_layout();
+    // Rank 0 starts with every body (id: its stored place), the others with none.
+    BodyBlock all;
+    all.extra_per_body = 4 * spb;
+    if (rank_ == 0) {
+      all.resize(total_);
+      copy_bodies(bodies_, all.bodies, total_, [](std::size_t i) { return i; });
+      for (std::size_t i = 0; i < total_; ++i) {
+        all.id[i] = i;
+        put_spheres(all, i, i);
+      }
+    }
+    redistribute(std::move(all), true);
+    guarded([&] {
+      bodies_.clear_forces();
+      add_fields(true, 0, bodies_.size());
+      forces();
+    });
+    initialized_ = true;
+    ++stamp_;
+  }
+
+  /// One step of kick-drift-kick, as grains::Simulation::step, over the ranks. Collective. A
+  /// failure on any rank (a non-finite state, a body too fast, an unsafe step) is thrown on every
+  /// rank as RankFailure with the lowest failing rank's message, at the vote of this step (a
+  /// failure in the first half) or of the next (one in the second half; run() and the gathers
+  /// vote once more at their end).
+  void step() {
+    if (!initialized_) initialize();
+    if (failed_)
+      throw std::logic_error(std::string(who) + "::step: a rank failed; the run stopped");
+    const double h = 0.5 * dt();
+    bool stale = false;
+    if (error_.empty()) guarded([&] { stale = first_half(h); });
+    const StepOutcome outcome = vote(stale);
+    check_first_impacts(outcome.max_impact_speed);  // the same speed on every rank
+    update_ghosts();
+    if (outcome.rebuild) redistribute(owned_now(), false);
+    if (error_.empty()) guarded([&] { forces(); });
+    if (error_.empty()) guarded([&] { second_half(h); });
+    time_ += dt();
+    ++step_count_;
+    ++stamp_;
+    if (step_count_ % check_interval == 0 && error_.empty()) guarded([&] { run_checks(); });
+  }
+  void run(std::size_t steps) {
+    for (std::size_t n = 0; n < steps; ++n) step();
+    settle();
+  }
+  /// A vote without a step: a failure still pending (the last step's second half) is thrown on
+  /// every rank. Collective.
+  void settle() {
+    if (!initialized_) initialize();
+    vote(false);
+  }
+
+  double time() const noexcept { return time_; }  ///< [s]
+  double time_step() const noexcept { return dt(); }
+  std::size_t step_count() const noexcept { return step_count_; }
+  std::size_t rebuild_count() const noexcept { return rebuilds_; }
+  std::size_t body_count() const noexcept { return total_; }  ///< on all ranks
+  std::size_t owned_count() const noexcept { return owned_block_.size(); }
+  std::size_t ghost_count() const noexcept { return ghost_block_.size(); }
+  /// Bodies that came to this rank from another at the rebuilds so far (after the first).
+  std::size_t arrived_count() const noexcept { return arrived_; }
+  const RankLayout& layout() const { return *layout_; }
+  int rank() const noexcept { return rank_; }
+  int ranks() const noexcept { return ranks_; }
+
+  /// Every body's state, in add_particle() order, on every rank. Collective (with a vote first).
+  BodyArrays gather_bodies() {
+    settle();
+    const std::size_t w = 1 + BodyArrays::array_names.size();
+    std::vector<double> mine;
+    mine.reserve(owned_block_.size() * w);
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      if (owned_[l]) {
+        mine.push_back(std::bit_cast<double>(gid_[l]));
+        for (const auto* a : bodies_.arrays()) mine.push_back((*a)[l]);
+      }
+    const std::vector<double> all = all_gather(mine, "gather_bodies");
+    BodyArrays out;
+    out.resize(total_);
+    auto arrays = out.arrays();
+    for (std::size_t r = 0; r < all.size() / w; ++r) {
+      const double* rec = all.data() + r * w;
+      const std::size_t u =
+          user_body(static_cast<std::uint32_t>(std::bit_cast<std::uint64_t>(rec[0])));
+      for (std::size_t a = 0; a < arrays.size(); ++a) (*arrays[a])[u] = rec[1 + a];
+    }
+    return out;
+  }
+  /// Every live contact of the last force evaluation with its history, sorted by (a, b), on every
+  /// rank; a sphere pair is reported by the owner of sphere a's body. Collective (a vote first).
+  std::vector<Record> gather_contacts() {
+    settle();
+    std::vector<double> mine;
+    live_contacts(
+        [&](std::uint64_t a, std::uint64_t b, const History& h, std::uint32_t I, std::uint32_t) {
+          if (owned_[I]) append_record(mine, a, b, h);
+        });
+    const std::vector<double> all = all_gather(mine, "gather_contacts");
+    std::vector<Record> out = read_records(all);
+    std::sort(out.begin(), out.end(), [](const Record& x, const Record& y) {
+      return x.a < y.a || (x.a == y.a && x.b < y.b);
+    });
+    return out;
+  }
+
+ private:
+  static constexpr const char* who = "grains::mpi::DistributedSimulation";
+  static constexpr std::size_t record_doubles = 2 + history_doubles;
+
+  /// f(), a std::exception kept as this rank's failure for the next vote (a throw on one rank
+  /// alone would leave the others waiting in a collective).
+  template <class F>
+  void guarded(F&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      if (error_.empty()) error_ = e.what();
+    }
+  }
+  StepOutcome vote(bool stale) {
+    StepVote v;
+    v.rebuild = stale;
+    v.max_impact_speed = error_.empty() ? fastest_ : 0.0;
+    v.error = error_;
+    fastest_ = 0.0;
+    try {
+      return all_vote(v, comm_);
+    } catch (...) {
+      failed_ = true;
+      throw;
+    }
+  }
+
+  // ---- the step's halves, on the owned bodies -----------------------------------------------
+
+  /// The first half kick, the drift, the placement, the forces cleared and the ranged fields:
+  /// grains::Simulation's first_half_kick and drift_and_place on each run of owned bodies.
+  /// Returns whether an owned sphere moved past half the Verlet skin.
+  bool first_half(double h) {
+    unsigned char kicked = 0;
+    for (const auto& [b, e] : owned_runs_) {
+      const unsigned char k = grains::detail::kick_range(bodies_, b, e, h);
+      if (!k) rot::isotropic_kick_drift(bodies_, h, dt(), b, e);
+      kicked |= k;
+    }
+    if (kicked) return fail_non_finite();
+    const double reach = grains::detail::tunnelling_fraction * extent_.min_radius;
+    const double fast2 = reach * reach / (dt() * dt());
+    unsigned char moved = 0;
+    for (const auto& [b, e] : owned_runs_) {
+      const unsigned char m = grains::detail::drift_range(bodies_, b, e, dt(), fast2);
+      moved |= m;
+      if (m) continue;
+      grains::detail::place_spheres<spb>(bodies_, spheres_, b, e);
+      bodies_.clear_forces(b, e);
+      add_fields(true, b, e);
+    }
+    if (moved & 1) return fail_non_finite();
+    if (moved) return fail_too_fast();
+    bool stale = false;
+    for (const auto& [b, e] : owned_runs_)
+      stale |= neighbors().needs_rebuild(spheres_, b * spb, e * spb);
+    return stale;
+  }
+  /// The second half kick (grains::Simulation::second_half_kick).
+  void second_half(double h) {
+    unsigned char kicked = 0;
+    for (const auto& [b, e] : owned_runs_) {
+      const unsigned char k = grains::detail::kick_range(bodies_, b, e, h);
+      if (!k) rot::isotropic_kick_sync(bodies_, h, b, e);
+      kicked |= k;
+    }
+    if (kicked) fail_non_finite();
+  }
+  /// The forces at the positions of this step, the owned bodies' forces cleared and their ranged
+  /// fields added: the other fields, the sphere and wall contacts, each body summing its own.
+  /// Ghosts are evaluated too (their sums are never used).
+  void forces() {
+    add_fields(false, 0, bodies_.size());
+    const std::span<const SpherePair> pairs(pairs_);
+    contact_.prepare(pairs.size());
+    const std::size_t n = contact_.template run_on_share<has_boundary>(
+        schedule_, pairs, spheres_, bodies_, dt(), walls_, wall_pair());
+    const auto keep = [&](double fastest) { fastest_ = std::max(fastest_, fastest); };
+    contact_.tally(n, keep);
+    if constexpr (has_boundary) contact_.tally_walls(walls_, keep);
+    contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
+  }
+  /// grains::Simulation's check every check_interval steps (the angular velocities).
+  void run_checks() {
+    std::uint64_t any = 0;
+    for (const auto& [b, e] : owned_runs_)
+      for (std::size_t i = b; i < e; ++i)
+        any |= grains::detail::non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
+    if (any) fail_non_finite();
+  }
+
+  /// The owned bodies alone, in their order (for the messages of a failure).
+  BodyArrays owned_copy() const {
+    BodyArrays o;
+    o.resize(owned_block_.size());
+    std::size_t k = 0;
+    auto out = o.arrays();
+    const auto in = bodies_.arrays();
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      if (owned_[l]) {
+        for (std::size_t a = 0; a < in.size(); ++a) (*out[a])[k] = (*in[a])[l];
+        ++k;
+      }
+    return o;
+  }
+  std::uint32_t owned_user_body(std::size_t k) const {
+    return user_body(static_cast<std::uint32_t>(gid_[owned_local_sorted_[k]]));
+  }
+  /// This rank's failure: grains::Simulation's message for the first owned body not finite.
+  bool fail_non_finite() {
+    const BodyArrays o = owned_copy();
+    std::string m = grains::detail::non_finite_message(
+        o, [&](std::size_t k) { return owned_user_body(k); }, step_count_ + 1, time_, dt());
+    if (m.empty())
+      m = "grains::Simulation: a non-finite value appeared at step " +
+          std::to_string(step_count_ + 1) + " but was gone when looked for";
+    if (error_.empty()) error_ = m;
+    return false;
+  }
+  /// This rank's failure: its fastest owned body, as grains::Simulation names it.
+  bool fail_too_fast() {
+    const BodyArrays o = owned_copy();
+    const grains::detail::TimeStepGuard<roles, std::remove_cvref_t<decltype(rotation())>> g{
+        policies_, rotation(), extent_, o, spheres_, material_};
+    const UnsafeTimeStep e(
+        dt(), g.too_fast(step_count_ + 1, [&](std::uint32_t k) { return owned_user_body(k); }));
+    if (error_.empty()) error_ = e.what();
+    return false;
+  }
+
+  // ---- bodies between ranks -----------------------------------------------------------------
+
+  /// The tiles (over the bounding box of the centres, each at least the ghost width wide), cut
+  /// among the ranks by their bodies (every rank holds the whole scene here: the same cuts).
+  void make_layout() {
+    Eigen::Vector3d lower = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d upper = -lower;
+    for (std::size_t i = 0; i < total_; ++i) {
+      lower = lower.cwiseMin(bodies_.position(i));
+      upper = upper.cwiseMax(bodies_.position(i));
+    }
+    const double width = ghost_width(extent_.max_reach, neighbors().skin());
+    if (total_ == 0) lower = upper = Eigen::Vector3d::Zero();
+    upper = upper.cwiseMax(lower + Eigen::Vector3d::Constant(width));  // a flat scene too
+    const TileGrid grid = TileGrid::with_edge(lower, upper, width);
+    std::vector<double> cost(grid.count(), 0.0);
+    for (std::size_t i = 0; i < total_; ++i)
+      cost[grid.curve_position(grid.tile_of(bodies_.position(i)))] += 1.0;
+    layout_.emplace(grid, cut_curve(cost, ranks_), width, comm_);
+  }
+
+  /// The owned bodies as they are now, for a migration.
+  BodyBlock owned_now() const {
+    BodyBlock o;
+    o.extra_per_body = 4 * spb;
+    o.resize(owned_block_.size());
+    std::size_t k = 0;
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      if (owned_[l]) {
+        copy_one(bodies_, l, o.bodies, k);
+        o.id[k] = gid_[l];
+        put_spheres(o, k, l);
+        ++k;
+      }
+    return o;
+  }
+  /// Body i's sphere offsets and radii into block slot k (from local or stored body i).
+  void put_spheres(BodyBlock& block, std::size_t k, std::size_t i) const {
+    double* e = block.extra.data() + k * block.extra_per_body;
+    for (std::size_t m = 0; m < spb; ++m) {
+      const std::size_t s = i * spb + m;
+      e[4 * m] = spheres_.bx[s];
+      e[4 * m + 1] = spheres_.by[s];
+      e[4 * m + 2] = spheres_.bz[s];
+      e[4 * m + 3] = spheres_.radius[s];
+    }
+  }
+  static void copy_one(const BodyArrays& from, std::size_t i, BodyArrays& to, std::size_t k) {
+    const auto in = from.arrays();
+    auto out = to.arrays();
+    for (std::size_t a = 0; a < in.size(); ++a) (*out[a])[k] = (*in[a])[i];
+  }
+  template <class From>
+  static void copy_bodies(const BodyArrays& from, BodyArrays& to, std::size_t n, From&& source) {
+    for (std::size_t k = 0; k < n; ++k) copy_one(from, source(k), to, k);
+  }
+
+  /// visit(a, b, history, I, J) for every live sphere contact (global spheres a < b of local
+  /// bodies I, J) and wall contact (Record::wall_flag | plane, global sphere, history, I, I) of
+  /// the last evaluation.
+  template <class Visit>
+  void live_contacts(Visit&& visit) const {
+    const auto global_sphere = [&](std::uint32_t s) { return gid_[s / spb] * spb + s % spb; };
+    for (std::size_t p = 0; p < contact_.keys.size(); ++p)
+      if (contact_.active[p]) {
+        const SpherePair k = contact_.keys[p];
+        visit(global_sphere(k.i), global_sphere(k.j), contact_.history[contact_.slot_of[p]],
+              spheres_.owner[k.i], spheres_.owner[k.j]);
+      }
+    if constexpr (has_boundary)
+      walls_.for_each_live_key([&](std::uint32_t plane, std::uint32_t s, const History& h) {
+        visit(Record::wall_flag | plane, global_sphere(s), h, spheres_.owner[s], spheres_.owner[s]);
+      });
+  }
+  static void append_record(std::vector<double>& out, std::uint64_t a, std::uint64_t b,
+                            const History& h) {
+    out.push_back(std::bit_cast<double>(a));
+    out.push_back(std::bit_cast<double>(b));
+    const auto* bytes = reinterpret_cast<const unsigned char*>(&h);
+    for (std::size_t f = 0; f < history_doubles; ++f) {
+      double v;
+      std::memcpy(&v, bytes + f * sizeof(double), sizeof(double));
+      out.push_back(v);
+    }
+  }
+  static std::vector<Record> read_records(const std::vector<double>& in) {
+    std::vector<Record> out(in.size() / record_doubles);
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      const double* d = in.data() + r * record_doubles;
+      out[r].a = std::bit_cast<std::uint64_t>(d[0]);
+      out[r].b = std::bit_cast<std::uint64_t>(d[1]);
+      auto* bytes = reinterpret_cast<unsigned char*>(&out[r].history);
+      std::memcpy(bytes, d + 2, sizeof(History));
+    }
+    return out;
+  }
+  std::vector<double> all_gather(const std::vector<double>& mine, const char* where) const {
+    const int n = grains::mpi::detail::as_count(mine.size(), where);
+    std::vector<int> counts(static_cast<std::size_t>(ranks_)), displs(counts.size() + 1, 0);
+    grains::mpi::detail::check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_),
+                               where, "MPI_Allgather");
+    for (std::size_t r = 0; r < counts.size(); ++r) displs[r + 1] = displs[r] + counts[r];
+    std::vector<double> all(static_cast<std::size_t>(displs.back()));
+    grains::mpi::detail::check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(),
+                                              displs.data(), MPI_DOUBLE, comm_),
+                               where, "MPI_Allgatherv");
+    return all;
+  }
+
+  /// The live contacts this rank owns a body of, each sent to the ranks that will own its bodies
+  /// (a contact of two owners goes from both: the copies are bit-identical, and one is kept).
+  /// Collective. Returns the records this rank receives.
+  std::vector<double> send_histories() {
+    constexpr const char* where = "grains::mpi::DistributedSimulation (contact histories)";
+    const auto R = static_cast<std::size_t>(ranks_);
+    std::vector<std::vector<double>> to(R);
+    std::vector<int> next(bodies_.size());
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      next[l] = layout_->owner_of_tile(layout_->tile_of(bodies_, l));
+    live_contacts(
+        [&](std::uint64_t a, std::uint64_t b, const History& h, std::uint32_t I, std::uint32_t J) {
+          if (!owned_[I] && !owned_[J]) return;  // a ghost pair: its history may be incomplete here
+          append_record(to[static_cast<std::size_t>(next[I])], a, b, h);
+          if (next[J] != next[I]) append_record(to[static_cast<std::size_t>(next[J])], a, b, h);
+        });
+    std::vector<int> sc(R), sd(R + 1, 0), rc(R), rd(R + 1, 0);
+    for (std::size_t r = 0; r < R; ++r) {
+      sc[r] = grains::mpi::detail::as_count(to[r].size(), where);
+      sd[r + 1] = sd[r] + sc[r];
+    }
+    std::vector<double> out(static_cast<std::size_t>(sd[R]));
+    for (std::size_t r = 0; r < R; ++r) std::copy(to[r].begin(), to[r].end(), out.begin() + sd[r]);
+    grains::mpi::detail::check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm_),
+                               where, "MPI_Alltoall");
+    for (std::size_t r = 0; r < R; ++r) rd[r + 1] = rd[r] + rc[r];
+    std::vector<double> in(static_cast<std::size_t>(rd[R]));
+    grains::mpi::detail::check(MPI_Alltoallv(out.data(), sc.data(), sd.data(), MPI_DOUBLE,
+                                             in.data(), rc.data(), rd.data(), MPI_DOUBLE, comm_),
+                               where, "MPI_Alltoallv");
+    return in;
+  }
+
+  /// At a rebuild (and at initialize, `first`): the histories to their new owners, `owned` to
+  /// their ranks (migrate), the ghosts exchanged anew, this rank's bodies in stored order, and
+  /// its lists rebuilt with the histories carried over by global key. Collective.
+  void redistribute(BodyBlock owned, bool first) {
+    std::vector<double> received;
+    if (!first) received = send_histories();
+    std::vector<std::uint64_t> before;
+    if (!first)
+      for (std::size_t l = 0; l < bodies_.size(); ++l)
+        if (owned_[l]) before.push_back(gid_[l]);
+    migrate(*layout_, owned);
+    owned_block_ = std::move(owned);
+    exchange_.reset();
+    exchange_.emplace(*layout_, owned_block_, ghost_block_);
+    guarded([&] {
+      assemble();
+      if (!first)
+        for (const std::uint64_t id : owned_block_.id)
+          arrived_ += !std::binary_search(before.begin(), before.end(), id);
+      relist(read_records(received));
+    });
+  }
+  /// This rank's bodies (owned and ghosts) in stored order, their spheres placed.
+  void assemble() {
+    const std::size_t no = owned_block_.size(), ng = ghost_block_.size(), n = no + ng;
+    std::vector<std::pair<std::uint64_t, std::size_t>> order(n);  // (id, owned k | ghost no + g)
+    for (std::size_t k = 0; k < no; ++k) order[k] = {owned_block_.id[k], k};
+    for (std::size_t g = 0; g < ng; ++g) order[no + g] = {ghost_block_.id[g], no + g};
+    std::sort(order.begin(), order.end());
+    bodies_.resize(n);
+    spheres_.resize(n * spb);
+    gid_.resize(n);
+    owned_.assign(n, 0);
+    owned_local_.assign(no, 0);
+    ghost_local_.assign(ng, 0);
+    owned_local_sorted_.clear();
+    for (std::size_t l = 0; l < n; ++l) {
+      const std::size_t src = order[l].second;
+      const bool own = src < no;
+      const BodyBlock& block = own ? owned_block_ : ghost_block_;
+      const std::size_t k = own ? src : src - no;
+      copy_one(block.bodies, k, bodies_, l);
+      gid_[l] = order[l].first;
+      owned_[l] = own;
+      (own ? owned_local_[k] : ghost_local_[k]) = l;
+      if (own) owned_local_sorted_.push_back(l);
+      const double* e = block.extra.data() + k * block.extra_per_body;
+      for (std::size_t m = 0; m < spb; ++m) {
+        const std::size_t s = l * spb + m;
+        spheres_.bx[s] = e[4 * m];
+        spheres_.by[s] = e[4 * m + 1];
+        spheres_.bz[s] = e[4 * m + 2];
+        spheres_.radius[s] = e[4 * m + 3];
+        spheres_.owner[s] = static_cast<std::uint32_t>(l);
+      }
+    }
+    owned_runs_.clear();
+    for (std::size_t l = 0; l < n;) {
+      if (!owned_[l]) {
+        ++l;
+        continue;
+      }
+      std::size_t e = l;
+      while (e < n && owned_[e]) ++e;
+      owned_runs_.emplace_back(l, e);
+      l = e;
+    }
+    grains::detail::place_spheres<spb>(bodies_, spheres_, 0, n);
+  }
+  /// The local body of global id g (it is here: a contact's bodies are within the ghost width).
+  std::uint32_t local_of(std::uint64_t g) const {
+    const auto it = std::lower_bound(gid_.begin(), gid_.end(), g);
+    if (it == gid_.end() || *it != g)
+      throw std::logic_error(std::string(who) + ": a carried contact names body " +
+                             std::to_string(g) + ", which this rank does not hold");
+    return static_cast<std::uint32_t>(it - gid_.begin());
+  }
+  std::uint32_t local_sphere(std::uint64_t s) const {
+    return local_of(s / spb) * static_cast<std::uint32_t>(spb) +
+           static_cast<std::uint32_t>(s % spb);
+  }
+  /// The lists of this rank's spheres: the neighbour list's pairs with an owned body (a pair of
+  /// two ghosts is another rank's), the walls' candidates, and the carried histories in place.
+  void relist(std::vector<Record> carried) {
+    std::sort(carried.begin(), carried.end(), [](const Record& x, const Record& y) {
+      return x.a < y.a || (x.a == y.a && x.b < y.b);
+    });
+    std::vector<SpherePair> keys;
+    std::vector<History> hist;
+    std::vector<std::uint64_t> wall_keys;
+    std::vector<History> wall_hist;
+    const std::size_t ns = spheres_.size();
+    for (std::size_t r = 0; r < carried.size(); ++r) {
+      const Record& c = carried[r];
+      if (r > 0 && carried[r - 1].a == c.a && carried[r - 1].b == c.b) {
+        if (std::memcmp(&carried[r - 1].history, &c.history, sizeof(History)) != 0)
+          throw std::logic_error(std::string(who) +
+                                 ": two ranks' copies of a contact's history differ");
+        continue;
+      }
+      if (c.wall()) {
+        wall_keys.push_back((c.a & ~Record::wall_flag) * ns + local_sphere(c.b));
+        wall_hist.push_back(c.history);
+      } else {
+        keys.push_back({local_sphere(c.a), local_sphere(c.b)});
+        hist.push_back(c.history);
+      }
+    }
+    neighbors().rebuild(spheres_, 0.0);
+    ++rebuilds_;
+    schedule_.lists_changed();
+    pairs_.clear();
+    for (const SpherePair& p : neighbors().pairs())
+      if (owned_[spheres_.owner[p.i]] || owned_[spheres_.owner[p.j]]) pairs_.push_back(p);
+    contact_.saved_keys = std::move(keys);
+    contact_.saved_history = std::move(hist);
+    contact_.relist(std::span<const SpherePair>(pairs_), spheres_, bodies_, pair_of_bodies());
+    if constexpr (has_boundary)
+      walls_.rebuild(spheres_, bodies_.size(), neighbors().skin(), std::move(wall_keys),
+                     std::move(wall_hist));
+  }
+
+  /// The ghosts' moving fields from their owners (one message each way per neighbour), and
+  /// their spheres placed. Collective.
+  void update_ghosts() {
+    const auto from = grains::mpi::detail::moving_arrays(bodies_);
+    auto owned = grains::mpi::detail::moving_arrays(owned_block_.bodies);
+    for (std::size_t k = 0; k < owned_block_.size(); ++k)
+      for (std::size_t f = 0; f < from.size(); ++f) (*owned[f])[k] = (*from[f])[owned_local_[k]];
+    exchange_->update(owned_block_, ghost_block_);
+    const auto in = grains::mpi::detail::moving_arrays(ghost_block_.bodies);
+    auto to = grains::mpi::detail::moving_arrays(bodies_);
+    for (std::size_t g = 0; g < ghost_block_.size(); ++g) {
+      const std::size_t l = ghost_local_[g];
+      for (std::size_t f = 0; f < in.size(); ++f) (*to[f])[l] = (*in[f])[g];
+      grains::detail::place_spheres<spb>(bodies_, spheres_, l, l + 1);
+    }
+  }
+
+  MPI_Comm comm_;
+  int rank_ = 0, ranks_ = 1;
+  std::size_t total_ = 0;
+  std::optional<RankLayout> layout_;
+  BodyBlock owned_block_, ghost_block_;  ///< in migrate()'s and the exchange's orders
+  std::optional<GhostExchange> exchange_;
+  std::vector<std::uint64_t> gid_;   ///< [local body] its global id (stored place), ascending
+  std::vector<std::uint8_t> owned_;  ///< [local body] owned here
+  std::vector<std::size_t> owned_local_, ghost_local_;  ///< block slot -> local body
+  std::vector<std::size_t> owned_local_sorted_;         ///< the owned local bodies, ascending
+  std::vector<std::pair<std::size_t, std::size_t>> owned_runs_;  ///< [first, last) of owned
+  std::vector<SpherePair> pairs_;  ///< the listed pairs with an owned body, sorted by (i, j)
+  double fastest_ = 0.0;           ///< largest first impact since the last vote [m/s]
+  std::string error_;              ///< this rank's failure since the last vote
+  bool failed_ = false;            ///< a vote threw: the run stopped
+  std::size_t arrived_ = 0;
+};
+
+}  // namespace grains::mpi

@@ -1,0 +1,298 @@
+// grains::mpi::DistributedSimulation on R ranks (run by CTest at 1 to 4 ranks) against the serial
+// grains::Simulation of the same scene, which every rank also runs: spheres thrown into a box
+// under a strong gravity, so that contacts form and end within a few steps and bodies cross the
+// ranks' tiles. After every 40 steps, every array of every body (positions, orientations,
+// velocities, angular velocities, forces, torques) and every live contact's history (sphere
+// pairs and walls, keyed by the sphere numbering of the serial run's store) must be
+// bit-identical to the serial run's; the scene must have made and ended contacts and moved
+// bodies between ranks (on R > 1). Then a NaN force on one body (a field that poisons one body at
+// one step) must stop every rank with the message the serial run stops with. Exit status 0 when
+// every check holds on every rank.
+#include <mpi.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
+#include <grains/mpi/distributed_simulation.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/particle/sphere.hpp>
+#include <grains/simulation.hpp>
+#include <limits>
+#include <random>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "mpi_program.hpp"
+
+namespace {
+
+using grains::contact::ContactHistory;
+using grains_mpi_test::same_bits;
+
+/// A field that makes the force on the bodies with lo <= x < hi NaN at its call number `at`
+/// (never, where at < 0): one rank's failure on demand. Its calls are the force evaluations.
+struct Poison {
+  double lo = 0.0, hi = 0.0;  ///< [m]
+  long at = -1;
+  mutable long calls = 0;
+  void add_forces(grains::BodyArrays& b) const {
+    if (calls++ != at) return;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (b.x[i] >= lo && b.x[i] < hi) b.fx[i] = std::numeric_limits<double>::quiet_NaN();
+  }
+  double potential_energy(const grains::BodyArrays&) const { return 0.0; }
+  void validate() const {}
+  template <class Archive>
+  void checkpoint(Archive&) {}
+};
+
+constexpr double radius = 0.3e-6;  // [m]
+const Eigen::Vector3d box{4.5e-6, 3.0e-6, 6.0e-6};
+
+grains::HertzMindlin law() {
+  // The pile tests' material (tests/step/pile.hpp): impacts far past Hertz's small-strain limit,
+  // accepted for a test of the numerics.
+  return grains::HertzMindlin{.young_modulus = 1e8,
+                              .poisson_ratio = 0.3,
+                              .friction = 0.3,
+                              .restitution = 0.5,
+                              .max_overlap_ratio = 10.0};
+}
+grains::BoxWalls walls() { return {.lower = Eigen::Vector3d::Zero(), .upper = box}; }
+grains::Gravity gravity() { return grains::Gravity{{0.0, 0.0, -5e6}}; }
+
+using Serial = grains::Simulation<grains::Sphere, grains::HertzMindlin, grains::LinkedCells,
+                                  grains::BoxWalls, grains::Gravity, Poison>;
+using Distributed =
+    grains::mpi::DistributedSimulation<grains::Sphere, grains::HertzMindlin, grains::LinkedCells,
+                                       grains::BoxWalls, grains::Gravity, Poison>;
+
+/// The scene, the same on every rank: spheres on a jittered lattice of 0.75 um cells with random
+/// velocities up to 6 m/s.
+template <class Sim>
+void add_scene(Sim& sim, double dt) {
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double cell = 0.75e-6;
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 6; ++i) {
+        const Eigen::Vector3d x = Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5) * cell +
+                                  Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.05e-6;
+        const Eigen::Vector3d v = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 3.4;
+        sim.add_particle(grains::Sphere(radius, 2500.0), x, Eigen::Quaterniond::Identity(), v);
+      }
+  sim.set_expected_impact_speed(12.0);
+  sim.set_time_step(dt);
+}
+
+Serial serial(const Poison& p) {
+  Serial s(law(), grains::LinkedCells{}, walls(), gravity(), p);
+  s.set_threads(1);
+  return s;
+}
+Distributed distributed(const Poison& p) {
+  return Distributed(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(), p);
+}
+
+/// The serial run's live contacts as its checkpoint names them (keys and histories in its stored
+/// sphere numbering), read by an archive that keeps those fields and ignores the rest.
+struct Grab {
+  std::vector<grains::SpherePair> keys;
+  std::vector<ContactHistory> history, wall_history;
+  std::vector<std::uint8_t> active, wall_active;
+  std::vector<std::uint32_t> wall_candidates;
+  std::vector<std::size_t> wall_offsets;
+};
+struct GrabArchive {
+  Grab& g;
+  void section(std::string_view) {}
+  template <class T>
+  void param(std::string_view, const T&, const char* = nullptr) {}
+  template <class T>
+  void state(std::string_view name, const T& v) {
+    take(name, "keys", g.keys, v);
+    take(name, "history", g.history, v);
+    take(name, "active", g.active, v);
+    take(name, "wall_candidates", g.wall_candidates, v);
+    take(name, "wall_offsets", g.wall_offsets, v);
+    take(name, "wall_history", g.wall_history, v);
+    take(name, "wall_active", g.wall_active, v);
+  }
+  template <class Into, class T>
+  static void take(std::string_view name, std::string_view want, Into& into, const T& v) {
+    if constexpr (std::is_same_v<Into, T>)
+      if (name == want) into = v;
+  }
+};
+struct GrabFile {
+  Grab* into;
+};
+
+}  // namespace
+
+template <>
+struct grains::detail::SceneFile<GrabFile> {
+  template <class Fields, class Extra>
+  static void save(const GrabFile& file, Fields&& fields, Extra&) {
+    GrabArchive a{*file.into};
+    fields(a);
+  }
+};
+
+namespace {
+
+using Record = Distributed::Record;
+
+std::vector<Record> serial_contacts(const Serial& s) {
+  Grab g;
+  s.save_checkpoint(GrabFile{&g});
+  std::vector<Record> out;
+  for (std::size_t p = 0; p < g.keys.size(); ++p)
+    if (g.active[p]) out.push_back({g.keys[p].i, g.keys[p].j, g.history[p]});
+  for (std::size_t k = 0; k + 1 < g.wall_offsets.size(); ++k)
+    for (std::size_t m = g.wall_offsets[k]; m < g.wall_offsets[k + 1]; ++m)
+      if (g.wall_active[m])
+        out.push_back({Record::wall_flag | k, g.wall_candidates[m], g.wall_history[m]});
+  std::sort(out.begin(), out.end(), [](const Record& x, const Record& y) {
+    return x.a < y.a || (x.a == y.a && x.b < y.b);
+  });
+  return out;
+}
+
+struct Checker {
+  int rank, ranks, failures = 0;
+  void fail(const std::string& what) {
+    if (failures < 20) std::printf("rank %d of %d: %s\n", rank, ranks, what.c_str());
+    ++failures;
+  }
+  void same_bodies(const grains::BodyArrays& got, const grains::BodyArrays& want,
+                   const std::string& when) {
+    if (got.size() != want.size()) return fail(when + ": body count");
+    const auto g = got.arrays();
+    const auto w = want.arrays();
+    for (std::size_t i = 0; i < want.size(); ++i)
+      for (std::size_t k = 0; k < g.size(); ++k)
+        if (!same_bits((*g[k])[i], (*w[k])[i]))
+          return fail(when + ": body " + std::to_string(i) + " " +
+                      grains::BodyArrays::array_names[k] + " differs (" +
+                      std::to_string((*g[k])[i]) + " vs " + std::to_string((*w[k])[i]) + ")");
+  }
+  void same_contacts(const std::vector<Record>& got, const std::vector<Record>& want,
+                     const std::string& when) {
+    if (got.size() != want.size())
+      return fail(when + ": " + std::to_string(got.size()) + " live contacts, serial " +
+                  std::to_string(want.size()));
+    for (std::size_t c = 0; c < want.size(); ++c) {
+      if (got[c].a != want[c].a || got[c].b != want[c].b)
+        return fail(when + ": contact " + std::to_string(c) + " keys differ");
+      if (std::memcmp(&got[c].history, &want[c].history, sizeof(ContactHistory)) != 0)
+        return fail(when + ": the history of contact (" + std::to_string(want[c].a) + ", " +
+                    std::to_string(want[c].b) + ") differs");
+    }
+  }
+};
+
+/// Which pairs touch (sphere pairs only), for counting contacts that end.
+std::vector<std::pair<std::uint64_t, std::uint64_t>> touching(const std::vector<Record>& c) {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> t;
+  for (const Record& r : c)
+    if (!r.wall()) t.emplace_back(r.a, r.b);
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const grains_mpi_test::World world(argc, argv);
+  Checker check{world.rank, world.ranks};
+  double dt = 0.0;
+  {
+    Serial probe = serial({});
+    add_scene(probe, 1.0);
+    dt = 0.5 * probe.time_step_limit().max_dt;
+  }
+
+  // Bit for bit against the serial run, through contacts forming and ending and bodies changing
+  // rank.
+  constexpr int steps = 1200, every = 100;
+  Serial ref = serial({});
+  Distributed dist = distributed({});
+  add_scene(ref, dt);
+  add_scene(dist, dt);
+  ref.initialize();
+  dist.initialize();
+  std::size_t ended = 0, formed = 0, most = 0;
+  auto before = touching(serial_contacts(ref));
+  for (int n = 1; n <= steps; ++n) {
+    ref.step();
+    dist.step();
+    const auto now = touching(serial_contacts(ref));
+    for (const auto& p : before) ended += !std::binary_search(now.begin(), now.end(), p);
+    for (const auto& p : now) formed += !std::binary_search(before.begin(), before.end(), p);
+    most = std::max(most, now.size());
+    before = now;
+    if (n % every == 0 || n == 1) {
+      const std::string when = "after step " + std::to_string(n);
+      check.same_bodies(dist.gather_bodies(), ref.bodies(), when);
+      check.same_contacts(dist.gather_contacts(), serial_contacts(ref), when);
+    }
+  }
+  unsigned long arrived = dist.arrived_count(), all_arrived = 0;
+  MPI_Allreduce(&arrived, &all_arrived, 1, MPI_UNSIGNED_LONG, MPI_SUM, MPI_COMM_WORLD);
+  if (world.rank == 0)
+    std::printf(
+        "%d ranks: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu ended, at most %zu "
+        "at once; %zu rebuilds (serial %zu); %lu bodies changed rank\n",
+        world.ranks, dist.body_count(), dt, steps, formed, ended, most, dist.rebuild_count(),
+        ref.rebuild_count(), all_arrived);
+  if (formed < 100 || ended < 50) check.fail("too few contacts formed and ended to test them");
+  if (world.ranks > 1 && all_arrived < 10) check.fail("too few bodies changed rank");
+  if (dist.rebuild_count() < 3) check.fail("too few rebuilds");
+
+  // A NaN force on one body at one step stops every rank with the serial run's message. The body:
+  // the one farthest in x from every other at step k, poisoned at step k + 1.
+  constexpr long k = 100;
+  Serial clean = serial({});
+  add_scene(clean, dt);
+  clean.run(k);
+  const grains::BodyArrays& b = clean.bodies();
+  std::vector<double> xs(b.x.begin(), b.x.end());
+  std::sort(xs.begin(), xs.end());
+  double lo = 0.0, hi = 0.0, widest = -1.0;
+  for (std::size_t i = 1; i + 1 < xs.size(); ++i) {
+    const double gap = std::min(xs[i] - xs[i - 1], xs[i + 1] - xs[i]);
+    if (gap > widest) widest = gap, lo = xs[i] - 0.5 * gap, hi = xs[i] + 0.5 * gap;
+  }
+  const Poison poison{lo, hi, k + 1};
+  std::string serial_message;
+  Serial bad_ref = serial(poison);
+  add_scene(bad_ref, dt);
+  try {
+    bad_ref.run(k + 5);
+  } catch (const grains::NonFiniteState& e) {
+    serial_message = e.what();
+  }
+  if (serial_message.empty()) check.fail("the serial run did not stop at the NaN");
+  Distributed bad = distributed(poison);
+  add_scene(bad, dt);
+  std::string message;
+  try {
+    bad.run(k + 5);
+  } catch (const grains::mpi::RankFailure& e) {
+    message = e.what();
+  }
+  const std::string tail = message.substr(std::min(message.size(), message.find(": ") + 2));
+  if (tail != serial_message)
+    check.fail("the NaN's message on this rank: '" + message + "', serial: '" + serial_message +
+               "'");
+
+  return world.all_failures(check.failures) == 0 ? 0 : 1;
+}
