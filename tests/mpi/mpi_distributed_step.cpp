@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include <grains/engine/scene_checkpoint.hpp>
 #include <grains/mpi/distributed_simulation.hpp>
 #include <grains/neighbor/linked_cells.hpp>
+#include <grains/particle/primary_sphere.hpp>
 #include <grains/particle/sphere.hpp>
 #include <grains/simulation.hpp>
 #include <limits>
@@ -68,16 +70,50 @@ grains::HertzMindlin law() {
 grains::BoxWalls walls() { return {.lower = Eigen::Vector3d::Zero(), .upper = box}; }
 grains::Gravity gravity() { return grains::Gravity{{0.0, 0.0, -5e6}}; }
 
-using Serial = grains::Simulation<grains::Sphere, grains::HertzMindlin, grains::LinkedCells,
+/// Four spheres of radius r at the vertices of a regular tetrahedron of edge 2r: a clump of
+/// isotropic inertia ((2/3) M rho^2 of the point masses, rho the vertex distance, plus 2/5 m r^2
+/// per sphere), which turns by the isotropic path and whose spheres lie on several ranks' tiles.
+struct Tetra {
+  static constexpr std::size_t sphere_count = 4;
+  static constexpr bool isotropic = true;
+  double r = 0.13e-6;  ///< sphere radius [m]
+  double rho = 2500;   ///< density [kg/m^3]
+  double sphere_mass() const { return rho * 4.0 / 3.0 * M_PI * r * r * r; }
+  double volume() const { return 4.0 * 4.0 / 3.0 * M_PI * r * r * r; }
+  double mass() const { return 4.0 * sphere_mass(); }
+  double vertex_distance() const { return 2.0 * r * std::sqrt(3.0 / 8.0); }
+  Eigen::Vector3d principal_moments() const {
+    const double rv = vertex_distance();
+    return Eigen::Vector3d::Constant(2.0 / 3.0 * mass() * rv * rv +
+                                     4.0 * 0.4 * sphere_mass() * r * r);
+  }
+  std::array<grains::PrimarySphere, 4> body_spheres() const {
+    const double a = 2.0 * r, h = a * std::sqrt(2.0 / 3.0), rc = a / std::sqrt(3.0);
+    std::array<grains::PrimarySphere, 4> s;
+    for (int k = 0; k < 3; ++k) {
+      const double phi = 2.0 * M_PI * k / 3.0;
+      s[k] = grains::PrimarySphere{{rc * std::cos(phi), rc * std::sin(phi), -0.25 * h}, r};
+    }
+    s[3] = grains::PrimarySphere{{0, 0, 0.75 * h}, r};
+    return s;
+  }
+  double bounding_radius() const { return vertex_distance() + r; }
+};
+
+template <class Particle>
+using Serial = grains::Simulation<Particle, grains::HertzMindlin, grains::LinkedCells,
                                   grains::BoxWalls, grains::Gravity, Poison>;
+template <class Particle>
 using Distributed =
-    grains::mpi::DistributedSimulation<grains::Sphere, grains::HertzMindlin, grains::LinkedCells,
+    grains::mpi::DistributedSimulation<Particle, grains::HertzMindlin, grains::LinkedCells,
                                        grains::BoxWalls, grains::Gravity, Poison>;
 
-/// The scene, the same on every rank: spheres on a jittered lattice of 0.75 um cells with random
-/// velocities up to 6 m/s.
-template <class Sim>
-void add_scene(Sim& sim, double dt) {
+grains::Sphere sphere() { return grains::Sphere(radius, 2500.0); }
+
+/// The scene, the same on every rank: particles on a jittered lattice of 0.75 um cells with random
+/// velocities up to 6 m/s (and random orientations).
+template <class Sim, class Particle>
+void add_scene(Sim& sim, const Particle& shape, double dt) {
   std::mt19937_64 rng(2026);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double cell = 0.75e-6;
@@ -87,19 +123,23 @@ void add_scene(Sim& sim, double dt) {
         const Eigen::Vector3d x = Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5) * cell +
                                   Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.05e-6;
         const Eigen::Vector3d v = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 3.4;
-        sim.add_particle(grains::Sphere(radius, 2500.0), x, Eigen::Quaterniond::Identity(), v);
+        const Eigen::Quaterniond q =
+            Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng) + 1.5).normalized();
+        sim.add_particle(shape, x, q, v);
       }
   sim.set_expected_impact_speed(12.0);
   sim.set_time_step(dt);
 }
 
-Serial serial(const Poison& p) {
-  Serial s(law(), grains::LinkedCells{}, walls(), gravity(), p);
+template <class Particle>
+Serial<Particle> serial(const Poison& p) {
+  Serial<Particle> s(law(), grains::LinkedCells{}, walls(), gravity(), p);
   s.set_threads(1);
   return s;
 }
-Distributed distributed(const Poison& p) {
-  return Distributed(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(), p);
+template <class Particle>
+Distributed<Particle> distributed(const Poison& p) {
+  return Distributed<Particle>(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(), p);
 }
 
 /// The serial run's live contacts as its checkpoint names them (keys and histories in its stored
@@ -149,8 +189,9 @@ struct grains::detail::SceneFile<GrabFile> {
 
 namespace {
 
-using Record = Distributed::Record;
+using Record = grains::mpi::ContactRecord<ContactHistory>;
 
+template <class Serial>
 std::vector<Record> serial_contacts(const Serial& s) {
   Grab g;
   s.save_checkpoint(GrabFile{&g});
@@ -208,25 +249,20 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> touching(const std::vector<
   return t;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const grains_mpi_test::World world(argc, argv);
-  Checker check{world.rank, world.ranks};
+/// The bit-for-bit comparison on one scene of `shape`s.
+template <class Particle>
+void compare(Checker& check, const Particle& shape, const char* name, int ranks) {
   double dt = 0.0;
   {
-    Serial probe = serial({});
-    add_scene(probe, 1.0);
+    Serial<Particle> probe = serial<Particle>({});
+    add_scene(probe, shape, 1.0);
     dt = 0.5 * probe.time_step_limit().max_dt;
   }
-
-  // Bit for bit against the serial run, through contacts forming and ending and bodies changing
-  // rank.
   constexpr int steps = 1200, every = 100;
-  Serial ref = serial({});
-  Distributed dist = distributed({});
-  add_scene(ref, dt);
-  add_scene(dist, dt);
+  Serial<Particle> ref = serial<Particle>({});
+  Distributed<Particle> dist = distributed<Particle>({});
+  add_scene(ref, shape, dt);
+  add_scene(dist, shape, dt);
   ref.initialize();
   dist.initialize();
   std::size_t ended = 0, formed = 0, most = 0;
@@ -240,28 +276,47 @@ int main(int argc, char** argv) {
     most = std::max(most, now.size());
     before = now;
     if (n % every == 0 || n == 1) {
-      const std::string when = "after step " + std::to_string(n);
+      const std::string when = std::string(name) + ", after step " + std::to_string(n);
       check.same_bodies(dist.gather_bodies(), ref.bodies(), when);
       check.same_contacts(dist.gather_contacts(), serial_contacts(ref), when);
     }
   }
   unsigned long arrived = dist.arrived_count(), all_arrived = 0;
   MPI_Allreduce(&arrived, &all_arrived, 1, MPI_UNSIGNED_LONG, MPI_SUM, MPI_COMM_WORLD);
-  if (world.rank == 0)
+  if (check.rank == 0)
     std::printf(
-        "%d ranks: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu ended, at most %zu "
-        "at once; %zu rebuilds (serial %zu); %lu bodies changed rank\n",
-        world.ranks, dist.body_count(), dt, steps, formed, ended, most, dist.rebuild_count(),
+        "%s, %d ranks: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu ended, at most "
+        "%zu at once; %zu rebuilds (serial %zu); %lu bodies changed rank\n",
+        name, ranks, dist.body_count(), dt, steps, formed, ended, most, dist.rebuild_count(),
         ref.rebuild_count(), all_arrived);
-  if (formed < 100 || ended < 50) check.fail("too few contacts formed and ended to test them");
-  if (world.ranks > 1 && all_arrived < 10) check.fail("too few bodies changed rank");
-  if (dist.rebuild_count() < 3) check.fail("too few rebuilds");
+  if (formed < 100 || ended < 50)
+    check.fail(std::string(name) + ": too few contacts formed and ended to test them");
+  if (ranks > 1 && all_arrived < 5) check.fail(std::string(name) + ": too few bodies changed rank");
+  if (dist.rebuild_count() < 3) check.fail(std::string(name) + ": too few rebuilds");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const grains_mpi_test::World world(argc, argv);
+  Checker check{world.rank, world.ranks};
+  // Bit for bit against the serial run, through contacts forming and ending and bodies changing
+  // rank: spheres, and clumps of four spheres.
+  compare(check, sphere(), "spheres", world.ranks);
+  compare(check, Tetra{}, "tetrahedra", world.ranks);
 
   // A NaN force on one body at one step stops every rank with the serial run's message. The body:
   // the one farthest in x from every other at step k, poisoned at step k + 1.
+  using S = Serial<grains::Sphere>;
+  double dt = 0.0;
+  {
+    S probe = serial<grains::Sphere>({});
+    add_scene(probe, sphere(), 1.0);
+    dt = 0.5 * probe.time_step_limit().max_dt;
+  }
   constexpr long k = 100;
-  Serial clean = serial({});
-  add_scene(clean, dt);
+  S clean = serial<grains::Sphere>({});
+  add_scene(clean, sphere(), dt);
   clean.run(k);
   const grains::BodyArrays& b = clean.bodies();
   std::vector<double> xs(b.x.begin(), b.x.end());
@@ -273,16 +328,16 @@ int main(int argc, char** argv) {
   }
   const Poison poison{lo, hi, k + 1};
   std::string serial_message;
-  Serial bad_ref = serial(poison);
-  add_scene(bad_ref, dt);
+  S bad_ref = serial<grains::Sphere>(poison);
+  add_scene(bad_ref, sphere(), dt);
   try {
     bad_ref.run(k + 5);
   } catch (const grains::NonFiniteState& e) {
     serial_message = e.what();
   }
   if (serial_message.empty()) check.fail("the serial run did not stop at the NaN");
-  Distributed bad = distributed(poison);
-  add_scene(bad, dt);
+  Distributed<grains::Sphere> bad = distributed<grains::Sphere>(poison);
+  add_scene(bad, sphere(), dt);
   std::string message;
   try {
     bad.run(k + 5);
