@@ -19,8 +19,11 @@
 // and global solves do not travel between ranks yet. One thread per rank.
 #include <mpi.h>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -29,11 +32,14 @@
 #include <grains/mpi/check.hpp>
 #include <grains/mpi/decomposition.hpp>
 #include <grains/mpi/step_vote.hpp>
+#include <grains/passes/contact_pass.hpp>
 #include <grains/rotation/isotropic.hpp>
+#include <limits>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
