@@ -1,0 +1,353 @@
+// grains::mpi::DistributedSimulation on R ranks (run by CTest at 1 to 4 ranks) against the serial
+// grains::Simulation of the same scene, which every rank also runs: spheres thrown into a box
+// under a strong gravity, so that contacts form and end within a few steps and bodies cross the
+// ranks' tiles. After every 40 steps, every array of every body (positions, orientations,
+// velocities, angular velocities, forces, torques) and every live contact's history (sphere
+// pairs and walls, keyed by the sphere numbering of the serial run's store) must be
+// bit-identical to the serial run's; the scene must have made and ended contacts and moved
+// bodies between ranks (on R > 1). Then a NaN force on one body (a field that poisons one body at
+// one step) must stop every rank with the message the serial run stops with. Exit status 0 when
+// every check holds on every rank.
+#include <mpi.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <grains/boundary/box_walls.hpp>
+#include <grains/boundary/gravity.hpp>
+#include <grains/contact/hertz_mindlin.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
+#include <grains/mpi/distributed_simulation.hpp>
+#include <grains/neighbor/linked_cells.hpp>
+#include <grains/particle/primary_sphere.hpp>
+#include <grains/particle/sphere.hpp>
+#include <grains/simulation.hpp>
+#include <limits>
+#include <random>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "mpi_program.hpp"
+
+namespace {
+
+using grains::contact::ContactHistory;
+using grains_mpi_test::same_bits;
+
+/// A field that makes the force on the bodies with lo <= x < hi NaN at its call number `at`
+/// (never, where at < 0): one rank's failure on demand. Its calls are the force evaluations.
+struct Poison {
+  double lo = 0.0, hi = 0.0;  ///< [m]
+  long at = -1;
+  mutable long calls = 0;
+  void add_forces(grains::BodyArrays& b) const {
+    if (calls++ != at) return;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (b.x[i] >= lo && b.x[i] < hi) b.fx[i] = std::numeric_limits<double>::quiet_NaN();
+  }
+  double potential_energy(const grains::BodyArrays&) const { return 0.0; }
+  void validate() const {}
+  template <class Archive>
+  void checkpoint(Archive&) {}
+};
+
+constexpr double radius = 0.3e-6;  // [m]
+const Eigen::Vector3d box{4.5e-6, 3.0e-6, 6.0e-6};
+
+grains::HertzMindlin law() {
+  // The pile tests' material (tests/step/pile.hpp): impacts far past Hertz's small-strain limit,
+  // accepted for a test of the numerics.
+  return grains::HertzMindlin{.young_modulus = 1e8,
+                              .poisson_ratio = 0.3,
+                              .friction = 0.3,
+                              .restitution = 0.5,
+                              .max_overlap_ratio = 10.0};
+}
+grains::BoxWalls walls() { return {.lower = Eigen::Vector3d::Zero(), .upper = box}; }
+grains::Gravity gravity() { return grains::Gravity{{0.0, 0.0, -5e6}}; }
+
+/// Four spheres of radius r at the vertices of a regular tetrahedron of edge 2r: a clump of
+/// isotropic inertia ((2/3) M rho^2 of the point masses, rho the vertex distance, plus 2/5 m r^2
+/// per sphere), which turns by the isotropic path and whose spheres lie on several ranks' tiles.
+struct Tetra {
+  static constexpr std::size_t sphere_count = 4;
+  static constexpr bool isotropic = true;
+  double r = 0.13e-6;  ///< sphere radius [m]
+  double rho = 2500;   ///< density [kg/m^3]
+  double sphere_mass() const { return rho * 4.0 / 3.0 * M_PI * r * r * r; }
+  double volume() const { return 4.0 * 4.0 / 3.0 * M_PI * r * r * r; }
+  double mass() const { return 4.0 * sphere_mass(); }
+  double vertex_distance() const { return 2.0 * r * std::sqrt(3.0 / 8.0); }
+  Eigen::Vector3d principal_moments() const {
+    const double rv = vertex_distance();
+    return Eigen::Vector3d::Constant(2.0 / 3.0 * mass() * rv * rv +
+                                     4.0 * 0.4 * sphere_mass() * r * r);
+  }
+  std::array<grains::PrimarySphere, 4> body_spheres() const {
+    const double a = 2.0 * r, h = a * std::sqrt(2.0 / 3.0), rc = a / std::sqrt(3.0);
+    std::array<grains::PrimarySphere, 4> s;
+    for (int k = 0; k < 3; ++k) {
+      const double phi = 2.0 * M_PI * k / 3.0;
+      s[k] = grains::PrimarySphere{{rc * std::cos(phi), rc * std::sin(phi), -0.25 * h}, r};
+    }
+    s[3] = grains::PrimarySphere{{0, 0, 0.75 * h}, r};
+    return s;
+  }
+  double bounding_radius() const { return vertex_distance() + r; }
+};
+
+template <class Particle>
+using Serial = grains::Simulation<Particle, grains::HertzMindlin, grains::LinkedCells,
+                                  grains::BoxWalls, grains::Gravity, Poison>;
+template <class Particle>
+using Distributed =
+    grains::mpi::DistributedSimulation<Particle, grains::HertzMindlin, grains::LinkedCells,
+                                       grains::BoxWalls, grains::Gravity, Poison>;
+
+grains::Sphere sphere() { return grains::Sphere(radius, 2500.0); }
+
+/// The scene, the same on every rank: particles on a jittered lattice of 0.75 um cells with random
+/// velocities up to 6 m/s (and random orientations).
+template <class Sim, class Particle>
+void add_scene(Sim& sim, const Particle& shape, double dt) {
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double cell = 0.75e-6;
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 6; ++i) {
+        const Eigen::Vector3d x = Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5) * cell +
+                                  Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.05e-6;
+        const Eigen::Vector3d v = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 3.4;
+        const Eigen::Quaterniond q =
+            Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng) + 1.5).normalized();
+        sim.add_particle(shape, x, q, v);
+      }
+  sim.set_expected_impact_speed(12.0);
+  sim.set_time_step(dt);
+}
+
+template <class Particle>
+Serial<Particle> serial(const Poison& p) {
+  Serial<Particle> s(law(), grains::LinkedCells{}, walls(), gravity(), p);
+  s.set_threads(1);
+  return s;
+}
+template <class Particle>
+Distributed<Particle> distributed(const Poison& p) {
+  return Distributed<Particle>(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(), p);
+}
+
+/// The serial run's live contacts as its checkpoint names them (keys and histories in its stored
+/// sphere numbering), read by an archive that keeps those fields and ignores the rest.
+struct Grab {
+  std::vector<grains::SpherePair> keys;
+  std::vector<ContactHistory> history, wall_history;
+  std::vector<std::uint8_t> active, wall_active;
+  std::vector<std::uint32_t> wall_candidates;
+  std::vector<std::size_t> wall_offsets;
+};
+struct GrabArchive {
+  Grab& g;
+  void section(std::string_view) {}
+  template <class T>
+  void param(std::string_view, const T&, const char* = nullptr) {}
+  template <class T>
+  void state(std::string_view name, const T& v) {
+    take(name, "keys", g.keys, v);
+    take(name, "history", g.history, v);
+    take(name, "active", g.active, v);
+    take(name, "wall_candidates", g.wall_candidates, v);
+    take(name, "wall_offsets", g.wall_offsets, v);
+    take(name, "wall_history", g.wall_history, v);
+    take(name, "wall_active", g.wall_active, v);
+  }
+  template <class Into, class T>
+  static void take(std::string_view name, std::string_view want, Into& into, const T& v) {
+    if constexpr (std::is_same_v<Into, T>)
+      if (name == want) into = v;
+  }
+};
+struct GrabFile {
+  Grab* into;
+};
+
+}  // namespace
+
+template <>
+struct grains::detail::SceneFile<GrabFile> {
+  template <class Fields, class Extra>
+  static void save(const GrabFile& file, Fields&& fields, Extra&) {
+    GrabArchive a{*file.into};
+    fields(a);
+  }
+};
+
+namespace {
+
+using Record = grains::mpi::ContactRecord<ContactHistory>;
+
+template <class Serial>
+std::vector<Record> serial_contacts(const Serial& s) {
+  Grab g;
+  s.save_checkpoint(GrabFile{&g});
+  std::vector<Record> out;
+  for (std::size_t p = 0; p < g.keys.size(); ++p)
+    if (g.active[p]) out.push_back({g.keys[p].i, g.keys[p].j, g.history[p]});
+  for (std::size_t k = 0; k + 1 < g.wall_offsets.size(); ++k)
+    for (std::size_t m = g.wall_offsets[k]; m < g.wall_offsets[k + 1]; ++m)
+      if (g.wall_active[m])
+        out.push_back({Record::wall_flag | k, g.wall_candidates[m], g.wall_history[m]});
+  std::sort(out.begin(), out.end(), [](const Record& x, const Record& y) {
+    return x.a < y.a || (x.a == y.a && x.b < y.b);
+  });
+  return out;
+}
+
+struct Checker {
+  int rank, ranks, failures = 0;
+  void fail(const std::string& what) {
+    if (failures < 20) std::printf("rank %d of %d: %s\n", rank, ranks, what.c_str());
+    ++failures;
+  }
+  void same_bodies(const grains::BodyArrays& got, const grains::BodyArrays& want,
+                   const std::string& when) {
+    if (got.size() != want.size()) return fail(when + ": body count");
+    const auto g = got.arrays();
+    const auto w = want.arrays();
+    for (std::size_t i = 0; i < want.size(); ++i)
+      for (std::size_t k = 0; k < g.size(); ++k)
+        if (!same_bits((*g[k])[i], (*w[k])[i]))
+          return fail(when + ": body " + std::to_string(i) + " " +
+                      grains::BodyArrays::array_names[k] + " differs (" +
+                      std::to_string((*g[k])[i]) + " vs " + std::to_string((*w[k])[i]) + ")");
+  }
+  void same_contacts(const std::vector<Record>& got, const std::vector<Record>& want,
+                     const std::string& when) {
+    if (got.size() != want.size())
+      return fail(when + ": " + std::to_string(got.size()) + " live contacts, serial " +
+                  std::to_string(want.size()));
+    for (std::size_t c = 0; c < want.size(); ++c) {
+      if (got[c].a != want[c].a || got[c].b != want[c].b)
+        return fail(when + ": contact " + std::to_string(c) + " keys differ");
+      if (std::memcmp(&got[c].history, &want[c].history, sizeof(ContactHistory)) != 0)
+        return fail(when + ": the history of contact (" + std::to_string(want[c].a) + ", " +
+                    std::to_string(want[c].b) + ") differs");
+    }
+  }
+};
+
+/// Which pairs touch (sphere pairs only), for counting contacts that end.
+std::vector<std::pair<std::uint64_t, std::uint64_t>> touching(const std::vector<Record>& c) {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> t;
+  for (const Record& r : c)
+    if (!r.wall()) t.emplace_back(r.a, r.b);
+  return t;
+}
+
+/// The bit-for-bit comparison on one scene of `shape`s.
+template <class Particle>
+void compare(Checker& check, const Particle& shape, const char* name, int ranks) {
+  double dt = 0.0;
+  {
+    Serial<Particle> probe = serial<Particle>({});
+    add_scene(probe, shape, 1.0);
+    dt = 0.5 * probe.time_step_limit().max_dt;
+  }
+  constexpr int steps = 1200, every = 100;
+  Serial<Particle> ref = serial<Particle>({});
+  Distributed<Particle> dist = distributed<Particle>({});
+  add_scene(ref, shape, dt);
+  add_scene(dist, shape, dt);
+  ref.initialize();
+  dist.initialize();
+  std::size_t ended = 0, formed = 0, most = 0;
+  auto before = touching(serial_contacts(ref));
+  for (int n = 1; n <= steps; ++n) {
+    ref.step();
+    dist.step();
+    const auto now = touching(serial_contacts(ref));
+    for (const auto& p : before) ended += !std::binary_search(now.begin(), now.end(), p);
+    for (const auto& p : now) formed += !std::binary_search(before.begin(), before.end(), p);
+    most = std::max(most, now.size());
+    before = now;
+    if (n % every == 0 || n == 1) {
+      const std::string when = std::string(name) + ", after step " + std::to_string(n);
+      check.same_bodies(dist.gather_bodies(), ref.bodies(), when);
+      check.same_contacts(dist.gather_contacts(), serial_contacts(ref), when);
+    }
+  }
+  unsigned long arrived = dist.arrived_count(), all_arrived = 0;
+  MPI_Allreduce(&arrived, &all_arrived, 1, MPI_UNSIGNED_LONG, MPI_SUM, MPI_COMM_WORLD);
+  if (check.rank == 0)
+    std::printf(
+        "%s, %d ranks: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu ended, at most "
+        "%zu at once; %zu rebuilds (serial %zu); %lu bodies changed rank\n",
+        name, ranks, dist.body_count(), dt, steps, formed, ended, most, dist.rebuild_count(),
+        ref.rebuild_count(), all_arrived);
+  if (formed < 100 || ended < 50)
+    check.fail(std::string(name) + ": too few contacts formed and ended to test them");
+  if (ranks > 1 && all_arrived < 5) check.fail(std::string(name) + ": too few bodies changed rank");
+  if (dist.rebuild_count() < 3) check.fail(std::string(name) + ": too few rebuilds");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const grains_mpi_test::World world(argc, argv);
+  Checker check{world.rank, world.ranks};
+  // Bit for bit against the serial run, through contacts forming and ending and bodies changing
+  // rank: spheres, and clumps of four spheres.
+  compare(check, sphere(), "spheres", world.ranks);
+  compare(check, Tetra{}, "tetrahedra", world.ranks);
+
+  // A NaN force on one body at one step stops every rank with the serial run's message. The body:
+  // the one farthest in x from every other at step k, poisoned at step k + 1.
+  using S = Serial<grains::Sphere>;
+  double dt = 0.0;
+  {
+    S probe = serial<grains::Sphere>({});
+    add_scene(probe, sphere(), 1.0);
+    dt = 0.5 * probe.time_step_limit().max_dt;
+  }
+  constexpr long k = 100;
+  S clean = serial<grains::Sphere>({});
+  add_scene(clean, sphere(), dt);
+  clean.run(k);
+  const grains::BodyArrays& b = clean.bodies();
+  std::vector<double> xs(b.x.begin(), b.x.end());
+  std::sort(xs.begin(), xs.end());
+  double lo = 0.0, hi = 0.0, widest = -1.0;
+  for (std::size_t i = 1; i + 1 < xs.size(); ++i) {
+    const double gap = std::min(xs[i] - xs[i - 1], xs[i + 1] - xs[i]);
+    if (gap > widest) widest = gap, lo = xs[i] - 0.5 * gap, hi = xs[i] + 0.5 * gap;
+  }
+  const Poison poison{lo, hi, k + 1};
+  std::string serial_message;
+  S bad_ref = serial<grains::Sphere>(poison);
+  add_scene(bad_ref, sphere(), dt);
+  try {
+    bad_ref.run(k + 5);
+  } catch (const grains::NonFiniteState& e) {
+    serial_message = e.what();
+  }
+  if (serial_message.empty()) check.fail("the serial run did not stop at the NaN");
+  Distributed<grains::Sphere> bad = distributed<grains::Sphere>(poison);
+  add_scene(bad, sphere(), dt);
+  std::string message;
+  try {
+    bad.run(k + 5);
+  } catch (const grains::mpi::RankFailure& e) {
+    message = e.what();
+  }
+  const std::string tail = message.substr(std::min(message.size(), message.find(": ") + 2));
+  if (tail != serial_message)
+    check.fail("the NaN's message on this rank: '" + message + "', serial: '" + serial_message +
+               "'");
+
+  return world.all_failures(check.failures) == 0 ? 0 : 1;
+}
