@@ -31,6 +31,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "../step/particles.hpp"
 #include "mpi_program.hpp"
 
 namespace {
@@ -69,36 +70,6 @@ grains::HertzMindlin law() {
 }
 grains::BoxWalls walls() { return {.lower = Eigen::Vector3d::Zero(), .upper = box}; }
 grains::Gravity gravity() { return grains::Gravity{{0.0, 0.0, -5e6}}; }
-
-/// Four spheres of radius r at the vertices of a regular tetrahedron of edge 2r: a clump of
-/// isotropic inertia ((2/3) M rho^2 of the point masses, rho the vertex distance, plus 2/5 m r^2
-/// per sphere), which turns by the isotropic path and whose spheres lie on several ranks' tiles.
-struct Tetra {
-  static constexpr std::size_t sphere_count = 4;
-  static constexpr bool isotropic = true;
-  double r = 0.13e-6;  ///< sphere radius [m]
-  double rho = 2500;   ///< density [kg/m^3]
-  double sphere_mass() const { return rho * 4.0 / 3.0 * M_PI * r * r * r; }
-  double volume() const { return 4.0 * 4.0 / 3.0 * M_PI * r * r * r; }
-  double mass() const { return 4.0 * sphere_mass(); }
-  double vertex_distance() const { return 2.0 * r * std::sqrt(3.0 / 8.0); }
-  Eigen::Vector3d principal_moments() const {
-    const double rv = vertex_distance();
-    return Eigen::Vector3d::Constant(2.0 / 3.0 * mass() * rv * rv +
-                                     4.0 * 0.4 * sphere_mass() * r * r);
-  }
-  std::array<grains::PrimarySphere, 4> body_spheres() const {
-    const double a = 2.0 * r, h = a * std::sqrt(2.0 / 3.0), rc = a / std::sqrt(3.0);
-    std::array<grains::PrimarySphere, 4> s;
-    for (int k = 0; k < 3; ++k) {
-      const double phi = 2.0 * M_PI * k / 3.0;
-      s[k] = grains::PrimarySphere{{rc * std::cos(phi), rc * std::sin(phi), -0.25 * h}, r};
-    }
-    s[3] = grains::PrimarySphere{{0, 0, 0.75 * h}, r};
-    return s;
-  }
-  double bounding_radius() const { return vertex_distance() + r; }
-};
 
 template <class Particle>
 using Serial = grains::Simulation<Particle, grains::HertzMindlin, grains::LinkedCells,
@@ -303,7 +274,9 @@ int main(int argc, char** argv) {
   // Bit for bit against the serial run, through contacts forming and ending and bodies changing
   // rank: spheres, and clumps of four spheres.
   compare(check, sphere(), "spheres", world.ranks);
-  compare(check, Tetra{}, "tetrahedra", world.ranks);
+  // Four-sphere clumps of isotropic inertia, which turn by the isotropic path and whose spheres
+  // lie on several ranks' tiles.
+  compare(check, grains::test::Tetra{.r = 0.13e-6}, "tetrahedra", world.ranks);
 
   // A NaN force on one body at one step stops every rank with the serial run's message. The body:
   // the one farthest in x from every other at step k, poisoned at step k + 1.

@@ -209,8 +209,9 @@ class SceneState {
             "implicit solve; add grains::ImplicitDamping to the Simulation's policies "
             "(#include <grains/contact/implicit_damping.hpp>)");
   }
-  /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
-  void start_contacts() {
+  /// The walls' start: their planes, and the initial overlaps with them checked, each named by
+  /// the user's particle and primary sphere.
+  void start_walls() {
     if constexpr (has_boundary)
       walls_.start(boundary().planes(), spheres_, settings_.accept_initial_overlaps,
                    [this](std::size_t s) {
@@ -218,6 +219,10 @@ class SceneState {
                             " (primary sphere " +
                             std::to_string(order_.user_sphere(static_cast<std::uint32_t>(s))) + ")";
                    });
+  }
+  /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
+  void start_contacts() {
+    start_walls();
     contact_.prepare_kernel(law());
     if constexpr (has_neighbor_search)
       rebuild_neighbors();

@@ -64,7 +64,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   using Base::law, Base::neighbors, Base::dt, Base::guard, Base::checked_speed_or_estimate,
       Base::check_setup, Base::check_first_impacts, Base::pair_of_bodies, Base::wall_pair,
       Base::boundary, Base::expected_speed, Base::validate_policies, Base::user_body,
-      Base::add_fields, Base::rotation;
+      Base::add_fields, Base::rotation, Base::start_walls;
   using Base::policies_, Base::bodies_, Base::spheres_, Base::contact_, Base::walls_,
       Base::settings_, Base::schedule_, Base::order_, Base::extent_, Base::material_, Base::time_,
       Base::step_count_, Base::rebuilds_, Base::stamp_, Base::initialized_;
@@ -158,13 +158,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       order_.sort(bodies_, spheres_, material_);
     grains::detail::place_spheres<spb>(bodies_, spheres_, 0, bodies_.size());
     contact_.prepare_kernel(law());
-    if constexpr (has_boundary)
-      walls_.start(boundary().planes(), spheres_, settings_.accept_initial_overlaps,
-                   [this](std::size_t s) {
-                     return "particle " + std::to_string(user_body(spheres_.owner[s])) +
-                            " (primary sphere " +
-                            std::to_string(order_.user_sphere(static_cast<std::uint32_t>(s))) + ")";
-                   });
+    start_walls();
     neighbors().rebuild(spheres_, 0.0);
     grains::detail::check_initial_overlaps(
         neighbors().pairs(), spheres_, settings_.accept_initial_overlaps,
