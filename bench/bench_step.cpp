@@ -375,17 +375,19 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
   // read, x written: 9), sphere placement (q, x read; per sphere the body-frame offset read and
   // the centre written: 7 + 6 per sphere), force clearing (F, T: 6), gravity (m read, F read and
   // written: 7), the skin check (per sphere the centre and its anchor: 6), and where pairs are
-  // listed the touch test's sphere centres (3 per sphere).
+  // listed the touch bound: the placement reads each old centre and reads and writes the sphere's
+  // path, the test gathers the paths (6 per sphere; the centres of the few pairs it tests left
+  // out).
   double per_body = d * (2 * 13 + 14 + 19 + 2 * 10 + 9 + 7 + 6 + 7 + spheres * (6 + 6));
-  if (listed > 0) per_body += d * spheres * 3;
+  if (listed > 0) per_body += d * spheres * 6;
   if (contacts + walls > 0)
     // The blocks' gathered state (per sphere centre and radius, per body x, v, world omega) and
     // the gather (F and T read and written, 12; i_first, j_first and the walls' first: 12 bytes).
     per_body += d * (spheres * 4 + 9 + 12) + 12;
-  // Per listed pair: the touch test (the pair's two indices 8, reach 8, active read and written
-  // 2, the piece's list 4 and flags 1), J's gather (its 48-byte entry of j_out, zeros where the
-  // pair does not touch).
-  constexpr double per_listed = 8 + 8 + 2 + 4 + 1 + 48;
+  // Per listed pair: the touch bound (the pair's two indices 8, its limit 8; the test, the flags
+  // and the piece's list only where a pair is due or a piece changes: left out), J's gather (its
+  // 48-byte entry of j_out, zeros where the pair does not touch).
+  constexpr double per_listed = 8 + 8 + 48;
   // Per sphere contact: list_touching (the piece's entry and flag read, touching and was_active
   // written, its slot read and written, its slot before written: 22); the block (touching 4, was
   // 1, the slot before 4, the pair 8, reach, R*, m* 24, owners 8, J's place 4, the history read

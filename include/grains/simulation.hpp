@@ -425,7 +425,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
       unsigned char& moved = schedule_.flag(Schedule::moved_flag, t);
       moved = detail::drift_range(bodies_, b, e, dt(), fast2);
       if (moved) return;
-      place_spheres(b, e);
+      place_spheres(b, e, true);
       if constexpr (has_rotation_integrator) detail::update_world_omega(bodies_, b, e);
       bodies_.clear_forces(b, e);
       add_fields(true, b, e);
@@ -507,7 +507,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
       if constexpr (has_neighbor_search)
         if (!(in_step && shares_test_skin) && neighbors().needs_rebuild(spheres_))
           rebuild_neighbors();
-      contact_.prepare(pair_list().size());
+      contact_.prepare(pair_list().size(), spheres_.size());
     }
     if constexpr (has_long_range) lr_.prepare(body_pair_list(), bodies_.size());
   }
@@ -547,8 +547,12 @@ class Simulation : detail::SceneState<Particle, Policies...> {
         },
         policies_);
   }
-  void place_spheres(std::size_t first, std::size_t last) {
-    detail::place_spheres<spheres_per_body>(bodies_, spheres_, first, last);
+  /// With `moves` (the drift's), each sphere's path grows by its move (the touch bound).
+  void place_spheres(std::size_t first, std::size_t last, bool moves = false) {
+    double* path = nullptr;
+    if constexpr (has_contact_law)
+      if (moves && contact_.path.size() == spheres_.size()) path = contact_.path.data();
+    detail::place_spheres<spheres_per_body>(bodies_, spheres_, first, last, path);
   }
   /// Every sphere, and the world angular velocities the contacts use (one team for both).
   void place_spheres() {

@@ -1,4 +1,5 @@
-grains_add_test(test_step test_walls.cpp test_time_step.cpp test_energy.cpp test_body_order.cpp)
+grains_add_test(test_step test_walls.cpp test_time_step.cpp test_energy.cpp test_body_order.cpp
+                test_touch_bound.cpp)
 grains_add_test(test_step_bed_long test_bed_long.cpp)
 set_tests_properties(test_step_bed_long PROPERTIES LABELS long)
 grains_add_test(test_threads test_threads.cpp)

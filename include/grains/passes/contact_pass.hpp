@@ -67,6 +67,15 @@ struct ContactPass {
   std::vector<std::uint32_t> piece_touching;  ///< [pair] scratch of the touch test's pieces
   std::vector<std::uint8_t> piece_was;        ///< [pair] likewise
   std::vector<std::uint32_t> chunk_touching;  ///< touching pairs before each touch-test piece
+  std::vector<std::uint32_t> piece_count;     ///< [piece] its touching pairs, listed in its stretch
+  std::vector<std::uint8_t> piece_new;  ///< [piece] its list may hold contacts new at its making
+  /// [sphere] the path its centre travelled since the last full touch test [m] (touch_test)
+  AlignedVector<double> path;
+  AlignedVector<double> touch_limit_of;  ///< [pair] the paths' sum where it is next tested [m]
+  bool full_test = true;                 ///< the next touch test tests every pair
+  std::uint32_t since_full = 0;          ///< evaluations since the last full touch test
+  /// Evaluations between full touch tests (a bound on the additions into each path).
+  static constexpr std::uint32_t full_test_interval = 1024;
   std::vector<std::uint32_t>
       i_first;  ///< [body + 1] pairs whose sphere i it owns: a run of the list
   std::vector<std::uint32_t> j_first;  ///< [body + 1] its stretch of J's gather order
@@ -324,11 +333,25 @@ struct ContactPass {
   }
 
   std::size_t chunks(std::size_t listed) const { return (listed + touch_chunk - 1) / touch_chunk; }
-  /// Serial, before the touch test: room for the chunks' counts.
-  void prepare(std::size_t listed) { chunk_touching.resize(chunks(listed) + 1); }
+  /// Serial, before the touch test: room for the chunks' counts; a full test where one is due,
+  /// the paths then restarted (tracked only while pairs are listed).
+  void prepare(std::size_t listed, std::size_t spheres) {
+    const std::size_t q = chunks(listed), tracked = listed > 0 ? spheres : 0;
+    chunk_touching.resize(q + 1);
+    if (piece_count.size() != q || path.size() != tracked || touch_limit_of.size() != listed)
+      full_test = true;
+    if (++since_full >= full_test_interval) full_test = true;
+    if (!full_test) return;
+    piece_count.assign(q, 0);
+    piece_new.assign(q, 1);
+    path.assign(tracked, 0.0);
+    touch_limit_of.resize(listed);
+    since_full = 0;
+  }
   /// Serial, after the touch test: the chunks' offsets, the touching count, and scratch for its
   /// blocks on `threads` threads.
   std::size_t count(int threads) {
+    full_test = false;
     const std::size_t n = offsets_from_counts(chunk_touching);
     if (block.size() < static_cast<std::size_t>(threads)) block.resize(threads);
     if (block_sums.size() < (n + block_size - 1) / block_size)
@@ -503,10 +526,27 @@ struct ContactPass {
     }
   }
 
-  /// Piece q of the touch test over the listed pairs [q * chunk, ...) (of np), branch-free:
-  /// which touch now, and the piece's touching pairs (with whether each touched before) listed
-  /// in the piece's own stretch of the scratch lists; a contact that ends zeroes its entry of
-  /// j_out (a branch taken rarely: contacts end a few at a time). Returns how many touch.
+  /// Piece q of the touch test over the listed pairs [q * chunk, ...) (of np): which touch now,
+  /// and the piece's touching pairs (with whether each touched before) listed in the piece's own
+  /// stretch of the scratch lists, kept from step to step; a contact that ends zeroes its entry of
+  /// j_out. Returns how many touch.
+  ///
+  /// The touch bound: a pair is tested only where its touch state may have changed since its last
+  /// test. Each sphere's path P_s (the sum of the L1 norms of its moves since the last full test,
+  /// added by the placement) bounds its displacement since any earlier time by the growth of P_s
+  /// (the triangle inequality; the L1 norm is at least the length). So the centre distance d of a
+  /// pair (a, b) changes by at most the growth of P_a + P_b (|d(t) - d(t0)| <= |x_a(t) - x_a(t0)|
+  /// + |x_b(t) - x_b(t0)|), and while P_a + P_b stays below the limit set at the last test (the
+  /// sum then, plus the gap |d - (r_a + r_b)| then, less a margin: touch_limit) the pair is on the
+  /// side of r_a + r_b it was, by more than the margin. The margin, 2^-26 (r_a + r_b + d + P_a +
+  /// P_b), exceeds by far the rounding of everything the argument uses (the test's own d^2 and
+  /// (r_a + r_b)^2 to a few ulps, the gap's root, each move's three differences and two sums, and
+  /// the at most full_test_interval additions into P_s since it was zero: each within a few ulps
+  /// of the quantity it rounds, together under 2^-40 of the margin's terms), so the floating-point
+  /// test (d^2 < (r_a + r_b)^2 as computed) would give what it gave then: skipping it changes no
+  /// bit. A gap within the margin sets a limit below the sum: the pair is tested at its next step.
+  /// Every pair is tested (a full test) after the list changes or a load, when the paths are not
+  /// the spheres', and every full_test_interval evaluations (then P_s restarts at zero).
   std::uint32_t touch_test(std::size_t q, std::span<const SpherePair> pairs,
                            const SphereArrays& spheres) {
     auto& c = *this;
@@ -516,20 +556,68 @@ struct ContactPass {
     const double* __restrict sy = spheres.y.data();
     const double* __restrict sz = spheres.z.data();
     const double* __restrict reach = c.reach.data();
-    const std::uint8_t* __restrict act = c.active.data();
+    const double* __restrict path = c.path.data();
+    double* __restrict limit = c.touch_limit_of.data();
+    std::uint8_t* __restrict act = c.active.data();
     const std::uint32_t* __restrict jplace = c.j_place.data();
     JOutput* __restrict jout = c.j_out.data();
-    const std::size_t p0 = q * chunk;
-    return touch_piece(
-        p0, std::min(np, p0 + chunk),
-        [&](std::size_t p) {
-          const std::uint32_t a = pairs[p].i, b = pairs[p].j;
-          const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
-          const bool t = dx * dx + dy * dy + dz * dz < reach[p] * reach[p];
-          if (act[p] > static_cast<std::uint8_t>(t)) jout[jplace[p]] = JOutput{};
-          return t;
-        },
-        c.active.data(), c.piece_touching.data() + p0, c.piece_was.data() + p0);
+    const std::size_t p0 = q * chunk, p1 = std::min(np, p0 + chunk);
+    std::uint32_t* __restrict list = c.piece_touching.data() + p0;
+    std::uint8_t* __restrict was = c.piece_was.data() + p0;
+    // Pair p's test now (the expression every touch test of the pass uses), its limit renewed.
+    const auto touches = [&](std::size_t p) {
+      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+      const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      const bool t = d2 < reach[p] * reach[p];
+      limit[p] = touch_limit(path[a] + path[b], std::sqrt(d2), reach[p]);
+      return t;
+    };
+    std::uint32_t& count = c.piece_count[q];
+    if (c.full_test) {  // branch-free over every pair, the list written anew
+      count = touch_piece(
+          p0, p1,
+          [&](std::size_t p) {
+            const bool t = touches(p);
+            if (act[p] > static_cast<std::uint8_t>(t)) jout[jplace[p]] = JOutput{};
+            return t;
+          },
+          act, list, was);
+      c.piece_new[q] = 1;
+      return count;
+    }
+    // The pairs due; a change of state marked in act (bit 1) until the list is made anew.
+    bool changed = false;
+    for (std::size_t p = p0; p < p1; ++p) {
+      if (path[pairs[p].i] + path[pairs[p].j] < limit[p]) continue;
+      const std::uint8_t t = touches(p);
+      if (t == act[p]) continue;
+      changed = true;
+      if (t == 0) jout[jplace[p]] = JOutput{};
+      act[p] = static_cast<std::uint8_t>(t | 2u);
+    }
+    if (changed) {  // the touching pairs listed anew (branch-free), act back to 0 or 1
+      std::uint32_t n = 0;
+      for (std::size_t p = p0; p < p1; ++p) {
+        const std::uint8_t a = act[p];
+        list[n] = static_cast<std::uint32_t>(p);
+        was[n] = a == 1;
+        act[p] = a & 1u;
+        n += a & 1u;
+      }
+      count = n;
+      c.piece_new[q] = 1;
+    } else if (c.piece_new[q]) {  // the same list; the contacts new at its last making are not now
+      std::fill(was, was + count, std::uint8_t{1});
+      c.piece_new[q] = 0;
+    }
+    return count;
+  }
+  /// The sum of the paths of a pair's spheres below which its touch state cannot have changed
+  /// since a test that found centre distance d (reach r_a + r_b, the paths' sum then P: see
+  /// touch_test) [m].
+  static double touch_limit(double P, double d, double reach) {
+    return P + std::abs(d - reach) - 0x1p-26 * (reach + d + P);
   }
   /// Piece q's touching pairs moved to their places from k on, and each one's place noted.
   void list_touching(std::size_t q) {
@@ -574,6 +662,7 @@ struct ContactPass {
     c.j_place.resize(n);
     for (std::size_t q = 0; q < n; ++q) c.j_place[j_pairs[q]] = static_cast<std::uint32_t>(q);
     c.j_out.assign(n, JOutput{});  // the pairs that touch write theirs before any gather
+    c.full_test = true;            // a new list, or a load: every pair tested anew
   }
 
   /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest

@@ -106,24 +106,35 @@ template <class UserBody>
 }
 
 /// Primary-sphere world positions of bodies [first, last) from their (x, q), N spheres a body.
+/// Where path is not null, each sphere's path[s] also grows by the L1 norm of its move,
+/// |dx| + |dy| + |dz| >= its length [m] (the contact pass's touch bound, ContactPass::touch_test).
 template <std::size_t N>
-void place_spheres(const BodyArrays& B, SphereArrays& spheres, std::size_t first,
-                   std::size_t last) {
+void place_spheres(const BodyArrays& B, SphereArrays& spheres, std::size_t first, std::size_t last,
+                   double* __restrict path = nullptr) {
   const double *q0 = B.q0.data(), *q1 = B.q1.data(), *q2 = B.q2.data(), *q3 = B.q3.data();
   const double *x = B.x.data(), *y = B.y.data(), *z = B.z.data();
   const double *bx = spheres.bx.data(), *by = spheres.by.data(), *bz = spheres.bz.data();
   double *sx = spheres.x.data(), *sy = spheres.y.data(), *sz = spheres.z.data();
-  GRAINS_VECTORIZE_LOOP
-  for (std::size_t b = first; b < last; ++b) {
-    const rot::Quat q{q0[b], q1[b], q2[b], q3[b]};
-    for (std::size_t k = 0; k < N; ++k) {
-      const std::size_t s = b * N + k;
-      const rot::Vec3 p = rot::rotate(q, {bx[s], by[s], bz[s]});
-      sx[s] = x[b] + p.x;
-      sy[s] = y[b] + p.y;
-      sz[s] = z[b] + p.z;
+  const auto place = [&]<bool Path>() {
+    GRAINS_VECTORIZE_LOOP
+    for (std::size_t b = first; b < last; ++b) {
+      const rot::Quat q{q0[b], q1[b], q2[b], q3[b]};
+      for (std::size_t k = 0; k < N; ++k) {
+        const std::size_t s = b * N + k;
+        const rot::Vec3 p = rot::rotate(q, {bx[s], by[s], bz[s]});
+        const double nx = x[b] + p.x, ny = y[b] + p.y, nz = z[b] + p.z;
+        if constexpr (Path)
+          path[s] += std::abs(nx - sx[s]) + std::abs(ny - sy[s]) + std::abs(nz - sz[s]);
+        sx[s] = nx;
+        sy[s] = ny;
+        sz[s] = nz;
+      }
     }
-  }
+  };
+  if (path != nullptr)
+    place.template operator()<true>();
+  else
+    place.template operator()<false>();
 }
 
 /// The fastest body (the first of equals) and its squared speed [m^2/s^2].
