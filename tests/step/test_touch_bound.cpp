@@ -53,8 +53,9 @@ SpherePairs evaluated(const Sim& sim) {
 }
 }  // namespace
 
-TEST_CASE("a pair closing at the largest speed the drift accepts is caught the step it touches",
-          "[step][touch_bound]") {
+TEST_CASE(
+    "a pair closing at the largest speed the step is checked for is caught the step it touches",
+    "[step][touch_bound]") {
   // Two spheres head-on at the largest closing speed the step is checked for (set_expected_
   // impact_speed, which sets the step), each at half of it, or just under the drift's limit
   // (tunnelling_fraction x the radius a step) where that is lower. Without a neighbour search
@@ -124,14 +125,13 @@ TEST_CASE("spinning, colliding clumps: every overlapping pair is evaluated at ev
     REQUIRE(onsets >= 100);
   };
   SECTION("every pair listed") {
-    Simulation<Tetra, HertzMindlin, BoxWalls> sim{soft(), BoxWalls{.lower = {0, 0, 0},
-                                                                   .upper = box}};
+    Simulation<Tetra, HertzMindlin, BoxWalls> sim{soft(),
+                                                  BoxWalls{.lower = {0, 0, 0}, .upper = box}};
     run(sim);
   }
   SECTION("linked cells, a skin of two radii") {
     Simulation<Tetra, HertzMindlin, LinkedCells, BoxWalls> sim{
-        soft(), LinkedCells{VerletSkin{.skin = 2e-3}},
-        BoxWalls{.lower = {0, 0, 0}, .upper = box}};
+        soft(), LinkedCells{VerletSkin{.skin = 2e-3}}, BoxWalls{.lower = {0, 0, 0}, .upper = box}};
     run(sim);
   }
 }
