@@ -533,20 +533,22 @@ struct ContactPass {
   ///
   /// The touch bound: a pair is tested only where its touch state may have changed since its last
   /// test. Each sphere's path P_s (the sum of the L1 norms of its moves since the last full test,
-  /// added by the placement) bounds its displacement since any earlier time by the growth of P_s
-  /// (the triangle inequality; the L1 norm is at least the length). So the centre distance d of a
-  /// pair (a, b) changes by at most the growth of P_a + P_b (|d(t) - d(t0)| <= |x_a(t) - x_a(t0)|
-  /// + |x_b(t) - x_b(t0)|), and while P_a + P_b stays below the limit set at the last test (the
-  /// sum then, plus the gap |d - (r_a + r_b)| then, less a margin: touch_limit) the pair is on the
-  /// side of r_a + r_b it was, by more than the margin. The margin, 2^-26 (r_a + r_b + d + P_a +
-  /// P_b), exceeds by far the rounding of everything the argument uses (the test's own d^2 and
-  /// (r_a + r_b)^2 to a few ulps, the gap's root, each move's three differences and two sums, and
-  /// the at most full_test_interval additions into P_s since it was zero: each within a few ulps
-  /// of the quantity it rounds, together under 2^-40 of the margin's terms), so the floating-point
-  /// test (d^2 < (r_a + r_b)^2 as computed) would give what it gave then: skipping it changes no
-  /// bit. A gap within the margin sets a limit below the sum: the pair is tested at its next step.
-  /// Every pair is tested (a full test) after the list changes or a load, when the paths are not
-  /// the spheres', and every full_test_interval evaluations (then P_s restarts at zero).
+  /// added by the placement as it writes the centres the test reads) bounds the sphere's
+  /// displacement since any earlier time by the growth of P_s (the triangle inequality; the L1
+  /// norm is at least the length). So the centre distance d of a pair (a, b) changes by at most the
+  /// growth of P_a + P_b (|d(t) - d(t0)| <= |x_a(t) - x_a(t0)| + |x_b(t) - x_b(t0)|), and while
+  /// P_a + P_b stays below the limit set at the last test (the sum then, plus the gap
+  /// |d - (r_a + r_b)| then, less a margin: touch_limit) the pair is on the side of r_a + r_b it
+  /// was, by more than the margin less the rounding. The rounding of everything the argument uses
+  /// (the test's own d^2 and (r_a + r_b)^2, the gap's root and difference, each move's three
+  /// differences and two sums, the at most full_test_interval additions into P_s since it was zero,
+  /// the limit's sums) is each within a few ulps of a length at most r_a + r_b + d + P_a + P_b:
+  /// together under 2^-40 of that, while the margin is 2^-26 of it. So the floating-point test
+  /// (d^2 < (r_a + r_b)^2 as computed) would give now what it gave then, and skipping it changes
+  /// no bit; a gap within the margin (a pair the test could not place for certain) sets a limit
+  /// below the sum, and the pair is tested at its next step. Every pair is tested (a full test)
+  /// after the list changes or a load, where the paths are not the spheres', and every
+  /// full_test_interval evaluations (then each P_s restarts at zero).
   std::uint32_t touch_test(std::size_t q, std::span<const SpherePair> pairs,
                            const SphereArrays& spheres) {
     auto& c = *this;
