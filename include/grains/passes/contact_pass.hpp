@@ -588,10 +588,19 @@ struct ContactPass {
       c.piece_new[q] = 1;
       return count;
     }
-    // The pairs due; a change of state marked in act (bit 1) until the list is made anew.
-    bool changed = false;
+    // The pairs due, their centres prefetched (out of the caches each test would wait on them),
+    // then tested; a change of state marked in act (bit 1) until the list is made anew.
+    std::uint32_t due[chunk];
+    std::size_t n_due = 0;
     for (std::size_t p = p0; p < p1; ++p) {
-      if (path[pairs[p].i] + path[pairs[p].j] < limit[p]) continue;
+      const std::uint32_t a = pairs[p].i, b = pairs[p].j;
+      if (path[a] + path[b] < limit[p]) continue;
+      due[n_due++] = static_cast<std::uint32_t>(p);
+      for (const double* x : {sx + a, sy + a, sz + a, sx + b, sy + b, sz + b}) prefetch(x);
+    }
+    bool changed = false;
+    for (std::size_t k = 0; k < n_due; ++k) {
+      const std::size_t p = due[k];
       const std::uint8_t t = touches(p);
       if (t == act[p]) continue;
       changed = true;
