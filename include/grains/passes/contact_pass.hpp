@@ -334,11 +334,13 @@ struct ContactPass {
 
   std::size_t chunks(std::size_t listed) const { return (listed + touch_chunk - 1) / touch_chunk; }
   /// Serial, before the touch test: room for the chunks' counts; a full test where one is due,
-  /// the paths then restarted (tracked only while pairs are listed).
-  void prepare(std::size_t listed, std::size_t spheres) {
+  /// the paths then restarted (tracked only while pairs are listed, and only for a caller that
+  /// names the sphere count: its placement adds to them; without, every test is a full one).
+  void prepare(std::size_t listed, std::size_t spheres = 0) {
     const std::size_t q = chunks(listed), tracked = listed > 0 ? spheres : 0;
     chunk_touching.resize(q + 1);
-    if (piece_count.size() != q || path.size() != tracked || touch_limit_of.size() != listed)
+    if (piece_count.size() != q || path.size() != tracked || touch_limit_of.size() != listed ||
+        tracked == 0)
       full_test = true;
     if (++since_full >= full_test_interval) full_test = true;
     if (!full_test) return;
@@ -566,13 +568,14 @@ struct ContactPass {
     const std::size_t p0 = q * chunk, p1 = std::min(np, p0 + chunk);
     std::uint32_t* __restrict list = c.piece_touching.data() + p0;
     std::uint8_t* __restrict was = c.piece_was.data() + p0;
+    const bool tracking = !c.path.empty();  // else every test is a full one
     // Pair p's test now (the expression every touch test of the pass uses), its limit renewed.
     const auto touches = [&](std::size_t p) {
       const std::uint32_t a = pairs[p].i, b = pairs[p].j;
       const double dx = sx[a] - sx[b], dy = sy[a] - sy[b], dz = sz[a] - sz[b];
       const double d2 = dx * dx + dy * dy + dz * dz;
       const bool t = d2 < reach[p] * reach[p];
-      limit[p] = touch_limit(path[a] + path[b], std::sqrt(d2), reach[p]);
+      if (tracking) limit[p] = touch_limit(path[a] + path[b], std::sqrt(d2), reach[p]);
       return t;
     };
     std::uint32_t& count = c.piece_count[q];
