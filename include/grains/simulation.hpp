@@ -425,7 +425,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
       unsigned char& moved = schedule_.flag(Schedule::moved_flag, t);
       moved = detail::drift_range(bodies_, b, e, dt(), fast2);
       if (moved) return;
-      place_spheres(b, e, true);
+      place_spheres(b, e);
       if constexpr (has_rotation_integrator) detail::update_world_omega(bodies_, b, e);
       bodies_.clear_forces(b, e);
       add_fields(true, b, e);
@@ -529,11 +529,12 @@ class Simulation : detail::SceneState<Particle, Policies...> {
                       dt(), at_start, schedule_.threads(), schedule_.min_bodies_per_thread());
   }
 
-  /// With `moves` (the drift's), each sphere's path grows by its move (the touch bound).
-  void place_spheres(std::size_t first, std::size_t last, bool moves = false) {
+  /// Where the touch bound tracks these spheres, each one's path grows by its move: every
+  /// placement between two full touch tests is counted, whoever asks for it.
+  void place_spheres(std::size_t first, std::size_t last) {
     double* path = nullptr;
     if constexpr (has_contact_law)
-      if (moves && contact_.path.size() == spheres_.size()) path = contact_.path.data();
+      if (contact_.path.size() == spheres_.size()) path = contact_.path.data();
     detail::place_spheres<spheres_per_body>(bodies_, spheres_, first, last, path);
   }
   /// Every sphere, and the world angular velocities the contacts use (one team for both).
