@@ -5,9 +5,11 @@
 // velocities, angular velocities, forces, torques) and every live contact's history (sphere
 // pairs and walls, keyed by the sphere numbering of the serial run's store) must be
 // bit-identical to the serial run's; the scene must have made and ended contacts and moved
-// bodies between ranks (on R > 1). Then a NaN force on one body (a field that poisons one body at
-// one step) must stop every rank with the message the serial run stops with. Exit status 0 when
-// every check holds on every rank.
+// bodies between ranks (on R > 1). The spheres run with the cuts of the ranks following the
+// model's weights (deterministic: they must have moved on R > 1), the clumps with the default
+// measured balance, and the spheres once more with fixed cuts. Then a NaN force on one body (a
+// field that poisons one body at one step) must stop every rank with the message the serial run
+// stops with. Exit status 0 when every check holds on every rank.
 #include <mpi.h>
 
 #include <Eigen/Core>
@@ -27,6 +29,7 @@
 #include <grains/simulation.hpp>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -222,7 +225,8 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> touching(const std::vector<
 
 /// The bit-for-bit comparison on one scene of `shape`s.
 template <class Particle>
-void compare(Checker& check, const Particle& shape, const char* name, int ranks) {
+void compare(Checker& check, const Particle& shape, const char* name, int ranks,
+             grains::mpi::Balance balance) {
   double dt = 0.0;
   {
     Serial<Particle> probe = serial<Particle>({});
@@ -234,6 +238,7 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks)
   Distributed<Particle> dist = distributed<Particle>({});
   add_scene(ref, shape, dt);
   add_scene(dist, shape, dt);
+  dist.set_balance(balance);
   ref.initialize();
   dist.initialize();
   std::size_t ended = 0, formed = 0, most = 0;
@@ -257,13 +262,18 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks)
   if (check.rank == 0)
     std::printf(
         "%s, %d ranks: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu ended, at most "
-        "%zu at once; %zu rebuilds (serial %zu); %lu bodies changed rank\n",
+        "%zu at once; %zu rebuilds (serial %zu), the cuts moved at %zu; %lu bodies changed "
+        "rank\n",
         name, ranks, dist.body_count(), dt, steps, formed, ended, most, dist.rebuild_count(),
-        ref.rebuild_count(), all_arrived);
+        ref.rebuild_count(), dist.recut_count(), all_arrived);
   if (formed < 100 || ended < 50)
     check.fail(std::string(name) + ": too few contacts formed and ended to test them");
   if (ranks > 1 && all_arrived < 5) check.fail(std::string(name) + ": too few bodies changed rank");
   if (dist.rebuild_count() < 3) check.fail(std::string(name) + ": too few rebuilds");
+  if (balance == grains::mpi::Balance::fixed && dist.recut_count() != 0)
+    check.fail(std::string(name) + ": the fixed cuts moved");
+  if (balance == grains::mpi::Balance::model && ranks > 1 && dist.recut_count() == 0)
+    check.fail(std::string(name) + ": the cuts never moved");
 }
 
 }  // namespace
@@ -273,10 +283,25 @@ int main(int argc, char** argv) {
   Checker check{world.rank, world.ranks};
   // Bit for bit against the serial run, through contacts forming and ending and bodies changing
   // rank: spheres, and clumps of four spheres.
-  compare(check, sphere(), "spheres", world.ranks);
+  using grains::mpi::Balance;
+  compare(check, sphere(), "spheres", world.ranks, Balance::model);
+  compare(check, sphere(), "spheres, fixed cuts", world.ranks, Balance::fixed);
   // Four-sphere clumps of isotropic inertia, which turn by the isotropic path and whose spheres
   // lie on several ranks' tiles.
-  compare(check, grains::test::Tetra{.r = 0.13e-6}, "tetrahedra", world.ranks);
+  compare(check, grains::test::Tetra{.r = 0.13e-6}, "tetrahedra", world.ranks, Balance::measured);
+
+  // A tolerance that is not a fraction >= 0 is refused, naming itself.
+  {
+    Distributed<grains::Sphere> d = distributed<grains::Sphere>({});
+    std::string what;
+    try {
+      d.set_balance_tolerance(-0.1);
+    } catch (const std::invalid_argument& e) {
+      what = e.what();
+    }
+    if (what.find("set_balance_tolerance") == std::string::npos)
+      check.fail("a negative balance tolerance was not refused by name: '" + what + "'");
+  }
 
   // A NaN force on one body at one step stops every rank with the serial run's message. The body:
   // the one farthest in x from every other at step k, poisoned at step k + 1.

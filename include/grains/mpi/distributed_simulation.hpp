@@ -10,8 +10,10 @@
 // the kicks and the drift of the owned bodies, one vote (all_vote: rebuild, failure, largest first
 // impact), one ghost update (the 16 moving doubles of each ghost), at a rebuild the migration of
 // bodies and of the contact histories they take part in (keyed by the global sphere pair) and a
-// new ghost exchange, then the forces. Needs MPI (link grains::mpi); every call that steps or
-// gathers is collective over the communicator, and every rank adds the same particles.
+// new ghost exchange, then the forces. At each rebuild the ranks' cuts of the tile curve follow
+// the work (set_balance): a change of the cuts moves bodies between ranks and changes no bit. Needs
+// MPI (link grains::mpi); every call that steps or gathers is collective over the communicator, and
+// every rank adds the same particles.
 //
 // What it takes (refused at compile time, naming why): a contact law with a neighbour search;
 // particles without a rotation integrator (grains::Sphere: the isotropic path); one material; no
@@ -23,10 +25,13 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <ctime>
+#include <grains/core/share_plan.hpp>
 #include <grains/engine/scene_state.hpp>
 #include <grains/mpi/body_exchange.hpp>
 #include <grains/mpi/check.hpp>
@@ -54,6 +59,14 @@ struct ContactRecord {
   std::uint64_t b = 0;  ///< sphere b (> a), or the sphere touching the wall
   History history{};
   bool wall() const noexcept { return (a & wall_flag) != 0; }
+};
+
+/// How DistributedSimulation's cuts of the tile curve follow the work (docs/mpi.md, "Balance").
+/// At initialize() every mode cuts by body count; at each neighbour-list rebuild after it:
+enum class Balance {
+  fixed,     ///< the cuts of initialize() for the whole run
+  model,     ///< each tile weighs its bodies' passes and pairs (the thread shares' weights)
+  measured,  ///< the model's weights, each rank's scaled to its measured compute time (default)
 };
 
 template <ParticleShape Particle, class... Policies>
@@ -140,6 +153,20 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     settings_.expected_impact_speed = v;
   }
   void accept_initial_overlaps(bool accept) { settings_.accept_initial_overlaps = accept; }
+  /// How the cuts follow the work from the next rebuild on (any time; the same on every rank).
+  /// No mode changes a bit of the run: only which rank computes what.
+  void set_balance(Balance b) noexcept { balance_ = b; }
+  Balance balance() const noexcept { return balance_; }
+  /// The cuts move only where the new ones make the costliest rank's work smaller by more than
+  /// this fraction of the new costliest (default 0.05; 0: wherever they differ).
+  void set_balance_tolerance(double fraction) {
+    if (!(fraction >= 0.0) || !std::isfinite(fraction))
+      throw std::invalid_argument(std::string(who) +
+                                  "::set_balance_tolerance: the fraction must be finite and >= 0, "
+                                  "got " +
+                                  message_number(fraction));
+    balance_tolerance_ = fraction;
+  }
   void set_body_order(BodyOrder order) {
     if (initialized_)
       throw std::logic_error(std::string(who) + "::set_body_order: call it before initialize()");
@@ -198,13 +225,17 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       throw std::logic_error(std::string(who) + "::step: a rank failed; the run stopped");
     const double h = 0.5 * dt();
     bool stale = false;
+    const double t0 = cpu_seconds();
     if (error_.empty()) guarded([&] { stale = first_half(h); });
+    busy_ += cpu_seconds() - t0;
     const StepOutcome outcome = vote(stale);
     check_first_impacts(outcome.max_impact_speed);  // the same speed on every rank
     update_ghosts();
     if (outcome.rebuild) redistribute(owned_now(), false);
+    const double t1 = cpu_seconds();
     if (error_.empty()) guarded([&] { forces(); });
     if (error_.empty()) guarded([&] { second_half(h); });
+    busy_ += cpu_seconds() - t1;
     time_ += dt();
     ++step_count_;
     ++stamp_;
@@ -230,6 +261,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   std::size_t ghost_count() const noexcept { return ghost_block_.size(); }
   /// Bodies that came to this rank from another at the rebuilds so far (after the first).
   std::size_t arrived_count() const noexcept { return arrived_; }
+  /// Rebuilds at which the cuts moved (set_balance).
+  std::size_t recut_count() const noexcept { return recuts_; }
   const RankLayout& layout() const { return *layout_; }
   int rank() const noexcept { return rank_; }
   int ranks() const noexcept { return ranks_; }
@@ -426,6 +459,80 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     layout_.emplace(grid, cut_curve(cost, ranks_), width, comm_);
   }
 
+  /// New cuts of the same tiles by the work of the last lists (Balance): each owned body weighs
+  /// its per-body passes and the pairs this rank evaluates for it (a pair with a ghost counts for
+  /// the owned body; the thread shares' weights, engine/step_schedule.hpp), in the tile of its
+  /// centre now; `measured` scales a rank's weights so that they sum to its compute time since
+  /// the last cut [ns]. The tiles' costs are summed over the ranks as integers (exact: the same
+  /// costs, so the same cuts, on every rank). Collective.
+  void recut() {
+    constexpr const char* where = "grains::mpi::DistributedSimulation (balance)";
+    const TileGrid grid = layout_->grid();  // a copy: the layout is replaced below
+    std::vector<parallel::BodyLoad> load(bodies_.size());
+    const bool live = contact_.active.size() >= pairs_.size();
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      std::uint32_t b = spheres_.owner[pairs_[p].i];
+      if (!owned_[b]) b = spheres_.owner[pairs_[p].j];
+      ++load[b].listed;
+      if (live) load[b].touching += contact_.active[p];
+    }
+    std::vector<std::uint64_t> cost(grid.count(), 0);
+    std::uint64_t model = 0;
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      if (owned_[l]) {
+        const std::uint64_t w = body_weight(load[l]);
+        cost[grid.curve_position(layout_->tile_of(bodies_, l))] += w;
+        model += w;
+      }
+    if (balance_ == Balance::measured && model > 0) {
+      const double ns_per_weight = busy_ * 1e9 / static_cast<double>(model);
+      for (std::uint64_t& c : cost)
+        c = static_cast<std::uint64_t>(std::llround(static_cast<double>(c) * ns_per_weight));
+    }
+    busy_ = 0.0;
+    grains::mpi::detail::check(
+        MPI_Allreduce(MPI_IN_PLACE, cost.data(), grains::mpi::detail::as_count(cost.size(), where),
+                      MPI_UINT64_T, MPI_SUM, comm_),
+        where, "MPI_Allreduce");
+    const std::vector<double> weights(cost.begin(), cost.end());
+    std::vector<std::size_t> cuts = cut_curve(weights, ranks_);
+    // Only a gain past the tolerance moves bodies: a measured time's noise would move some at
+    // every rebuild.
+    const double was = costliest_rank(cost, layout_->offsets()), gets = costliest_rank(cost, cuts);
+    if (!(was > (1.0 + balance_tolerance_) * gets)) return;
+    ++recuts_;
+    exchange_.reset();  // built on the old layout
+    const double width = layout_->ghost_width();
+    layout_.emplace(grid, std::move(cuts), width, comm_);
+  }
+  /// The largest sum of `cost` over one rank's range of the curve under `offsets`.
+  static double costliest_rank(std::span<const std::uint64_t> cost,
+                               std::span<const std::size_t> offsets) {
+    std::uint64_t most = 0;
+    for (std::size_t r = 0; r + 1 < offsets.size(); ++r) {
+      std::uint64_t sum = 0;
+      for (std::size_t p = offsets[r]; p < offsets[r + 1]; ++p) sum += cost[p];
+      most = std::max(most, sum);
+    }
+    return static_cast<double>(most);
+  }
+  static std::uint64_t body_weight(const parallel::BodyLoad& l) {
+    using namespace grains::detail;
+    return body_pass_weight + piece_floor_weight + (gather_weight + contact_weight) * l.touching +
+           listed_pair_weight * l.listed;
+  }
+  /// This thread's CPU time [s] (the wall clock where the system has no such clock): a rank's
+  /// compute, not the time it waited for a core.
+  static double cpu_seconds() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+    timespec t{};
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
+      return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+#endif
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
   /// The owned bodies as they are now, for a migration.
   BodyBlock owned_now() const {
     BodyBlock o;
@@ -551,6 +658,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// their ranks (migrate), the ghosts exchanged anew, this rank's bodies in stored order, and
   /// its lists rebuilt with the histories carried over by global key. Collective.
   void redistribute(BodyBlock owned, bool first) {
+    if (!first && balance_ != Balance::fixed) recut();
     std::vector<double> received;
     if (!first) received = send_histories();
     std::vector<std::uint64_t> before;
@@ -702,6 +810,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   std::string error_;              ///< this rank's failure since the last vote
   bool failed_ = false;            ///< a vote threw: the run stopped
   std::size_t arrived_ = 0;
+  Balance balance_ = Balance::measured;
+  double balance_tolerance_ = 0.05;
+  std::size_t recuts_ = 0;
+  double busy_ = 0.0;  ///< this rank's compute since the last cut [s] (cpu_seconds)
 };
 
 }  // namespace grains::mpi
