@@ -5,8 +5,9 @@
 // velocities, angular velocities, forces, torques) and every live contact's history (sphere
 // pairs and walls, keyed by the sphere numbering of the serial run's store) must be
 // bit-identical to the serial run's; the scene must have made and ended contacts and moved
-// bodies between ranks (on R > 1). The spheres run with the cuts of the ranks following the
-// model's weights (deterministic: they must have moved on R > 1), the clumps with the default
+// bodies between ranks (on R > 1). The spheres and the paper's triplets (which turn by the default
+// rotation scheme, whose state travels with them) run with the ranks' cuts following the model's
+// weights (deterministic: they must have moved on R > 1), the tetrahedra with the default
 // measured balance, and the spheres once more with fixed cuts. Then a NaN force on one body (a
 // field that poisons one body at one step) must stop every rank with the message the serial run
 // stops with. Exit status 0 when every check holds on every rank.
@@ -26,6 +27,7 @@
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/particle/primary_sphere.hpp>
 #include <grains/particle/sphere.hpp>
+#include <grains/rotation/default.hpp>
 #include <grains/simulation.hpp>
 #include <limits>
 #include <random>
@@ -239,6 +241,9 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
   add_scene(ref, shape, dt);
   add_scene(dist, shape, dt);
   dist.set_balance(balance);
+  // The model's cuts move wherever they differ, so that they move often (the default tolerance
+  // waits for a gain of 5 %).
+  if (balance == grains::mpi::Balance::model) dist.set_balance_tolerance(0.0);
   ref.initialize();
   dist.initialize();
   std::size_t ended = 0, formed = 0, most = 0;
@@ -289,6 +294,9 @@ int main(int argc, char** argv) {
   // Four-sphere clumps of isotropic inertia, which turn by the isotropic path and whose spheres
   // lie on several ranks' tiles.
   compare(check, grains::test::Tetra{.r = 0.13e-6}, "tetrahedra", world.ranks, Balance::measured);
+  // The paper's triplets, anisotropic: they turn by the default scheme
+  // (ImplicitQuaternionLeapfrog), whose per-body state travels with them between ranks.
+  compare(check, grains::test::PaperTriplet{}, "triplets", world.ranks, Balance::model);
 
   // A tolerance that is not a fraction >= 0 is refused, naming itself.
   {

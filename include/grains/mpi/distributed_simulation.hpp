@@ -16,9 +16,10 @@
 // every rank adds the same particles.
 //
 // What it takes (refused at compile time, naming why): a contact law with a neighbour search;
-// particles without a rotation integrator (grains::Sphere: the isotropic path); one material; no
-// long-range potential and no implicit (stiff) damping: their body lists, per-body rotation state
-// and global solves do not travel between ranks yet. One thread per rank.
+// isotropic particles (the isotropic path) or a rotation scheme that turns slices of the scene
+// (its per-body state travels with migrating bodies); one material; no long-range potential and
+// no implicit (stiff) damping: their body lists and global solves are not decomposed yet. One
+// thread per rank.
 #include <mpi.h>
 
 #include <Eigen/Core>
@@ -31,6 +32,7 @@
 #include <cstdint>
 #include <cstring>
 #include <ctime>
+#include <grains/core/aligned_vector.hpp>
 #include <grains/core/share_plan.hpp>
 #include <grains/engine/scene_state.hpp>
 #include <grains/mpi/body_exchange.hpp>
@@ -38,12 +40,14 @@
 #include <grains/mpi/decomposition.hpp>
 #include <grains/mpi/step_vote.hpp>
 #include <grains/passes/contact_pass.hpp>
+#include <grains/passes/rotation_pass.hpp>
 #include <grains/rotation/isotropic.hpp>
 #include <limits>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -68,6 +72,21 @@ enum class Balance {
   model,     ///< each tile weighs its bodies' passes and pairs (the thread shares' weights)
   measured,  ///< the model's weights, each rank's scaled to its measured compute time (default)
 };
+
+namespace detail {
+/// An archive (engine/checkpoint_declarations.hpp's protocol) that keeps pointers to a policy's
+/// state arrays of doubles and ignores the rest.
+struct DoubleArrays {
+  std::vector<AlignedVector<double>*> out;
+  void section(std::string_view) {}
+  template <class T>
+  void param(std::string_view, const T&, const char* = nullptr) {}
+  template <class T>
+  void state(std::string_view, T& v) {
+    if constexpr (std::is_same_v<T, AlignedVector<double>>) out.push_back(&v);
+  }
+};
+}  // namespace detail
 
 template <ParticleShape Particle, class... Policies>
 class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> {
@@ -96,10 +115,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
                 "grains::mpi::DistributedSimulation: the implicit (stiff) damping solves one "
                 "system over all contacts, which is not decomposed yet; run it with "
                 "grains::Simulation");
-  static_assert(!Base::has_rotation_integrator,
-                "grains::mpi::DistributedSimulation: a rotation integrator keeps per-body state "
-                "that does not travel with migrating bodies yet; use isotropic particles "
-                "(grains::Sphere), which turn by the exact isotropic path");
+  static constexpr bool turns = Base::has_rotation_integrator;
+  static_assert(!turns || roles::turns_by_share,
+                "grains::mpi::DistributedSimulation: this rotation scheme turns the whole scene at "
+                "once (it does not accept slices), so a rank cannot turn its own bodies; use a "
+                "scheme with accepts_slices (grains::ImplicitQuaternionLeapfrog, the default)");
   static_assert(!Base::has_materials,
                 "grains::mpi::DistributedSimulation: one material only (grains::Materials' "
                 "per-body material does not travel with migrating bodies yet)");
@@ -184,6 +204,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     if (settings_.body_order == BodyOrder::space_filling && order_.identity())
       order_.sort(bodies_, spheres_, material_);
     grains::detail::place_spheres<spb>(bodies_, spheres_, 0, bodies_.size());
+    if constexpr (turns) grains::detail::update_world_omega(bodies_, 0, bodies_.size());
     contact_.prepare_kernel(law());
     start_walls();
     neighbors().rebuild(spheres_, 0.0);
@@ -210,6 +231,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       add_fields(true, 0, bodies_.size());
       forces();
     });
+    if constexpr (turns) start_rotation();
     initialized_ = true;
     ++stamp_;
   }
@@ -344,7 +366,12 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     unsigned char kicked = 0;
     for (const auto& [b, e] : owned_runs_) {
       const unsigned char k = grains::detail::kick_range(bodies_, b, e, h);
-      if (!k) rot::isotropic_kick_drift(bodies_, h, dt(), b, e);
+      if (!k) {
+        if constexpr (turns)
+          rotation().pre_force(grains::detail::rotation_batch(bodies_, b, e - b), dt());
+        else
+          rot::isotropic_kick_drift(bodies_, h, dt(), b, e);
+      }
       kicked |= k;
     }
     if (kicked) return fail_non_finite();
@@ -356,6 +383,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       moved |= m;
       if (m) continue;
       grains::detail::place_spheres<spb>(bodies_, spheres_, b, e);
+      if constexpr (turns) grains::detail::update_world_omega(bodies_, b, e);
       bodies_.clear_forces(b, e);
       add_fields(true, b, e);
     }
@@ -371,7 +399,14 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     unsigned char kicked = 0;
     for (const auto& [b, e] : owned_runs_) {
       const unsigned char k = grains::detail::kick_range(bodies_, b, e, h);
-      if (!k) rot::isotropic_kick_sync(bodies_, h, b, e);
+      if (!k) {
+        if constexpr (turns) {
+          rotation().post_force(grains::detail::rotation_batch(bodies_, b, e - b), dt());
+          grains::detail::update_world_omega(bodies_, b, e);
+        } else {
+          rot::isotropic_kick_sync(bodies_, h, b, e);
+        }
+      }
       kicked |= k;
     }
     if (kicked) fail_non_finite();
@@ -396,7 +431,47 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     for (const auto& [b, e] : owned_runs_)
       for (std::size_t i = b; i < e; ++i)
         any |= grains::detail::non_finite(bodies_.wx[i] + bodies_.wy[i] + bodies_.wz[i]);
-    if (any) fail_non_finite();
+    if (any) {
+      fail_non_finite();
+      return;
+    }
+    if constexpr (turns) {  // the scheme's limit over the owned bodies (the serial run's check)
+      const BodyArrays o = owned_copy();
+      const TimeStepLimit limit =
+          rotation().time_step_limit(grains::detail::rotation_batch(o, 0, o.size()));
+      if (dt() > limit.max_dt && error_.empty()) error_ = UnsafeTimeStep(dt(), limit).what();
+    }
+  }
+
+  /// The rotation scheme started on this rank's bodies, as grains::Simulation::initialize starts
+  /// it on the scene once the forces at t0 are there (the owned bodies' are the serial run's; a
+  /// ghost's state is never used: a ghost does not turn, and a body arriving at a rank brings its
+  /// own). Its per-body state is the arrays of its checkpoint with one entry per body: they
+  /// travel with their bodies (owned_now, assemble). Which arrays those are is agreed over the
+  /// ranks (a rank without bodies cannot tell). Collective.
+  void start_rotation() {
+    guarded([&] { rotation().initialize(grains::detail::rotation_batch(bodies_), dt()); });
+    const std::vector<AlignedVector<double>*> all = scheme_arrays();
+    if (all.size() > 64)
+      throw std::logic_error(std::string(who) +
+                             ": a rotation scheme with more than 64 state "
+                             "arrays");
+    std::uint64_t mask = 0;
+    if (bodies_.size() > 0)
+      for (std::size_t a = 0; a < all.size(); ++a)
+        if (all[a]->size() == bodies_.size()) mask |= std::uint64_t{1} << a;
+    grains::mpi::detail::check(MPI_Allreduce(MPI_IN_PLACE, &mask, 1, MPI_UINT64_T, MPI_BOR, comm_),
+                               who, "MPI_Allreduce");
+    state_.clear();
+    for (std::size_t a = 0; a < all.size(); ++a)
+      if (mask & (std::uint64_t{1} << a)) state_.push_back(all[a]);
+    for (AlignedVector<double>* v : state_) v->resize(bodies_.size(), 0.0);
+  }
+  /// The scheme's arrays of doubles, in the order its checkpoint names them.
+  std::vector<AlignedVector<double>*> scheme_arrays() {
+    grains::mpi::detail::DoubleArrays c;
+    rotation().checkpoint(c);
+    return c.out;
   }
 
   /// The owned bodies alone, in their order (for the messages of a failure).
@@ -536,7 +611,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// The owned bodies as they are now, for a migration.
   BodyBlock owned_now() const {
     BodyBlock o;
-    o.extra_per_body = 4 * spb;
+    o.extra_per_body = 4 * spb + state_.size();
     o.resize(owned_block_.size());
     std::size_t k = 0;
     for (std::size_t l = 0; l < bodies_.size(); ++l)
@@ -558,6 +633,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       e[4 * m + 2] = spheres_.bz[s];
       e[4 * m + 3] = spheres_.radius[s];
     }
+    for (std::size_t a = 0; a < state_.size() && 4 * spb + a < block.extra_per_body; ++a)
+      e[4 * spb + a] = (*state_[a])[i];
   }
   static void copy_one(const BodyArrays& from, std::size_t i, BodyArrays& to, std::size_t k) {
     const auto in = from.arrays();
@@ -686,6 +763,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     std::sort(order.begin(), order.end());
     bodies_.resize(n);
     spheres_.resize(n * spb);
+    std::vector<AlignedVector<double>> state(state_.size(), AlignedVector<double>(n, 0.0));
     gid_.resize(n);
     owned_.assign(n, 0);
     owned_local_.assign(no, 0);
@@ -710,7 +788,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         spheres_.radius[s] = e[4 * m + 3];
         spheres_.owner[s] = static_cast<std::uint32_t>(l);
       }
+      for (std::size_t a = 0; a < state.size() && 4 * spb + a < block.extra_per_body; ++a)
+        state[a][l] = e[4 * spb + a];
     }
+    for (std::size_t a = 0; a < state.size(); ++a) *state_[a] = std::move(state[a]);
     owned_runs_.clear();
     for (std::size_t l = 0; l < n;) {
       if (!owned_[l]) {
@@ -810,6 +891,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   std::string error_;              ///< this rank's failure since the last vote
   bool failed_ = false;            ///< a vote threw: the run stopped
   std::size_t arrived_ = 0;
+  std::vector<AlignedVector<double>*> state_;  ///< the rotation scheme's per-body arrays
   Balance balance_ = Balance::measured;
   double balance_tolerance_ = 0.05;
   std::size_t recuts_ = 0;

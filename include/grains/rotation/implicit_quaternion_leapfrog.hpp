@@ -67,7 +67,7 @@ namespace grains {
 
 /// How the fixed point of steps 2–4 is ended.
 enum class IterationMode {
-  tolerance,  ///< iterate until the estimated error of ω ≤ tolerance |ω| for every body, at most
+  tolerance,  ///< each body iterates until the estimated error of its ω ≤ tolerance |ω|, at most
               ///< max_iterations
   fixed,  ///< exactly fixed_iterations; bodies still above tolerance are reported
 };
@@ -322,6 +322,7 @@ struct ImplicitQuaternionLeapfrog {
       alignas(64) double wx[Block], wy[Block], wz[Block];  // current iterate
       alignas(64) double r2[Block];                        // |Δ_k|² of the last iteration
       alignas(64) double t2[Block];                        // ½ tol² |ω_1|²
+      alignas(64) double done[Block];                      // 1 once the body's own test has passed
       std::int64_t unconverged = 0;
       GRAINS_VECTORIZE_LOOP
       for (std::size_t j = 0; j < m; ++j) {
@@ -356,13 +357,17 @@ struct ImplicitQuaternionLeapfrog {
         const double dx = nx - wp.x, dy = ny - wp.y, dz = nz - wp.z;
         r2[j] = dx * dx + dy * dy + dz * dz;
         t2[j] = 0.5 * tol2 * (nx * nx + ny * ny + nz * nz);
+        done[j] = r2[j] <= 0.0 ? 1.0 : 0.0;  // an exact fixed point
         unconverged += !(r2[j] <= 0.0);
         wx[j] = nx;
         wy[j] = ny;
         wz[j] = nz;
       }
       // Iterations 2..: Step::test records |Δ_k|² and applies the stopping test, Step::record
-      // only records it (the iteration before a fixed count's last), Step::plain neither.
+      // only records it (the iteration before a fixed count's last), Step::plain neither. In
+      // tolerance mode a body keeps the iterate at which its own test passed while the others of
+      // its block go on, so that its result does not depend on which bodies share its block (the
+      // same bits for any slicing of the scene: threads, ranks).
       enum class Step { plain, record, test };
       auto iterate = [&](auto step) {
         constexpr Step S = decltype(step)::value;
@@ -372,15 +377,29 @@ struct ImplicitQuaternionLeapfrog {
           const double nx = cx[j] + ex[j] * wy[j] * wz[j];
           const double ny = cy[j] + ey[j] * wz[j] * wx[j];
           const double nz = cz[j] + ez[j] * wx[j] * wy[j];
-          if constexpr (S != Step::plain) {
+          if constexpr (S == Step::test) {
+            // done: 1 once the body's test has passed, and it keeps its iterate (the flags in
+            // doubles, not bools: GCC's vectorised form of bools costs about twice the loop).
+            const double keep = done[j];
             const double dx = nx - wx[j], dy = ny - wy[j], dz = nz - wz[j];
             const double c2 = dx * dx + dy * dy + dz * dz;
-            if constexpr (S == Step::test) u += !(c2 * (c2 + 2.0 * t2[j]) <= t2[j] * r2[j]);
-            r2[j] = c2;
+            const double pass = c2 * (c2 + 2.0 * t2[j]) <= t2[j] * r2[j] ? 1.0 : 0.0;
+            const double finished = std::max(keep, pass);
+            u += finished == 0.0;
+            done[j] = finished;
+            r2[j] = keep != 0.0 ? r2[j] : c2;
+            wx[j] = keep != 0.0 ? wx[j] : nx;
+            wy[j] = keep != 0.0 ? wy[j] : ny;
+            wz[j] = keep != 0.0 ? wz[j] : nz;
+          } else {
+            if constexpr (S == Step::record) {
+              const double dx = nx - wx[j], dy = ny - wy[j], dz = nz - wz[j];
+              r2[j] = dx * dx + dy * dy + dz * dz;
+            }
+            wx[j] = nx;
+            wy[j] = ny;
+            wz[j] = nz;
           }
-          wx[j] = nx;
-          wy[j] = ny;
-          wz[j] = nz;
         }
         return u;
       };
