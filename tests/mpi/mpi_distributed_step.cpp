@@ -23,6 +23,7 @@
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/engine/scene_checkpoint.hpp>
+#include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/mpi/distributed_simulation.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/particle/primary_sphere.hpp>
@@ -117,6 +118,42 @@ template <class Particle>
 Distributed<Particle> distributed(const Poison& p) {
   return Distributed<Particle>(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(), p);
 }
+
+/// The same scene with Eq. 9's cohesion between the bodies' centres: its window (0.6 to 0.9 um)
+/// holds the lattice's first neighbours, so the glue acts from the first step.
+grains::CoarseLennardJones glue() {
+  return {.epsilon = 2e-15, .effective_radius = 0.3e-6, .omega_dt = 0.1};
+}
+template <class Particle>
+using SerialGlued =
+    grains::Simulation<Particle, grains::HertzMindlin, grains::LinkedCells, grains::BoxWalls,
+                       grains::Gravity, Poison, grains::CoarseLennardJones>;
+template <class Particle>
+using DistributedGlued =
+    grains::mpi::DistributedSimulation<Particle, grains::HertzMindlin, grains::LinkedCells,
+                                       grains::BoxWalls, grains::Gravity, Poison,
+                                       grains::CoarseLennardJones>;
+/// The two kinds of scene compare() runs: plain, and with the glue.
+template <class Particle, bool Glued>
+struct Scene {
+  using S = std::conditional_t<Glued, SerialGlued<Particle>, Serial<Particle>>;
+  using D = std::conditional_t<Glued, DistributedGlued<Particle>, Distributed<Particle>>;
+  static S serial() {
+    if constexpr (Glued) {
+      S s(law(), grains::LinkedCells{}, walls(), gravity(), Poison{}, glue());
+      s.set_threads(1);
+      return s;
+    } else {
+      return ::serial<Particle>({});
+    }
+  }
+  static D distributed() {
+    if constexpr (Glued)
+      return D(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(), Poison{}, glue());
+    else
+      return ::distributed<Particle>({});
+  }
+};
 
 /// The serial run's live contacts as its checkpoint names them (keys and histories in its stored
 /// sphere numbering), read by an archive that keeps those fields and ignores the rest.
@@ -226,18 +263,19 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> touching(const std::vector<
 }
 
 /// The bit-for-bit comparison on one scene of `shape`s.
-template <class Particle>
+template <bool Glued = false, class Particle>
 void compare(Checker& check, const Particle& shape, const char* name, int ranks,
              grains::mpi::Balance balance) {
+  using Sc = Scene<Particle, Glued>;
   double dt = 0.0;
   {
-    Serial<Particle> probe = serial<Particle>({});
+    typename Sc::S probe = Sc::serial();
     add_scene(probe, shape, 1.0);
     dt = 0.5 * probe.time_step_limit().max_dt;
   }
   constexpr int steps = 1200, every = 100;
-  Serial<Particle> ref = serial<Particle>({});
-  Distributed<Particle> dist = distributed<Particle>({});
+  typename Sc::S ref = Sc::serial();
+  typename Sc::D dist = Sc::distributed();
   add_scene(ref, shape, dt);
   add_scene(dist, shape, dt);
   dist.set_balance(balance);
@@ -246,6 +284,22 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
   if (balance == grains::mpi::Balance::model) dist.set_balance_tolerance(0.0);
   ref.initialize();
   dist.initialize();
+  if constexpr (Glued) {
+    // The glue matters: most bodies feel it at t0, the strongest at least a tenth of its weight.
+    std::size_t glued = 0;
+    double strongest = 0.0;
+    for (std::size_t i = 0; i < ref.bodies().size(); ++i) {
+      const double f = ref.long_range_force(i).norm();
+      glued += f > 0.0;
+      strongest = std::max(strongest, f);
+    }
+    if (2 * glued < ref.bodies().size() ||
+        strongest < 0.1 * shape.mass() * gravity().acceleration.norm())
+      check.fail(std::string(name) + ": the glue is too weak to test (" + std::to_string(glued) +
+                 " bodies feel it, the strongest " +
+                 std::to_string(strongest / (shape.mass() * gravity().acceleration.norm())) +
+                 " of its weight)");
+  }
   std::size_t ended = 0, formed = 0, most = 0;
   auto before = touching(serial_contacts(ref));
   for (int n = 1; n <= steps; ++n) {
@@ -297,6 +351,8 @@ int main(int argc, char** argv) {
   // The paper's triplets, anisotropic: they turn by the default scheme
   // (ImplicitQuaternionLeapfrog), whose per-body state travels with them between ranks.
   compare(check, grains::test::PaperTriplet{}, "triplets", world.ranks, Balance::model);
+  // The triplets glued by Eq. 9 (the paper's scene): the pairs within its cut-off cross the ranks.
+  compare<true>(check, grains::test::PaperTriplet{}, "glued triplets", world.ranks, Balance::model);
 
   // A tolerance that is not a fraction >= 0 is refused, naming itself.
   {

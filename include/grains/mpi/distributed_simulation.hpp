@@ -17,9 +17,9 @@
 //
 // What it takes (refused at compile time, naming why): a contact law with a neighbour search;
 // isotropic particles (the isotropic path) or a rotation scheme that turns slices of the scene
-// (its per-body state travels with migrating bodies); one material; no long-range potential and
-// no implicit (stiff) damping: their body lists and global solves are not decomposed yet. One
-// thread per rank.
+// (its per-body state travels with migrating bodies); one material; a long-range potential over
+// the neighbour search's body list; no implicit (stiff) damping: its global solve is not
+// decomposed yet. One thread per rank.
 #include <mpi.h>
 
 #include <Eigen/Core>
@@ -93,10 +93,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   using Base = grains::detail::SceneState<Particle, Policies...>;
   using roles = typename Base::roles;
   using History = typename roles::History;
-  using Base::law, Base::neighbors, Base::dt, Base::guard, Base::checked_speed_or_estimate,
-      Base::check_setup, Base::check_first_impacts, Base::pair_of_bodies, Base::wall_pair,
-      Base::boundary, Base::expected_speed, Base::validate_policies, Base::user_body,
-      Base::add_fields, Base::rotation, Base::start_walls;
+  using Base::law, Base::neighbors, Base::lr_, Base::dt, Base::guard,
+      Base::checked_speed_or_estimate, Base::check_setup, Base::check_first_impacts,
+      Base::pair_of_bodies, Base::wall_pair, Base::boundary, Base::expected_speed,
+      Base::validate_policies, Base::user_body, Base::add_fields, Base::rotation, Base::start_walls;
   using Base::policies_, Base::bodies_, Base::spheres_, Base::contact_, Base::walls_,
       Base::settings_, Base::schedule_, Base::order_, Base::extent_, Base::material_, Base::time_,
       Base::step_count_, Base::rebuilds_, Base::stamp_, Base::initialized_;
@@ -107,10 +107,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
                 "grains::mpi::DistributedSimulation: the scene needs a contact law and a "
                 "neighbour search (grains::LinkedCells): ranks exchange the bodies within the "
                 "contacts' reach");
-  static_assert(!Base::has_long_range,
-                "grains::mpi::DistributedSimulation: a long-range potential is not decomposed yet "
-                "(its body list and energy would need the cut-off in the ghost width and an exact "
-                "global sum); run it with grains::Simulation");
+  static constexpr bool has_long_range = Base::has_long_range;
+  static_assert(!has_long_range || roles::has_body_list,
+                "grains::mpi::DistributedSimulation: a long-range potential needs the neighbour "
+                "search's body list (grains::LinkedCells has one)");
   static_assert(!Base::implicit_damping_possible,
                 "grains::mpi::DistributedSimulation: the implicit (stiff) damping solves one "
                 "system over all contacts, which is not decomposed yet; run it with "
@@ -208,6 +208,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     contact_.prepare_kernel(law());
     start_walls();
     neighbors().rebuild(spheres_, 0.0);
+    if constexpr (has_long_range) neighbors().rebuild_bodies(bodies_, cutoff());  // its skin
     grains::detail::check_initial_overlaps(
         neighbors().pairs(), spheres_, settings_.accept_initial_overlaps,
         [this](std::uint32_t s) { return user_body(spheres_.owner[s]); },
@@ -392,6 +393,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     bool stale = false;
     for (const auto& [b, e] : owned_runs_)
       stale |= neighbors().needs_rebuild(spheres_, b * spb, e * spb);
+    // The body list's test over every body here: the owned ones are current, and each ghost is
+    // another rank's owned body, tested there.
+    if constexpr (has_long_range) stale |= neighbors().bodies_need_rebuild(bodies_);
     return stale;
   }
   /// The second half kick (grains::Simulation::second_half_kick).
@@ -420,10 +424,27 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     contact_.prepare(pairs.size());
     const std::size_t n = contact_.template run_on_share<has_boundary>(
         schedule_, pairs, spheres_, bodies_, dt(), walls_, wall_pair());
+    if constexpr (has_long_range) {
+      const std::span<const grains::detail::BodyIndexPair> lr(lr_pairs_);
+      lr_.prepare(lr, bodies_.size());
+      lr_.evaluate_blocks(0, (lr.size() + lr_.block - 1) / lr_.block, lr, potential(), double(spb),
+                          bodies_);
+    }
     const auto keep = [&](double fastest) { fastest_ = std::max(fastest_, fastest); };
     contact_.tally(n, keep);
     if constexpr (has_boundary) contact_.tally_walls(walls_, keep);
     contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
+    // Each body sums its pairs in list order, as the Simulation's (ghosts too: unused).
+    if constexpr (has_long_range) lr_.gather(0, bodies_.size(), bodies_);
+  }
+  const auto& potential() const requires has_long_range {
+    return roles::template get<typename roles::long_range_type>(policies_);
+  }
+  double cutoff() const {
+    if constexpr (has_long_range)
+      return potential().cutoff();
+    else
+      return 0.0;
   }
   /// grains::Simulation's check every check_interval steps (the angular velocities).
   void run_checks() {
@@ -524,7 +545,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       lower = lower.cwiseMin(bodies_.position(i));
       upper = upper.cwiseMax(bodies_.position(i));
     }
-    const double width = ghost_width(extent_.max_reach, neighbors().skin());
+    double width = ghost_width(extent_.max_reach, neighbors().skin());
+    if constexpr (has_long_range)
+      width = ghost_width(extent_.max_reach, neighbors().skin(), cutoff(), neighbors().body_skin());
     if (total_ == 0) lower = upper = Eigen::Vector3d::Zero();
     upper = upper.cwiseMax(lower + Eigen::Vector3d::Constant(width));  // a flat scene too
     const TileGrid grid = TileGrid::with_edge(lower, upper, width);
@@ -551,6 +574,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       ++load[b].listed;
       if (live) load[b].touching += contact_.active[p];
     }
+    for (const grains::detail::BodyIndexPair& p : lr_pairs_)
+      ++load[owned_[p.i] ? p.i : p.j].long_range;
     std::vector<std::uint64_t> cost(grid.count(), 0);
     std::uint64_t model = 0;
     for (std::size_t l = 0; l < bodies_.size(); ++l)
@@ -594,7 +619,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   static std::uint64_t body_weight(const parallel::BodyLoad& l) {
     using namespace grains::detail;
     return body_pass_weight + piece_floor_weight + (gather_weight + contact_weight) * l.touching +
-           listed_pair_weight * l.listed;
+           listed_pair_weight * l.listed + long_range_weight * l.long_range;
   }
   /// This thread's CPU time [s] (the wall clock where the system has no such clock): a rank's
   /// compute, not the time it waited for a core.
@@ -850,6 +875,13 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     pairs_.clear();
     for (const SpherePair& p : neighbors().pairs())
       if (owned_[spheres_.owner[p.i]] || owned_[spheres_.owner[p.j]]) pairs_.push_back(p);
+    if constexpr (has_long_range) {
+      neighbors().rebuild_bodies(bodies_, cutoff());
+      lr_pairs_.clear();
+      for (const auto& p : neighbors().body_pairs())
+        if (owned_[p.i] || owned_[p.j]) lr_pairs_.push_back({p.i, p.j});
+      lr_.start(bodies_.size(), false);
+    }
     contact_.saved_keys = std::move(keys);
     contact_.saved_history = std::move(hist);
     contact_.relist(std::span<const SpherePair>(pairs_), spheres_, bodies_, pair_of_bodies());
@@ -887,9 +919,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   std::vector<std::size_t> owned_local_sorted_;         ///< the owned local bodies, ascending
   std::vector<std::pair<std::size_t, std::size_t>> owned_runs_;  ///< [first, last) of owned
   std::vector<SpherePair> pairs_;  ///< the listed pairs with an owned body, sorted by (i, j)
-  double fastest_ = 0.0;           ///< largest first impact since the last vote [m/s]
-  std::string error_;              ///< this rank's failure since the last vote
-  bool failed_ = false;            ///< a vote threw: the run stopped
+  std::vector<grains::detail::BodyIndexPair>
+      lr_pairs_;          ///< the listed body pairs with an owned body, likewise
+  double fastest_ = 0.0;  ///< largest first impact since the last vote [m/s]
+  std::string error_;     ///< this rank's failure since the last vote
+  bool failed_ = false;   ///< a vote threw: the run stopped
   std::size_t arrived_ = 0;
   std::vector<AlignedVector<double>*> state_;  ///< the rotation scheme's per-body arrays
   Balance balance_ = Balance::measured;
