@@ -20,11 +20,6 @@ foreach(program mpi_exact_sum mpi_step_vote mpi_body_exchange mpi_distributed_st
   if(program MATCHES "mpi_body_exchange|mpi_distributed_step")
     list(APPEND rank_counts 4)
   endif()
-  if(program STREQUAL "mpi_distributed_step")
-    # A contact's force must not depend on its place in its block of 64: with FMA (-march=native)
-    # GCC contracts the SIMD lanes and the scalar remainder differently (docs/mpi.md, "Lanes").
-    target_compile_options(${program} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
-  endif()
   foreach(ranks IN LISTS rank_counts)
     add_test(NAME ${program}_${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${grains_mpiexec_flags}

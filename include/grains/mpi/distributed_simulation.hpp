@@ -65,6 +65,23 @@ struct ContactRecord {
   bool wall() const noexcept { return (a & wall_flag) != 0; }
 };
 
+/// One rank's share of the work and of the messages, as DistributedSimulation::rank_report()
+/// gives it (now, or for the step: what each step sends).
+struct RankReport {
+  std::size_t owned = 0;                ///< bodies this rank owns
+  std::size_t ghosts = 0;               ///< other ranks' bodies it keeps
+  std::size_t listed_pairs = 0;         ///< sphere pairs of its list (each with an owned body)
+  std::size_t touching = 0;             ///< of those, touching at the last evaluation
+  std::size_t long_range_pairs = 0;     ///< body pairs of its long-range list
+  std::size_t neighbours = 0;           ///< ranks it exchanges ghosts with
+  std::size_t messages_per_step = 0;    ///< point-to-point messages it sends per step (ghosts)
+  std::size_t bytes_per_step = 0;       ///< bytes of those [B]
+  std::size_t reductions_per_step = 1;  ///< collective reductions per step (the vote)
+  /// CPU time of its steps' own work since initialize() (kicks, drift, forces: not the vote, the
+  /// ghosts' messages or the rebuilds) [s]
+  double compute_seconds = 0.0;
+};
+
 /// How DistributedSimulation's cuts of the tile curve follow the work (docs/mpi.md, "Balance").
 /// At initialize() every mode cuts by body count; at each neighbour-list rebuild after it:
 enum class Balance {
@@ -193,6 +210,16 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     settings_.body_order = order;
   }
 
+  /// The largest safe step, as grains::Simulation::time_step_limit, before initialize() (every
+  /// rank holds the whole scene then: the same limit on every rank).
+  TimeStepLimit time_step_limit() const {
+    if (initialized_)
+      throw std::logic_error(std::string(who) +
+                             "::time_step_limit: ask before initialize() (the ranks hold parts "
+                             "of the scene after it)");
+    return guard().limit(checked_speed_or_estimate());
+  }
+
   /// Checks the whole scene as grains::Simulation::initialize does (every rank holds it, so every
   /// rank refuses alike), sorts it into the serial stored order, cuts the tiles among the ranks,
   /// sends each body to its rank and computes the forces at t0. Collective.
@@ -250,7 +277,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     bool stale = false;
     const double t0 = cpu_seconds();
     if (error_.empty()) guarded([&] { stale = first_half(h); });
-    busy_ += cpu_seconds() - t0;
+    const double first = cpu_seconds() - t0;
     const StepOutcome outcome = vote(stale);
     check_first_impacts(outcome.max_impact_speed);  // the same speed on every rank
     update_ghosts();
@@ -258,7 +285,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     const double t1 = cpu_seconds();
     if (error_.empty()) guarded([&] { forces(); });
     if (error_.empty()) guarded([&] { second_half(h); });
-    busy_ += cpu_seconds() - t1;
+    const double work = first + (cpu_seconds() - t1);
+    busy_ += work;
+    compute_ += work;
     time_ += dt();
     ++step_count_;
     ++stamp_;
@@ -286,6 +315,23 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   std::size_t arrived_count() const noexcept { return arrived_; }
   /// Rebuilds at which the cuts moved (set_balance).
   std::size_t recut_count() const noexcept { return recuts_; }
+  /// This rank's bodies, ghosts, pairs and messages now (not collective).
+  RankReport rank_report() const {
+    RankReport r;
+    r.owned = owned_block_.size();
+    r.ghosts = ghost_block_.size();
+    r.listed_pairs = pairs_.size();
+    for (std::size_t p = 0; p < contact_.active.size() && p < pairs_.size(); ++p)
+      r.touching += contact_.active[p];
+    r.long_range_pairs = lr_pairs_.size();
+    if (exchange_) {
+      r.neighbours = exchange_->neighbours().size();
+      r.messages_per_step = r.neighbours;
+      r.bytes_per_step = exchange_->bodies_sent() * GhostExchange::moving_fields * sizeof(double);
+    }
+    r.compute_seconds = compute_;
+    return r;
+  }
   const RankLayout& layout() const { return *layout_; }
   int rank() const noexcept { return rank_; }
   int ranks() const noexcept { return ranks_; }
@@ -929,7 +975,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   Balance balance_ = Balance::measured;
   double balance_tolerance_ = 0.05;
   std::size_t recuts_ = 0;
-  double busy_ = 0.0;  ///< this rank's compute since the last cut [s] (cpu_seconds)
+  double busy_ = 0.0;     ///< this rank's compute since the last cut [s] (cpu_seconds)
+  double compute_ = 0.0;  ///< and since initialize() [s]
 };
 
 }  // namespace grains::mpi

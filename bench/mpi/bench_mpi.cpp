@@ -1,0 +1,163 @@
+// bench_mpi: one scene of the paper's triplets stepped by grains::mpi::DistributedSimulation over
+// the ranks it is started on, and what each rank holds, sends and costs per step.
+//
+//   mpirun -np R build/release/bench/bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ]]]
+//
+// The scene: NX x NY x NZ triplets (default 12 x 12 x 12) on a cubic lattice of 0.8 um cells with
+// random orientations and velocities up to 1 m/s, in a box of six walls under a strong gravity
+// (5e6 m/s^2, so that the bed forms in a few microseconds), Hertz-Mindlin (E = 1e8 Pa, nu = 0.3,
+// mu = 0.3, e = 0.5, impacts past its small-strain limit accepted) and, where EPSILON_ZJ > 0,
+// Eq. 9's cohesion (R_eff = 0.315 um). It runs STEPS steps (default 2000) after 20 000 unmeasured
+// ones (the fall into a bed) and prints, per rank: owned bodies, ghosts, listed sphere pairs,
+// touching contacts, long-range pairs, neighbours, ghost messages and bytes sent per step, the CPU
+// time per step of the step's own work (the rank's compute) and of everything (the messages, the
+// waits in them, which Open MPI spends polling, and the rebuilds included), the wall time per
+// step, and the compute per owned triplet-step; then the imbalance (the largest rank's compute
+// over the mean). Every rank's bits are the serial run's (docs/mpi.md), so the numbers measure
+// only the decomposition's cost.
+#include <mpi.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <grains/grains.hpp>
+#include <grains/mpi/distributed_simulation.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+template <class Sim>
+void add_scene(Sim& sim, int nx, int ny, int nz) {
+  using namespace grains;
+  const Clump<3> triplet(shapes::paper_triplet::spheres(), shapes::paper_triplet::density);
+  const double cell = 0.8e-6;  // [m]
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        sim.add_particle(triplet, cell * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5),
+                         Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng) + 1.5).normalized(),
+                         Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.58);
+  sim.set_expected_impact_speed(12.0);
+  sim.set_time_step(0.5 * sim.time_step_limit().max_dt);
+}
+
+template <class Sim>
+int run(Sim& sim, int nx, int ny, int nz, int steps, int rank, int ranks) {
+  add_scene(sim, nx, ny, nz);
+  sim.initialize();
+  sim.run(20000);  // the lattice falls into a bed (about 3 us at this gravity)
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double w0 = MPI_Wtime(), c0 = cpu_seconds(), k0 = sim.rank_report().compute_seconds;
+  sim.run(static_cast<std::size_t>(steps));
+  const double cpu = cpu_seconds() - c0;
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double wall = MPI_Wtime() - w0;
+  const grains::mpi::RankReport r = sim.rank_report();
+  const double row[] = {double(r.owned),
+                        double(r.ghosts),
+                        double(r.listed_pairs),
+                        double(r.touching),
+                        double(r.long_range_pairs),
+                        double(r.neighbours),
+                        double(r.messages_per_step),
+                        double(r.bytes_per_step),
+                        (r.compute_seconds - k0) / steps,
+                        cpu / steps,
+                        wall / steps};
+  constexpr int w = sizeof(row) / sizeof(row[0]);
+  std::vector<double> all(static_cast<std::size_t>(w * ranks));
+  MPI_Gather(row, w, MPI_DOUBLE, all.data(), w, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (rank != 0) return 0;
+  std::printf("%d x %d x %d triplets (%zu), %d steps of %.3g s on %d rank(s); %zu rebuilds, the "
+              "cuts moved at %zu\n",
+              nx, ny, nz, sim.body_count(), steps, sim.time_step(), ranks, sim.rebuild_count(),
+              sim.recut_count());
+  std::printf("| rank | owned | ghosts | listed pairs | touching | long-range pairs | neighbours | "
+              "messages/step | bytes/step | compute CPU us/step | all CPU us/step | wall us/step | "
+              "compute ns per owned triplet-step |\n|");
+  for (int c = 0; c < 13; ++c) std::printf(" --- |");
+  std::printf("\n");
+  double most = 0.0, sum = 0.0;
+  for (int q = 0; q < ranks; ++q) {
+    const double* v = all.data() + q * w;
+    std::printf(
+        "| %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %.1f | %.1f | %.1f |\n",
+        q, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] * 1e6, v[9] * 1e6, v[10] * 1e6,
+        v[0] > 0 ? v[8] / v[0] * 1e9 : 0.0);
+    most = std::max(most, v[8]);
+    sum += v[8];
+  }
+  std::printf("imbalance (largest compute CPU time over the mean): %.3f\n", most / (sum / ranks));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  int nx = 12, ny = 12, nz = 12, steps = 2000;
+  double epsilon_zj = 0.0;
+  if (argc != 1 && argc != 4 && argc != 5 && argc != 6) {
+    if (rank == 0)
+      std::fprintf(stderr, "usage: bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ]]] (got %d arguments)\n",
+                   argc - 1);
+    MPI_Finalize();
+    return 2;
+  }
+  if (argc >= 4) nx = std::atoi(argv[1]), ny = std::atoi(argv[2]), nz = std::atoi(argv[3]);
+  if (argc >= 5) steps = std::atoi(argv[4]);
+  if (argc >= 6) epsilon_zj = std::atof(argv[5]);
+  if (nx < 1 || ny < 1 || nz < 1 || steps < 1 || !(epsilon_zj >= 0.0)) {
+    if (rank == 0)
+      std::fprintf(stderr,
+                   "bench_mpi: NX, NY, NZ and STEPS must be whole numbers >= 1 and EPSILON_ZJ a "
+                   "number >= 0 [zJ]\n");
+    MPI_Finalize();
+    return 2;
+  }
+  using namespace grains;
+  const double cell = 0.8e-6;  // [m], as add_scene
+  // The impacts of this fall are past Hertz's small-strain limit: accepted for a benchmark of the
+  // numerics, as in the tests' piles.
+  const HertzMindlin law{.young_modulus = 1e8,
+                         .poisson_ratio = 0.3,
+                         .friction = 0.3,
+                         .restitution = 0.5,
+                         .max_overlap_ratio = 10.0};
+  const BoxWalls walls{.lower = {0, 0, 0}, .upper = cell * Eigen::Vector3d(nx, ny, nz + 1)};
+  const Gravity gravity{{0.0, 0.0, -5e6}};
+  int rc = 0;
+  try {
+    if (epsilon_zj > 0.0) {
+      mpi::DistributedSimulation<Clump<3>, HertzMindlin, LinkedCells, BoxWalls, Gravity,
+                                 CoarseLennardJones>
+          sim(MPI_COMM_WORLD, law, LinkedCells{}, walls, gravity,
+              CoarseLennardJones{.epsilon = epsilon_zj * 1e-21, .effective_radius = 0.315e-6});
+      rc = run(sim, nx, ny, nz, steps, rank, ranks);
+    } else {
+      mpi::DistributedSimulation<Clump<3>, HertzMindlin, LinkedCells, BoxWalls, Gravity> sim(
+          MPI_COMM_WORLD, law, LinkedCells{}, walls, gravity);
+      rc = run(sim, nx, ny, nz, steps, rank, ranks);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_mpi: rank %d: %s\n", rank, e.what());
+    rc = 1;
+  }
+  MPI_Finalize();
+  return rc;
+}
