@@ -80,20 +80,23 @@ int run(Sim& sim, int nx, int ny, int nz, int steps, int rank, int ranks) {
   std::vector<double> all(static_cast<std::size_t>(w * ranks));
   MPI_Gather(row, w, MPI_DOUBLE, all.data(), w, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (rank != 0) return 0;
-  std::printf("%d x %d x %d triplets (%zu), %d steps of %.3g s on %d rank(s); %zu rebuilds, the "
-              "cuts moved at %zu\n",
-              nx, ny, nz, sim.body_count(), steps, sim.time_step(), ranks, sim.rebuild_count(),
-              sim.recut_count());
-  std::printf("| rank | owned | ghosts | listed pairs | touching | long-range pairs | neighbours | "
-              "messages/step | bytes/step | compute CPU us/step | all CPU us/step | wall us/step | "
-              "compute ns per owned triplet-step |\n|");
+  std::printf(
+      "%d x %d x %d triplets (%zu), %d steps of %.3g s on %d rank(s); %zu rebuilds, the "
+      "cuts moved at %zu\n",
+      nx, ny, nz, sim.body_count(), steps, sim.time_step(), ranks, sim.rebuild_count(),
+      sim.recut_count());
+  std::printf(
+      "| rank | owned | ghosts | listed pairs | touching | long-range pairs | neighbours | "
+      "messages/step | bytes/step | compute CPU us/step | all CPU us/step | wall us/step | "
+      "compute ns per owned triplet-step |\n|");
   for (int c = 0; c < 13; ++c) std::printf(" --- |");
   std::printf("\n");
   double most = 0.0, sum = 0.0;
   for (int q = 0; q < ranks; ++q) {
     const double* v = all.data() + q * w;
     std::printf(
-        "| %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %.1f | %.1f | %.1f |\n",
+        "| %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %.1f | %.1f | %.1f "
+        "|\n",
         q, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] * 1e6, v[9] * 1e6, v[10] * 1e6,
         v[0] > 0 ? v[8] / v[0] * 1e9 : 0.0);
     most = std::max(most, v[8]);
