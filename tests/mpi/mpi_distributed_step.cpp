@@ -1,5 +1,5 @@
 // grains::mpi::DistributedSimulation on R ranks (run by CTest at 1 to 4 ranks) against the serial
-// grains::Simulation of the same scene, which every rank also runs: spheres thrown into a box
+// grains::Simulation of the same scene, which every rank also runs: bodies thrown into a box
 // under a strong gravity, so that contacts form and end within a few steps and bodies cross the
 // ranks' tiles. After every 40 steps, every array of every body (positions, orientations,
 // velocities, angular velocities, forces, torques) and every live contact's history (sphere
@@ -8,7 +8,8 @@
 // bodies between ranks (on R > 1). The spheres and the paper's triplets (which turn by the default
 // rotation scheme, whose state travels with them) run with the ranks' cuts following the model's
 // weights (deterministic: they must have moved on R > 1), the tetrahedra with the default
-// measured balance, and the spheres once more with fixed cuts. Then a NaN force on one body (a
+// measured balance, the spheres once more with fixed cuts, and the triplets glued by Eq. 9 (its
+// pairs cross the ranks: the ghost width covers its cut-off). Then a NaN force on one body (a
 // field that poisons one body at one step) must stop every rank with the message the serial run
 // stops with. Exit status 0 when every check holds on every rank.
 #include <mpi.h>
