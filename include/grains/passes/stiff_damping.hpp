@@ -779,12 +779,7 @@ class BasicStiffDamping {
   /// the same hierarchy.
   void prepare_hierarchy() {
     const std::size_t n = rows_.size();
-    graph_now_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Row& r = rows_[k];
-      const std::uint64_t j = r.j == no_body ? no_body : bodies_[r.j];
-      graph_now_[k] = (std::uint64_t{bodies_[r.i]} << 32) | j;
-    }
+    contact_graph(graph_now_);
     if (graph_now_ != pattern_graph_ || h_.rows != n) {
       pattern_of(graph_now_, h_);
       scatter_map();
@@ -815,6 +810,16 @@ class BasicStiffDamping {
     amg_.setup(h_);
     ++report_.multilevel_builds;
     report_.multilevel_levels = amg_.levels();
+  }
+
+  /// g[k]: row k's global bodies, I << 32 | J (J = no_body for a wall): the contact graph.
+  void contact_graph(std::vector<std::uint64_t>& g) const {
+    g.resize(rows_.size());
+    for (std::size_t k = 0; k < rows_.size(); ++k) {
+      const Row& r = rows_[k];
+      const std::uint64_t j = r.j == no_body ? no_body : bodies_[r.j];
+      g[k] = (std::uint64_t{bodies_[r.i]} << 32) | j;
+    }
   }
 
   /// built_row_[k]: the row of graph_ that this solve's row k is (the same bodies, and the same
@@ -874,7 +879,7 @@ class BasicStiffDamping {
     H = SparseRows{};
     H.rows = H.cols = n;
     H.first.assign(n + 1, 0);
-    std::vector<std::uint32_t>& cols = order_;  // scratch
+    std::vector<std::uint32_t>& cols = cols_;  // scratch
     for (std::size_t k = 0; k < n; ++k) {
       cols.clear();
       for (const auto& [first, last] : {run_[2 * k], run_[2 * k + 1]})
@@ -992,6 +997,7 @@ class BasicStiffDamping {
   /// group_first_[c] where colour c starts (group_first_[colours] the last group).
   void colour_rows() {
     const std::size_t n = rows_.size();
+    triangles_graph_.clear();  // order_ changes: the triangles' pattern must be built again
     taken_.assign(body_.size(), 0);
     colour_.resize(n);
     group_first_.assign(colours + 2, 0);
@@ -1064,30 +1070,170 @@ class BasicStiffDamping {
     for (std::size_t q = 0; q < n; ++q) lambda_[order_[q]] = sweep_lambda_[q];
   }
 
-  /// One triangular solve of the splitting H = L + D + L^T in Gauss-Seidel's order (L the rows
-  /// visited before, D = diag H = 1/p): y = (D + L)^-1 v (forward) or (D + L^T)^-1 v (backward),
-  /// the rows in tri_rows_' order (v indexed by it), each y_q handed to put(q, y_q).
-  /// Matrix-free, as a sweep from zero: a row reads what the rows solved before it put on its
-  /// bodies, (L y)_k, and puts its own.
-  template <class Put>
-  void triangular_solve(const std::vector<double>& v, bool forward, Put&& put) {
-    const std::size_t n = tri_rows_.size();
-    for (Body& b : body_) {
-      b.dv.setZero();
-      b.dw.setZero();
+  /// The strict triangles of H = L + D + L^T in Gauss-Seidel's order (D = diag H), assembled for
+  /// gauss_seidel_conjugate_gradient's triangular solves: row q (the row visited q-th) of L holds
+  /// an entry for each row l visited before it and each body the two share,
+  ///   H_ql (of body b) = s_qb s_lb (n_q . n_l / m_b + (r_qb x n_q) . I_b^-1 (r_lb x n_l)),
+  /// (assemble_values' terms; a pair of rows sharing both bodies has an entry for each), its
+  /// column the sweep position of l; L^T the same values transposed. The rows of a colour share
+  /// no body, so no entry joins two of them and a triangular solve may take them in any order and
+  /// together: the order is colour_rows' with each colour's rows sorted by their entries in L,
+  /// then in L^T (most first), cut into chunks of up to `lanes` consecutive rows of one colour
+  /// (each row of the last group, whose rows may be coupled, a chunk of its own), so that the
+  /// rows of a chunk take about as many. The forward solve visits the chunks in order, the
+  /// backward one in reverse; a triangle holds a chunk's entries slot by slot (slot s of its
+  /// lane k at (first[c] + s) * lanes + k), an empty slot with column n and value 0.
+  static constexpr std::size_t lanes = 8;
+  struct Triangle {
+    std::vector<std::uint32_t> first;  ///< [chunk + 1] its first slot (chunks in visiting order)
+    std::vector<std::uint32_t> col;    ///< [slot * lanes + lane] sweep positions
+    std::vector<double> val;           ///< H_ql [1/kg]
+    std::vector<std::uint32_t> base;   ///< [sweep position] where its first entry is in col, val
+  };
+  /// The triangles' pattern for this solve's rows (colour_rows' order, and the place of each
+  /// pair of rows sharing a body in both triangles, pair_slot_), kept while the contact graph is
+  /// unchanged; then this step's values.
+  void assemble_triangles() {
+    const std::size_t n = rows_.size();
+    contact_graph(graph_now_);
+    if (graph_now_ != triangles_graph_) {
+      colour_rows();
+      triangles_pattern();
+      triangles_graph_ = graph_now_;
     }
-    for (std::size_t t = 0; t < n; ++t) {
-      const std::size_t q = forward ? t : n - 1 - t;
-      const TriRow& r = tri_rows_[q];
-      double s = r.n.dot(body_[r.i].dv) + r.ai.dot(body_[r.i].dw);
-      if (r.j != no_body) s -= r.n.dot(body_[r.j].dv) + r.aj.dot(body_[r.j].dw);
-      const double x = (v[q] - s) * r.p;
-      put(q, x);
-      body_[r.i].dv += (x * body_[r.i].inv_mass) * r.n;
-      body_[r.i].dw += x * r.wi;
-      if (r.j != no_body) {
-        body_[r.j].dv -= (x * body_[r.j].inv_mass) * r.n;
-        body_[r.j].dw -= x * r.wj;
+    // The values: each body's pairs of rows in pair_slot_'s order, the rows' terms of the body
+    // gathered first.
+    std::size_t t = 0;
+    for (std::size_t b = 0; b < body_.size(); ++b) {
+      const std::uint32_t f0 = body_first_[b], f1 = body_first_[b + 1];
+      ends_n_.resize(f1 - f0);
+      ends_a_.resize(f1 - f0);
+      ends_w_.resize(f1 - f0);
+      for (std::uint32_t f = f0; f < f1; ++f) {
+        const std::uint32_t e = body_rows_[f];
+        const Row& r = rows_[e >> 1];
+        ends_n_[f - f0] = e & 1u ? -r.n : r.n;  // s_kb n_k
+        ends_a_[f - f0] = e & 1u ? r.aj : r.ai;
+        ends_w_[f - f0] = e & 1u ? -r.wj : r.wi;  // s_kb I_b^-1 (r_kb x n_k)
+      }
+      const double m = body_[b].inv_mass;
+      for (std::uint32_t f = 0; f < f1 - f0; ++f) {
+        const double sign = body_rows_[f0 + f] & 1u ? -1.0 : 1.0;
+        for (std::uint32_t g = f + 1; g < f1 - f0; ++g, t += 2) {
+          const double h = m * ends_n_[f].dot(ends_n_[g]) + sign * ends_a_[f].dot(ends_w_[g]);
+          lower_.val[pair_slot_[t]] = h;
+          upper_.val[pair_slot_[t + 1]] = h;
+        }
+      }
+    }
+    (void)n;
+  }
+  /// The pattern: colour_rows' order, each colour's rows sorted (a stable counting sort by their
+  /// entries), the chunks (chunk_first_), both triangles' layout, and each pair's slots in both
+  /// (pair_slot_), with their columns.
+  void triangles_pattern() {
+    const std::size_t n = rows_.size();
+    auto count_entries = [&] {
+      position_.resize(n);
+      for (std::size_t q = 0; q < n; ++q) position_[order_[q]] = static_cast<std::uint32_t>(q);
+      count_lo_.assign(n, 0);
+      count_up_.assign(n, 0);
+      for (std::size_t b = 0; b < body_.size(); ++b)
+        for (std::uint32_t f = body_first_[b]; f < body_first_[b + 1]; ++f)
+          for (std::uint32_t g = f + 1; g < body_first_[b + 1]; ++g) {
+            const std::uint32_t k = position_[body_rows_[f] >> 1],
+                                l = position_[body_rows_[g] >> 1];
+            ++count_lo_[std::max(k, l)];
+            ++count_up_[std::min(k, l)];
+          }
+    };
+    count_entries();  // a row's counts do not depend on the order within the colours
+    chunk_first_.assign(1, 0);
+    for (std::size_t c = 0; c < colours; ++c) {
+      const std::uint32_t b = group_first_[c], e = group_first_[c + 1];
+      if (b == e) continue;
+      for (const auto* key : {&count_up_, &count_lo_}) {  // by L^T, then (stably) by L
+        std::uint32_t most = 0;
+        for (std::uint32_t q = b; q < e; ++q) most = std::max(most, (*key)[position_[order_[q]]]);
+        bucket_.assign(most + 2, 0);
+        for (std::uint32_t q = b; q < e; ++q) ++bucket_[most - (*key)[position_[order_[q]]] + 1];
+        for (std::uint32_t k = 0; k <= most; ++k) bucket_[k + 1] += bucket_[k];
+        members_.resize(e - b);
+        for (std::uint32_t q = b; q < e; ++q)
+          members_[bucket_[most - (*key)[position_[order_[q]]]]++] = order_[q];
+        std::copy(members_.begin(), members_.end(), order_.begin() + b);
+      }
+      for (std::uint32_t q = b; q < e; q += lanes)
+        chunk_first_.push_back(std::min<std::uint32_t>(q + lanes, e));
+    }
+    for (std::uint32_t q = group_first_[colours]; q < n; ++q) chunk_first_.push_back(q + 1);
+    count_entries();
+    layout(lower_, count_lo_, true);
+    layout(upper_, count_up_, false);
+    pair_slot_.clear();
+    count_lo_.assign(n, 0);  // now: the entries placed
+    count_up_.assign(n, 0);
+    for (std::size_t b = 0; b < body_.size(); ++b)
+      for (std::uint32_t f = body_first_[b]; f < body_first_[b + 1]; ++f)
+        for (std::uint32_t g = f + 1; g < body_first_[b + 1]; ++g) {
+          const std::uint32_t k = position_[body_rows_[f] >> 1], l = position_[body_rows_[g] >> 1];
+          const std::uint32_t hi = std::max(k, l), lo = std::min(k, l);
+          const std::uint32_t at_lo = lower_.base[hi] + lanes * count_lo_[hi]++;
+          const std::uint32_t at_up = upper_.base[lo] + lanes * count_up_[lo]++;
+          lower_.col[at_lo] = lo;
+          upper_.col[at_up] = hi;
+          pair_slot_.push_back(at_lo);
+          pair_slot_.push_back(at_up);
+        }
+  }
+  /// T's slots for rows of `count` entries each, the chunks visited forward or backward; the
+  /// columns n and the values 0 until filled.
+  void layout(Triangle& T, const std::vector<std::uint32_t>& count, bool forward) {
+    const std::size_t chunks = chunk_first_.size() - 1;
+    T.first.assign(1, 0);
+    T.base.resize(rows_.size());
+    for (std::size_t u = 0; u < chunks; ++u) {
+      const std::size_t c = forward ? u : chunks - 1 - u;
+      std::uint32_t width = 0;
+      for (std::uint32_t q = chunk_first_[c]; q < chunk_first_[c + 1]; ++q) {
+        width = std::max(width, count[q]);
+        T.base[q] = static_cast<std::uint32_t>(T.first.back() * lanes + (q - chunk_first_[c]));
+      }
+      T.first.push_back(T.first.back() + width);
+    }
+    T.col.assign(std::size_t{T.first.back()} * lanes, static_cast<std::uint32_t>(rows_.size()));
+    T.val.assign(std::size_t{T.first.back()} * lanes, 0.0);
+  }
+
+  /// One triangular solve of the splitting H = L + D + L^T in Gauss-Seidel's order, D = 1/p:
+  /// y = (D + L)^-1 v (T = lower_, forward) or (D + L^T)^-1 v (T = upper_, backward), v_q = v(q)
+  /// and y indexed by sweep position (y with n + 1 entries, y[n] = 0 for the empty slots), each
+  /// y_q also handed to put(q, y_q, k), k its lane in the chunk. A row reads only rows of the
+  /// colours solved before its own.
+  template <class V, class Put>
+  void triangular_solve(const Triangle& T, bool forward, V&& v, std::vector<double>& y, Put&& put) {
+    const std::size_t chunks = chunk_first_.size() - 1;
+    const std::uint32_t* first = T.first.data();
+    const std::uint32_t* col = T.col.data();
+    const double* val = T.val.data();
+    const double* p = sweep_p_.data();
+    double* out = y.data();
+    for (std::size_t u = 0; u < chunks; ++u) {
+      const std::size_t c = forward ? u : chunks - 1 - u;
+      const std::size_t q0 = chunk_first_[c], m = chunk_first_[c + 1] - q0;
+      double s[lanes] = {};
+      for (std::size_t e = first[u] * lanes; e < first[u + 1] * lanes; e += lanes)
+        for (std::size_t k = 0; k < lanes; ++k) s[k] += val[e + k] * out[col[e + k]];
+      auto finish = [&](std::size_t k) {
+        const std::size_t q = q0 + k;
+        const double x = (v(q) - s[k]) * p[q];
+        out[q] = x;
+        put(q, x, k);
+      };
+      if (m == lanes) {
+        for (std::size_t k = 0; k < lanes; ++k) finish(k);
+      } else {
+        for (std::size_t k = 0; k < m; ++k) finish(k);
       }
     }
   }
@@ -1119,12 +1265,11 @@ class BasicStiffDamping {
   /// change) has fallen below the tolerance. One thread.
   void gauss_seidel_conjugate_gradient() {
     const std::size_t n = rows_.size();
-    colour_rows();
-    tri_rows_.resize(n);
+    assemble_triangles();  // (colour_rows where the graph changed)
     sweep_lambda_.resize(n);
+    sweep_p_.resize(n);
     for (std::size_t q = 0; q < n; ++q) {
-      const Row& r = rows_[order_[q]];
-      tri_rows_[q] = {r.n, r.ai, r.aj, r.wi, r.wj, r.p, r.i, r.j};
+      sweep_p_[q] = rows_[order_[q]].p;
       sweep_lambda_[q] = lambda_[order_[q]];
     }
     std::vector<double>& x = sweep_lambda_;
@@ -1132,6 +1277,7 @@ class BasicStiffDamping {
     std::vector<double>& d = y_;
     std::vector<double>& t = hy_;
     std::vector<double>& w = xn_;
+    std::vector<double>& z = hxn_;          // the forward solve's y
     std::vector<double>& g = gy_;           // scratch: the true residual, permuted
     std::vector<double>& diag = hx_sweep_;  // H_qq
     residual_ = true_residual(x);
@@ -1140,49 +1286,71 @@ class BasicStiffDamping {
     diag.resize(n);
     for (std::size_t q = 0; q < n; ++q) {
       g[q] = rows_[order_[q]].ustar - hx_[order_[q]];
-      diag[q] = 1.0 / tri_rows_[q].p;
+      diag[q] = 1.0 / sweep_p_[q];
     }
-    r.resize(n);
-    triangular_solve(g, true, [&](std::size_t q, double y) { r[q] = y; });
-    d.resize(n);
-    t.resize(n);
+    for (auto* y : {&r, &t, &z}) y->assign(n + 1, 0.0);  // y[n] = 0: the chunks' empty slots
+    triangular_solve(
+        lower_, true, [&](std::size_t q) { return g[q]; }, r,
+        [](std::size_t, double, std::size_t) {});
+    d.assign(n, 0.0);
     w.resize(n);
-    double rz = 0.0;
-    for (std::size_t q = 0; q < n; ++q) {
-      d[q] = r[q] * diag[q];
-      rz += r[q] * d[q];
-    }
+    double rz = 0.0, beta = 0.0;
+    for (std::size_t q = 0; q < n; ++q) rz += r[q] * (r[q] * diag[q]);
+    // Sums over the rows in `lanes` parts (row q's in part q % lanes, or its lane in a chunk),
+    // added in order at the end: no chain of dependent additions through the rows.
+    double worst[lanes], scale[lanes], part[lanes];
     while (true) {
       if (iterations_ >= settings.max_iterations) {
         residual_ = true_residual(x);
         not_converged();
       }
       ++iterations_;
-      triangular_solve(d, false, [&](std::size_t q, double y) {
-        t[q] = y;
-        w[q] = d[q] - diag[q] * y;
-      });
-      double dbd = 0.0;  // B d = t + (D + L)^-1 (d - D t)
-      triangular_solve(w, true, [&](std::size_t q, double y) {
-        g[q] = t[q] + y;
-        dbd += d[q] * g[q];
-      });
+      // The direction d = r D + beta d formed as the backward solve reaches each row (the first:
+      // beta = 0, d = r D).
+      triangular_solve(
+          upper_, false,
+          [&](std::size_t q) {
+            d[q] = r[q] * diag[q] + beta * d[q];
+            return d[q];
+          },
+          t, [&](std::size_t q, double y, std::size_t) { w[q] = d[q] - diag[q] * y; });
+      // B d = t + (D + L)^-1 (d - D t)
+      std::fill(part, part + lanes, 0.0);
+      triangular_solve(
+          lower_, true, [&](std::size_t q) { return w[q]; }, z,
+          [&](std::size_t q, double y, std::size_t k) {
+            g[q] = t[q] + y;
+            part[k] += d[q] * g[q];
+          });
+      double dbd = 0.0;
+      for (std::size_t k = 0; k < lanes; ++k) dbd += part[k];
       const double alpha = rz / dbd;
-      double worst = 0.0, scale = scale_, rz_next = 0.0;
-      for (std::size_t q = 0; q < n; ++q) {
+      std::fill(worst, worst + lanes, 0.0);
+      std::fill(scale, scale + lanes, scale_);
+      std::fill(part, part + lanes, 0.0);
+      std::size_t q = 0;
+      auto step = [&](std::size_t q, std::size_t k) {
         x[q] += alpha * t[q];
         r[q] -= alpha * g[q];
-        worst = std::max(worst, std::abs(r[q]));
-        scale = std::max(scale, std::abs(x[q]));
-        rz_next += r[q] * (r[q] * diag[q]);
+        worst[k] = std::max(worst[k], std::abs(r[q]));
+        scale[k] = std::max(scale[k], std::abs(x[q]));
+        part[k] += r[q] * (r[q] * diag[q]);
+      };
+      for (; q + lanes <= n; q += lanes)
+        for (std::size_t k = 0; k < lanes; ++k) step(q + k, k);
+      for (; q < n; ++q) step(q, q % lanes);
+      double most = 0.0, large = scale_, rz_next = 0.0;
+      for (std::size_t k = 0; k < lanes; ++k) {
+        most = std::max(most, worst[k]);
+        large = std::max(large, scale[k]);
+        rz_next += part[k];
       }
-      if (!(scale > 0.0) || worst <= settings.tolerance * scale) {
+      if (!(large > 0.0) || most <= settings.tolerance * large) {
         residual_ = true_residual(x);
         if (residual_ <= settings.tolerance) return;
       }
-      const double beta = rz_next / rz;
+      beta = rz_next / rz;
       rz = rz_next;
-      for (std::size_t q = 0; q < n; ++q) d[q] = r[q] * diag[q] + beta * d[q];
     }
   }
 
@@ -1205,16 +1373,17 @@ class BasicStiffDamping {
   std::vector<std::uint8_t> colour_;                ///< [row] its colour (colours: the last group)
   std::vector<std::uint32_t> group_first_, order_;  ///< colour_rows()
   std::vector<Row> sweep_rows_;                     ///< the rows in Gauss-Seidel's order
-  /// What a triangular solve reads of a row (gauss_seidel_conjugate_gradient), in sweep order:
-  /// 136 of a Row's 176 bytes, streamed twice per iteration.
-  struct TriRow {
-    Eigen::Vector3d n, ai, aj, wi, wj;
-    double p;
-    std::uint32_t i, j;
-  };
-  std::vector<TriRow> tri_rows_;
-  std::vector<double> sweep_lambda_;  ///< their impulses during the sweeps
-  std::vector<double> hx_sweep_;      ///< gauss_seidel_conjugate_gradient: H_qq in sweep order
+  Triangle lower_, upper_;                          ///< assemble_triangles()
+  std::vector<std::uint32_t> position_;  ///< [row] its sweep position (assemble_triangles())
+  /// [pair of rows sharing a body, in assemble_triangles' order] its slots in lower_, upper_
+  std::vector<std::uint32_t> pair_slot_;
+  std::vector<std::uint32_t> chunk_first_;      ///< [chunk + 1] its first sweep position
+  std::vector<std::uint64_t> triangles_graph_;  ///< the contact graph the pattern is for
+  std::vector<std::uint32_t> count_lo_, count_up_, bucket_, members_, cols_;  ///< scratch
+  std::vector<Eigen::Vector3d> ends_n_, ends_a_, ends_w_;  ///< assemble_triangles()' scratch
+  std::vector<double> sweep_p_;                            ///< [sweep position] p = 1 / H_qq
+  std::vector<double> sweep_lambda_;                       ///< their impulses during the sweeps
+  std::vector<double> hx_sweep_;  ///< gauss_seidel_conjugate_gradient: H_qq in sweep order
   std::vector<Partial> dot_,
       step_;  ///< conjugate gradients' block sums: d^T H d; g^T P g and the residual
   parallel::Team team_;
