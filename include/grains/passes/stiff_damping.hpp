@@ -81,6 +81,7 @@
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/concepts/rotation_integrator.hpp>
 #include <grains/core/parallel.hpp>
+#include <grains/core/simd.hpp>
 #include <grains/passes/pass_declarations.hpp>
 #include <grains/passes/stiff_damping_settings.hpp>
 #include <grains/passes/stiff_multilevel.hpp>
@@ -1208,8 +1209,9 @@ class BasicStiffDamping {
   /// One triangular solve of the splitting H = L + D + L^T in Gauss-Seidel's order, D = 1/p:
   /// y = (D + L)^-1 v (T = lower_, forward) or (D + L^T)^-1 v (T = upper_, backward), v_q = v(q)
   /// and y indexed by sweep position (y with n + 1 entries, y[n] = 0 for the empty slots), each
-  /// y_q also handed to put(q, y_q, k), k its lane in the chunk. A row reads only rows of the
-  /// colours solved before its own.
+  /// y_q also handed to put(q, y_q, k), k its lane in the chunk. v and put are templates on
+  /// the value type W (double, or simd::Double for the `lanes` rows q, q + 1, ... of a chunk). A
+  /// row reads only rows of the colours solved before its own.
   template <class V, class Put>
   void triangular_solve(const Triangle& T, bool forward, V&& v, std::vector<double>& y, Put&& put) {
     const std::size_t chunks = chunk_first_.size() - 1;
@@ -1221,19 +1223,20 @@ class BasicStiffDamping {
     for (std::size_t u = 0; u < chunks; ++u) {
       const std::size_t c = forward ? u : chunks - 1 - u;
       const std::size_t q0 = chunk_first_[c], m = chunk_first_[c + 1] - q0;
-      double s[lanes] = {};
+      alignas(64) double s[lanes] = {};
       for (std::size_t e = first[u] * lanes; e < first[u + 1] * lanes; e += lanes)
         for (std::size_t k = 0; k < lanes; ++k) s[k] += val[e + k] * out[col[e + k]];
-      auto finish = [&](std::size_t k) {
+      // A whole chunk in one SIMD register where it holds `lanes` doubles, else lane by lane.
+      auto finish = [&]<class W>(std::size_t k) {
         const std::size_t q = q0 + k;
-        const double x = (v(q) - s[k]) * p[q];
-        out[q] = x;
-        put(q, x, k);
+        const W x = (v.template operator()<W>(q) - simd::load<W>(s + k)) * simd::load<W>(p + q);
+        simd::store<W>(out + q, x);
+        put.template operator()<W>(q, x, k);
       };
-      if (m == lanes) {
-        for (std::size_t k = 0; k < lanes; ++k) finish(k);
+      if (m == lanes && simd::width<simd::Double> == lanes) {
+        finish.template operator()<simd::Double>(0);
       } else {
-        for (std::size_t k = 0; k < m; ++k) finish(k);
+        for (std::size_t k = 0; k < m; ++k) finish.template operator()<double>(k);
       }
     }
   }
@@ -1290,15 +1293,15 @@ class BasicStiffDamping {
     }
     for (auto* y : {&r, &t, &z}) y->assign(n + 1, 0.0);  // y[n] = 0: the chunks' empty slots
     triangular_solve(
-        lower_, true, [&](std::size_t q) { return g[q]; }, r,
-        [](std::size_t, double, std::size_t) {});
+        lower_, true, [&]<class W>(std::size_t q) { return simd::load<W>(g.data() + q); }, r,
+        []<class W>(std::size_t, const W&, std::size_t) {});
     d.assign(n, 0.0);
     w.resize(n);
     double rz = 0.0, beta = 0.0;
     for (std::size_t q = 0; q < n; ++q) rz += r[q] * (r[q] * diag[q]);
     // Sums over the rows in `lanes` parts (row q's in part q % lanes, or its lane in a chunk),
     // added in order at the end: no chain of dependent additions through the rows.
-    double worst[lanes], scale[lanes], part[lanes];
+    alignas(64) double worst[lanes], scale[lanes], part[lanes];
     while (true) {
       if (iterations_ >= settings.max_iterations) {
         residual_ = true_residual(x);
@@ -1309,18 +1312,25 @@ class BasicStiffDamping {
       // beta = 0, d = r D).
       triangular_solve(
           upper_, false,
-          [&](std::size_t q) {
-            d[q] = r[q] * diag[q] + beta * d[q];
-            return d[q];
+          [&]<class W>(std::size_t q) {
+            const W dq = simd::load<W>(r.data() + q) * simd::load<W>(diag.data() + q) +
+                         beta * simd::load<W>(d.data() + q);
+            simd::store<W>(d.data() + q, dq);
+            return dq;
           },
-          t, [&](std::size_t q, double y, std::size_t) { w[q] = d[q] - diag[q] * y; });
+          t,
+          [&]<class W>(std::size_t q, const W& y, std::size_t) {
+            simd::store<W>(w.data() + q,
+                           simd::load<W>(d.data() + q) - simd::load<W>(diag.data() + q) * y);
+          });
       // B d = t + (D + L)^-1 (d - D t)
       std::fill(part, part + lanes, 0.0);
       triangular_solve(
-          lower_, true, [&](std::size_t q) { return w[q]; }, z,
-          [&](std::size_t q, double y, std::size_t k) {
-            g[q] = t[q] + y;
-            part[k] += d[q] * g[q];
+          lower_, true, [&]<class W>(std::size_t q) { return simd::load<W>(w.data() + q); }, z,
+          [&]<class W>(std::size_t q, const W& y, std::size_t k) {
+            const W gq = simd::load<W>(t.data() + q) + y;
+            simd::store<W>(g.data() + q, gq);
+            simd::store<W>(part + k, simd::load<W>(part + k) + simd::load<W>(d.data() + q) * gq);
           });
       double dbd = 0.0;
       for (std::size_t k = 0; k < lanes; ++k) dbd += part[k];
