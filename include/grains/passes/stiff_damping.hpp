@@ -53,8 +53,9 @@
 //  - gauss_seidel_conjugate_gradient (Eq. 5 as printed only; the default there through
 //    StiffDampingSolver::Method::automatic): conjugate gradients preconditioned by symmetric
 //    Gauss-Seidel in Gauss-Seidel's colour order, through Eisenstat's trick (see
-//    gauss_seidel_conjugate_gradient()); fewer iterations and less time than the others in the
-//    beds measured (docs/contacts.md, Cost).
+//    gauss_seidel_conjugate_gradient()), its triangular solves on H's triangles assembled in
+//    chunks of rows of one colour (assemble_triangles); fewer iterations and less time than the
+//    others in the beds measured (docs/contacts.md, Cost).
 //
 // Conjugate gradients run on a team of threads with the bits of one thread: their products with H
 // split by bodies (each body sums its contacts in list order) and by contacts, their dot products
@@ -1260,11 +1261,13 @@ class BasicStiffDamping {
   /// Comput. 2, 1 (1981); Saad, 2003, Sec. 9.2.2): conjugate gradients on the equivalent system
   /// B y = (D + L)^-1 u*, B = (D + L)^-1 H (D + L^T)^-1, preconditioned by D, lambda = (D +
   /// L^T)^-1 y. With H = (D + L) + (D + L^T) - D, a product B d is t + (D + L)^-1 (d - D t), t =
-  /// (D + L^T)^-1 d: two triangular solves (each a sweep's work) and no product with H, where the
-  /// preconditioned method written plainly would need two solves and a product. lambda is kept as
+  /// (D + L^T)^-1 d: two triangular solves (each a pass over one triangle of H, assembled each
+  /// step: assemble_triangles) and no product with H, where the preconditioned method written
+  /// plainly would need two solves and a product. lambda is kept as
   /// the sum of the steps alpha t. The residual of the equivalent system, r~ = (D + L)^-1 (u* -
   /// H lambda), is recursive; the stopping rule is the other methods' natural residual of the
-  /// true gradient (true_residual), evaluated once max_k |r~_k| (a row's forward-substituted
+  /// true gradient (true_residual, through the matrix-free product: an independent check of the
+  /// assembled triangles), evaluated once max_k |r~_k| (a row's forward-substituted
   /// change) has fallen below the tolerance. One thread.
   void gauss_seidel_conjugate_gradient() {
     const std::size_t n = rows_.size();
