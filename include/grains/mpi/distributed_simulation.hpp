@@ -471,7 +471,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     for (std::size_t p = 0; p < contact_.keys.size(); ++p)
       if (contact_.active[p]) {
         const SpherePair k = contact_.keys[p];
-        visit(global_sphere(k.i), global_sphere(k.j), contact_.history[contact_.slot_of[p]],
+        visit(global_sphere(k.i), global_sphere(k.j), contact_.history.get(contact_.slot_of[p]),
               spheres_.owner[k.i], spheres_.owner[k.j]);
       }
     if constexpr (has_boundary)

@@ -45,14 +45,18 @@ struct ContactPass {
   using History = typename Law::History;
   using Kernel = decltype(prepared_kernel(std::declval<const Law&>()));
   using Block = ContactBlock<Kernel, History>;
+  /// The law updates the histories where they lie, as columns (a lane kernel of one material);
+  /// else each block moves its lanes' histories into its own columns or records and back.
+  static constexpr bool in_place = Block::lane_kernel && !Block::material_pairs;
+  using Histories = HistoryStore<History, Block::lane_kernel>;
   static constexpr std::size_t touch_chunk = 4096;  ///< listed pairs per piece of the touch test
   static constexpr std::size_t block_size = Block::capacity;
   Kernel kernel{};
   std::vector<SpherePair> own_pairs;  ///< all pairs, when the scene has no neighbour search
   std::vector<SpherePair> keys;       ///< the pair list the history belongs to
-  std::vector<History> history;       ///< [touching slot] at the last evaluation (after relist:
-                                      ///< the carried contacts', in list order)
-  std::vector<History> history_next;  ///< [touching slot] the blocks' scratch (swapped at tally)
+  Histories history;                  ///< [touching slot] at the last evaluation (after relist: the
+                                      ///< carried contacts', in list order)
+  Histories history_next;             ///< [touching slot] the blocks' scratch (swapped at tally)
   std::vector<std::uint8_t> active;
   AlignedVector<double> reach;           ///< r_i + r_j of each listed pair [m]
   AlignedVector<double> reff;            ///< R* = r_i r_j / (r_i + r_j) [m]
@@ -112,7 +116,7 @@ struct ContactPass {
   template <class Check>
   void tally(std::size_t n, Check&& check) {
     contacts = n;
-    history.swap(history_next);  // the blocks' histories are now the last evaluation's
+    std::swap(history, history_next);  // the blocks' histories are now the last evaluation's
     double e = 0.0, d = 0.0, f = 0.0;
     check(add_energies(n, e, d, f));
     elastic = e;
@@ -152,7 +156,8 @@ struct ContactPass {
       if constexpr (Block::material_pairs) pair = pair_of[p];
       const auto [el, c] = kernel.elastic_and_damping(g.overlap, reff[p], meff[p], pair);
       sd.add(typename Solve::Contact{I, J, g.normal, g.point - B.position(I),
-                                     g.point - B.position(J), c, el, history[k].damping * dt});
+                                     g.point - B.position(J), c, el,
+                                     history.template field<&History::damping>(k) * dt});
     }
   }
   /// Its impulses back (the solve's first `contacts`): each contact's damping force (impulse /
@@ -163,7 +168,7 @@ struct ContactPass {
     damping += work;
     for (std::size_t k = 0; k < contacts; ++k) {
       const double f = sd.impulse(k) / dt;
-      history[k].damping = f;
+      history.template field<&History::damping>(k) = f;
       Eigen::Vector3d kept = kept_force(k);
       kept += f * sd.normal(k);
       out.fx[k] = kept.x();
@@ -182,7 +187,7 @@ struct ContactPass {
     pair_history.assign(keys.size(), History{});
     pair_force.assign(keys.size(), Eigen::Vector3d::Zero());
     for (std::size_t k = 0; k < contacts; ++k) {
-      pair_history[touching[k]] = history[k];
+      pair_history[touching[k]] = history.get(k);
       pair_force[touching[k]] = kept_force(k);
     }
     a.state("own_pairs", own_pairs);
@@ -195,7 +200,7 @@ struct ContactPass {
   /// forces, from the per-pair lists.
   void loaded() {
     std::size_t k = 0;
-    history.clear();
+    std::vector<History> carried;
     out.reserve(contacts);
     for (std::size_t p = 0; p < keys.size(); ++p)
       if (active[p]) {
@@ -204,13 +209,14 @@ struct ContactPass {
               "grains::Simulation::load_checkpoint: more active contacts than the count saved");
         touching[k] = static_cast<std::uint32_t>(p);
         slot_of[p] = static_cast<std::uint32_t>(k);
-        history.push_back(pair_history[p]);
+        carried.push_back(pair_history[p]);
         out.fx[k] = pair_force[p].x();
         out.fy[k] = pair_force[p].y();
         out.fz[k] = pair_force[p].z();
         ++k;
       }
     contacts = k;
+    history.assign(carried);
     pair_history = {};
     pair_force = {};
   }
@@ -288,7 +294,7 @@ struct ContactPass {
         if (spheres.owner[i] != spheres.owner[j])
           own_pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
     keys = own_pairs;
-    history.clear();
+    history.assign({});
     active.assign(own_pairs.size(), 0);
     pair_constants(spheres, bodies, pair_of_bodies);
   }
@@ -300,7 +306,7 @@ struct ContactPass {
     for (std::size_t p = 0; p < keys.size(); ++p)
       if (active[p]) {
         saved_keys.push_back(keys[p]);
-        saved_history.push_back(history[slot_of[p]]);
+        saved_history.push_back(history.get(slot_of[p]));
       }
   }
   /// After: the new list, its constants, and each saved contact's history in its new place (a
@@ -309,7 +315,7 @@ struct ContactPass {
   void relist(std::span<const SpherePair> pairs, const SphereArrays& spheres,
               const BodyArrays& bodies, PairOf&& pair_of_bodies) {
     keys.assign(pairs.begin(), pairs.end());
-    history.clear();
+    std::vector<History> carried;
     active.assign(pairs.size(), 0);
     pair_constants(spheres, bodies, pair_of_bodies);
     std::size_t k = 0;
@@ -320,12 +326,13 @@ struct ContactPass {
             "sorted by (i, j); contact history cannot be carried over");
       while (k < saved_keys.size() && key_less(saved_keys[k], pairs[p])) ++k;
       if (k < saved_keys.size() && saved_keys[k].i == pairs[p].i && saved_keys[k].j == pairs[p].j) {
-        slot_of[p] = static_cast<std::uint32_t>(history.size());  // the carried ones, in order
-        history.push_back(saved_history[k]);
+        slot_of[p] = static_cast<std::uint32_t>(carried.size());  // the carried ones, in order
+        carried.push_back(saved_history[k]);
         active[p] = 1;
         ++k;
       }
     }
+    history.assign(carried);
     // A live contact the new list lacks would mean the list misses touching pairs.
   }
   static bool key_less(const SpherePair& a, const SpherePair& b) {
@@ -359,7 +366,7 @@ struct ContactPass {
     if (block_sums.size() < (n + block_size - 1) / block_size)
       block_sums.resize((n + block_size - 1) / block_size);
     out.reserve(n);
-    if (history_next.size() < n) history_next.resize(n);
+    history_next.reserve(n);
     return n;
   }
   /// The first touch-test chunk and the first block (of n touching) of body b's pairs: the list
@@ -389,8 +396,6 @@ struct ContactPass {
     const double* __restrict rad = spheres.radius.data();
     const BodyIndexPair* __restrict owners = c.bodies_of.data();
     const BodyArrays& B = bodies;
-    const History* __restrict hist = c.history.data();  // the last evaluation's
-    History* __restrict hist_next = c.history_next.data();
     const std::uint32_t* __restrict prev = c.prev_slot.data();
     const std::size_t k0 = bi * bs, m = std::min(bs, n - k0);
     const std::uint32_t* __restrict tk = touch + k0;  // [lane] its pair
@@ -455,17 +460,48 @@ struct ContactPass {
         blk.wjx[k] = wx[J];
         blk.wjy[k] = wy[J];
         blk.wjz[k] = wz[J];
-        blk.set_history(k, was[k] ? hist[prev[slot(k)]] : History{});
       }
+    }
+    // The lanes' histories from the last evaluation's places (a new contact's zero): in place,
+    // into the next evaluation's columns at the block's slots, a run of columns at once where
+    // every lane touched before and their places follow on (most blocks: contacts begin and end
+    // seldom, and each shifts the places after it by one); else into the block.
+    double* next_columns = nullptr;
+    std::size_t next_stride = 0;
+    if constexpr (in_place) {
+      const std::size_t so = c.history.stride, sn = c.history_next.stride;
+      next_columns = c.history_next.data.data() + k0;
+      next_stride = sn;
+      const std::uint32_t* __restrict pv = prev + k0;
+      bool run = true;
+      for (std::size_t k = 0; k < m; ++k) run &= was[k] != 0;
+      if (run && pv[m - 1] - pv[0] == m - 1) {
+        const double* __restrict from = c.history.data.data() + pv[0];
+        double* __restrict to = next_columns;
+        for (std::size_t f = 0; f < Histories::fields; ++f)  // inline: a call a column cost more
+          for (std::size_t k = 0; k < m; ++k) to[f * sn + k] = from[f * so + k];
+      } else {
+        for (std::size_t k = 0; k < m; ++k)
+          c.history_next.set(k0 + k, was[k] ? c.history.get(pv[k]) : History{});
+      }
+    } else {
+      for (std::size_t k = 0; k < m; ++k)
+        blk.set_history(k, was[k] ? c.history.get(prev[slot(k)]) : History{});
     }
     if constexpr (Block::material_pairs)
       for (std::size_t k = 0; k < m; ++k) blk.pair[k] = c.pair_of[tk[k]];
     blk.sphere_geometry(m);
-    blk.evaluate(c.kernel, m, dt);
+    blk.evaluate(c.kernel, m, dt, next_columns, next_stride);
     blk.torques(m);
+    if constexpr (!in_place)
+      for (std::size_t k = 0; k < m; ++k) {
+        History h;
+        blk.get_history(k, h);
+        c.history_next.set(slot(k), h);
+      }
     JOutput* __restrict j_out = c.j_out.data();
     c.block_sums[bi] = keep_block(
-        blk, m, tk, was, [&](std::size_t k) -> History& { return hist_next[slot(k)]; },
+        blk, m, tk, was, [](std::size_t) -> History* { return nullptr; },
         [](std::size_t) -> double* { return nullptr; }, c.out, slot,
         [&](std::size_t k, std::uint32_t p) {
           j_out[jplace[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};

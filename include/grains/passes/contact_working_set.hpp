@@ -13,6 +13,8 @@
 // force, outputs, energies).
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -41,6 +43,65 @@ template <class V>
   const V ov = reach - dist;
   return {dx * inv, dy * inv, dz * inv, ov, V(radius_b - 0.5 * ov)};
 }
+
+/// The histories of a pass's contacts in contact order (entry k that of touching contact k).
+/// Columns (a lane kernel's History, doubles only): field f of entry k at data[f * stride + k],
+/// so that the law reads and writes a block's histories where they lie (no transposition into
+/// the block and back); the stride is not a multiple of 512 bytes (ContactBlock::stride's reason).
+/// Otherwise one History per entry. reserve(n) makes room for n entries and keeps the contents
+/// only where it does not grow (the blocks write every entry they use).
+template <class History, bool Columns = false>
+struct HistoryStore {
+  std::vector<History> entries;
+  std::size_t size() const { return entries.size(); }
+  History get(std::size_t k) const { return entries[k]; }
+  void set(std::size_t k, const History& h) { entries[k] = h; }
+  void assign(const std::vector<History>& h) { entries = h; }
+  void reserve(std::size_t n) {
+    if (entries.size() < n) entries.resize(n);
+  }
+  template <auto Field>
+  double& field(std::size_t k) {
+    return entries[k].*Field;
+  }
+  template <auto Field>
+  double field(std::size_t k) const {
+    return entries[k].*Field;
+  }
+};
+template <class History>
+struct HistoryStore<History, true> {
+  static constexpr std::size_t fields = sizeof(History) / sizeof(double);
+  AlignedVector<double> data;
+  std::size_t stride = 0;  ///< entries of room, and the distance between columns
+  std::size_t size() const { return stride; }
+  History get(std::size_t k) const {
+    std::array<double, fields> f;
+    for (std::size_t i = 0; i < fields; ++i) f[i] = data[i * stride + k];
+    return std::bit_cast<History>(f);
+  }
+  void set(std::size_t k, const History& h) {
+    const auto f = std::bit_cast<std::array<double, fields>>(h);
+    for (std::size_t i = 0; i < fields; ++i) data[i * stride + k] = f[i];
+  }
+  void assign(const std::vector<History>& h) {
+    reserve(h.size());
+    for (std::size_t k = 0; k < h.size(); ++k) set(k, h[k]);
+  }
+  void reserve(std::size_t n) {
+    if (n <= stride) return;
+    stride = (n + n / 8 + 511) / 512 * 512 + 72;  // room to grow; 72 doubles past 4 KiB
+    data.assign(fields * stride, 0.0);
+  }
+  template <auto Field>
+  double& field(std::size_t k) {
+    return data[history_field_index(Field) * stride + k];
+  }
+  template <auto Field>
+  double field(std::size_t k) const {
+    return data[history_field_index(Field) * stride + k];
+  }
+};
 
 template <class Kernel, class History>
 struct ContactBlock {
@@ -102,7 +163,9 @@ struct ContactBlock {
     }
   }
 
-  ContactLanes lanes(std::size_t n) {
+  /// The block's lanes, the histories in `cols` (stride `cols_stride`) where not null, else in
+  /// the block's columns.
+  ContactLanes lanes(std::size_t n, double* cols = nullptr, std::size_t cols_stride = 0) {
     ContactLanes c{n,
                    nx,
                    ny,
@@ -119,8 +182,8 @@ struct ContactBlock {
                    elastic,
                    damping,
                    friction,
-                   columns,
-                   stride,
+                   cols != nullptr ? cols : columns,
+                   cols != nullptr ? cols_stride : stride,
                    material_pairs ? pair : nullptr};
     if constexpr (couples) {
       c.wix = wix, c.wiy = wiy, c.wiz = wiz, c.wjx = wjx, c.wjy = wjy, c.wjz = wjz;
@@ -198,10 +261,13 @@ struct ContactBlock {
     simd::lanewise(n, [this]<class V>(std::size_t k) { this->template torques<V>(k); });
   }
 
-  /// The law over lanes 0 ... n-1: its lane-wise kernel, else force() contact by contact.
-  GRAINS_NOINLINE void evaluate(const Kernel& kernel, std::size_t n, double dt) {
+  /// The law over lanes 0 ... n-1: its lane-wise kernel (the histories in cols, stride
+  /// cols_stride, where not null: lane k's at cols[f * cols_stride + k]), else force() contact by
+  /// contact.
+  GRAINS_NOINLINE void evaluate(const Kernel& kernel, std::size_t n, double dt,
+                                double* cols = nullptr, std::size_t cols_stride = 0) {
     if constexpr (lane_kernel) {
-      kernel.force_lanes(lanes(n), dt);
+      kernel.force_lanes(lanes(n, cols, cols_stride), dt);
     } else {
       static_assert(!couples, "a law that applies couples needs its lane kernel (force_lanes)");
       for (std::size_t k = 0; k < n; ++k) {
@@ -308,7 +374,8 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
   return first.back();
 }
 
-/// After the law, for lane k of a block: its history back (h), its force kept for
+/// After the law, for lane k of a block: its history back (into h, where not null: null where the
+/// law updated it in place), its force kept for
 /// for_each_contact where a pass keeps it apart from the outputs (kept, else null; stored as
 /// scalars: an Eigen vector built from two stored lanes is reloaded as one packet, which the store
 /// buffer cannot forward; measured: a quarter of the pass), its force and torques in the contact
@@ -316,10 +383,10 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
 /// recheck_new_contacts).
 template <class Block, class History>
 [[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was,
-                                                History& h, double* kept, ContactOutputs& out,
+                                                History* h, double* kept, ContactOutputs& out,
                                                 std::size_t slot, double& fastest_new) {
   if (!was) fastest_new = std::max(fastest_new, blk.approach[k]);
-  blk.get_history(k, h);
+  if (h != nullptr) blk.get_history(k, *h);
   if (kept != nullptr) {
     kept[0] = blk.fx[k];
     kept[1] = blk.fy[k];
@@ -334,8 +401,8 @@ template <class Block, class History>
 }
 
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the list, its history
-/// history_at(k), its kept force kept_at(k) (or null), its output slot slot(k); also(k, entry)
-/// for what else a pass keeps of it), and the block's energies summed in lane order.
+/// history_at(k) (or null), its kept force kept_at(k) (or null), its output slot slot(k); also(k,
+/// entry) for what else a pass keeps of it), and the block's energies summed in lane order.
 template <class Block, class HistoryAt, class KeptAt, class Slot,
           class Also = decltype([](std::size_t, std::uint32_t) {})>
 [[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size,

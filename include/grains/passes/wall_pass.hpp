@@ -210,7 +210,7 @@ class WallPass {
     blk.evaluate(kernel, size, dt);
     blk.torques(size);
     block_sums_[bi] = keep_block(
-        blk, size, touch, was, [&](std::size_t q) -> History& { return hist[touch[q]]; },
+        blk, size, touch, was, [&](std::size_t q) { return &hist[touch[q]]; },
         [&](std::size_t q) { return forces[touch[q]].data(); }, out_,
         [&](std::size_t q) {
           if constexpr (Block::material_pairs)
