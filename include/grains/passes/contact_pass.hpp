@@ -8,9 +8,10 @@
 //   list_touching (chunks) -> block_of (blocks of 64 through the law, the thread of each block's
 //   first body) -> add_energies (serial, block order) -> gather (each body, its thread).
 //
-// Each contact's history lives in contact order (entry k that of touching[k]), written by the
-// blocks into a second array as they read the last evaluation's (the place each contact had then,
-// prev_slot, grows with k: both lists are in list order), the two swapped at the tally; its force
+// Each contact's history lives in contact order (entry k that of touching[k]; as columns where the
+// law has lanes: HistoryStore), moved by the blocks into a second array from the last evaluation's
+// (the place each contact had then, prev_slot, grows with k: both lists are in list order) and
+// updated there by the law, the two swapped at the tally; its force
 // is kept once, in the contact outputs. On a rebuild of the list, save_live() before and relist()
 // after carry the history of every live contact over (both lists sorted by (i, j): one merge, no
 // hashing). Deterministic by

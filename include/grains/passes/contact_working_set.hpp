@@ -4,7 +4,8 @@
 // every step (no allocation per contact or step), and what the passes share around it.
 //
 // A pass over contacts runs, per block: gather (body and sphere state by index, the history of
-// each contact into columns), geometry in SIMD lanes, the law in SIMD lanes
+// each contact into columns, unless they lie in columns already: HistoryStore), geometry in SIMD
+// lanes, the law in SIMD lanes
 // (ContactLaw's lane-wise kernel, or its force() contact by contact when it offers none), then a
 // scatter in the contacts' list order (history back, forces and torques onto the bodies, energy
 // sums), so the result does not depend on the block or lane width. Around the block: the
