@@ -61,6 +61,43 @@ function(grains_add_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
 endfunction()
 
+# The tests of the library's areas compile into three shared programs, each one unity unit:
+# grains_tests_contact (contact laws, couples, adhesion, long range), grains_tests_step (the step,
+# threads, checkpoints, non-finite input) and grains_tests_core (core, analysis, I/O, neighbour
+# search, particles). A unit parses grains, Catch2's macros and the test helpers once and compiles
+# the passes and kernels of the scene types its tests share once, where one program per test
+# paid both per test (docs/building.md, "The test suite"). Each test file keeps its names in its
+# own namespace for this.
+# grains_add_program_test(<program> <name> <source>...): the CTest test <name> runs the test cases
+# of <source>... in <program> (Catch2's file-name tags, `-# [#<file stem>],...`): the same cases,
+# assertions and environment as a program of its own would run.
+set(grains_test_programs grains_tests_contact grains_tests_step grains_tests_core)
+if(Catch2_FOUND)
+  foreach(program IN LISTS grains_test_programs)
+    add_executable(${program})
+    grains_test_settings(${program})
+    set_target_properties(${program} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY}
+                                                UNITY_BUILD_BATCH_SIZE 0)
+    if(GRAINS_TEST_PCH)
+      target_precompile_headers(${program} REUSE_FROM grains_test_pch)
+    endif()
+  endforeach()
+endif()
+function(grains_add_program_test program name)
+  if(NOT program IN_LIST grains_test_programs)
+    message(FATAL_ERROR "grains_add_program_test: ${program} is not one of ${grains_test_programs}")
+  endif()
+  set(tags)
+  foreach(src IN LISTS ARGN)
+    target_sources(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    get_filename_component(stem ${src} NAME_WE)
+    list(APPEND tags "[#${stem}]")
+  endforeach()
+  list(JOIN tags "," spec)
+  add_test(NAME ${name} COMMAND ${program} "-#" "${spec}")
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
+endfunction()
+
 # Each area of the library keeps its tests in its own folder.
 file(GLOB grains_test_areas LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS grains_test_areas)

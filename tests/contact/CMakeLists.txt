@@ -1,10 +1,10 @@
 # The couples, and the couples with grains::Materials and with the implicit damping
 # (grains::ImplicitDamping): one unit, which compiles their rolling-sphere scenes once.
-grains_add_test(test_couples test_couples.cpp test_couples_composed.cpp)
-grains_add_test(test_contact test_hertz_mindlin.cpp test_collisions.cpp test_contact_lanes.cpp test_contact_model.cpp
+grains_add_program_test(grains_tests_contact test_couples test_couples.cpp test_couples_composed.cpp)
+grains_add_program_test(grains_tests_contact test_contact test_hertz_mindlin.cpp test_collisions.cpp test_contact_lanes.cpp test_contact_model.cpp
                 test_materials.cpp test_stiff_damping.cpp)
 # The adhesive normal part (contact::DmtAdhesion) and the clamp of parts that may pull.
-grains_add_test(test_dmt_adhesion test_dmt_adhesion.cpp)
+grains_add_program_test(grains_tests_contact test_dmt_adhesion test_dmt_adhesion.cpp)
 
 # The collision tool (examples/collision): JSON keys, exit code 2 for bad input, 3 for an unsafe dt
 # with the limiting term and a safe step on stderr.

@@ -16,6 +16,8 @@
 
 #include "grains_test.hpp"
 
+namespace file_test_csv {
+
 namespace {
 std::vector<std::string> lines_of(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -147,3 +149,5 @@ TEST_CASE("a CSV table written to a full disk fails at its close, not silently",
   CHECK(lines_of(dir / "ok.csv").size() == 2);
   std::filesystem::remove_all(dir);
 }
+
+}  // namespace file_test_csv

@@ -24,6 +24,8 @@
 #include "grains_test.hpp"
 #include "special_files.hpp"
 
+namespace file_test_safe_output {
+
 namespace safe_output_test {
 namespace fs = std::filesystem;
 using grains_test::read_fifo_while;
@@ -233,3 +235,5 @@ TEST_CASE("a streamed CSV (series.csv) appends row by row and names the reason o
                grains_test::contains(std::strerror(ENOSPC)));
   }
 }
+
+}  // namespace file_test_safe_output

@@ -1,1 +1,1 @@
-grains_add_test(test_longrange test_lennard_jones.cpp test_wall_cohesion.cpp)
+grains_add_program_test(grains_tests_contact test_longrange test_lennard_jones.cpp test_wall_cohesion.cpp)

@@ -10,6 +10,8 @@
 #include "eq9.hpp"
 #include "grains_test.hpp"
 
+namespace file_test_lennard_jones {
+
 using namespace grains;
 
 static_assert(LongRangePotential<CoarseLennardJones>);
@@ -210,3 +212,5 @@ TEST_CASE(
   }
   CHECK(lj.energy(2.0 * R, 3.0) < 0.0);
 }
+
+}  // namespace file_test_lennard_jones

@@ -15,6 +15,8 @@
 #include "eq9.hpp"
 #include "grains_test.hpp"
 
+namespace file_test_wall_cohesion {
+
 using namespace grains;
 
 static_assert(Field<WallCohesion>);
@@ -119,3 +121,5 @@ TEST_CASE("wall cohesion refuses bad parameters naming them", "[longrange][walls
   w.potential.effective_radius = -1.0;
   CHECK_THROWS_WITH(w.validate(), Catch::Contains("effective_radius"));
 }
+
+}  // namespace file_test_wall_cohesion

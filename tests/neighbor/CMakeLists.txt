@@ -1,1 +1,1 @@
-grains_add_test(test_neighbor test_linked_cells.cpp)
+grains_add_program_test(grains_tests_core test_neighbor test_linked_cells.cpp)

@@ -12,6 +12,8 @@
 
 #include "grains_test.hpp"
 
+namespace file_test_linked_cells {
+
 using namespace grains;
 
 static_assert(BodyNeighborSearch<LinkedCells>);
@@ -372,3 +374,5 @@ TEST_CASE("neighbour search rejects bad input with clear errors", "[neighbor][er
   REQUIRE_THROWS_WITH(cells.rebuild_bodies(b, 0.0), contains("cut-off must be finite and > 0"));
   REQUIRE_THROWS_WITH(brute.rebuild_bodies(b, -1.0), contains("cut-off"));
 }
+
+}  // namespace file_test_linked_cells

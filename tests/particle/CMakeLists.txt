@@ -1,3 +1,3 @@
-grains_add_test(test_mass_properties test_mass_properties.cpp)
-grains_add_test(test_clump test_clump.cpp)
-grains_add_test(test_sigma2v_triplet test_sigma2v_triplet.cpp)
+grains_add_program_test(grains_tests_core test_mass_properties test_mass_properties.cpp)
+grains_add_program_test(grains_tests_core test_clump test_clump.cpp)
+grains_add_program_test(grains_tests_core test_sigma2v_triplet test_sigma2v_triplet.cpp)

@@ -13,6 +13,8 @@
 #include "grains_test.hpp"
 #include "reference_integration.hpp"
 
+namespace file_test_clump {
+
 using grains::Clump;
 using grains::PrimarySphere;
 using grains_test::contains;
@@ -184,3 +186,5 @@ TEST_CASE("Sphere: 2/5 m r^2, body sphere at the origin", "[particle][sphere]") 
   CHECK_THROWS_WITH(grains::Sphere(std::numeric_limits<double>::infinity(), 1.0),
                     contains("radius inf"));
 }
+
+}  // namespace file_test_clump

@@ -18,6 +18,8 @@
 #include "grains_test.hpp"
 #include "reference_integration.hpp"
 
+namespace file_test_mass_properties {
+
 using grains::MassMethod;
 using grains::MassProperties;
 using grains::PrimarySphere;
@@ -632,3 +634,5 @@ TEST_CASE("validation report for docs/mass-properties.md", "[.report]") {
       "worst error/bound %.3f, slowest call %.1f ms\n",
       worst, worst_ratio, slowest);
 }
+
+}  // namespace file_test_mass_properties

@@ -7,6 +7,8 @@
 
 #include "grains_test.hpp"
 
+namespace file_test_sigma2v_triplet {
+
 using grains_test::contains;
 namespace shapes = grains::shapes;
 
@@ -73,3 +75,5 @@ TEST_CASE("sigma2v_triplet feeds mass_properties for any valid angle", "[particl
   const auto wide = shapes::sigma2v_triplet(0.1, 0.2, 0.225, 2.0);
   CHECK(grains::mass_properties(wide, 1000.0).method == grains::MassMethod::exact_pairwise);
 }
+
+}  // namespace file_test_sigma2v_triplet

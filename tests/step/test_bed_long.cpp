@@ -10,6 +10,8 @@
 #include "grains_test.hpp"
 #include "step/particles.hpp"
 
+namespace file_test_bed_long {
+
 using namespace grains;
 using namespace grains::test;
 
@@ -74,3 +76,5 @@ TEST_CASE("a settled bed of clumps held for 1e6 steps neither creeps nor gains e
   REQUIRE(e1.total() - e0.total() <= 1e-12 * scale);
   REQUIRE(e1.kinetic() + e1.potential() <= e0.kinetic() + e0.potential() + 1e-12 * scale);
 }
+
+}  // namespace file_test_bed_long

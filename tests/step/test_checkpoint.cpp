@@ -33,6 +33,8 @@
 #include "step/fingerprint.hpp"
 #include "step/pile.hpp"
 
+namespace file_test_checkpoint {
+
 using namespace grains;
 using test::PaperTriplet;
 
@@ -342,3 +344,5 @@ TEST_CASE("a pile of two materials continues bit-identically, the materials comp
   require_throws<CheckpointError>(
       [&] { build(other)->load_checkpoint(scratch("materials.grains")); }, "pair_laws");
 }
+
+}  // namespace file_test_checkpoint

@@ -14,6 +14,8 @@
 #include "grains_test.hpp"
 #include "step/pile.hpp"
 
+namespace file_test_non_finite {
+
 using namespace grains;
 using test::PaperTriplet;
 
@@ -166,3 +168,5 @@ TEST_CASE("an expected impact beyond Hertz's small strain is refused before the 
   s.initialize();
   REQUIRE(s.time() == 0.0);
 }
+
+}  // namespace file_test_non_finite

@@ -19,6 +19,8 @@
 #include "step/fingerprint.hpp"
 #include "step/pile.hpp"
 
+namespace file_test_threads {
+
 using namespace grains;
 using test::fingerprint;
 using test::PaperTriplet;
@@ -208,3 +210,5 @@ TEST_CASE("a rotation scheme gets slices only when it says it accepts them",
   REQUIRE(sl.smallest == 600 % rotation_slice);
   REQUIRE(sl.last_first == 600 / rotation_slice * rotation_slice);
 }
+
+}  // namespace file_test_threads
