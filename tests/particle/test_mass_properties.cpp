@@ -560,7 +560,7 @@ TEST_CASE("bad input throws with a message naming the culprit", "[particle][mass
 }
 
 // Not run by default: prints the validation table quoted in docs/mass-properties.md.
-//   build-particle/tests/particle/test_mass_properties "[.report]"
+//   build-particle/tests/grains_tests_core "[.report]"
 TEST_CASE("validation report for docs/mass-properties.md", "[.report]") {
   using clock = std::chrono::steady_clock;
   const auto ms = [](clock::time_point a, clock::time_point b) {
