@@ -47,14 +47,20 @@ endif()
 # own namespace for this.
 option(GRAINS_TEST_UNITY "Compile each test target's sources as one unity translation unit" ON)
 
+# grains_add_test_program(<target> <source>...): a Catch2 executable, one unity unit.
+function(grains_add_test_program target)
+  add_executable(${target} ${ARGN})
+  grains_test_settings(${target})
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY}
+                                             UNITY_BUILD_BATCH_SIZE 0)
+  if(GRAINS_TEST_PCH)
+    target_precompile_headers(${target} REUSE_FROM grains_test_pch)
+  endif()
+endfunction()
+
 # grains_add_test(<name> <source>...): one Catch2 executable, registered as one CTest test.
 function(grains_add_test name)
-  add_executable(${name} ${ARGN})
-  grains_test_settings(${name})
-  set_target_properties(${name} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY} UNITY_BUILD_BATCH_SIZE 0)
-  if(GRAINS_TEST_PCH)
-    target_precompile_headers(${name} REUSE_FROM grains_test_pch)
-  endif()
+  grains_add_test_program(${name} ${ARGN})
   add_test(NAME ${name} COMMAND ${name})
   # Tests run side by side (ctest -j): each runs its simulations on one thread unless it asks
   # for more (test_threads does).
@@ -69,18 +75,13 @@ endfunction()
 # paid both per test (docs/building.md, "The test suite"). Each test file keeps its names in its
 # own namespace for this.
 # grains_add_program_test(<program> <name> <source>...): the CTest test <name> runs the test cases
-# of <source>... in <program> (Catch2's file-name tags, `-# [#<file stem>],...`): the same cases,
-# assertions and environment as a program of its own would run.
+# of <source>... in <program> (Catch2's file-name tags, `-# [#<file stem>]~[.],...`): the cases,
+# assertions and environment a program of its own would run, its hidden cases ([.]) left out as
+# such a program leaves them out.
 set(grains_test_programs grains_tests_contact grains_tests_step grains_tests_core)
 if(Catch2_FOUND)
   foreach(program IN LISTS grains_test_programs)
-    add_executable(${program})
-    grains_test_settings(${program})
-    set_target_properties(${program} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY}
-                                                UNITY_BUILD_BATCH_SIZE 0)
-    if(GRAINS_TEST_PCH)
-      target_precompile_headers(${program} REUSE_FROM grains_test_pch)
-    endif()
+    grains_add_test_program(${program})
   endforeach()
 endif()
 function(grains_add_program_test program name)
