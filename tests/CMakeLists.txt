@@ -47,17 +47,55 @@ endif()
 # own namespace for this.
 option(GRAINS_TEST_UNITY "Compile each test target's sources as one unity translation unit" ON)
 
+# grains_add_test_program(<target> <source>...): a Catch2 executable, one unity unit.
+function(grains_add_test_program target)
+  add_executable(${target} ${ARGN})
+  grains_test_settings(${target})
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY}
+                                             UNITY_BUILD_BATCH_SIZE 0)
+  if(GRAINS_TEST_PCH)
+    target_precompile_headers(${target} REUSE_FROM grains_test_pch)
+  endif()
+endfunction()
+
 # grains_add_test(<name> <source>...): one Catch2 executable, registered as one CTest test.
 function(grains_add_test name)
-  add_executable(${name} ${ARGN})
-  grains_test_settings(${name})
-  set_target_properties(${name} PROPERTIES UNITY_BUILD ${GRAINS_TEST_UNITY} UNITY_BUILD_BATCH_SIZE 0)
-  if(GRAINS_TEST_PCH)
-    target_precompile_headers(${name} REUSE_FROM grains_test_pch)
-  endif()
+  grains_add_test_program(${name} ${ARGN})
   add_test(NAME ${name} COMMAND ${name})
   # Tests run side by side (ctest -j): each runs its simulations on one thread unless it asks
   # for more (test_threads does).
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
+endfunction()
+
+# The tests of the library's areas compile into three shared programs, each one unity unit:
+# grains_tests_contact (contact laws, couples, adhesion, long range), grains_tests_step (the step,
+# threads, checkpoints, non-finite input) and grains_tests_core (core, analysis, I/O, neighbour
+# search, particles). A unit parses grains, Catch2's macros and the test helpers once and compiles
+# the passes and kernels of the scene types its tests share once, where one program per test
+# paid both per test (docs/building.md, "The test suite"). Each test file keeps its names in its
+# own namespace for this.
+# grains_add_program_test(<program> <name> <source>...): the CTest test <name> runs the test cases
+# of <source>... in <program> (Catch2's file-name tags, `-# [#<file stem>]~[.],...`): the cases,
+# assertions and environment a program of its own would run, its hidden cases ([.]) left out as
+# such a program leaves them out.
+set(grains_test_programs grains_tests_contact grains_tests_step grains_tests_core)
+if(Catch2_FOUND)
+  foreach(program IN LISTS grains_test_programs)
+    grains_add_test_program(${program})
+  endforeach()
+endif()
+function(grains_add_program_test program name)
+  if(NOT program IN_LIST grains_test_programs)
+    message(FATAL_ERROR "grains_add_program_test: ${program} is not one of ${grains_test_programs}")
+  endif()
+  set(tags)
+  foreach(src IN LISTS ARGN)
+    target_sources(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    get_filename_component(stem ${src} NAME_WE)
+    list(APPEND tags "[#${stem}]~[.]")
+  endforeach()
+  list(JOIN tags "," spec)
+  add_test(NAME ${name} COMMAND ${program} "-#" "${spec}")
   set_tests_properties(${name} PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
 endfunction()
 
