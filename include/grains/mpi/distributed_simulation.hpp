@@ -520,9 +520,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     guarded([&] { rotation().initialize(grains::detail::rotation_batch(bodies_), dt()); });
     const std::vector<AlignedVector<double>*> all = scheme_arrays();
     if (all.size() > 64)
-      throw std::logic_error(std::string(who) +
-                             ": a rotation scheme with more than 64 state "
-                             "arrays");
+      throw std::logic_error(std::string(who) + ": a rotation scheme with more than 64 arrays");
     std::uint64_t mask = 0;
     if (bodies_.size() > 0)
       for (std::size_t a = 0; a < all.size(); ++a)
