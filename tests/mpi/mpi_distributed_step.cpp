@@ -134,6 +134,17 @@ using DistributedGlued =
     grains::mpi::DistributedSimulation<Particle, grains::HertzMindlin, grains::LinkedCells,
                                        grains::BoxWalls, grains::Gravity, Poison,
                                        grains::CoarseLennardJones>;
+/// The default scheme with one more per-body state, kept in a std::vector: the distributed step
+/// cannot carry it with migrating bodies and must refuse it by name.
+struct LeapfrogWithVectorState : grains::ImplicitQuaternionLeapfrog {
+  std::vector<double> extra;
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    grains::ImplicitQuaternionLeapfrog::checkpoint(a);
+    a.state("extra", extra);
+  }
+};
+
 /// The two kinds of scene compare() runs: plain, and with the glue.
 template <class Particle, bool Glued>
 struct Scene {
@@ -366,6 +377,24 @@ int main(int argc, char** argv) {
     }
     if (what.find("set_balance_tolerance") == std::string::npos)
       check.fail("a negative balance tolerance was not refused by name: '" + what + "'");
+  }
+
+  // A rotation scheme whose per-body state cannot travel is refused at initialize, naming it.
+  {
+    grains::mpi::DistributedSimulation<grains::test::PaperTriplet, grains::HertzMindlin,
+                                       grains::LinkedCells, grains::BoxWalls, grains::Gravity,
+                                       LeapfrogWithVectorState>
+        d(MPI_COMM_WORLD, law(), grains::LinkedCells{}, walls(), gravity(),
+          LeapfrogWithVectorState{});
+    add_scene(d, grains::test::PaperTriplet{}, 1e-10);
+    std::string what;
+    try {
+      d.initialize();
+    } catch (const std::logic_error& e) {
+      what = e.what();
+    }
+    if (what.find("'extra'") == std::string::npos)
+      check.fail("a scheme state that cannot travel was not refused by name: '" + what + "'");
   }
 
   // A NaN force on one body at one step stops every rank with the serial run's message. The body:

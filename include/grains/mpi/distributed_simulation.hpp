@@ -92,15 +92,22 @@ enum class Balance {
 
 namespace detail {
 /// An archive (engine/checkpoint_declarations.hpp's protocol) that keeps pointers to a policy's
-/// state arrays of doubles and ignores the rest.
+/// state arrays of doubles, and the names of its states that are arrays of another kind.
 struct DoubleArrays {
   std::vector<AlignedVector<double>*> out;
+  std::vector<std::string> other;  ///< array states that are not AlignedVector<double>
   void section(std::string_view) {}
   template <class T>
   void param(std::string_view, const T&, const char* = nullptr) {}
   template <class T>
-  void state(std::string_view, T& v) {
-    if constexpr (std::is_same_v<T, AlignedVector<double>>) out.push_back(&v);
+  void state(std::string_view name, T& v) {
+    if constexpr (std::is_same_v<T, AlignedVector<double>>)
+      out.push_back(&v);
+    else if constexpr (requires {
+                         v.size();
+                         v.data();
+                       })
+      other.emplace_back(name);
   }
 };
 }  // namespace detail
@@ -513,12 +520,20 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// The rotation scheme started on this rank's bodies, as grains::Simulation::initialize starts
   /// it on the scene once the forces at t0 are there (the owned bodies' are the serial run's; a
   /// ghost's state is never used: a ghost does not turn, and a body arriving at a rank brings its
-  /// own). Its per-body state is the arrays of its checkpoint with one entry per body: they
-  /// travel with their bodies (owned_now, assemble). Which arrays those are is agreed over the
+  /// own). Its per-body state is the arrays of doubles its checkpoint names with one entry per
+  /// body: they travel with their bodies (owned_now, assemble); a state array of another type is
+  /// refused. Which arrays those are is agreed over the
   /// ranks (a rank without bodies cannot tell). Collective.
   void start_rotation() {
     guarded([&] { rotation().initialize(grains::detail::rotation_batch(bodies_), dt()); });
-    const std::vector<AlignedVector<double>*> all = scheme_arrays();
+    grains::mpi::detail::DoubleArrays c;
+    rotation().checkpoint(c);
+    if (!c.other.empty())  // the same scheme type on every rank: every rank refuses alike
+      throw std::logic_error(std::string(who) + ": the rotation scheme's state '" + c.other[0] +
+                             "' is an array of another kind than AlignedVector<double>, which "
+                             "cannot travel with its bodies; keep per-body state in "
+                             "AlignedVector<double>");
+    const std::vector<AlignedVector<double>*>& all = c.out;
     if (all.size() > 64)
       throw std::logic_error(std::string(who) + ": a rotation scheme with more than 64 arrays");
     std::uint64_t mask = 0;
@@ -531,12 +546,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     for (std::size_t a = 0; a < all.size(); ++a)
       if (mask & (std::uint64_t{1} << a)) state_.push_back(all[a]);
     for (AlignedVector<double>* v : state_) v->resize(bodies_.size(), 0.0);
-  }
-  /// The scheme's arrays of doubles, in the order its checkpoint names them.
-  std::vector<AlignedVector<double>*> scheme_arrays() {
-    grains::mpi::detail::DoubleArrays c;
-    rotation().checkpoint(c);
-    return c.out;
   }
 
   /// The owned bodies alone, in their order (for the messages of a failure).
