@@ -293,7 +293,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     if (error_.empty()) guarded([&] { forces(); });
     if (error_.empty()) guarded([&] { second_half(h); });
     const double work = first + (cpu_seconds() - t1);
-    busy_ += work;
     compute_ += work;
     time_ += dt();
     ++step_count_;
@@ -638,11 +637,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         model += w;
       }
     if (balance_ == Balance::measured && model > 0) {
-      const double ns_per_weight = busy_ * 1e9 / static_cast<double>(model);
+      const double ns_per_weight = (compute_ - compute_at_cut_) * 1e9 / static_cast<double>(model);
       for (std::uint64_t& c : cost)
         c = static_cast<std::uint64_t>(std::llround(static_cast<double>(c) * ns_per_weight));
     }
-    busy_ = 0.0;
+    compute_at_cut_ = compute_;
     grains::mpi::detail::check(
         MPI_Allreduce(MPI_IN_PLACE, cost.data(), grains::mpi::detail::as_count(cost.size(), where),
                       MPI_UINT64_T, MPI_SUM, comm_),
@@ -982,8 +981,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   Balance balance_ = Balance::measured;
   double balance_tolerance_ = 0.05;
   std::size_t recuts_ = 0;
-  double busy_ = 0.0;     ///< this rank's compute since the last cut [s] (cpu_seconds)
-  double compute_ = 0.0;  ///< and since initialize() [s]
+  double compute_ = 0.0;         ///< this rank's compute since initialize() [s] (cpu_seconds)
+  double compute_at_cut_ = 0.0;  ///< compute_ at the last cut [s]
 };
 
 }  // namespace grains::mpi
