@@ -387,7 +387,7 @@ struct ImplicitQuaternionLeapfrog {
             const double finished = std::max(keep, pass);
             u += finished == 0.0;
             done[j] = finished;
-            r2[j] = keep != 0.0 ? r2[j] : c2;
+            r2[j] = c2;  // unread once done
             wx[j] = keep != 0.0 ? wx[j] : nx;
             wy[j] = keep != 0.0 ? wy[j] : ny;
             wz[j] = keep != 0.0 ? wz[j] : nz;
