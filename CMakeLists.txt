@@ -48,11 +48,6 @@ if(GRAINS_MPI)
     add_library(grains::mpi ALIAS grains_mpi)
     set_target_properties(grains_mpi PROPERTIES EXPORT_NAME mpi)
     target_link_libraries(grains_mpi INTERFACE grains MPI::MPI_CXX)
-    # A contact's force, and a body's turn, must not depend on its place in a block of lanes or in
-    # a rank's run of bodies: with FMA, GCC and Clang contract the vector lanes and the scalar
-    # remainders differently, so a program on ranks compiles without contraction (docs/mpi.md,
-    # "Lanes").
-    target_compile_options(grains_mpi INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
     set(GRAINS_USES_MPI 1)
     list(APPEND grains_export_targets grains_mpi)
   else()

@@ -48,6 +48,7 @@
 #include <cstdint>
 #include <grains/concepts/contact_law.hpp>
 #include <grains/concepts/contact_part.hpp>
+#include <grains/contact/lane_registers.hpp>
 #include <grains/contact/part_types.hpp>
 #include <grains/contact/parts/none.hpp>
 #include <grains/core/simd.hpp>
@@ -430,17 +431,20 @@ struct ContactModel {
       return {el.force, d.template coefficient<double>(el.stiffness, [m] { return m; })};
     }
 
+    static constexpr std::size_t history_fields = sizeof(History) / sizeof(double);
+
     void force_lanes(const ContactLanes& c, double dt) const {
       with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
-        simd::lanewise(c.size, [&]<class V>(std::size_t k) {
-          contact::model_lane<V, Clamp, Implicit, may_pull<Normal>>(n, d, t_part, r, w, c, k, dt,
-                                                                    tangential_cap);
+        contact::by_registers<history_fields>(c, [&](const ContactLanes& l, std::size_t k) {
+          contact::model_lane<simd::Double, Clamp, Implicit, may_pull<Normal>>(
+              n, d, t_part, r, w, l, k, dt, tangential_cap);
         });
       });
     }
 
-    /// One contact alone: the lane kernel on one lane. ContactPoint carries no rotation: a law
-    /// with couples sees the bodies' angular velocities w_i, w_j [rad/s] here and writes the
+    /// One contact alone: the lane kernel (its padded register, so that a contact alone gets the
+    /// bits it gets in a block: contact/lane_registers.hpp). ContactPoint carries no rotation: a
+    /// law with couples sees the bodies' angular velocities w_i, w_j [rad/s] here and writes the
     /// couple on body i [N m] to *couple (the contact passes use force_lanes, which has both).
     ContactForce force(const ContactPoint& p, History& h, double dt,
                        const Eigen::Vector3d& w_i = Eigen::Vector3d::Zero(),
@@ -476,10 +480,7 @@ struct ContactModel {
         one.wjx = &w_j.x(), one.wjy = &w_j.y(), one.wjz = &w_j.z();
         one.mx = &mx, one.my = &my, one.mz = &mz;
       }
-      with_parts([&]<bool Clamp, bool Implicit>(const auto& t_part) {
-        contact::model_lane<double, Clamp, Implicit, may_pull<Normal>>(n, d, t_part, r, w, one, 0,
-                                                                       dt, tangential_cap);
-      });
+      force_lanes(one, dt);
       h = std::bit_cast<History>(columns);
       if (couple) *couple = Eigen::Vector3d(mx, my, mz);
       out.force = Eigen::Vector3d(fx, fy, fz);

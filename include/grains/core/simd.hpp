@@ -1,7 +1,7 @@
 #pragma once
 // SIMD lanes for grains' lane-wise kernels (contacts): one kernel is written once as a template on
 // its value type V and instantiated for V = grains::simd::Double (a vector register of doubles)
-// and V = double (one lane: the remainder of a block, single evaluations).
+// and V = double (one lane: a build without SIMD).
 //
 // Double is std::experimental::native_simd<double> (ISO/IEC TS 19570:2018, Parallelism TS v2;
 // libstdc++ >= 11) where the standard library has it, else double (one lane). Chosen over plain
@@ -78,18 +78,23 @@ template <class V>
 #endif
     *p = v;
 }
-/// f.template operator()<V>(k) for k = 0 ... n-1: whole SIMD registers first (V = Double, k a
-/// multiple of its width), then the rest one lane at a time (V = double).
+/// f.template operator()<Double>(k) for k = 0, w, 2w, ... < n (w = width<Double>): lanes 0 ...
+/// n-1 in whole registers, the last one reaching past n where n is not a multiple of w. The
+/// caller's arrays have room up to the next multiple of w and their lanes past n are scratch
+/// (their results are not read). Every lane goes through the one vector path, so its result does
+/// not depend on its place (a scalar remainder may round otherwise where the compiler fuses
+/// multiplies and adds: contact/lane_registers.hpp).
 template <class F>
-[[gnu::always_inline]] inline void lanewise(std::size_t n, F&& f) {
+[[gnu::always_inline]] inline void by_registers(std::size_t n, F&& f) {
   constexpr std::size_t w = width<Double>;
-  std::size_t full = 0;
-  if constexpr (w > 1) {
-    full = n / w * w;
-    for (std::size_t k = 0; k < full; k += w) f.template operator()<Double>(k);
-  }
-  for (std::size_t k = full; k < n; ++k) f.template operator()<double>(k);
+  for (std::size_t k = 0; k < n; k += w) f.template operator()<Double>(k);
 }
+
+/// Lane 0 of v (v itself for one lane).
+[[gnu::always_inline]] inline double first(double v) { return v; }
+#if GRAINS_SIMD_TS
+[[gnu::always_inline]] inline double first(const Double& v) { return v[0]; }
+#endif
 
 /// Whether m holds in any lane / in every lane (for branches on rare events, taken per register).
 [[gnu::always_inline]] inline bool any(bool m) { return m; }

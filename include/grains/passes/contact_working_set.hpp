@@ -228,7 +228,7 @@ struct ContactBlock {
   }
 
   GRAINS_NOINLINE void sphere_geometry(std::size_t n) {
-    simd::lanewise(n, [this]<class V>(std::size_t k) { this->template sphere_geometry<V>(k); });
+    simd::by_registers(n, [this]<class V>(std::size_t k) { this->template sphere_geometry<V>(k); });
   }
 
   /// Torques of lanes k ...: the arms become r_i x f and -(r_j x f) [N m], plus the couple M on I
@@ -259,7 +259,7 @@ struct ContactBlock {
   }
 
   GRAINS_NOINLINE void torques(std::size_t n) {
-    simd::lanewise(n, [this]<class V>(std::size_t k) { this->template torques<V>(k); });
+    simd::by_registers(n, [this]<class V>(std::size_t k) { this->template torques<V>(k); });
   }
 
   /// The law over lanes 0 ... n-1: its lane-wise kernel (the histories in cols, stride
@@ -299,10 +299,12 @@ struct ContactGeometry {
 };
 inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t a,
                                             std::uint32_t b) {
-  const PairGeometry<double> g = pair_geometry<double>(
-      s.x[a] - s.x[b], s.y[a] - s.y[b], s.z[a] - s.z[b], s.radius[a] + s.radius[b], s.radius[b]);
-  const Eigen::Vector3d n(g.nx, g.ny, g.nz);
-  return {n, s.position(b) + n * g.to_contact, g.overlap};
+  using V = simd::Double;  // the step's lanes' path, so that the view has the step's bits
+  const PairGeometry<V> g =
+      pair_geometry<V>(V(s.x[a] - s.x[b]), V(s.y[a] - s.y[b]), V(s.z[a] - s.z[b]),
+                       V(s.radius[a] + s.radius[b]), V(s.radius[b]));
+  const Eigen::Vector3d n(simd::first(g.nx), simd::first(g.ny), simd::first(g.nz));
+  return {n, s.position(b) + n * simd::first(g.to_contact), simd::first(g.overlap)};
 }
 /// The contact point of a sphere (centre x, radius r) overlapping a plane with inward normal n.
 [[gnu::always_inline]] inline Eigen::Vector3d wall_contact_point(const Eigen::Vector3d& x,
