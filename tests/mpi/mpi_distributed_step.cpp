@@ -23,6 +23,7 @@
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/contact/implicit_damping.hpp>
 #include <grains/engine/scene_checkpoint.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/mpi/distributed_simulation.hpp>
@@ -395,6 +396,42 @@ int main(int argc, char** argv) {
     }
     if (what.find("'extra'") == std::string::npos)
       check.fail("a scheme state that cannot travel was not refused by name: '" + what + "'");
+  }
+
+  // grains::ImplicitDamping among the policies: with the stiff damping off the run has the bits of
+  // the scene without it; with it on, every rank refuses at initialize(), naming it.
+  {
+    using WithSolve =
+        grains::mpi::DistributedSimulation<grains::Sphere, grains::HertzMindlin,
+                                           grains::ImplicitDamping, grains::LinkedCells,
+                                           grains::BoxWalls, grains::Gravity, Poison>;
+    WithSolve off(MPI_COMM_WORLD, law(), grains::ImplicitDamping{}, grains::LinkedCells{}, walls(),
+                  gravity(), Poison{});
+    Distributed<grains::Sphere> plain = distributed<grains::Sphere>({});
+    Serial<grains::Sphere> probe = serial<grains::Sphere>({});
+    add_scene(probe, sphere(), 1.0);
+    const double step = 0.5 * probe.time_step_limit().max_dt;
+    add_scene(off, sphere(), step);
+    add_scene(plain, sphere(), step);
+    off.run(100);
+    plain.run(100);
+    check.same_bodies(off.gather_bodies(), plain.gather_bodies(),
+                      "the stiff damping's policy, switched off, after step 100");
+    grains::HertzMindlin stiff = law();
+    stiff.stiff_damping = true;
+    stiff.restitution.reset();
+    stiff.gamma_n = 1e-6;  // [s]
+    WithSolve on(MPI_COMM_WORLD, stiff, grains::ImplicitDamping{}, grains::LinkedCells{}, walls(),
+                 gravity(), Poison{});
+    add_scene(on, sphere(), step);
+    std::string what;
+    try {
+      on.initialize();
+    } catch (const std::logic_error& e) {
+      what = e.what();
+    }
+    if (what.find("stiff_damping") == std::string::npos)
+      check.fail("the stiff damping on ranks was not refused by name: '" + what + "'");
   }
 
   // A NaN force on one body at one step stops every rank with the serial run's message. The body:

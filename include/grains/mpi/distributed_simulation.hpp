@@ -18,8 +18,9 @@
 // What it takes (refused at compile time, naming why): a contact law with a neighbour search;
 // isotropic particles (the isotropic path) or a rotation scheme that turns slices of the scene
 // (its per-body state travels with migrating bodies); one material; a long-range potential over
-// the neighbour search's body list; no implicit (stiff) damping: its global solve is not
-// decomposed yet. One thread per rank.
+// the neighbour search's body list. grains::ImplicitDamping may be among the policies, but the
+// stiff damping itself is refused at initialize(): its global solve is not decomposed yet. One
+// thread per rank.
 #include <mpi.h>
 
 #include <Eigen/Core>
@@ -135,10 +136,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   static_assert(!has_long_range || roles::has_body_list,
                 "grains::mpi::DistributedSimulation: a long-range potential needs the neighbour "
                 "search's body list (grains::LinkedCells has one)");
-  static_assert(!Base::implicit_damping_possible,
-                "grains::mpi::DistributedSimulation: the implicit (stiff) damping solves one "
-                "system over all contacts, which is not decomposed yet; run it with "
-                "grains::Simulation");
   static constexpr bool turns = Base::has_rotation_integrator;
   static_assert(!turns || roles::turns_by_share,
                 "grains::mpi::DistributedSimulation: this rotation scheme turns the whole scene at "
@@ -233,6 +230,15 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   void initialize() {
     if (initialized_) return;
     check_setup();
+    // grains::ImplicitDamping may be among the policies (a program that chooses the stiff mode at
+    // run time); its solve may not run.
+    if constexpr (Base::implicit_damping_possible)
+      if (grains::detail::prepared_kernel(law()).implicit_damping())
+        throw std::logic_error(std::string(who) +
+                               "::initialize: the contact law's damping is implicit "
+                               "(HertzMindlin::stiff_damping), whose solve is one system over all "
+                               "contacts and is not decomposed over ranks yet; run the stiff "
+                               "damping with grains::Simulation, or switch it off");
     contact_.set_checked_speed(expected_speed());
     guard().refuse_unsafe(dt(), checked_speed_or_estimate());
     if (settings_.body_order == BodyOrder::space_filling && order_.identity())
