@@ -260,6 +260,7 @@ class BasicStiffDamping {
     }
     scale_ = scale;
     iterations_ = 0;
+    applied_ = false;
     list_body_rows();
     using Method = StiffDampingSolver::Method;
     const Method method = settings.method != Method::automatic ? settings.method
@@ -276,8 +277,10 @@ class BasicStiffDamping {
     else
       accelerated_gradient();
     // The velocities of the impulses found (body_v_, body_w_ now hold them), and those of the
-    // drift that just ended (drift_v_, drift_w_), both in local order for the work below.
-    apply(lambda_);
+    // drift that just ended (drift_v_, drift_w_), both in local order for the work below. The
+    // bodies' dv, dw are apply(lambda_)'s already where the method's last act was the true
+    // residual at the impulses it returns (true_residual).
+    if (!applied_) apply(lambda_);
     drift_v_.resize(bodies_.size());
     drift_w_.resize(bodies_.size());
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -1135,57 +1138,68 @@ class BasicStiffDamping {
   /// (pair_slot_), with their columns.
   void triangles_pattern() {
     const std::size_t n = rows_.size();
-    auto count_entries = [&] {
+    auto place = [&] {
       position_.resize(n);
       for (std::size_t q = 0; q < n; ++q) position_[order_[q]] = static_cast<std::uint32_t>(q);
-      count_lo_.assign(n, 0);
-      count_up_.assign(n, 0);
-      for (std::size_t b = 0; b < body_.size(); ++b)
-        for (std::uint32_t f = body_first_[b]; f < body_first_[b + 1]; ++f)
-          for (std::uint32_t g = f + 1; g < body_first_[b + 1]; ++g) {
-            const std::uint32_t k = position_[body_rows_[f] >> 1],
-                                l = position_[body_rows_[g] >> 1];
-            ++count_lo_[std::max(k, l)];
-            ++count_up_[std::min(k, l)];
-          }
     };
-    count_entries();  // a row's counts do not depend on the order within the colours
+    // Each row's entries in L and in L^T, by row (row_lo_, row_up_): they do not depend on the
+    // order within the colours (no entry joins two rows of one colour), so the sorts below
+    // leave them as they are.
+    place();
+    row_lo_.assign(n, 0);
+    row_up_.assign(n, 0);
+    std::size_t pairs = 0;
+    for (std::size_t b = 0; b < body_.size(); ++b)
+      for (std::uint32_t f = body_first_[b]; f < body_first_[b + 1]; ++f)
+        for (std::uint32_t g = f + 1; g < body_first_[b + 1]; ++g, ++pairs) {
+          const std::uint32_t k = body_rows_[f] >> 1, l = body_rows_[g] >> 1;
+          const bool k_first = position_[k] < position_[l];
+          ++row_lo_[k_first ? l : k];
+          ++row_up_[k_first ? k : l];
+        }
     chunk_first_.assign(1, 0);
     for (std::size_t c = 0; c < colours; ++c) {
       const std::uint32_t b = group_first_[c], e = group_first_[c + 1];
       if (b == e) continue;
-      for (const auto* key : {&count_up_, &count_lo_}) {  // by L^T, then (stably) by L
+      for (const auto* key : {&row_up_, &row_lo_}) {  // by L^T, then (stably) by L
         std::uint32_t most = 0;
-        for (std::uint32_t q = b; q < e; ++q) most = std::max(most, (*key)[position_[order_[q]]]);
+        for (std::uint32_t q = b; q < e; ++q) most = std::max(most, (*key)[order_[q]]);
         bucket_.assign(most + 2, 0);
-        for (std::uint32_t q = b; q < e; ++q) ++bucket_[most - (*key)[position_[order_[q]]] + 1];
+        for (std::uint32_t q = b; q < e; ++q) ++bucket_[most - (*key)[order_[q]] + 1];
         for (std::uint32_t k = 0; k <= most; ++k) bucket_[k + 1] += bucket_[k];
         members_.resize(e - b);
         for (std::uint32_t q = b; q < e; ++q)
-          members_[bucket_[most - (*key)[position_[order_[q]]]]++] = order_[q];
+          members_[bucket_[most - (*key)[order_[q]]]++] = order_[q];
         std::copy(members_.begin(), members_.end(), order_.begin() + b);
       }
       for (std::uint32_t q = b; q < e; q += lanes)
         chunk_first_.push_back(std::min<std::uint32_t>(q + lanes, e));
     }
     for (std::uint32_t q = group_first_[colours]; q < n; ++q) chunk_first_.push_back(q + 1);
-    count_entries();
+    place();
+    count_lo_.resize(n);  // the counts by sweep position
+    count_up_.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      count_lo_[q] = row_lo_[order_[q]];
+      count_up_[q] = row_up_[order_[q]];
+    }
     layout(lower_, count_lo_, true);
     layout(upper_, count_up_, false);
-    pair_slot_.clear();
+    pair_slot_.resize(2 * pairs);
     count_lo_.assign(n, 0);  // now: the entries placed
     count_up_.assign(n, 0);
+    std::size_t t = 0;
     for (std::size_t b = 0; b < body_.size(); ++b)
       for (std::uint32_t f = body_first_[b]; f < body_first_[b + 1]; ++f)
-        for (std::uint32_t g = f + 1; g < body_first_[b + 1]; ++g) {
+        for (std::uint32_t g = f + 1; g < body_first_[b + 1]; ++g, t += 2) {
           const std::uint32_t k = position_[body_rows_[f] >> 1], l = position_[body_rows_[g] >> 1];
           const std::uint32_t hi = std::max(k, l), lo = std::min(k, l);
           const std::uint32_t at_lo = lower_.base[hi] + lanes * count_lo_[hi]++;
           const std::uint32_t at_up = upper_.base[lo] + lanes * count_up_[lo]++;
           lower_.col[at_lo] = lo;
           upper_.col[at_up] = hi;
-          pair_slot_.push_back(at_lo);
-          pair_slot_.push_back(at_up);
+          pair_slot_[t] = at_lo;
+          pair_slot_[t + 1] = at_up;
         }
   }
   /// T's slots for rows of `count` entries each, the chunks visited forward or backward; the
@@ -1248,6 +1262,7 @@ class BasicStiffDamping {
     const std::size_t n = rows_.size();
     for (std::size_t q = 0; q < n; ++q) lambda_[order_[q]] = x[q];
     multiply(lambda_, hx_);
+    applied_ = true;  // the bodies' dv, dw: apply(lambda_)
     double worst = 0.0, scale = scale_;
     for (std::size_t k = 0; k < n; ++k) {
       worst = std::max(worst, std::abs(rows_[k].p * (rows_[k].ustar - hx_[k])));
@@ -1392,7 +1407,8 @@ class BasicStiffDamping {
   std::vector<std::uint32_t> pair_slot_;
   std::vector<std::uint32_t> chunk_first_;      ///< [chunk + 1] its first sweep position
   std::vector<std::uint64_t> triangles_graph_;  ///< the contact graph the pattern is for
-  std::vector<std::uint32_t> count_lo_, count_up_, bucket_, members_, cols_;  ///< scratch
+  std::vector<std::uint32_t> count_lo_, count_up_, row_lo_, row_up_, bucket_, members_,
+      cols_;                                               ///< scratch
   std::vector<Eigen::Vector3d> ends_n_, ends_a_, ends_w_;  ///< assemble_triangles()' scratch
   std::vector<double> sweep_p_;                            ///< [sweep position] p = 1 / H_qq
   std::vector<double> sweep_lambda_;                       ///< their impulses during the sweeps
@@ -1413,6 +1429,9 @@ class BasicStiffDamping {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> run_;  ///< pattern_of()'s scratch
   double scale_ = 0.0;
   double residual_ = 0.0;
+  /// The bodies' dv, dw are apply(lambda_)'s (set by true_residual, cleared at each solve's start;
+  /// nothing else changes lambda_ or dv, dw after it in gauss_seidel_conjugate_gradient).
+  bool applied_ = false;
   double lipschitz_ = 1.0;  ///< the last solve's step scale L (the next one starts from it)
   std::size_t iterations_ = 0;
   StiffDampingReport report_;
