@@ -1256,6 +1256,28 @@ class BasicStiffDamping {
     }
   }
 
+  /// hx = H x in Gauss-Seidel's order from the assembled triangles, H = L + D + L^T with D =
+  /// diag (x with n + 1 entries, x[n] = 0 for the empty slots): D x, then L x, then L^T x.
+  void triangles_product(const std::vector<double>& x, const std::vector<double>& diag,
+                         std::vector<double>& hx) const {
+    const std::size_t n = rows_.size(), chunks = chunk_first_.size() - 1;
+    hx.resize(n);
+    for (std::size_t q = 0; q < n; ++q) hx[q] = diag[q] * x[q];
+    for (const Triangle* T : {&lower_, &upper_}) {
+      const std::uint32_t* first = T->first.data();
+      const std::uint32_t* col = T->col.data();
+      const double* val = T->val.data();
+      for (std::size_t u = 0; u < chunks; ++u) {
+        const std::size_t c = T == &lower_ ? u : chunks - 1 - u;
+        const std::size_t q0 = chunk_first_[c], m = chunk_first_[c + 1] - q0;
+        alignas(64) double s[lanes] = {};
+        for (std::size_t e = first[u] * lanes; e < first[u + 1] * lanes; e += lanes)
+          for (std::size_t k = 0; k < lanes; ++k) s[k] += val[e + k] * x[col[e + k]];
+        for (std::size_t k = 0; k < m; ++k) hx[q0 + k] += s[k];
+      }
+    }
+  }
+
   /// The natural residual of impulses x (in Gauss-Seidel's order) over the scale, from the true
   /// gradient H x - u* (the product in list order; lambda_ left holding x in list order).
   double true_residual(const std::vector<double>& x) {
@@ -1287,7 +1309,8 @@ class BasicStiffDamping {
   void gauss_seidel_conjugate_gradient() {
     const std::size_t n = rows_.size();
     assemble_triangles();  // (colour_rows where the graph changed)
-    sweep_lambda_.resize(n);
+    sweep_lambda_.resize(n + 1);
+    sweep_lambda_[n] = 0.0;  // read by the triangles' empty slots (triangles_product)
     sweep_p_.resize(n);
     for (std::size_t q = 0; q < n; ++q) {
       sweep_p_[q] = rows_[order_[q]].p;
@@ -1301,14 +1324,21 @@ class BasicStiffDamping {
     std::vector<double>& z = hxn_;          // the forward solve's y
     std::vector<double>& g = gy_;           // scratch: the true residual, permuted
     std::vector<double>& diag = hx_sweep_;  // H_qq
-    residual_ = true_residual(x);
-    if (residual_ <= settings.tolerance) return;
-    g.resize(n);
     diag.resize(n);
-    for (std::size_t q = 0; q < n; ++q) {
-      g[q] = rows_[order_[q]].ustar - hx_[order_[q]];
-      diag[q] = 1.0 / sweep_p_[q];
+    for (std::size_t q = 0; q < n; ++q) diag[q] = 1.0 / sweep_p_[q];
+    // The warm start's gradient through the triangles (the splitting the iterations use); the
+    // stopping rule's residual through the matrix-free product (true_residual).
+    triangles_product(x, diag, g);
+    {
+      double worst = 0.0, scale = scale_;
+      for (std::size_t q = 0; q < n; ++q) {
+        g[q] = rows_[order_[q]].ustar - g[q];
+        worst = std::max(worst, std::abs(sweep_p_[q] * g[q]));
+        scale = std::max(scale, std::abs(x[q]));
+      }
+      residual_ = scale > 0.0 ? worst / scale : 0.0;
     }
+    if (residual_ <= settings.tolerance) return;
     for (auto* y : {&r, &t, &z}) y->assign(n + 1, 0.0);  // y[n] = 0: the chunks' empty slots
     triangular_solve(
         lower_, true, [&]<class W>(std::size_t q) { return simd::load<W>(g.data() + q); }, r,
