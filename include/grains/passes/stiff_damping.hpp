@@ -1338,7 +1338,10 @@ class BasicStiffDamping {
       }
       residual_ = scale > 0.0 ? worst / scale : 0.0;
     }
-    if (residual_ <= settings.tolerance) return;
+    if (residual_ <= settings.tolerance) {  // confirmed by the stopping rule's own residual
+      residual_ = true_residual(x);
+      if (residual_ <= settings.tolerance) return;
+    }
     for (auto* y : {&r, &t, &z}) y->assign(n + 1, 0.0);  // y[n] = 0: the chunks' empty slots
     triangular_solve(
         lower_, true, [&]<class W>(std::size_t q) { return simd::load<W>(g.data() + q); }, r,
