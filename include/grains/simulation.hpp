@@ -349,17 +349,22 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   }
 
   /// Energies now. With contacts or a long-range potential the stored energies come from the last
-  /// force evaluation, so call it after initialize() (or a step).
+  /// force evaluation, so call it after initialize() (or a step). Each is an exact sum of its
+  /// terms (one per body, contact, pair, field and step; ExactSum), rounded once: its bits do not
+  /// depend on the thread count, nor on the rank count of a grains::mpi::DistributedSimulation.
   EnergyReport energy() const {
     if constexpr (has_contact_law || has_long_range) require_initialized("energy");
     EnergyReport e;
-    detail::add_kinetic(e, bodies_);
-    roles::for_each_field(policies_,
-                          [&](const auto& f) { e.field_potential += f.potential_energy(bodies_); });
+    ExactSum translation, turning, field;
+    detail::add_kinetic(translation, turning, bodies_, 0, bodies_.size());
+    Base::add_field_energies(field, 0, bodies_.size());
+    e.kinetic_translation = translation.value();
+    e.kinetic_rotation = turning.value();
+    e.field_potential = field.value();
     if constexpr (has_contact_law) {
-      e.elastic = contact_.elastic;
-      e.dissipated_damping = contact_.damping;
-      e.dissipated_friction = contact_.friction;
+      e.elastic = contact_.elastic.value();
+      e.dissipated_damping = contact_.damping.value();
+      e.dissipated_friction = contact_.friction.value();
     }
     if constexpr (has_long_range) {
       // V(t) - V(t0) = -W for a continuous potential; what is left is the jumps (plus the

@@ -2,6 +2,7 @@
 // Uniform gravity: F = m g on every body, potential energy U = -m g . x.
 #include <Eigen/Core>
 #include <cmath>
+#include <grains/core/exact_sum.hpp>
 #include <grains/state/body_arrays.hpp>
 #include <stdexcept>
 #include <string>
@@ -35,12 +36,18 @@ struct Gravity {
     }
   }
 
+  /// -m g . x of bodies [first, last), one term per body, into `sum` [J] (ExactFieldEnergy).
+  void add_potential_energy(const BodyArrays& b, ExactSum& sum, std::size_t first,
+                            std::size_t last) const {
+    for (std::size_t i = first; i < last; ++i)
+      sum.add(-(b.mass[i] * (acceleration.x() * b.x[i] + acceleration.y() * b.y[i] +
+                             acceleration.z() * b.z[i])));
+  }
+  /// The exact sum over all bodies, rounded once [J].
   double potential_energy(const BodyArrays& b) const {
-    double u = 0.0;
-    for (std::size_t i = 0; i < b.size(); ++i)
-      u -= b.mass[i] *
-           (acceleration.x() * b.x[i] + acceleration.y() * b.y[i] + acceleration.z() * b.z[i]);
-    return u;
+    ExactSum u;
+    add_potential_energy(b, u, 0, b.size());
+    return u.value();
   }
 };
 

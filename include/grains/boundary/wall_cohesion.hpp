@@ -28,6 +28,7 @@
 // taken as a body's image; not a wall's integrated Lennard-Jones (which would fall as h^-3).
 #include <Eigen/Core>
 #include <cmath>
+#include <grains/core/exact_sum.hpp>
 #include <grains/core/message_number.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/state/body_arrays.hpp>
@@ -75,16 +76,23 @@ struct WallCohesion {
                    potential.force(2.0 * (upper[k] - x[k][i]), m);
   }
 
-  /// Σ over bodies and walls of V_9(2 h) / 2 [J].
-  double potential_energy(const BodyArrays& b) const {
-    if (!(potential.epsilon > 0.0)) return 0.0;
-    double u = 0.0;
+  /// V_9(2 h) / 2 of bodies [first, last) and each wall, one term per body and wall, into `sum`
+  /// [J] (ExactFieldEnergy).
+  void add_potential_energy(const BodyArrays& b, ExactSum& sum, std::size_t first,
+                            std::size_t last) const {
+    if (!(potential.epsilon > 0.0)) return;
     const double* x[3] = {b.x.data(), b.y.data(), b.z.data()};
-    for (std::size_t i = 0; i < b.size(); ++i)
-      for (int k = 0; k < 3; ++k)
-        u += potential.energy(2.0 * (x[k][i] - lower[k]), spheres_per_body) +
-             potential.energy(2.0 * (upper[k] - x[k][i]), spheres_per_body);
-    return 0.5 * u;
+    for (std::size_t i = first; i < last; ++i)
+      for (int k = 0; k < 3; ++k) {
+        sum.add(0.5 * potential.energy(2.0 * (x[k][i] - lower[k]), spheres_per_body));
+        sum.add(0.5 * potential.energy(2.0 * (upper[k] - x[k][i]), spheres_per_body));
+      }
+  }
+  /// Σ over bodies and walls of V_9(2 h) / 2, the exact sum rounded once [J].
+  double potential_energy(const BodyArrays& b) const {
+    ExactSum u;
+    add_potential_energy(b, u, 0, b.size());
+    return u.value();
   }
 };
 

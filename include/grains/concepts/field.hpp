@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <concepts>
 #include <cstddef>
+#include <grains/core/exact_sum.hpp>
 #include <grains/state/body_arrays.hpp>
 
 namespace grains {
@@ -24,6 +25,17 @@ template <class F>
 concept RangedField = Field<F> &&
     requires(F& f, BodyArrays& b, std::size_t first, std::size_t last) {
   f.add_forces(b, first, last);
+};
+
+/// A field whose potential energy is a sum of one term per body (or several), which it adds to an
+/// exact sum for bodies [first, last): the energy then does not depend on the bodies' order or on
+/// which rank holds which (the engine sums every field's terms into one ExactSum;
+/// grains::mpi::DistributedSimulation needs it of every field). potential_energy(b) is then the
+/// exact sum over all bodies, rounded once.
+template <class F>
+concept ExactFieldEnergy = Field<F> &&
+    requires(const F& f, const BodyArrays& b, ExactSum& sum, std::size_t first, std::size_t last) {
+  f.add_potential_energy(b, sum, first, last);
 };
 
 /// A field of one uniform acceleration g [m/s^2] (gravity): the default expected impact speed

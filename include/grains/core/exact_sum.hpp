@@ -105,6 +105,34 @@ class ExactSum {
     return s;
   }
 
+  /// Back to the empty sum (+0), keeping the room of the expansion.
+  void clear() noexcept {
+    partials_.clear();
+    special_ = 0.0;
+  }
+
+  /// The exact sum as a canonical list of doubles, decreasing in magnitude: the sum rounded, then
+  /// the rest rounded, and so on until nothing is left (an empty list for +0; the non-finite part
+  /// alone where there is one). It depends only on the exact value, not on how the terms came in
+  /// or were merged: what a checkpoint writes, so that its bytes are the same whichever rank count
+  /// or thread count formed the sum. from_terms(canonical()) is the same exact sum.
+  std::vector<double> canonical() const {
+    if (special_ != 0.0) return {special_};  // also NaN
+    std::vector<double> out;
+    ExactSum rest = *this;
+    for (double v = rest.value(); v != 0.0; v = rest.value()) {
+      out.push_back(v);
+      rest.add(-v);  // exact: the rest is the exact sum less v
+    }
+    return out;
+  }
+  /// The sum of `terms` (e.g. a canonical() list read back).
+  static ExactSum from_terms(std::span<const double> terms) {
+    ExactSum s;
+    for (double x : terms) s.add(x);
+    return s;
+  }
+
  private:
   std::vector<double> partials_;  ///< the expansion, increasing magnitude [the terms' unit]
   double special_ = 0.0;          ///< the sum of the non-finite terms (0 when there are none)

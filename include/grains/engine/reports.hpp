@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <grains/core/exact_sum.hpp>
 #include <grains/passes/translation.hpp>
 #include <grains/state/body_arrays.hpp>
 #include <stdexcept>
@@ -64,13 +65,15 @@ template <class UserBody>
   throw NonFiniteState("grains::Simulation: a non-finite value appeared at step " +
                        std::to_string(step) + " but was gone when looked for");
 }
-/// The bodies' kinetic energies added to e [J].
-inline void add_kinetic(EnergyReport& e, const BodyArrays& B) {
-  for (std::size_t i = 0; i < B.size(); ++i) {
-    e.kinetic_translation +=
-        0.5 * B.mass[i] * (B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i]);
-    e.kinetic_rotation += 0.5 * (B.ix[i] * B.wx[i] * B.wx[i] + B.iy[i] * B.wy[i] * B.wy[i] +
-                                 B.iz[i] * B.wz[i] * B.wz[i]);
+/// The kinetic energies of bodies [first, last) added to the exact sums of translation, 1/2 m v^2,
+/// and rotation, 1/2 omega . I omega [J]: one term per body, so that the value depends on the
+/// set of bodies alone (not on their order, nor on which rank holds which).
+inline void add_kinetic(ExactSum& translation, ExactSum& rotation, const BodyArrays& B,
+                        std::size_t first, std::size_t last) {
+  for (std::size_t i = first; i < last; ++i) {
+    translation.add(0.5 * B.mass[i] * (B.vx[i] * B.vx[i] + B.vy[i] * B.vy[i] + B.vz[i] * B.vz[i]));
+    rotation.add(0.5 * (B.ix[i] * B.wx[i] * B.wx[i] + B.iy[i] * B.wy[i] * B.wy[i] +
+                        B.iz[i] * B.wz[i] * B.wz[i]));
   }
 }
 }  // namespace detail

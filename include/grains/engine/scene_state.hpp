@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <grains/concepts/field.hpp>
+#include <grains/core/exact_sum.hpp>
 #include <grains/engine/checkpoint_declarations.hpp>
 #include <grains/engine/particle_input.hpp>
 #include <grains/engine/policy_roles.hpp>
@@ -133,6 +135,17 @@ class SceneState {
               ...);
         },
         policies_);
+  }
+  /// The fields' potential energies into `sum` [J]: an ExactFieldEnergy field's terms of bodies
+  /// [first, last); a plain Field's potential_energy of all the bodies, as one term (with first
+  /// = 0 and last = the body count only: its sum is its own).
+  void add_field_energies(ExactSum& sum, std::size_t first, std::size_t last) const {
+    roles::for_each_field(policies_, [&]<class F>(const F& f) {
+      if constexpr (ExactFieldEnergy<F>)
+        f.add_potential_energy(bodies_, sum, first, last);
+      else
+        sum.add(f.potential_energy(bodies_));
+    });
   }
   // ---- lists ---------------------------------------------------------------------------------
 

@@ -9,21 +9,26 @@
 #include <cstddef>
 #include <grains/core/exact_sum.hpp>
 #include <grains/mpi/check.hpp>
+#include <span>
+#include <utility>
 #include <vector>
 
 namespace grains::mpi {
 
-/// The sum of every rank's `local` terms (collective: every rank of `comm` calls it), returned
-/// on every rank. Merged in rank order; the value does not depend on that order (ExactSum).
-inline ExactSum all_sum(const ExactSum& local, MPI_Comm comm = MPI_COMM_WORLD) {
+/// Several sums at once: element k of the result is the sum of every rank's local[k] (every rank
+/// passes as many), in one exchange. Collective.
+inline std::vector<ExactSum> all_sum(std::span<const ExactSum> local,
+                                     MPI_Comm comm = MPI_COMM_WORLD) {
   constexpr const char* where = "grains::mpi::all_sum";
   int ranks = 0;
   detail::check(MPI_Comm_size(comm, &ranks), where, "MPI_Comm_size");
-  // Each rank sends its non-finite part first, then its partials.
+  // Each rank sends, for each sum, its non-finite part, its partials' count, then its partials.
   std::vector<double> mine;
-  mine.reserve(local.partials().size() + 1);
-  mine.push_back(local.non_finite());
-  mine.insert(mine.end(), local.partials().begin(), local.partials().end());
+  for (const ExactSum& s : local) {
+    mine.push_back(s.non_finite());
+    mine.push_back(static_cast<double>(s.partials().size()));
+    mine.insert(mine.end(), s.partials().begin(), s.partials().end());
+  }
   const int count = static_cast<int>(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(ranks));
   detail::check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), where,
@@ -34,13 +39,22 @@ inline ExactSum all_sum(const ExactSum& local, MPI_Comm comm = MPI_COMM_WORLD) {
   detail::check(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(),
                                offsets.data(), MPI_DOUBLE, comm),
                 where, "MPI_Allgatherv of the expansions");
-  ExactSum total;
+  std::vector<ExactSum> total(local.size());
   for (std::size_t r = 0; r < counts.size(); ++r) {
-    const double* first = all.data() + offsets[r];
-    total.merge(ExactSum::from_parts(
-        std::span<const double>(first + 1, static_cast<std::size_t>(counts[r] - 1)), first[0]));
+    const double* at = all.data() + offsets[r];
+    for (ExactSum& t : total) {
+      const auto n = static_cast<std::size_t>(at[1]);
+      t.merge(ExactSum::from_parts(std::span<const double>(at + 2, n), at[0]));
+      at += 2 + n;
+    }
   }
   return total;
+}
+
+/// The sum of every rank's `local` terms (collective: every rank of `comm` calls it), returned
+/// on every rank. Merged in rank order; the value does not depend on that order (ExactSum).
+inline ExactSum all_sum(const ExactSum& local, MPI_Comm comm = MPI_COMM_WORLD) {
+  return std::move(all_sum(std::span<const ExactSum>(&local, 1), comm)[0]);
 }
 
 }  // namespace grains::mpi

@@ -27,6 +27,7 @@
 #include <grains/concepts/contact_law.hpp>
 #include <grains/concepts/neighbor_search.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/exact_sum.hpp>
 #include <grains/core/parallel.hpp>
 #include <grains/core/share_plan.hpp>
 #include <grains/core/vectorize.hpp>
@@ -98,9 +99,15 @@ struct ContactPass {
   /// layout of docs/checkpoint.md, made for a save and read back by a load (loaded()).
   std::vector<History> pair_history;
   std::vector<Eigen::Vector3d> pair_force;
-  double elastic = 0.0;        ///< stored now [J]
-  double damping = 0.0;        ///< dissipated so far [J]
-  double friction = 0.0;       ///< dissipated so far [J]
+  // The energies as exact sums over the counted contacts (ExactSum: the same value whichever
+  // blocks, threads or ranks formed them).
+  ExactSum elastic;   ///< stored now [J]
+  ExactSum damping;   ///< dissipated so far, over every contact and step [J]
+  ExactSum friction;  ///< dissipated so far, over every contact and step [J]
+  /// [body] whether its contacts (as sphere i's owner) count in the energies; empty: all do. A
+  /// rank of grains::mpi::DistributedSimulation counts those of its owned bodies, so that a
+  /// contact evaluated on two ranks is counted once.
+  std::span<const std::uint8_t> counted_bodies;
   double checked_speed = 0.0;  ///< impact speed the step was checked for [m/s]
   std::size_t contacts = 0;    ///< sphere-sphere contacts at the last force evaluation
 
@@ -112,26 +119,19 @@ struct ContactPass {
   /// The impact speed the step is checked for now [m/s].
   void set_checked_speed(double speed) { checked_speed = speed; }
 
-  /// Serial, after the blocks of n touching contacts: their energies in block order into the
-  /// tally (elastic now, the dissipated ones added), after check(fastest first impact [m/s]).
+  /// Serial, after the blocks of n touching contacts: their energies into the tally (elastic
+  /// now, the dissipated ones added), after check(fastest first impact [m/s]).
   template <class Check>
   void tally(std::size_t n, Check&& check) {
     contacts = n;
     std::swap(history, history_next);  // the blocks' histories are now the last evaluation's
-    double e = 0.0, d = 0.0, f = 0.0;
-    check(add_energies(n, e, d, f));
-    elastic = e;
-    damping += d;
-    friction += f;
+    elastic.clear();
+    check(add_energies(n, elastic, damping, friction));
   }
   /// Then the wall pass's blocks, likewise added.
   template <class Walls, class Check>
   void tally_walls(const Walls& walls, Check&& check) {
-    double e = 0.0, d = 0.0, f = 0.0;
-    check(walls.add_energies(block_size, e, d, f));
-    elastic += e;
-    damping += d;
-    friction += f;
+    check(walls.add_energies(block_size, elastic, damping, friction));
   }
 
   /// The touching and listed pairs each of nb bodies owns as sphere i's owner (the share plans).
@@ -221,9 +221,20 @@ struct ContactPass {
     pair_history = {};
     pair_force = {};
   }
+  /// The energies (the dissipated ones as their canonical lists: the exact sums, whatever formed
+  /// them), the checked speed and the count. A save puts each sum back from its list too: the
+  /// same exact value.
   template <class Archive>
   void checkpoint_tally(Archive& a) {
-    for (double* v : {&elastic, &damping, &friction, &checked_speed}) a.state("energy", *v);
+    double stored = elastic.value();
+    a.state("energy", stored);
+    elastic = ExactSum::from_terms(std::span<const double>(&stored, 1));
+    std::vector<double> d = damping.canonical(), f = friction.canonical();
+    a.state("dissipated_damping", d);
+    a.state("dissipated_friction", f);
+    damping = ExactSum::from_terms(d);
+    friction = ExactSum::from_terms(f);
+    a.state("energy", checked_speed);
     a.state("contacts", contacts);
   }
 
@@ -501,9 +512,11 @@ struct ContactPass {
         c.history_next.set(slot(k), h);
       }
     JOutput* __restrict j_out = c.j_out.data();
-    c.block_sums[bi] = keep_block(
-        blk, m, tk, was, [](std::size_t) -> History* { return nullptr; },
+    const std::span<const std::uint8_t> counted = c.counted_bodies;
+    keep_block(
+        c.block_sums[bi], blk, m, tk, was, [](std::size_t) -> History* { return nullptr; },
         [](std::size_t) -> double* { return nullptr; }, c.out, slot,
+        [&](std::size_t k) { return counted.empty() || counted[owners[tk[k]].i] != 0; },
         [&](std::size_t k, std::uint32_t p) {
           j_out[jplace[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
         });
@@ -718,7 +731,7 @@ struct ContactPass {
 
   /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest
   /// first impact [m/s].
-  double add_energies(std::size_t n, double& e, double& d, double& f) const {
+  double add_energies(std::size_t n, ExactSum& e, ExactSum& d, ExactSum& f) const {
     return sum_blocks(block_sums, (n + block_size - 1) / block_size, e, d, f);
   }
 

@@ -21,6 +21,7 @@
 #include <cstring>
 #include <grains/concepts/contact_law.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/exact_sum.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/state/body_arrays.hpp>
@@ -328,9 +329,12 @@ struct ContactOutputs {
 struct JOutput {
   double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
 };
-/// What a block of contacts sums: energies [J] and the fastest first impact [m/s].
+/// What a block of contacts sums: energies [J], exact sums (their value depends on the set of
+/// contacts alone, not on which block or rank evaluated which), and the fastest first impact
+/// [m/s].
 struct BlockSums {
-  double elastic = 0.0, damping = 0.0, friction = 0.0, fastest_new = 0.0;
+  ExactSum elastic, damping, friction;
+  double fastest_new = 0.0;
 };
 
 /// Entries [p0, p1) of a list through a branch-free touch test: `touches(p)` now; act[p] set to it;
@@ -403,25 +407,32 @@ template <class Block, class History>
 
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the list, its history
 /// history_at(k) (or null), its kept force kept_at(k) (or null), its output slot slot(k); also(k,
-/// entry) for what else a pass keeps of it), and the block's energies summed in lane order.
-template <class Block, class HistoryAt, class KeptAt, class Slot,
+/// entry) for what else a pass keeps of it), and into `sums` the block's fastest first impact and
+/// the exact sums of the energies of the lanes k where counted(k) (every lane in a Simulation; a
+/// rank counts the contacts of the bodies it owns, so that each contact is counted once).
+template <class Block, class HistoryAt, class KeptAt, class Slot, class Counted,
           class Also = decltype([](std::size_t, std::uint32_t) {})>
-[[gnu::always_inline]] inline BlockSums keep_block(const Block& blk, std::size_t size,
-                                                   const std::uint32_t* __restrict touch,
-                                                   const std::uint8_t* __restrict was,
-                                                   HistoryAt&& history_at, KeptAt&& kept_at,
-                                                   ContactOutputs& out, Slot&& slot,
-                                                   Also&& also = {}) {
-  BlockSums sums;
+[[gnu::always_inline]] inline void keep_block(BlockSums& sums, const Block& blk, std::size_t size,
+                                              const std::uint32_t* __restrict touch,
+                                              const std::uint8_t* __restrict was,
+                                              HistoryAt&& history_at, KeptAt&& kept_at,
+                                              ContactOutputs& out, Slot&& slot, Counted&& counted,
+                                              Also&& also = {}) {
+  sums.fastest_new = 0.0;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t p = touch[k];
     keep_contact(blk, k, was[k], history_at(k), kept_at(k), out, slot(k), sums.fastest_new);
     also(k, p);
-    sums.elastic += blk.elastic[k];
-    sums.damping += blk.damping[k];
-    sums.friction += blk.friction[k];
   }
-  return sums;
+  sums.elastic.clear();
+  sums.damping.clear();
+  sums.friction.clear();
+  for (std::size_t k = 0; k < size; ++k)
+    if (counted(k)) {
+      sums.elastic.add(blk.elastic[k]);
+      sums.damping.add(blk.damping[k]);
+      sums.friction.add(blk.friction[k]);
+    }
 }
 
 /// lane_of[0 .. m): the lanes 0 ... m - 1 (m <= 64) grouped by key(k), the groups in the order of
@@ -459,14 +470,14 @@ inline void group_block(std::size_t m, Key&& key, std::uint32_t* __restrict lane
   was = lane_was;
 }
 
-/// The blocks' energies added in block order; returns the fastest first impact [m/s].
-inline double sum_blocks(const std::vector<BlockSums>& sums, std::size_t blocks, double& elastic,
-                         double& damping, double& friction) {
+/// The blocks' energies merged into the exact sums; returns the fastest first impact [m/s].
+inline double sum_blocks(const std::vector<BlockSums>& sums, std::size_t blocks, ExactSum& elastic,
+                         ExactSum& damping, ExactSum& friction) {
   double fastest = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
-    elastic += sums[b].elastic;
-    damping += sums[b].damping;
-    friction += sums[b].friction;
+    elastic.merge(sums[b].elastic);
+    damping.merge(sums[b].damping);
+    friction.merge(sums[b].friction);
     fastest = std::max(fastest, sums[b].fastest_new);
   }
   return fastest;

@@ -8,8 +8,9 @@
 //   block order) -> gather (each thread its bodies) -> add_work_half (serial).
 //
 // Deterministic by construction: each listed pair writes its own force; each body sums its pairs
-// in list order (as i, then as j); the energy is summed per block, then over blocks in order. The
-// result is the same to the bit for any number of threads.
+// in list order (as i, then as j); the energy and the work are exact sums (ExactSum) of the pairs'
+// and bodies' terms, whose value does not depend on which block, thread or rank formed them. The
+// result is the same to the bit for any number of threads (and of ranks).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -17,11 +18,13 @@
 #include <cstdint>
 #include <grains/concepts/long_range_potential.hpp>
 #include <grains/core/aligned_vector.hpp>
+#include <grains/core/exact_sum.hpp>
 #include <grains/core/share_plan.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/passes/groups.hpp>
 #include <grains/state/body_arrays.hpp>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace grains::detail {
@@ -64,6 +67,7 @@ class LongRangePass {
     }
     for (auto* a : {&gx_, &gy_, &gz_}) a->resize(np);
     block_energy_.resize((np + block - 1) / block);
+    counted_ = {};
   }
   /// The first block of body b's pairs (a block belongs to the body of its first pair; the list is
   /// sorted by body i), for the Simulation's shares.
@@ -96,9 +100,15 @@ class LongRangePass {
     for (std::size_t b = 0; b < load.size(); ++b) load[b].long_range += pairs_of(b, load.size());
   }
 
+  /// [body] whether the pairs of which it is body i, and its own work, count in the energies;
+  /// empty (what prepare() leaves): all do. A rank of grains::mpi::DistributedSimulation counts
+  /// its owned bodies', so that a pair evaluated on two ranks is counted once. Set after prepare().
+  void count_bodies(std::span<const std::uint8_t> counted) noexcept { counted_ = counted; }
+
   /// Blocks [k0, k1) of the listed pairs through the pair law: each pair's force on its body i
-  /// and each block's energy. A potential that offers pair_kernel(m) is evaluated from r^2 (no
-  /// square root, no branch, no call: the loop vectorises).
+  /// and each block's energy (an exact sum; a pair beyond the cut-off adds its zero, which
+  /// changes no sum, so it is skipped). A potential that offers pair_kernel(m) is evaluated from
+  /// r^2 (no square root, no branch, no call: the loop vectorises).
   template <class Pairs>
   void evaluate_blocks(std::size_t k0, std::size_t k1, const Pairs& pairs, const Potential& pot,
                        double m, const BodyArrays& B) {
@@ -145,17 +155,17 @@ class LongRangePass {
           en[k] = lp.energy;
         }
       }
-      double e = 0.0;
-      for (std::size_t k = 0; k < n; ++k) e += en[k];
-      block_energy_[bi] = e;
+      ExactSum& e = block_energy_[bi];
+      e.clear();
+      for (std::size_t k = 0; k < n; ++k)
+        if (en[k] != 0.0 && (counted_.empty() || counted_[pr[k].i] != 0)) e.add(en[k]);
     }
   }
 
-  /// Serial, after the blocks: V, summed over the blocks in order.
+  /// Serial, after the blocks: V, the blocks' exact sums merged.
   void sum_energy() {
-    double e = 0.0;
-    for (const double b : block_energy_) e += b;
-    energy_ = e;
+    energy_.clear();
+    for (const ExactSum& b : block_energy_) energy_.merge(b);
   }
 
   /// Bodies [b0, b1) sum their pairs (as i, then as j, in list order) into their force.
@@ -189,39 +199,70 @@ class LongRangePass {
   }
 
   /// Half of the trapezoid W += dt/2 (F(t) + F(t+dt)) . v(t+dt/2), called with the force before
-  /// and after the evaluation (v is the kicked half-step velocity at both calls).
+  /// and after the evaluation (v is the kicked half-step velocity at both calls): each body's
+  /// term dt/2 F . v added to the exact sum of the work (the counted bodies' alone where
+  /// count_bodies named them; a zero term changes no sum and is skipped).
   void add_work_half(const BodyArrays& B, double dt) {
-    double w = 0.0;
-    for (std::size_t i = 0; i < B.size(); ++i)
-      w += fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i];
-    work_ += 0.5 * dt * w;
+    const double h = 0.5 * dt;
+    for (std::size_t i = 0; i < B.size(); ++i) {
+      const double w = h * (fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i]);
+      if (w != 0.0 && (counted_.empty() || counted_[i] != 0)) work_.add(w);
+    }
   }
 
   /// The long-range force on body b at the last evaluation [N].
   Eigen::Vector3d force(std::size_t b) const { return {fx_[b], fy_[b], fz_[b]}; }
-  double energy() const { return energy_; }  ///< V now [J]
+  double energy() const { return energy_.value(); }  ///< V now [J]
   /// V - V(t0) + the work of the long-range forces on the bodies: the energy the cut-off's jumps
   /// made (0 for a potential continuous at its cut-off, to the integrator's accuracy) [J].
-  double jumps() const { return energy_ - energy0_ + work_; }
-  /// At initialize(), after the first evaluation: V(t0).
-  void set_initial_energy() { energy0_ = energy_; }
+  double jumps() const { return jumps(energy(), work_.value()); }
+  /// The same from V now and the work so far [J] (a decomposed run's, summed over its ranks).
+  double jumps(double energy, double work) const { return energy - energy0_ + work; }
+  /// At initialize(), after the first evaluation: V(t0) (this pass's, or `v0` [J]: the sum over
+  /// the ranks of a decomposed run).
+  void set_initial_energy() { energy0_ = energy(); }
+  void set_initial_energy(double v0) { energy0_ = v0; }
+  /// The counted pairs' V now and the counted bodies' work so far, as exact sums [J].
+  const ExactSum& energy_sum() const noexcept { return energy_; }
+  const ExactSum& work_sum() const noexcept { return work_; }
+  double initial_energy() const noexcept { return energy0_; }  ///< V(t0) [J]
+  /// A decomposed run's resume: V now and the work so far (a rank's share [J]), and body b's force
+  /// at the last evaluation [N] (after start()).
+  void restore_sums(ExactSum energy, ExactSum work) {
+    energy_ = std::move(energy);
+    work_ = std::move(work);
+  }
+  void set_force(std::size_t b, double x, double y, double z) {
+    fx_[b] = x;
+    fy_[b] = y;
+    fz_[b] = z;
+  }
 
+  /// V now (its value) and the work (its canonical list: the exact sum, whatever formed it); a
+  /// save puts each back from what it wrote too (the same exact values).
   template <class Archive>
   void checkpoint(Archive& a) {
     a.state("own_pairs", own_pairs_);
     for (auto* v : {&fx_, &fy_, &fz_}) a.state("force", *v);
-    for (double* v : {&energy_, &work_, &energy0_}) a.state("energy", *v);
+    double v = energy();
+    a.state("energy", v);
+    energy_ = ExactSum::from_terms(std::span<const double>(&v, 1));
+    std::vector<double> w = work_.canonical();
+    a.state("work", w);
+    work_ = ExactSum::from_terms(w);
+    a.state("energy", energy0_);
   }
 
  private:
   std::vector<BodyIndexPair> own_pairs_;
-  AlignedVector<double> fx_, fy_, fz_;  ///< on each body at the last evaluation [N]
-  AlignedVector<double> gx_, gy_, gz_;  ///< on body i of each listed pair [N]
-  std::vector<double> block_energy_;    ///< [J] per block of pairs
+  AlignedVector<double> fx_, fy_, fz_;     ///< on each body at the last evaluation [N]
+  AlignedVector<double> gx_, gy_, gz_;     ///< on body i of each listed pair [N]
+  std::vector<ExactSum> block_energy_;     ///< [J] per block of pairs
+  std::span<const std::uint8_t> counted_;  ///< count_bodies
   std::vector<std::uint32_t> i_first_, j_first_, j_pairs_, j_fill_;  ///< the pairs of each body
   bool groups_stale_ = true;  ///< the pair list changed since i_first_ ... were built
-  double energy_ = 0.0;       ///< V now [J]
-  double work_ = 0.0;         ///< work of the long-range forces on the bodies so far [J]
+  ExactSum energy_;           ///< V now [J]
+  ExactSum work_;             ///< work of the long-range forces on the bodies so far [J]
   double energy0_ = 0.0;      ///< V at t0 [J]
 };
 

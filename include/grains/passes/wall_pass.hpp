@@ -22,6 +22,7 @@
 #include <grains/state/body_arrays.hpp>
 #include <iterator>
 #include <ranges>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -209,23 +210,29 @@ class WallPass {
     }
     blk.evaluate(kernel, size, dt);
     blk.torques(size);
-    block_sums_[bi] = keep_block(
-        blk, size, touch, was, [&](std::size_t q) { return &hist[touch[q]]; },
+    const std::span<const std::uint8_t> counted = counted_bodies_;
+    keep_block(
+        block_sums_[bi], blk, size, touch, was, [&](std::size_t q) { return &hist[touch[q]]; },
         [&](std::size_t q) { return forces[touch[q]].data(); }, out_,
         [&](std::size_t q) {
           if constexpr (Block::material_pairs)
             return k0 + lane_of[q];
           else
             return k0 + q;
-        });
+        },
+        [&](std::size_t q) { return counted.empty() || counted[own[cand[touch[q]]]] != 0; });
   }
 
   /// Serial: the blocks' energies added in block order; returns the fastest first impact [m/s].
-  double add_energies(std::size_t block_size, double& elastic, double& damping,
-                      double& friction) const {
+  double add_energies(std::size_t block_size, ExactSum& elastic, ExactSum& damping,
+                      ExactSum& friction) const {
     return sum_blocks(block_sums_, (contacts_ + block_size - 1) / block_size, elastic, damping,
                       friction);
   }
+
+  /// [body] whether its wall contacts count in the energies; empty (the default): all do (as
+  /// ContactPass::counted_bodies).
+  void count_bodies(std::span<const std::uint8_t> counted) noexcept { counted_bodies_ = counted; }
 
   /// Body I adds its wall contacts, in list order (before its sphere contacts).
   void gather(std::size_t I, BodyArrays& B) const {
@@ -362,7 +369,8 @@ class WallPass {
   std::vector<std::uint8_t> was_;        ///< whether each of them touched at the last evaluation
   std::vector<std::uint32_t> slot_of_;   ///< [candidate] its place in touching_, where touching
   std::vector<BlockSums> block_sums_;
-  ContactOutputs out_;                     ///< [touching slot]
+  std::span<const std::uint8_t> counted_bodies_;  ///< count_bodies
+  ContactOutputs out_;                            ///< [touching slot]
   std::vector<std::uint64_t> saved_keys_;  ///< plane * spheres + sphere of live contacts (rebuild)
   std::vector<History> saved_history_;
   std::size_t contacts_ = 0;
