@@ -13,6 +13,7 @@
 // field that poisons one body at one step) must stop every rank with the message the serial run
 // stops with. Exit status 0 when every check holds on every rank.
 #include <mpi.h>
+#include <unistd.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -20,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
@@ -58,6 +60,8 @@ struct Poison {
       if (b.x[i] >= lo && b.x[i] < hi) b.fx[i] = std::numeric_limits<double>::quiet_NaN();
   }
   double potential_energy(const grains::BodyArrays&) const { return 0.0; }
+  void add_potential_energy(const grains::BodyArrays&, grains::ExactSum&, std::size_t,
+                            std::size_t) const {}  // no potential: no terms
   void validate() const {}
   template <class Archive>
   void checkpoint(Archive&) {}
@@ -251,6 +255,26 @@ struct Checker {
                       grains::BodyArrays::array_names[k] + " differs (" +
                       std::to_string((*g[k])[i]) + " vs " + std::to_string((*w[k])[i]) + ")");
   }
+  void same_energies(const grains::EnergyReport& got, const grains::EnergyReport& want,
+                     const std::string& when) {
+    const std::array<std::pair<const char*, double grains::EnergyReport::*>, 8> fields{{
+        {"kinetic_translation", &grains::EnergyReport::kinetic_translation},
+        {"kinetic_rotation", &grains::EnergyReport::kinetic_rotation},
+        {"field_potential", &grains::EnergyReport::field_potential},
+        {"elastic", &grains::EnergyReport::elastic},
+        {"long_range", &grains::EnergyReport::long_range},
+        {"dissipated_damping", &grains::EnergyReport::dissipated_damping},
+        {"dissipated_friction", &grains::EnergyReport::dissipated_friction},
+        {"long_range_jumps", &grains::EnergyReport::long_range_jumps},
+    }};
+    for (const auto& [field, member] : fields)
+      if (!same_bits(got.*member, want.*member)) {
+        char m[160];
+        std::snprintf(m, sizeof m, ": the energy %s differs (%.17g J, serial %.17g J)", field,
+                      got.*member, want.*member);
+        return fail(when + m);
+      }
+  }
   void same_contacts(const std::vector<Record>& got, const std::vector<Record>& want,
                      const std::string& when) {
     if (got.size() != want.size())
@@ -312,6 +336,7 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
                  std::to_string(strongest / (shape.mass() * gravity().acceleration.norm())) +
                  " of its weight)");
   }
+  check.same_energies(dist.energy(), ref.energy(), std::string(name) + ", at t0");
   std::size_t ended = 0, formed = 0, most = 0;
   auto before = touching(serial_contacts(ref));
   for (int n = 1; n <= steps; ++n) {
@@ -326,8 +351,16 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
       const std::string when = std::string(name) + ", after step " + std::to_string(n);
       check.same_bodies(dist.gather_bodies(), ref.bodies(), when);
       check.same_contacts(dist.gather_contacts(), serial_contacts(ref), when);
+      check.same_energies(dist.energy(), ref.energy(), when);
     }
   }
+  // The energies compared are not trivial: the contacts stored and dissipated energy, and the
+  // glue's potential worked.
+  const grains::EnergyReport e = ref.energy();
+  if (!(e.dissipated_damping > 0.0 && e.dissipated_friction > 0.0 && e.kinetic_rotation > 0.0))
+    check.fail(std::string(name) + ": no damping, friction or rotation to compare");
+  if (Glued && !(e.long_range < 0.0 && e.long_range_jumps != 0.0))
+    check.fail(std::string(name) + ": the glue's energy and jumps are not there to compare");
   unsigned long arrived = dist.arrived_count(), all_arrived = 0;
   MPI_Allreduce(&arrived, &all_arrived, 1, MPI_UNSIGNED_LONG, MPI_SUM, MPI_COMM_WORLD);
   if (check.rank == 0)
@@ -345,6 +378,143 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
     check.fail(std::string(name) + ": the fixed cuts moved");
   if (balance == grains::mpi::Balance::model && ranks > 1 && dist.recut_count() == 0)
     check.fail(std::string(name) + ": the cuts never moved");
+}
+
+/// The glued triplets' distributed run on communicator `comm`, with a friction of `friction`.
+DistributedGlued<grains::test::PaperTriplet> glued_on(MPI_Comm comm, double friction = 0.3) {
+  grains::HertzMindlin l = law();
+  l.friction = friction;
+  return DistributedGlued<grains::test::PaperTriplet>(comm, l, grains::LinkedCells{}, walls(),
+                                                      gravity(), Poison{}, glue());
+}
+
+/// The first r ranks of the world (MPI_COMM_NULL on the others), freed with its scope.
+struct FirstRanks {
+  MPI_Comm comm = MPI_COMM_NULL;
+  FirstRanks(int r, int rank) {
+    MPI_Comm_split(MPI_COMM_WORLD, rank < r ? 0 : MPI_UNDEFINED, rank, &comm);
+  }
+  FirstRanks(const FirstRanks&) = delete;
+  FirstRanks& operator=(const FirstRanks&) = delete;
+  ~FirstRanks() {
+    if (comm != MPI_COMM_NULL) MPI_Comm_free(&comm);
+  }
+};
+
+std::vector<char> file_bytes(const std::string& path) {
+  std::vector<char> out;
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
+      out.insert(out.end(), buf, buf + n);
+    std::fclose(f);
+  }
+  return out;
+}
+
+/// Checkpoints over ranks, on the glued triplets (turning bodies, walls, Eq. 9): the scene is
+/// written after n1 steps on each rank count r = 1 ... R (the world's first r ranks), the files
+/// must be byte-identical; the R-rank file is resumed on each r and stepped n2 more steps: every
+/// array, contact history and energy bit-identical to the serial run that never stopped (the
+/// energies also right after the resume). Then the refusals: another scene type, another
+/// parameter, a missing file, a scene with particles.
+void checkpoints(Checker& check, int ranks) {
+  using grains::test::PaperTriplet;
+  using Sc = Scene<PaperTriplet, true>;
+  double dt = 0.0;
+  {
+    typename Sc::S probe = Sc::serial();
+    add_scene(probe, PaperTriplet{}, 1.0);
+    dt = 0.5 * probe.time_step_limit().max_dt;
+  }
+  constexpr int n1 = 400, n2 = 400;
+  typename Sc::S ref = Sc::serial();
+  add_scene(ref, PaperTriplet{}, dt);
+  ref.run(n1);
+  const grains::EnergyReport at_save = ref.energy();
+  ref.run(n2);
+  // Rank 0's process id names the files (another run of this test may write beside this one).
+  long id = static_cast<long>(getpid());
+  MPI_Bcast(&id, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+  const auto file = [&](int r) {
+    return (std::filesystem::temp_directory_path() /
+            ("grains-mpi-checkpoint-" + std::to_string(id) + "-" + std::to_string(r) + ".grains"))
+        .string();
+  };
+  for (int r = 1; r <= ranks; ++r) {
+    const FirstRanks sub(r, check.rank);
+    if (sub.comm == MPI_COMM_NULL) continue;
+    auto d = glued_on(sub.comm);
+    add_scene(d, PaperTriplet{}, dt);
+    d.set_balance(grains::mpi::Balance::model);  // cuts that move: the file must not show it
+    d.set_balance_tolerance(0.0);
+    d.run(n1);
+    d.checkpoint(file(r));
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (check.rank == 0) {
+    const std::vector<char> want = file_bytes(file(ranks));
+    if (want.size() < 1000)
+      check.fail("the checkpoint on " + std::to_string(ranks) + " ranks is missing");
+    for (int r = 1; r < ranks; ++r)
+      if (file_bytes(file(r)) != want)
+        check.fail("the checkpoints written on " + std::to_string(r) + " and " +
+                   std::to_string(ranks) + " ranks differ");
+  }
+  for (int r = 1; r <= ranks; ++r) {
+    const FirstRanks sub(r, check.rank);
+    if (sub.comm == MPI_COMM_NULL) continue;
+    auto d = glued_on(sub.comm);
+    d.resume(file(ranks));
+    const std::string when =
+        "resumed on " + std::to_string(r) + " ranks from " + std::to_string(ranks);
+    check.same_energies(d.energy(), at_save, when + ", at once");
+    d.run(n2);
+    check.same_bodies(d.gather_bodies(), ref.bodies(), when + ", at the end");
+    check.same_contacts(d.gather_contacts(), serial_contacts(ref), when + ", at the end");
+    check.same_energies(d.energy(), ref.energy(), when + ", at the end");
+    if (d.step_count() != static_cast<std::size_t>(n1 + n2) || !same_bits(d.time(), ref.time()))
+      check.fail(when + ": the step count or the time differs");
+  }
+  // Refusals, on every rank alike, naming what differs.
+  const auto refused = [&](auto&& resume, const std::string& want, const char* what) {
+    std::string got;
+    try {
+      resume();
+    } catch (const std::exception& e) {
+      got = e.what();
+    }
+    if (got.find(want) == std::string::npos)
+      check.fail(std::string(what) + " was not refused with '" + want + "': '" + got + "'");
+  };
+  refused(
+      [&] {
+        Distributed<PaperTriplet> plain = distributed<PaperTriplet>({});
+        plain.resume(file(ranks));
+      },
+      "scene", "a checkpoint of another scene type");
+  refused(
+      [&] {
+        auto other = glued_on(MPI_COMM_WORLD, 0.4);
+        other.resume(file(ranks));
+      },
+      "friction", "a checkpoint with another friction");
+  refused(
+      [&] {
+        auto none = glued_on(MPI_COMM_WORLD);
+        none.resume(file(ranks) + ".missing");
+      },
+      "cannot open", "a missing checkpoint");
+  refused(
+      [&] {
+        auto full = glued_on(MPI_COMM_WORLD);
+        add_scene(full, PaperTriplet{}, dt);
+        full.resume(file(ranks));
+      },
+      "no particles", "a resume into a scene with particles");
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (check.rank == 0)
+    for (int r = 1; r <= ranks; ++r) std::remove(file(r).c_str());
 }
 
 }  // namespace
@@ -365,6 +535,8 @@ int main(int argc, char** argv) {
   compare(check, grains::test::PaperTriplet{}, "triplets", world.ranks, Balance::model);
   // The triplets glued by Eq. 9 (the paper's scene): the pairs within its cut-off cross the ranks.
   compare<true>(check, grains::test::PaperTriplet{}, "glued triplets", world.ranks, Balance::model);
+  // Checkpoints written on 1 ... R ranks, byte-identical, resumed on each.
+  checkpoints(check, world.ranks);
 
   // A tolerance that is not a fraction >= 0 is refused, naming itself.
   {

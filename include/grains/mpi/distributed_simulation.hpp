@@ -32,12 +32,16 @@
 #include <cstdint>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <grains/core/aligned_vector.hpp>
 #include <grains/core/share_plan.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/engine/scene_state.hpp>
+#include <grains/io/checkpoint.hpp>
 #include <grains/mpi/body_exchange.hpp>
 #include <grains/mpi/check.hpp>
 #include <grains/mpi/decomposition.hpp>
+#include <grains/mpi/exact_sum.hpp>
 #include <grains/mpi/step_vote.hpp>
 #include <grains/passes/contact_pass.hpp>
 #include <grains/passes/rotation_pass.hpp>
@@ -48,7 +52,9 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <type_traits>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -108,6 +114,34 @@ struct DoubleArrays {
                          v.data();
                        })
       other.emplace_back(name);
+  }
+};
+/// An archive that passes a policy's parameters and sections on to `inner` (a checkpoint's
+/// Saver or Loader: compared on load) and keeps its state out: DistributedSimulation writes the
+/// state that does not depend on the decomposition itself. The neighbour search's state (its
+/// lists, rebuilt at a resume) is left out; the rotation scheme's per-body arrays of doubles are
+/// written by the simulation (counted here); any other state is named in `refused`.
+template <class Inner>
+struct PolicyParams {
+  enum class Kind { lists, rotation, other };
+  Inner& inner;
+  Kind kind = Kind::other;
+  std::size_t rotation_arrays = 0;  ///< AlignedVector<double> states of the rotation scheme
+  std::string refused;              ///< the first state that cannot be written
+  void section(std::string_view name) { inner.section(name); }
+  template <class T>
+  void param(std::string_view name, const T& v, const char* advice = nullptr) {
+    inner.param(name, v, advice);
+  }
+  template <class T>
+  void state(std::string_view name, T&) {
+    if (kind == Kind::lists) return;
+    if constexpr (std::is_same_v<T, AlignedVector<double>>)
+      if (kind == Kind::rotation) {
+        ++rotation_arrays;
+        return;
+      }
+    if (refused.empty()) refused = std::string(name);
   }
 };
 }  // namespace detail
@@ -266,6 +300,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       add_fields(true, 0, bodies_.size());
       forces();
     });
+    // V(t0) over all ranks (collective; a rank that failed adds what it has: its failure stops
+    // the run at the next vote).
+    if constexpr (has_long_range) lr_.set_initial_energy(all_sum(lr_.energy_sum(), comm_).value());
     if constexpr (turns) start_rotation();
     initialized_ = true;
     ++stamp_;
@@ -283,14 +320,25 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     const double h = 0.5 * dt();
     bool stale = false;
     const double t0 = cpu_seconds();
-    if (error_.empty()) guarded([&] { stale = first_half(h); });
+    if (error_.empty())
+      guarded([&] {
+        stale = first_half(h);
+        // The long-range work of the force before the evaluation (as the Simulation's, at its
+        // kicked velocities; before a rebuild restarts the pass).
+        if constexpr (has_long_range)
+          if (error_.empty()) add_long_range_work();
+      });
     const double first = cpu_seconds() - t0;
     const StepOutcome outcome = vote(stale);
     check_first_impacts(outcome.max_impact_speed);  // the same speed on every rank
     update_ghosts();
     if (outcome.rebuild) redistribute(owned_now(), false);
     const double t1 = cpu_seconds();
-    if (error_.empty()) guarded([&] { forces(); });
+    if (error_.empty())
+      guarded([&] {
+        forces();
+        if constexpr (has_long_range) add_long_range_work();  // of the force after it
+      });
     if (error_.empty()) guarded([&] { second_half(h); });
     const double work = first + (cpu_seconds() - t1);
     compute_ += work;
@@ -307,7 +355,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// every rank. Collective.
   void settle() {
     if (!initialized_) initialize();
-    vote(false);
+    check_first_impacts(vote(false).max_impact_speed);  // the step's check, not dropped
   }
 
   double time() const noexcept { return time_; }  ///< [s]
@@ -341,6 +389,46 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   const RankLayout& layout() const { return *layout_; }
   int rank() const noexcept { return rank_; }
   int ranks() const noexcept { return ranks_; }
+
+  /// The energies now, as grains::Simulation::energy gives them, to the bit, on every rank: each
+  /// an exact sum of the terms of the bodies, contacts, pairs and steps (each term counted on one
+  /// rank: a body's by its owner, a contact's and a long-range pair's by the owner of its body i
+  /// or sphere i, a wall contact's by its body's), the ranks' sums merged by all_sum. Collective
+  /// (a vote first, then one exchange of the sums).
+  EnergyReport energy() {
+    static_assert(fields_sum_exactly,
+                  "grains::mpi::DistributedSimulation::energy: every field must add its potential "
+                  "energy as terms per body (ExactFieldEnergy: add_potential_energy(bodies, sum, "
+                  "first, last), as grains::Gravity does), so that its sum does not depend on "
+                  "which rank holds which body");
+    settle();
+    enum { translation, turning, field, elastic, damping, friction, potential_now, work, count };
+    std::vector<ExactSum> sums(count);
+    for (const auto& [b, e] : owned_runs_) {
+      grains::detail::add_kinetic(sums[translation], sums[turning], bodies_, b, e);
+      Base::add_field_energies(sums[field], b, e);
+    }
+    sums[elastic] = contact_.elastic;
+    sums[damping] = contact_.damping;
+    sums[friction] = contact_.friction;
+    if constexpr (has_long_range) {
+      sums[potential_now] = lr_.energy_sum();
+      sums[work] = lr_.work_sum();
+    }
+    const std::vector<ExactSum> all = all_sum(std::span<const ExactSum>(sums), comm_);
+    EnergyReport r;
+    r.kinetic_translation = all[translation].value();
+    r.kinetic_rotation = all[turning].value();
+    r.field_potential = all[field].value();
+    r.elastic = all[elastic].value();
+    r.dissipated_damping = all[damping].value();
+    r.dissipated_friction = all[friction].value();
+    if constexpr (has_long_range) {
+      r.long_range = all[potential_now].value();
+      r.long_range_jumps = lr_.jumps(r.long_range, all[work].value());
+    }
+    return r;
+  }
 
   /// Every body's state, in add_particle() order, on every rank. Collective (with a vote first).
   BodyArrays gather_bodies() {
@@ -376,14 +464,355 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         });
     const std::vector<double> all = all_gather(mine, "gather_contacts");
     std::vector<Record> out = read_records(all);
-    std::sort(out.begin(), out.end(), [](const Record& x, const Record& y) {
-      return x.a < y.a || (x.a == y.a && x.b < y.b);
-    });
+    sort_records(out);
     return out;
+  }
+
+  /// Writes the whole state to `file` (a std::filesystem::path or a string naming one), from rank
+  /// 0, atomically, in the checkpoint file format of docs/checkpoint.md with this class's records
+  /// (docs/mpi.md, "Checkpoints"): every body and sphere in the serial stored order, the rotation
+  /// scheme's per-body state, every live contact and its history by global sphere pair, the
+  /// energies as exact sums, every policy's parameters. Nothing in it depends on the rank count:
+  /// the file is byte-identical for any. Collective (a vote first); a file that cannot be
+  /// written is a CheckpointError on every rank.
+  template <class File>
+  void checkpoint(const File& file) {
+    if (!initialized_)
+      throw std::logic_error(std::string(who) + "::checkpoint: call it after initialize()");
+    settle();
+    constexpr const char* where = "grains::mpi::DistributedSimulation::checkpoint";
+    const std::size_t nr = state_.size(), width = record_width();
+    std::vector<double> mine;
+    mine.reserve(owned_block_.size() * width);
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      if (owned_[l]) {
+        mine.push_back(std::bit_cast<double>(gid_[l]));
+        for (const auto* a : bodies_.arrays()) mine.push_back((*a)[l]);
+        for (std::size_t m = 0; m < spb; ++m) {
+          const std::size_t sp = l * spb + m;
+          for (const double v :
+               {spheres_.bx[sp], spheres_.by[sp], spheres_.bz[sp], spheres_.radius[sp]})
+            mine.push_back(v);
+        }
+        for (std::size_t a = 0; a < nr; ++a) mine.push_back((*state_[a])[l]);
+        if constexpr (has_long_range) {
+          const Eigen::Vector3d f = lr_.force(l);
+          for (int k = 0; k < 3; ++k) mine.push_back(f[k]);
+        }
+      }
+    const std::vector<double> all = gather_root(mine, where);
+    std::vector<double> contacts;
+    live_contacts(
+        [&](std::uint64_t a, std::uint64_t b, const History& h, std::uint32_t I, std::uint32_t) {
+          if (owned_[I]) append_record(contacts, a, b, h);
+        });
+    const std::vector<double> all_contacts = gather_root(contacts, where);
+    std::vector<ExactSum> sums{contact_.elastic, contact_.damping, contact_.friction, {}, {}};
+    if constexpr (has_long_range) {
+      sums[3] = lr_.energy_sum();
+      sums[4] = lr_.work_sum();
+    }
+    const std::vector<ExactSum> total = all_sum(std::span<const ExactSum>(sums), comm_);
+    std::string error;
+    if (rank_ == 0) try {
+        Whole w;
+        w.settings = settings_;
+        w.time = time_;
+        w.step_count = step_count_;
+        w.extent = extent_;
+        w.order = order_;
+        w.checked_speed = contact_.checked_speed;
+        w.rotation_index = state_index_;
+        const std::size_t n = total_;
+        w.bodies.resize(n);
+        for (auto* v : {&w.bx, &w.by, &w.bz, &w.radius}) v->resize(n * spb);
+        w.rotation.assign(nr, std::vector<double>(n));
+        if constexpr (has_long_range)
+          for (auto* v : {&w.lr_fx, &w.lr_fy, &w.lr_fz}) v->resize(n);
+        auto arrays = w.bodies.arrays();
+        for (std::size_t r = 0; r < all.size() / width; ++r) {
+          const double* rec = all.data() + r * width;
+          const auto g = static_cast<std::size_t>(std::bit_cast<std::uint64_t>(rec[0]));
+          const double* at = rec + 1;
+          for (auto* a : arrays) (*a)[g] = *at++;
+          for (std::size_t m = 0; m < spb; ++m)
+            for (auto* v : {&w.bx, &w.by, &w.bz, &w.radius}) (*v)[g * spb + m] = *at++;
+          for (std::size_t a = 0; a < nr; ++a) w.rotation[a][g] = *at++;
+          if constexpr (has_long_range)
+            for (auto* v : {&w.lr_fx, &w.lr_fy, &w.lr_fz}) (*v)[g] = *at++;
+        }
+        std::vector<Record> records = read_records(all_contacts);
+        sort_records(records);
+        for (const Record& c : records) {
+          w.contact_a.push_back(c.a);
+          w.contact_b.push_back(c.b);
+          w.contact_history.push_back(c.history);
+        }
+        w.elastic = total[0].value();
+        w.damping = total[1].canonical();
+        w.friction = total[2].canonical();
+        if constexpr (has_long_range) {
+          w.lr_energy = total[3].value();
+          w.lr_work = total[4].canonical();
+          w.lr_energy0 = lr_.initial_energy();
+        }
+        grains::checkpoint::Saver saver;
+        whole_fields(saver, w);
+        grains::checkpoint::write_file(std::filesystem::path(file), saver.payload());
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+    share_error(error);
+  }
+
+  /// Replaces this scene by the one `file` holds (written by checkpoint() on any rank count) and
+  /// distributes it over this communicator's ranks: stepping on gives the bits of the run that
+  /// wrote it, had it never stopped, on any rank count. Call it, on every rank, instead of adding
+  /// particles and initialize(), on a DistributedSimulation built with the same policy types and
+  /// parameters. Rank 0 reads the file and sends it to all. A file from another scene type, with
+  /// other parameters, another format version, cut off or corrupted is refused on every rank
+  /// (CheckpointError, naming the first difference) before anything changes. Collective.
+  template <class File>
+  void resume(const File& file) {
+    if (initialized_ || bodies_.size() != 0)
+      throw std::logic_error(std::string(who) +
+                             "::resume: call it on a DistributedSimulation that has no particles "
+                             "and has not stepped (the checkpoint holds the whole scene)");
+    constexpr const char* where = "grains::mpi::DistributedSimulation::resume";
+    const std::filesystem::path path(file);
+    std::vector<char> payload;
+    std::string error;
+    if (rank_ == 0) try {
+        payload = grains::checkpoint::read_file(path);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+    share_error(error);
+    std::uint64_t size = payload.size();
+    grains::mpi::detail::check(MPI_Bcast(&size, 1, MPI_UINT64_T, 0, comm_), where, "MPI_Bcast");
+    payload.resize(static_cast<std::size_t>(size));
+    for (std::uint64_t at = 0; at < size;) {  // in pieces an int can count
+      const std::uint64_t piece = std::min<std::uint64_t>(size - at, 1u << 30);
+      grains::mpi::detail::check(
+          MPI_Bcast(payload.data() + at, static_cast<int>(piece), MPI_CHAR, 0, comm_), where,
+          "MPI_Bcast");
+      at += piece;
+    }
+    // Every rank reads the same bytes: every rank refuses alike, before anything changes.
+    Whole w;
+    {
+      grains::checkpoint::Loader l(payload, "'" + path.string() + "'");
+      whole_fields(l, w);
+      if (!l.finished())
+        l.fail("holds more than this scene type saves: it was written by another scene type");
+      const std::size_t n = w.bodies.size();
+      bool consistent = w.contact_b.size() == w.contact_a.size() &&
+                        w.contact_history.size() == w.contact_a.size();
+      for (const auto* a : w.bodies.arrays()) consistent &= a->size() == n;
+      for (const auto* v : {&w.bx, &w.by, &w.bz, &w.radius}) consistent &= v->size() == n * spb;
+      for (const auto& v : w.rotation) consistent &= v.size() == n;
+      if constexpr (has_long_range)
+        for (const auto* v : {&w.lr_fx, &w.lr_fy, &w.lr_fz}) consistent &= v->size() == n;
+      for (std::size_t c = 0; c < w.contact_a.size() && consistent; ++c) {
+        const bool wall = (w.contact_a[c] & Record::wall_flag) != 0;
+        consistent = w.contact_b[c] < n * spb && (wall || w.contact_a[c] < w.contact_b[c]);
+      }
+      if (!consistent)
+        l.fail("is inconsistent (its arrays or contacts disagree in size): it is corrupted");
+    }
+    settings_ = w.settings;
+    time_ = w.time;
+    step_count_ = w.step_count;
+    extent_ = w.extent;
+    order_ = std::move(w.order);
+    order_.loaded();
+    total_ = w.bodies.size();
+    bodies_ = std::move(w.bodies);
+    spheres_.resize(total_ * spb);
+    for (std::size_t sp = 0; sp < total_ * spb; ++sp) {
+      spheres_.bx[sp] = w.bx[sp];
+      spheres_.by[sp] = w.by[sp];
+      spheres_.bz[sp] = w.bz[sp];
+      spheres_.radius[sp] = w.radius[sp];
+      spheres_.owner[sp] = static_cast<std::uint32_t>(sp / spb);
+    }
+    contact_.set_checked_speed(w.checked_speed);
+    grains::detail::place_spheres<spb>(bodies_, spheres_, 0, total_);
+    contact_.prepare_kernel(law());
+    // The walls' planes without initialize()'s overlap check: the bodies may touch them now.
+    if constexpr (has_boundary) walls_.set_planes(boundary().planes());
+    neighbors().rebuild(spheres_, 0.0);  // the skin, for the ghost width
+    if constexpr (has_long_range) neighbors().rebuild_bodies(bodies_, cutoff());
+    make_layout();
+    if constexpr (turns) {
+      // The scheme's per-body arrays, as the file names them (its initialize() is not run: the
+      // state is the saved one).
+      grains::mpi::detail::DoubleArrays c;
+      rotation().checkpoint(c);
+      state_.clear();
+      state_index_ = w.rotation_index;
+      for (std::size_t k = 0; k < state_index_.size(); ++k) {
+        if (state_index_[k] >= c.out.size())
+          throw CheckpointError("grains: checkpoint '" + path.string() +
+                                "' names a rotation state this scheme does not have");
+        AlignedVector<double>* v = c.out[state_index_[k]];
+        v->assign(w.rotation[k].begin(), w.rotation[k].end());
+        state_.push_back(v);
+      }
+    }
+    BodyBlock all;
+    all.extra_per_body = 4 * spb + state_.size();
+    if (rank_ == 0) {
+      all.resize(total_);
+      copy_bodies(bodies_, all.bodies, total_, [](std::size_t i) { return i; });
+      for (std::size_t i = 0; i < total_; ++i) {
+        all.id[i] = i;
+        put_spheres(all, i, i);
+      }
+    }
+    std::vector<Record> carried(w.contact_a.size());
+    for (std::size_t c = 0; c < carried.size(); ++c)
+      carried[c] = {w.contact_a[c], w.contact_b[c], w.contact_history[c]};
+    redistribute(std::move(all), true, &carried);
+    // The energies so far are rank 0's share (each rank adds its own from here on); the forces of
+    // the last evaluation, for the next step's long-range work.
+    if (rank_ == 0) {
+      contact_.elastic = ExactSum::from_terms(std::span<const double>(&w.elastic, 1));
+      contact_.damping = ExactSum::from_terms(w.damping);
+      contact_.friction = ExactSum::from_terms(w.friction);
+    }
+    if constexpr (has_long_range) {
+      for (std::size_t l = 0; l < bodies_.size(); ++l) {
+        const auto g = static_cast<std::size_t>(gid_[l]);
+        lr_.set_force(l, w.lr_fx[g], w.lr_fy[g], w.lr_fz[g]);
+      }
+      lr_.set_initial_energy(w.lr_energy0);
+      if (rank_ == 0)
+        lr_.restore_sums(ExactSum::from_terms(std::span<const double>(&w.lr_energy, 1)),
+                         ExactSum::from_terms(w.lr_work));
+    }
+    initialized_ = true;
+    ++stamp_;
+    settle();  // a failure of a rank's part (a contact whose bodies it lacks) stops all
   }
 
  private:
   static constexpr const char* who = "grains::mpi::DistributedSimulation";
+
+  /// The state a checkpoint holds, in the serial stored order (nothing in it depends on the
+  /// decomposition).
+  struct Whole {
+    RunSettings settings;
+    double time = 0.0;  ///< [s]
+    std::size_t step_count = 0;
+    grains::detail::SceneExtent extent;
+    grains::detail::UserOrder<spb> order;
+    BodyArrays bodies;                                ///< [stored body]
+    std::vector<double> bx, by, bz, radius;           ///< [stored sphere] body frame [m]
+    std::vector<std::uint32_t> rotation_index;        ///< which of the scheme's arrays, in order
+    std::vector<std::vector<double>> rotation;        ///< [array][stored body]
+    double checked_speed = 0.0;                       ///< [m/s]
+    std::vector<std::uint64_t> contact_a, contact_b;  ///< as Record, sorted by (a, b)
+    std::vector<History> contact_history;
+    double elastic = 0.0;                      ///< [J]
+    std::vector<double> damping, friction;     ///< canonical lists of the exact sums [J]
+    std::vector<double> lr_fx, lr_fy, lr_fz;   ///< [stored body] long-range force [N]
+    double lr_energy = 0.0, lr_energy0 = 0.0;  ///< [J]
+    std::vector<double> lr_work;               ///< canonical list [J]
+  };
+  /// The checkpoint's records, named once for saving and loading (docs/mpi.md, "Checkpoints").
+  template <class Archive>
+  void whole_fields(Archive& a, Whole& w) {
+    a.section(who);
+    grains::detail::checkpoint_scene_type<DistributedSimulation>(a);
+    a.state("time_step", w.settings.time_step);
+    a.state("time", w.time);
+    a.state("step_count", w.step_count);
+    a.state("expected_speed", w.settings.expected_impact_speed);
+    a.state("body_order", w.settings.body_order);
+    a.state("accept_overlaps", w.settings.accept_initial_overlaps);
+    w.extent.checkpoint(a);
+    for (std::size_t k = 0; k < BodyArrays::array_names.size(); ++k)
+      a.state(BodyArrays::array_names[k], *w.bodies.arrays()[k]);
+    a.state("bx", w.bx);
+    a.state("by", w.by);
+    a.state("bz", w.bz);
+    a.state("radius", w.radius);
+    w.order.checkpoint(a);
+    a.state("rotation_arrays", w.rotation_index);
+    w.rotation.resize(w.rotation_index.size());
+    for (std::vector<double>& r : w.rotation) a.state("rotation_state", r);
+    a.section("contacts");
+    a.state("checked_speed", w.checked_speed);
+    a.state("contact_a", w.contact_a);
+    a.state("contact_b", w.contact_b);
+    a.state("contact_history", w.contact_history);
+    a.state("energy", w.elastic);
+    a.state("dissipated_damping", w.damping);
+    a.state("dissipated_friction", w.friction);
+    if constexpr (has_long_range) {
+      a.section("long range");
+      a.state("force_x", w.lr_fx);
+      a.state("force_y", w.lr_fy);
+      a.state("force_z", w.lr_fz);
+      a.state("energy", w.lr_energy);
+      a.state("work", w.lr_work);
+      a.state("initial_energy", w.lr_energy0);
+    }
+    // Every policy's parameters (compared on load); their state is above or rebuilt.
+    using Params = grains::mpi::detail::PolicyParams<Archive>;
+    const auto one = [&]<class P>(P& p) {
+      Params pa{a, Params::Kind::other, 0, {}};
+      if constexpr (std::is_same_v<P, typename roles::neighbor_type>)
+        pa.kind = Params::Kind::lists;
+      else if constexpr (std::is_same_v<P, std::remove_cvref_t<decltype(this->rotation())>>)
+        pa.kind = Params::Kind::rotation;
+      grains::detail::checkpoint_policy(pa, p);
+      if (!pa.refused.empty())
+        throw std::logic_error(std::string(who) + ": the policy " +
+                               grains::detail::type_name(typeid(P).name()) + " keeps state ('" +
+                               pa.refused +
+                               "') that a checkpoint over ranks does not gather yet; its run "
+                               "cannot be checkpointed on ranks");
+    };
+    std::apply([&](auto&... p) { (one(p), ...); }, policies_);
+    if constexpr (Base::uses_default_rotation) one(Base::default_rotation_);
+  }
+  /// The doubles of one owned body in a checkpoint's gather: its id, its 27 arrays, its spheres'
+  /// offsets and radii, its rotation state, its long-range force.
+  std::size_t record_width() const {
+    return 1 + BodyArrays::array_names.size() + 4 * spb + state_.size() + (has_long_range ? 3 : 0);
+  }
+  static void sort_records(std::vector<Record>& r) {
+    std::sort(r.begin(), r.end(), [](const Record& x, const Record& y) {
+      return x.a < y.a || (x.a == y.a && x.b < y.b);
+    });
+  }
+  /// Every rank's `mine`, in rank order, on rank 0 (empty elsewhere). Collective.
+  std::vector<double> gather_root(const std::vector<double>& mine, const char* where) const {
+    const int n = grains::mpi::detail::as_count(mine.size(), where);
+    std::vector<int> counts(static_cast<std::size_t>(ranks_)), displs(counts.size() + 1, 0);
+    grains::mpi::detail::check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_),
+                               where, "MPI_Gather");
+    for (std::size_t r = 0; r < counts.size(); ++r) displs[r + 1] = displs[r] + counts[r];
+    std::vector<double> all(rank_ == 0 ? static_cast<std::size_t>(displs.back()) : 0);
+    grains::mpi::detail::check(MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(),
+                                           displs.data(), MPI_DOUBLE, 0, comm_),
+                               where, "MPI_Gatherv");
+    return all;
+  }
+  /// Rank 0's error (empty: none) thrown on every rank as a CheckpointError. Collective.
+  void share_error(std::string error) const {
+    int length = rank_ == 0 ? static_cast<int>(error.size()) : 0;
+    grains::mpi::detail::check(MPI_Bcast(&length, 1, MPI_INT, 0, comm_), who, "MPI_Bcast");
+    error.resize(static_cast<std::size_t>(length));
+    grains::mpi::detail::check(MPI_Bcast(error.data(), length, MPI_CHAR, 0, comm_), who,
+                               "MPI_Bcast");
+    if (!error.empty()) throw CheckpointError(error);
+  }
+  /// Every field adds its energy as terms per body (ExactFieldEnergy).
+  static constexpr bool fields_sum_exactly =
+      ((!Field<Policies> || ExactFieldEnergy<Policies>)&&...);
   static constexpr std::size_t record_doubles = 2 + history_doubles;
 
   /// f(), a std::exception kept as this rank's failure for the next vote (a throw on one rank
@@ -474,13 +903,18 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     add_fields(false, 0, bodies_.size());
     const std::span<const SpherePair> pairs(pairs_);
     contact_.prepare(pairs.size());
+    // The energies count the contacts of the owned bodies alone (each contact once over ranks).
+    contact_.counted_bodies = owned_;
+    if constexpr (has_boundary) walls_.count_bodies(owned_);
     const std::size_t n = contact_.template run_on_share<has_boundary>(
         schedule_, pairs, spheres_, bodies_, dt(), walls_, wall_pair());
     if constexpr (has_long_range) {
       const std::span<const grains::detail::BodyIndexPair> lr(lr_pairs_);
       lr_.prepare(lr, bodies_.size());
+      lr_.count_bodies(owned_);
       lr_.evaluate_blocks(0, (lr.size() + lr_.block - 1) / lr_.block, lr, potential(), double(spb),
                           bodies_);
+      lr_.sum_energy();
     }
     const auto keep = [&](double fastest) { fastest_ = std::max(fastest_, fastest); };
     contact_.tally(n, keep);
@@ -488,6 +922,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
     // Each body sums its pairs in list order, as the Simulation's (ghosts too: unused).
     if constexpr (has_long_range) lr_.gather(0, bodies_.size(), bodies_);
+  }
+  /// Half of the long-range work (LongRangePass::add_work_half) of the owned bodies.
+  void add_long_range_work() requires has_long_range {
+    lr_.count_bodies(owned_);
+    lr_.add_work_half(bodies_, dt());
   }
   const auto& potential() const requires has_long_range {
     return roles::template get<typename roles::long_range_type>(policies_);
@@ -542,8 +981,12 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     grains::mpi::detail::check(MPI_Allreduce(MPI_IN_PLACE, &mask, 1, MPI_UINT64_T, MPI_BOR, comm_),
                                who, "MPI_Allreduce");
     state_.clear();
+    state_index_.clear();
     for (std::size_t a = 0; a < all.size(); ++a)
-      if (mask & (std::uint64_t{1} << a)) state_.push_back(all[a]);
+      if (mask & (std::uint64_t{1} << a)) {
+        state_.push_back(all[a]);
+        state_index_.push_back(static_cast<std::uint32_t>(a));
+      }
     for (AlignedVector<double>* v : state_) v->resize(bodies_.size(), 0.0);
   }
 
@@ -811,7 +1254,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// At a rebuild (and at initialize, `first`): the histories to their new owners, `owned` to
   /// their ranks (migrate), the ghosts exchanged anew, this rank's bodies in stored order, and
   /// its lists rebuilt with the histories carried over by global key. Collective.
-  void redistribute(BodyBlock owned, bool first) {
+  void redistribute(BodyBlock owned, bool first, const std::vector<Record>* resumed = nullptr) {
     if (!first && balance_ != Balance::fixed) recut();
     std::vector<double> received;
     if (!first) received = send_histories();
@@ -828,7 +1271,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       if (!first)
         for (const std::uint64_t id : owned_block_.id)
           arrived_ += !std::binary_search(before.begin(), before.end(), id);
-      relist(read_records(received));
+      relist(resumed != nullptr ? held(*resumed) : read_records(received));
     });
   }
   /// This rank's bodies (owned and ghosts) in stored order, their spheres placed.
@@ -881,6 +1324,16 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       l = e;
     }
     grains::detail::place_spheres<spb>(bodies_, spheres_, 0, n);
+  }
+  /// Of a resumed checkpoint's contacts, those whose bodies this rank holds.
+  std::vector<Record> held(const std::vector<Record>& all) const {
+    const auto here = [&](std::uint64_t s) {
+      return std::binary_search(gid_.begin(), gid_.end(), s / spb);
+    };
+    std::vector<Record> out;
+    for (const Record& c : all)
+      if (here(c.b) && (c.wall() || here(c.a))) out.push_back(c);
+    return out;
   }
   /// The local body of global id g (it is here: a contact's bodies are within the ghost width).
   std::uint32_t local_of(std::uint64_t g) const {
@@ -978,6 +1431,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   bool failed_ = false;   ///< a vote threw: the run stopped
   std::size_t arrived_ = 0;
   std::vector<AlignedVector<double>*> state_;  ///< the rotation scheme's per-body arrays
+  std::vector<std::uint32_t> state_index_;     ///< their places among the scheme's arrays
   Balance balance_ = Balance::measured;
   double balance_tolerance_ = 0.05;
   std::size_t recuts_ = 0;
