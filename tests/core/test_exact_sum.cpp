@@ -114,6 +114,55 @@ TEST_CASE("ExactSum does not depend on order, split or merge order", "[exact_sum
   REQUIRE(naive_changed);  // the control: plain addition does depend on the order
 }
 
+TEST_CASE("ExactSum's canonical list depends on the exact value alone", "[exact_sum]") {
+  std::vector<double> t = fixed_point_terms(3000, 13);
+  for (int k = -200; k <= 200; k += 29) t.push_back(std::ldexp(k % 2 ? -1.1 : 1.9, k));
+  ExactSum whole;
+  for (const double x : t) whole.add(x);
+  const std::vector<double> list = whole.canonical();
+  // Several terms (the sum spans many binades), each the rest rounded: decreasing in magnitude,
+  // each more than twice the next (the rest is at most half an ulp of the one before), no zero.
+  REQUIRE(list.size() > 2);
+  REQUIRE(same_bits(list[0], whole.value()));
+  for (std::size_t k = 1; k < list.size(); ++k) {
+    REQUIRE(list[k] != 0.0);
+    REQUIRE(std::abs(list[k - 1]) > 2.0 * std::abs(list[k]));
+  }
+  // The same list from the same terms in other orders and splits (threads, ranks), whose
+  // partials differ.
+  std::mt19937 rng(3);
+  bool partials_differed = false;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::shuffle(t.begin(), t.end(), rng);
+    const std::size_t parts = 1 + static_cast<std::size_t>(trial % 4);
+    std::vector<ExactSum> piece(parts);
+    for (std::size_t i = 0; i < t.size(); ++i) piece[i * parts / t.size()].add(t[i]);
+    ExactSum merged;
+    for (const ExactSum& p : piece) merged.merge(p);
+    const auto a = merged.partials(), b = whole.partials();
+    partials_differed = partials_differed || !std::equal(a.begin(), a.end(), b.begin(), b.end());
+    REQUIRE(merged.canonical() == list);
+  }
+  REQUIRE(partials_differed);  // the control: the expansions themselves differ
+  // Read back, the list is the same exact sum: more terms added to it give the same value as
+  // added to the original.
+  ExactSum back = ExactSum::from_terms(list), original = whole;
+  for (const double x : fixed_point_terms(500, 17)) {
+    back.add(x);
+    original.add(x);
+  }
+  REQUIRE(same_bits(back.value(), original.value()));
+  REQUIRE(back.canonical() == original.canonical());
+  // +0 is the empty list; a non-finite sum is its non-finite part alone; clear() empties.
+  REQUIRE(ExactSum{}.canonical().empty());
+  ExactSum odd = whole;
+  odd.add(std::numeric_limits<double>::infinity());
+  REQUIRE(odd.canonical() == std::vector<double>{std::numeric_limits<double>::infinity()});
+  odd.clear();
+  REQUIRE(same_bits(odd.value(), 0.0));
+  REQUIRE(odd.canonical().empty());
+}
+
 TEST_CASE("ExactSum's expansion stays short and its edge cases hold", "[exact_sum]") {
   ExactSum s;
   for (const double x : fixed_point_terms(100000, 5)) s.add(x);

@@ -456,6 +456,8 @@ void checkpoints(Checker& check, int ranks) {
     const std::vector<char> want = file_bytes(file(ranks));
     if (want.size() < 1000)
       check.fail("the checkpoint on " + std::to_string(ranks) + " ranks is missing");
+    std::printf("glued triplets' checkpoint after %d steps: %zu bytes, written on 1 to %d ranks\n",
+                n1, want.size(), ranks);
     for (int r = 1; r < ranks; ++r)
       if (file_bytes(file(r)) != want)
         check.fail("the checkpoints written on " + std::to_string(r) + " and " +
