@@ -734,10 +734,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     w.extent.checkpoint(a);
     for (std::size_t k = 0; k < BodyArrays::array_names.size(); ++k)
       a.state(BodyArrays::array_names[k], *w.bodies.arrays()[k]);
-    a.state("bx", w.bx);
-    a.state("by", w.by);
-    a.state("bz", w.bz);
-    a.state("radius", w.radius);
+    const std::pair<const char*, std::vector<double>*> spheres[] = {
+        {"bx", &w.bx}, {"by", &w.by}, {"bz", &w.bz}, {"radius", &w.radius}};
+    for (const auto& [name, v] : spheres) a.state(name, *v);
     w.order.checkpoint(a);
     a.state("rotation_arrays", w.rotation_index);
     w.rotation.resize(w.rotation_index.size());
@@ -752,9 +751,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     a.state("dissipated_friction", w.friction);
     if constexpr (has_long_range) {
       a.section("long range");
-      a.state("force_x", w.lr_fx);
-      a.state("force_y", w.lr_fy);
-      a.state("force_z", w.lr_fz);
+      const std::pair<const char*, std::vector<double>*> force[] = {
+          {"force_x", &w.lr_fx}, {"force_y", &w.lr_fy}, {"force_z", &w.lr_fz}};
+      for (const auto& [name, v] : force) a.state(name, *v);
       a.state("energy", w.lr_energy);
       a.state("work", w.lr_work);
       a.state("initial_energy", w.lr_energy0);
