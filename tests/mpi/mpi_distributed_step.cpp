@@ -9,7 +9,10 @@
 // rotation scheme, whose state travels with them) run with the ranks' cuts following the model's
 // weights (deterministic: they must have moved on R > 1), the tetrahedra with the default
 // measured balance, the spheres once more with fixed cuts, and the triplets glued by Eq. 9 (its
-// pairs cross the ranks: the ghost width covers its cut-off). Then a NaN force on one body (a
+// pairs cross the ranks: the ghost width covers its cut-off). At each comparison the energy report
+// must be bit-identical too. Checkpoints (spheres, glued triplets) written on 1 to R ranks must be
+// byte-identical, and resumed on each rank count must end bit-identical to the serial run that
+// never stopped; checkpoints of another scene are refused. Then a NaN force on one body (a
 // field that poisons one body at one step) must stop every rank with the message the serial run
 // stops with. Exit status 0 when every check holds on every rank.
 #include <mpi.h>
@@ -380,12 +383,16 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
     check.fail(std::string(name) + ": the cuts never moved");
 }
 
-/// The glued triplets' distributed run on communicator `comm`, with a friction of `friction`.
-DistributedGlued<grains::test::PaperTriplet> glued_on(MPI_Comm comm, double friction = 0.3) {
+/// A scene's distributed run on communicator `comm`, with a friction of `friction`.
+template <class Particle, bool Glued>
+typename Scene<Particle, Glued>::D on(MPI_Comm comm, double friction = 0.3) {
+  using D = typename Scene<Particle, Glued>::D;
   grains::HertzMindlin l = law();
   l.friction = friction;
-  return DistributedGlued<grains::test::PaperTriplet>(comm, l, grains::LinkedCells{}, walls(),
-                                                      gravity(), Poison{}, glue());
+  if constexpr (Glued)
+    return D(comm, l, grains::LinkedCells{}, walls(), gravity(), Poison{}, glue());
+  else
+    return D(comm, l, grains::LinkedCells{}, walls(), gravity(), Poison{});
 }
 
 /// The first r ranks of the world (MPI_COMM_NULL on the others), freed with its scope.
@@ -412,24 +419,24 @@ std::vector<char> file_bytes(const std::string& path) {
   return out;
 }
 
-/// Checkpoints over ranks, on the glued triplets (turning bodies, walls, Eq. 9): the scene is
-/// written after n1 steps on each rank count r = 1 ... R (the world's first r ranks), the files
-/// must be byte-identical; the R-rank file is resumed on each r and stepped n2 more steps: every
-/// array, contact history and energy bit-identical to the serial run that never stopped (the
-/// energies also right after the resume). Then the refusals: another scene type, another
-/// parameter, a missing file, a scene with particles.
-void checkpoints(Checker& check, int ranks) {
-  using grains::test::PaperTriplet;
-  using Sc = Scene<PaperTriplet, true>;
+/// Checkpoints over ranks, on a scene of `shape`s: the scene is written after n1 steps on each
+/// rank count r = 1 ... R (the world's first r ranks), the files must be byte-identical; the
+/// R-rank file is resumed on each r and stepped n2 more steps: every array, contact history and
+/// energy bit-identical to the serial run that never stopped (the energies also right after the
+/// resume). With the glue, then the refusals: another scene type, another parameter, a missing
+/// file, a scene with particles.
+template <bool Glued, class Particle>
+void checkpoints(Checker& check, int ranks, const Particle& shape, const char* name) {
+  using Sc = Scene<Particle, Glued>;
   double dt = 0.0;
   {
     typename Sc::S probe = Sc::serial();
-    add_scene(probe, PaperTriplet{}, 1.0);
+    add_scene(probe, shape, 1.0);
     dt = 0.5 * probe.time_step_limit().max_dt;
   }
   constexpr int n1 = 400, n2 = 400;
   typename Sc::S ref = Sc::serial();
-  add_scene(ref, PaperTriplet{}, dt);
+  add_scene(ref, shape, dt);
   ref.run(n1);
   const grains::EnergyReport at_save = ref.energy();
   ref.run(n2);
@@ -438,14 +445,15 @@ void checkpoints(Checker& check, int ranks) {
   MPI_Bcast(&id, 1, MPI_LONG, 0, MPI_COMM_WORLD);
   const auto file = [&](int r) {
     return (std::filesystem::temp_directory_path() /
-            ("grains-mpi-checkpoint-" + std::to_string(id) + "-" + std::to_string(r) + ".grains"))
+            ("grains-mpi-checkpoint-" + std::to_string(id) + "-" + std::to_string(Glued) + "-" +
+             std::to_string(r) + ".grains"))
         .string();
   };
   for (int r = 1; r <= ranks; ++r) {
     const FirstRanks sub(r, check.rank);
     if (sub.comm == MPI_COMM_NULL) continue;
-    auto d = glued_on(sub.comm);
-    add_scene(d, PaperTriplet{}, dt);
+    auto d = on<Particle, Glued>(sub.comm);
+    add_scene(d, shape, dt);
     d.set_balance(grains::mpi::Balance::model);  // cuts that move: the file must not show it
     d.set_balance_tolerance(0.0);
     d.run(n1);
@@ -456,7 +464,7 @@ void checkpoints(Checker& check, int ranks) {
     const std::vector<char> want = file_bytes(file(ranks));
     if (want.size() < 1000)
       check.fail("the checkpoint on " + std::to_string(ranks) + " ranks is missing");
-    std::printf("glued triplets' checkpoint after %d steps: %zu bytes, written on 1 to %d ranks\n",
+    std::printf("%s: the checkpoint after %d steps: %zu bytes, written on 1 to %d ranks\n", name,
                 n1, want.size(), ranks);
     for (int r = 1; r < ranks; ++r)
       if (file_bytes(file(r)) != want)
@@ -466,10 +474,10 @@ void checkpoints(Checker& check, int ranks) {
   for (int r = 1; r <= ranks; ++r) {
     const FirstRanks sub(r, check.rank);
     if (sub.comm == MPI_COMM_NULL) continue;
-    auto d = glued_on(sub.comm);
+    auto d = on<Particle, Glued>(sub.comm);
     d.resume(file(ranks));
-    const std::string when =
-        "resumed on " + std::to_string(r) + " ranks from " + std::to_string(ranks);
+    const std::string when = std::string(name) + ", resumed on " + std::to_string(r) +
+                             " ranks from " + std::to_string(ranks);
     check.same_energies(d.energy(), at_save, when + ", at once");
     d.run(n2);
     check.same_bodies(d.gather_bodies(), ref.bodies(), when + ", at the end");
@@ -479,41 +487,43 @@ void checkpoints(Checker& check, int ranks) {
       check.fail(when + ": the step count or the time differs");
   }
   // Refusals, on every rank alike, naming what differs.
-  const auto refused = [&](auto&& resume, const std::string& want, const char* what) {
-    std::string got;
-    try {
-      resume();
-    } catch (const std::exception& e) {
-      got = e.what();
-    }
-    if (got.find(want) == std::string::npos)
-      check.fail(std::string(what) + " was not refused with '" + want + "': '" + got + "'");
-  };
-  refused(
-      [&] {
-        Distributed<PaperTriplet> plain = distributed<PaperTriplet>({});
-        plain.resume(file(ranks));
-      },
-      "scene", "a checkpoint of another scene type");
-  refused(
-      [&] {
-        auto other = glued_on(MPI_COMM_WORLD, 0.4);
-        other.resume(file(ranks));
-      },
-      "friction", "a checkpoint with another friction");
-  refused(
-      [&] {
-        auto none = glued_on(MPI_COMM_WORLD);
-        none.resume(file(ranks) + ".missing");
-      },
-      "cannot open", "a missing checkpoint");
-  refused(
-      [&] {
-        auto full = glued_on(MPI_COMM_WORLD);
-        add_scene(full, PaperTriplet{}, dt);
-        full.resume(file(ranks));
-      },
-      "no particles", "a resume into a scene with particles");
+  if constexpr (Glued) {
+    const auto refused = [&](auto&& resume, const std::string& want, const char* what) {
+      std::string got;
+      try {
+        resume();
+      } catch (const std::exception& e) {
+        got = e.what();
+      }
+      if (got.find(want) == std::string::npos)
+        check.fail(std::string(what) + " was not refused with '" + want + "': '" + got + "'");
+    };
+    refused(
+        [&] {
+          Distributed<Particle> plain = distributed<Particle>({});
+          plain.resume(file(ranks));
+        },
+        "scene", "a checkpoint of another scene type");
+    refused(
+        [&] {
+          auto other = on<Particle, Glued>(MPI_COMM_WORLD, 0.4);
+          other.resume(file(ranks));
+        },
+        "friction", "a checkpoint with another friction");
+    refused(
+        [&] {
+          auto none = on<Particle, Glued>(MPI_COMM_WORLD);
+          none.resume(file(ranks) + ".missing");
+        },
+        "cannot open", "a missing checkpoint");
+    refused(
+        [&] {
+          auto full = on<Particle, Glued>(MPI_COMM_WORLD);
+          add_scene(full, shape, dt);
+          full.resume(file(ranks));
+        },
+        "no particles", "a resume into a scene with particles");
+  }
   MPI_Barrier(MPI_COMM_WORLD);
   if (check.rank == 0)
     for (int r = 1; r <= ranks; ++r) std::remove(file(r).c_str());
@@ -537,8 +547,10 @@ int main(int argc, char** argv) {
   compare(check, grains::test::PaperTriplet{}, "triplets", world.ranks, Balance::model);
   // The triplets glued by Eq. 9 (the paper's scene): the pairs within its cut-off cross the ranks.
   compare<true>(check, grains::test::PaperTriplet{}, "glued triplets", world.ranks, Balance::model);
-  // Checkpoints written on 1 ... R ranks, byte-identical, resumed on each.
-  checkpoints(check, world.ranks);
+  // Checkpoints written on 1 ... R ranks, byte-identical, resumed on each: spheres (isotropic)
+  // and the glued triplets (turning, Eq. 9), with the refusals.
+  checkpoints<false>(check, world.ranks, sphere(), "spheres");
+  checkpoints<true>(check, world.ranks, grains::test::PaperTriplet{}, "glued triplets");
 
   // A tolerance that is not a fraction >= 0 is refused, naming itself.
   {
