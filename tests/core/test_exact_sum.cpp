@@ -3,6 +3,7 @@
 // summed exactly as 128-bit integers and converted once), and shown not to depend on the terms'
 // order or on how they are split and merged.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <grains/core/exact_sum.hpp>
@@ -161,6 +162,40 @@ TEST_CASE("ExactSum's canonical list depends on the exact value alone", "[exact_
   odd.clear();
   REQUIRE(same_bits(odd.value(), 0.0));
   REQUIRE(odd.canonical().empty());
+}
+
+TEST_CASE("ExactSum::add_terms gives add()'s sum in a few passes", "[exact_sum]") {
+  // Sets of 0 to 300 terms over 0, 5, 60 or 2000 binades (from the subnormals to 2^1010), with
+  // zeros, and now and then an infinity or a NaN: the same value and canonical list as the
+  // terms added one by one, and the terms left zero.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> centre(-1000, 990);
+  for (int trial = 0; trial < 4000; ++trial) {
+    const std::size_t n = rng() % 301;
+    const int spread = std::array<int, 4>{0, 5, 60, 2000}[trial % 4], at = centre(rng);
+    std::vector<double> t(n);
+    for (double& x : t) {
+      const int binade = at + (spread ? static_cast<int>(rng() % spread) - spread / 2 : 0);
+      x = rng() % 8 == 0 ? 0.0 : std::ldexp(mantissa(rng), std::clamp(binade, -1074, 1010));
+    }
+    if (n > 0 && trial % 89 == 0) t[rng() % n] = std::numeric_limits<double>::infinity();
+    if (n > 0 && trial % 97 == 0) t[rng() % n] = std::numeric_limits<double>::quiet_NaN();
+    ExactSum one_by_one, at_once;
+    for (const double x : t) one_by_one.add(x);
+    std::vector<double> scratch = t;
+    at_once.add_terms(scratch);
+    const double want = one_by_one.value(), got = at_once.value();
+    INFO("trial " << trial << ", " << n << " terms over " << spread << " binades");
+    if (std::isnan(want)) {
+      REQUIRE(std::isnan(got));
+      continue;
+    }
+    REQUIRE(same_bits(got, want));
+    REQUIRE(at_once.canonical() == one_by_one.canonical());
+    if (std::isfinite(want))
+      REQUIRE(std::all_of(scratch.begin(), scratch.end(), [](double x) { return x == 0.0; }));
+  }
 }
 
 TEST_CASE("ExactSum's expansion stays short and its edge cases hold", "[exact_sum]") {

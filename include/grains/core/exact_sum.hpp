@@ -21,8 +21,11 @@
 // infinities or a NaN term) and then are the value. An empty sum, and one whose terms cancel
 // exactly, is +0.0. The expansion's length does not grow with the number of terms: at most one
 // partial per bit of the binary64 range, in practice a few (tests/core/test_exact_sum.cpp).
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <utility>
@@ -103,6 +106,62 @@ class ExactSum {
     for (double p : partials) s.add(p);
     s.special_ = non_finite;
     return s;
+  }
+
+  /// Adds every one of `terms`, exactly, in a few passes over them instead of one carry through
+  /// the expansion per term; the terms are its scratch and are left zero. Each pass takes
+  /// sigma = 2^k >= 2 n max|t|: with Dekker's Fast-Two-Sum of sigma and t (|sigma| >= |t|),
+  /// q = (sigma + t) - sigma and t - q are exact, every q is a multiple of ulp(sigma) / 2 of
+  /// magnitude below sigma / (2 n) + ulp(sigma), so that their sum is exact in any order (below
+  /// sigma: 53 bits of ulp(sigma) / 2), and is added as one term; the rests t - q are at most
+  /// half an ulp of sigma: about 52 - log2(2n) bits less than the terms, so terms within a few
+  /// binades of each other take one pass or two (Rump, Ogita and Oishi, "Accurate floating-point
+  /// summation part I", SIAM J. Sci. Comput. 31, 189 (2008), ExtractVector). A pass's loop has no
+  /// carried rounding and vectorises. Non-finite terms, terms so large that sigma would overflow
+  /// and terms below 2^-959 are added one by one (add). The value is the one add() would give.
+  void add_terms(std::span<double> terms) {
+    const std::size_t n = terms.size();
+    double* __restrict t = terms.data();
+    constexpr std::size_t lanes = 8;  // independent sums of the q's (each exact)
+    constexpr std::uint64_t magnitude = ~(std::uint64_t{1} << 63), infinite = 0x7ffULL << 52;
+    int log_n = 0;  // ceil(log2 n)
+    while ((std::size_t{1} << log_n) < n) ++log_n;
+    for (;;) {
+      // The largest |t| as its bits (they order as the magnitudes do; an exponent field of all
+      // ones is an infinity or NaN).
+      std::uint64_t most = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        most = std::max(most, std::bit_cast<std::uint64_t>(t[i]) & magnitude);
+      if (most == 0) return;
+      const int e = std::max(1, static_cast<int>(most >> 52)) - 1022;  // max |t| < 2^e
+      const int k = e + 1 + log_n;                                     // 2^k >= 2 n max |t|
+      // One by one where a term is not finite, sigma would overflow, or the terms come near the
+      // subnormal range (below 2^-959), where a pass could no longer shrink the rests.
+      if (most >= infinite || k > 1000 || (most >> 52) < 64) {
+        for (std::size_t i = 0; i < n; ++i) {
+          add(t[i]);
+          t[i] = 0.0;
+        }
+        return;
+      }
+      const double sigma = std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+      double tau[lanes] = {};
+      const std::size_t whole = n / lanes * lanes;
+      for (std::size_t i = 0; i < whole; i += lanes)
+        for (std::size_t l = 0; l < lanes; ++l) {
+          const double q = (sigma + t[i + l]) - sigma;
+          t[i + l] -= q;
+          tau[l] += q;
+        }
+      for (std::size_t i = whole; i < n; ++i) {
+        const double q = (sigma + t[i]) - sigma;
+        t[i] -= q;
+        tau[0] += q;
+      }
+      double total = 0.0;
+      for (const double q : tau) total += q;  // exact: every partial sum is below sigma
+      add(total);
+    }
   }
 
   /// Back to the empty sum (+0), keeping the room of the expansion.

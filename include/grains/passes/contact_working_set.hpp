@@ -25,6 +25,7 @@
 #include <grains/core/simd.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <span>
 #include <vector>
 
 namespace grains::detail {
@@ -424,15 +425,19 @@ template <class Block, class HistoryAt, class KeptAt, class Slot, class Counted,
     keep_contact(blk, k, was[k], history_at(k), kept_at(k), out, slot(k), sums.fastest_new);
     also(k, p);
   }
+  alignas(64) double e[Block::capacity], d[Block::capacity], f[Block::capacity];
+  for (std::size_t k = 0; k < size; ++k) {
+    const bool c = counted(k);  // a term not counted is a zero, which changes no sum
+    e[k] = c ? blk.elastic[k] : 0.0;
+    d[k] = c ? blk.damping[k] : 0.0;
+    f[k] = c ? blk.friction[k] : 0.0;
+  }
   sums.elastic.clear();
   sums.damping.clear();
   sums.friction.clear();
-  for (std::size_t k = 0; k < size; ++k)
-    if (counted(k)) {
-      sums.elastic.add(blk.elastic[k]);
-      sums.damping.add(blk.damping[k]);
-      sums.friction.add(blk.friction[k]);
-    }
+  sums.elastic.add_terms(std::span<double>(e, size));
+  sums.damping.add_terms(std::span<double>(d, size));
+  sums.friction.add_terms(std::span<double>(f, size));
 }
 
 /// lane_of[0 .. m): the lanes 0 ... m - 1 (m <= 64) grouped by key(k), the groups in the order of

@@ -106,8 +106,8 @@ class LongRangePass {
   void count_bodies(std::span<const std::uint8_t> counted) noexcept { counted_ = counted; }
 
   /// Blocks [k0, k1) of the listed pairs through the pair law: each pair's force on its body i
-  /// and each block's energy (an exact sum; a pair beyond the cut-off adds its zero, which
-  /// changes no sum, so it is skipped). A potential that offers pair_kernel(m) is evaluated from
+  /// and each block's energy (an exact sum, ExactSum::add_terms; a pair beyond the cut-off adds
+  /// its zero, which changes no sum). A potential that offers pair_kernel(m) is evaluated from
   /// r^2 (no square root, no branch, no call: the loop vectorises).
   template <class Pairs>
   void evaluate_blocks(std::size_t k0, std::size_t k1, const Pairs& pairs, const Potential& pot,
@@ -155,10 +155,12 @@ class LongRangePass {
           en[k] = lp.energy;
         }
       }
+      if (!counted_.empty())
+        for (std::size_t k = 0; k < n; ++k)
+          if (counted_[pr[k].i] == 0) en[k] = 0.0;  // a zero changes no sum
       ExactSum& e = block_energy_[bi];
       e.clear();
-      for (std::size_t k = 0; k < n; ++k)
-        if (en[k] != 0.0 && (counted_.empty() || counted_[pr[k].i] != 0)) e.add(en[k]);
+      e.add_terms(std::span<double>(en, n));
     }
   }
 
@@ -201,12 +203,20 @@ class LongRangePass {
   /// Half of the trapezoid W += dt/2 (F(t) + F(t+dt)) . v(t+dt/2), called with the force before
   /// and after the evaluation (v is the kicked half-step velocity at both calls): each body's
   /// term dt/2 F . v added to the exact sum of the work (the counted bodies' alone where
-  /// count_bodies named them; a zero term changes no sum and is skipped).
+  /// count_bodies named them), a block of bodies at a time (ExactSum::add_terms).
   void add_work_half(const BodyArrays& B, double dt) {
     const double h = 0.5 * dt;
-    for (std::size_t i = 0; i < B.size(); ++i) {
-      const double w = h * (fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i]);
-      if (w != 0.0 && (counted_.empty() || counted_[i] != 0)) work_.add(w);
+    alignas(64) double w[block];
+    for (std::size_t i0 = 0; i0 < B.size(); i0 += block) {
+      const std::size_t m = std::min(block, B.size() - i0);
+      for (std::size_t k = 0; k < m; ++k) {
+        const std::size_t i = i0 + k;
+        w[k] = h * (fx_[i] * B.vx[i] + fy_[i] * B.vy[i] + fz_[i] * B.vz[i]);
+      }
+      if (!counted_.empty())
+        for (std::size_t k = 0; k < m; ++k)
+          if (counted_[i0 + k] == 0) w[k] = 0.0;  // a zero changes no sum
+      work_.add_terms(std::span<double>(w, m));
     }
   }
 
