@@ -301,17 +301,20 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> touching(const std::vector<
   return t;
 }
 
+/// Half the largest safe step of the scene of `shape`s [s].
+template <class Sc, class Particle>
+double half_limit(const Particle& shape) {
+  typename Sc::S probe = Sc::serial();
+  add_scene(probe, shape, 1.0);
+  return 0.5 * probe.time_step_limit().max_dt;
+}
+
 /// The bit-for-bit comparison on one scene of `shape`s.
 template <bool Glued = false, class Particle>
 void compare(Checker& check, const Particle& shape, const char* name, int ranks,
              grains::mpi::Balance balance) {
   using Sc = Scene<Particle, Glued>;
-  double dt = 0.0;
-  {
-    typename Sc::S probe = Sc::serial();
-    add_scene(probe, shape, 1.0);
-    dt = 0.5 * probe.time_step_limit().max_dt;
-  }
+  const double dt = half_limit<Sc>(shape);
   constexpr int steps = 1200, every = 100;
   typename Sc::S ref = Sc::serial();
   typename Sc::D dist = Sc::distributed();
@@ -428,12 +431,7 @@ std::vector<char> file_bytes(const std::string& path) {
 template <bool Glued, class Particle>
 void checkpoints(Checker& check, int ranks, const Particle& shape, const char* name) {
   using Sc = Scene<Particle, Glued>;
-  double dt = 0.0;
-  {
-    typename Sc::S probe = Sc::serial();
-    add_scene(probe, shape, 1.0);
-    dt = 0.5 * probe.time_step_limit().max_dt;
-  }
+  const double dt = half_limit<Sc>(shape);
   constexpr int n1 = 400, n2 = 400;
   typename Sc::S ref = Sc::serial();
   add_scene(ref, shape, dt);

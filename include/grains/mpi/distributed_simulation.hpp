@@ -434,14 +434,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   BodyArrays gather_bodies() {
     settle();
     const std::size_t w = 1 + BodyArrays::array_names.size();
-    std::vector<double> mine;
-    mine.reserve(owned_block_.size() * w);
-    for (std::size_t l = 0; l < bodies_.size(); ++l)
-      if (owned_[l]) {
-        mine.push_back(std::bit_cast<double>(gid_[l]));
-        for (const auto* a : bodies_.arrays()) mine.push_back((*a)[l]);
-      }
-    const std::vector<double> all = all_gather(mine, "gather_bodies");
+    const std::vector<double> all = all_gather(pack_owned(false), "gather_bodies");
     BodyArrays out;
     out.resize(total_);
     auto arrays = out.arrays();
@@ -482,25 +475,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     settle();
     constexpr const char* where = "grains::mpi::DistributedSimulation::checkpoint";
     const std::size_t nr = state_.size(), width = record_width();
-    std::vector<double> mine;
-    mine.reserve(owned_block_.size() * width);
-    for (std::size_t l = 0; l < bodies_.size(); ++l)
-      if (owned_[l]) {
-        mine.push_back(std::bit_cast<double>(gid_[l]));
-        for (const auto* a : bodies_.arrays()) mine.push_back((*a)[l]);
-        for (std::size_t m = 0; m < spb; ++m) {
-          const std::size_t sp = l * spb + m;
-          for (const double v :
-               {spheres_.bx[sp], spheres_.by[sp], spheres_.bz[sp], spheres_.radius[sp]})
-            mine.push_back(v);
-        }
-        for (std::size_t a = 0; a < nr; ++a) mine.push_back((*state_[a])[l]);
-        if constexpr (has_long_range) {
-          const Eigen::Vector3d f = lr_.force(l);
-          for (int k = 0; k < 3; ++k) mine.push_back(f[k]);
-        }
-      }
-    const std::vector<double> all = gather_root(mine, where);
+    const std::vector<double> all = gather_root(pack_owned(true), where);
     std::vector<double> contacts;
     live_contacts(
         [&](std::uint64_t a, std::uint64_t b, const History& h, std::uint32_t I, std::uint32_t) {
@@ -781,6 +756,31 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// offsets and radii, its rotation state, its long-range force.
   std::size_t record_width() const {
     return 1 + BodyArrays::array_names.size() + 4 * spb + state_.size() + (has_long_range ? 3 : 0);
+  }
+  /// Each owned body's id (its bits) and 27 arrays, and with `whole` the rest of its checkpoint
+  /// record (record_width), in local order.
+  std::vector<double> pack_owned(bool whole) const {
+    std::vector<double> out;
+    out.reserve(owned_block_.size() *
+                (whole ? record_width() : 1 + BodyArrays::array_names.size()));
+    for (std::size_t l = 0; l < bodies_.size(); ++l) {
+      if (!owned_[l]) continue;
+      out.push_back(std::bit_cast<double>(gid_[l]));
+      for (const auto* a : bodies_.arrays()) out.push_back((*a)[l]);
+      if (!whole) continue;
+      for (std::size_t m = 0; m < spb; ++m) {
+        const std::size_t sp = l * spb + m;
+        for (const double v :
+             {spheres_.bx[sp], spheres_.by[sp], spheres_.bz[sp], spheres_.radius[sp]})
+          out.push_back(v);
+      }
+      for (const AlignedVector<double>* a : state_) out.push_back((*a)[l]);
+      if constexpr (has_long_range) {
+        const Eigen::Vector3d f = lr_.force(l);
+        for (int k = 0; k < 3; ++k) out.push_back(f[k]);
+      }
+    }
+    return out;
   }
   static void sort_records(std::vector<Record>& r) {
     std::sort(r.begin(), r.end(), [](const Record& x, const Record& y) {
