@@ -283,18 +283,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         [this](std::uint32_t s) { return order_.user_sphere(s); });
     total_ = bodies_.size();
     make_layout();
-    // Rank 0 starts with every body (id: its stored place), the others with none.
-    BodyBlock all;
-    all.extra_per_body = 4 * spb;
-    if (rank_ == 0) {
-      all.resize(total_);
-      copy_bodies(bodies_, all.bodies, total_, [](std::size_t i) { return i; });
-      for (std::size_t i = 0; i < total_; ++i) {
-        all.id[i] = i;
-        put_spheres(all, i, i);
-      }
-    }
-    redistribute(std::move(all), true);
+    redistribute(all_on_rank_0(), true);
     guarded([&] {
       bodies_.clear_forces();
       add_fields(true, 0, bodies_.size());
@@ -635,20 +624,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         state_.push_back(v);
       }
     }
-    BodyBlock all;
-    all.extra_per_body = 4 * spb + state_.size();
-    if (rank_ == 0) {
-      all.resize(total_);
-      copy_bodies(bodies_, all.bodies, total_, [](std::size_t i) { return i; });
-      for (std::size_t i = 0; i < total_; ++i) {
-        all.id[i] = i;
-        put_spheres(all, i, i);
-      }
-    }
     std::vector<Record> carried(w.contact_a.size());
     for (std::size_t c = 0; c < carried.size(); ++c)
       carried[c] = {w.contact_a[c], w.contact_b[c], w.contact_history[c]};
-    redistribute(std::move(all), true, &carried);
+    redistribute(all_on_rank_0(), true, &carried);
     // The energies so far are rank 0's share (each rank adds its own from here on); the forces of
     // the last evaluation, for the next step's long-range work.
     if (rank_ == 0) {
@@ -1141,6 +1120,21 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         ++k;
       }
     return o;
+  }
+  /// Every body of the whole scene (held on every rank, in stored order) on rank 0, its id its
+  /// stored place, with its spheres and rotation state; the other ranks' blocks empty.
+  BodyBlock all_on_rank_0() const {
+    BodyBlock all;
+    all.extra_per_body = 4 * spb + state_.size();
+    if (rank_ == 0) {
+      all.resize(total_);
+      copy_bodies(bodies_, all.bodies, total_, [](std::size_t i) { return i; });
+      for (std::size_t i = 0; i < total_; ++i) {
+        all.id[i] = i;
+        put_spheres(all, i, i);
+      }
+    }
+    return all;
   }
   /// Body i's sphere offsets and radii into block slot k (from local or stored body i).
   void put_spheres(BodyBlock& block, std::size_t k, std::size_t i) const {
