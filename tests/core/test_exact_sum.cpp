@@ -3,6 +3,7 @@
 // summed exactly as 128-bit integers and converted once), and shown not to depend on the terms'
 // order or on how they are split and merged.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <grains/core/exact_sum.hpp>
@@ -112,6 +113,89 @@ TEST_CASE("ExactSum does not depend on order, split or merge order", "[exact_sum
     REQUIRE(same_bits(merged.value(), reference));
   }
   REQUIRE(naive_changed);  // the control: plain addition does depend on the order
+}
+
+TEST_CASE("ExactSum's canonical list depends on the exact value alone", "[exact_sum]") {
+  std::vector<double> t = fixed_point_terms(3000, 13);
+  for (int k = -200; k <= 200; k += 29) t.push_back(std::ldexp(k % 2 ? -1.1 : 1.9, k));
+  ExactSum whole;
+  for (const double x : t) whole.add(x);
+  const std::vector<double> list = whole.canonical();
+  // Several terms (the sum spans many binades), each the rest rounded: decreasing in magnitude,
+  // each more than twice the next (the rest is at most half an ulp of the one before), no zero.
+  REQUIRE(list.size() > 2);
+  REQUIRE(same_bits(list[0], whole.value()));
+  for (std::size_t k = 1; k < list.size(); ++k) {
+    REQUIRE(list[k] != 0.0);
+    REQUIRE(std::abs(list[k - 1]) > 2.0 * std::abs(list[k]));
+  }
+  // The same list from the same terms in other orders and splits (threads, ranks), whose
+  // partials differ.
+  std::mt19937 rng(3);
+  bool partials_differed = false;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::shuffle(t.begin(), t.end(), rng);
+    const std::size_t parts = 1 + static_cast<std::size_t>(trial % 4);
+    std::vector<ExactSum> piece(parts);
+    for (std::size_t i = 0; i < t.size(); ++i) piece[i * parts / t.size()].add(t[i]);
+    ExactSum merged;
+    for (const ExactSum& p : piece) merged.merge(p);
+    const auto a = merged.partials(), b = whole.partials();
+    partials_differed = partials_differed || !std::equal(a.begin(), a.end(), b.begin(), b.end());
+    REQUIRE(merged.canonical() == list);
+  }
+  REQUIRE(partials_differed);  // the control: the expansions themselves differ
+  // Read back, the list is the same exact sum: more terms added to it give the same value as
+  // added to the original.
+  ExactSum back = ExactSum::from_terms(list), original = whole;
+  for (const double x : fixed_point_terms(500, 17)) {
+    back.add(x);
+    original.add(x);
+  }
+  REQUIRE(same_bits(back.value(), original.value()));
+  REQUIRE(back.canonical() == original.canonical());
+  // +0 is the empty list; a non-finite sum is its non-finite part alone; clear() empties.
+  REQUIRE(ExactSum{}.canonical().empty());
+  ExactSum odd = whole;
+  odd.add(std::numeric_limits<double>::infinity());
+  REQUIRE(odd.canonical() == std::vector<double>{std::numeric_limits<double>::infinity()});
+  odd.clear();
+  REQUIRE(same_bits(odd.value(), 0.0));
+  REQUIRE(odd.canonical().empty());
+}
+
+TEST_CASE("ExactSum::add_terms gives add()'s sum in a few passes", "[exact_sum]") {
+  // Sets of 0 to 300 terms over 0, 5, 60 or 2000 binades (from the subnormals to 2^1010), with
+  // zeros, and now and then an infinity or a NaN: the same value and canonical list as the
+  // terms added one by one, and the terms left zero.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> centre(-1000, 990);
+  for (int trial = 0; trial < 4000; ++trial) {
+    const std::size_t n = rng() % 301;
+    const int spread = std::array<int, 4>{0, 5, 60, 2000}[trial % 4], at = centre(rng);
+    std::vector<double> t(n);
+    for (double& x : t) {
+      const int binade = at + (spread ? static_cast<int>(rng() % spread) - spread / 2 : 0);
+      x = rng() % 8 == 0 ? 0.0 : std::ldexp(mantissa(rng), std::clamp(binade, -1074, 1010));
+    }
+    if (n > 0 && trial % 89 == 0) t[rng() % n] = std::numeric_limits<double>::infinity();
+    if (n > 0 && trial % 97 == 0) t[rng() % n] = std::numeric_limits<double>::quiet_NaN();
+    ExactSum one_by_one, at_once;
+    for (const double x : t) one_by_one.add(x);
+    std::vector<double> scratch = t;
+    at_once.add_terms(scratch);
+    const double want = one_by_one.value(), got = at_once.value();
+    INFO("trial " << trial << ", " << n << " terms over " << spread << " binades");
+    if (std::isnan(want)) {
+      REQUIRE(std::isnan(got));
+      continue;
+    }
+    REQUIRE(same_bits(got, want));
+    REQUIRE(at_once.canonical() == one_by_one.canonical());
+    if (std::isfinite(want))
+      REQUIRE(std::all_of(scratch.begin(), scratch.end(), [](double x) { return x == 0.0; }));
+  }
 }
 
 TEST_CASE("ExactSum's expansion stays short and its edge cases hold", "[exact_sum]") {
