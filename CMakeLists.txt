@@ -7,6 +7,8 @@ include(CMakePackageConfigHelpers)
 option(GRAINS_BUILD_TESTS "Build the grains test suite" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINS_BUILD_EXAMPLES "Build the grains examples and tools" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINS_BUILD_BENCHMARKS "Build the grains benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
+option(GRAINS_BENCH_SYNTAX_ONLY
+       "The default build checks the benchmarks' sources with -fsyntax-only; each builds on request" OFF)
 option(GRAINS_WERROR "Treat warnings as errors in grains' own targets" OFF)
 option(GRAINS_NATIVE "Compile grains' own executables with -march=native" ON)
 option(GRAINS_SANITIZE "Build grains' own executables with AddressSanitizer + UBSan" OFF)

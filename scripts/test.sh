@@ -7,7 +7,10 @@ scripts/install-deps.sh
 scripts/check-format.sh  # one style: every tracked C++ source as clang-format-14 makes it
 jobs=$(nproc)
 
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=ON
+# The benchmarks are checked, not built: no test runs them, and the front end (-fsyntax-only) finds
+# what a change breaks in them; `cmake --build build/release --target <bench>` builds one.
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRAINS_WERROR=ON \
+      -DGRAINS_BENCH_SYNTAX_ONLY=ON
 # Sanitizers: the library's run-time tests, without the whole-bed runs labelled slow (their
 # physics is in the unit tests that do run here). No benchmarks, no header check and no
 # command-line tools: the tools are built once, in the release tree, whose tests run them
