@@ -16,7 +16,8 @@ Inputs (each measured, see docs/mpi.md):
 
 Model: a rank owns n = N / R bodies, a cube of n^(1/3) body spacings on a side; its ghosts are the
 shell of depth H around it, (n^(1/3) + 2H)^3 - n; it exchanges with its 26 neighbours one message
-each way per step (16 doubles per ghost) and takes part in one vote (an allreduce: 2 log2 R
+each way per step (16 doubles per ghost). On 2 ranks the cut is one plane: H N^(2/3) ghosts, one
+neighbour (the measured case the inputs come from) and takes part in one vote (an allreduce: 2 log2 R
 latencies). Time per step = I (C n + G ghosts) + 26 A + bytes / B + 2 log2(R) A, against C N on
 one rank. Prints the time per step, the ghost fraction and the parallel efficiency.
 """
@@ -28,11 +29,14 @@ def step_time(n_total, ranks, a):
     n = n_total / ranks
     if ranks == 1:
         return a.compute_ns * 1e-9 * n, 0.0
-    side = n ** (1.0 / 3.0)
-    ghosts = (side + 2.0 * a.shell) ** 3 - n
+    if ranks == 2:  # one plane through a cube of N: one neighbour, one face of ghosts
+        ghosts, neighbours = a.shell * n_total ** (2.0 / 3.0), 1
+    else:
+        side = n ** (1.0 / 3.0)
+        ghosts, neighbours = (side + 2.0 * a.shell) ** 3 - n, 26
     compute = a.imbalance * (a.compute_ns * n + a.ghost_ns * ghosts) * 1e-9
     bytes_in = 16 * 8 * ghosts
-    messages = 26 * a.latency_us * 1e-6 + bytes_in / (a.bandwidth_gbs * 1e9)
+    messages = neighbours * a.latency_us * 1e-6 + bytes_in / (a.bandwidth_gbs * 1e9)
     vote = 2.0 * math.log2(ranks) * a.latency_us * 1e-6
     return compute + messages + vote, ghosts / n
 
