@@ -350,8 +350,10 @@ class Simulation : detail::SceneState<Particle, Policies...> {
 
   /// Energies now. With contacts or a long-range potential the stored energies come from the last
   /// force evaluation, so call it after initialize() (or a step). Each is an exact sum of its
-  /// terms (one per body, contact, pair, field and step; ExactSum), rounded once: its bits do not
-  /// depend on the thread count, nor on the rank count of a grains::mpi::DistributedSimulation.
+  /// terms (ExactSum), rounded once: one per body for the kinetic and field energies and for the
+  /// contacts' (each body's ledger, BodyArrays::contact_elastic and the rest), one per pair and
+  /// step for the long range. Its bits do not depend on the thread count, nor on the rank count of
+  /// a grains::mpi::DistributedSimulation. O(N).
   EnergyReport energy() const {
     if constexpr (has_contact_law || has_long_range) require_initialized("energy");
     EnergyReport e;
@@ -362,9 +364,11 @@ class Simulation : detail::SceneState<Particle, Policies...> {
     e.kinetic_rotation = turning.value();
     e.field_potential = field.value();
     if constexpr (has_contact_law) {
-      e.elastic = contact_.elastic.value();
-      e.dissipated_damping = contact_.damping.value();
-      e.dissipated_friction = contact_.friction.value();
+      ExactSum elastic, damping = contact_.damping, friction = contact_.friction;
+      detail::add_contact_energies(elastic, damping, friction, bodies_, 0, bodies_.size());
+      e.elastic = elastic.value();
+      e.dissipated_damping = damping.value();
+      e.dissipated_friction = friction.value();
     }
     if constexpr (has_long_range) {
       // V(t) - V(t0) = -W for a continuous potential; what is left is the jumps (plus the

@@ -74,6 +74,56 @@ TEST_CASE("a pair crossing Eq. 9's window at 3 and 2 R_eff: the jumps are bounde
   }
 }
 
+TEST_CASE("each body's energy ledger: its contact's Hertz energy and dissipation, one body each",
+          "[step][energy]") {
+  // Two 0.1 um spheres collide head-on with restitution 0.5. The contact's terms go to one body's
+  // ledger (the owner of sphere i), the other's stays zero; mid-collision its elastic energy is
+  // Hertz's 8/15 E* sqrt(R*) d^(5/2) of the overlap d, and after the collision no energy is stored
+  // in either while the damping work stays where it was dissipated.
+  const SolidSphere ball{1e-7};
+  const HertzMindlin law = paper_law(0.5, 0.0);
+  Simulation<SolidSphere, HertzMindlin> sim{law};
+  const double v = 0.2, r = 1e-7;
+  sim.add_particle(ball, {0, 0, 0}, Eigen::Quaterniond::Identity(), {0.5 * v, 0, 0});
+  sim.add_particle(ball, {2 * r + 1e-9, 0, 0}, Eigen::Quaterniond::Identity(), {-0.5 * v, 0, 0});
+  sim.set_expected_impact_speed(v);
+  sim.set_time_step(sim.time_step_limit().max_dt);
+  sim.initialize();
+  const double e_star = law.young_modulus / (2 * (1 - law.poisson_ratio * law.poisson_ratio));
+  bool touched = false;
+  double damping_at_end = 0.0;
+  for (int n = 0; n < 100000; ++n) {
+    sim.step();
+    const BodyArrays& b = sim.bodies();
+    const double d = 2 * r - (b.x[1] - b.x[0]);
+    const auto e = sim.energy();
+    if (d > 0.0) {
+      touched = true;
+      const double u = 8.0 / 15.0 * e_star * std::sqrt(0.5 * r) * std::pow(d, 2.5);
+      INFO("step " << n << " overlap " << d << " m: ledgers " << b.contact_elastic[0] << ", "
+                   << b.contact_elastic[1] << " J, Hertz " << u << " J");
+      // Exactly one body holds the contact's terms; the report is its ledger.
+      REQUIRE(std::min(b.contact_elastic[0], b.contact_elastic[1]) == 0.0);
+      const std::size_t holder = b.contact_elastic[0] > 0.0 ? 0 : 1;
+      REQUIRE(b.contact_damping[1 - holder] == 0.0);
+      REQUIRE(e.elastic == b.contact_elastic[holder]);
+      REQUIRE(e.dissipated_damping == b.contact_damping[holder]);
+      if (d > 1e-6 * r)  // not at the edge, where the touch test's rounding decides
+        REQUIRE(grains_test::close(b.contact_elastic[holder], u, 1e-12, u));
+    } else if (touched) {
+      REQUIRE(b.contact_elastic[0] == 0.0);
+      REQUIRE(b.contact_elastic[1] == 0.0);
+      REQUIRE(e.elastic == 0.0);
+      damping_at_end = e.dissipated_damping;
+      break;
+    }
+  }
+  REQUIRE(touched);
+  // Restitution 0.5: three quarters of the relative motion's kinetic energy went to the damping.
+  const double k0 = 0.5 * (0.5 * ball.mass()) * v * v;
+  REQUIRE(grains_test::close(damping_at_end, 0.75 * k0, 0.02, k0));
+}
+
 TEST_CASE("strongest cohesion: a cluster of triplets under gravity and LJ force ~10 weights",
           "[step][long-range][hard]") {
   // The paper's zeta_LJ ~ 10 (its epsilon = 50): the attraction at 2 R_eff is ten triplet weights.

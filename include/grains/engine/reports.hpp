@@ -76,6 +76,17 @@ inline void add_kinetic(ExactSum& translation, ExactSum& rotation, const BodyArr
                         B.iz[i] * B.wz[i] * B.wz[i]));
   }
 }
+/// The contact energy ledgers of bodies [first, last) (BodyArrays::contact_elastic and the rest)
+/// added to the exact sums of the elastic energy stored now and of the damping and friction
+/// dissipation so far [J]: one term per body.
+inline void add_contact_energies(ExactSum& elastic, ExactSum& damping, ExactSum& friction,
+                                 const BodyArrays& B, std::size_t first, std::size_t last) {
+  for (std::size_t i = first; i < last; ++i) {
+    elastic.add(B.contact_elastic[i]);
+    damping.add(B.contact_damping[i]);
+    friction.add(B.contact_friction[i]);
+  }
+}
 }  // namespace detail
 
 }  // namespace grains

@@ -98,7 +98,7 @@ class RankLayout {
 
 namespace detail {
 
-/// Doubles per body on the wire: the id's bits, the 27 state arrays, the extras.
+/// Doubles per body on the wire: the id's bits, the 30 state arrays, the extras.
 inline std::size_t record_size(const BodyBlock& b) {
   return 1 + BodyArrays::array_names.size() + b.extra_per_body;
 }

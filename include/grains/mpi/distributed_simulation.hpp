@@ -399,13 +399,14 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     settle();
     enum { translation, turning, field, elastic, damping, friction, potential_now, work, count };
     std::vector<ExactSum> sums(count);
+    sums[damping] = contact_.damping;
+    sums[friction] = contact_.friction;
     for (const auto& [b, e] : owned_runs_) {
       grains::detail::add_kinetic(sums[translation], sums[turning], bodies_, b, e);
       Base::add_field_energies(sums[field], b, e);
+      grains::detail::add_contact_energies(sums[elastic], sums[damping], sums[friction], bodies_, b,
+                                           e);
     }
-    sums[elastic] = contact_.elastic;
-    sums[damping] = contact_.damping;
-    sums[friction] = contact_.friction;
     if constexpr (has_long_range) {
       sums[potential_now] = lr_.energy_sum();
       sums[work] = lr_.work_sum();
@@ -477,10 +478,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
           if (owned_[I]) append_record(contacts, a, b, h);
         });
     const std::vector<double> all_contacts = gather_root(contacts, where);
-    std::vector<ExactSum> sums{contact_.elastic, contact_.damping, contact_.friction, {}, {}};
+    std::vector<ExactSum> sums{contact_.damping, contact_.friction, {}, {}};
     if constexpr (has_long_range) {
-      sums[3] = lr_.energy_sum();
-      sums[4] = lr_.work_sum();
+      sums[2] = lr_.energy_sum();
+      sums[3] = lr_.work_sum();
     }
     const std::vector<ExactSum> total = all_sum(std::span<const ExactSum>(sums), comm_);
     std::string error;
@@ -518,12 +519,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
           w.contact_b.push_back(c.b);
           w.contact_history.push_back(c.history);
         }
-        w.elastic = total[0].value();
-        w.damping = total[1].canonical();
-        w.friction = total[2].canonical();
+        w.damping = total[0].canonical();
+        w.friction = total[1].canonical();
         if constexpr (has_long_range) {
-          w.lr_energy = total[3].value();
-          w.lr_work = total[4].canonical();
+          w.lr_energy = total[2].value();
+          w.lr_work = total[3].canonical();
           w.lr_energy0 = lr_.initial_energy();
         }
         grains::checkpoint::Saver saver;
@@ -637,7 +637,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     // The energies so far are rank 0's share (each rank adds its own from here on); the forces of
     // the last evaluation, for the next step's long-range work.
     if (rank_ == 0) {
-      contact_.elastic = ExactSum::from_terms(std::span<const double>(&w.elastic, 1));
       contact_.damping = ExactSum::from_terms(w.damping);
       contact_.friction = ExactSum::from_terms(w.friction);
     }
@@ -674,7 +673,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     double checked_speed = 0.0;                       ///< [m/s]
     std::vector<std::uint64_t> contact_a, contact_b;  ///< as Record, sorted by (a, b)
     std::vector<History> contact_history;
-    double elastic = 0.0;                      ///< [J]
     std::vector<double> damping, friction;     ///< canonical lists of the exact sums [J]
     std::vector<double> lr_fx, lr_fy, lr_fz;   ///< [stored body] long-range force [N]
     double lr_energy = 0.0, lr_energy0 = 0.0;  ///< [J]
@@ -706,7 +704,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     a.state("contact_a", w.contact_a);
     a.state("contact_b", w.contact_b);
     a.state("contact_history", w.contact_history);
-    a.state("energy", w.elastic);
     a.state("dissipated_damping", w.damping);
     a.state("dissipated_friction", w.friction);
     if constexpr (has_long_range) {
@@ -737,12 +734,12 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     std::apply([&](auto&... p) { (one(p), ...); }, policies_);
     if constexpr (Base::uses_default_rotation) one(Base::default_rotation_);
   }
-  /// The doubles of one owned body in a checkpoint's gather: its id, its 27 arrays, its spheres'
+  /// The doubles of one owned body in a checkpoint's gather: its id, its 30 arrays, its spheres'
   /// offsets and radii, its rotation state, its long-range force.
   std::size_t record_width() const {
     return 1 + BodyArrays::array_names.size() + 4 * spb + state_.size() + (has_long_range ? 3 : 0);
   }
-  /// Each owned body's id (its bits) and 27 arrays, and with `whole` the rest of its checkpoint
+  /// Each owned body's id (its bits) and 30 arrays, and with `whole` the rest of its checkpoint
   /// record (record_width), in local order.
   std::vector<double> pack_owned(bool whole) const {
     std::vector<double> out;
@@ -887,9 +884,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     add_fields(false, 0, bodies_.size());
     const std::span<const SpherePair> pairs(pairs_);
     contact_.prepare(pairs.size());
-    // The energies count the contacts of the owned bodies alone (each contact once over ranks).
-    contact_.counted_bodies = owned_;
-    if constexpr (has_boundary) walls_.count_bodies(owned_);
     const std::size_t n = contact_.template run_on_share<has_boundary>(
         schedule_, pairs, spheres_, bodies_, dt(), walls_, wall_pair());
     if constexpr (has_long_range) {

@@ -6,7 +6,7 @@
 //
 //   touch_test (chunks of the list, the thread of each chunk's first body) -> count (serial) ->
 //   list_touching (chunks) -> block_of (blocks of 64 through the law, the thread of each block's
-//   first body) -> add_energies (serial, block order) -> gather (each body, its thread).
+//   first body) -> tally (serial) -> gather (each body, its thread).
 //
 // Each contact's history lives in contact order (entry k that of touching[k]; as columns where the
 // law has lanes: HistoryStore), moved by the blocks into a second array from the last evaluation's
@@ -16,8 +16,9 @@
 // after carry the history of every live contact over (both lists sorted by (i, j): one merge, no
 // hashing). Deterministic by
 // construction: each contact writes its own outputs; each body sums its contacts in list order (as
-// sphere i's owner, then as sphere j's); energies are summed per block, then over blocks in order.
-// The result is the same to the bit for any number of threads. Its fields are public for the
+// sphere i's owner, then as sphere j's), and as sphere i's owner adds its contacts' energy terms,
+// in list order, to its ledger (BodyArrays::contact_elastic and the rest). The result is the same
+// to the bit for any number of threads. Its fields are public for the
 // Simulation to read (for_each_contact, the step's pieces); only the pass writes them, the
 // checkpoint included.
 #include <Eigen/Core>
@@ -91,23 +92,18 @@ struct ContactPass {
   /// so that J's gather reads one stream, in its own order, with no index or touch flag.
   AlignedVector<JOutput> j_out;
   std::vector<Block> block = std::vector<Block>(1);  ///< one per thread
-  std::vector<BlockSums> block_sums;
-  ContactOutputs out;  ///< [touching slot] of the sphere contacts
+  std::vector<double> fastest_new;                   ///< [block] its fastest first impact [m/s]
+  ContactOutputs out;                                ///< [touching slot] of the sphere contacts
   std::vector<SpherePair> saved_keys;
   std::vector<History> saved_history;
   /// [pair] a checkpoint's history and force of each listed pair (zeros where not active): the
   /// layout of docs/checkpoint.md, made for a save and read back by a load (loaded()).
   std::vector<History> pair_history;
   std::vector<Eigen::Vector3d> pair_force;
-  // The energies as exact sums over the counted contacts (ExactSum: the same value whichever
-  // blocks, threads or ranks formed them).
-  ExactSum elastic;   ///< stored now [J]
-  ExactSum damping;   ///< dissipated so far, over every contact and step [J]
-  ExactSum friction;  ///< dissipated so far, over every contact and step [J]
-  /// [body] whether its contacts (as sphere i's owner) count in the energies; empty: all do. A
-  /// rank of grains::mpi::DistributedSimulation counts those of its owned bodies, so that a
-  /// contact evaluated on two ranks is counted once.
-  std::span<const std::uint8_t> counted_bodies;
+  // The dissipation the bodies' ledgers do not hold (the stiff damping's work, one term per
+  // step), as exact sums (the same value whichever threads or ranks formed them).
+  ExactSum damping;            ///< [J]
+  ExactSum friction;           ///< [J]
   double checked_speed = 0.0;  ///< impact speed the step was checked for [m/s]
   std::size_t contacts = 0;    ///< sphere-sphere contacts at the last force evaluation
 
@@ -119,19 +115,17 @@ struct ContactPass {
   /// The impact speed the step is checked for now [m/s].
   void set_checked_speed(double speed) { checked_speed = speed; }
 
-  /// Serial, after the blocks of n touching contacts: their energies into the tally (elastic
-  /// now, the dissipated ones added), after check(fastest first impact [m/s]).
+  /// Serial, after the blocks of n touching contacts: check(their fastest first impact [m/s]).
   template <class Check>
   void tally(std::size_t n, Check&& check) {
     contacts = n;
     std::swap(history, history_next);  // the blocks' histories are now the last evaluation's
-    elastic.clear();
-    check(add_energies(n, elastic, damping, friction));
+    check(fastest_of(fastest_new, (n + block_size - 1) / block_size));
   }
-  /// Then the wall pass's blocks, likewise added.
+  /// Then the wall pass's blocks likewise.
   template <class Walls, class Check>
   void tally_walls(const Walls& walls, Check&& check) {
-    check(walls.add_energies(block_size, elastic, damping, friction));
+    check(walls.fastest_first_impact(block_size));
   }
 
   /// The touching and listed pairs each of nb bodies owns as sphere i's owner (the share plans).
@@ -221,20 +215,17 @@ struct ContactPass {
     pair_history = {};
     pair_force = {};
   }
-  /// The energies (the dissipated ones as their canonical lists: the exact sums, whatever formed
-  /// them), the checked speed and the count. A save puts each sum back from its list too: the
-  /// same exact value.
+  /// The dissipation apart from the bodies' ledgers (as its canonical lists: the exact sums,
+  /// whatever formed them), the checked speed and the count. A save puts each sum back from its
+  /// list too: the same exact value.
   template <class Archive>
   void checkpoint_tally(Archive& a) {
-    double stored = elastic.value();
-    a.state("energy", stored);
-    elastic = ExactSum::from_terms(std::span<const double>(&stored, 1));
     std::vector<double> d = damping.canonical(), f = friction.canonical();
     a.state("dissipated_damping", d);
     a.state("dissipated_friction", f);
     damping = ExactSum::from_terms(d);
     friction = ExactSum::from_terms(f);
-    a.state("energy", checked_speed);
+    a.state("checked_speed", checked_speed);
     a.state("contacts", contacts);
   }
 
@@ -289,9 +280,13 @@ struct ContactPass {
     if constexpr (Walls) w = walls.contacts();
     if (n + w > 0)
       schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) {
-        gather(b0, b1, n, B, [&](std::size_t I) {
-          if constexpr (Walls) walls.gather(I, B);
+        gather(b0, b1, n, B, [&](std::size_t I, double& e, double& d, double& f) {
+          if constexpr (Walls) walls.gather(I, B, e, d, f);
         });
+      });
+    else  // no contact now: no elastic energy in any body's (the dissipation stays)
+      schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) {
+        std::fill(B.contact_elastic.begin() + b0, B.contact_elastic.begin() + b1, 0.0);
       });
   }
 
@@ -375,8 +370,8 @@ struct ContactPass {
     full_test = false;
     const std::size_t n = offsets_from_counts(chunk_touching);
     if (block.size() < static_cast<std::size_t>(threads)) block.resize(threads);
-    if (block_sums.size() < (n + block_size - 1) / block_size)
-      block_sums.resize((n + block_size - 1) / block_size);
+    if (fastest_new.size() < (n + block_size - 1) / block_size)
+      fastest_new.resize((n + block_size - 1) / block_size);
     out.reserve(n);
     history_next.reserve(n);
     return n;
@@ -512,11 +507,9 @@ struct ContactPass {
         c.history_next.set(slot(k), h);
       }
     JOutput* __restrict j_out = c.j_out.data();
-    const std::span<const std::uint8_t> counted = c.counted_bodies;
-    keep_block(
-        c.block_sums[bi], blk, m, tk, was, [](std::size_t) -> History* { return nullptr; },
+    c.fastest_new[bi] = keep_block(
+        blk, m, tk, was, [](std::size_t) -> History* { return nullptr; },
         [](std::size_t) -> double* { return nullptr; }, c.out, slot,
-        [&](std::size_t k) { return counted.empty() || counted[owners[tk[k]].i] != 0; },
         [&](std::size_t k, std::uint32_t p) {
           j_out[jplace[p]] = {blk.fx[k], blk.fy[k], blk.fz[k], blk.rjx[k], blk.rjy[k], blk.rjz[k]};
         });
@@ -540,6 +533,12 @@ struct ContactPass {
     const double* __restrict tiy = c.out.tiy.data();
     const double* __restrict tiz = c.out.tiz.data();
     const JOutput* __restrict jout = c.j_out.data();
+    const double* __restrict oel = c.out.elastic.data();
+    const double* __restrict odm = c.out.damping.data();
+    const double* __restrict ofr = c.out.friction.data();
+    double* __restrict el = B.contact_elastic.data();
+    double* __restrict dm = B.contact_damping.data();
+    double* __restrict fr = B.contact_friction.data();
     double* __restrict fx = B.fx.data();
     double* __restrict fy = B.fy.data();
     double* __restrict fz = B.fz.data();
@@ -550,7 +549,8 @@ struct ContactPass {
     std::size_t k =
         static_cast<std::size_t>(std::lower_bound(touch, touch + n, ifirst[b0]) - touch);
     for (std::size_t I = b0; I < b1; ++I) {
-      before(I);  // the body's wall contacts first
+      double e = 0.0, d = 0.0, f = 0.0;  // the step's energy terms of its contacts [J]
+      before(I, e, d, f);                // the body's wall contacts first
       double ax = 0.0, ay = 0.0, az = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
       for (const std::uint32_t end = ifirst[I + 1]; k < n && touch[k] < end; ++k) {
         ax += ofx[k];
@@ -559,7 +559,13 @@ struct ContactPass {
         bx += tix[k];
         by += tiy[k];
         bz += tiz[k];
+        e += oel[k];
+        d += odm[k];
+        f += ofr[k];
       }
+      el[I] = e;
+      dm[I] += d;
+      fr[I] += f;
       for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
         const JOutput& o = jout[q];
         ax -= o.fx;
@@ -727,12 +733,6 @@ struct ContactPass {
     for (std::size_t q = 0; q < n; ++q) c.j_place[j_pairs[q]] = static_cast<std::uint32_t>(q);
     c.j_out.assign(n, JOutput{});  // the pairs that touch write theirs before any gather
     c.full_test = true;            // a new list, or a load: every pair tested anew
-  }
-
-  /// Serial: the blocks' energies (of n touching) added in block order; returns the fastest
-  /// first impact [m/s].
-  double add_energies(std::size_t n, ExactSum& e, ExactSum& d, ExactSum& f) const {
-    return sum_blocks(block_sums, (n + block_size - 1) / block_size, e, d, f);
   }
 
   /// visit(sphere i, sphere j, force) for each contact of the last evaluation, in list order.

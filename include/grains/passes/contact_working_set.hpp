@@ -21,7 +21,6 @@
 #include <cstring>
 #include <grains/concepts/contact_law.hpp>
 #include <grains/core/aligned_vector.hpp>
-#include <grains/core/exact_sum.hpp>
 #include <grains/core/simd.hpp>
 #include <grains/core/vectorize.hpp>
 #include <grains/state/body_arrays.hpp>
@@ -320,9 +319,12 @@ inline ContactGeometry sphere_pair_geometry(const SphereArrays& s, std::uint32_t
 /// that body's order: the gather reads them as one stream).
 struct ContactOutputs {
   AlignedVector<double> fx, fy, fz, tix, tiy, tiz;
+  /// The step's energy terms: stored now, dissipated by the normal damping and by friction [J]
+  /// (the owner of sphere i adds them to its ledger, BodyArrays::contact_elastic and the rest).
+  AlignedVector<double> elastic, damping, friction;
   void reserve(std::size_t n) {
     if (fx.size() >= n) return;
-    for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz}) a->resize(n);
+    for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz, &elastic, &damping, &friction}) a->resize(n);
   }
 };
 /// What a sphere contact leaves for the owner J of its sphere j, per touching contact: the force
@@ -332,14 +334,6 @@ struct ContactOutputs {
 struct JOutput {
   double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
 };
-/// What a block of contacts sums: energies [J], exact sums (their value depends on the set of
-/// contacts alone, not on which block or rank evaluated which), and the fastest first impact
-/// [m/s].
-struct BlockSums {
-  ExactSum elastic, damping, friction;
-  double fastest_new = 0.0;
-};
-
 /// Entries [p0, p1) of a list through a branch-free touch test: `touches(p)` now; act[p] set to it;
 /// every entry written to list (and its old act to was), kept only if it touches, so the touching
 /// ones end up listed in order. Returns how many touch. For the sphere pairs and the wall
@@ -386,8 +380,8 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
 /// law updated it in place), its force kept for
 /// for_each_contact where a pass keeps it apart from the outputs (kept, else null; stored as
 /// scalars: an Eigen vector built from two stored lanes is reloaded as one packet, which the store
-/// buffer cannot forward; measured: a quarter of the pass), its force and torques in the contact
-/// outputs, and the impact speed of a contact's first step (checked after the pass, in
+/// buffer cannot forward; measured: a quarter of the pass), its force, torques and energy terms in
+/// the contact outputs, and the impact speed of a contact's first step (checked after the pass, in
 /// recheck_new_contacts).
 template <class Block, class History>
 [[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was,
@@ -406,40 +400,29 @@ template <class Block, class History>
   out.tix[slot] = blk.rix[k];
   out.tiy[slot] = blk.riy[k];
   out.tiz[slot] = blk.riz[k];
+  out.elastic[slot] = blk.elastic[k];
+  out.damping[slot] = blk.damping[k];
+  out.friction[slot] = blk.friction[k];
 }
 
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the list, its history
 /// history_at(k) (or null), its kept force kept_at(k) (or null), its output slot slot(k); also(k,
-/// entry) for what else a pass keeps of it), and into `sums` the block's fastest first impact and
-/// the exact sums of the energies of the lanes k where counted(k) (every lane in a Simulation; a
-/// rank counts the contacts of the bodies it owns, so that each contact is counted once).
-template <class Block, class HistoryAt, class KeptAt, class Slot, class Counted,
+/// entry) for what else a pass keeps of it). Returns the block's fastest first impact [m/s].
+template <class Block, class HistoryAt, class KeptAt, class Slot,
           class Also = decltype([](std::size_t, std::uint32_t) {})>
-[[gnu::always_inline]] inline void keep_block(BlockSums& sums, const Block& blk, std::size_t size,
-                                              const std::uint32_t* __restrict touch,
-                                              const std::uint8_t* __restrict was,
-                                              HistoryAt&& history_at, KeptAt&& kept_at,
-                                              ContactOutputs& out, Slot&& slot, Counted&& counted,
-                                              Also&& also = {}) {
-  sums.fastest_new = 0.0;
+[[gnu::always_inline]] inline double keep_block(const Block& blk, std::size_t size,
+                                                const std::uint32_t* __restrict touch,
+                                                const std::uint8_t* __restrict was,
+                                                HistoryAt&& history_at, KeptAt&& kept_at,
+                                                ContactOutputs& out, Slot&& slot,
+                                                Also&& also = {}) {
+  double fastest_new = 0.0;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t p = touch[k];
-    keep_contact(blk, k, was[k], history_at(k), kept_at(k), out, slot(k), sums.fastest_new);
+    keep_contact(blk, k, was[k], history_at(k), kept_at(k), out, slot(k), fastest_new);
     also(k, p);
   }
-  alignas(64) double e[Block::capacity], d[Block::capacity], f[Block::capacity];
-  for (std::size_t k = 0; k < size; ++k) {
-    const bool c = counted(k);  // a term not counted is a zero, which changes no sum
-    e[k] = c ? blk.elastic[k] : 0.0;
-    d[k] = c ? blk.damping[k] : 0.0;
-    f[k] = c ? blk.friction[k] : 0.0;
-  }
-  sums.elastic.clear();
-  sums.damping.clear();
-  sums.friction.clear();
-  sums.elastic.add_terms(std::span<double>(e, size));
-  sums.damping.add_terms(std::span<double>(d, size));
-  sums.friction.add_terms(std::span<double>(f, size));
+  return fastest_new;
 }
 
 /// lane_of[0 .. m): the lanes 0 ... m - 1 (m <= 64) grouped by key(k), the groups in the order of
@@ -477,16 +460,10 @@ inline void group_block(std::size_t m, Key&& key, std::uint32_t* __restrict lane
   was = lane_was;
 }
 
-/// The blocks' energies merged into the exact sums; returns the fastest first impact [m/s].
-inline double sum_blocks(const std::vector<BlockSums>& sums, std::size_t blocks, ExactSum& elastic,
-                         ExactSum& damping, ExactSum& friction) {
+/// The fastest of the first `blocks` blocks' first impacts [m/s].
+inline double fastest_of(const std::vector<double>& fastest_new, std::size_t blocks) {
   double fastest = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    elastic.merge(sums[b].elastic);
-    damping.merge(sums[b].damping);
-    friction.merge(sums[b].friction);
-    fastest = std::max(fastest, sums[b].fastest_new);
-  }
+  for (std::size_t b = 0; b < blocks; ++b) fastest = std::max(fastest, fastest_new[b]);
   return fastest;
 }
 

@@ -137,7 +137,7 @@ class WallPass {
   std::size_t count(std::size_t block_size) {
     contacts_ = offsets_from_counts(chunk_touching_);
     const std::size_t blocks = (contacts_ + block_size - 1) / block_size;
-    if (block_sums_.size() < blocks) block_sums_.resize(blocks);
+    if (fastest_new_.size() < blocks) fastest_new_.resize(blocks);
     out_.reserve(contacts_);
     return contacts_;
   }
@@ -210,32 +210,25 @@ class WallPass {
     }
     blk.evaluate(kernel, size, dt);
     blk.torques(size);
-    const std::span<const std::uint8_t> counted = counted_bodies_;
-    keep_block(
-        block_sums_[bi], blk, size, touch, was, [&](std::size_t q) { return &hist[touch[q]]; },
+    fastest_new_[bi] = keep_block(
+        blk, size, touch, was, [&](std::size_t q) { return &hist[touch[q]]; },
         [&](std::size_t q) { return forces[touch[q]].data(); }, out_,
         [&](std::size_t q) {
           if constexpr (Block::material_pairs)
             return k0 + lane_of[q];
           else
             return k0 + q;
-        },
-        [&](std::size_t q) { return counted.empty() || counted[own[cand[touch[q]]]] != 0; });
+        });
   }
 
-  /// Serial: the blocks' energies added in block order; returns the fastest first impact [m/s].
-  double add_energies(std::size_t block_size, ExactSum& elastic, ExactSum& damping,
-                      ExactSum& friction) const {
-    return sum_blocks(block_sums_, (contacts_ + block_size - 1) / block_size, elastic, damping,
-                      friction);
+  /// The blocks' fastest first impact [m/s].
+  double fastest_first_impact(std::size_t block_size) const {
+    return fastest_of(fastest_new_, (contacts_ + block_size - 1) / block_size);
   }
 
-  /// [body] whether its wall contacts count in the energies; empty (the default): all do (as
-  /// ContactPass::counted_bodies).
-  void count_bodies(std::span<const std::uint8_t> counted) noexcept { counted_bodies_ = counted; }
-
-  /// Body I adds its wall contacts, in list order (before its sphere contacts).
-  void gather(std::size_t I, BodyArrays& B) const {
+  /// Body I adds its wall contacts, in list order (before its sphere contacts): their forces and
+  /// torques to the body's, their energy terms to e, d and f [J].
+  void gather(std::size_t I, BodyArrays& B, double& e, double& d, double& f) const {
     for (std::uint32_t q = body_first_[I]; q < body_first_[I + 1]; ++q) {
       const std::uint32_t m = body_cands_[q];
       if (!active_[m]) continue;
@@ -246,6 +239,9 @@ class WallPass {
       B.tx[I] += out_.tix[k];
       B.ty[I] += out_.tiy[k];
       B.tz[I] += out_.tiz[k];
+      e += out_.elastic[k];
+      d += out_.damping[k];
+      f += out_.friction[k];
     }
   }
 
@@ -365,12 +361,11 @@ class WallPass {
   std::vector<std::uint32_t> chunk_touching_;  ///< touching candidates before each piece
   std::vector<std::uint32_t> piece_touching_;  ///< [candidate] scratch of the pieces
   std::vector<std::uint8_t> piece_was_;
-  std::vector<std::uint32_t> touching_;  ///< the candidates that touch now, ascending
-  std::vector<std::uint8_t> was_;        ///< whether each of them touched at the last evaluation
-  std::vector<std::uint32_t> slot_of_;   ///< [candidate] its place in touching_, where touching
-  std::vector<BlockSums> block_sums_;
-  std::span<const std::uint8_t> counted_bodies_;  ///< count_bodies
-  ContactOutputs out_;                            ///< [touching slot]
+  std::vector<std::uint32_t> touching_;    ///< the candidates that touch now, ascending
+  std::vector<std::uint8_t> was_;          ///< whether each of them touched at the last evaluation
+  std::vector<std::uint32_t> slot_of_;     ///< [candidate] its place in touching_, where touching
+  std::vector<double> fastest_new_;        ///< [block] its fastest first impact [m/s]
+  ContactOutputs out_;                     ///< [touching slot]
   std::vector<std::uint64_t> saved_keys_;  ///< plane * spheres + sphere of live contacts (rebuild)
   std::vector<History> saved_history_;
   std::size_t contacts_ = 0;

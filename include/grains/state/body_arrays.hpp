@@ -26,21 +26,36 @@ struct BodyArrays {
   AlignedVector<double> mass;        ///< [kg]
   AlignedVector<double> inv_mass;    ///< [1/kg]
   AlignedVector<double> ix, iy, iz;  ///< principal moments of inertia [kg m^2]
+  // The energy ledger of the body's contacts (the sphere contacts of which it owns sphere i, and
+  // its wall contacts), each summed in contact-list order: the elastic energy stored in them at
+  // the last force evaluation, and the work their normal damping and their friction dissipated
+  // since t0 (each step's sum added, step by step). The scene's energies are the exact sums of
+  // these over the bodies (Simulation::energy), so that they do not depend on the thread or rank
+  // count: each body's entries are formed by the thread or rank that owns it, in the same order.
+  AlignedVector<double> contact_elastic;   ///< [J]
+  AlignedVector<double> contact_damping;   ///< [J]
+  AlignedVector<double> contact_friction;  ///< [J]
 
   std::size_t size() const noexcept { return x.size(); }
 
+  // The two lists as tables, one row per kind of array (clang-format would put each entry on a
+  // line of its own).
+  // clang-format off
   /// Every per-body array (for passes that treat them alike: resize, reorder, save).
-  std::array<AlignedVector<double>*, 27> arrays() {
+  std::array<AlignedVector<double>*, 30> arrays() {
     return {&x,   &y,   &z,  &vx, &vy, &vz, &q0, &q1, &q2,   &q3,       &wx, &wy, &wz, &owx,
-            &owy, &owz, &fx, &fy, &fz, &tx, &ty, &tz, &mass, &inv_mass, &ix, &iy, &iz};
+            &owy, &owz, &fx, &fy, &fz, &tx, &ty, &tz, &mass, &inv_mass, &ix, &iy, &iz,
+            &contact_elastic, &contact_damping, &contact_friction};
   }
   /// Their names, in the order of arrays().
-  static constexpr std::array<const char*, 27> array_names = {
+  static constexpr std::array<const char*, 30> array_names = {
       "x",   "y",   "z",  "vx", "vy", "vz", "q0", "q1", "q2",   "q3",       "wx", "wy", "wz", "owx",
-      "owy", "owz", "fx", "fy", "fz", "tx", "ty", "tz", "mass", "inv_mass", "ix", "iy", "iz"};
-  std::array<const AlignedVector<double>*, 27> arrays() const {
+      "owy", "owz", "fx", "fy", "fz", "tx", "ty", "tz", "mass", "inv_mass", "ix", "iy", "iz",
+      "contact_elastic", "contact_damping", "contact_friction"};
+  // clang-format on
+  std::array<const AlignedVector<double>*, 30> arrays() const {
     auto a = const_cast<BodyArrays*>(this)->arrays();
-    std::array<const AlignedVector<double>*, 27> c;
+    std::array<const AlignedVector<double>*, 30> c;
     for (std::size_t k = 0; k < a.size(); ++k) c[k] = a[k];
     return c;
   }
