@@ -4,11 +4,12 @@
 // (plane by plane, spheres ascending: the spheres within r + skin of the plane since the last
 // neighbour-list rebuild), a branch-free touch test per piece of `chunk` candidates, the touching
 // ones placed at their pieces' offsets, blocks of 64 through the contact law as for pairs (R* = r,
-// m* = m_I, the plane's normal per lane), and each body summing its own wall contacts in list
-// order. grains::Simulation owns one when its pack has walls and a contact law, and runs
+// m* = m_I, the plane's normal per lane), and each body summing its own wall contacts (forces,
+// torques and energy terms) in list order. grains::Simulation owns one when its pack has walls
+// and a contact law, and runs
 //
 //   touch_test (pieces, any thread) -> count (serial) -> list_touching (pieces) -> block (blocks)
-//   -> add_energies (serial, block order) -> gather (each body, its thread).
+//   -> the fastest first impact (serial) -> gather (each body, its thread).
 //
 // The pieces are split evenly among the threads (walls are a small part of the work); none writes
 // what another reads, so the result is the same for any thread count.
