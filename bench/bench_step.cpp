@@ -382,8 +382,9 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
   if (listed > 0) per_body += d * spheres * 6;
   if (contacts + walls > 0)
     // The blocks' gathered state (per sphere centre and radius, per body x, v, world omega) and
-    // the gather (F and T read and written, 12; i_first, j_first and the walls' first: 12 bytes).
-    per_body += d * (spheres * 4 + 9 + 12) + 12;
+    // the gather (F and T read and written, 12; the energy ledger, the elastic energy written and
+    // the two works read and written, 5; i_first, j_first and the walls' first: 12 bytes).
+    per_body += d * (spheres * 4 + 9 + 12 + 5) + 12;
   // Per listed pair: the touch bound (the pair's two indices 8, its limit 8; the test, the flags
   // and the piece's list only where a pair is due or a piece changes: left out), J's gather (its
   // 48-byte entry of j_out, zeros where the pair does not touch).
@@ -392,11 +393,13 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
   // written, its slot read and written, its slot before written: 22); the block (touching 4, was
   // 1, the slot before 4, the pair 8, reach, R*, m* 24, owners 8, J's place 4, the history read
   // in its old order and written in the new, I's and J's outputs 48 each: the force is kept in
-  // I's); the gather (touching 4, I's outputs 48).
-  const double per_contact = 22 + (4 + 1 + 4 + 8 + 24 + 8 + 4 + 2 * history + 2 * 48) + (4 + 48);
+  // I's; its three energy terms 24); the gather (touching 4, I's outputs 48, the energy terms 24).
+  const double per_contact =
+      22 + (4 + 1 + 4 + 8 + 24 + 8 + 4 + 2 * history + 2 * 48 + 24) + (4 + 48 + 24);
   // Per wall contact: the candidate and its plane 8, the flags 2, the history read and written,
-  // the kept force 24, the outputs written and gathered 2 x 48, the placing 9.
-  const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 9;
+  // the kept force 24, the outputs written and gathered 2 x 48 and the energy terms 2 x 24, the
+  // placing 9.
+  const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 2 * 24 + 9;
   return bodies * per_body + listed * per_listed + contacts * per_contact + walls * per_wall;
 }
 /// The counter bytes_per_triplet_step of a plain scene's step (streamed_bytes), and the listed
