@@ -456,6 +456,121 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     return out;
   }
 
+  /// Every primary sphere as grains::Simulation::spheres() gives it (add_particle() numbering:
+  /// body b's at b * spheres_per_body ..., owner the body's add_particle() index), on every rank.
+  /// Collective (a vote first).
+  SphereArrays gather_spheres() {
+    settle();
+    const std::vector<double> all = all_gather(pack_spheres(), "gather_spheres");
+    constexpr std::size_t w = 1 + 7 * spb;
+    SphereArrays out;
+    out.resize(total_ * spb);
+    auto arrays = out.double_arrays();
+    for (std::size_t r = 0; r < all.size() / w; ++r) {
+      const double* rec = all.data() + r * w;
+      const std::uint32_t u =
+          user_body(static_cast<std::uint32_t>(std::bit_cast<std::uint64_t>(rec[0])));
+      for (std::size_t m = 0; m < spb; ++m) {
+        const std::size_t s = std::size_t{u} * spb + m;
+        for (std::size_t a = 0; a < arrays.size(); ++a) (*arrays[a])[s] = rec[1 + m * 7 + a];
+        out.owner[s] = u;
+      }
+    }
+    return out;
+  }
+  /// Calls visit(const ContactView&) for every contact of the last force evaluation, as
+  /// grains::Simulation::for_each_contact does and in its order (sphere pairs by their stored
+  /// spheres, then the walls plane by plane, spheres ascending), with the serial run's bits and
+  /// its numbering, on every rank: each rank's contacts of its owned bodies (a pair by the owner
+  /// of sphere i's body) gathered to all. Collective (a vote first).
+  template <class Visit>
+  void for_each_contact(Visit&& visit) {
+    settle();
+    constexpr std::size_t w = 12;  // a, b, normal, point, overlap, force
+    std::vector<double> mine;
+    const auto global_sphere = [&](std::uint32_t s) { return gid_[s / spb] * spb + s % spb; };
+    const auto put = [&](std::uint64_t a, std::uint64_t b, const auto& g,
+                         const Eigen::Vector3d& f) {
+      mine.push_back(std::bit_cast<double>(a));
+      mine.push_back(std::bit_cast<double>(b));
+      for (int k = 0; k < 3; ++k) mine.push_back(g.normal[k]);
+      for (int k = 0; k < 3; ++k) mine.push_back(g.point[k]);
+      mine.push_back(g.overlap);
+      for (int k = 0; k < 3; ++k) mine.push_back(f[k]);
+    };
+    contact_.for_each(pairs_, spheres_,
+                      [&](std::uint32_t i, std::uint32_t j, const auto& g, const Eigen::Vector3d& f) {
+                        if (owned_[spheres_.owner[i]])
+                          put(global_sphere(i), global_sphere(j), g, f);
+                      });
+    if constexpr (has_boundary)
+      walls_.for_each(
+          spheres_, [&](std::uint32_t s, std::uint32_t k, const auto& g, const Eigen::Vector3d& f) {
+            if (owned_[spheres_.owner[s]]) put(Record::wall_flag | k, global_sphere(s), g, f);
+          });
+    const std::vector<double> all = all_gather(mine, "for_each_contact");
+    std::vector<std::size_t> at(all.size() / w);
+    for (std::size_t r = 0; r < at.size(); ++r) at[r] = r * w;
+    const auto key = [&](std::size_t r, int k) {
+      return std::bit_cast<std::uint64_t>(all[r + static_cast<std::size_t>(k)]);
+    };
+    std::sort(at.begin(), at.end(), [&](std::size_t x, std::size_t y) {
+      return key(x, 0) < key(y, 0) || (key(x, 0) == key(y, 0) && key(x, 1) < key(y, 1));
+    });
+    const auto stored_body = [](std::uint64_t s) { return static_cast<std::uint32_t>(s / spb); };
+    for (const std::size_t r : at) {
+      const double* d = all.data() + r;
+      const std::uint64_t a = key(r, 0), b = key(r, 1);
+      const bool wall = (a & Record::wall_flag) != 0;
+      const auto sb = static_cast<std::uint32_t>(b);
+      ContactView c{wall ? user_body(stored_body(b)) : user_body(stored_body(a)),
+                    wall ? ContactView::no_body : user_body(stored_body(b)),
+                    wall ? order_.user_sphere(sb) : order_.user_sphere(static_cast<std::uint32_t>(a)),
+                    wall ? static_cast<std::uint32_t>(a & ~Record::wall_flag)
+                         : order_.user_sphere(sb),
+                    Eigen::Vector3d(d[2], d[3], d[4]),
+                    Eigen::Vector3d(d[5], d[6], d[7]),
+                    d[8],
+                    Eigen::Vector3d(d[9], d[10], d[11])};
+      visit(static_cast<const ContactView&>(c));
+    }
+  }
+  /// The sphere-sphere and sphere-wall contacts of the last force evaluation, as
+  /// grains::Simulation::contact_count() and wall_contact_count() give them, on every rank (an
+  /// integer sum: the same on any rank count). Collective (a vote first).
+  std::pair<std::size_t, std::size_t> contact_counts() {
+    settle();
+    std::uint64_t n[2] = {0, 0};
+    for (std::size_t k = 0; k < contact_.contacts; ++k)
+      n[0] += owned_[spheres_.owner[pairs_[contact_.touching[k]].i]];
+    if constexpr (has_boundary)
+      walls_.for_each_live_key([&](std::uint32_t, std::uint32_t s, const History&) {
+        n[1] += owned_[spheres_.owner[s]];
+      });
+    grains::mpi::detail::check(MPI_Allreduce(MPI_IN_PLACE, n, 2, MPI_UINT64_T, MPI_SUM, comm_),
+                               who, "MPI_Allreduce");
+    return {static_cast<std::size_t>(n[0]), static_cast<std::size_t>(n[1])};
+  }
+  /// The long-range force on every body at the last force evaluation [N] (world frame), in
+  /// add_particle() order, as grains::Simulation::long_range_force gives it, on every rank.
+  /// Collective (a vote first).
+  std::vector<Eigen::Vector3d> gather_long_range_forces() requires has_long_range {
+    settle();
+    std::vector<double> mine;
+    for (std::size_t l = 0; l < bodies_.size(); ++l)
+      if (owned_[l]) {
+        mine.push_back(std::bit_cast<double>(gid_[l]));
+        const Eigen::Vector3d f = lr_.force(l);
+        for (int k = 0; k < 3; ++k) mine.push_back(f[k]);
+      }
+    const std::vector<double> all = all_gather(mine, "gather_long_range_forces");
+    std::vector<Eigen::Vector3d> out(total_, Eigen::Vector3d::Zero());
+    for (std::size_t r = 0; r + 4 <= all.size(); r += 4)
+      out[user_body(static_cast<std::uint32_t>(std::bit_cast<std::uint64_t>(all[r])))] = {
+          all[r + 1], all[r + 2], all[r + 3]};
+    return out;
+  }
+
   /// Writes the whole state to `file` (a std::filesystem::path or a string naming one), from rank
   /// 0, atomically, in the checkpoint file format of docs/checkpoint.md with this class's records
   /// (docs/mpi.md, "Checkpoints"): every body and sphere in the serial stored order, the rotation
@@ -465,6 +580,38 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// written is a CheckpointError on every rank.
   template <class File>
   void checkpoint(const File& file) {
+    write_checkpoint(file, static_cast<NoCallerFields*>(nullptr));
+  }
+  /// The same with extra(archive) on rank 0: fields of the caller's own after the scene's (a
+  /// program's loop state), as grains::Simulation::save_checkpoint's extra; the same function
+  /// given to resume(file, extra) reads them back.
+  template <class File, class Extra>
+  void checkpoint(const File& file, Extra&& extra) {
+    write_checkpoint(file, &extra);
+  }
+
+  /// Replaces this scene by the one `file` holds (written by checkpoint() on any rank count) and
+  /// distributes it over this communicator's ranks: stepping on gives the bits of the run that
+  /// wrote it, had it never stopped, on any rank count. Call it, on every rank, instead of adding
+  /// particles and initialize(), on a DistributedSimulation built with the same policy types and
+  /// parameters. Rank 0 reads the file and sends it to all. A file from another scene type, with
+  /// other parameters, another format version, cut off or corrupted is refused on every rank
+  /// (CheckpointError, naming the first difference) before anything changes. Collective.
+  template <class File>
+  void resume(const File& file) {
+    read_checkpoint(file, static_cast<NoCallerFields*>(nullptr));
+  }
+  /// The same with extra(archive) on every rank: the caller's fields that checkpoint(file, extra)
+  /// wrote (extra may have run when the file is refused after it).
+  template <class File, class Extra>
+  void resume(const File& file, Extra&& extra) {
+    read_checkpoint(file, &extra);
+  }
+
+ private:
+  struct NoCallerFields {};
+  template <class File, class Extra>
+  void write_checkpoint(const File& file, Extra* extra) {
     if (!initialized_)
       throw std::logic_error(std::string(who) + "::checkpoint: call it after initialize()");
     settle();
@@ -528,6 +675,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         }
         grains::checkpoint::Saver saver;
         whole_fields(saver, w);
+        if constexpr (!std::is_same_v<Extra, NoCallerFields>) {
+          saver.section("caller");
+          (*extra)(saver);
+        }
         grains::checkpoint::write_file(std::filesystem::path(file), saver.payload());
       } catch (const std::exception& e) {
         error = e.what();
@@ -535,15 +686,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     share_error(error);
   }
 
-  /// Replaces this scene by the one `file` holds (written by checkpoint() on any rank count) and
-  /// distributes it over this communicator's ranks: stepping on gives the bits of the run that
-  /// wrote it, had it never stopped, on any rank count. Call it, on every rank, instead of adding
-  /// particles and initialize(), on a DistributedSimulation built with the same policy types and
-  /// parameters. Rank 0 reads the file and sends it to all. A file from another scene type, with
-  /// other parameters, another format version, cut off or corrupted is refused on every rank
-  /// (CheckpointError, naming the first difference) before anything changes. Collective.
-  template <class File>
-  void resume(const File& file) {
+  template <class File, class Extra>
+  void read_checkpoint(const File& file, Extra* extra) {
     if (initialized_ || bodies_.size() != 0)
       throw std::logic_error(std::string(who) +
                              "::resume: call it on a DistributedSimulation that has no particles "
@@ -573,6 +717,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     {
       grains::checkpoint::Loader l(payload, "'" + path.string() + "'");
       whole_fields(l, w);
+      if constexpr (!std::is_same_v<Extra, NoCallerFields>) {
+        l.section("caller");
+        (*extra)(l);
+      }
       if (!l.finished())
         l.fail("holds more than this scene type saves: it was written by another scene type");
       const std::size_t n = w.bodies.size();
@@ -656,7 +804,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     settle();  // a failure of a rank's part (a contact whose bodies it lacks) stops all
   }
 
- private:
   static constexpr const char* who = "grains::mpi::DistributedSimulation";
 
   /// The state a checkpoint holds, in the serial stored order (nothing in it depends on the
@@ -764,6 +911,18 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         const Eigen::Vector3d f = lr_.force(l);
         for (int k = 0; k < 3; ++k) out.push_back(f[k]);
       }
+    }
+    return out;
+  }
+  /// Each owned body's id (its bits) and its spheres' 7 arrays, sphere by sphere.
+  std::vector<double> pack_spheres() const {
+    std::vector<double> out;
+    out.reserve(owned_block_.size() * (1 + 7 * spb));
+    for (std::size_t l = 0; l < bodies_.size(); ++l) {
+      if (!owned_[l]) continue;
+      out.push_back(std::bit_cast<double>(gid_[l]));
+      for (std::size_t m = 0; m < spb; ++m)
+        for (const auto* a : spheres_.double_arrays()) out.push_back((*a)[l * spb + m]);
     }
     return out;
   }
