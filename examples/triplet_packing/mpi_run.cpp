@@ -214,7 +214,7 @@ int run_over_ranks(int argc, char** argv) {
     if (o.wall_cohesion) return run_all<OverRanks<SimCohesiveWalls>>(o, ranks);
     return o.epsilon > 0.0 ? run_all<OverRanks<SimCohesive>>(o, ranks)
                            : run_all<OverRanks<SimDry>>(o, ranks);
-  });
+  }, ranks);
   // A failed run (exit code 1) may have failed on rank 0 alone (a file it could not write) while
   // the others wait in a collective call: it ends them all.
   if (rc == 1) MPI_Abort(MPI_COMM_WORLD, 1);

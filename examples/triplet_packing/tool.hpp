@@ -529,7 +529,8 @@ double max_steps_default(std::size_t triplets) {
 
 /// The command line into o; with --resume DIR the configuration in DIR/config.toml, with the few
 /// flags that may change on resuming from the command line. An exit code when the tool stops here.
-std::optional<int> parse_command_line(const std::vector<std::string>& args, Options& o) {
+std::optional<int> parse_command_line(const std::vector<std::string>& args, Options& o,
+                                      const Ranks& ranks) {
   std::vector<std::string> given;
   if (auto rc = read_flags(args, o, &given)) return rc;
   if (!o.resume) return std::nullopt;
@@ -543,7 +544,10 @@ std::optional<int> parse_command_line(const std::vector<std::string>& args, Opti
   const fs::path file = dir / "config.toml";
   // A run in progress there may not have written config.toml yet: say that it is busy (the lock
   // is taken for real, and held, once the flags are read: run_all).
-  if (fs::is_directory(dir)) packing::FolderLock probe(dir);
+  // (Over ranks rank 0 alone looks: the lock is the folder's, one process at a time.)
+  ranks.on_root([&] {
+    if (fs::is_directory(dir)) packing::FolderLock probe(dir);
+  });
   if (!fs::exists(file))
     throw UsageError("--resume " + dir.string() +
                      ": no config.toml there (a run writes it with its first checkpoint); "
@@ -1571,10 +1575,10 @@ bool written_over_ranks(const fs::path& file) {
 /// The tool on one process or over ranks: the flags read (an exit code where they stop it),
 /// the stop signals caught, then run(o) (its exit code; an error escaping it is exit code 1).
 template <class Run>
-int tool_main(int argc, char** argv, Run&& run) {
+int tool_main(int argc, char** argv, Run&& run, const Ranks& ranks = one_process) {
   Options o;
   try {
-    if (auto rc = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), o))
+    if (auto rc = parse_command_line(std::vector<std::string>(argv + 1, argv + argc), o, ranks))
       return *rc;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s (see --help)\n", program, e.what());
