@@ -49,8 +49,7 @@ class OverRanks {
   }
   /// One thread per rank (mpi_run.cpp refuses --threads T > 1 before).
   void set_threads(int n) {
-    if (n != 1)
-      throw std::logic_error("triplet_packing: a run over ranks has one thread per rank");
+    if (n != 1) throw std::logic_error("triplet_packing: a run over ranks has one thread per rank");
   }
   /// The stiff damping is refused over ranks before any scene is built (refusal()).
   void set_stiff_damping_solver(const grains::StiffDampingSolver&) {}
@@ -93,9 +92,7 @@ class OverRanks {
   void for_each_contact(Visit&& visit) const {
     d_->for_each_contact(visit);
   }
-  Eigen::Vector3d long_range_force(std::size_t i) const
-    requires has_long_range
-  {
+  Eigen::Vector3d long_range_force(std::size_t i) const requires has_long_range {
     if (lr_.empty()) lr_ = d_->gather_long_range_forces();
     return lr_[i];
   }
@@ -156,7 +153,8 @@ std::string refusal(const Options& o) {
 }
 
 void check(int rc, const char* call) {
-  if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("triplet_packing: ") + call + " failed");
+  if (rc != MPI_SUCCESS)
+    throw std::runtime_error(std::string("triplet_packing: ") + call + " failed");
 }
 
 }  // namespace
@@ -199,22 +197,26 @@ int run_over_ranks(int argc, char** argv) {
     check(MPI_Bcast(text.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
     return text;
   };
-  const int rc = tool_main(argc, argv, [&](const Options& o) {
-    if (const std::string why = refusal(o); !why.empty()) throw UsageError(why);
-    // A folder checkpointed on one process continues there: its state holds no record that the
-    // ranks could take with its bits (docs/mpi.md, "Checkpoints").
-    if (o.resume && resumes_from_checkpoint(o, 0))
-      ranks.on_root([&] {
-        if (!written_over_ranks(checkpoint_path(o, 0)))
-          throw UsageError("--resume " + o.out.string() + ": " + checkpoint_path(o, 0).string() +
-                           " was written by a run on one process (grains::Simulation), whose "
-                           "state ranks cannot continue with its bits; continue it without "
-                           "mpirun, or run it again over ranks with --overwrite");
-      });
-    if (o.wall_cohesion) return run_all<OverRanks<SimCohesiveWalls>>(o, ranks);
-    return o.epsilon > 0.0 ? run_all<OverRanks<SimCohesive>>(o, ranks)
-                           : run_all<OverRanks<SimDry>>(o, ranks);
-  }, ranks);
+  const int rc = tool_main(
+      argc, argv,
+      [&](const Options& o) {
+        if (const std::string why = refusal(o); !why.empty()) throw UsageError(why);
+        // A folder checkpointed on one process continues there: its state holds no record that the
+        // ranks could take with its bits (docs/mpi.md, "Checkpoints").
+        if (o.resume && resumes_from_checkpoint(o, 0))
+          ranks.on_root([&] {
+            if (!written_over_ranks(checkpoint_path(o, 0)))
+              throw UsageError("--resume " + o.out.string() + ": " +
+                               checkpoint_path(o, 0).string() +
+                               " was written by a run on one process (grains::Simulation), whose "
+                               "state ranks cannot continue with its bits; continue it without "
+                               "mpirun, or run it again over ranks with --overwrite");
+          });
+        if (o.wall_cohesion) return run_all<OverRanks<SimCohesiveWalls>>(o, ranks);
+        return o.epsilon > 0.0 ? run_all<OverRanks<SimCohesive>>(o, ranks)
+                               : run_all<OverRanks<SimDry>>(o, ranks);
+      },
+      ranks);
   // A failed run (exit code 1) may have failed on rank 0 alone (a file it could not write) while
   // the others wait in a collective call: it ends them all.
   if (rc == 1) MPI_Abort(MPI_COMM_WORLD, 1);

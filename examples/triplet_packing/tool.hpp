@@ -31,8 +31,8 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <grains/analysis/bond_orientational.hpp>
 #include <grains/analysis/coordination.hpp>
 #include <grains/analysis/energy_ratio.hpp>
@@ -140,13 +140,15 @@ const Ranks one_process{};
 
 /// Whether Sim runs over ranks (mpi_run.cpp's adapter, which names the serial scene it steps).
 template <class Sim>
-constexpr bool over_ranks = requires { typename Sim::serial_type; };
+constexpr bool over_ranks = requires {
+  typename Sim::serial_type;
+};
 template <class Sim>
 struct SerialOf {
   using type = Sim;
 };
 template <class Sim>
-  requires over_ranks<Sim>
+requires over_ranks<Sim>
 struct SerialOf<Sim> {
   using type = typename Sim::serial_type;
 };
@@ -849,7 +851,6 @@ double cpu_seconds(bool thread) {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-
 /// A run stopped by a signal (after writing its checkpoint).
 struct Interrupted {
   int signal;
@@ -1289,9 +1290,9 @@ double choose_time_step(const Options& o, Sim& sim, grains::TimeStepLimit& limit
 template <class Sim>
 int run_all(Options o, const Ranks& ranks = one_process) {
   const int R = o.realizations;
-  const int total = over_ranks<Sim>   ? 1
-                    : o.threads ? *o.threads
-                                : grains::parallel::default_threads();
+  const int total = over_ranks<Sim> ? 1
+                    : o.threads     ? *o.threads
+                                    : grains::parallel::default_threads();
   const int threads = std::max(1, std::min(R, total));  // realizations side by side
   // By default a scene below 1e4 triplets runs each realization on one thread: below that size a
   // second thread gains little (docs/performance.md, "Threads"). --threads T asks for T

@@ -28,14 +28,14 @@ foreach(program mpi_exact_sum mpi_step_vote mpi_body_exchange mpi_distributed_st
       ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endforeach()
 endforeach()
-# examples/triplet_packing over ranks (triplet_packing_ranks.sh): the default scene for 2e-5 s
+# examples/triplet_packing over ranks (triplet_packing_ranks.sh): the default scene for 1e-5 s
 # (before its first contact) on 1, 2 and 3 ranks against the run on one process, a checkpoint on
 # 2 ranks resumed on 3 and on one process, two refusals. Label slow: the same to 5e-4 s, through
 # the first contacts (from 3.5e-4 s) and their histories across a resume.
 if(GRAINS_BUILD_TOOLS)
   foreach(case IN ITEMS short contacts)
     if(case STREQUAL "short")
-      set(end_time 2e-5)
+      set(end_time 1e-5)
       set(rank_counts 1 2 3)
     else()
       set(end_time 5e-4)

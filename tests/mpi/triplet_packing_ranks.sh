@@ -44,7 +44,8 @@ for r in $ranks; do
   $mpiexec -np "$r" "$tool" $flags --end-time "$end" --out "$work/ranks_$r" > "$work/ranks_$r.stdout" 2> "$work/ranks_$r.stderr" ||
     { fail "the run on $r ranks (exit $?)"; cat "$work/ranks_$r.stderr"; continue; }
   same_outputs "$work/serial" "$work/ranks_$r"
-  cmp -s "$work/serial.stdout" "$work/ranks_$r.stdout" || fail "the standard output on $r ranks differs (printed once?)"
+  for o in serial ranks_$r; do grep -v -E '^(wall_seconds|ns_per_triplet_step|cpu_seconds) ' "$work/$o.stdout" > "$work/$o.stdout.cut"; done
+  cmp -s "$work/serial.stdout.cut" "$work/ranks_$r.stdout.cut" || fail "the standard output on $r ranks differs (printed once?)"
   [ "$(grep -c 'largest accepted step' "$work/ranks_$r.stderr")" -eq 1 ] || fail "the messages on $r ranks are not printed once"
   if [ "$r" -gt 1 ]; then
     grep -q "^ranks = $r " "$work/ranks_$r/run.txt" || fail "ranks_$r/run.txt does not record ranks = $r"
@@ -73,7 +74,8 @@ rc=$?
 [ $rc -eq 2 ] || fail "a serial checkpoint resumed on 2 ranks exited $rc, not 2"
 grep -q "was written by a run on one process" "$work/refused.stderr" || fail "the refusal does not say why"
 [ "$(grep -c 'triplet_packing' "$work/refused.stderr")" -eq 1 ] || fail "the refusal is not printed once"
-diff -r "$work/serial_half" "$work/serial_half_before" > /dev/null || fail "the refused resume changed the folder"
+# (.lock holds the pid of the last process that looked)
+diff -r -x .lock "$work/serial_half" "$work/serial_half_before" > /dev/null || fail "the refused resume changed the folder"
 # The stiff damping over ranks: refused by name before any work (no folder made).
 $mpiexec -np 2 "$tool" --gamma-n 1e-10 --stiff-damping --end-time "$end" --quiet --out "$work/stiff" > /dev/null 2> "$work/stiff.stderr"
 rc=$?

@@ -498,11 +498,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       mine.push_back(g.overlap);
       for (int k = 0; k < 3; ++k) mine.push_back(f[k]);
     };
-    contact_.for_each(pairs_, spheres_,
-                      [&](std::uint32_t i, std::uint32_t j, const auto& g, const Eigen::Vector3d& f) {
-                        if (owned_[spheres_.owner[i]])
-                          put(global_sphere(i), global_sphere(j), g, f);
-                      });
+    contact_.for_each(
+        pairs_, spheres_,
+        [&](std::uint32_t i, std::uint32_t j, const auto& g, const Eigen::Vector3d& f) {
+          if (owned_[spheres_.owner[i]]) put(global_sphere(i), global_sphere(j), g, f);
+        });
     if constexpr (has_boundary)
       walls_.for_each(
           spheres_, [&](std::uint32_t s, std::uint32_t k, const auto& g, const Eigen::Vector3d& f) {
@@ -523,15 +523,15 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       const std::uint64_t a = key(r, 0), b = key(r, 1);
       const bool wall = (a & Record::wall_flag) != 0;
       const auto sb = static_cast<std::uint32_t>(b);
-      ContactView c{wall ? user_body(stored_body(b)) : user_body(stored_body(a)),
-                    wall ? ContactView::no_body : user_body(stored_body(b)),
-                    wall ? order_.user_sphere(sb) : order_.user_sphere(static_cast<std::uint32_t>(a)),
-                    wall ? static_cast<std::uint32_t>(a & ~Record::wall_flag)
-                         : order_.user_sphere(sb),
-                    Eigen::Vector3d(d[2], d[3], d[4]),
-                    Eigen::Vector3d(d[5], d[6], d[7]),
-                    d[8],
-                    Eigen::Vector3d(d[9], d[10], d[11])};
+      ContactView c{
+          wall ? user_body(stored_body(b)) : user_body(stored_body(a)),
+          wall ? ContactView::no_body : user_body(stored_body(b)),
+          wall ? order_.user_sphere(sb) : order_.user_sphere(static_cast<std::uint32_t>(a)),
+          wall ? static_cast<std::uint32_t>(a & ~Record::wall_flag) : order_.user_sphere(sb),
+          Eigen::Vector3d(d[2], d[3], d[4]),
+          Eigen::Vector3d(d[5], d[6], d[7]),
+          d[8],
+          Eigen::Vector3d(d[9], d[10], d[11])};
       visit(static_cast<const ContactView&>(c));
     }
   }
@@ -547,8 +547,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       walls_.for_each_live_key([&](std::uint32_t, std::uint32_t s, const History&) {
         n[1] += owned_[spheres_.owner[s]];
       });
-    grains::mpi::detail::check(MPI_Allreduce(MPI_IN_PLACE, n, 2, MPI_UINT64_T, MPI_SUM, comm_),
-                               who, "MPI_Allreduce");
+    grains::mpi::detail::check(MPI_Allreduce(MPI_IN_PLACE, n, 2, MPI_UINT64_T, MPI_SUM, comm_), who,
+                               "MPI_Allreduce");
     return {static_cast<std::size_t>(n[0]), static_cast<std::size_t>(n[1])};
   }
   /// The long-range force on every body at the last force evaluation [N] (world frame), in
