@@ -7,7 +7,7 @@
 
 namespace {
 /// The ranks the launcher started this program on (Open MPI's and MPICH's variables; 1 without
-/// mpirun), and this one's rank among them: known before MPI is initialised.
+/// mpirun), known before MPI is initialised.
 int launched_ranks() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
     if (const char* n = std::getenv(v)) return std::max(1, std::atoi(n));
