@@ -19,6 +19,7 @@
 #include <random>
 #include <vector>
 
+#include "driver_instances.hpp"
 #include "grains_test.hpp"
 #include "step/fingerprint.hpp"
 #include "step/particles.hpp"
