@@ -137,15 +137,6 @@ if(GRAINS_BUILD_EXAMPLES)
   endif()
 endif()
 
-# The drivers' instances that the collision and rolling_sphere tools and the contact tests share
-# (examples/common/driver_instances.hpp), compiled once with grains' own flags; built only where a
-# target links them.
-if(GRAINS_BUILD_TESTS OR GRAINS_BUILD_EXAMPLES)
-  add_library(grains_drivers OBJECT EXCLUDE_FROM_ALL examples/common/driver_instances.cpp)
-  target_link_libraries(grains_drivers PUBLIC grains::grains grains_project_options)
-  target_include_directories(grains_drivers PUBLIC ${PROJECT_SOURCE_DIR}/examples/common)
-endif()
-
 if(GRAINS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

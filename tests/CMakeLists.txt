@@ -83,9 +83,6 @@ if(Catch2_FOUND)
   foreach(program IN LISTS grains_test_programs)
     grains_add_test_program(${program})
   endforeach()
-  # The contact tests run the drivers' instances that the tools run: compiled once, in
-  # grains_drivers (examples/common/driver_instances.hpp).
-  target_link_libraries(grains_tests_contact PRIVATE grains_drivers)
 endif()
 function(grains_add_program_test program name)
   if(NOT program IN_LIST grains_test_programs)

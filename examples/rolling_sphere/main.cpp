@@ -15,7 +15,6 @@
 #include <string>
 
 #include "../common/command_line.hpp"
-#include "../common/driver_instances.hpp"
 #include "../common/json.hpp"
 
 namespace {

@@ -3,7 +3,6 @@
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/drivers/collision.hpp>
 
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.

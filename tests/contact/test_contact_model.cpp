@@ -14,7 +14,6 @@
 #include <grains/drivers/collision.hpp>
 #include <random>
 
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.

@@ -15,7 +15,6 @@
 
 #include "contact/pour.hpp"
 #include "contact/rolling_checks.hpp"
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 #include "step/fingerprint.hpp"
 

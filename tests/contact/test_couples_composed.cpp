@@ -16,7 +16,6 @@
 
 #include "contact/pour.hpp"
 #include "contact/rolling_checks.hpp"
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.

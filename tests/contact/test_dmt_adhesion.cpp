@@ -19,7 +19,6 @@
 #include <vector>
 
 #include "contact/history_columns.hpp"
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 #include "step/particles.hpp"
 #include "step/pile.hpp"

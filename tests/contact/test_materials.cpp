@@ -21,7 +21,6 @@
 #include <random>
 #include <vector>
 
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 #include "step/fingerprint.hpp"
 #include "step/particles.hpp"

@@ -19,7 +19,6 @@
 #include <random>
 #include <vector>
 
-#include "driver_instances.hpp"
 #include "grains_test.hpp"
 #include "step/fingerprint.hpp"
 #include "step/particles.hpp"
