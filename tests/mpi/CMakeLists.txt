@@ -30,23 +30,27 @@ foreach(program mpi_exact_sum mpi_step_vote mpi_body_exchange mpi_distributed_st
 endforeach()
 # examples/triplet_packing over ranks (triplet_packing_ranks.sh): the default scene for 1e-5 s
 # (before its first contact) on 1, 2 and 3 ranks against the run on one process, a checkpoint on
-# 2 ranks resumed on 3 and on one process, two refusals. Label slow: the same to 5e-4 s, through
-# the first contacts (from 3.5e-4 s) and their histories across a resume.
+# 2 ranks resumed on 3 and on one process, two refusals. Label slow: a checkpoint on 2 ranks at
+# 5e-4 s, after the first contacts (walls from 4.2e-4 s, pairs from 4.4e-4 s; 6 sphere contacts
+# at 5e-4 s), resumed on 3 ranks and on one process to 5.2e-4 s: the contacts' histories across a
+# resume (the 2-rank run is the checkpoint's).
 if(GRAINS_BUILD_TOOLS)
   foreach(case IN ITEMS short contacts)
+    set(environment OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
     if(case STREQUAL "short")
       set(end_time 1e-5)
       set(rank_counts 1 2 3)
     else()
-      set(end_time 5e-4)
-      set(rank_counts 2)
+      set(end_time 5.2e-4)
+      set(rank_counts)
+      list(APPEND environment RESUME_AT=5e-4 RESUME_CONTACTS=1)
     endif()
     add_test(NAME triplet_packing_ranks_${case}
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/triplet_packing_ranks.sh
                      $<TARGET_FILE:triplet_packing> ${CMAKE_CURRENT_BINARY_DIR}/triplet_packing_${case}
                      ${end_time} ${rank_counts} -- ${MPIEXEC_EXECUTABLE} ${grains_mpiexec_flags})
     set_tests_properties(triplet_packing_ranks_${case} PROPERTIES LABELS mpi PROCESSORS 3
-      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+      ENVIRONMENT "${environment}")
   endforeach()
   set_tests_properties(triplet_packing_ranks_contacts PROPERTIES LABELS "mpi;slow")
 endif()

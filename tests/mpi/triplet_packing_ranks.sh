@@ -6,7 +6,9 @@
 # a serial checkpoint and --stiff-damping refused on ranks, naming why, before any work.
 #
 # usage: triplet_packing_ranks.sh TOOL WORKDIR END_TIME RANKS... -- MPIEXEC FLAGS...
-#   (RANKS: the rank counts to compare; 2 must be among them for the resume checks)
+#   (RANKS: the rank counts whose whole runs are compared, none or more; RESUME_AT in the
+#   environment: the time of the checkpoint the resumes start from, default END_TIME / 2; with
+#   RESUME_CONTACTS=1 the checkpoint must hold contacts)
 set -u
 tool=$1 work=$2 end=$3
 shift 3
@@ -35,7 +37,7 @@ same_outputs() {
   done
   [ "$(ls "$1" | wc -l)" -eq "$(ls "$2" | wc -l)" ] || fail "$2 holds other files than $1"
 }
-half=$(awk "BEGIN { printf \"%.17g\", $end / 2 }")
+half=${RESUME_AT:-$(awk "BEGIN { printf \"%.17g\", $end / 2 }")}
 flags="--output-interval $(awk "BEGIN { printf \"%.17g\", $end / 20 }") --snapshot-interval $(awk "BEGIN { printf \"%.17g\", $end / 4 }") --checkpoint-interval $(awk "BEGIN { printf \"%.17g\", $end / 4 }") --quiet"
 
 "$tool" $flags --end-time "$end" --out "$work/serial" > "$work/serial.stdout" 2> "$work/serial.stderr" ||
@@ -53,8 +55,12 @@ for r in $ranks; do
 done
 
 # A checkpoint on 2 ranks (the end of a run half as long) resumed on 3 and on one process.
-$mpiexec -np 2 "$tool" $flags --end-time "$half" --out "$work/half" > /dev/null 2> "$work/half.stderr" ||
+$mpiexec -np 2 "$tool" $flags --end-time "$half" --out "$work/half" > "$work/half.stdout" 2> "$work/half.stderr" ||
   { fail "the half run on 2 ranks (exit $?)"; cat "$work/half.stderr"; }
+if [ "${RESUME_CONTACTS:-0}" = 1 ]; then
+  contacts=$(awk '$1 == "contacts" { print $2 }' "$work/half.stdout")
+  [ "${contacts:-0}" -gt 0 ] || fail "the checkpoint at $half s holds no contact (contacts: ${contacts:-none})"
+fi
 cp -r "$work/half" "$work/resumed_3" && cp -r "$work/half" "$work/resumed_1"
 $mpiexec -np 3 "$tool" --resume "$work/resumed_3" --end-time "$end" > "$work/resumed_3.stdout" 2> "$work/resumed_3.stderr" ||
   { fail "the resume on 3 ranks (exit $?)"; cat "$work/resumed_3.stderr"; }
