@@ -91,7 +91,8 @@ TEST_CASE("each body's energy ledger: its contact's Hertz energy and dissipation
   sim.initialize();
   const double e_star = law.young_modulus / (2 * (1 - law.poisson_ratio * law.poisson_ratio));
   bool touched = false;
-  double damping_at_end = 0.0;
+  double damping_at_end = 0.0, kinetic_after = 0.0;
+  const double kinetic_before = sim.energy().kinetic();
   for (int n = 0; n < 100000; ++n) {
     sim.step();
     const BodyArrays& b = sim.bodies();
@@ -115,13 +116,20 @@ TEST_CASE("each body's energy ledger: its contact's Hertz energy and dissipation
       REQUIRE(b.contact_elastic[1] == 0.0);
       REQUIRE(e.elastic == 0.0);
       damping_at_end = e.dissipated_damping;
+      kinetic_after = e.kinetic();
       break;
     }
   }
   REQUIRE(touched);
-  // Restitution 0.5: three quarters of the relative motion's kinetic energy went to the damping.
   const double k0 = 0.5 * (0.5 * ball.mass()) * v * v;
-  REQUIRE(grains_test::close(damping_at_end, 0.75 * k0, 0.02, k0));
+  // The damping did the work the relative motion lost, to the leapfrog's O(q^2) energy error
+  // (q: the step over the contact's duration), and restitution 0.5 took three quarters of it
+  // (to the accuracy of the damping's fit of e, Tsuji's alpha(e)).
+  const double q = sim.time_step() / law.contact_duration(0.5 * ball.mass(), 0.5 * r, v);
+  INFO("dissipated " << damping_at_end << " J, kinetic lost " << kinetic_before - kinetic_after
+                     << " J, q " << q);
+  REQUIRE(std::abs(damping_at_end - (kinetic_before - kinetic_after)) <= 3 * q * q * k0);
+  REQUIRE(grains_test::close(damping_at_end, 0.75 * k0, 0.01, k0));
 }
 
 TEST_CASE("strongest cohesion: a cluster of triplets under gravity and LJ force ~10 weights",

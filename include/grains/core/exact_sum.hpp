@@ -102,8 +102,7 @@ class ExactSum {
   double non_finite() const noexcept { return special_; }
   /// A sum from another's partials() and non_finite(), e.g. received from another rank.
   static ExactSum from_parts(std::span<const double> partials, double non_finite = 0.0) {
-    ExactSum s;
-    for (double p : partials) s.add(p);
+    ExactSum s = from_terms(partials);
     s.special_ = non_finite;
     return s;
   }
@@ -199,9 +198,7 @@ class ExactSum {
 
 /// The exact sum of `terms`, rounded once (ExactSum).
 inline double exact_sum(std::span<const double> terms) {
-  ExactSum s;
-  for (double x : terms) s.add(x);
-  return s.value();
+  return ExactSum::from_terms(terms).value();
 }
 
 }  // namespace grains
