@@ -77,7 +77,10 @@ endfunction()
 # grains_add_program_test(<program> <name> <source>...): the CTest test <name> runs the test cases
 # of <source>... in <program> (Catch2's file-name tags, `-# [#<file stem>]~[.],...`): the cases,
 # assertions and environment a program of its own would run, its hidden cases ([.]) left out as
-# such a program leaves them out.
+# such a program leaves them out. Cases tagged [slow] (a whole scene run to its physical end: a
+# pour come to rest, a pile on three thread counts) run as the test <name>_slow instead, labelled
+# slow as the whole-bed tests are: the release run runs them, the sanitizer run leaves them out
+# (the code they run is in the cases that stay; docs/building.md, "The test suite").
 set(grains_test_programs grains_tests_contact grains_tests_step grains_tests_core)
 if(Catch2_FOUND)
   foreach(program IN LISTS grains_test_programs)
@@ -89,14 +92,25 @@ function(grains_add_program_test program name)
     message(FATAL_ERROR "grains_add_program_test: ${program} is not one of ${grains_test_programs}")
   endif()
   set(tags)
+  set(slow_tags)
   foreach(src IN LISTS ARGN)
     target_sources(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${src})
     get_filename_component(stem ${src} NAME_WE)
-    list(APPEND tags "[#${stem}]~[.]")
+    list(APPEND tags "[#${stem}]~[.]~[slow]")
+    file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${src} text)
+    string(FIND "${text}" "[slow]" slow_at)
+    if(NOT slow_at EQUAL -1)
+      list(APPEND slow_tags "[#${stem}][slow]~[.]")
+    endif()
   endforeach()
   list(JOIN tags "," spec)
   add_test(NAME ${name} COMMAND ${program} "-#" "${spec}")
   set_tests_properties(${name} PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
+  if(slow_tags)
+    list(JOIN slow_tags "," slow_spec)
+    add_test(NAME ${name}_slow COMMAND ${program} "-#" "${slow_spec}")
+    set_tests_properties(${name}_slow PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1 LABELS slow)
+  endif()
 endfunction()
 
 # Each area of the library keeps its tests in its own folder.
@@ -220,32 +234,35 @@ endforeach()
 # The README's first ```cpp block, built with grains' own flags and run (exit 0): the README shows
 # a program that builds and runs. A block without main() is statements: its leading #include,
 # `using namespace` and blank lines stay at file scope, the rest becomes main's body. CMake runs
-# again when README.md changes.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
-file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
-string(FIND "${readme}" "```cpp\n" readme_begin)
-if(readme_begin EQUAL -1)
-  message(FATAL_ERROR "README.md has no ```cpp block; test readme_program compiles the first one")
+# again when README.md changes. Not in the sanitizer tree: it runs the scene types of test_step's
+# cases, which that tree runs, for 2 ms of settling (docs/building.md, "The test suite").
+if(NOT GRAINS_SANITIZE)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+  file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
+  string(FIND "${readme}" "```cpp\n" readme_begin)
+  if(readme_begin EQUAL -1)
+    message(FATAL_ERROR "README.md has no ```cpp block; test readme_program compiles the first one")
+  endif()
+  math(EXPR readme_begin "${readme_begin} + 7")
+  string(SUBSTRING "${readme}" ${readme_begin} -1 readme)
+  string(FIND "${readme}" "```" readme_end)
+  if(readme_end EQUAL -1)
+    message(FATAL_ERROR "README.md: the first ```cpp block is not closed by ```")
+  endif()
+  string(SUBSTRING "${readme}" 0 ${readme_end} readme)
+  if(NOT readme MATCHES "(^|\n)[^\n]*main\\(")
+    string(REGEX MATCH "^(([ \t]*(#|using namespace)[^\n]*)?\n)*" readme_head "${readme}")
+    string(LENGTH "${readme_head}" readme_head_length)
+    string(SUBSTRING "${readme}" ${readme_head_length} -1 readme_body)
+    set(readme "${readme_head}int main() {\n${readme_body}}\n")
+  endif()
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp.new "${readme}")
+  file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp.new
+       ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp ONLY_IF_DIFFERENT)
+  add_executable(readme_program ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp)
+  target_link_libraries(readme_program PRIVATE grains::grains grains_project_options)
+  add_test(NAME readme_program COMMAND readme_program)
 endif()
-math(EXPR readme_begin "${readme_begin} + 7")
-string(SUBSTRING "${readme}" ${readme_begin} -1 readme)
-string(FIND "${readme}" "```" readme_end)
-if(readme_end EQUAL -1)
-  message(FATAL_ERROR "README.md: the first ```cpp block is not closed by ```")
-endif()
-string(SUBSTRING "${readme}" 0 ${readme_end} readme)
-if(NOT readme MATCHES "(^|\n)[^\n]*main\\(")
-  string(REGEX MATCH "^(([ \t]*(#|using namespace)[^\n]*)?\n)*" readme_head "${readme}")
-  string(LENGTH "${readme_head}" readme_head_length)
-  string(SUBSTRING "${readme}" ${readme_head_length} -1 readme_body)
-  set(readme "${readme_head}int main() {\n${readme_body}}\n")
-endif()
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp.new "${readme}")
-file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp.new
-     ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp ONLY_IF_DIFFERENT)
-add_executable(readme_program ${CMAKE_CURRENT_BINARY_DIR}/readme_program.cpp)
-target_link_libraries(readme_program PRIVATE grains::grains grains_project_options)
-add_test(NAME readme_program COMMAND readme_program)
 
 # Consumers: one through the installed package (find_package), one through add_subdirectory.
 set(consumer_prefix ${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix)

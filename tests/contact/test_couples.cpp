@@ -278,7 +278,7 @@ TEST_CASE("couples: the same bits for 1 and 2 threads, and a checkpoint resumes 
 }
 
 TEST_CASE("couples: a 300-sphere pour with rolling resistance comes to rest, spins included",
-          "[contact][couples][pour]") {
+          "[contact][couples][pour][slow]") {
   // Rolling (Ai model C, mu_r = 0.1) and twisting (Marshall's spring, damped at 0.3 of critical)
   // resistance: after 0.5 s the rotational kinetic energy is below 1e-12 of the energy lost.
   const auto law = test::pour_law(RollingSpringDashpot{.rolling_friction = 0.1},

@@ -118,7 +118,7 @@ TEST_CASE(
     "stiff damping: a column of five spheres settles at each contact's static Hertz overlap, "
     "without "
     "overshoot, at two step sizes",
-    "[contact][stiff][walls]") {
+    "[contact][stiff][walls][slow]") {
   // Contact j from the floor carries (5 - j) m g: the floor F = 5 m g with R* = r, the pair j
   // (spheres j - 1 and j) F = (5 - j) m g with R* = r/2; at rest 4/3 E* sqrt(R*) d^{3/2} = F.
   // Over-damped: each contact a Kelvin-Voigt element with c = gamma_n k_n, so the column relaxes

@@ -106,7 +106,7 @@ TEST_CASE("a cohesive pile (Eq. 9) gives the same bits on 1, 2 and 3 threads",
 TEST_CASE(
     "a pile with the paper's stiff damping gives the same bits on 1, 2 and 3 threads, in both "
     "readings",
-    "[threads][step][stiff]") {
+    "[threads][step][stiff][slow]") {
   if (!parallel::available) {
     WARN("compiled without OpenMP: one thread only");
     return;
