@@ -122,11 +122,12 @@ constexpr double strong_g = 2e5;  // [m/s^2] packs the bed in ~3e4 steps
 template <class Sim, class Law, class Material, class... P>
 std::unique_ptr<Sim> make_with(const Law& contact_law, Material&& material, const Layout& L,
                                double g, bool overlaps, std::size_t warm, grains::BodyOrder order,
-                               P... extra) {
+                               bool energies, P... extra) {
   auto sim = std::make_unique<Sim>(contact_law, extra..., grains::LinkedCells{},
                                    grains::BoxWalls{.lower = {0, 0, 0}, .upper = L.box},
                                    grains::Gravity{{0, 0, -g}});
   sim->set_body_order(order);
+  sim->set_energy_tracking(energies);
   for (std::size_t i = 0; i < L.x.size(); ++i) {
     sim->add_particle(PaperTriplet{}, L.x[i], L.q[i], L.v[i]);
     if constexpr (Sim::has_materials) sim->set_material(i, material(i, L.x[i]));
@@ -142,7 +143,7 @@ std::unique_ptr<Sim> make(const Layout& L, double g, bool overlaps, std::size_t 
                           grains::BodyOrder order, P... extra) {
   return make_with<Sim>(
       law, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, L, g, overlaps, warm, order,
-      extra...);
+      true, extra...);
 }
 
 using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::LinkedCells,
@@ -366,9 +367,12 @@ void run_steps(benchmark::State& state, Sim& sim, double heap_before = -1.0) {
 /// rebuilds (a few per thousand steps) and, on several threads, the share plans left out;
 /// the sum of the passes' streams (docs/performance.md, "The roofline", has the table), for
 /// `bodies` triplets, `listed` pairs of the sphere list, `contacts` touching sphere pairs and
-/// `walls` sphere-wall contacts, each contact's history `history` bytes.
-double streamed_bytes(double bodies, double listed, double contacts, double walls, double history) {
-  constexpr double d = 8.0, spheres = 3.0;  // bytes of a double, spheres of a triplet
+/// `walls` sphere-wall contacts, each contact's history `history` bytes; the energy terms and
+/// ledgers where `energies` (Simulation::set_energy_tracking).
+double streamed_bytes(double bodies, double listed, double contacts, double walls, double history,
+                      bool energies) {
+  constexpr double d = 8.0, spheres = 3.0;     // bytes of a double, spheres of a triplet
+  const double terms = energies ? 24.0 : 0.0;  // a contact's three energy terms
   // Per body, in doubles: two kicks (inv_mass, F, T and v read, v written: 13 each), the turns
   // (Cayley drift: q, nu read, q, omega written, 14; the kick: q, T, nu, I read, omega, nu
   // written, 19), two world omegas (q, omega read, world omega written: 10 each), the drift (x, v
@@ -384,7 +388,7 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
     // The blocks' gathered state (per sphere centre and radius, per body x, v, world omega) and
     // the gather (F and T read and written, 12; the energy ledger, the elastic energy written and
     // the two works read and written, 5; i_first, j_first and the walls' first: 12 bytes).
-    per_body += d * (spheres * 4 + 9 + 12 + 5) + 12;
+    per_body += d * (spheres * 4 + 9 + 12 + (energies ? 5 : 0)) + 12;
   // Per listed pair: the touch bound (the pair's two indices 8, its limit 8; the test, the flags
   // and the piece's list only where a pair is due or a piece changes: left out), J's gather (its
   // 48-byte entry of j_out, zeros where the pair does not touch).
@@ -395,11 +399,11 @@ double streamed_bytes(double bodies, double listed, double contacts, double wall
   // in its old order and written in the new, I's and J's outputs 48 each: the force is kept in
   // I's; its three energy terms 24); the gather (touching 4, I's outputs 48, the energy terms 24).
   const double per_contact =
-      22 + (4 + 1 + 4 + 8 + 24 + 8 + 4 + 2 * history + 2 * 48 + 24) + (4 + 48 + 24);
+      22 + (4 + 1 + 4 + 8 + 24 + 8 + 4 + 2 * history + 2 * 48 + terms) + (4 + 48 + terms);
   // Per wall contact: the candidate and its plane 8, the flags 2, the history read and written,
   // the kept force 24, the outputs written and gathered 2 x 48 and the energy terms 2 x 24, the
   // placing 9.
-  const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 2 * 24 + 9;
+  const double per_wall = 8 + 2 + 2 * history + 24 + 2 * 48 + 2 * terms + 9;
   return bodies * per_body + listed * per_listed + contacts * per_contact + walls * per_wall;
 }
 /// The counter bytes_per_triplet_step of a plain scene's step (streamed_bytes), and the listed
@@ -411,7 +415,7 @@ void stream_counters(benchmark::State& state, const Plain& sim) {
   state.counters["bytes_per_triplet_step"] =
       streamed_bytes(n, listed, static_cast<double>(sim.contact_count()),
                      static_cast<double>(sim.wall_contact_count()),
-                     sizeof(grains::HertzMindlin::History)) /
+                     sizeof(grains::HertzMindlin::History), sim.settings().energy_tracking) /
       n;
 }
 
@@ -436,20 +440,28 @@ void BM_StepDiluteAsAdded(benchmark::State& state) {
   run_steps(state, *sim);
 }
 /// The packed bed of state.range(0) triplets under the law `contact_law` of scene Sim, after 200
-/// steps of it, timed with the heap counter; then after(sim) (more counters).
+/// steps of it, timed with the heap counter; then after(sim) (more counters). energies: whether
+/// the run tracks the contacts' energies (Simulation::set_energy_tracking).
 template <class Sim, class Law, class After>
-void packed_steps(benchmark::State& state, const Law& contact_law, After&& after) {
+void packed_steps(benchmark::State& state, const Law& contact_law, After&& after,
+                  bool energies = true) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const Layout& L = packed(n);
   const double heap = heap_bytes();
   auto sim = make_with<Sim>(
       contact_law, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, L, strong_g, true,
-      warm_steps(n, 200), grains::BodyOrder::space_filling);
+      warm_steps(n, 200), grains::BodyOrder::space_filling, energies);
   run_steps(state, *sim, heap);
   after(*sim);
 }
 void BM_StepPacked(benchmark::State& state) {
   packed_steps<Plain>(state, law, [&](const Plain& sim) { stream_counters(state, sim); });
+}
+/// BM_StepPacked without the contacts' energies (set_energy_tracking(false)): the same
+/// trajectory, without the energy terms' stores and the ledgers' sums.
+void BM_StepPackedUntracked(benchmark::State& state) {
+  packed_steps<Plain>(
+      state, law, [&](const Plain& sim) { stream_counters(state, sim); }, false);
 }
 /// The packed bed with couples: the law's own composition (HertzMindlin::restitution_model(): the
 /// same parts and settings) with a rolling resistance, Ai et al.'s model C at mu_r = 0.1
@@ -542,7 +554,7 @@ void stiff_steps(benchmark::State& state, const Layout& L, bool clamp,
   stiff.clamp_normal_force = clamp;
   auto sim = make_with<Stiff>(
       stiff, [](std::size_t, const Eigen::Vector3d&) { return 0u; }, L, strong_g, true,
-      warm_steps(L.x.size(), 200), grains::BodyOrder::space_filling);
+      warm_steps(L.x.size(), 200), grains::BodyOrder::space_filling, true);
   sim->set_stiff_damping_solver(solver);
   const grains::StiffDampingReport before = sim->stiff_damping_report();
   run_steps(state, *sim);
@@ -608,7 +620,7 @@ void BM_StepPackedMixture(benchmark::State& state) {
       [&](std::size_t i, const Eigen::Vector3d& x) {
         return state.range(1) == 0 ? random[i] : std::uint32_t(x.x() > half);
       },
-      L, strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling);
+      L, strong_g, true, warm_steps(n, 200), grains::BodyOrder::space_filling, true);
   run_steps(state, *sim);
 }
 void BM_NeighborRebuild(benchmark::State& state) {
@@ -641,6 +653,7 @@ BENCHMARK(BM_StepPacked)
     ->Arg(300000)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+BENCHMARK(BM_StepPackedUntracked)->Arg(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_StepPackedRolling)
     ->Arg(3000)
     ->Arg(30000)

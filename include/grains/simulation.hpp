@@ -184,6 +184,16 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   /// state; the contact history then starts empty; a sphere centre outside a wall is still an
   /// error). Off by default: overlaps at the start are an error.
   void accept_initial_overlaps(bool accept) { settings_.accept_initial_overlaps = accept; }
+  /// Whether the contacts' energies are tracked (default: yes; RunSettings::energy_tracking):
+  /// without, the step skips their terms and ledgers and energy() is refused; the trajectory is
+  /// the same to the bit either way (docs/performance.md). A checkpoint keeps the choice.
+  void set_energy_tracking(bool on) {
+    if (initialized_)
+      throw std::logic_error(
+          "grains::Simulation::set_energy_tracking: the contacts' energies are tracked from the "
+          "start or not at all; call set_energy_tracking before initialize()");
+    settings_.energy_tracking = on;
+  }
   /// The run's settings (set by the setters above).
   const RunSettings& settings() const noexcept { return settings_; }
 
@@ -356,6 +366,11 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   /// a grains::mpi::DistributedSimulation. O(N).
   EnergyReport energy() const {
     if constexpr (has_contact_law || has_long_range) require_initialized("energy");
+    if constexpr (has_contact_law)
+      if (!settings_.energy_tracking)
+        throw std::logic_error(
+            "grains::Simulation::energy: this run does not track the contacts' energies "
+            "(set_energy_tracking(false)); call set_energy_tracking(true) before initialize()");
     EnergyReport e;
     ExactSum translation, turning, field;
     detail::add_kinetic(translation, turning, bodies_, 0, bodies_.size());

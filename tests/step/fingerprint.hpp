@@ -9,16 +9,20 @@
 
 namespace grains::test {
 
-/// Everything a run shows, as bytes: every body array, every contact as for_each_contact gives
-/// it, the energy report, the contact counts and the rotation report.
+/// The trajectory, as bytes: every body array but the energy ledgers (with_ledgers: those too),
+/// every sphere array and every contact as for_each_contact gives it.
 template <class Sim>
-std::vector<unsigned char> fingerprint(const Sim& s) {
+std::vector<unsigned char> trajectory(const Sim& s, bool with_ledgers = false) {
   std::vector<unsigned char> out;
   auto put = [&](const void* p, std::size_t n) {
     const auto* c = static_cast<const unsigned char*>(p);
     out.insert(out.end(), c, c + n);
   };
-  for (const auto* a : s.bodies().arrays()) put(a->data(), a->size() * sizeof(double));
+  const auto& B = s.bodies();
+  for (const auto* a : B.arrays())
+    if (with_ledgers ||
+        (a != &B.contact_elastic && a != &B.contact_damping && a != &B.contact_friction))
+      put(a->data(), a->size() * sizeof(double));
   for (const auto* a : s.spheres().double_arrays()) put(a->data(), a->size() * sizeof(double));
   s.for_each_contact([&](const grains::ContactView& c) {
     put(&c.body_i, sizeof c.body_i);
@@ -29,6 +33,18 @@ std::vector<unsigned char> fingerprint(const Sim& s) {
     put(c.point.data(), 3 * sizeof(double));
     put(&c.overlap, sizeof c.overlap);
   });
+  return out;
+}
+
+/// Everything a run shows, as bytes: its trajectory with the energy ledgers, the energy report,
+/// the contact counts and the rotation report.
+template <class Sim>
+std::vector<unsigned char> fingerprint(const Sim& s) {
+  std::vector<unsigned char> out = trajectory(s, true);
+  auto put = [&](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    out.insert(out.end(), c, c + n);
+  };
   const grains::EnergyReport e = s.energy();
   for (const double v :
        {e.kinetic_translation, e.kinetic_rotation, e.field_potential, e.elastic, e.long_range,

@@ -1,16 +1,22 @@
 // Energy bookkeeping through the full step: long-range crossings of Eq. 9's window, the strongest
 // cohesion, and the neighbour list's history carry-over.
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <grains/boundary/box_walls.hpp>
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
+#include <grains/engine/scene_checkpoint.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/neighbor/linked_cells.hpp>
 #include <grains/simulation.hpp>
+#include <memory>
 #include <random>
 
 #include "grains_test.hpp"
+#include "step/fingerprint.hpp"
 #include "step/particles.hpp"
+#include "step/pile.hpp"
 
 // One namespace per file, so the unity build (CMAKE_UNITY_BUILD) can join the files.
 namespace file_test_energy {
@@ -130,6 +136,60 @@ TEST_CASE("each body's energy ledger: its contact's Hertz energy and dissipation
                      << " J, q " << q);
   REQUIRE(std::abs(damping_at_end - (kinetic_before - kinetic_after)) <= 3 * q * q * k0);
   REQUIRE(grains_test::close(damping_at_end, 0.75 * k0, 0.01, k0));
+}
+
+TEST_CASE(
+    "without energy tracking: the same trajectory to the bit, energy() refused, kept by "
+    "a checkpoint",
+    "[step][energy][checkpoint]") {
+  // A pile colliding at once (contacts forming and ending, walls): the run that tracks no energies
+  // follows the one that does to the bit (every body array but the ledgers, every contact), its
+  // ledgers stay zero, and its energy() is refused naming the setter. A checkpoint of it resumes
+  // without tracking, on the same trajectory.
+  using Pile = Simulation<PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity>;
+  const int n = 90;
+  auto make = [&](bool tracking) {
+    auto s = std::make_unique<Pile>(pile_law(), LinkedCells{},
+                                    BoxWalls{.lower = {0, 0, 0}, .upper = pile_box(n)},
+                                    Gravity{{0, 0, -2e5}});
+    s->set_energy_tracking(tracking);
+    place_jammed(*s, n, shuffled_cells(n));
+    return s;
+  };
+  auto on = make(true), off = make(false);
+  REQUIRE(on->settings().energy_tracking);
+  REQUIRE_FALSE(off->settings().energy_tracking);
+  on->initialize();
+  off->initialize();
+  REQUIRE_THROWS_WITH(off->energy(), grains_test::contains("set_energy_tracking(true)"));
+  REQUIRE_THROWS_WITH(on->set_energy_tracking(false), grains_test::contains("before initialize()"));
+  const auto file = std::filesystem::temp_directory_path() / "grains_test_energy_tracking.ckpt";
+  std::size_t contacts = 0, walls = 0;
+  for (int chunk = 0; chunk < 4; ++chunk) {
+    on->run(300);
+    off->run(300);
+    INFO("after " << on->step_count() << " steps");
+    REQUIRE(trajectory(*off) == trajectory(*on));
+    contacts += on->contact_count();
+    walls += on->wall_contact_count();
+    if (chunk == 1) off->save_checkpoint(file);
+  }
+  REQUIRE(contacts > 0);
+  REQUIRE(walls > 0);
+  REQUIRE(on->energy().dissipated() > 0.0);
+  const BodyArrays& b = off->bodies();
+  for (const auto* a : {&b.contact_elastic, &b.contact_damping, &b.contact_friction})
+    REQUIRE(std::all_of(a->begin(), a->end(), [](double v) { return v == 0.0; }));
+
+  auto resumed = std::make_unique<Pile>(pile_law(), LinkedCells{},
+                                        BoxWalls{.lower = {0, 0, 0}, .upper = pile_box(n)},
+                                        Gravity{{0, 0, -2e5}});
+  resumed->load_checkpoint(file);
+  std::filesystem::remove(file);
+  REQUIRE_FALSE(resumed->settings().energy_tracking);
+  REQUIRE_THROWS_WITH(resumed->energy(), grains_test::contains("set_energy_tracking(true)"));
+  resumed->run(600);
+  REQUIRE(trajectory(*resumed, true) == trajectory(*off, true));
 }
 
 TEST_CASE("strongest cohesion: a cluster of triplets under gravity and LJ force ~10 weights",

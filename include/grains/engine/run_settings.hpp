@@ -1,7 +1,8 @@
 #pragma once
 // grains::RunSettings: what a run is set to before initialize() (Simulation's setters): the time
-// step, the impact speed it is checked for, the order bodies are stored in, and whether
-// particles may overlap at the start. Each setter checks its value; initialize() checks the step.
+// step, the impact speed it is checked for, the order bodies are stored in, whether particles
+// may overlap at the start, and whether the contacts' energies are tracked. Each setter checks
+// its value; initialize() checks the step.
 #include <grains/state/body_order.hpp>
 #include <optional>
 
@@ -14,6 +15,9 @@ struct RunSettings {
   BodyOrder body_order = BodyOrder::space_filling;
   /// A restart from a saved state: particles may overlap each other or a wall at initialize().
   bool accept_initial_overlaps = false;
+  /// The contacts' energy terms and each body's ledger of them (Simulation::energy); without,
+  /// the step skips them, energy() is refused, and the trajectory is the same to the bit.
+  bool energy_tracking = true;
 };
 
 }  // namespace grains

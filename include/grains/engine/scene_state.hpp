@@ -234,9 +234,15 @@ class SceneState {
                    });
   }
   /// The walls' start, the kernel, the first lists and the overlap check (initialize()).
+  /// The law's kernel, and whether the contacts keep their energy terms (the run's setting).
+  void prepare_contact_kernel() {
+    contact_.prepare_kernel(law());
+    contact_.out.energies = settings_.energy_tracking;
+    if constexpr (has_boundary) walls_.keep_energies(settings_.energy_tracking);
+  }
   void start_contacts() {
     start_walls();
-    contact_.prepare_kernel(law());
+    prepare_contact_kernel();
     if constexpr (has_neighbor_search)
       rebuild_neighbors();
     else
@@ -331,6 +337,7 @@ class SceneState {
     a.state("expected_speed", settings_.expected_impact_speed);
     a.state("body_order", settings_.body_order);
     a.state("accept_overlaps", settings_.accept_initial_overlaps);
+    a.state("energy_tracking", settings_.energy_tracking);
     extent_.checkpoint(a);
     checkpoint_arrays(a, bodies_, spheres_);
     if constexpr (has_materials) a.state("material", material_);
@@ -363,7 +370,7 @@ class SceneState {
         walls_.set_planes(boundary().planes());  // its parameters were compared on load
         walls_.regroup(spheres_, bodies_.size());
       }
-      contact_.prepare_kernel(law());
+      prepare_contact_kernel();
       contact_.pair_constants(spheres_, bodies_, pair_of_bodies());
       contact_.loaded();
     }

@@ -278,13 +278,20 @@ struct ContactPass {
                        const WallPass& walls) const {
     std::size_t w = 0;
     if constexpr (Walls) w = walls.contacts();
+    const auto on_share = [&]<bool Energies>(std::size_t b0, std::size_t b1) {
+      gather<Energies>(b0, b1, n, B, [&](std::size_t I, double& e, double& d, double& f) {
+        if constexpr (Walls) walls.template gather<Energies>(I, B, e, d, f);
+      });
+    };
     if (n + w > 0)
       schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) {
-        gather(b0, b1, n, B, [&](std::size_t I, double& e, double& d, double& f) {
-          if constexpr (Walls) walls.gather(I, B, e, d, f);
-        });
+        if (out.energies)
+          on_share.template operator()<true>(b0, b1);
+        else
+          on_share.template operator()<false>(b0, b1);
       });
-    else  // no contact now: no elastic energy in any body's (the dissipation stays)
+    else if (out.energies)  // no contact now: no elastic energy in any body's (the dissipation
+                            // stays)
       schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) {
         std::fill(B.contact_elastic.begin() + b0, B.contact_elastic.begin() + b1, 0.0);
       });
@@ -520,7 +527,8 @@ struct ContactPass {
   /// the listed pairs that name it, ascending, from its stretch of j_out (one stream: a pair that
   /// does not touch adds the +0 of its zeroed entry; the sums start at +0, and adding a zero to
   /// them changes no bit, so the sums are those over the touching pairs alone).
-  template <class Before>
+  /// Where Energies, each body also adds its contacts' energy terms to its ledger.
+  template <bool Energies, class Before>
   void gather(std::size_t b0, std::size_t b1, std::size_t n, BodyArrays& B, Before&& before) const {
     const auto& c = *this;
     const std::uint32_t* __restrict touch = c.touching.data();
@@ -559,13 +567,17 @@ struct ContactPass {
         bx += tix[k];
         by += tiy[k];
         bz += tiz[k];
-        e += oel[k];
-        d += odm[k];
-        f += ofr[k];
+        if constexpr (Energies) {
+          e += oel[k];
+          d += odm[k];
+          f += ofr[k];
+        }
       }
-      el[I] = e;
-      dm[I] += d;
-      fr[I] += f;
+      if constexpr (Energies) {
+        el[I] = e;
+        dm[I] += d;
+        fr[I] += f;
+      }
       for (std::uint32_t q = jfirst[I]; q < jfirst[I + 1]; ++q) {
         const JOutput& o = jout[q];
         ax -= o.fx;

@@ -322,9 +322,14 @@ struct ContactOutputs {
   /// The step's energy terms: stored now, dissipated by the normal damping and by friction [J]
   /// (the owner of sphere i adds them to its ledger, BodyArrays::contact_elastic and the rest).
   AlignedVector<double> elastic, damping, friction;
+  /// Whether the energy terms are kept (RunSettings::energy_tracking); without, their columns
+  /// stay empty and neither the contacts nor the gathers touch them.
+  bool energies = true;
   void reserve(std::size_t n) {
-    if (fx.size() >= n) return;
-    for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz, &elastic, &damping, &friction}) a->resize(n);
+    if (fx.size() < n)
+      for (auto* a : {&fx, &fy, &fz, &tix, &tiy, &tiz}) a->resize(n);
+    if (energies && elastic.size() < n)
+      for (auto* a : {&elastic, &damping, &friction}) a->resize(n);
   }
 };
 /// What a sphere contact leaves for the owner J of its sphere j, per touching contact: the force
@@ -381,8 +386,8 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
 /// for_each_contact where a pass keeps it apart from the outputs (kept, else null; stored as
 /// scalars: an Eigen vector built from two stored lanes is reloaded as one packet, which the store
 /// buffer cannot forward; measured: a quarter of the pass), its force, torques and energy terms in
-/// the contact outputs, and the impact speed of a contact's first step (checked after the pass, in
-/// recheck_new_contacts).
+/// the contact outputs (the energy terms where they are kept), and the impact speed of a contact's
+/// first step (checked after the pass, in recheck_new_contacts).
 template <class Block, class History>
 [[gnu::always_inline]] inline void keep_contact(const Block& blk, std::size_t k, bool was,
                                                 History* h, double* kept, ContactOutputs& out,
@@ -400,9 +405,11 @@ template <class Block, class History>
   out.tix[slot] = blk.rix[k];
   out.tiy[slot] = blk.riy[k];
   out.tiz[slot] = blk.riz[k];
-  out.elastic[slot] = blk.elastic[k];
-  out.damping[slot] = blk.damping[k];
-  out.friction[slot] = blk.friction[k];
+  if (out.energies) {
+    out.elastic[slot] = blk.elastic[k];
+    out.damping[slot] = blk.damping[k];
+    out.friction[slot] = blk.friction[k];
+  }
 }
 
 /// Every lane of a block kept (keep_contact; lane k is entry touch[k] of the list, its history

@@ -227,8 +227,12 @@ class WallPass {
     return fastest_of(fastest_new_, (contacts_ + block_size - 1) / block_size);
   }
 
+  /// Whether the contacts keep their energy terms (ContactOutputs::energies).
+  void keep_energies(bool on) { out_.energies = on; }
   /// Body I adds its wall contacts, in list order (before its sphere contacts): their forces and
-  /// torques to the body's, their energy terms to e, d and f [J].
+  /// torques to the body's, their energy terms to e, d and f [J] where Energies (where they are
+  /// kept).
+  template <bool Energies>
   void gather(std::size_t I, BodyArrays& B, double& e, double& d, double& f) const {
     for (std::uint32_t q = body_first_[I]; q < body_first_[I + 1]; ++q) {
       const std::uint32_t m = body_cands_[q];
@@ -240,9 +244,11 @@ class WallPass {
       B.tx[I] += out_.tix[k];
       B.ty[I] += out_.tiy[k];
       B.tz[I] += out_.tiz[k];
-      e += out_.elastic[k];
-      d += out_.damping[k];
-      f += out_.friction[k];
+      if constexpr (Energies) {
+        e += out_.elastic[k];
+        d += out_.damping[k];
+        f += out_.friction[k];
+      }
     }
   }
 
