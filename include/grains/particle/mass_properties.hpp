@@ -27,8 +27,8 @@
 // mapped by z = a + (b - a)(3u^2 - 2u^3), which turns the square-root behaviour at tangency events
 // into analytic behaviour, and integrated by adaptive Gauss-Legendre (8 vs 16 nodes). The
 // reported relative_error_bound is the propagated sum of |Q16 - Q8| over the pieces: an
-// a-posteriori estimate, not a proof (worst measured true error 0.15 x bound over 900 random
-// clusters; docs/mass-properties.md).
+// a-posteriori estimate, not a proof (checked against a reference over random clusters:
+// docs/mass-properties.md).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -137,7 +137,8 @@ struct ContactBlock {
   // The histories of the block: columns (field f of contact k at columns[f * stride + k]) for
   // a lane kernel, else one History per contact. The stride is not a multiple of 512 bytes: at
   // 64 doubles the ten stores of one history alias in the store buffer's 4 KiB address check with
-  // the loads around them (measured: the transposition cost more than the law).
+  // the loads around them (the transposition then cost more than the law:
+  // docs/history/performance.md).
   static constexpr std::size_t stride = capacity + 8;
   alignas(64) double columns[lane_kernel ? fields * stride : 1];
   History history[lane_kernel ? 1 : capacity];
@@ -385,7 +386,7 @@ inline std::size_t offsets_from_counts(std::vector<std::uint32_t>& first) {
 /// law updated it in place), its force kept for
 /// for_each_contact where a pass keeps it apart from the outputs (kept, else null; stored as
 /// scalars: an Eigen vector built from two stored lanes is reloaded as one packet, which the store
-/// buffer cannot forward; measured: a quarter of the pass), its force, torques and energy terms in
+/// buffer cannot forward: docs/history/performance.md), its force, torques and energy terms in
 /// the contact outputs (the energy terms where they are kept), and the impact speed of a contact's
 /// first step (checked after the pass, in recheck_new_contacts).
 template <class Block, class History>

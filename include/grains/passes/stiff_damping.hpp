@@ -29,10 +29,10 @@
 //    Graph. 34, 32 (2015)) with a diagonal (Jacobi) metric P = diag(1/H_kk), a backtracked step
 //    1/L, and the gradient-based adaptive restart of O'Donoghue & Candes, Found. Comput. Math. 15,
 //    715 (2015). In theory its iterations grow with the square root of the network's condition
-//    number where plain Gauss-Seidel's grow with the condition number itself; measured in a settled
-//    bed it took half plain Gauss-Seidel's iterations at tolerance 1e-8 but 1.7x the
-//    over-relaxed ones, each costing two products with H, so it is kept as the independent check
-//    (docs/contacts.md, "Stiff damping").
+//    number where plain Gauss-Seidel's grow with the condition number itself; in a settled bed it
+//    takes fewer iterations than plain Gauss-Seidel but more than the over-relaxed sweeps, each
+//    costing two products with H, so it is kept as the independent check (docs/contacts.md,
+//    "Stiff damping").
 //  - conjugate_gradient (Eq. 5 as printed only: no bounds, H lambda = u*): Jacobi-preconditioned
 //    conjugate gradients (see conjugate_gradient()); fewer iterations than over-relaxed
 //    Gauss-Seidel at about its time on one thread (docs/contacts.md, Cost).

@@ -5,8 +5,8 @@
 // them on each thread's share and stops the step on a flag.
 //
 // Own functions with restrict-qualified locals, a 64-bit flag and an OpenMP simd reduction of it,
-// so that the checks vectorise with the update (GCC 12 left a first version scalar: the dilute
-// step +34 % on one thread, docs/performance.md).
+// so that the checks vectorise with the update (GCC 12 left a first version scalar, which slowed
+// the dilute step: docs/history/performance.md).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
