@@ -39,10 +39,11 @@ class Simulation : detail::SceneState<Particle, Policies...> {
       Base::step_count_, Base::rebuilds_, Base::stamp_, Base::initialized_;
   using Base::rotation, Base::law, Base::neighbors, Base::dt, Base::user_body, Base::guard,
       Base::checked_speed_or_estimate, Base::check_first_impacts, Base::run_checks,
-      Base::stop_too_fast, Base::stop_non_finite, Base::require_initialized, Base::require_body,
-      Base::derive_after_load, Base::pair_list, Base::body_pair_list, Base::current_body_pairs,
-      Base::wall_pair, Base::pair_of_bodies, Base::validate_policies, Base::check_setup,
-      Base::start_contacts, Base::rebuild_neighbors, Base::add_fields;
+      Base::stop_too_fast, Base::stop_non_finite, Base::require_initialized,
+      Base::require_not_initialized, Base::require_body, Base::derive_after_load, Base::pair_list,
+      Base::body_pair_list, Base::current_body_pairs, Base::wall_pair, Base::pair_of_bodies,
+      Base::validate_policies, Base::check_setup, Base::start_contacts, Base::rebuild_neighbors,
+      Base::add_fields;
 
  public:
   using particle_type = Particle;
@@ -132,10 +133,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   /// How bodies are stored in memory (default: along a space-filling curve, sorted at
   /// initialize()). Indices the API hands out and takes are always the add_particle() indices.
   void set_body_order(BodyOrder order) {
-    if (initialized_)
-      throw std::logic_error(
-          "grains::Simulation::set_body_order: the order is chosen at initialize(); "
-          "call set_body_order before it");
+    require_not_initialized("set_body_order", "the order is chosen at initialize()");
     settings_.body_order = order;
   }
   /// Threads the simulation's passes run on. 0 (the default) is OpenMP's default team size, which
@@ -188,10 +186,8 @@ class Simulation : detail::SceneState<Particle, Policies...> {
   /// without, the step skips their terms and ledgers and energy() is refused; the trajectory is
   /// the same to the bit either way (docs/performance.md). A checkpoint keeps the choice.
   void set_energy_tracking(bool on) {
-    if (initialized_)
-      throw std::logic_error(
-          "grains::Simulation::set_energy_tracking: the contacts' energies are tracked from the "
-          "start or not at all; call set_energy_tracking before initialize()");
+    require_not_initialized("set_energy_tracking",
+                            "the contacts' energies are tracked from the start or not at all");
     settings_.energy_tracking = on;
   }
   /// The run's settings (set by the setters above).

@@ -315,6 +315,12 @@ class SceneState {
                              "(or step()) first; it reads the last force evaluation (contact and "
                              "long-range forces and energies)");
   }
+  /// A run's choice made at initialize(): `setter` refused after it, saying why.
+  void require_not_initialized(const char* setter, const char* why) const {
+    if (initialized_)
+      throw std::logic_error(std::string("grains::Simulation::") + setter + ": " + why + "; call " +
+                             setter + " before initialize()");
+  }
   void require_body(std::size_t i, const char* where) const {
     if (i >= bodies_.size())
       throw std::out_of_range(std::string("grains::Simulation::") + where + ": body " +
