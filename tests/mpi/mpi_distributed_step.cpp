@@ -15,12 +15,19 @@
 // never stopped; checkpoints of another scene are refused. Then a NaN force on one body (a
 // field that poisons one body at one step) must stop every rank with the message the serial run
 // stops with. Exit status 0 when every check holds on every rank.
+//
+// With `--threads T` (MPI started at MPI_THREAD_FUNNELED) each rank runs its passes on T threads
+// (every body a share of its own: set_min_bodies_per_thread(1)): the spheres, the tetrahedra and
+// the glued triplets compared as above, and the glued triplets' checkpoints, all with the serial
+// run's bits on one thread; a team of T threads must have run on some rank. Without it,
+// set_threads(2) must be refused where MPI gives less than MPI_THREAD_FUNNELED.
 #include <mpi.h>
 #include <unistd.h>
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -29,6 +36,7 @@
 #include <grains/boundary/gravity.hpp>
 #include <grains/contact/hertz_mindlin.hpp>
 #include <grains/contact/implicit_damping.hpp>
+#include <grains/core/parallel.hpp>
 #include <grains/engine/scene_checkpoint.hpp>
 #include <grains/longrange/coarse_lennard_jones.hpp>
 #include <grains/mpi/distributed_simulation.hpp>
@@ -84,15 +92,29 @@ grains::HertzMindlin law() {
                               .max_overlap_ratio = 10.0};
 }
 grains::BoxWalls walls() { return {.lower = Eigen::Vector3d::Zero(), .upper = box}; }
-grains::Gravity gravity() { return grains::Gravity{{0.0, 0.0, -5e6}}; }
+/// grains::Gravity that notes the largest team of threads of a step that added it (each thread
+/// adds it to its own share: parallel::seat is the step's team), so that a run with threads per
+/// rank can tell that it ran on several.
+struct TeamGravity : grains::Gravity {
+  static inline std::atomic<int> largest_team{0};
+  using grains::Gravity::add_forces;
+  void add_forces(grains::BodyArrays& b, std::size_t first, std::size_t last) const {
+    const int team = grains::parallel::seat.team;
+    for (int was = largest_team.load();
+         was < team && !largest_team.compare_exchange_weak(was, team);)
+      ;
+    grains::Gravity::add_forces(b, first, last);
+  }
+};
+TeamGravity gravity() { return TeamGravity{{{0.0, 0.0, -5e6}}}; }
 
 template <class Particle>
 using Serial = grains::Simulation<Particle, grains::HertzMindlin, grains::LinkedCells,
-                                  grains::BoxWalls, grains::Gravity, Poison>;
+                                  grains::BoxWalls, TeamGravity, Poison>;
 template <class Particle>
 using Distributed =
     grains::mpi::DistributedSimulation<Particle, grains::HertzMindlin, grains::LinkedCells,
-                                       grains::BoxWalls, grains::Gravity, Poison>;
+                                       grains::BoxWalls, TeamGravity, Poison>;
 
 grains::Sphere sphere() { return grains::Sphere(radius, 2500.0); }
 
@@ -136,11 +158,11 @@ grains::CoarseLennardJones glue() {
 template <class Particle>
 using SerialGlued =
     grains::Simulation<Particle, grains::HertzMindlin, grains::LinkedCells, grains::BoxWalls,
-                       grains::Gravity, Poison, grains::CoarseLennardJones>;
+                       TeamGravity, Poison, grains::CoarseLennardJones>;
 template <class Particle>
 using DistributedGlued =
     grains::mpi::DistributedSimulation<Particle, grains::HertzMindlin, grains::LinkedCells,
-                                       grains::BoxWalls, grains::Gravity, Poison,
+                                       grains::BoxWalls, TeamGravity, Poison,
                                        grains::CoarseLennardJones>;
 /// The default scheme with one more per-body state, kept in a std::vector: the distributed step
 /// cannot carry it with migrating bodies and must refuse it by name.
@@ -310,10 +332,26 @@ double half_limit(const Particle& shape) {
   return 0.5 * probe.time_step_limit().max_dt;
 }
 
-/// The bit-for-bit comparison on one scene of `shape`s.
+/// `threads` threads per rank on d, each body a share of its own (at least one team of them must
+/// run: team_ran).
+template <class D>
+void use_threads(D& d, int threads) {
+  if (threads == 1) return;
+  d.set_threads(threads);
+  d.set_min_bodies_per_thread(1);
+}
+/// Whether a team of `threads` threads ran on some rank since the last call (always with one).
+/// Collective.
+bool team_ran(int threads) {
+  int largest = TeamGravity::largest_team.exchange(0);
+  MPI_Allreduce(MPI_IN_PLACE, &largest, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return threads == 1 || largest == threads;
+}
+
+/// The bit-for-bit comparison on one scene of `shape`s, with `threads` threads per rank.
 template <bool Glued = false, class Particle>
 void compare(Checker& check, const Particle& shape, const char* name, int ranks,
-             grains::mpi::Balance balance) {
+             grains::mpi::Balance balance, int threads = 1) {
   using Sc = Scene<Particle, Glued>;
   const double dt = half_limit<Sc>(shape);
   constexpr int steps = 1200, every = 100;
@@ -321,6 +359,8 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
   typename Sc::D dist = Sc::distributed();
   add_scene(ref, shape, dt);
   add_scene(dist, shape, dt);
+  use_threads(dist, threads);
+  team_ran(1);  // counted from here
   dist.set_balance(balance);
   // The model's cuts move wherever they differ, so that they move often (the default tolerance
   // waits for a gain of 5 %).
@@ -372,11 +412,14 @@ void compare(Checker& check, const Particle& shape, const char* name, int ranks,
   MPI_Allreduce(&arrived, &all_arrived, 1, MPI_UNSIGNED_LONG, MPI_SUM, MPI_COMM_WORLD);
   if (check.rank == 0)
     std::printf(
-        "%s, %d ranks: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu ended, at most "
-        "%zu at once; %zu rebuilds (serial %zu), the cuts moved at %zu; %lu bodies changed "
-        "rank\n",
-        name, ranks, dist.body_count(), dt, steps, formed, ended, most, dist.rebuild_count(),
-        ref.rebuild_count(), dist.recut_count(), all_arrived);
+        "%s, %d ranks x %d threads: %zu bodies, dt %.3g s, %d steps: %zu contacts formed, %zu "
+        "ended, at most %zu at once; %zu rebuilds (serial %zu), the cuts moved at %zu; %lu bodies "
+        "changed rank\n",
+        name, ranks, threads, dist.body_count(), dt, steps, formed, ended, most,
+        dist.rebuild_count(), ref.rebuild_count(), dist.recut_count(), all_arrived);
+  if (!team_ran(threads))
+    check.fail(std::string(name) + ": no rank ran a team of " + std::to_string(threads) +
+               " threads");
   if (formed < 100 || ended < 50)
     check.fail(std::string(name) + ": too few contacts formed and ended to test them");
   if (ranks > 1 && all_arrived < 5) check.fail(std::string(name) + ": too few bodies changed rank");
@@ -430,7 +473,8 @@ std::vector<char> file_bytes(const std::string& path) {
 /// resume). With the glue, then the refusals: another scene type, another parameter, a missing
 /// file, a scene with particles.
 template <bool Glued, class Particle>
-void checkpoints(Checker& check, int ranks, const Particle& shape, const char* name) {
+void checkpoints(Checker& check, int ranks, const Particle& shape, const char* name,
+                 int threads = 1) {
   using Sc = Scene<Particle, Glued>;
   const double dt = half_limit<Sc>(shape);
   constexpr int n1 = 400, n2 = 400;
@@ -453,6 +497,7 @@ void checkpoints(Checker& check, int ranks, const Particle& shape, const char* n
     if (sub.comm == MPI_COMM_NULL) continue;
     auto d = on<Particle, Glued>(sub.comm);
     add_scene(d, shape, dt);
+    use_threads(d, threads);
     d.set_balance(grains::mpi::Balance::model);  // cuts that move: the file must not show it
     d.set_balance_tolerance(0.0);
     d.run(n1);
@@ -463,8 +508,10 @@ void checkpoints(Checker& check, int ranks, const Particle& shape, const char* n
     const std::vector<char> want = file_bytes(file(ranks));
     if (want.size() < 1000)
       check.fail("the checkpoint on " + std::to_string(ranks) + " ranks is missing");
-    std::printf("%s: the checkpoint after %d steps: %zu bytes, written on 1 to %d ranks\n", name,
-                n1, want.size(), ranks);
+    std::printf(
+        "%s: the checkpoint after %d steps: %zu bytes, written on 1 to %d ranks x %d "
+        "threads\n",
+        name, n1, want.size(), ranks, threads);
     for (int r = 1; r < ranks; ++r)
       if (file_bytes(file(r)) != want)
         check.fail("the checkpoints written on " + std::to_string(r) + " and " +
@@ -474,6 +521,7 @@ void checkpoints(Checker& check, int ranks, const Particle& shape, const char* n
     const FirstRanks sub(r, check.rank);
     if (sub.comm == MPI_COMM_NULL) continue;
     auto d = on<Particle, Glued>(sub.comm);
+    use_threads(d, threads);
     d.resume(file(ranks));
     const std::string when = std::string(name) + ", resumed on " + std::to_string(r) +
                              " ranks from " + std::to_string(ranks);
@@ -486,6 +534,7 @@ void checkpoints(Checker& check, int ranks, const Particle& shape, const char* n
       check.fail(when + ": the step count or the time differs");
   }
   // Refusals, on every rank alike, naming what differs.
+  if (!team_ran(threads)) check.fail(std::string(name) + ": no team of threads ran");
   if constexpr (Glued) {
     const auto refused = [&](auto&& resume, const std::string& want, const char* what) {
       std::string got;
@@ -531,11 +580,48 @@ void checkpoints(Checker& check, int ranks, const Particle& shape, const char* n
 }  // namespace
 
 int main(int argc, char** argv) {
-  const grains_mpi_test::World world(argc, argv);
+  const int threads = argc == 3 && std::string(argv[1]) == "--threads" ? std::atoi(argv[2]) : 1;
+  if (threads < 1 || (argc != 1 && threads == 1)) {
+    std::fprintf(stderr, "usage: %s [--threads T > 1]\n", argv[0]);
+    return 2;
+  }
+  const grains_mpi_test::World world(argc, argv, threads > 1);
   Checker check{world.rank, world.ranks};
+  using grains::mpi::Balance;
+  if (threads > 1) {
+    // T threads per rank: the spheres (model cuts), the tetrahedra (measured cuts, from the
+    // rank's CPU time on all its threads) and the glued triplets (turning, Eq. 9), bit for bit
+    // against the serial run on one thread; the glued triplets' checkpoints written and resumed
+    // on T threads per rank.
+    if (world.provided < MPI_THREAD_FUNNELED)
+      check.fail("MPI_Init_thread gave less than MPI_THREAD_FUNNELED");
+    compare(check, sphere(), "spheres", world.ranks, Balance::model, threads);
+    compare(check, grains::test::Tetra{.r = 0.13e-6}, "tetrahedra", world.ranks, Balance::measured,
+            threads);
+    compare<true>(check, grains::test::PaperTriplet{}, "glued triplets", world.ranks,
+                  Balance::model, threads);
+    checkpoints<true>(check, world.ranks, grains::test::PaperTriplet{}, "glued triplets", threads);
+    return world.all_failures(check.failures) == 0 ? 0 : 1;
+  }
+  // Threads per rank need MPI_THREAD_FUNNELED: where MPI gives less (MPI_Init gives
+  // MPI_THREAD_SINGLE in Open MPI), set_threads(2) is refused, naming the level, and the thread
+  // count stays; where it gives more, it is taken.
+  if constexpr (grains::parallel::available) {
+    Distributed<grains::Sphere> d = distributed<grains::Sphere>({});
+    std::string what;
+    try {
+      d.set_threads(2);
+    } catch (const std::invalid_argument& e) {
+      what = e.what();
+    }
+    if (world.provided < MPI_THREAD_FUNNELED
+            ? what.find("MPI_THREAD_FUNNELED") == std::string::npos || d.threads() != 1
+            : !what.empty() || d.threads() != 2)
+      check.fail("set_threads(2) at MPI's thread level " + std::to_string(world.provided) + ": '" +
+                 what + "', " + std::to_string(d.threads()) + " thread(s)");
+  }
   // Bit for bit against the serial run, through contacts forming and ending and bodies changing
   // rank: spheres, and clumps of four spheres.
-  using grains::mpi::Balance;
   compare(check, sphere(), "spheres", world.ranks, Balance::model);
   compare(check, sphere(), "spheres, fixed cuts", world.ranks, Balance::fixed);
   // Four-sphere clumps of isotropic inertia, which turn by the isotropic path and whose spheres

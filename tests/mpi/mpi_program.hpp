@@ -7,11 +7,17 @@
 
 namespace grains_mpi_test {
 
-/// MPI_COMM_WORLD for one program: MPI_Init on construction, MPI_Finalize on destruction.
+/// MPI_COMM_WORLD for one program: MPI_Init on construction (with `funneled`,
+/// MPI_Init_thread at MPI_THREAD_FUNNELED, for threads per rank; `provided`: the level MPI
+/// gives), MPI_Finalize on destruction.
 struct World {
-  int rank = 0, ranks = 1;
-  World(int& argc, char**& argv) {
-    MPI_Init(&argc, &argv);
+  int rank = 0, ranks = 1, provided = MPI_THREAD_SINGLE;
+  World(int& argc, char**& argv, bool funneled = false) {
+    if (funneled)
+      MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    else
+      MPI_Init(&argc, &argv);
+    MPI_Query_thread(&provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }

@@ -86,6 +86,15 @@ class StepSchedule {
     }
   }
 
+  /// body() on `team` threads (start_step's), with no stop of its own between passes: a caller
+  /// whose step has a serial part between its teams (grains::mpi::DistributedSimulation's
+  /// messages, on the thread that called it) runs each team so. An error of a serial part
+  /// (once) is rethrown after the team.
+  template <class Body>
+  void run_team(int team, Body&& body) {
+    team_.run(team, std::forward<Body>(body));
+  }
+
   /// f(first, last, thread) for this thread's share of [0, bodies) for work of `kind` inside a
   /// step's team (timed); outside one, for every share on a team of its own.
   template <class F>

@@ -19,8 +19,10 @@
 // isotropic particles (the isotropic path) or a rotation scheme that turns slices of the scene
 // (its per-body state travels with migrating bodies); one material; a long-range potential over
 // the neighbour search's body list. grains::ImplicitDamping may be among the policies, but the
-// stiff damping itself is refused at initialize(): its global solve is not decomposed yet. One
-// thread per rank.
+// stiff damping itself is refused at initialize(): its global solve is not decomposed yet. Each
+// rank runs its passes on a team of set_threads() threads with the serial engine's schedule
+// (engine/step_schedule.hpp): the bits do not depend on the thread count either. MPI is called
+// from the calling thread only, between the teams (MPI_THREAD_FUNNELED).
 #include <mpi.h>
 
 #include <Eigen/Core>
@@ -85,7 +87,7 @@ struct RankReport {
   std::size_t bytes_per_step = 0;       ///< bytes of those [B]
   std::size_t reductions_per_step = 1;  ///< collective reductions per step (the vote)
   /// CPU time of its steps' own work since initialize() (kicks, drift, forces: not the vote, the
-  /// ghosts' messages or the rebuilds) [s]
+  /// ghosts' messages or the rebuilds), on all its threads [s]
   double compute_seconds = 0.0;
 };
 
@@ -152,6 +154,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   using Base = grains::detail::SceneState<Particle, Policies...>;
   using roles = typename Base::roles;
   using History = typename roles::History;
+  using Schedule = typename Base::Schedule;
   using Base::law, Base::neighbors, Base::lr_, Base::dt, Base::guard,
       Base::checked_speed_or_estimate, Base::check_setup, Base::check_first_impacts,
       Base::pair_of_bodies, Base::wall_pair, Base::boundary, Base::expected_speed,
@@ -247,6 +250,28 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       throw std::logic_error(std::string(who) + "::set_body_order: call it before initialize()");
     settings_.body_order = order;
   }
+  /// Threads each rank's passes run on (default 1; 0: OpenMP's default, OMP_NUM_THREADS), as
+  /// grains::Simulation::set_threads: the kicks, turns and drift of the owned bodies, their
+  /// contact and long-range pieces and their gathers on one team, each thread on its share
+  /// (docs/mpi.md, "Threads per rank"). The messages stay on the calling thread, between the
+  /// teams: more than one thread needs MPI started at MPI_THREAD_FUNNELED or above
+  /// (MPI_Init_thread) and this call made on the thread that started it; otherwise, and without
+  /// OpenMP, more than one is refused. The bits do not depend on the count (nor on the ranks').
+  void set_threads(int threads) {
+    constexpr const char* where = "grains::mpi::DistributedSimulation::set_threads";
+    const int t = parallel::resolve_threads(threads, where);
+    if (t > 1) require_funneled(t, where);
+    schedule_.set_threads(t, where);
+  }
+  /// The thread count in use on this rank.
+  int threads() const noexcept { return schedule_.threads(); }
+  /// As grains::Simulation::set_min_bodies_per_thread (a rank's bodies: owned and ghosts).
+  void set_min_bodies_per_thread(std::size_t bodies) {
+    if (bodies == 0)
+      throw std::invalid_argument(std::string(who) +
+                                  "::set_min_bodies_per_thread: the count must be >= 1");
+    schedule_.set_min_bodies_per_thread(bodies);
+  }
 
   /// The largest safe step, as grains::Simulation::time_step_limit, before initialize() (every
   /// rank holds the whole scene then: the same limit on every rank).
@@ -281,6 +306,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     if constexpr (turns) grains::detail::update_world_omega(bodies_, 0, bodies_.size());
     contact_.prepare_kernel(law());
     start_walls();
+    list_threads();
     neighbors().rebuild(spheres_, 0.0);
     if constexpr (has_long_range) neighbors().rebuild_bodies(bodies_, cutoff());  // its skin
     grains::detail::check_initial_overlaps(
@@ -293,7 +319,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     guarded([&] {
       bodies_.clear_forces();
       add_fields(true, 0, bodies_.size());
-      forces();
+      forces(false);  // outside a team: each pass on threads of its own
     });
     // V(t0) over all ranks (collective; a rank that failed adds what it has: its failure stops
     // the run at the next vote).
@@ -314,27 +340,36 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       throw std::logic_error(std::string(who) + "::step: a rank failed; the run stopped");
     const double h = 0.5 * dt();
     bool stale = false;
+    int team = 0;  // this step's team (0: to start, after a rebuild changed the bodies)
     const double t0 = cpu_seconds();
     if (error_.empty())
       guarded([&] {
-        stale = first_half(h);
+        team = start_team();
+        stale = first_half(h, team);
         // The long-range work of the force before the evaluation (as the Simulation's, at its
         // kicked velocities; before a rebuild restarts the pass).
         if constexpr (has_long_range)
           if (error_.empty()) add_long_range_work();
       });
     const double first = cpu_seconds() - t0;
+    // The messages, on this thread between the teams (MPI_THREAD_FUNNELED).
     const StepOutcome outcome = vote(stale);
     check_first_impacts(outcome.max_impact_speed);  // the same speed on every rank
     update_ghosts();
-    if (outcome.rebuild) redistribute(owned_now(), false);
+    if (outcome.rebuild) {
+      redistribute(owned_now(), false);
+      team = 0;
+    }
     const double t1 = cpu_seconds();
     if (error_.empty())
       guarded([&] {
-        forces();
-        if constexpr (has_long_range) add_long_range_work();  // of the force after it
+        if (team == 0) team = start_team();
+        // The forces, the long-range work of the force after them, the second half kick.
+        schedule_.run_team(team, [&] {
+          if (forces(true)) second_half(h);
+        });
+        if (schedule_.any_flag(Schedule::kicked_flag)) fail_non_finite();
       });
-    if (error_.empty()) guarded([&] { second_half(h); });
     const double work = first + (cpu_seconds() - t1);
     compute_ += work;
     time_ += dt();
@@ -805,6 +840,33 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
 
   static constexpr const char* who = "grains::mpi::DistributedSimulation";
 
+  /// More than one thread: MPI gives MPI_THREAD_FUNNELED or more (the messages are sent by the
+  /// thread that calls step(), while the teams' other threads make no MPI call), and this is
+  /// that thread; else `where` refuses, naming the level and how to get it.
+  static void require_funneled(int threads, const char* where) {
+    int provided = MPI_THREAD_SINGLE, main = 0;
+    grains::mpi::detail::check(MPI_Query_thread(&provided), where, "MPI_Query_thread");
+    if (provided < MPI_THREAD_FUNNELED)
+      throw std::invalid_argument(
+          std::string(where) + ": " + std::to_string(threads) +
+          " threads per rank need MPI's thread level MPI_THREAD_FUNNELED (the messages stay on "
+          "the thread that started MPI), but MPI was started at " +
+          (provided == MPI_THREAD_SINGLE ? "MPI_THREAD_SINGLE" : std::to_string(provided)) +
+          "; start it with MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided), or ask "
+          "for 1 thread");
+    grains::mpi::detail::check(MPI_Is_thread_main(&main), where, "MPI_Is_thread_main");
+    if (!main)
+      throw std::invalid_argument(std::string(where) + ": " + std::to_string(threads) +
+                                  " threads per rank need the calls (this one and the steps) "
+                                  "on the thread that started MPI (MPI_THREAD_FUNNELED); call "
+                                  "them there, or ask for 1 thread");
+  }
+  /// The neighbour search builds its lists on this rank's threads (they do not depend on it).
+  void list_threads() {
+    if constexpr (ThreadedNeighborSearch<typename roles::neighbor_type>)
+      neighbors().set_threads(schedule_.threads());
+  }
+
   /// The state a checkpoint holds, in the serial stored order (nothing in it depends on the
   /// decomposition).
   struct Whole {
@@ -981,84 +1043,122 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
 
   // ---- the step's halves, on the owned bodies -----------------------------------------------
 
+  // ---- the step's passes, on a team of this rank's threads ----------------------------------
+
+  /// The team of a step over this rank's bodies (owned and ghosts), its shares planned from the
+  /// pairs each body owns (as the Simulation's, engine/step_schedule.hpp) and its flags cleared.
+  int start_team() {
+    return schedule_.start_step(bodies_.size(), [&](std::span<parallel::BodyLoad> load) {
+      contact_.owned_load(load);
+      if constexpr (has_long_range) lr_.owned_load(load);
+    });
+  }
+  /// f(first, last) for each run of owned bodies within [b, e) (a thread's share).
+  template <class F>
+  void for_owned_in(std::size_t b, std::size_t e, F&& f) const {
+    auto run = std::partition_point(owned_runs_.begin(), owned_runs_.end(),
+                                    [&](const auto& r) { return r.second <= b; });
+    for (; run != owned_runs_.end() && run->first < e; ++run)
+      f(std::max(b, run->first), std::min(e, run->second));
+  }
+
   /// The first half kick, the drift, the placement, the forces cleared and the ranged fields:
-  /// grains::Simulation's first_half_kick and drift_and_place on each run of owned bodies.
-  /// Returns whether an owned sphere moved past half the Verlet skin.
-  bool first_half(double h) {
-    unsigned char kicked = 0;
-    for (const auto& [b, e] : owned_runs_) {
-      const unsigned char k = grains::detail::kick_range(bodies_, b, e, h);
-      if (!k) {
-        if constexpr (turns)
-          rotation().pre_force(grains::detail::rotation_batch(bodies_, b, e - b), dt());
-        else
-          rot::isotropic_kick_drift(bodies_, h, dt(), b, e);
-      }
-      kicked |= k;
-    }
-    if (kicked) return fail_non_finite();
+  /// grains::Simulation's first_half_kick and drift_and_place, each thread on the owned bodies of
+  /// its share, on `team` threads. Returns whether an owned sphere moved past half the Verlet
+  /// skin (or the body list is stale).
+  bool first_half(double h, int team) {
     const double reach = grains::detail::tunnelling_fraction * extent_.min_radius;
     const double fast2 = reach * reach / (dt() * dt());
-    unsigned char moved = 0;
-    for (const auto& [b, e] : owned_runs_) {
-      const unsigned char m = grains::detail::drift_range(bodies_, b, e, dt(), fast2);
-      moved |= m;
-      if (m) continue;
-      grains::detail::place_spheres<spb>(bodies_, spheres_, b, e);
-      if constexpr (turns) grains::detail::update_world_omega(bodies_, b, e);
-      bodies_.clear_forces(b, e);
-      add_fields(true, b, e);
-    }
+    schedule_.run_team(team, [&] {
+      schedule_.for_shares(bodies_.size(), [&](std::size_t b, std::size_t e, int t) {
+        unsigned char& kicked = schedule_.flag(Schedule::kicked_flag, t);
+        for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
+          const unsigned char k = grains::detail::kick_range(bodies_, f, l, h);
+          kicked |= k;
+          if (k) return;
+          if constexpr (turns)
+            rotation().pre_force(grains::detail::rotation_batch(bodies_, f, l - f), dt());
+          else
+            rot::isotropic_kick_drift(bodies_, h, dt(), f, l);
+        });
+        if (kicked) return;  // the step stops after the team
+        unsigned char& moved = schedule_.flag(Schedule::moved_flag, t);
+        unsigned char& stale = schedule_.flag(Schedule::stale_flag, t);
+        for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
+          const unsigned char m = grains::detail::drift_range(bodies_, f, l, dt(), fast2);
+          moved |= m;
+          if (m) return;
+          grains::detail::place_spheres<spb>(bodies_, spheres_, f, l);
+          if constexpr (turns) grains::detail::update_world_omega(bodies_, f, l);
+          bodies_.clear_forces(f, l);
+          add_fields(true, f, l);
+          stale |= neighbors().needs_rebuild(spheres_, f * spb, l * spb);
+        });
+      });
+    });
+    if (schedule_.any_flag(Schedule::kicked_flag)) return fail_non_finite();
+    const unsigned moved = schedule_.any_flag(Schedule::moved_flag);
     if (moved & 1) return fail_non_finite();
     if (moved) return fail_too_fast();
-    bool stale = false;
-    for (const auto& [b, e] : owned_runs_)
-      stale |= neighbors().needs_rebuild(spheres_, b * spb, e * spb);
+    bool stale = schedule_.any_flag(Schedule::stale_flag) != 0;
     // The body list's test over every body here: the owned ones are current, and each ghost is
     // another rank's owned body, tested there.
     if constexpr (has_long_range) stale |= neighbors().bodies_need_rebuild(bodies_);
     return stale;
   }
-  /// The second half kick (grains::Simulation::second_half_kick).
+  /// The second half kick (grains::Simulation::second_half_kick) of the owned bodies of this
+  /// thread's share; a non-finite body raises its thread's flag.
   void second_half(double h) {
-    unsigned char kicked = 0;
-    for (const auto& [b, e] : owned_runs_) {
-      const unsigned char k = grains::detail::kick_range(bodies_, b, e, h);
-      if (!k) {
+    schedule_.for_shares(bodies_.size(), [&](std::size_t b, std::size_t e, int t) {
+      unsigned char& kicked = schedule_.flag(Schedule::kicked_flag, t);
+      for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
+        const unsigned char k = grains::detail::kick_range(bodies_, f, l, h);
+        kicked |= k;
+        if (k) return;
         if constexpr (turns) {
-          rotation().post_force(grains::detail::rotation_batch(bodies_, b, e - b), dt());
-          grains::detail::update_world_omega(bodies_, b, e);
+          rotation().post_force(grains::detail::rotation_batch(bodies_, f, l - f), dt());
+          grains::detail::update_world_omega(bodies_, f, l);
         } else {
-          rot::isotropic_kick_sync(bodies_, h, b, e);
+          rot::isotropic_kick_sync(bodies_, h, f, l);
         }
-      }
-      kicked |= k;
-    }
-    if (kicked) fail_non_finite();
+      });
+    });
   }
   /// The forces at the positions of this step, the owned bodies' forces cleared and their ranged
-  /// fields added: the other fields, the sphere and wall contacts, each body summing its own.
-  /// Ghosts are evaluated too (their sums are never used).
-  void forces() {
-    add_fields(false, 0, bodies_.size());
+  /// fields added: the other fields, the sphere and wall contacts, each body summing its own, as
+  /// grains::Simulation::forces runs them (in a team: each thread the pieces of its share; outside
+  /// one, at initialize(), each pass on threads of its own); `in_step`: then the long-range work
+  /// of the force after it. Ghosts are evaluated too (their sums are never used). False where a
+  /// serial part failed.
+  bool forces(bool in_step) {
     const std::span<const SpherePair> pairs(pairs_);
-    contact_.prepare(pairs.size());
+    const std::span<const grains::detail::BodyIndexPair> lr(lr_pairs_);
+    schedule_.once([&] {
+      add_fields(false, 0, bodies_.size());
+      contact_.prepare(pairs.size());
+      if constexpr (has_long_range) {
+        lr_.prepare(lr, bodies_.size());
+        lr_.count_bodies(owned_);
+      }
+    });
+    if (schedule_.failed()) return false;
     const std::size_t n = contact_.template run_on_share<has_boundary>(
         schedule_, pairs, spheres_, bodies_, dt(), walls_, wall_pair());
-    if constexpr (has_long_range) {
-      const std::span<const grains::detail::BodyIndexPair> lr(lr_pairs_);
-      lr_.prepare(lr, bodies_.size());
-      lr_.count_bodies(owned_);
-      lr_.evaluate_blocks(0, (lr.size() + lr_.block - 1) / lr_.block, lr, potential(), double(spb),
-                          bodies_);
-      lr_.sum_energy();
-    }
-    const auto keep = [&](double fastest) { fastest_ = std::max(fastest_, fastest); };
-    contact_.tally(n, keep);
-    if constexpr (has_boundary) contact_.tally_walls(walls_, keep);
+    if constexpr (has_long_range)
+      lr_.run_on_share(schedule_, lr, potential(), double(spb), bodies_);
+    schedule_.sync();
+    schedule_.once([&] {
+      if constexpr (has_long_range) lr_.sum_energy();
+      const auto keep = [&](double fastest) { fastest_ = std::max(fastest_, fastest); };
+      contact_.tally(n, keep);
+      if constexpr (has_boundary) contact_.tally_walls(walls_, keep);
+    });
+    if (schedule_.failed()) return false;
     contact_.template gather_on_share<has_boundary>(schedule_, n, bodies_, walls_);
-    // Each body sums its pairs in list order, as the Simulation's (ghosts too: unused).
-    if constexpr (has_long_range) lr_.gather(0, bodies_.size(), bodies_);
+    // Each body sums its pairs in list order, as the Simulation's (ghosts too: unused); in a step
+    // then the work of the force after it (the owned bodies', count_bodies above).
+    if constexpr (has_long_range) lr_.gather_on_share(schedule_, bodies_, in_step, dt());
+    return !schedule_.failed();
   }
   /// Half of the long-range work (LongRangePass::add_work_half) of the owned bodies.
   void add_long_range_work() requires has_long_range {
@@ -1253,12 +1353,13 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     return body_pass_weight + piece_floor_weight + (gather_weight + contact_weight) * l.touching +
            listed_pair_weight * l.listed + long_range_weight * l.long_range;
   }
-  /// This thread's CPU time [s] (the wall clock where the system has no such clock): a rank's
-  /// compute, not the time it waited for a core.
-  static double cpu_seconds() {
+  /// This rank's CPU time [s]: its thread's on one thread, its process's (every thread of its
+  /// teams) on several; the wall clock where the system has no such clock. A rank's compute,
+  /// not the time it waited for a core.
+  double cpu_seconds() const {
 #if defined(CLOCK_THREAD_CPUTIME_ID)
     timespec t{};
-    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0)
+    if (clock_gettime(threads() > 1 ? CLOCK_PROCESS_CPUTIME_ID : CLOCK_THREAD_CPUTIME_ID, &t) == 0)
       return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 #endif
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
@@ -1526,6 +1627,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         hist.push_back(c.history);
       }
     }
+    list_threads();
     neighbors().rebuild(spheres_, 0.0);
     ++rebuilds_;
     schedule_.lists_changed();
