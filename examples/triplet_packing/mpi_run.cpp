@@ -2,7 +2,8 @@
 // stepped by grains::mpi::DistributedSimulation, with the bits of the run on one process in every
 // output file; rank 0 writes every file and message. Compiled where MPI was found, beside
 // main.cpp, and instantiating only the scenes the distributed step takes (the three of tool.hpp;
-// the stiff damping, several realizations and threads per rank are refused by name).
+// the stiff damping and several realizations are refused by name). --threads T runs each rank's
+// passes on T threads (MPI started at MPI_THREAD_FUNNELED: the messages stay on the main thread).
 #include <mpi.h>
 
 #include <cstdio>
@@ -47,10 +48,8 @@ class OverRanks {
       added_.radius.back() = s.radius;
     }
   }
-  /// One thread per rank (mpi_run.cpp refuses --threads T > 1 before).
-  void set_threads(int n) {
-    if (n != 1) throw std::logic_error("triplet_packing: a run over ranks has one thread per rank");
-  }
+  /// Threads per rank (--threads T; mpi_run.cpp has checked MPI's thread level).
+  void set_threads(int n) { d_->set_threads(n); }
   /// The stiff damping is refused over ranks before any scene is built (refusal()).
   void set_stiff_damping_solver(const grains::StiffDampingSolver&) {}
   grains::TimeStepLimit time_step_limit() const { return d_->time_step_limit(); }
@@ -135,8 +134,9 @@ class OverRanks {
   grains::StiffDampingReport stiff_;
 };
 
-/// What the distributed step cannot run, named by its flag (empty: nothing).
-std::string refusal(const Options& o) {
+/// What the distributed step cannot run, named by its flag (empty: nothing); `provided`: the
+/// thread level MPI gives.
+std::string refusal(const Options& o, int provided) {
   if (o.stiff_damping)
     return "--stiff-damping cannot run over MPI ranks: its implicit solve is one system over all "
            "contacts, not decomposed over ranks yet; run it without mpirun (one process, "
@@ -145,10 +145,12 @@ std::string refusal(const Options& o) {
     return "--realizations " + std::to_string(o.realizations) +
            ": a run over MPI ranks spreads one realization over them; run the realizations "
            "without mpirun (they share its threads), or one mpirun per realization (--seed)";
-  if (o.threads && *o.threads > 1)
+  if (o.threads && *o.threads > 1 && provided < MPI_THREAD_FUNNELED)
     return "--threads " + std::to_string(*o.threads) +
-           ": a run over MPI ranks has one thread per rank; give more ranks (mpirun -np R) "
-           "instead, or drop --threads";
+           ": threads per MPI rank need MPI's thread level MPI_THREAD_FUNNELED, which this MPI "
+           "library does not give (level " +
+           std::to_string(provided) +
+           "); give more ranks (mpirun -np R) instead, or drop --threads";
   return {};
 }
 
@@ -169,12 +171,16 @@ int run_over_ranks(int argc, char** argv) {
     if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr))
       return 1;
   }
-  int initialized = 0;
+  // MPI_THREAD_FUNNELED: with --threads T > 1 each rank's passes run on T threads, and only the
+  // thread that started MPI calls it (between the teams).
+  int initialized = 0, provided = MPI_THREAD_SINGLE;
   MPI_Initialized(&initialized);
-  if (!initialized && MPI_Init(&argc, &argv) != MPI_SUCCESS) {
-    std::fprintf(stderr, "%s: error: MPI_Init failed\n", program);
+  if (!initialized &&
+      MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+    std::fprintf(stderr, "%s: error: MPI_Init_thread failed\n", program);
     return 1;
   }
+  MPI_Query_thread(&provided);
   Ranks ranks;
   MPI_Comm_rank(MPI_COMM_WORLD, &ranks.rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks.size);
@@ -200,7 +206,7 @@ int run_over_ranks(int argc, char** argv) {
   const int rc = tool_main(
       argc, argv,
       [&](const Options& o) {
-        if (const std::string why = refusal(o); !why.empty()) throw UsageError(why);
+        if (const std::string why = refusal(o, provided); !why.empty()) throw UsageError(why);
         // A folder checkpointed on one process continues there: its state holds no record that the
         // ranks could take with its bits (docs/mpi.md, "Checkpoints").
         if (o.resume && resumes_from_checkpoint(o, 0))

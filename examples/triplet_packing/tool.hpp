@@ -363,7 +363,8 @@ std::optional<int> read_flags(const std::vector<std::string>& args, Options& o,
               "side, each on "
               "T / min(R, T) threads (rounded down), so one realization gets all T. default: the "
               "hardware "
-              "threads (OMP_NUM_THREADS if set), one per realization below 1e4 triplets",
+              "threads (OMP_NUM_THREADS if set), one per realization below 1e4 triplets; over "
+              "MPI ranks (mpirun -np R): T threads per rank, default 1",
               1, 1024)
       ->group(runs);
   std::string out = o.out.string();
@@ -1242,7 +1243,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
          << " ns per triplet-step, CPU time " << cpu << " s\n"
          << "neighbour-list rebuilds " << sim.rebuild_count() << "\n";
     if constexpr (over_ranks<Sim>)
-      info << "ranks = " << ranks.size
+      info << "ranks = " << ranks.size << ", threads per rank = " << o.threads_per_simulation
            << " (grains::mpi::DistributedSimulation; the rebuilds above are rank 0's, the "
               "rotation's iterations are not sampled over ranks)\n";
     else
@@ -1285,21 +1286,22 @@ double choose_time_step(const Options& o, Sim& sim, grains::TimeStepLimit& limit
   return dt;
 }
 
-/// Runs the realizations of o; over ranks (`ranks` from mpi_run.cpp) one realization on one
-/// thread per rank, which mpi_run.cpp has checked.
+/// Runs the realizations of o; over ranks (`ranks` from mpi_run.cpp) one realization on --threads
+/// T threads per rank (default 1), which mpi_run.cpp has checked.
 template <class Sim>
 int run_all(Options o, const Ranks& ranks = one_process) {
   const int R = o.realizations;
-  const int total = over_ranks<Sim> ? 1
-                    : o.threads     ? *o.threads
-                                    : grains::parallel::default_threads();
+  const int total = o.threads         ? *o.threads
+                    : over_ranks<Sim> ? 1
+                                      : grains::parallel::default_threads();
   const int threads = std::max(1, std::min(R, total));  // realizations side by side
   // By default a scene below 1e4 triplets runs each realization on one thread: below that size a
   // second thread gains little (docs/performance.md, "Threads"). --threads T asks for T
   // regardless.
   const std::size_t triplets = std::size_t(o.cells[0]) * o.cells[1] * o.cells[2];
-  const int per_simulation =
-      over_ranks<Sim> || (!o.threads && triplets < 10000) ? 1 : std::max(1, total / threads);
+  const int per_simulation = over_ranks<Sim>                  ? total
+                             : !o.threads && triplets < 10000 ? 1
+                                                              : std::max(1, total / threads);
   if (per_simulation > 1 && !grains::parallel::available) {
     std::fprintf(stderr,
                  "%s: error: --threads %d asks for %d threads per realization, but this build has "
@@ -1421,8 +1423,8 @@ int run_all(Options o, const Ranks& ranks = one_process) {
                o.friction, dt, *o.end_time, o.until_relaxed ? " (or until relaxed)" : "", R,
                threads, per_simulation, o.out.string().c_str());
   if (ranks.size > 1 || over_ranks<Sim>)
-    std::fprintf(stderr, "%s: one realization over %d MPI rank(s), one thread each\n", program,
-                 ranks.size);
+    std::fprintf(stderr, "%s: one realization over %d MPI rank(s), %d thread(s) each\n", program,
+                 ranks.size, per_simulation);
   std::fprintf(
       stderr, "%s: largest accepted step %.3g s, set by the %s (%s); %.3g steps to the end time\n",
       program, limit.max_dt, limit.term.c_str(), limit.detail.c_str(), std::ceil(*o.end_time / dt));
