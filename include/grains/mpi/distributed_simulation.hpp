@@ -1071,17 +1071,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     const double fast2 = reach * reach / (dt() * dt());
     schedule_.run_team(team, [&] {
       schedule_.for_shares(bodies_.size(), [&](std::size_t b, std::size_t e, int t) {
-        unsigned char& kicked = schedule_.flag(Schedule::kicked_flag, t);
-        for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
-          const unsigned char k = grains::detail::kick_range(bodies_, f, l, h);
-          kicked |= k;
-          if (k) return;
-          if constexpr (turns)
-            rotation().pre_force(grains::detail::rotation_batch(bodies_, f, l - f), dt());
-          else
-            rot::isotropic_kick_drift(bodies_, h, dt(), f, l);
-        });
-        if (kicked) return;  // the step stops after the team
+        if (kick_share(h, true, b, e, t)) return;  // the step stops after the team
         unsigned char& moved = schedule_.flag(Schedule::moved_flag, t);
         unsigned char& stale = schedule_.flag(Schedule::stale_flag, t);
         for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
@@ -1107,22 +1097,37 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     return stale;
   }
   /// The second half kick (grains::Simulation::second_half_kick) of the owned bodies of this
-  /// thread's share; a non-finite body raises its thread's flag.
+  /// thread's share.
   void second_half(double h) {
     schedule_.for_shares(bodies_.size(), [&](std::size_t b, std::size_t e, int t) {
-      unsigned char& kicked = schedule_.flag(Schedule::kicked_flag, t);
-      for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
-        const unsigned char k = grains::detail::kick_range(bodies_, f, l, h);
-        kicked |= k;
-        if (k) return;
-        if constexpr (turns) {
-          rotation().post_force(grains::detail::rotation_batch(bodies_, f, l - f), dt());
-          grains::detail::update_world_omega(bodies_, f, l);
-        } else {
-          rot::isotropic_kick_sync(bodies_, h, f, l);
-        }
-      });
+      kick_share(h, false, b, e, t);
     });
+  }
+  /// A half kick of the owned bodies of share [b, e) of thread t and the rotation's half: `pre`,
+  /// the scheme's pre_force (the isotropic path's kick and drift); else its post_force and the
+  /// world angular velocities (the isotropic kick). A non-finite body raises the thread's flag:
+  /// returns whether it is raised.
+  bool kick_share(double h, bool pre, std::size_t b, std::size_t e, int t) {
+    unsigned char& kicked = schedule_.flag(Schedule::kicked_flag, t);
+    for_owned_in(b, e, [&](std::size_t f, std::size_t l) {
+      const unsigned char k = grains::detail::kick_range(bodies_, f, l, h);
+      kicked |= k;
+      if (k) return;
+      if constexpr (turns) {
+        const RotationBatch batch = grains::detail::rotation_batch(bodies_, f, l - f);
+        if (pre) {
+          rotation().pre_force(batch, dt());
+        } else {
+          rotation().post_force(batch, dt());
+          grains::detail::update_world_omega(bodies_, f, l);
+        }
+      } else if (pre) {
+        rot::isotropic_kick_drift(bodies_, h, dt(), f, l);
+      } else {
+        rot::isotropic_kick_sync(bodies_, h, f, l);
+      }
+    });
+    return kicked != 0;
   }
   /// The forces at the positions of this step, the owned bodies' forces cleared and their ranged
   /// fields added: the other fields, the sphere and wall contacts, each body summing its own, as
