@@ -1,7 +1,7 @@
 // bench_mpi: one scene of the paper's triplets stepped by grains::mpi::DistributedSimulation over
 // the ranks it is started on, and what each rank holds, sends and costs per step.
 //
-//   mpirun -np R build/release/bench/bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ]]]
+//   mpirun -np R build/release/bench/bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ [THREADS]]]]
 //
 // The scene: NX x NY x NZ triplets (default 12 x 12 x 12) on a cubic lattice of 0.8 um cells with
 // random orientations and velocities up to 1 m/s, in a box of six walls under a strong gravity
@@ -13,8 +13,10 @@
 // time per step of the step's own work (the rank's compute) and of everything (the messages, the
 // waits in them, which Open MPI spends polling, and the rebuilds included), the wall time per
 // step, and the compute per owned triplet-step; then the imbalance (the largest rank's compute
-// over the mean). Every rank's bits are the serial run's (docs/mpi.md), so the numbers measure
-// only the decomposition's cost.
+// over the mean). THREADS (default 1): each rank's passes on that many threads (set_threads; MPI
+// is started at MPI_THREAD_FUNNELED; the CPU times are then the process's, all its threads').
+// Every rank's bits are the serial run's (docs/mpi.md), so the numbers measure only the
+// decomposition's cost.
 #include <mpi.h>
 
 #include <Eigen/Geometry>
@@ -30,9 +32,10 @@
 
 namespace {
 
-double cpu_seconds() {
+/// This thread's CPU time [s], or with `process` every thread's of the process.
+double cpu_seconds(bool process) {
   timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  clock_gettime(process ? CLOCK_PROCESS_CPUTIME_ID : CLOCK_THREAD_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
@@ -54,14 +57,17 @@ void add_scene(Sim& sim, int nx, int ny, int nz) {
 }
 
 template <class Sim>
-int run(Sim& sim, int nx, int ny, int nz, int steps, int rank, int ranks) {
+int run(Sim& sim, int nx, int ny, int nz, int steps, int threads, int rank, int ranks) {
+  sim.set_threads(threads);
   add_scene(sim, nx, ny, nz);
   sim.initialize();
   sim.run(20000);  // the lattice falls into a bed (about 3 us at this gravity)
   MPI_Barrier(MPI_COMM_WORLD);
-  const double w0 = MPI_Wtime(), c0 = cpu_seconds(), k0 = sim.rank_report().compute_seconds;
+  const bool process = threads > 1;
+  const double w0 = MPI_Wtime(), c0 = cpu_seconds(process);
+  const double k0 = sim.rank_report().compute_seconds;
   sim.run(static_cast<std::size_t>(steps));
-  const double cpu = cpu_seconds() - c0;
+  const double cpu = cpu_seconds(process) - c0;
   MPI_Barrier(MPI_COMM_WORLD);
   const double wall = MPI_Wtime() - w0;
   const grains::mpi::RankReport r = sim.rank_report();
@@ -81,9 +87,9 @@ int run(Sim& sim, int nx, int ny, int nz, int steps, int rank, int ranks) {
   MPI_Gather(row, w, MPI_DOUBLE, all.data(), w, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (rank != 0) return 0;
   std::printf(
-      "%d x %d x %d triplets (%zu), %d steps of %.3g s on %d rank(s); %zu rebuilds, the "
-      "cuts moved at %zu\n",
-      nx, ny, nz, sim.body_count(), steps, sim.time_step(), ranks, sim.rebuild_count(),
+      "%d x %d x %d triplets (%zu), %d steps of %.3g s on %d rank(s) x %d thread(s); %zu "
+      "rebuilds, the cuts moved at %zu\n",
+      nx, ny, nz, sim.body_count(), steps, sim.time_step(), ranks, threads, sim.rebuild_count(),
       sim.recut_count());
   std::printf(
       "| rank | owned | ghosts | listed pairs | touching | long-range pairs | neighbours | "
@@ -109,15 +115,18 @@ int run(Sim& sim, int nx, int ny, int nz, int steps, int rank, int ranks) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
+  int provided = MPI_THREAD_SINGLE;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  int nx = 12, ny = 12, nz = 12, steps = 2000;
+  int nx = 12, ny = 12, nz = 12, steps = 2000, threads = 1;
   double epsilon_zj = 0.0;
-  if (argc != 1 && argc != 4 && argc != 5 && argc != 6) {
+  if (argc != 1 && (argc < 4 || argc > 7)) {
     if (rank == 0)
-      std::fprintf(stderr, "usage: bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ]]] (got %d arguments)\n",
+      std::fprintf(stderr,
+                   "usage: bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ [THREADS]]]] (got %d "
+                   "arguments)\n",
                    argc - 1);
     MPI_Finalize();
     return 2;
@@ -125,11 +134,12 @@ int main(int argc, char** argv) {
   if (argc >= 4) nx = std::atoi(argv[1]), ny = std::atoi(argv[2]), nz = std::atoi(argv[3]);
   if (argc >= 5) steps = std::atoi(argv[4]);
   if (argc >= 6) epsilon_zj = std::atof(argv[5]);
-  if (nx < 1 || ny < 1 || nz < 1 || steps < 1 || !(epsilon_zj >= 0.0)) {
+  if (argc >= 7) threads = std::atoi(argv[6]);
+  if (nx < 1 || ny < 1 || nz < 1 || steps < 1 || threads < 1 || !(epsilon_zj >= 0.0)) {
     if (rank == 0)
       std::fprintf(stderr,
-                   "bench_mpi: NX, NY, NZ and STEPS must be whole numbers >= 1 and EPSILON_ZJ a "
-                   "number >= 0 [zJ]\n");
+                   "bench_mpi: NX, NY, NZ, STEPS and THREADS must be whole numbers >= 1 and "
+                   "EPSILON_ZJ a number >= 0 [zJ]\n");
     MPI_Finalize();
     return 2;
   }
@@ -151,11 +161,11 @@ int main(int argc, char** argv) {
                                  CoarseLennardJones>
           sim(MPI_COMM_WORLD, law, LinkedCells{}, walls, gravity,
               CoarseLennardJones{.epsilon = epsilon_zj * 1e-21, .effective_radius = 0.315e-6});
-      rc = run(sim, nx, ny, nz, steps, rank, ranks);
+      rc = run(sim, nx, ny, nz, steps, threads, rank, ranks);
     } else {
       mpi::DistributedSimulation<Clump<3>, HertzMindlin, LinkedCells, BoxWalls, Gravity> sim(
           MPI_COMM_WORLD, law, LinkedCells{}, walls, gravity);
-      rc = run(sim, nx, ny, nz, steps, rank, ranks);
+      rc = run(sim, nx, ny, nz, steps, threads, rank, ranks);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_mpi: rank %d: %s\n", rank, e.what());
