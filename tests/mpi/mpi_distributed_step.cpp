@@ -605,8 +605,8 @@ int main(int argc, char** argv) {
   }
   // Threads per rank need MPI_THREAD_FUNNELED: where MPI gives less (MPI_Init gives
   // MPI_THREAD_SINGLE in Open MPI), set_threads(2) is refused, naming the level, and the thread
-  // count stays; where it gives more, it is taken.
-  if constexpr (grains::parallel::available) {
+  // count stays; where it gives more, it is taken; without OpenMP it is refused, naming OpenMP.
+  {
     Distributed<grains::Sphere> d = distributed<grains::Sphere>({});
     std::string what;
     try {
@@ -614,9 +614,12 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       what = e.what();
     }
-    if (world.provided < MPI_THREAD_FUNNELED
-            ? what.find("MPI_THREAD_FUNNELED") == std::string::npos || d.threads() != 1
-            : !what.empty() || d.threads() != 2)
+    const auto names = [&](const char* s) { return what.find(s) != std::string::npos; };
+    const bool right = !grains::parallel::available ? names("OpenMP") && d.threads() == 1
+                       : world.provided < MPI_THREAD_FUNNELED
+                           ? names("MPI_THREAD_FUNNELED") && d.threads() == 1
+                           : what.empty() && d.threads() == 2;
+    if (!right)
       check.fail("set_threads(2) at MPI's thread level " + std::to_string(world.provided) + ": '" +
                  what + "', " + std::to_string(d.threads()) + " thread(s)");
   }
