@@ -290,8 +290,8 @@ struct ContactPass {
         else
           on_share.template operator()<false>(b0, b1);
       });
-    else if (out.energies)  // no contact now: no elastic energy in any body's (the dissipation
-                            // stays)
+    else if (out.energies)
+      // No contact now: no elastic energy in any body's ledger (the dissipation stays).
       schedule.for_shares(B.size(), [&](std::size_t b0, std::size_t b1, int) {
         std::fill(B.contact_elastic.begin() + b0, B.contact_elastic.begin() + b1, 0.0);
       });
