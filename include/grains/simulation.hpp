@@ -375,7 +375,7 @@ class Simulation : detail::SceneState<Particle, Policies...> {
     e.kinetic_rotation = turning.value();
     e.field_potential = field.value();
     if constexpr (has_contact_law) {
-      ExactSum elastic, damping = contact_.damping, friction = contact_.friction;
+      ExactSum elastic, damping = contact_.damping, friction;
       detail::add_contact_energies(elastic, damping, friction, bodies_, 0, bodies_.size());
       e.elastic = elastic.value();
       e.dissipated_damping = damping.value();

@@ -435,7 +435,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     enum { translation, turning, field, elastic, damping, friction, potential_now, work, count };
     std::vector<ExactSum> sums(count);
     sums[damping] = contact_.damping;
-    sums[friction] = contact_.friction;
     for (const auto& [b, e] : owned_runs_) {
       grains::detail::add_kinetic(sums[translation], sums[turning], bodies_, b, e);
       Base::add_field_energies(sums[field], b, e);
@@ -660,10 +659,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
           if (owned_[I]) append_record(contacts, a, b, h);
         });
     const std::vector<double> all_contacts = gather_root(contacts, where);
-    std::vector<ExactSum> sums{contact_.damping, contact_.friction, {}, {}};
+    std::vector<ExactSum> sums{contact_.damping, {}, {}};
     if constexpr (has_long_range) {
-      sums[2] = lr_.energy_sum();
-      sums[3] = lr_.work_sum();
+      sums[1] = lr_.energy_sum();
+      sums[2] = lr_.work_sum();
     }
     const std::vector<ExactSum> total = all_sum(std::span<const ExactSum>(sums), comm_);
     std::string error;
@@ -702,10 +701,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
           w.contact_history.push_back(c.history);
         }
         w.damping = total[0].canonical();
-        w.friction = total[1].canonical();
         if constexpr (has_long_range) {
-          w.lr_energy = total[2].value();
-          w.lr_work = total[3].canonical();
+          w.lr_energy = total[1].value();
+          w.lr_work = total[2].canonical();
           w.lr_energy0 = lr_.initial_energy();
         }
         grains::checkpoint::Saver saver;
@@ -821,7 +819,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     // the last evaluation, for the next step's long-range work.
     if (rank_ == 0) {
       contact_.damping = ExactSum::from_terms(w.damping);
-      contact_.friction = ExactSum::from_terms(w.friction);
     }
     if constexpr (has_long_range) {
       for (std::size_t l = 0; l < bodies_.size(); ++l) {
@@ -882,7 +879,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     double checked_speed = 0.0;                       ///< [m/s]
     std::vector<std::uint64_t> contact_a, contact_b;  ///< as Record, sorted by (a, b)
     std::vector<History> contact_history;
-    std::vector<double> damping, friction;     ///< canonical lists of the exact sums [J]
+    std::vector<double> damping;  ///< the stiff damping's work, the exact sum's canonical list [J]
     std::vector<double> lr_fx, lr_fy, lr_fz;   ///< [stored body] long-range force [N]
     double lr_energy = 0.0, lr_energy0 = 0.0;  ///< [J]
     std::vector<double> lr_work;               ///< canonical list [J]
@@ -914,7 +911,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     a.state("contact_b", w.contact_b);
     a.state("contact_history", w.contact_history);
     a.state("dissipated_damping", w.damping);
-    a.state("dissipated_friction", w.friction);
     if constexpr (has_long_range) {
       a.section("long range");
       const std::pair<const char*, std::vector<double>*> force[] = {

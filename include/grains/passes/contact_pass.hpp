@@ -100,10 +100,10 @@ struct ContactPass {
   /// layout of docs/checkpoint.md, made for a save and read back by a load (loaded()).
   std::vector<History> pair_history;
   std::vector<Eigen::Vector3d> pair_force;
-  // The dissipation the bodies' ledgers do not hold (the stiff damping's work, one term per
-  // step), as exact sums (the same value whichever threads or ranks formed them).
+  // The dissipation the bodies' ledgers do not hold: the stiff damping's work, one term per
+  // step, as an exact sum (the same value whichever threads or ranks formed it). Friction's is
+  // all in the ledgers.
   ExactSum damping;            ///< [J]
-  ExactSum friction;           ///< [J]
   double checked_speed = 0.0;  ///< impact speed the step was checked for [m/s]
   std::size_t contacts = 0;    ///< sphere-sphere contacts at the last force evaluation
 
@@ -215,16 +215,14 @@ struct ContactPass {
     pair_history = {};
     pair_force = {};
   }
-  /// The dissipation apart from the bodies' ledgers (as its canonical lists: the exact sums,
-  /// whatever formed them), the checked speed and the count. A save puts each sum back from its
+  /// The dissipation apart from the bodies' ledgers (as its canonical list: the exact sum,
+  /// whatever formed it), the checked speed and the count. A save puts the sum back from its
   /// list too: the same exact value.
   template <class Archive>
   void checkpoint_tally(Archive& a) {
-    std::vector<double> d = damping.canonical(), f = friction.canonical();
+    std::vector<double> d = damping.canonical();
     a.state("dissipated_damping", d);
-    a.state("dissipated_friction", f);
     damping = ExactSum::from_terms(d);
-    friction = ExactSum::from_terms(f);
     a.state("checked_speed", checked_speed);
     a.state("contacts", contacts);
   }
