@@ -87,7 +87,8 @@ struct RankReport {
   std::size_t bytes_per_step = 0;       ///< bytes of those [B]
   std::size_t reductions_per_step = 1;  ///< collective reductions per step (the vote)
   /// CPU time of its steps' own work since initialize() (kicks, drift, forces: not the vote, the
-  /// ghosts' messages or the rebuilds), on all its threads [s]
+  /// ghosts' messages or the rebuilds), on all its threads, estimated from one step in
+  /// DistributedSimulation::timing_interval [s]
   double compute_seconds = 0.0;
 };
 
@@ -189,6 +190,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   using Record = ContactRecord<History>;
   /// Steps between the cheap run-time checks (as grains::Simulation::check_interval).
   static constexpr std::size_t check_interval = 64;
+  /// Steps per timed step of the compute (rank_report().compute_seconds, the measured balance).
+  static constexpr std::size_t timing_interval = 16;
 
   explicit DistributedSimulation(MPI_Comm comm, Policies... policies)
       : Base(std::move(policies)...), comm_(comm) {
@@ -341,7 +344,10 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     const double h = 0.5 * dt();
     bool stale = false;
     int team = 0;  // this step's team (0: to start, after a rebuild changed the bodies)
-    const double t0 = cpu_seconds();
+    // The compute is timed on one step in timing_interval, which stands for them all: a CPU clock
+    // is a system call, dear beside a small rank's step. Only the cuts read it, never a result.
+    const bool timed = step_count_ % timing_interval == 0;
+    const double t0 = timed ? cpu_seconds() : 0.0;
     if (error_.empty())
       guarded([&] {
         team = start_team();
@@ -351,7 +357,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         if constexpr (has_long_range)
           if (error_.empty()) add_long_range_work();
       });
-    const double first = cpu_seconds() - t0;
+    const double first = timed ? cpu_seconds() - t0 : 0.0;
     // The messages, on this thread between the teams (MPI_THREAD_FUNNELED).
     const StepOutcome outcome = vote(stale);
     check_first_impacts(outcome.max_impact_speed);  // the same speed on every rank
@@ -360,7 +366,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       redistribute(owned_now(), false);
       team = 0;
     }
-    const double t1 = cpu_seconds();
+    const double t1 = timed ? cpu_seconds() : 0.0;
     if (error_.empty())
       guarded([&] {
         if (team == 0) team = start_team();
@@ -370,8 +376,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         });
         if (schedule_.any_flag(Schedule::kicked_flag)) fail_non_finite();
       });
-    const double work = first + (cpu_seconds() - t1);
-    compute_ += work;
+    if (timed) compute_ += static_cast<double>(timing_interval) * (first + (cpu_seconds() - t1));
     time_ += dt();
     ++step_count_;
     ++stamp_;
@@ -1317,7 +1322,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         cost[grid.curve_position(layout_->tile_of(bodies_, l))] += w;
         model += w;
       }
-    if (balance_ == Balance::measured && model > 0) {
+    if (balance_ == Balance::measured && model > 0 && compute_ > compute_at_cut_) {
       const double ns_per_weight = (compute_ - compute_at_cut_) * 1e9 / static_cast<double>(model);
       for (std::uint64_t& c : cost)
         c = static_cast<std::uint64_t>(std::llround(static_cast<double>(c) * ns_per_weight));
