@@ -191,7 +191,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// Steps between the cheap run-time checks (as grains::Simulation::check_interval).
   static constexpr std::size_t check_interval = 64;
   /// Steps per timed step of the compute (rank_report().compute_seconds, the measured balance).
-  static constexpr std::size_t timing_interval = 16;
+  static constexpr std::size_t timing_interval = 64;
 
   explicit DistributedSimulation(MPI_Comm comm, Policies... policies)
       : Base(std::move(policies)...), comm_(comm) {
@@ -305,7 +305,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     guard().refuse_unsafe(dt(), checked_speed_or_estimate());
     if (settings_.body_order == BodyOrder::space_filling && order_.identity())
       order_.sort(bodies_, spheres_, material_);
-    grains::detail::place_spheres<spb>(bodies_, spheres_, 0, bodies_.size());
+    place_spheres(0, bodies_.size());
     if constexpr (turns) grains::detail::update_world_omega(bodies_, 0, bodies_.size());
     contact_.prepare_kernel(law());
     start_walls();
@@ -793,7 +793,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       spheres_.owner[sp] = static_cast<std::uint32_t>(sp / spb);
     }
     contact_.set_checked_speed(w.checked_speed);
-    grains::detail::place_spheres<spb>(bodies_, spheres_, 0, total_);
+    place_spheres(0, total_);
     contact_.prepare_kernel(law());
     // The walls' planes without initialize()'s overlap check: the bodies may touch them now.
     if constexpr (has_boundary) walls_.set_planes(boundary().planes());
@@ -1079,7 +1079,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
           const unsigned char m = grains::detail::drift_range(bodies_, f, l, dt(), fast2);
           moved |= m;
           if (m) return;
-          grains::detail::place_spheres<spb>(bodies_, spheres_, f, l);
+          place_spheres(f, l);
           if constexpr (turns) grains::detail::update_world_omega(bodies_, f, l);
           bodies_.clear_forces(f, l);
           add_fields(true, f, l);
@@ -1141,7 +1141,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     const std::span<const grains::detail::BodyIndexPair> lr(lr_pairs_);
     schedule_.once([&] {
       add_fields(false, 0, bodies_.size());
-      contact_.prepare(pairs.size());
+      contact_.prepare(pairs.size(), spheres_.size());
       if constexpr (has_long_range) {
         lr_.prepare(lr, bodies_.size());
         lr_.count_bodies(owned_);
@@ -1582,7 +1582,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       owned_runs_.emplace_back(l, e);
       l = e;
     }
-    grains::detail::place_spheres<spb>(bodies_, spheres_, 0, n);
+    place_spheres(0, n);
   }
   /// Of a resumed checkpoint's contacts, those whose bodies this rank holds.
   std::vector<Record> held(const std::vector<Record>& all) const {
@@ -1655,6 +1655,13 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
                      std::move(wall_hist));
   }
 
+  /// Spheres of bodies [first, last) at their bodies' poses. Where the touch bound tracks the
+  /// spheres, each one's path grows by its move, as in grains::Simulation: every placement
+  /// between two full touch tests is counted (the ghosts' too: their pairs are evaluated here).
+  void place_spheres(std::size_t first, std::size_t last) {
+    double* path = contact_.path.size() == spheres_.size() ? contact_.path.data() : nullptr;
+    grains::detail::place_spheres<spb>(bodies_, spheres_, first, last, path);
+  }
   /// The ghosts' moving fields from their owners (one message each way per neighbour), and
   /// their spheres placed. Collective.
   void update_ghosts() {
@@ -1668,7 +1675,7 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     for (std::size_t g = 0; g < ghost_block_.size(); ++g) {
       const std::size_t l = ghost_local_[g];
       for (std::size_t f = 0; f < in.size(); ++f) (*to[f])[l] = (*in[f])[g];
-      grains::detail::place_spheres<spb>(bodies_, spheres_, l, l + 1);
+      place_spheres(l, l + 1);
     }
   }
 
