@@ -143,7 +143,7 @@ void check_layout(Checker& c, const RankLayout& layout, BodyBlock& held, BodyBlo
   if (gathered_ids(held) != serial) c.fail(what + ": the ranks' bodies in rank order");
 
   BodyBlock ghosts;
-  const GhostExchange exchange(layout, held, ghosts);
+  GhostExchange exchange(layout, held, ghosts);
   c.same_bodies(ghosts, all, ghost_ids, what + ", ghosts");
   // Every body within the ghost width of an owned one is here.
   std::set<std::uint64_t> here(held.id.begin(), held.id.end());

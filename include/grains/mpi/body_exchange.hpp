@@ -274,6 +274,12 @@ class GhostExchange {
       neighbours_ = std::move(o.neighbours_);
       send_ = std::move(o.send_);
       recv_bodies_ = std::move(o.recv_bodies_);
+      update_sc_ = std::move(o.update_sc_);
+      update_sd_ = std::move(o.update_sd_);
+      update_rc_ = std::move(o.update_rc_);
+      update_rd_ = std::move(o.update_rd_);
+      update_out_ = std::move(o.update_out_);
+      update_in_ = std::move(o.update_in_);
     }
     return *this;
   }
@@ -281,21 +287,27 @@ class GhostExchange {
 
   /// The moving fields of the same bodies as at construction, from `owned` (unchanged in
   /// membership and order since) to `ghosts`. Collective over the neighbours.
-  void update(const BodyBlock& owned, BodyBlock& ghosts) const {
+  void update(const BodyBlock& owned, BodyBlock& ghosts) {
     constexpr const char* where = "grains::mpi::GhostExchange::update";
-    std::vector<int> sc, sd, rc, rd;
-    layout_counts(moving_fields, sc, sd, rc, rd);
-    if (static_cast<std::size_t>(rd.back()) != ghosts.size() * moving_fields)
+    // The counts and buffers of an update are the same for the exchange's life: laid out once.
+    if (update_sd_.empty()) {
+      layout_counts(moving_fields, update_sc_, update_sd_, update_rc_, update_rd_);
+      update_out_.resize(static_cast<std::size_t>(update_sd_.back()));
+      update_in_.resize(static_cast<std::size_t>(update_rd_.back()));
+    }
+    const std::vector<int>& sd = update_sd_;
+    if (update_in_.size() != ghosts.size() * moving_fields)
       throw std::invalid_argument(std::string(where) +
                                   ": the ghosts are not the ones this exchange built");
-    std::vector<double> out(static_cast<std::size_t>(sd.back())), in(ghosts.size() * moving_fields);
+    std::vector<double>& out = update_out_;
+    std::vector<double>& in = update_in_;
     const auto fields = detail::moving_arrays(owned.bodies);
     for (std::size_t k = 0; k < send_.size(); ++k)
       for (std::size_t m = 0; m < send_[k].size(); ++m) {
         double* o = out.data() + static_cast<std::size_t>(sd[k]) + m * moving_fields;
         for (std::size_t f = 0; f < moving_fields; ++f) o[f] = (*fields[f])[send_[k][m]];
       }
-    exchange(out, sc, sd, in, rc, rd, where);
+    exchange(out, update_sc_, sd, in, update_rc_, update_rd_, where);
     const auto into = detail::moving_arrays(ghosts.bodies);
     for (std::size_t g = 0; g < ghosts.size(); ++g)
       for (std::size_t f = 0; f < moving_fields; ++f) (*into[f])[g] = in[g * moving_fields + f];
@@ -346,6 +358,9 @@ class GhostExchange {
   std::vector<int> neighbours_;                 ///< ascending ranks
   std::vector<std::vector<std::size_t>> send_;  ///< [neighbour] owned bodies it keeps, ascending
   std::vector<int> recv_bodies_;                ///< [neighbour] bodies received from it
+  // update()'s counts, displacements and buffers (empty until its first call)
+  std::vector<int> update_sc_, update_sd_, update_rc_, update_rd_;
+  std::vector<double> update_out_, update_in_;
 };
 
 }  // namespace grains::mpi
