@@ -64,6 +64,11 @@ inline double tsuji_alpha_for_restitution(double e) {
         "(0, 1], got " +
         message_number(e));
   if (e == 1.0) return 0.0;
+  // The bisection integrates the collision some 40 times; a scene asks for the same e at each
+  // setup of its law (every realization of a run, every time-step limit): each thread keeps its
+  // last answer, a pure function of e, so the value is the same bits either way.
+  thread_local double last_e = 0.0, last_alpha = 0.0;  // e = 0 is never valid: no answer yet
+  if (e == last_e) return last_alpha;
   double lo = 0.0, hi = 1.0;
   while (tsuji_restitution(hi) > e) {
     lo = hi;
@@ -76,7 +81,9 @@ inline double tsuji_alpha_for_restitution(double e) {
     const double mid = 0.5 * (lo + hi);
     (tsuji_restitution(mid) > e ? lo : hi) = mid;
   }
-  return 0.5 * (lo + hi);
+  last_e = e;
+  last_alpha = 0.5 * (lo + hi);
+  return last_alpha;
 }
 
 }  // namespace grains::contact
