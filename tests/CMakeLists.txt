@@ -246,7 +246,10 @@ file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/failtest_controls.cpp.new
 add_library(failtest_controls OBJECT EXCLUDE_FROM_ALL ${CMAKE_CURRENT_BINARY_DIR}/failtest_controls.cpp)
 target_compile_definitions(failtest_controls PRIVATE GRAINS_FAILTEST_CONTROL)
 target_link_libraries(failtest_controls PRIVATE grains::grains)
-target_compile_options(failtest_controls PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fsyntax-only>)
+# (-Wno-return-type: a `main` in a namespace is an ordinary function, without main's implied
+# return 0.)
+target_compile_options(failtest_controls PRIVATE
+                       $<$<CXX_COMPILER_ID:GNU,Clang>:-fsyntax-only -Wno-return-type>)
 if(TARGET grains_header_check)
   target_precompile_headers(failtest_controls REUSE_FROM grains_header_check)
 endif()
