@@ -68,6 +68,9 @@ if(GRAINS_SANITIZE AND NOT GRAINS_SANITIZE_SIMD)
   set_target_properties(test_contact_lanes_simd PROPERTIES GRAINS_SIMD_LANES ON)
   target_compile_definitions(test_contact_lanes_simd PRIVATE GRAINS_TEST_SIMD_LANES)
   add_test(NAME test_contact_lanes_simd COMMAND test_contact_lanes_simd)
+  # Its cost for the order of the sanitizer run (longest first: scripts/test.sh orders it by the
+  # release run's times, where this test does not exist): about 10 s there, among the longest.
+  set_tests_properties(test_contact_lanes_simd PROPERTIES COST 10)
 else()
   add_executable(test_contact_lanes_scalar test_contact_lanes.cpp)
   grains_test_settings(test_contact_lanes_scalar)
