@@ -234,6 +234,9 @@ class GhostExchange {
       for (std::size_t k = 0; k < neighbours_.size(); ++k)
         if (wanted[k][t]) send_[k].push_back(i);  // in owned order: ascending (curve, id)
     }
+    for (const auto& v : send_) sent_.insert(sent_.end(), v.begin(), v.end());
+    std::sort(sent_.begin(), sent_.end());
+    sent_.erase(std::unique(sent_.begin(), sent_.end()), sent_.end());
     const int degree = detail::as_count(neighbours_.size(), where);
     detail::check(MPI_Dist_graph_create_adjacent(layout.comm(), degree, neighbours_.data(),
                                                  MPI_UNWEIGHTED, degree, neighbours_.data(),
@@ -274,6 +277,7 @@ class GhostExchange {
       neighbours_ = std::move(o.neighbours_);
       send_ = std::move(o.send_);
       recv_bodies_ = std::move(o.recv_bodies_);
+      sent_ = std::move(o.sent_);
       update_sc_ = std::move(o.update_sc_);
       update_sd_ = std::move(o.update_sd_);
       update_rc_ = std::move(o.update_rc_);
@@ -313,6 +317,9 @@ class GhostExchange {
       for (std::size_t f = 0; f < moving_fields; ++f) (*into[f])[g] = in[g * moving_fields + f];
   }
 
+  /// The owned bodies (slots of the `owned` block) some neighbour keeps as a ghost, ascending and
+  /// each once: the only ones update() reads.
+  const std::vector<std::size_t>& sent() const noexcept { return sent_; }
   /// The ranks this one exchanges ghosts with, ascending.
   const std::vector<int>& neighbours() const noexcept { return neighbours_; }
   /// Bodies sent to and received from the neighbours per update().
@@ -358,6 +365,7 @@ class GhostExchange {
   std::vector<int> neighbours_;                 ///< ascending ranks
   std::vector<std::vector<std::size_t>> send_;  ///< [neighbour] owned bodies it keeps, ascending
   std::vector<int> recv_bodies_;                ///< [neighbour] bodies received from it
+  std::vector<std::size_t> sent_;               ///< the union of send_, ascending
   // update()'s counts, displacements and buffers (empty until its first call)
   std::vector<int> update_sc_, update_sd_, update_rc_, update_rd_;
   std::vector<double> update_out_, update_in_;

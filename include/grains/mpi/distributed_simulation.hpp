@@ -1667,7 +1667,8 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   void update_ghosts() {
     const auto from = grains::mpi::detail::moving_arrays(bodies_);
     auto owned = grains::mpi::detail::moving_arrays(owned_block_.bodies);
-    for (std::size_t k = 0; k < owned_block_.size(); ++k)
+    // Only the bodies a neighbour keeps: the exchange reads no other slot of the block.
+    for (const std::size_t k : exchange_->sent())
       for (std::size_t f = 0; f < from.size(); ++f) (*owned[f])[k] = (*from[f])[owned_local_[k]];
     exchange_->update(owned_block_, ghost_block_);
     const auto in = grains::mpi::detail::moving_arrays(ghost_block_.bodies);
@@ -1683,7 +1684,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   int rank_ = 0, ranks_ = 1;
   std::size_t total_ = 0;
   std::optional<RankLayout> layout_;
-  BodyBlock owned_block_, ghost_block_;  ///< in migrate()'s and the exchange's orders
+  /// In migrate()'s and the exchange's orders; after a rebuild the owned block's moving fields
+  /// are current only where a neighbour keeps the body (update_ghosts).
+  BodyBlock owned_block_, ghost_block_;
   std::optional<GhostExchange> exchange_;
   std::vector<std::uint64_t> gid_;   ///< [local body] its global id (stored place), ascending
   std::vector<std::uint8_t> owned_;  ///< [local body] owned here
