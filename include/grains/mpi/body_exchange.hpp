@@ -278,12 +278,7 @@ class GhostExchange {
       send_ = std::move(o.send_);
       recv_bodies_ = std::move(o.recv_bodies_);
       sent_ = std::move(o.sent_);
-      update_sc_ = std::move(o.update_sc_);
-      update_sd_ = std::move(o.update_sd_);
-      update_rc_ = std::move(o.update_rc_);
-      update_rd_ = std::move(o.update_rd_);
-      update_out_ = std::move(o.update_out_);
-      update_in_ = std::move(o.update_in_);
+      update_ = std::move(o.update_);
     }
     return *this;
   }
@@ -294,24 +289,25 @@ class GhostExchange {
   void update(const BodyBlock& owned, BodyBlock& ghosts) {
     constexpr const char* where = "grains::mpi::GhostExchange::update";
     // The counts and buffers of an update are the same for the exchange's life: laid out once.
-    if (update_sd_.empty()) {
-      layout_counts(moving_fields, update_sc_, update_sd_, update_rc_, update_rd_);
-      update_out_.resize(static_cast<std::size_t>(update_sd_.back()));
-      update_in_.resize(static_cast<std::size_t>(update_rd_.back()));
+    UpdateLayout& u = update_;
+    if (u.sd.empty()) {
+      layout_counts(moving_fields, u.sc, u.sd, u.rc, u.rd);
+      u.out.resize(static_cast<std::size_t>(u.sd.back()));
+      u.in.resize(static_cast<std::size_t>(u.rd.back()));
     }
-    const std::vector<int>& sd = update_sd_;
-    if (update_in_.size() != ghosts.size() * moving_fields)
+    const std::vector<int>& sd = u.sd;
+    if (u.in.size() != ghosts.size() * moving_fields)
       throw std::invalid_argument(std::string(where) +
                                   ": the ghosts are not the ones this exchange built");
-    std::vector<double>& out = update_out_;
-    std::vector<double>& in = update_in_;
+    std::vector<double>& out = u.out;
+    std::vector<double>& in = u.in;
     const auto fields = detail::moving_arrays(owned.bodies);
     for (std::size_t k = 0; k < send_.size(); ++k)
       for (std::size_t m = 0; m < send_[k].size(); ++m) {
         double* o = out.data() + static_cast<std::size_t>(sd[k]) + m * moving_fields;
         for (std::size_t f = 0; f < moving_fields; ++f) o[f] = (*fields[f])[send_[k][m]];
       }
-    exchange(out, update_sc_, sd, in, update_rc_, update_rd_, where);
+    exchange(out, u.sc, sd, in, u.rc, u.rd, where);
     const auto into = detail::moving_arrays(ghosts.bodies);
     for (std::size_t g = 0; g < ghosts.size(); ++g)
       for (std::size_t f = 0; f < moving_fields; ++f) (*into[f])[g] = in[g * moving_fields + f];
@@ -366,9 +362,11 @@ class GhostExchange {
   std::vector<std::vector<std::size_t>> send_;  ///< [neighbour] owned bodies it keeps, ascending
   std::vector<int> recv_bodies_;                ///< [neighbour] bodies received from it
   std::vector<std::size_t> sent_;               ///< the union of send_, ascending
-  // update()'s counts, displacements and buffers (empty until its first call)
-  std::vector<int> update_sc_, update_sd_, update_rc_, update_rd_;
-  std::vector<double> update_out_, update_in_;
+  /// update()'s counts, displacements and buffers (empty until its first call)
+  struct UpdateLayout {
+    std::vector<int> sc, sd, rc, rd;
+    std::vector<double> out, in;
+  } update_;
 };
 
 }  // namespace grains::mpi
