@@ -234,9 +234,6 @@ class GhostExchange {
       for (std::size_t k = 0; k < neighbours_.size(); ++k)
         if (wanted[k][t]) send_[k].push_back(i);  // in owned order: ascending (curve, id)
     }
-    for (const auto& v : send_) sent_.insert(sent_.end(), v.begin(), v.end());
-    std::sort(sent_.begin(), sent_.end());
-    sent_.erase(std::unique(sent_.begin(), sent_.end()), sent_.end());
     const int degree = detail::as_count(neighbours_.size(), where);
     detail::check(MPI_Dist_graph_create_adjacent(layout.comm(), degree, neighbours_.data(),
                                                  MPI_UNWEIGHTED, degree, neighbours_.data(),
@@ -277,7 +274,6 @@ class GhostExchange {
       neighbours_ = std::move(o.neighbours_);
       send_ = std::move(o.send_);
       recv_bodies_ = std::move(o.recv_bodies_);
-      sent_ = std::move(o.sent_);
       update_ = std::move(o.update_);
     }
     return *this;
@@ -287,6 +283,13 @@ class GhostExchange {
   /// The moving fields of the same bodies as at construction, from `owned` (unchanged in
   /// membership and order since) to `ghosts`. Collective over the neighbours.
   void update(const BodyBlock& owned, BodyBlock& ghosts) {
+    update(owned.bodies, {}, ghosts.bodies, {}, ghosts.size());
+  }
+  /// update() between a rank's own arrays: slot k of the owned block is body owned_at[k] of
+  /// `from`, ghost g goes to body ghost_at[g] of `to` (each empty: the slot itself), so that no
+  /// block is copied on the way. Collective over the neighbours.
+  void update(const BodyArrays& from, std::span<const std::size_t> owned_at, BodyArrays& to,
+              std::span<const std::size_t> ghost_at, std::size_t ghosts) {
     constexpr const char* where = "grains::mpi::GhostExchange::update";
     // The counts and buffers of an update are the same for the exchange's life: laid out once.
     UpdateLayout& u = update_;
@@ -295,27 +298,24 @@ class GhostExchange {
       u.out.resize(static_cast<std::size_t>(u.sd.back()));
       u.in.resize(static_cast<std::size_t>(u.rd.back()));
     }
-    const std::vector<int>& sd = u.sd;
-    if (u.in.size() != ghosts.size() * moving_fields)
+    if (u.in.size() != ghosts * moving_fields)
       throw std::invalid_argument(std::string(where) +
                                   ": the ghosts are not the ones this exchange built");
-    std::vector<double>& out = u.out;
-    std::vector<double>& in = u.in;
-    const auto fields = detail::moving_arrays(owned.bodies);
+    const auto fields = detail::moving_arrays(from);
     for (std::size_t k = 0; k < send_.size(); ++k)
       for (std::size_t m = 0; m < send_[k].size(); ++m) {
-        double* o = out.data() + static_cast<std::size_t>(sd[k]) + m * moving_fields;
-        for (std::size_t f = 0; f < moving_fields; ++f) o[f] = (*fields[f])[send_[k][m]];
+        const std::size_t slot = send_[k][m], b = owned_at.empty() ? slot : owned_at[slot];
+        double* o = u.out.data() + static_cast<std::size_t>(u.sd[k]) + m * moving_fields;
+        for (std::size_t f = 0; f < moving_fields; ++f) o[f] = (*fields[f])[b];
       }
-    exchange(out, u.sc, sd, in, u.rc, u.rd, where);
-    const auto into = detail::moving_arrays(ghosts.bodies);
-    for (std::size_t g = 0; g < ghosts.size(); ++g)
-      for (std::size_t f = 0; f < moving_fields; ++f) (*into[f])[g] = in[g * moving_fields + f];
+    exchange(u.out, u.sc, u.sd, u.in, u.rc, u.rd, where);
+    const auto into = detail::moving_arrays(to);
+    for (std::size_t g = 0; g < ghosts; ++g) {
+      const std::size_t b = ghost_at.empty() ? g : ghost_at[g];
+      for (std::size_t f = 0; f < moving_fields; ++f) (*into[f])[b] = u.in[g * moving_fields + f];
+    }
   }
 
-  /// The owned bodies (slots of the `owned` block) some neighbour keeps as a ghost, ascending and
-  /// each once: the only ones update() reads.
-  const std::vector<std::size_t>& sent() const noexcept { return sent_; }
   /// The ranks this one exchanges ghosts with, ascending.
   const std::vector<int>& neighbours() const noexcept { return neighbours_; }
   /// Bodies sent to and received from the neighbours per update().
@@ -361,7 +361,6 @@ class GhostExchange {
   std::vector<int> neighbours_;                 ///< ascending ranks
   std::vector<std::vector<std::size_t>> send_;  ///< [neighbour] owned bodies it keeps, ascending
   std::vector<int> recv_bodies_;                ///< [neighbour] bodies received from it
-  std::vector<std::size_t> sent_;               ///< the union of send_, ascending
   /// update()'s counts, displacements and buffers (empty until its first call)
   struct UpdateLayout {
     std::vector<int> sc, sd, rc, rd;

@@ -1042,8 +1042,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     }
   }
 
-  // ---- the step's halves, on the owned bodies -----------------------------------------------
-
   // ---- the step's passes, on a team of this rank's threads ----------------------------------
 
   /// The team of a step over this rank's bodies (owned and ghosts), its shares planned from the
@@ -1665,27 +1663,16 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
   /// The ghosts' moving fields from their owners (one message each way per neighbour), and
   /// their spheres placed. Collective.
   void update_ghosts() {
-    const auto from = grains::mpi::detail::moving_arrays(bodies_);
-    auto owned = grains::mpi::detail::moving_arrays(owned_block_.bodies);
-    // Only the bodies a neighbour keeps: the exchange reads no other slot of the block.
-    for (const std::size_t k : exchange_->sent())
-      for (std::size_t f = 0; f < from.size(); ++f) (*owned[f])[k] = (*from[f])[owned_local_[k]];
-    exchange_->update(owned_block_, ghost_block_);
-    const auto in = grains::mpi::detail::moving_arrays(ghost_block_.bodies);
-    auto to = grains::mpi::detail::moving_arrays(bodies_);
-    for (std::size_t g = 0; g < ghost_block_.size(); ++g) {
-      const std::size_t l = ghost_local_[g];
-      for (std::size_t f = 0; f < in.size(); ++f) (*to[f])[l] = (*in[f])[g];
-      place_spheres(l, l + 1);
-    }
+    exchange_->update(bodies_, owned_local_, bodies_, ghost_local_, ghost_block_.size());
+    for (const std::size_t l : ghost_local_) place_spheres(l, l + 1);
   }
 
   MPI_Comm comm_;
   int rank_ = 0, ranks_ = 1;
   std::size_t total_ = 0;
   std::optional<RankLayout> layout_;
-  /// In migrate()'s and the exchange's orders; after a rebuild the owned block's moving fields
-  /// are current only where a neighbour keeps the body (update_ghosts).
+  /// In migrate()'s and the exchange's orders, as the last rebuild left them: the steps' ghost
+  /// updates go from and to bodies_ (update_ghosts).
   BodyBlock owned_block_, ghost_block_;
   std::optional<GhostExchange> exchange_;
   std::vector<std::uint64_t> gid_;   ///< [local body] its global id (stored place), ascending
