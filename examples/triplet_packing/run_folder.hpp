@@ -160,13 +160,17 @@ inline void claim_for_new_run(const fs::path& dir, bool overwrite) {
 /// The checkpoint's digest of a file's first `bytes` bytes (the whole file when `bytes` is
 /// npos); npos if the file is shorter or cannot be read.
 inline std::uint64_t file_digest(const fs::path& file, std::size_t bytes = std::string::npos) {
-  std::ifstream in(file, std::ios::binary);
+  // One read of the bytes asked for: a snapshot of a large scene is tens of MB, which a character
+  // iterator reads at a fraction of the disk's speed.
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
   if (!in) return std::string::npos;
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes != std::string::npos) {
-    if (data.size() < bytes) return std::string::npos;
-    data.resize(bytes);
-  }
+  const std::streamoff end = in.tellg();
+  if (end < 0) return std::string::npos;
+  const auto size = static_cast<std::size_t>(end);
+  if (bytes != std::string::npos && size < bytes) return std::string::npos;
+  std::string data(bytes == std::string::npos ? size : bytes, '\0');
+  in.seekg(0);
+  if (!in.read(data.data(), static_cast<std::streamsize>(data.size()))) return std::string::npos;
   return grains::checkpoint::checksum(std::span<const char>(data.data(), data.size()));
 }
 

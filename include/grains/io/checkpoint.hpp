@@ -361,6 +361,7 @@ inline std::vector<char> read_file(const std::filesystem::path& file) {
 /// file or the new one. Every write and the close are checked; a failure throws.
 inline void write_file(const std::filesystem::path& file, std::span<const char> payload) {
   std::vector<char> all(header_bytes);
+  all.reserve(header_bytes + payload.size() + 8);  // one copy of the state, however large
   const std::uint64_t size = payload.size(), sum = checksum(payload);
   std::memcpy(all.data(), magic, 8);
   std::memcpy(all.data() + 8, &format_version, 4);

@@ -27,12 +27,18 @@
 
 namespace grains::io {
 
-/// v with 17 significant digits (general format), "nan", "inf" or "-inf".
-inline std::string format_double(double v) {
+/// Appends v with 17 significant digits (general format), "nan", "inf" or "-inf" to `out`.
+inline void append_double(std::string& out, double v) {
   std::array<char, 64> buf{};
   const auto res =
       std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 17);
-  return std::string(buf.data(), res.ptr);
+  out.append(buf.data(), res.ptr);
+}
+/// v as append_double writes it.
+inline std::string format_double(double v) {
+  std::string out;
+  append_double(out, v);
+  return out;
 }
 
 /// A CSV table or time series. Two ways to write it:
@@ -144,7 +150,7 @@ class CsvWriter {
                              "'");
     for (std::size_t k = 0; k < values.size(); ++k) {
       if (k) text_ += ',';
-      text_ += format_double(values[k]);
+      append_double(text_, values[k]);
     }
     text_ += '\n';
     // A stream writes through stdio's buffer as rows come (the bytes so far are the file's).

@@ -9,6 +9,8 @@
 //   radius [m] (Float64), particle_id (owner body index, Int64), velocity [m/s] (Float64 x 3,
 //   the sphere centre's velocity v_com + ω_world × (x_s - x_com)), force_magnitude [N] (Float64,
 //   |F| of the owning body: the total force on the rigid body), and field data TimeValue [s].
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
@@ -65,68 +67,113 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
                                   " but there are " + std::to_string(bodies.size()) + " bodies");
   // Composed in memory, then written whole and renamed into place (write_atomically): a file
   // listed in a .pvd always parses, even after a full disk or a kill.
-  std::ostringstream out;
-  const auto f = [](double v) { return format_double(v); };
-  out << "<?xml version=\"1.0\"?>\n"
-      << "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n"
-      << "  <UnstructuredGrid>\n"
-      << "    <FieldData>\n"
-      << "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
-         "format=\"ascii\">"
-      << f(time) << "</DataArray>\n"
-      << "    </FieldData>\n"
-      << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
-      << "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-  out << "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out << f(spheres.radius[s]) << '\n';
-  out << "        </DataArray>\n";
-  out << "        <DataArray type=\"Int64\" Name=\"particle_id\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out << spheres.owner[s] << '\n';
-  out << "        </DataArray>\n";
-  out << "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
-         "format=\"ascii\">\n";
+  // Appended to one string (to_chars, no stream or temporary per number): a snapshot of a large
+  // scene is tens of MB of text.
+  std::string out;
+  out.reserve(160 * n + 1024);
+  const auto f = [&](double v) { append_double(out, v); };
+  const auto u = [&](std::size_t v) {
+    std::array<char, 24> buf{};
+    out.append(buf.data(), std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr);
+  };
+  out +=
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n"
+      "  <UnstructuredGrid>\n"
+      "    <FieldData>\n"
+      "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+      "format=\"ascii\">";
+  f(time);
+  out +=
+      "</DataArray>\n"
+      "    </FieldData>\n"
+      "    <Piece NumberOfPoints=\"";
+  u(n);
+  out += "\" NumberOfCells=\"";
+  u(n);
+  out +=
+      "\">\n"
+      "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
+      "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s) {
+    f(spheres.radius[s]);
+    out += '\n';
+  }
+  out +=
+      "        </DataArray>\n"
+      "        <DataArray type=\"Int64\" Name=\"particle_id\" format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s) {
+    u(spheres.owner[s]);
+    out += '\n';
+  }
+  out +=
+      "        </DataArray>\n"
+      "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
+      "format=\"ascii\">\n";
   for (std::size_t s = 0; s < n; ++s) {
     const std::size_t b = spheres.owner[s];
     const double rx = spheres.x[s] - bodies.x[b], ry = spheres.y[s] - bodies.y[b],
                  rz = spheres.z[s] - bodies.z[b];
     const double wx = bodies.owx[b], wy = bodies.owy[b], wz = bodies.owz[b];
-    out << f(bodies.vx[b] + wy * rz - wz * ry) << ' ' << f(bodies.vy[b] + wz * rx - wx * rz) << ' '
-        << f(bodies.vz[b] + wx * ry - wy * rx) << '\n';
+    f(bodies.vx[b] + wy * rz - wz * ry);
+    out += ' ';
+    f(bodies.vy[b] + wz * rx - wx * rz);
+    out += ' ';
+    f(bodies.vz[b] + wx * ry - wy * rx);
+    out += '\n';
   }
-  out << "        </DataArray>\n";
-  out << "        <DataArray type=\"Float64\" Name=\"force_magnitude\" format=\"ascii\">\n";
+  out +=
+      "        </DataArray>\n"
+      "        <DataArray type=\"Float64\" Name=\"force_magnitude\" format=\"ascii\">\n";
   for (std::size_t s = 0; s < n; ++s) {
     const std::size_t b = spheres.owner[s];
-    out << f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] +
-                       bodies.fz[b] * bodies.fz[b]))
-        << '\n';
+    f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] +
+                bodies.fz[b] * bodies.fz[b]));
+    out += '\n';
   }
-  out << "        </DataArray>\n"
-      << "      </PointData>\n"
-      << "      <Points>\n"
-      << "        <DataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\" "
-         "format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s)
-    out << f(spheres.x[s]) << ' ' << f(spheres.y[s]) << ' ' << f(spheres.z[s]) << '\n';
-  out << "        </DataArray>\n"
-      << "      </Points>\n"
-      << "      <Cells>\n"
-      << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out << s << '\n';
-  out << "        </DataArray>\n"
-      << "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out << s + 1 << '\n';
-  out << "        </DataArray>\n"
-      << "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out << "1\n";
-  out << "        </DataArray>\n"
-      << "      </Cells>\n"
-      << "    </Piece>\n"
-      << "  </UnstructuredGrid>\n"
-      << "</VTKFile>\n";
+  out +=
+      "        </DataArray>\n"
+      "      </PointData>\n"
+      "      <Points>\n"
+      "        <DataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\" "
+      "format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s) {
+    f(spheres.x[s]);
+    out += ' ';
+    f(spheres.y[s]);
+    out += ' ';
+    f(spheres.z[s]);
+    out += '\n';
+  }
+  out +=
+      "        </DataArray>\n"
+      "      </Points>\n"
+      "      <Cells>\n"
+      "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s) {
+    u(s);
+    out += '\n';
+  }
+  out +=
+      "        </DataArray>\n"
+      "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s) {
+    u(s + 1);
+    out += '\n';
+  }
+  out +=
+      "        </DataArray>\n"
+      "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t s = 0; s < n; ++s) out += "1\n";
+  out +=
+      "        </DataArray>\n"
+      "      </Cells>\n"
+      "    </Piece>\n"
+      "  </UnstructuredGrid>\n"
+      "</VTKFile>\n";
   try {
-    write_atomically(path, out.str());
+    write_atomically(path, out);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("grains::io::write_vtu: ") + e.what());
   }
