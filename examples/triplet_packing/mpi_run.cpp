@@ -203,6 +203,22 @@ int run_over_ranks(int argc, char** argv) {
     check(MPI_Bcast(text.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
     return text;
   };
+  ranks.gather_shares = [&ranks](char* all, std::size_t n, std::size_t bytes) {
+    // Counted in items of `bytes` bytes (a count of bytes would pass int's range first).
+    MPI_Datatype item;
+    check(MPI_Type_contiguous(static_cast<int>(bytes), MPI_BYTE, &item), "MPI_Type_contiguous");
+    check(MPI_Type_commit(&item), "MPI_Type_commit");
+    std::vector<int> counts(static_cast<std::size_t>(ranks.size)), displs(counts.size());
+    for (int r = 0; r < ranks.size; ++r) {
+      const auto [first, last] = Ranks::share(n, r, ranks.size);
+      counts[static_cast<std::size_t>(r)] = static_cast<int>(last - first);
+      displs[static_cast<std::size_t>(r)] = static_cast<int>(first);
+    }
+    const int rc = MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, all, counts.data(),
+                                  displs.data(), item, MPI_COMM_WORLD);
+    MPI_Type_free(&item);
+    check(rc, "MPI_Allgatherv");
+  };
   const int rc = tool_main(
       argc, argv,
       [&](const Options& o) {

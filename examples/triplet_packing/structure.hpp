@@ -84,12 +84,14 @@ inline double coordination(const grains::SphereArrays& spheres, const grains::Bo
       .mean;
 }
 
-/// Everything of PhiZ in one call: one packing_fraction (both φ), three mean_coordination passes
-/// and one pass for the gaps, O(N) (its cost: docs/analysis.md).
-inline PhiZ phi_and_z(const grains::SphereArrays& spheres, const grains::BodyArrays& bodies,
-                      const grains::analysis::AxisBox& box, const MeasureOptions& o = {}) {
-  const auto pf =
-      grains::analysis::packing_fraction(spheres, bodies, box, {.wall_inset = phi_wall_inset});
+/// Everything of PhiZ in one call: one packing_fraction (both φ; its bodies' volumes through
+/// `map`, grains::analysis::InOrder), three mean_coordination passes and one pass for the gaps,
+/// O(N) (its cost: docs/analysis.md).
+template <class Map = grains::analysis::InOrder>
+PhiZ phi_and_z(const grains::SphereArrays& spheres, const grains::BodyArrays& bodies,
+               const grains::analysis::AxisBox& box, const MeasureOptions& o = {}, Map&& map = {}) {
+  const auto pf = grains::analysis::packing_fraction(
+      spheres, bodies, box, {.wall_inset = phi_wall_inset}, std::forward<Map>(map));
   PhiZ r;
   r.phi = pf.phi;
   r.phi_whole_bodies = pf.phi_whole_bodies;

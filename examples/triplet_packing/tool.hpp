@@ -109,8 +109,43 @@ struct Ranks {
   std::function<int(int)> max;                        ///< every rank's value -> the largest
   std::function<double(double)> sum;                  ///< every rank's value -> their sum
   std::function<std::string(std::string)> from_root;  ///< rank 0's text -> on every rank
+  /// Every rank's share (share()) of n items of `bytes` bytes each, written into `all` at its
+  /// place by its rank, into every rank's `all`.
+  std::function<void(char* all, std::size_t n, std::size_t bytes)> gather_shares;
   /// Rank 0 writes every file and message of the run.
   bool writes() const { return rank == 0; }
+  /// [first, last) of the items 0 .. n-1 that rank r computes in map().
+  static std::pair<std::size_t, std::size_t> share(std::size_t n, int r, int ranks) {
+    const auto at = [&](int q) {  // floor(n q / ranks), without n q's overflow
+      const auto m = static_cast<std::size_t>(ranks), k = static_cast<std::size_t>(q);
+      return n / m * k + n % m * k / m;
+    };
+    return {at(r), at(r + 1)};
+  }
+  /// f(b) for b = 0 .. n-1 in order, each rank computing its share and every rank getting all (T
+  /// trivially copyable). Where any rank's share throws, every rank computes them all in order,
+  /// so that each throws what one process would, at the same body.
+  template <class T, class F>
+  std::vector<T> map(std::size_t n, F&& f) const {
+    std::vector<T> out(n);
+    if (!gather_shares) {
+      for (std::size_t b = 0; b < n; ++b) out[b] = f(b);
+      return out;
+    }
+    const auto [first, last] = share(n, rank, size);
+    int failed = 0;
+    try {
+      for (std::size_t b = first; b < last; ++b) out[b] = f(b);
+    } catch (const std::exception&) {
+      failed = 1;
+    }
+    if (agree_max(failed) != 0) {
+      for (std::size_t b = 0; b < n; ++b) out[b] = f(b);
+      return out;
+    }
+    gather_shares(reinterpret_cast<char*>(out.data()), n, sizeof(T));
+    return out;
+  }
   int agree_max(int v) const { return max ? max(v) : v; }
   double agree_sum(double v) const { return sum ? sum(v) : v; }
   /// Runs f on rank 0 only (a look at the folder, which the other ranks need not see); what it
@@ -714,13 +749,18 @@ struct Sample {
   grains::analysis::AxisBox region;
 };
 
+/// The row's measurements at the scene's present state. Over ranks a collective call: the scene
+/// gathered to every rank, the bodies' volumes of φ shared out among the ranks (Ranks::map).
 template <class Sim>
 Sample measure(const Sim& sim, const grains::analysis::AxisBox& box,
-               const packing::MeasureOptions& definitions) {
+               const packing::MeasureOptions& definitions, const Ranks& ranks) {
   Sample s;
   s.t = sim.time();
   try {
-    const auto pz = packing::phi_and_z(sim.spheres(), sim.bodies(), box, definitions);
+    const auto pz = packing::phi_and_z(
+        sim.spheres(), sim.bodies(), box, definitions, [&](std::size_t n, auto&& volume) {
+          return ranks.map<grains::analysis::BodyBoxVolume>(n, volume);
+        });
     s.phi = pz.phi;
     s.region = pz.region;
     s.z = pz.z;
@@ -1068,7 +1108,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       L.series_step = row_step;
     }
   };
-  Sample s = measure(sim, box, definitions);
+  Sample s = measure(sim, box, definitions, ranks);
   if (!resuming) {
     row(s);
     snapshot();
@@ -1125,7 +1165,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     // (relaxation, snapshots, checkpoints, the rotation samples) are functions of the scheduled
     // rows alone, so that a later --end-time continues them as the single longer run has them.
     if (sim.step_count() % steps_per_row != 0) {
-      row(s = measure(sim, box, definitions));
+      row(s = measure(sim, box, definitions, ranks));
       continue;
     }
     {
@@ -1135,7 +1175,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
       L.iterations_max = std::max(L.iterations_max, r.max_iterations);
       L.not_converged += r.not_converged;
     }
-    s = measure(sim, box, definitions);
+    s = measure(sim, box, definitions, ranks);
     row(s);
     if (s.K_over_U < o.relax_threshold) {
       if (std::isnan(L.below_since)) L.below_since = s.t;
@@ -1159,7 +1199,7 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   const std::size_t iterations_samples = L.iterations_samples, iterations_max = L.iterations_max,
                     not_converged = L.not_converged;
   if (row_step != sim.step_count())
-    row(s = measure(sim, box, definitions));  // resumed at its end: the last row again
+    row(s = measure(sim, box, definitions, ranks));  // resumed at its end: the last row again
   save();  // the end is a checkpoint too: a later --end-time continues from it
   if (L.snapshot_times.empty() || sim.time() > L.snapshot_times.back()) snapshot();
   const double wall = L.wall_before + std::chrono::duration<double>(clock::now() - start).count();

@@ -1,6 +1,7 @@
 // Solid volume inside a box and the packing fraction, against independent numerical integration
 // (nested adaptive Simpson of the analytic chord length) and closed forms.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -317,6 +318,53 @@ TEST_CASE("packing_fraction: virtual box, top layer and exact phi", "[analysis][
       spheres, bodies, container, {.wall_inset = 0.3e-6, .top_height = 5e-6});
   const double expected_all = (vb + vb + vb + 0.5 * vb) / (3.4e-6 * 3.4e-6 * 4.7e-6);
   CHECK(std::abs(explicit_top.phi - expected_all) <= 1e-13 * expected_all);
+}
+
+TEST_CASE(
+    "packing_fraction: the bodies' volumes split and computed out of order give the same bits",
+    "[analysis][packing]") {
+  // 400 random triplets in a 4 um cube, many cut by the virtual walls and the top: a map that
+  // computes the second half first, then the first (as two ranks would, each its share), returns
+  // what InOrder does, and the sums over it are the same bits.
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::vector<Ball>> balls;
+  std::vector<Eigen::Vector3d> com;
+  for (int k = 0; k < 400; ++k) {
+    com.emplace_back(4e-6 * u(rng), 4e-6 * u(rng), 4e-6 * u(rng));
+    const Eigen::Vector3d axis = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    const Eigen::Matrix3d rot =
+        Eigen::AngleAxisd(2.0 * pi * u(rng), axis.normalized()).toRotationMatrix();
+    balls.push_back(triplet(com.back(), rot));
+  }
+  const auto spheres = to_spheres(balls);
+  const auto bodies = bodies_at(com);
+  const AxisBox container{{0, 0, 0}, {4e-6, 4e-6, 4e-6}};
+  const grains::analysis::PackingFractionOptions o{.wall_inset = 0.3e-6};
+  const auto in_order = grains::analysis::packing_fraction(spheres, bodies, container, o);
+  std::size_t calls = 0;
+  const auto split = [&](std::size_t n, auto&& volume) {
+    std::vector<grains::analysis::BodyBoxVolume> out(n);
+    for (std::size_t b = n / 2; b < n; ++b, ++calls) out[b] = volume(b);
+    for (std::size_t b = 0; b < n / 2; ++b, ++calls) out[b] = volume(b);
+    return out;
+  };
+  const auto shared = grains::analysis::packing_fraction(spheres, bodies, container, o, split);
+  CHECK(calls == com.size());
+  CHECK(in_order.straddling_lenses > 20);  // the bracketed lenses are among those split
+  CHECK(shared.straddling_lenses == in_order.straddling_lenses);
+  CHECK(shared.solid_volume == in_order.solid_volume);
+  CHECK(shared.solid_volume_error_bound == in_order.solid_volume_error_bound);
+  CHECK(shared.phi == in_order.phi);
+  CHECK(shared.phi_whole_bodies == in_order.phi_whole_bodies);
+  // A map that loses a body is refused, naming the counts.
+  const auto short_map = [](std::size_t n, auto&& volume) {
+    std::vector<grains::analysis::BodyBoxVolume> out;
+    for (std::size_t b = 0; b + 1 < n; ++b) out.push_back(volume(b));
+    return out;
+  };
+  CHECK_THROWS_WITH(grains::analysis::packing_fraction(spheres, bodies, container, o, short_map),
+                    grains_test::contains("399 volumes for 400 bodies"));
 }
 
 TEST_CASE("packing_fraction refuses bad input", "[analysis][packing]") {

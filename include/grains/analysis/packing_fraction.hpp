@@ -204,11 +204,35 @@ inline BoundedVolume body_box_volume(const SphereArrays& spheres, SphereRange ra
   return v;
 }
 
+/// One body's part of packing_fraction(): its solid volume inside the virtual box and its bound
+/// (body_box_volume), and how many of its lenses straddle a face.
+struct BodyBoxVolume {
+  double value = 0.0;          ///< [m^3]
+  double error_bound = 0.0;    ///< [m^3]
+  std::size_t straddling = 0;  ///< lenses cut by a box face [-]
+};
+
+/// How packing_fraction() computes the bodies' volumes: `map(n, volume)` returns volume(b) for
+/// b = 0 .. n-1 in body order, as std::vector<BodyBoxVolume>, calling volume from one thread at a
+/// time. InOrder calls it for each body in order. A caller may instead compute shares elsewhere
+/// (on MPI ranks, each holding the whole scene) and return them gathered: packing_fraction sums
+/// them in body order after the map, so φ's bits do not depend on the split.
+struct InOrder {
+  template <class Volume>
+  std::vector<BodyBoxVolume> operator()(std::size_t n, Volume&& volume) const {
+    std::vector<BodyBoxVolume> out(n);
+    for (std::size_t b = 0; b < n; ++b) out[b] = volume(b);
+    return out;
+  }
+};
+
 /// Packing fraction inside the virtual box built from `container` (the real walls) and `options`
-/// (see the header comment). O(N) in spheres.
-inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const BodyArrays& bodies,
-                                              const AxisBox& container,
-                                              const PackingFractionOptions& options = {}) {
+/// (see the header comment), the bodies' volumes computed through `map` (InOrder). O(N) in
+/// spheres.
+template <class Map = InOrder>
+PackingFractionResult packing_fraction(const SphereArrays& spheres, const BodyArrays& bodies,
+                                       const AxisBox& container,
+                                       const PackingFractionOptions& options = {}, Map&& map = {}) {
   constexpr const char* who = "grains::analysis::packing_fraction";
   container.validate(std::string(who) + ": container");
   const auto non_negative = [&](const char* name, double v) {
@@ -271,9 +295,21 @@ inline PackingFractionResult packing_fraction(const SphereArrays& spheres, const
   res.region = box;
 
   std::vector<double> scratch;
-  for (std::size_t b = 0; b < ranges.size(); ++b) {
+  const std::vector<BodyBoxVolume> volumes = map(ranges.size(), [&](std::size_t b) {
+    BodyBoxVolume out;
     const BoundedVolume v = body_box_volume(
-        spheres, ranges[b], box, options.lens_relative_tolerance, scratch, &res.straddling_lenses);
+        spheres, ranges[b], box, options.lens_relative_tolerance, scratch, &out.straddling);
+    out.value = v.value;
+    out.error_bound = v.error_bound;
+    return out;
+  });
+  if (volumes.size() != ranges.size())
+    throw std::logic_error(std::string(who) + ": the map returned " +
+                           std::to_string(volumes.size()) + " volumes for " +
+                           std::to_string(ranges.size()) + " bodies");
+  for (std::size_t b = 0; b < ranges.size(); ++b) {
+    const BodyBoxVolume& v = volumes[b];
+    res.straddling_lenses += v.straddling;
     res.solid_volume += v.value;
     res.solid_volume_error_bound += v.error_bound;
     const double w =
