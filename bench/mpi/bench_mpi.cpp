@@ -1,22 +1,22 @@
 // bench_mpi: one scene of the paper's triplets stepped by grains::mpi::DistributedSimulation over
 // the ranks it is started on, and what each rank holds, sends and costs per step.
 //
-//   mpirun -np R build/release/bench/bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ [THREADS]]]]
+//   mpirun -np R build/release/bench/bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ [THREADS [WARMUP]]]]]
 //
 // The scene: NX x NY x NZ triplets (default 12 x 12 x 12) on a cubic lattice of 0.8 um cells with
 // random orientations and velocities up to 1 m/s, in a box of six walls under a strong gravity
 // (5e6 m/s^2, so that the bed forms in a few microseconds), Hertz-Mindlin (E = 1e8 Pa, nu = 0.3,
 // mu = 0.3, e = 0.5, impacts past its small-strain limit accepted) and, where EPSILON_ZJ > 0,
-// Eq. 9's cohesion (R_eff = 0.315 um). It runs STEPS steps (default 2000) after 20 000 unmeasured
-// ones (the fall into a bed) and prints, per rank: owned bodies, ghosts, listed sphere pairs,
-// touching contacts, long-range pairs, neighbours, ghost messages and bytes sent per step, the CPU
-// time per step of the step's own work (the rank's compute) and of everything (the messages, the
-// waits in them, which Open MPI spends polling, and the rebuilds included), the wall time per
-// step, and the compute per owned triplet-step; then the imbalance (the largest rank's compute
-// over the mean). THREADS (default 1): each rank's passes on that many threads (set_threads; MPI
-// is started at MPI_THREAD_FUNNELED; the CPU times are then the process's, all its threads').
-// Every rank's bits are the serial run's (docs/mpi.md), so the numbers measure only the
-// decomposition's cost.
+// Eq. 9's cohesion (R_eff = 0.315 um). It runs STEPS steps (default 2000) after WARMUP unmeasured
+// ones (default 20 000: the fall into a bed; 0 times the lattice's fall itself) and prints, per
+// rank: owned bodies, ghosts, listed sphere pairs, touching contacts, long-range pairs, neighbours,
+// ghost messages and bytes sent per step, the CPU time per step of the step's own work (the rank's
+// compute) and of everything (the messages, the waits in them, which Open MPI spends polling, and
+// the rebuilds included), the wall time per step, and the compute per owned triplet-step; then the
+// imbalance (the largest rank's compute over the mean). THREADS (default 1): each rank's passes on
+// that many threads (set_threads; MPI is started at MPI_THREAD_FUNNELED; the CPU times are then the
+// process's, all its threads'). Every rank's bits are the serial run's (docs/mpi.md), so the
+// numbers measure only the decomposition's cost.
 #include <mpi.h>
 
 #include <Eigen/Geometry>
@@ -57,11 +57,11 @@ void add_scene(Sim& sim, int nx, int ny, int nz) {
 }
 
 template <class Sim>
-int run(Sim& sim, int nx, int ny, int nz, int steps, int threads, int rank, int ranks) {
+int run(Sim& sim, int nx, int ny, int nz, int steps, int threads, int warmup, int rank, int ranks) {
   sim.set_threads(threads);
   add_scene(sim, nx, ny, nz);
   sim.initialize();
-  sim.run(20000);  // the lattice falls into a bed (about 3 us at this gravity)
+  sim.run(static_cast<std::size_t>(warmup));  // 20 000: the lattice falls into a bed (about 3 us)
   MPI_Barrier(MPI_COMM_WORLD);
   const bool process = threads > 1;
   const double w0 = MPI_Wtime(), c0 = cpu_seconds(process);
@@ -120,12 +120,12 @@ int main(int argc, char** argv) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  int nx = 12, ny = 12, nz = 12, steps = 2000, threads = 1;
+  int nx = 12, ny = 12, nz = 12, steps = 2000, threads = 1, warmup = 20000;
   double epsilon_zj = 0.0;
-  if (argc != 1 && (argc < 4 || argc > 7)) {
+  if (argc != 1 && (argc < 4 || argc > 8)) {
     if (rank == 0)
       std::fprintf(stderr,
-                   "usage: bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ [THREADS]]]] (got %d "
+                   "usage: bench_mpi [NX NY NZ [STEPS [EPSILON_ZJ [THREADS [WARMUP]]]]] (got %d "
                    "arguments)\n",
                    argc - 1);
     MPI_Finalize();
@@ -135,11 +135,14 @@ int main(int argc, char** argv) {
   if (argc >= 5) steps = std::atoi(argv[4]);
   if (argc >= 6) epsilon_zj = std::atof(argv[5]);
   if (argc >= 7) threads = std::atoi(argv[6]);
-  if (nx < 1 || ny < 1 || nz < 1 || steps < 1 || threads < 1 || !(epsilon_zj >= 0.0)) {
+  if (argc >= 8) warmup = std::atoi(argv[7]);
+  if (nx < 1 || ny < 1 || nz < 1 || steps < 1 || threads < 1 || warmup < 0 ||
+      !(epsilon_zj >= 0.0)) {
     if (rank == 0)
-      std::fprintf(stderr,
-                   "bench_mpi: NX, NY, NZ, STEPS and THREADS must be whole numbers >= 1 and "
-                   "EPSILON_ZJ a number >= 0 [zJ]\n");
+      std::fprintf(
+          stderr,
+          "bench_mpi: NX, NY, NZ, STEPS and THREADS must be whole numbers >= 1, WARMUP one "
+          ">= 0 and EPSILON_ZJ a number >= 0 [zJ]\n");
     MPI_Finalize();
     return 2;
   }
@@ -161,11 +164,11 @@ int main(int argc, char** argv) {
                                  CoarseLennardJones>
           sim(MPI_COMM_WORLD, law, LinkedCells{}, walls, gravity,
               CoarseLennardJones{.epsilon = epsilon_zj * 1e-21, .effective_radius = 0.315e-6});
-      rc = run(sim, nx, ny, nz, steps, threads, rank, ranks);
+      rc = run(sim, nx, ny, nz, steps, threads, warmup, rank, ranks);
     } else {
       mpi::DistributedSimulation<Clump<3>, HertzMindlin, LinkedCells, BoxWalls, Gravity> sim(
           MPI_COMM_WORLD, law, LinkedCells{}, walls, gravity);
-      rc = run(sim, nx, ny, nz, steps, threads, rank, ranks);
+      rc = run(sim, nx, ny, nz, steps, threads, warmup, rank, ranks);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_mpi: rank %d: %s\n", rank, e.what());
