@@ -125,10 +125,21 @@ inline void sort_bodies(const RankLayout& layout, BodyBlock& block) {
   std::sort(order.begin(), order.end(),
             [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   if (std::is_sorted(order.begin(), order.end())) return;
-  const std::size_t w = record_size(block);
-  std::vector<double> records(n * w);
-  for (std::size_t i = 0; i < n; ++i) pack_body(block, order[i], records.data() + i * w);
-  for (std::size_t i = 0; i < n; ++i) unpack_body(block, i, records.data() + i * w);
+  // Each array gathered through the order into one scratch array, which then takes its place: a
+  // read and a write of each array, no buffer of whole records (a rebuild's largest copy).
+  AlignedVector<double> scratch(n);
+  for (auto* a : block.bodies.arrays()) {
+    for (std::size_t i = 0; i < n; ++i) scratch[i] = (*a)[order[i]];
+    a->swap(scratch);
+  }
+  std::vector<std::uint64_t> id(n);
+  for (std::size_t i = 0; i < n; ++i) id[i] = block.id[order[i]];
+  block.id.swap(id);
+  const std::size_t e = block.extra_per_body;
+  std::vector<double> extra(n * e);
+  for (std::size_t i = 0; i < n; ++i)
+    std::copy_n(block.extra.data() + order[i] * e, e, extra.data() + i * e);
+  block.extra.swap(extra);
 }
 
 /// MPI counts and displacements are ints: refused past them.
@@ -213,7 +224,11 @@ class GhostExchange {
   /// The fields update() sends: positions, velocities, orientations, both angular velocities.
   static constexpr std::size_t moving_fields = 16;
 
-  GhostExchange(const RankLayout& layout, const BodyBlock& owned, BodyBlock& ghosts) {
+  /// `previous` (the exchange this one replaces, on every rank or on none): its neighbour graph
+  /// is taken over where every rank's neighbours are unchanged, since making one is a collective
+  /// of several reductions.
+  GhostExchange(const RankLayout& layout, const BodyBlock& owned, BodyBlock& ghosts,
+                GhostExchange* previous = nullptr) {
     constexpr const char* where = "grains::mpi::GhostExchange";
     const auto mine =
         ghost_tiles(layout.grid(), layout.offsets(), layout.rank(), layout.ghost_width());
@@ -235,10 +250,18 @@ class GhostExchange {
         if (wanted[k][t]) send_[k].push_back(i);  // in owned order: ascending (curve, id)
     }
     const int degree = detail::as_count(neighbours_.size(), where);
-    detail::check(MPI_Dist_graph_create_adjacent(layout.comm(), degree, neighbours_.data(),
-                                                 MPI_UNWEIGHTED, degree, neighbours_.data(),
-                                                 MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph_),
-                  where, "MPI_Dist_graph_create_adjacent");
+    int same = previous != nullptr && previous->graph_ != MPI_COMM_NULL &&
+               previous->neighbours_ == neighbours_;
+    if (previous != nullptr)
+      detail::check(MPI_Allreduce(MPI_IN_PLACE, &same, 1, MPI_INT, MPI_LAND, layout.comm()), where,
+                    "MPI_Allreduce of the unchanged neighbours");
+    if (same)
+      graph_ = std::exchange(previous->graph_, MPI_COMM_NULL);
+    else
+      detail::check(MPI_Dist_graph_create_adjacent(layout.comm(), degree, neighbours_.data(),
+                                                   MPI_UNWEIGHTED, degree, neighbours_.data(),
+                                                   MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph_),
+                    where, "MPI_Dist_graph_create_adjacent");
     std::vector<int> bodies_out(neighbours_.size()), bodies_in(neighbours_.size());
     for (std::size_t k = 0; k < send_.size(); ++k)
       bodies_out[k] = detail::as_count(send_[k].size(), where);
