@@ -1375,14 +1375,13 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     BodyBlock o;
     o.extra_per_body = 4 * spb + state_.size();
     o.resize(owned_block_.size());
-    std::size_t k = 0;
-    for (std::size_t l = 0; l < bodies_.size(); ++l)
-      if (owned_[l]) {
-        copy_one(bodies_, l, o.bodies, k);
-        o.id[k] = gid_[l];
-        put_spheres(o, k, l);
-        ++k;
-      }
+    // owned_local_sorted_: the owned bodies' places, ascending (assemble()).
+    copy_bodies(bodies_, o.bodies, o.size(), [&](std::size_t k) { return owned_local_sorted_[k]; });
+    for (std::size_t k = 0; k < o.size(); ++k) {
+      const std::size_t l = owned_local_sorted_[k];
+      o.id[k] = gid_[l];
+      put_spheres(o, k, l);
+    }
     return o;
   }
   /// Every body of the whole scene (held on every rank, in stored order) on rank 0, its id its
@@ -1413,14 +1412,16 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     for (std::size_t a = 0; a < state_.size() && 4 * spb + a < block.extra_per_body; ++a)
       e[4 * spb + a] = (*state_[a])[i];
   }
-  static void copy_one(const BodyArrays& from, std::size_t i, BodyArrays& to, std::size_t k) {
-    const auto in = from.arrays();
-    auto out = to.arrays();
-    for (std::size_t a = 0; a < in.size(); ++a) (*out[a])[k] = (*in[a])[i];
-  }
+  /// to's bodies 0 .. n-1 are from's bodies source(k), array by array (each array a stream).
   template <class From>
   static void copy_bodies(const BodyArrays& from, BodyArrays& to, std::size_t n, From&& source) {
-    for (std::size_t k = 0; k < n; ++k) copy_one(from, source(k), to, k);
+    const auto in = from.arrays();
+    auto out = to.arrays();
+    for (std::size_t a = 0; a < in.size(); ++a) {
+      const double* i = in[a]->data();
+      double* o = out[a]->data();
+      for (std::size_t k = 0; k < n; ++k) o[k] = i[source(k)];
+    }
   }
 
   /// visit(a, b, history, I, J) for every live sphere contact (global spheres a < b of local
@@ -1521,8 +1522,9 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         if (owned_[l]) before.push_back(gid_[l]);
     migrate(*layout_, owned);
     owned_block_ = std::move(owned);
+    std::optional<GhostExchange> previous = std::move(exchange_);
     exchange_.reset();
-    exchange_.emplace(*layout_, owned_block_, ghost_block_);
+    exchange_.emplace(*layout_, owned_block_, ghost_block_, previous ? &*previous : nullptr);
     guarded([&] {
       assemble();
       if (!first)
@@ -1551,7 +1553,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
       const bool own = src < no;
       const BodyBlock& block = own ? owned_block_ : ghost_block_;
       const std::size_t k = own ? src : src - no;
-      copy_one(block.bodies, k, bodies_, l);
       gid_[l] = order[l].first;
       owned_[l] = own;
       (own ? owned_local_[k] : ghost_local_[k]) = l;
@@ -1569,6 +1570,18 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
         state[a][l] = e[4 * spb + a];
     }
     for (std::size_t a = 0; a < state.size(); ++a) *state_[a] = std::move(state[a]);
+    {  // the bodies' arrays, each a stream: the owned bodies' and the ghosts' merged in order
+      const auto own = owned_block_.bodies.arrays(), ghost = ghost_block_.bodies.arrays();
+      auto out = bodies_.arrays();
+      for (std::size_t a = 0; a < out.size(); ++a) {
+        const double *o = own[a]->data(), *g = ghost[a]->data();
+        double* d = out[a]->data();
+        for (std::size_t l = 0; l < n; ++l) {
+          const std::size_t src = order[l].second;
+          d[l] = src < no ? o[src] : g[src - no];
+        }
+      }
+    }
     owned_runs_.clear();
     for (std::size_t l = 0; l < n;) {
       if (!owned_[l]) {
