@@ -25,6 +25,7 @@
 #include <grains/state/body_arrays.hpp>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -68,6 +69,7 @@ class RankLayout {
     if (!(std::isfinite(width_) && width_ >= 0.0))
       throw std::invalid_argument(
           "grains::mpi::RankLayout: the ghost width must be finite and >= 0 [m]");
+    ghost_tiles_.resize(static_cast<std::size_t>(ranks_));
   }
 
   const TileGrid& grid() const noexcept { return grid_; }
@@ -77,6 +79,13 @@ class RankLayout {
   int rank() const noexcept { return rank_; }
   int ranks() const noexcept { return ranks_; }
 
+  /// ghost_tiles() of rank r under these cuts, computed once per rank asked (a layout lives from
+  /// one cut of the curve to the next, over many rebuilds).
+  const std::vector<std::uint32_t>& ghost_tiles_of(int r) const {
+    auto& cached = ghost_tiles_.at(static_cast<std::size_t>(r));
+    if (!cached) cached = ghost_tiles(grid_, offsets_, r, width_);
+    return *cached;
+  }
   /// The rank owning tile t.
   int owner_of_tile(std::size_t t) const { return owner_of(offsets_, grid_.curve_position(t)); }
   /// The tile of body i's centre of mass.
@@ -94,6 +103,7 @@ class RankLayout {
   double width_;
   MPI_Comm comm_;
   int rank_ = 0, ranks_ = 1;
+  mutable std::vector<std::optional<std::vector<std::uint32_t>>> ghost_tiles_;  ///< [rank]
 };
 
 namespace detail {
@@ -118,13 +128,13 @@ inline void unpack_body(BodyBlock& b, std::size_t i, const double* in) {
 /// `block` reordered by layout.order_key: a total order (the ids are unique).
 inline void sort_bodies(const RankLayout& layout, BodyBlock& block) {
   const std::size_t n = block.size();
-  std::vector<std::pair<std::uint32_t, std::uint64_t>> key(n);
-  for (std::size_t i = 0; i < n; ++i) key[i] = layout.order_key(block, i);
+  // (key, place) sorted by value: the keys are unique, and read in order rather than by index.
+  std::vector<std::pair<std::pair<std::uint32_t, std::uint64_t>, std::size_t>> key(n);
+  for (std::size_t i = 0; i < n; ++i) key[i] = {layout.order_key(block, i), i};
+  if (std::is_sorted(key.begin(), key.end())) return;
+  std::sort(key.begin(), key.end());
   std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
-  if (std::is_sorted(order.begin(), order.end())) return;
+  for (std::size_t i = 0; i < n; ++i) order[i] = key[i].second;
   // Each array gathered through the order into one scratch array, which then takes its place: a
   // read and a write of each array, no buffer of whole records (a rebuild's largest copy).
   AlignedVector<double> scratch(n);
@@ -230,8 +240,7 @@ class GhostExchange {
   GhostExchange(const RankLayout& layout, const BodyBlock& owned, BodyBlock& ghosts,
                 GhostExchange* previous = nullptr) {
     constexpr const char* where = "grains::mpi::GhostExchange";
-    const auto mine =
-        ghost_tiles(layout.grid(), layout.offsets(), layout.rank(), layout.ghost_width());
+    const auto& mine = layout.ghost_tiles_of(layout.rank());
     for (const std::uint32_t t : mine) neighbours_.push_back(layout.owner_of_tile(t));
     std::sort(neighbours_.begin(), neighbours_.end());
     neighbours_.erase(std::unique(neighbours_.begin(), neighbours_.end()), neighbours_.end());
@@ -240,9 +249,7 @@ class GhostExchange {
     std::vector<std::vector<std::uint8_t>> wanted(
         neighbours_.size(), std::vector<std::uint8_t>(layout.grid().count(), 0));
     for (std::size_t k = 0; k < neighbours_.size(); ++k)
-      for (const std::uint32_t t :
-           ghost_tiles(layout.grid(), layout.offsets(), neighbours_[k], layout.ghost_width()))
-        wanted[k][t] = 1;
+      for (const std::uint32_t t : layout.ghost_tiles_of(neighbours_[k])) wanted[k][t] = 1;
     send_.assign(neighbours_.size(), {});
     for (std::size_t i = 0; i < owned.size(); ++i) {
       const std::uint32_t t = layout.tile_of(owned.bodies, i);

@@ -1337,7 +1337,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     const double was = costliest_rank(cost, layout_->offsets()), gets = costliest_rank(cost, cuts);
     if (!(was > (1.0 + balance_tolerance_) * gets)) return;
     ++recuts_;
-    exchange_.reset();  // built on the old layout
     const double width = layout_->ghost_width();
     layout_.emplace(grid, std::move(cuts), width, comm_);
   }
