@@ -331,18 +331,32 @@ class GhostExchange {
     if (u.in.size() != ghosts * moving_fields)
       throw std::invalid_argument(std::string(where) +
                                   ": the ghosts are not the ones this exchange built");
+    // Each neighbour's message field by field (its bodies' x, then their y, ...): a pass reads
+    // one array at ascending places and writes one run, where body by body it would touch
+    // sixteen arrays' lines per body.
     const auto fields = detail::moving_arrays(from);
-    for (std::size_t k = 0; k < send_.size(); ++k)
-      for (std::size_t m = 0; m < send_[k].size(); ++m) {
-        const std::size_t slot = send_[k][m], b = owned_at.empty() ? slot : owned_at[slot];
-        double* o = u.out.data() + static_cast<std::size_t>(u.sd[k]) + m * moving_fields;
-        for (std::size_t f = 0; f < moving_fields; ++f) o[f] = (*fields[f])[b];
+    for (std::size_t k = 0; k < send_.size(); ++k) {
+      const std::size_t n = send_[k].size();
+      for (std::size_t f = 0; f < moving_fields; ++f) {
+        const double* a = fields[f]->data();
+        double* o = u.out.data() + static_cast<std::size_t>(u.sd[k]) + f * n;
+        for (std::size_t m = 0; m < n; ++m) {
+          const std::size_t slot = send_[k][m];
+          o[m] = a[owned_at.empty() ? slot : owned_at[slot]];
+        }
       }
+    }
     exchange(u.out, u.sc, u.sd, u.in, u.rc, u.rd, where);
     const auto into = detail::moving_arrays(to);
-    for (std::size_t g = 0; g < ghosts; ++g) {
-      const std::size_t b = ghost_at.empty() ? g : ghost_at[g];
-      for (std::size_t f = 0; f < moving_fields; ++f) (*into[f])[b] = u.in[g * moving_fields + f];
+    for (std::size_t k = 0; k < recv_bodies_.size(); ++k) {
+      // Neighbour k's ghosts follow those of the neighbours before it.
+      const std::size_t n = static_cast<std::size_t>(recv_bodies_[k]);
+      const std::size_t g0 = static_cast<std::size_t>(u.rd[k]) / moving_fields;
+      for (std::size_t f = 0; f < moving_fields; ++f) {
+        double* a = into[f]->data();
+        const double* i = u.in.data() + static_cast<std::size_t>(u.rd[k]) + f * n;
+        for (std::size_t m = 0; m < n; ++m) a[ghost_at.empty() ? g0 + m : ghost_at[g0 + m]] = i[m];
+      }
     }
   }
 
