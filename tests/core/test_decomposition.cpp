@@ -82,6 +82,40 @@ TEST_CASE("TileGrid refuses a box or counts it cannot tile", "[mpi][decompositio
   for (int a = 0; a < 3; ++a) REQUIRE(g.edge()[a] >= 0.5e-6);
 }
 
+TEST_CASE("TileGrid::along_body_order: the bodies' stored order visits the tiles along the curve",
+          "[mpi][decomposition]") {
+  // Random centres in a box: sorted by the body order (state/body_order.hpp), their tiles' curve
+  // positions never decrease, so a contiguous range of the curve holds a run of the stored order.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  grains::BodyArrays b;
+  b.resize(5000);
+  for (std::size_t i = 0; i < b.size(); ++i)
+    b.set_position(i, {20e-6 * u(rng) - 3e-6, 9e-6 * u(rng), 14e-6 * u(rng) + 1e-6});
+  Eigen::Vector3d lo = b.position(0), hi = b.position(0);
+  for (std::size_t i = 1; i < b.size(); ++i) {
+    lo = lo.cwiseMin(b.position(i));
+    hi = hi.cwiseMax(b.position(i));
+  }
+  const auto grid = TileGrid::along_body_order(lo, hi, 1e-6);
+  REQUIRE(grid.has_value());
+  // The shortest axis (9 um) fits 8 tiles of 1 um, not 16: 2^3 on every axis.
+  REQUIRE(grid->tiles() == std::array<std::uint32_t, 3>{8, 8, 8});
+  for (int a = 0; a < 3; ++a) REQUIRE(grid->edge()[a] >= 1e-6);
+  const auto order = grains::space_filling_order(b);
+  std::size_t last = 0;
+  for (const std::uint32_t i : order) {
+    const std::size_t p = grid->curve_position(grid->tile_of(b.position(i)));
+    REQUIRE(p >= last);
+    last = p;
+  }
+  REQUIRE(last > 400);  // the bodies fill most of the 512 tiles
+  // A box too thin for 4 tiles of the edge along an axis has none, nor a flat one.
+  REQUIRE_FALSE(TileGrid::along_body_order(lo, hi, 2.5e-6).has_value());
+  REQUIRE_FALSE(TileGrid::along_body_order({0, 0, 0}, {1e-5, 1e-5, 0}, 1e-6).has_value());
+  REQUIRE_THROWS_WITH(TileGrid::along_body_order(lo, hi, 0.0), grains_test::contains("tile edge"));
+}
+
 TEST_CASE("cut_curve: contiguous ranges within one tile's cost of an even split",
           "[mpi][decomposition]") {
   std::mt19937 rng(11);

@@ -15,6 +15,7 @@
 #include <grains/state/body_order.hpp>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -92,6 +93,38 @@ class TileGrid {
       n[a] = static_cast<std::uint32_t>(std::clamp(fit, 1.0, static_cast<double>(max_per_axis)));
     }
     return TileGrid(lower, upper, n);
+  }
+
+  /// A grid whose curve is a coarsening of the bodies' stored order (state/body_order.hpp), where
+  /// [lower, upper] is the bounding box of the centres that order was sorted over: 2^m tiles on
+  /// every axis, each 2^(21 - m) of the order's quantisation cells wide, so that a tile's place on
+  /// the curve is the top 3m bits of its bodies' keys. A rank's tiles then hold a run of the
+  /// stored order (until the bodies move across tiles), and its owned bodies lie in few runs among
+  /// its ghosts. m is the largest with tiles at least min_edge wide [m] and at most max_per_axis
+  /// per axis; none (nullopt) where that leaves fewer than 4 tiles along an axis.
+  static std::optional<TileGrid> along_body_order(const Eigen::Vector3d& lower,
+                                                  const Eigen::Vector3d& upper, double min_edge,
+                                                  std::uint32_t max_per_axis = 64) {
+    if (!(std::isfinite(min_edge) && min_edge > 0.0))
+      throw std::invalid_argument(
+          "grains::mpi::TileGrid::along_body_order: the tile edge must be finite and > 0 [m]");
+    constexpr double cells = 2097151.0;  // the order's 2^21 - 1 cells per axis
+    int m = 21;
+    for (int a = 0; a < 3; ++a) {
+      const double extent = upper[a] - lower[a];
+      if (!(std::isfinite(extent) && extent > 0.0)) return std::nullopt;
+      int fit = 0;
+      while (fit < 21 && (std::uint32_t{2} << fit) <= max_per_axis &&
+             extent / static_cast<double>(std::uint32_t{2} << fit) >= min_edge)
+        ++fit;
+      m = std::min(m, fit);
+    }
+    if (m < 2) return std::nullopt;
+    // The order's cell a body falls in is floor((x - lower) * cells / extent); the tile of 2^(21-m)
+    // such cells reaches 2^21 / cells of the extent past lower at its top.
+    const double reach = 2097152.0 / cells;
+    const auto n = std::uint32_t{1} << m;
+    return TileGrid(lower, lower + (upper - lower) * reach, {n, n, n});
   }
 
   std::size_t count() const noexcept { return std::size_t{tiles_[0]} * tiles_[1] * tiles_[2]; }

@@ -1285,8 +1285,11 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     if constexpr (has_long_range)
       width = ghost_width(extent_.max_reach, neighbors().skin(), cutoff(), neighbors().body_skin());
     if (total_ == 0) lower = upper = Eigen::Vector3d::Zero();
+    // Tiles along the stored order where the box allows (each rank's owned bodies then lie in
+    // few runs), else the finest grid of the ghost width.
+    const std::optional<TileGrid> along = TileGrid::along_body_order(lower, upper, width);
     upper = upper.cwiseMax(lower + Eigen::Vector3d::Constant(width));  // a flat scene too
-    const TileGrid grid = TileGrid::with_edge(lower, upper, width);
+    const TileGrid grid = along ? *along : TileGrid::with_edge(lower, upper, width);
     std::vector<double> cost(grid.count(), 0.0);
     for (std::size_t i = 0; i < total_; ++i)
       cost[grid.curve_position(grid.tile_of(bodies_.position(i)))] += 1.0;
