@@ -94,24 +94,21 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
   u(n);
   out +=
       "\">\n"
-      "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
-      "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
-    f(spheres.radius[s]);
-    out += '\n';
-  }
-  out +=
-      "        </DataArray>\n"
-      "        <DataArray type=\"Int64\" Name=\"particle_id\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
-    u(spheres.owner[s]);
-    out += '\n';
-  }
-  out +=
-      "        </DataArray>\n"
-      "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
-      "format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
+      "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  // One DataArray: its opening tag, a line per sphere (line(s) appends its values), its end.
+  const auto data_array = [&](const char* open, auto&& line) {
+    out += "        <DataArray ";
+    out += open;
+    out += " format=\"ascii\">\n";
+    for (std::size_t s = 0; s < n; ++s) {
+      line(s);
+      out += '\n';
+    }
+    out += "        </DataArray>\n";
+  };
+  data_array("type=\"Float64\" Name=\"radius\"", [&](std::size_t s) { f(spheres.radius[s]); });
+  data_array("type=\"Int64\" Name=\"particle_id\"", [&](std::size_t s) { u(spheres.owner[s]); });
+  data_array("type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\"", [&](std::size_t s) {
     const std::size_t b = spheres.owner[s];
     const double rx = spheres.x[s] - bodies.x[b], ry = spheres.y[s] - bodies.y[b],
                  rz = spheres.z[s] - bodies.z[b];
@@ -121,53 +118,29 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
     f(bodies.vy[b] + wz * rx - wx * rz);
     out += ' ';
     f(bodies.vz[b] + wx * ry - wy * rx);
-    out += '\n';
-  }
-  out +=
-      "        </DataArray>\n"
-      "        <DataArray type=\"Float64\" Name=\"force_magnitude\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
+  });
+  data_array("type=\"Float64\" Name=\"force_magnitude\"", [&](std::size_t s) {
     const std::size_t b = spheres.owner[s];
     f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] +
                 bodies.fz[b] * bodies.fz[b]));
-    out += '\n';
-  }
+  });
   out +=
-      "        </DataArray>\n"
       "      </PointData>\n"
-      "      <Points>\n"
-      "        <DataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\" "
-      "format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
+      "      <Points>\n";
+  data_array("type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\"", [&](std::size_t s) {
     f(spheres.x[s]);
     out += ' ';
     f(spheres.y[s]);
     out += ' ';
     f(spheres.z[s]);
-    out += '\n';
-  }
+  });
   out +=
-      "        </DataArray>\n"
       "      </Points>\n"
-      "      <Cells>\n"
-      "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
-    u(s);
-    out += '\n';
-  }
+      "      <Cells>\n";
+  data_array("type=\"Int64\" Name=\"connectivity\"", [&](std::size_t s) { u(s); });
+  data_array("type=\"Int64\" Name=\"offsets\"", [&](std::size_t s) { u(s + 1); });
+  data_array("type=\"UInt8\" Name=\"types\"", [&](std::size_t) { out += '1'; });
   out +=
-      "        </DataArray>\n"
-      "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) {
-    u(s + 1);
-    out += '\n';
-  }
-  out +=
-      "        </DataArray>\n"
-      "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t s = 0; s < n; ++s) out += "1\n";
-  out +=
-      "        </DataArray>\n"
       "      </Cells>\n"
       "    </Piece>\n"
       "  </UnstructuredGrid>\n"
