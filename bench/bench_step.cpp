@@ -41,9 +41,13 @@
 #include <vector>
 
 #include "../tests/step/particles.hpp"
+#include "packed_bed.hpp"
 
 namespace {
 
+using grains::bench::Layout;
+using grains::bench::load_layout;
+using grains::bench::save_layout;
 using grains::test::PaperTriplet;
 // The benchmark beds are packed under a strong gravity: impacts up to the 2 m/s the step is
 // checked for overlap 0.2 R*, past Hertz's small-strain default, accepted here explicitly.
@@ -59,12 +63,6 @@ double lj_epsilon_zeta10() {  // LJ force at 2 R_eff = 10 triplet weights
   return 10 * PaperTriplet{}.mass() * 9.81 /
          (3 * 24.0 / sigma * std::abs(2 * std::pow(s, 13) - std::pow(s, 7)));
 }
-
-struct Layout {
-  std::vector<Eigen::Vector3d> x, v;
-  std::vector<Eigen::Quaterniond> q;
-  Eigen::Vector3d box;
-};
 
 Layout layout(std::size_t n, double pitch, int layers = 0) {
   int nx = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(n) / 3.0)));
@@ -158,33 +156,6 @@ constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
 // present), so that alternated runs of two builds time the same bed and skip the settling; the
 // deep columns go beside it (file.column30, file.column120).
 const char* bed_file() { return std::getenv("GRAINS_BENCH_BED"); }
-/// Layout L read from `file` where it holds n bodies (else false, L unusable).
-bool load_layout(const std::string& file, std::size_t n, Layout& L) {
-  std::ifstream in(file, std::ios::binary);
-  std::uint64_t stored = 0;
-  if (!in.read(reinterpret_cast<char*>(&stored), sizeof stored) || stored != n) return false;
-  L.x.resize(n);
-  L.v.resize(n);
-  L.q.resize(n);
-  in.read(reinterpret_cast<char*>(L.box.data()), 3 * sizeof(double));
-  for (std::size_t i = 0; i < n; ++i) {
-    in.read(reinterpret_cast<char*>(L.x[i].data()), 3 * sizeof(double));
-    in.read(reinterpret_cast<char*>(L.v[i].data()), 3 * sizeof(double));
-    in.read(reinterpret_cast<char*>(L.q[i].coeffs().data()), 4 * sizeof(double));
-  }
-  return static_cast<bool>(in);
-}
-void save_layout(const std::string& file, const Layout& L) {
-  std::ofstream out(file, std::ios::binary);
-  const std::uint64_t n = L.x.size();
-  out.write(reinterpret_cast<const char*>(&n), sizeof n);
-  out.write(reinterpret_cast<const char*>(L.box.data()), 3 * sizeof(double));
-  for (std::size_t i = 0; i < n; ++i) {
-    out.write(reinterpret_cast<const char*>(L.x[i].data()), 3 * sizeof(double));
-    out.write(reinterpret_cast<const char*>(L.v[i].data()), 3 * sizeof(double));
-    out.write(reinterpret_cast<const char*>(L.q[i].coeffs().data()), 4 * sizeof(double));
-  }
-}
 bool load_bed(Layout& L) { return bed_file() && load_layout(bed_file(), bed_tile, L); }
 void save_bed(const Layout& L) {
   if (bed_file()) save_layout(bed_file(), L);
@@ -224,23 +195,8 @@ const Layout& packed(std::size_t n) {
     }
     return cache.emplace(n, std::move(L)).first->second;
   }
-  const Layout& tile = packed(bed_tile);
-  const std::size_t copies = n / bed_tile;
-  std::size_t tx = static_cast<std::size_t>(std::sqrt(static_cast<double>(copies)));
-  while (copies % tx != 0) --tx;
-  const std::size_t ty = copies / tx;
-  Layout L;
-  L.box = Eigen::Vector3d(tile.box.x() * static_cast<double>(tx),
-                          tile.box.y() * static_cast<double>(ty), tile.box.z());
-  for (std::size_t a = 0; a < tx; ++a)
-    for (std::size_t b = 0; b < ty; ++b)
-      for (std::size_t i = 0; i < bed_tile; ++i) {
-        L.x.push_back(tile.x[i] + Eigen::Vector3d(tile.box.x() * static_cast<double>(a),
-                                                  tile.box.y() * static_cast<double>(b), 0));
-        L.q.push_back(tile.q[i]);
-        L.v.push_back(tile.v[i]);
-      }
-  return cache.emplace(n, std::move(L)).first->second;
+  return cache.emplace(n, grains::bench::side_by_side(packed(bed_tile), n / bed_tile))
+      .first->second;
 }
 
 /// The paper's cell, 2 (b + 2a) = 0.8 um: triplet_packing puts one triplet in each (--cells).
