@@ -6,9 +6,13 @@
 // passes on T threads (MPI started at MPI_THREAD_FUNNELED: the messages stay on the main thread).
 #include <mpi.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <grains/mpi/distributed_simulation.hpp>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "tool.hpp"
 
@@ -218,6 +222,32 @@ int run_over_ranks(int argc, char** argv) {
                                   displs.data(), item, MPI_COMM_WORLD);
     MPI_Type_free(&item);
     check(rc, "MPI_Allgatherv");
+  };
+  ranks.to_root = [&ranks](std::string text) {
+    // Point to point in rank order, in messages of at most 1 GiB (MPI's counts are ints).
+    constexpr std::size_t most = std::size_t{1} << 30;
+    std::uint64_t n = text.size();
+    std::vector<std::uint64_t> sizes(static_cast<std::size_t>(ranks.size));
+    check(MPI_Gather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD),
+          "MPI_Gather");
+    std::vector<std::string> all;
+    if (ranks.rank != 0) {
+      for (std::size_t at = 0; at < text.size(); at += most)
+        check(MPI_Send(text.data() + at, static_cast<int>(std::min(most, text.size() - at)),
+                       MPI_CHAR, 0, 0, MPI_COMM_WORLD),
+              "MPI_Send");
+      return all;
+    }
+    all.resize(sizes.size());
+    all[0] = std::move(text);
+    for (std::size_t r = 1; r < sizes.size(); ++r) {
+      all[r].resize(sizes[r]);
+      for (std::size_t at = 0; at < sizes[r]; at += most)
+        check(MPI_Recv(all[r].data() + at, static_cast<int>(std::min(most, sizes[r] - at)),
+                       MPI_CHAR, static_cast<int>(r), 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+              "MPI_Recv");
+    }
+    return all;
   };
   const int rc = tool_main(
       argc, argv,

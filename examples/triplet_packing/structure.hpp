@@ -69,27 +69,42 @@ struct PhiZ {
   grains::analysis::LateralGaps gaps;  ///< side walls to the nearest sphere surface [m]
 };
 
-/// z of `spheres` in `region` by `o`'s wall and partner choices, with the touching rule given.
-inline double coordination(const grains::SphereArrays& spheres, const grains::BodyArrays& bodies,
-                           const grains::analysis::AxisBox& region,
-                           const grains::analysis::AxisBox& box, const MeasureOptions& o,
-                           double offset, std::optional<double> ratio) {
-  return grains::analysis::mean_coordination(
-             spheres, bodies, region,
-             {.contact_offset = offset,
-              .contact_ratio = ratio,
-              .walls =
-                  o.wall_partners ? std::optional<grains::analysis::AxisBox>(box) : std::nullopt,
-              .partners_in_region = o.partners_in_box})
+/// z over every body in one pass: split(n, part) returns part(0, n) (phi_and_z's default).
+struct WholeZ {
+  template <class Part>
+  grains::analysis::CoordinationResult operator()(std::size_t n, Part&& part) const {
+    return part(0, n);
+  }
+};
+
+/// z of `spheres` in `region` by `o`'s wall and partner choices, with the touching rule given;
+/// split(n, part) adds up part(first, last), the result of the bodies [first, last)
+/// (grains::analysis::mean_coordination_of), over consecutive ranges covering the n bodies.
+template <class Split = WholeZ>
+double coordination(const grains::SphereArrays& spheres, const grains::BodyArrays& bodies,
+                    const grains::analysis::AxisBox& region, const grains::analysis::AxisBox& box,
+                    const MeasureOptions& o, double offset, std::optional<double> ratio,
+                    Split&& split = {}) {
+  const grains::analysis::CoordinationOptions c{
+      .contact_offset = offset,
+      .contact_ratio = ratio,
+      .walls = o.wall_partners ? std::optional<grains::analysis::AxisBox>(box) : std::nullopt,
+      .partners_in_region = o.partners_in_box};
+  return split(bodies.size(),
+               [&](std::size_t first, std::size_t last) {
+                 return grains::analysis::mean_coordination_of(spheres, bodies, region, c, first,
+                                                               last);
+               })
       .mean;
 }
 
 /// Everything of PhiZ in one call: one packing_fraction (both φ; its bodies' volumes through
-/// `map`, grains::analysis::InOrder), three mean_coordination passes and one pass for the gaps,
-/// O(N) (its cost: docs/analysis.md).
-template <class Map = grains::analysis::InOrder>
+/// `map`, grains::analysis::InOrder), three mean_coordination passes (each split by `split`,
+/// WholeZ: one pass) and one pass for the gaps, O(N) (its cost: docs/analysis.md).
+template <class Map = grains::analysis::InOrder, class Split = WholeZ>
 PhiZ phi_and_z(const grains::SphereArrays& spheres, const grains::BodyArrays& bodies,
-               const grains::analysis::AxisBox& box, const MeasureOptions& o = {}, Map&& map = {}) {
+               const grains::analysis::AxisBox& box, const MeasureOptions& o = {}, Map&& map = {},
+               Split&& split = {}) {
   const auto pf = grains::analysis::packing_fraction(
       spheres, bodies, box, {.wall_inset = phi_wall_inset}, std::forward<Map>(map));
   PhiZ r;
@@ -98,10 +113,11 @@ PhiZ phi_and_z(const grains::SphereArrays& spheres, const grains::BodyArrays& bo
   r.phi_selected = o.phi_definition == PhiDefinition::whole_bodies ? r.phi_whole_bodies : r.phi;
   r.region = pf.region;
   r.box_top = pf.region.hi.z();
-  r.z = coordination(spheres, bodies, pf.region, box, o, o.contact_offset, o.contact_ratio);
+  r.z = coordination(spheres, bodies, pf.region, box, o, o.contact_offset, o.contact_ratio, split);
   r.z_offset_0_05 =
-      coordination(spheres, bodies, pf.region, box, o, table_contact_offset, std::nullopt);
-  r.z_ratio_1_15 = coordination(spheres, bodies, pf.region, box, o, 0.0, table_contact_ratio);
+      coordination(spheres, bodies, pf.region, box, o, table_contact_offset, std::nullopt, split);
+  r.z_ratio_1_15 =
+      coordination(spheres, bodies, pf.region, box, o, 0.0, table_contact_ratio, split);
   r.gaps = grains::analysis::lateral_gaps(spheres, box);
   return r;
 }

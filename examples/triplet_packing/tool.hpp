@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -50,6 +51,7 @@
 #include <grains/core/time_step_limit.hpp>
 #include <grains/engine/scene_checkpoint.hpp>
 #include <grains/io/analysis_csv.hpp>
+#include <grains/io/checkpoint.hpp>
 #include <grains/io/csv.hpp>
 #include <grains/io/safe_output.hpp>
 #include <grains/io/vtu.hpp>
@@ -64,6 +66,7 @@
 #include <mutex>
 #include <optional>
 #include <random>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -112,6 +115,8 @@ struct Ranks {
   /// Every rank's share (share()) of n items of `bytes` bytes each, written into `all` at its
   /// place by its rank, into every rank's `all`.
   std::function<void(char* all, std::size_t n, std::size_t bytes)> gather_shares;
+  /// Every rank's text -> on rank 0 all of them in rank order (the other ranks get none).
+  std::function<std::vector<std::string>(std::string)> to_root;
   /// Rank 0 writes every file and message of the run.
   bool writes() const { return rank == 0; }
   /// [first, last) of the items 0 .. n-1 that rank r computes in map().
@@ -145,6 +150,55 @@ struct Ranks {
     }
     gather_shares(reinterpret_cast<char*>(out.data()), n, sizeof(T));
     return out;
+  }
+  /// Every rank's K strings -> on rank 0 every rank's in rank order (the other ranks get none);
+  /// on one process, its own.
+  template <std::size_t K>
+  std::vector<std::array<std::string, K>> gather_to_root(std::array<std::string, K> mine) const {
+    if (!to_root) return {std::move(mine)};
+    // One message per rank: the K lengths, then the K strings.
+    std::string packed(K * sizeof(std::uint64_t), '\0');
+    for (std::size_t k = 0; k < K; ++k) {
+      const std::uint64_t len = mine[k].size();
+      std::memcpy(packed.data() + k * sizeof len, &len, sizeof len);
+    }
+    for (const std::string& m : mine) packed += m;
+    mine = {};
+    std::vector<std::array<std::string, K>> all;
+    for (const std::string& p : to_root(std::move(packed))) {
+      std::array<std::string, K>& a = all.emplace_back();
+      std::size_t at = K * sizeof(std::uint64_t);
+      for (std::size_t k = 0; k < K; ++k) {
+        std::uint64_t len = 0;
+        std::memcpy(&len, p.data() + k * sizeof len, sizeof len);
+        a[k].assign(p, at, len);
+        at += len;
+      }
+    }
+    return all;
+  }
+  /// part(first, last) of each rank's share of n bodies, added up over the ranks (a
+  /// grains::analysis::CoordinationResult: whole counts, exact in doubles below 2^53, so the sum
+  /// is the one pass's); on one process part(0, n). Where any rank's share throws, every rank
+  /// computes part(0, n), as map() does.
+  template <class Part>
+  grains::analysis::CoordinationResult add_up(std::size_t n, Part&& part) const {
+    if (!sum) return part(0, n);
+    const auto [first, last] = share(n, rank, size);
+    grains::analysis::CoordinationResult mine;
+    int failed = 0;
+    try {
+      mine = part(first, last);
+    } catch (const std::exception&) {
+      failed = 1;
+    }
+    if (agree_max(failed) != 0) return part(0, n);
+    const auto total = [&](std::size_t v) {
+      return static_cast<std::size_t>(agree_sum(static_cast<double>(v)));
+    };
+    return grains::analysis::CoordinationResult{} +
+           grains::analysis::CoordinationResult{0.0, total(mine.bodies), total(mine.partner_sum),
+                                                total(mine.wall_partner_sum)};
   }
   int agree_max(int v) const { return max ? max(v) : v; }
   double agree_sum(double v) const { return sum ? sum(v) : v; }
@@ -758,9 +812,11 @@ Sample measure(const Sim& sim, const grains::analysis::AxisBox& box,
   s.t = sim.time();
   try {
     const auto pz = packing::phi_and_z(
-        sim.spheres(), sim.bodies(), box, definitions, [&](std::size_t n, auto&& volume) {
+        sim.spheres(), sim.bodies(), box, definitions,
+        [&](std::size_t n, auto&& volume) {
           return ranks.map<grains::analysis::BodyBoxVolume>(n, volume);
-        });
+        },
+        [&](std::size_t n, auto&& part) { return ranks.add_up(n, part); });
     s.phi = pz.phi;
     s.region = pz.region;
     s.z = pz.z;
@@ -1053,13 +1109,25 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     L.next_checkpoint = *o.checkpoint_interval > 0.0 ? *o.checkpoint_interval
                                                      : std::numeric_limits<double>::infinity();
   }
+  // A snapshot's text is composed in pieces, each rank its share of the spheres (over ranks the
+  // scene is gathered on every rank), joined and written by the writer, whose digest is that of
+  // the text it wrote.
   const auto snapshot = [&] {
     const std::string name = snapshot_name(L.snapshot_times.size());
-    const grains::SphereArrays& spheres = sim.spheres();  // (over ranks, gathered on every rank)
+    const grains::SphereArrays& spheres = sim.spheres();
     const grains::BodyArrays& bodies = sim.bodies();
-    if (writer) pvd->write_snapshot(sim.time(), name, spheres, bodies);
+    grains::io::check_vtu_owners(spheres, bodies);
+    const auto [first, last] = Ranks::share(spheres.size(), ranks.rank, ranks.size);
+    const std::vector<grains::io::VtuLines> pieces =
+        ranks.gather_to_root(grains::io::vtu_lines(spheres, bodies, first, last));
+    std::uint64_t digest = 0;
+    if (writer) {
+      const std::string text = grains::io::vtu_text(sim.time(), spheres.size(), pieces);
+      pvd->write_snapshot(sim.time(), name, text);
+      digest = grains::checkpoint::checksum(std::span<const char>(text.data(), text.size()));
+    }
     L.snapshot_times.push_back(sim.time());
-    L.snapshot_digests.push_back(writer ? packing::file_digest(dir / name) : 0);
+    L.snapshot_digests.push_back(digest);
   };
   const auto write_row = [&](const Sample& s) {
     const std::array<double, 15> extra{

@@ -110,6 +110,74 @@ TEST_CASE("coordination and sphere contacts of random triplets equal brute force
   CHECK(res.mean == sum / static_cast<double>(cnt));
 }
 
+TEST_CASE("coordination in parts: consecutive body ranges add up to the whole, walls and all",
+          "[analysis][coordination]") {
+  // Random triplets whose spheres are stored in the reverse of their bodies' order (the parts
+  // then visit the spheres body by body, not in storage order), z with walls and partners in the
+  // region: the parts of any split into consecutive ranges add up to the one pass's result, and
+  // each part counts its own range's bodies as the one pass does.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 120;
+  const double L = 2.5e-6, d = 0.225e-6;
+  grains::SphereArrays s;
+  grains::BodyArrays bodies;
+  s.resize(3 * n);
+  bodies.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d c(L * u(rng), L * u(rng), L * u(rng));
+    const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
+    bodies.set_position(i, c);
+    const Eigen::Vector3d off[3] = {
+        {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
+    for (int k = 0; k < 3; ++k) {
+      const auto at = static_cast<std::size_t>(3 * (n - 1 - i) + k);
+      const Eigen::Vector3d p = c + q * off[k];
+      s.x[at] = p.x(), s.y[at] = p.y(), s.z[at] = p.z();
+      s.radius[at] = k == 0 ? 0.2e-6 : 0.1e-6;
+      s.owner[at] = static_cast<std::uint32_t>(i);
+    }
+  }
+  const AxisBox box{Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L)};
+  const AxisBox mid{Eigen::Vector3d::Constant(0.05 * L), Eigen::Vector3d::Constant(0.95 * L)};
+  const grains::analysis::CoordinationOptions o{
+      .contact_offset = 0.1e-6, .walls = box, .partners_in_region = true};
+  const auto whole = grains::analysis::mean_coordination(s, bodies, mid, o);
+  REQUIRE(whole.bodies > 20);
+  CHECK(whole.wall_partner_sum > 0);
+  const auto all = grains::analysis::coordination_numbers(
+      s, n, {.contact_offset = o.contact_offset, .walls = box});
+  for (const std::vector<std::size_t>& cuts :
+       {std::vector<std::size_t>{0, 60, 120}, {0, 1, 1, 37, 90, 119, 120}, {0, 120}}) {
+    grains::analysis::CoordinationResult sum;
+    std::size_t walls_left = whole.wall_partner_sum;
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      const auto part =
+          grains::analysis::mean_coordination_of(s, bodies, mid, o, cuts[k], cuts[k + 1]);
+      std::size_t inside = 0;
+      for (std::size_t b = cuts[k]; b < cuts[k + 1]; ++b)
+        inside += mid.contains(bodies.x[b], bodies.y[b], bodies.z[b]);
+      CHECK(part.bodies == inside);
+      CHECK(part.wall_partner_sum <= walls_left);
+      walls_left -= part.wall_partner_sum;
+      sum = sum + part;
+    }
+    CHECK(sum.bodies == whole.bodies);
+    CHECK(sum.partner_sum == whole.partner_sum);
+    CHECK(sum.wall_partner_sum == whole.wall_partner_sum);
+    CHECK(sum.mean == whole.mean);
+  }
+  // Partners anywhere: a one-body range counts that body's partners and walls, as
+  // coordination_numbers does.
+  const grains::analysis::CoordinationOptions anywhere{.contact_offset = o.contact_offset,
+                                                       .walls = box};
+  for (std::size_t b = 0; b < static_cast<std::size_t>(n); ++b) {
+    const auto one = grains::analysis::mean_coordination_of(s, bodies, box, anywhere, b, b + 1);
+    CHECK(one.bodies == 1);
+    CHECK(one.partner_sum == all[b]);
+  }
+}
+
 TEST_CASE("coordination refuses bad input", "[analysis][coordination]") {
   grains::SphereArrays s;
   grains::BodyArrays b;

@@ -1,4 +1,4 @@
-grains_add_program_test(grains_tests_core test_io test_csv.cpp test_safe_output.cpp)
+grains_add_program_test(grains_tests_core test_io test_csv.cpp test_safe_output.cpp test_vtu.cpp)
 
 # Snapshots and plots are checked by Python: ElementTree parses the VTU/PVD files; the plot
 # script draws the paper's figures from synthetic CSVs. /usr/bin/python3 only (Debian's

@@ -26,6 +26,7 @@
 #include <grains/simulation.hpp>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -343,6 +344,34 @@ TEST_CASE("a pile of two materials continues bit-identically, the materials comp
   other.set_pair(0, 1, b);
   require_throws<CheckpointError>(
       [&] { build(other)->load_checkpoint(scratch("materials.grains")); }, "pair_laws");
+}
+
+TEST_CASE("a Saver's count is the bytes it saves, and a file written in pieces reads back",
+          "[checkpoint]") {
+  // save_all counts the records first (Saver::counter) to size the buffer: the count must be
+  // the bytes, for every kind of record.
+  std::vector<Eigen::Vector3d> points{{1, 2, 3}, {4, 5, 6}};
+  std::vector<double> values(1000, 0.25);
+  std::optional<double> some = 2.0, none;
+  double scalar = 7.0;
+  const auto fields = [&](checkpoint::Saver& a) {
+    a.section("part");
+    a.param("scalar", scalar);
+    a.state("points", points);
+    a.state("values", values);
+    a.state("some", some);
+    a.state("none", none);
+  };
+  checkpoint::Saver count = checkpoint::Saver::counter();
+  fields(count);
+  CHECK(count.payload().empty());
+  const checkpoint::Saver saved = checkpoint::save_all(fields);
+  CHECK(count.bytes() == saved.payload().size());
+  checkpoint::Saver plain;
+  fields(plain);
+  CHECK(plain.payload() == saved.payload());
+  checkpoint::write_file(scratch("pieces.grains"), saved.payload());
+  CHECK(checkpoint::read_file(scratch("pieces.grains")) == saved.payload());
 }
 
 }  // namespace file_test_checkpoint

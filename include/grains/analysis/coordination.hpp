@@ -75,12 +75,21 @@ inline TouchRule touch_rule(const CoordinationOptions& options, const std::strin
   return {1.0, options.contact_offset};
 }
 
+/// Every sphere in storage order: order(n, f) calls f(s) for s = 0 .. n-1.
+struct AllSpheres {
+  template <class F>
+  void operator()(std::size_t n, F&& f) const {
+    for (std::size_t s = 0; s < n; ++s) f(s);
+  }
+};
+
 /// visit(s, j) for every ordered pair of primary spheres of different bodies that touch by the
-/// rule of `options`, s in storage order (so a body's contiguous spheres come together), after
+/// rule of `options`, s in the order `order` gives (order(n, f) calls f(s) for the spheres s to
+/// visit, a body's spheres together; AllSpheres: storage order), j among all spheres, after
 /// checking the options and the array lengths. One linked-cell pass, O(N).
-template <class Visit>
+template <class Visit, class Order = AllSpheres>
 void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& options,
-                       const char* who, Visit&& visit) {
+                       const char* who, Visit&& visit, Order&& order = {}) {
   const TouchRule rule = touch_rule(options, who);
   require_lengths(who, "SphereArrays", spheres.size(),
                   {{"radius", spheres.radius.size()}, {"owner", spheres.owner.size()}});
@@ -89,7 +98,7 @@ void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& o
   const double reach = rule.sphere_pair(r_max, r_max);
   if (!(reach > 0.0)) return;
   const RadiusQuery cells(spheres.x, spheres.y, spheres.z, reach);
-  for (std::size_t s = 0; s < spheres.size(); ++s) {
+  order(spheres.size(), [&](std::size_t s) {
     const double rs = spheres.radius[s];
     const std::uint32_t me = spheres.owner[s];
     cells.for_each_within(spheres.x[s], spheres.y[s], spheres.z[s],
@@ -98,29 +107,44 @@ void for_each_touching(const SphereArrays& spheres, const CoordinationOptions& o
                             const double touch = rule.sphere_pair(rs, spheres.radius[j]);
                             if (r2 < touch * touch) visit(s, j);
                           });
-  }
+  });
 }
 
-/// Partner counts of every body: distinct touching bodies o with accept(o), plus the wall faces
-/// reached when options.walls is given (added to `walls_reached` too, per body, if not null).
+/// Partner counts of the bodies first .. last-1 (the others' stay 0; last = npos: every body):
+/// distinct touching bodies o with accept(o), plus the wall faces reached when options.walls is
+/// given (added to `walls_reached` too, per body, if not null). The counts of a body do not
+/// depend on the range it is counted in.
 template <class Accept>
 std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size_t n_bodies,
                                           const CoordinationOptions& options, const char* who,
                                           Accept&& accept,
-                                          std::vector<std::uint32_t>* walls_reached = nullptr) {
+                                          std::vector<std::uint32_t>* walls_reached = nullptr,
+                                          std::size_t first = 0,
+                                          std::size_t last = static_cast<std::size_t>(-1)) {
   require_lengths(who, "SphereArrays", spheres.size(), {{"owner", spheres.owner.size()}});
-  body_sphere_ranges(spheres.owner, n_bodies,
-                     who);  // owners in range, each body's spheres contiguous
+  // Owners in range, each body's spheres contiguous.
+  const std::vector<SphereRange> ranges = body_sphere_ranges(spheres.owner, n_bodies, who);
+  last = std::min(last, n_bodies);
+  first = std::min(first, last);
+  // The spheres of bodies [first, last), a body's together.
+  const auto order = [&](std::size_t n, auto&& f) {
+    if (first == 0 && last == n_bodies) return AllSpheres{}(n, f);
+    for (std::size_t b = first; b < last; ++b)
+      for (std::size_t s = ranges[b].begin; s < ranges[b].end; ++s) f(s);
+  };
   std::vector<std::uint32_t> count(n_bodies, 0);
   // A partner is counted once per body: stamp[o] = the body that last counted o (its spheres are
   // visited together).
   std::vector<std::uint32_t> stamp(n_bodies, std::numeric_limits<std::uint32_t>::max());
-  detail::for_each_touching(spheres, options, who, [&](std::size_t s, std::size_t j) {
-    const std::uint32_t me = spheres.owner[s], o = spheres.owner[j];
-    if (stamp[o] == me || !accept(o)) return;
-    stamp[o] = me;
-    ++count[me];
-  });
+  detail::for_each_touching(
+      spheres, options, who,
+      [&](std::size_t s, std::size_t j) {
+        const std::uint32_t me = spheres.owner[s], o = spheres.owner[j];
+        if (stamp[o] == me || !accept(o)) return;
+        stamp[o] = me;
+        ++count[me];
+      },
+      order);
   if (walls_reached) walls_reached->assign(n_bodies, 0);
   if (options.walls) {
     const AxisBox& w = *options.walls;
@@ -129,7 +153,7 @@ std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size
                     {{"y", spheres.y.size()}, {"z", spheres.z.size()}});
     const TouchRule rule = touch_rule(options, who);
     std::vector<std::uint8_t> faces(n_bodies, 0);  // bit 2k: face lo of axis k, bit 2k+1: hi
-    for (std::size_t s = 0; s < spheres.size(); ++s) {
+    order(spheres.size(), [&](std::size_t s) {
       const double p[3] = {spheres.x[s], spheres.y[s], spheres.z[s]};
       const double reach = rule.wall(spheres.radius[s]);
       for (int k = 0; k < 3; ++k) {
@@ -138,8 +162,8 @@ std::vector<std::uint32_t> count_partners(const SphereArrays& spheres, std::size
         if (w.hi[k] - p[k] < reach)
           faces[spheres.owner[s]] |= static_cast<std::uint8_t>(1u << (2 * k + 1));
       }
-    }
-    for (std::size_t b = 0; b < n_bodies; ++b) {
+    });
+    for (std::size_t b = first; b < last; ++b) {
       const auto n = static_cast<std::uint32_t>(std::popcount(faces[b]));
       count[b] += n;
       if (walls_reached) (*walls_reached)[b] = n;
@@ -183,12 +207,26 @@ struct CoordinationResult {
   std::size_t bodies = 0;            ///< centre bodies counted [-]
   std::size_t partner_sum = 0;       ///< sum of their partner counts, walls included [-]
   std::size_t wall_partner_sum = 0;  ///< the walls among them (0 unless options.walls) [-]
+
+  /// The result of two ranges of bodies together (mean_coordination_of): counts add exactly,
+  /// so the parts of consecutive ranges, added in any order, are the whole's result.
+  CoordinationResult operator+(const CoordinationResult& o) const noexcept {
+    CoordinationResult r{0.0, bodies + o.bodies, partner_sum + o.partner_sum,
+                         wall_partner_sum + o.wall_partner_sum};
+    r.mean = r.bodies ? static_cast<double>(r.partner_sum) / static_cast<double>(r.bodies)
+                      : std::numeric_limits<double>::quiet_NaN();
+    return r;
+  }
 };
 
-/// Mean coordination number z over the bodies whose centre of mass lies in `region`.
-inline CoordinationResult mean_coordination(const SphereArrays& spheres, const BodyArrays& bodies,
-                                            const AxisBox& region,
-                                            const CoordinationOptions& options = {}) {
+/// mean_coordination over the centre bodies among first .. last-1 alone (their partners
+/// anywhere): a part of the whole's result, which the parts of consecutive ranges add up to
+/// (CoordinationResult::operator+), so that z can be computed in shares (over MPI ranks) with the
+/// bits of one pass.
+inline CoordinationResult mean_coordination_of(const SphereArrays& spheres,
+                                               const BodyArrays& bodies, const AxisBox& region,
+                                               const CoordinationOptions& options,
+                                               std::size_t first, std::size_t last) {
   constexpr const char* who = "grains::analysis::mean_coordination";
   region.validate(std::string(who) + ": region");
   require_lengths(who, "BodyArrays", bodies.size(),
@@ -196,22 +234,30 @@ inline CoordinationResult mean_coordination(const SphereArrays& spheres, const B
   const auto inside = [&](std::size_t b) {
     return region.contains(bodies.x[b], bodies.y[b], bodies.z[b]);
   };
+  last = std::min(last, bodies.size());
+  first = std::min(first, last);
   std::vector<std::uint32_t> walls;
-  const auto count =
-      options.partners_in_region
-          ? detail::count_partners(spheres, bodies.size(), options, who, inside, &walls)
-          : detail::count_partners(
-                spheres, bodies.size(), options, who, [](std::uint32_t) { return true; }, &walls);
+  const auto count = options.partners_in_region
+                         ? detail::count_partners(spheres, bodies.size(), options, who, inside,
+                                                  &walls, first, last)
+                         : detail::count_partners(
+                               spheres, bodies.size(), options, who,
+                               [](std::uint32_t) { return true; }, &walls, first, last);
   CoordinationResult res;
-  for (std::size_t b = 0; b < bodies.size(); ++b)
+  for (std::size_t b = first; b < last; ++b)
     if (inside(b)) {
       ++res.bodies;
       res.partner_sum += count[b];
       res.wall_partner_sum += walls[b];
     }
-  res.mean = res.bodies ? static_cast<double>(res.partner_sum) / static_cast<double>(res.bodies)
-                        : std::numeric_limits<double>::quiet_NaN();
-  return res;
+  return res + CoordinationResult{};  // (the mean of the sums)
+}
+
+/// Mean coordination number z over the bodies whose centre of mass lies in `region`.
+inline CoordinationResult mean_coordination(const SphereArrays& spheres, const BodyArrays& bodies,
+                                            const AxisBox& region,
+                                            const CoordinationOptions& options = {}) {
+  return mean_coordination_of(spheres, bodies, region, options, 0, bodies.size());
 }
 
 }  // namespace grains::analysis

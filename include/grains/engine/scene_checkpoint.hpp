@@ -75,10 +75,11 @@ struct SceneFile {
   /// Writes fields(saver) and extra(saver) to `file`, atomically.
   template <class Fields, class Extra>
   static void save(const std::filesystem::path& file, Fields&& fields, Extra& extra) {
-    checkpoint::Saver s;
-    fields(s);
-    s.section("caller");
-    extra(s);
+    const checkpoint::Saver s = checkpoint::save_all([&](checkpoint::Saver& a) {
+      fields(a);
+      a.section("caller");
+      extra(a);
+    });
     checkpoint::write_file(file, s.payload());
   }
   /// Reads fields(loader) and extra(loader) from `file`; refused (CheckpointError) where the file

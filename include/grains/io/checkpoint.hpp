@@ -12,6 +12,7 @@
 // machine's layout is refused where it first differs, never read as something else.
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstddef>
 #include <cstdint>
@@ -138,6 +139,16 @@ std::string show(const T& v) {
 /// Appends records to a buffer (Archive for checkpoint(a) when saving).
 class Saver {
  public:
+  Saver() = default;
+  /// A saver whose buffer holds `bytes` before it grows (counted by a Saver::counter()).
+  explicit Saver(std::size_t bytes) { buf_.reserve(bytes); }
+  /// A saver that only counts the bytes its records take (payload() stays empty, bytes() says
+  /// how many): the first of two passes over the fields, so that the second allocates once.
+  static Saver counter() {
+    Saver s;
+    s.counting_ = true;
+    return s;
+  }
   template <class T>
   void param(std::string_view name, const T& v, const char* = nullptr) {
     put(name, v);
@@ -150,6 +161,8 @@ class Saver {
   void section(std::string_view name) { put(name, std::vector<char>{}); }
 
   const std::vector<char>& payload() const noexcept { return buf_; }
+  /// The bytes of the records so far (a counter()'s count).
+  std::size_t bytes() const noexcept { return counting_ ? counted_ : buf_.size(); }
 
  private:
   template <class T>
@@ -181,10 +194,28 @@ class Saver {
     raw(reinterpret_cast<const char*>(&el), 4);
     raw(reinterpret_cast<const char*>(&count), 8);
   }
-  void raw(const char* p, std::size_t n) { buf_.insert(buf_.end(), p, p + n); }
+  void raw(const char* p, std::size_t n) {
+    if (counting_)
+      counted_ += n;
+    else
+      buf_.insert(buf_.end(), p, p + n);
+  }
 
   std::vector<char> buf_;
+  bool counting_ = false;
+  std::size_t counted_ = 0;
 };
+
+/// The saver holding the records of fields(saver), its buffer allocated once: fields is called
+/// twice, first on a Saver::counter(), whose count only sizes the buffer.
+template <class Fields>
+Saver save_all(Fields&& fields) {
+  Saver count = Saver::counter();
+  fields(count);
+  Saver s(count.bytes());
+  fields(s);
+  return s;
+}
 
 /// Reads records back in the order they were saved (Archive for checkpoint(a) when loading).
 class Loader {
@@ -360,18 +391,18 @@ inline std::vector<char> read_file(const std::filesystem::path& file) {
 /// to file + ".tmp", fsync, rename, fsync of the folder): a crash at any moment leaves the old
 /// file or the new one. Every write and the close are checked; a failure throws.
 inline void write_file(const std::filesystem::path& file, std::span<const char> payload) {
-  std::vector<char> all(header_bytes);
-  all.reserve(header_bytes + payload.size() + 8);  // one copy of the state, however large
+  std::array<char, header_bytes> header{};
   const std::uint64_t size = payload.size(), sum = checksum(payload);
-  std::memcpy(all.data(), magic, 8);
-  std::memcpy(all.data() + 8, &format_version, 4);
-  std::memcpy(all.data() + 12, &byte_order_mark, 4);
-  std::memcpy(all.data() + 16, &size, 8);
-  all.insert(all.end(), payload.begin(), payload.end());
-  all.insert(all.end(), reinterpret_cast<const char*>(&sum),
-             reinterpret_cast<const char*>(&sum) + 8);
+  std::memcpy(header.data(), magic, 8);
+  std::memcpy(header.data() + 8, &format_version, 4);
+  std::memcpy(header.data() + 12, &byte_order_mark, 4);
+  std::memcpy(header.data() + 16, &size, 8);
+  // Written in three pieces: the state is not copied, however large.
+  const std::string_view pieces[] = {std::string_view(header.data(), header.size()),
+                                     std::string_view(payload.data(), payload.size()),
+                                     std::string_view(reinterpret_cast<const char*>(&sum), 8)};
   try {
-    io::write_atomically(file, std::string_view(all.data(), all.size()), true);
+    io::write_atomically(file, std::span<const std::string_view>(pieces), true);
   } catch (const std::runtime_error& e) {
     throw CheckpointError(std::string("grains: checkpoint: ") + e.what());
   }

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -88,7 +89,7 @@ namespace detail {
 #if defined(__unix__) || defined(__APPLE__)
 /// Writes `bytes` into the device or FIFO `target` (of `file`), every write checked.
 inline void write_in_place(const std::filesystem::path& file, const std::filesystem::path& target,
-                           std::string_view bytes) {
+                           std::span<const std::string_view> pieces) {
   auto fail = [&](const char* what, int e) {
     throw std::runtime_error(
         "cannot write '" + file.string() + "' (" + what +
@@ -112,17 +113,18 @@ inline void write_in_place(const std::filesystem::path& file, const std::filesys
     throw std::runtime_error("cannot write '" + file.string() + "': '" + target.string() +
                              "' stopped being a device or FIFO while it was opened; not written");
   }
-  for (std::size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e =
-          n < 0 ? errno : EIO;  // (a write of 0 bytes for a non-empty buffer: no progress)
-      ::close(fd);
-      fail("write", e);
+  for (const std::string_view bytes : pieces)
+    for (std::size_t done = 0; done < bytes.size();) {
+      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int e =
+            n < 0 ? errno : EIO;  // (a write of 0 bytes for a non-empty buffer: no progress)
+        ::close(fd);
+        fail("write", e);
+      }
+      done += static_cast<std::size_t>(n);
     }
-    done += static_cast<std::size_t>(n);
-  }
   if (::close(fd) != 0 && errno != EINTR) fail("close", errno);
 }
 #endif
@@ -134,12 +136,13 @@ inline void write_in_place(const std::filesystem::path& file, const std::filesys
 /// renamed over `file`; a symbolic link's final target the same way; a device or FIFO in place.
 /// With `durable`, a replaced file's data and its rename are flushed to the disk (fsync of the
 /// file and of its folder) before returning. Throws std::runtime_error naming the file, the step
-/// and the system's reason; the temporary is removed then.
-inline void write_atomically(const std::filesystem::path& file, std::string_view bytes,
-                             bool durable = false) {
+/// and the system's reason; the temporary is removed then. `pieces` are written one after the
+/// other, as their concatenation would be (a large state needs no copy to join a header).
+inline void write_atomically(const std::filesystem::path& file,
+                             std::span<const std::string_view> pieces, bool durable = false) {
   const OutputTarget target = output_target(file);
 #if defined(__unix__) || defined(__APPLE__)
-  if (target.in_place) return detail::write_in_place(file, target.path, bytes);
+  if (target.in_place) return detail::write_in_place(file, target.path, pieces);
 #else
   if (target.in_place)
     throw std::runtime_error("cannot write '" + file.string() + "': not a regular file");
@@ -164,7 +167,9 @@ inline void write_atomically(const std::filesystem::path& file, std::string_view
   std::FILE* f = std::fopen(tmp.c_str(), "wbx");
   if (!f) fail("open", errno);
   errno = 0;
-  bool ok = bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  bool ok = true;
+  for (const std::string_view bytes : pieces)
+    ok = ok && (bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size());
   ok = ok && std::fflush(f) == 0;
 #if defined(__unix__) || defined(__APPLE__)
   if (durable) ok = ok && ::fsync(fileno(f)) == 0;
@@ -188,6 +193,12 @@ inline void write_atomically(const std::filesystem::path& file, std::string_view
     }
   }
 #endif
+}
+
+/// write_atomically of one piece, `bytes`.
+inline void write_atomically(const std::filesystem::path& file, std::string_view bytes,
+                             bool durable = false) {
+  write_atomically(file, std::span<const std::string_view>(&bytes, 1), durable);
 }
 
 /// The exit code a tool returns: `code`, or 1 (when `code` is 0) if its standard output could

@@ -18,9 +18,11 @@
 #include <grains/io/csv.hpp>
 #include <grains/io/safe_output.hpp>
 #include <grains/state/body_arrays.hpp>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -54,24 +56,85 @@ inline std::string xml_escape(const std::string& s) {
 }
 }  // namespace detail
 
-/// Writes one snapshot of the spheres at time `time` [s] to `path` (.vtu). Throws
-/// std::invalid_argument when a sphere's owner is not a body of `bodies`, std::runtime_error when
-/// the file cannot be written.
-inline void write_vtu(const std::filesystem::path& path, const SphereArrays& spheres,
-                      const BodyArrays& bodies, double time) {
-  const std::size_t n = spheres.size();
-  for (std::size_t s = 0; s < n; ++s)
+/// Throws std::invalid_argument when a sphere's owner is not a body of `bodies` (write_vtu's
+/// check, before any text is composed).
+inline void check_vtu_owners(const SphereArrays& spheres, const BodyArrays& bodies) {
+  for (std::size_t s = 0; s < spheres.size(); ++s)
     if (spheres.owner[s] >= bodies.size())
       throw std::invalid_argument("grains::io::write_vtu: sphere " + std::to_string(s) +
                                   " has owner " + std::to_string(spheres.owner[s]) +
                                   " but there are " + std::to_string(bodies.size()) + " bodies");
-  // Composed in memory, then written whole and renamed into place (write_atomically): a file
-  // listed in a .pvd always parses, even after a full disk or a kill.
-  // Appended to one string (to_chars, no stream or temporary per number): a snapshot of a large
-  // scene is tens of MB of text.
+}
+
+/// The lines of a snapshot's eight data arrays (radius, particle_id, velocity, force_magnitude,
+/// position, connectivity, offsets, types, in the file's order) for a range of its spheres,
+/// each line ending in '\n'. The lines of consecutive ranges, joined array by array, are the whole
+/// range's: a snapshot can be composed in pieces (by several ranks) and joined by vtu_text.
+using VtuLines = std::array<std::string, 8>;
+
+/// The lines of spheres [first, last) of `spheres` (check_vtu_owners has passed). Appended to one
+/// string per array (to_chars, no stream or temporary per number): a snapshot of a large scene is
+/// tens of MB of text.
+inline VtuLines vtu_lines(const SphereArrays& spheres, const BodyArrays& bodies, std::size_t first,
+                          std::size_t last) {
+  VtuLines lines;
+  const std::size_t count = last > first ? last - first : 0;
+  for (std::string& l : lines) l.reserve(24 * count);  // a number and its end of line
+  lines[2].reserve(72 * count);                        // three numbers
+  lines[4].reserve(72 * count);
+  std::string* out = nullptr;
+  const auto f = [&](double v) { append_double(*out, v); };
+  const auto u = [&](std::size_t v) {
+    std::array<char, 24> buf{};
+    out->append(buf.data(), std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr);
+  };
+  // One array's lines: line(s) appends sphere s's values.
+  const auto array = [&](std::size_t k, auto&& line) {
+    out = &lines[k];
+    for (std::size_t s = first; s < last; ++s) {
+      line(s);
+      *out += '\n';
+    }
+  };
+  array(0, [&](std::size_t s) { f(spheres.radius[s]); });
+  array(1, [&](std::size_t s) { u(spheres.owner[s]); });
+  array(2, [&](std::size_t s) {
+    const std::size_t b = spheres.owner[s];
+    const double rx = spheres.x[s] - bodies.x[b], ry = spheres.y[s] - bodies.y[b],
+                 rz = spheres.z[s] - bodies.z[b];
+    const double wx = bodies.owx[b], wy = bodies.owy[b], wz = bodies.owz[b];
+    f(bodies.vx[b] + wy * rz - wz * ry);
+    *out += ' ';
+    f(bodies.vy[b] + wz * rx - wx * rz);
+    *out += ' ';
+    f(bodies.vz[b] + wx * ry - wy * rx);
+  });
+  array(3, [&](std::size_t s) {
+    const std::size_t b = spheres.owner[s];
+    f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] +
+                bodies.fz[b] * bodies.fz[b]));
+  });
+  array(4, [&](std::size_t s) {
+    f(spheres.x[s]);
+    *out += ' ';
+    f(spheres.y[s]);
+    *out += ' ';
+    f(spheres.z[s]);
+  });
+  array(5, [&](std::size_t s) { u(s); });
+  array(6, [&](std::size_t s) { u(s + 1); });
+  array(7, [&](std::size_t) { *out += '1'; });
+  return lines;
+}
+
+/// The text of a snapshot of n spheres at time `time` [s] from `pieces`, the lines (vtu_lines) of
+/// consecutive ranges of the spheres 0 .. n-1 in order.
+inline std::string vtu_text(double time, std::size_t n, std::span<const VtuLines> pieces) {
+  std::size_t bytes = 2048;
+  for (const VtuLines& p : pieces)
+    for (const std::string& l : p) bytes += l.size();
   std::string out;
-  out.reserve(160 * n + 1024);
-  const auto f = [&](double v) { append_double(out, v); };
+  out.reserve(bytes);
   const auto u = [&](std::size_t v) {
     std::array<char, 24> buf{};
     out.append(buf.data(), std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr);
@@ -84,7 +147,7 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
       "    <FieldData>\n"
       "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
       "format=\"ascii\">";
-  f(time);
+  append_double(out, time);
   out +=
       "</DataArray>\n"
       "    </FieldData>\n"
@@ -95,61 +158,55 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
   out +=
       "\">\n"
       "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-  // One DataArray: its opening tag, a line per sphere (line(s) appends its values), its end.
-  const auto data_array = [&](const char* open, auto&& line) {
+  // One DataArray: its opening tag, its lines from every piece, its end.
+  const auto data_array = [&](std::size_t k, const char* open) {
     out += "        <DataArray ";
     out += open;
     out += " format=\"ascii\">\n";
-    for (std::size_t s = 0; s < n; ++s) {
-      line(s);
-      out += '\n';
-    }
+    for (const VtuLines& p : pieces) out += p[k];
     out += "        </DataArray>\n";
   };
-  data_array("type=\"Float64\" Name=\"radius\"", [&](std::size_t s) { f(spheres.radius[s]); });
-  data_array("type=\"Int64\" Name=\"particle_id\"", [&](std::size_t s) { u(spheres.owner[s]); });
-  data_array("type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\"", [&](std::size_t s) {
-    const std::size_t b = spheres.owner[s];
-    const double rx = spheres.x[s] - bodies.x[b], ry = spheres.y[s] - bodies.y[b],
-                 rz = spheres.z[s] - bodies.z[b];
-    const double wx = bodies.owx[b], wy = bodies.owy[b], wz = bodies.owz[b];
-    f(bodies.vx[b] + wy * rz - wz * ry);
-    out += ' ';
-    f(bodies.vy[b] + wz * rx - wx * rz);
-    out += ' ';
-    f(bodies.vz[b] + wx * ry - wy * rx);
-  });
-  data_array("type=\"Float64\" Name=\"force_magnitude\"", [&](std::size_t s) {
-    const std::size_t b = spheres.owner[s];
-    f(std::sqrt(bodies.fx[b] * bodies.fx[b] + bodies.fy[b] * bodies.fy[b] +
-                bodies.fz[b] * bodies.fz[b]));
-  });
+  data_array(0, "type=\"Float64\" Name=\"radius\"");
+  data_array(1, "type=\"Int64\" Name=\"particle_id\"");
+  data_array(2, "type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\"");
+  data_array(3, "type=\"Float64\" Name=\"force_magnitude\"");
   out +=
       "      </PointData>\n"
       "      <Points>\n";
-  data_array("type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\"", [&](std::size_t s) {
-    f(spheres.x[s]);
-    out += ' ';
-    f(spheres.y[s]);
-    out += ' ';
-    f(spheres.z[s]);
-  });
+  data_array(4, "type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\"");
   out +=
       "      </Points>\n"
       "      <Cells>\n";
-  data_array("type=\"Int64\" Name=\"connectivity\"", [&](std::size_t s) { u(s); });
-  data_array("type=\"Int64\" Name=\"offsets\"", [&](std::size_t s) { u(s + 1); });
-  data_array("type=\"UInt8\" Name=\"types\"", [&](std::size_t) { out += '1'; });
+  data_array(5, "type=\"Int64\" Name=\"connectivity\"");
+  data_array(6, "type=\"Int64\" Name=\"offsets\"");
+  data_array(7, "type=\"UInt8\" Name=\"types\"");
   out +=
       "      </Cells>\n"
       "    </Piece>\n"
       "  </UnstructuredGrid>\n"
       "</VTKFile>\n";
+  return out;
+}
+
+/// Writes a snapshot's text (vtu_text) to `path`, composed in memory then written whole and
+/// renamed into place (write_atomically): a file listed in a .pvd always parses, even after a full
+/// disk or a kill. Throws std::runtime_error when the file cannot be written.
+inline void write_vtu_text(const std::filesystem::path& path, std::string_view text) {
   try {
-    write_atomically(path, out);
+    write_atomically(path, text);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("grains::io::write_vtu: ") + e.what());
   }
+}
+
+/// Writes one snapshot of the spheres at time `time` [s] to `path` (.vtu). Throws
+/// std::invalid_argument when a sphere's owner is not a body of `bodies`, std::runtime_error when
+/// the file cannot be written.
+inline void write_vtu(const std::filesystem::path& path, const SphereArrays& spheres,
+                      const BodyArrays& bodies, double time) {
+  check_vtu_owners(spheres, bodies);
+  const VtuLines lines = vtu_lines(spheres, bodies, 0, spheres.size());
+  write_vtu_text(path, vtu_text(time, spheres.size(), std::span<const VtuLines>(&lines, 1)));
 }
 
 /// A .pvd collection indexing a time series of .vtu snapshots; rewritten whole on every add(), so
@@ -173,6 +230,11 @@ class PvdWriter {
   void write_snapshot(double time, const std::string& file, const SphereArrays& spheres,
                       const BodyArrays& bodies) {
     write_vtu(path_.parent_path() / file, spheres, bodies, time);
+    add(time, file);
+  }
+  /// write_vtu_text(dir/file, text) and add(time, file): a snapshot composed in pieces (vtu_text).
+  void write_snapshot(double time, const std::string& file, std::string_view text) {
+    write_vtu_text(path_.parent_path() / file, text);
     add(time, file);
   }
   std::size_t size() const noexcept { return entries_.size(); }

@@ -711,12 +711,14 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
           w.lr_work = total[2].canonical();
           w.lr_energy0 = lr_.initial_energy();
         }
-        grains::checkpoint::Saver saver;
-        whole_fields(saver, w);
-        if constexpr (!std::is_same_v<Extra, NoCallerFields>) {
-          saver.section("caller");
-          (*extra)(saver);
-        }
+        const grains::checkpoint::Saver saver =
+            grains::checkpoint::save_all([&](grains::checkpoint::Saver& a) {
+              whole_fields(a, w);
+              if constexpr (!std::is_same_v<Extra, NoCallerFields>) {
+                a.section("caller");
+                (*extra)(a);
+              }
+            });
         grains::checkpoint::write_file(std::filesystem::path(file), saver.payload());
       } catch (const std::exception& e) {
         error = e.what();

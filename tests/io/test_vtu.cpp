@@ -1,0 +1,69 @@
+// VTU snapshots composed in pieces: the lines of consecutive sphere ranges, joined, are the whole
+// snapshot's text byte for byte, and write_vtu writes that text.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <grains/io/vtu.hpp>
+#include <iterator>
+#include <random>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "grains_test.hpp"
+
+namespace file_test_vtu {
+
+namespace {
+/// n bodies of three spheres each with random state (17 significant digits in every number).
+void random_scene(std::size_t n, grains::BodyArrays& b, grains::SphereArrays& s) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  b.resize(n);
+  s.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    b.x[i] = 1e-6 * u(rng), b.y[i] = 1e-6 * u(rng), b.z[i] = 1e-6 * u(rng);
+    b.vx[i] = u(rng), b.vy[i] = u(rng), b.vz[i] = u(rng);
+    b.owx[i] = 1e6 * u(rng), b.owy[i] = 1e6 * u(rng), b.owz[i] = 1e6 * u(rng);
+    b.fx[i] = 1e-12 * u(rng), b.fy[i] = 1e-12 * u(rng), b.fz[i] = 1e-12 * u(rng);
+    for (std::size_t k = 3 * i; k < 3 * i + 3; ++k) {
+      s.x[k] = b.x[i] + 1e-7 * u(rng), s.y[k] = b.y[i] + 1e-7 * u(rng);
+      s.z[k] = b.z[i] + 1e-7 * u(rng);
+      s.radius[k] = 1e-7 * (1.5 + u(rng));
+      s.owner[k] = static_cast<std::uint32_t>(i);
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE("vtu: the pieces of consecutive ranges join into the whole snapshot's text", "[io]") {
+  grains::BodyArrays b;
+  grains::SphereArrays s;
+  random_scene(41, b, s);
+  const std::size_t n = s.size();
+  const grains::io::VtuLines whole = grains::io::vtu_lines(s, b, 0, n);
+  const std::string text = grains::io::vtu_text(2.5e-4, n, std::span(&whole, 1));
+  // Uneven ranges, an empty one among them (a rank with no share).
+  const std::vector<grains::io::VtuLines> pieces{
+      grains::io::vtu_lines(s, b, 0, 7), grains::io::vtu_lines(s, b, 7, 7),
+      grains::io::vtu_lines(s, b, 7, 64), grains::io::vtu_lines(s, b, 64, n)};
+  CHECK(grains::io::vtu_text(2.5e-4, n, pieces) == text);
+  // Each array holds one line per sphere.
+  for (const std::string& lines : whole)
+    CHECK(static_cast<std::size_t>(std::count(lines.begin(), lines.end(), '\n')) == n);
+
+  // write_vtu writes the same bytes.
+  const std::filesystem::path dir = "grains_test_vtu_out";
+  std::filesystem::create_directories(dir);
+  grains::io::write_vtu(dir / "whole.vtu", s, b, 2.5e-4);
+  std::ifstream in(dir / "whole.vtu", std::ios::binary);
+  const std::string written((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(written == text);
+  // A sphere whose owner is not a body is refused before anything is written.
+  s.owner[5] = 41;
+  CHECK_THROWS_AS(grains::io::write_vtu(dir / "bad.vtu", s, b, 0.0), std::invalid_argument);
+  CHECK_FALSE(std::filesystem::exists(dir / "bad.vtu"));
+}
+
+}  // namespace file_test_vtu
