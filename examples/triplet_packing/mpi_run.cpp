@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <grains/mpi/distributed_simulation.hpp>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -223,31 +224,33 @@ int run_over_ranks(int argc, char** argv) {
     MPI_Type_free(&item);
     check(rc, "MPI_Allgatherv");
   };
-  ranks.to_root = [&ranks](std::string text) {
-    // Point to point in rank order, in messages of at most 1 GiB (MPI's counts are ints).
+  ranks.gather_strings = [&ranks](std::span<std::string> mine, std::vector<std::string>& all) {
+    // Point to point in rank order, each string its own messages of at most 1 GiB (MPI's counts
+    // are ints), received where it ends up.
     constexpr std::size_t most = std::size_t{1} << 30;
-    std::uint64_t n = text.size();
-    std::vector<std::uint64_t> sizes(static_cast<std::size_t>(ranks.size));
-    check(MPI_Gather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD),
+    const std::size_t k = mine.size();
+    std::vector<std::uint64_t> mine_sizes(k), sizes(k * static_cast<std::size_t>(ranks.size));
+    for (std::size_t j = 0; j < k; ++j) mine_sizes[j] = mine[j].size();
+    check(MPI_Gather(mine_sizes.data(), static_cast<int>(k), MPI_UINT64_T, sizes.data(),
+                     static_cast<int>(k), MPI_UINT64_T, 0, MPI_COMM_WORLD),
           "MPI_Gather");
-    std::vector<std::string> all;
     if (ranks.rank != 0) {
-      for (std::size_t at = 0; at < text.size(); at += most)
-        check(MPI_Send(text.data() + at, static_cast<int>(std::min(most, text.size() - at)),
-                       MPI_CHAR, 0, 0, MPI_COMM_WORLD),
-              "MPI_Send");
-      return all;
+      for (const std::string& m : mine)
+        for (std::size_t at = 0; at < m.size(); at += most)
+          check(MPI_Send(m.data() + at, static_cast<int>(std::min(most, m.size() - at)), MPI_CHAR,
+                         0, 0, MPI_COMM_WORLD),
+                "MPI_Send");
+      return;
     }
     all.resize(sizes.size());
-    all[0] = std::move(text);
-    for (std::size_t r = 1; r < sizes.size(); ++r) {
-      all[r].resize(sizes[r]);
-      for (std::size_t at = 0; at < sizes[r]; at += most)
-        check(MPI_Recv(all[r].data() + at, static_cast<int>(std::min(most, sizes[r] - at)),
-                       MPI_CHAR, static_cast<int>(r), 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+    for (std::size_t j = 0; j < k; ++j) all[j].swap(mine[j]);
+    for (std::size_t i = k; i < all.size(); ++i) {
+      all[i].resize(sizes[i]);
+      for (std::size_t at = 0; at < sizes[i]; at += most)
+        check(MPI_Recv(all[i].data() + at, static_cast<int>(std::min(most, sizes[i] - at)),
+                       MPI_CHAR, static_cast<int>(i / k), 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
               "MPI_Recv");
     }
-    return all;
   };
   const int rc = tool_main(
       argc, argv,

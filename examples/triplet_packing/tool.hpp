@@ -115,8 +115,10 @@ struct Ranks {
   /// Every rank's share (share()) of n items of `bytes` bytes each, written into `all` at its
   /// place by its rank, into every rank's `all`.
   std::function<void(char* all, std::size_t n, std::size_t bytes)> gather_shares;
-  /// Every rank's text -> on rank 0 all of them in rank order (the other ranks get none).
-  std::function<std::vector<std::string>(std::string)> to_root;
+  /// Every rank's strings `mine` (as many on each) -> on rank 0 into `all`, rank r's string k at
+  /// all[r mine.size() + k] (rank 0's swapped in, so that both keep their capacity); the other
+  /// ranks' `all` is left alone.
+  std::function<void(std::span<std::string> mine, std::vector<std::string>& all)> gather_strings;
   /// Rank 0 writes every file and message of the run.
   bool writes() const { return rank == 0; }
   /// [first, last) of the items 0 .. n-1 that rank r computes in map().
@@ -150,32 +152,6 @@ struct Ranks {
     }
     gather_shares(reinterpret_cast<char*>(out.data()), n, sizeof(T));
     return out;
-  }
-  /// Every rank's K strings -> on rank 0 every rank's in rank order (the other ranks get none);
-  /// on one process, its own.
-  template <std::size_t K>
-  std::vector<std::array<std::string, K>> gather_to_root(std::array<std::string, K> mine) const {
-    if (!to_root) return {std::move(mine)};
-    // One message per rank: the K lengths, then the K strings.
-    std::string packed(K * sizeof(std::uint64_t), '\0');
-    for (std::size_t k = 0; k < K; ++k) {
-      const std::uint64_t len = mine[k].size();
-      std::memcpy(packed.data() + k * sizeof len, &len, sizeof len);
-    }
-    for (const std::string& m : mine) packed += m;
-    mine = {};
-    std::vector<std::array<std::string, K>> all;
-    for (const std::string& p : to_root(std::move(packed))) {
-      std::array<std::string, K>& a = all.emplace_back();
-      std::size_t at = K * sizeof(std::uint64_t);
-      for (std::size_t k = 0; k < K; ++k) {
-        std::uint64_t len = 0;
-        std::memcpy(&len, p.data() + k * sizeof len, sizeof len);
-        a[k].assign(p, at, len);
-        at += len;
-      }
-    }
-    return all;
   }
   /// part(first, last) of each rank's share of n bodies, added up over the ranks (a
   /// grains::analysis::CoordinationResult: whole counts, exact in doubles below 2^53, so the sum
@@ -1112,17 +1088,23 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
   // A snapshot's text is composed in pieces, each rank its share of the spheres (over ranks the
   // scene is gathered on every rank), joined and written by the writer, whose digest is that of
   // the text it wrote.
+  // The buffers are kept from one snapshot to the next: each is tens of MB in a large scene.
+  std::vector<std::string> my_lines(grains::io::vtu_arrays), all_lines;
+  std::string text;
   const auto snapshot = [&] {
     const std::string name = snapshot_name(L.snapshot_times.size());
     const grains::SphereArrays& spheres = sim.spheres();
     const grains::BodyArrays& bodies = sim.bodies();
     grains::io::check_vtu_owners(spheres, bodies);
     const auto [first, last] = Ranks::share(spheres.size(), ranks.rank, ranks.size);
-    const std::vector<grains::io::VtuLines> pieces =
-        ranks.gather_to_root(grains::io::vtu_lines(spheres, bodies, first, last));
+    constexpr std::size_t K = grains::io::vtu_arrays;
+    grains::io::vtu_lines(std::span<std::string, K>(my_lines.data(), K), spheres, bodies, first,
+                          last);
+    if (ranks.gather_strings) ranks.gather_strings(my_lines, all_lines);
     std::uint64_t digest = 0;
     if (writer) {
-      const std::string text = grains::io::vtu_text(sim.time(), spheres.size(), pieces);
+      grains::io::vtu_text(text, sim.time(), spheres.size(),
+                           ranks.gather_strings ? all_lines : my_lines);
       pvd->write_snapshot(sim.time(), name, text);
       digest = grains::checkpoint::checksum(std::span<const char>(text.data(), text.size()));
     }

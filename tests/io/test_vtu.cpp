@@ -42,16 +42,26 @@ TEST_CASE("vtu: the pieces of consecutive ranges join into the whole snapshot's 
   grains::SphereArrays s;
   random_scene(41, b, s);
   const std::size_t n = s.size();
-  const grains::io::VtuLines whole = grains::io::vtu_lines(s, b, 0, n);
-  const std::string text = grains::io::vtu_text(2.5e-4, n, std::span(&whole, 1));
-  // Uneven ranges, an empty one among them (a rank with no share).
-  const std::vector<grains::io::VtuLines> pieces{
-      grains::io::vtu_lines(s, b, 0, 7), grains::io::vtu_lines(s, b, 7, 7),
-      grains::io::vtu_lines(s, b, 7, 64), grains::io::vtu_lines(s, b, 64, n)};
-  CHECK(grains::io::vtu_text(2.5e-4, n, pieces) == text);
+  constexpr std::size_t K = grains::io::vtu_arrays;
+  std::vector<std::string> whole(K);
+  grains::io::vtu_lines(std::span<std::string, K>(whole.data(), K), s, b, 0, n);
+  std::string text;
+  grains::io::vtu_text(text, 2.5e-4, n, whole);
+  // Uneven ranges, an empty one among them (a rank with no share), into strings that held other
+  // lines before (a writer's kept buffers).
+  const std::size_t cuts[] = {0, 7, 7, 64, n};
+  std::vector<std::string> pieces(4 * K, std::string(100, 'x'));
+  for (std::size_t p = 0; p < 4; ++p)
+    grains::io::vtu_lines(std::span<std::string, K>(pieces.data() + K * p, K), s, b, cuts[p],
+                          cuts[p + 1]);
+  std::string joined = "left over";
+  grains::io::vtu_text(joined, 2.5e-4, n, pieces);
+  CHECK(joined == text);
   // Each array holds one line per sphere.
   for (const std::string& lines : whole)
     CHECK(static_cast<std::size_t>(std::count(lines.begin(), lines.end(), '\n')) == n);
+  CHECK_THROWS_AS(grains::io::vtu_text(joined, 0.0, n, std::span(pieces).first(K + 1)),
+                  std::invalid_argument);
 
   // write_vtu writes the same bytes.
   const std::filesystem::path dir = "grains_test_vtu_out";

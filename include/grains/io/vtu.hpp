@@ -66,21 +66,24 @@ inline void check_vtu_owners(const SphereArrays& spheres, const BodyArrays& bodi
                                   " but there are " + std::to_string(bodies.size()) + " bodies");
 }
 
-/// The lines of a snapshot's eight data arrays (radius, particle_id, velocity, force_magnitude,
-/// position, connectivity, offsets, types, in the file's order) for a range of its spheres,
-/// each line ending in '\n'. The lines of consecutive ranges, joined array by array, are the whole
-/// range's: a snapshot can be composed in pieces (by several ranks) and joined by vtu_text.
-using VtuLines = std::array<std::string, 8>;
+/// The data arrays of a snapshot: radius, particle_id, velocity, force_magnitude, position,
+/// connectivity, offsets, types, in the file's order.
+inline constexpr std::size_t vtu_arrays = 8;
 
-/// The lines of spheres [first, last) of `spheres` (check_vtu_owners has passed). Appended to one
-/// string per array (to_chars, no stream or temporary per number): a snapshot of a large scene is
-/// tens of MB of text.
-inline VtuLines vtu_lines(const SphereArrays& spheres, const BodyArrays& bodies, std::size_t first,
-                          std::size_t last) {
-  VtuLines lines;
+/// The lines of spheres [first, last) of `spheres` in each of the snapshot's arrays, into
+/// lines[k] for array k (cleared first; their capacity is kept, so a writer that keeps them
+/// allocates once), each line ending in '\n'; check_vtu_owners has passed. The lines of
+/// consecutive ranges, joined array by array, are the whole range's: a snapshot can be composed in
+/// pieces (by several ranks) and joined by vtu_text. Appended to one string per array (to_chars,
+/// no stream or temporary per number): a snapshot of a large scene is tens of MB of text.
+inline void vtu_lines(std::span<std::string, vtu_arrays> lines, const SphereArrays& spheres,
+                      const BodyArrays& bodies, std::size_t first, std::size_t last) {
   const std::size_t count = last > first ? last - first : 0;
-  for (std::string& l : lines) l.reserve(24 * count);  // a number and its end of line
-  lines[2].reserve(72 * count);                        // three numbers
+  for (std::string& l : lines) {
+    l.clear();
+    l.reserve(24 * count);  // a number and its end of line
+  }
+  lines[2].reserve(72 * count);  // three numbers
   lines[4].reserve(72 * count);
   std::string* out = nullptr;
   const auto f = [&](double v) { append_double(*out, v); };
@@ -124,16 +127,19 @@ inline VtuLines vtu_lines(const SphereArrays& spheres, const BodyArrays& bodies,
   array(5, [&](std::size_t s) { u(s); });
   array(6, [&](std::size_t s) { u(s + 1); });
   array(7, [&](std::size_t) { *out += '1'; });
-  return lines;
 }
 
-/// The text of a snapshot of n spheres at time `time` [s] from `pieces`, the lines (vtu_lines) of
-/// consecutive ranges of the spheres 0 .. n-1 in order.
-inline std::string vtu_text(double time, std::size_t n, std::span<const VtuLines> pieces) {
+/// The text of a snapshot of n spheres at time `time` [s] into `out` (cleared first, its
+/// capacity kept), from the lines (vtu_lines) of P consecutive ranges of the spheres 0 .. n-1 in
+/// order: lines[vtu_arrays p + k] holds array k of piece p.
+inline void vtu_text(std::string& out, double time, std::size_t n,
+                     std::span<const std::string> lines) {
+  if (lines.size() % vtu_arrays != 0)
+    throw std::invalid_argument("grains::io::vtu_text: " + std::to_string(lines.size()) +
+                                " strings of lines; a piece has one per array (8)");
   std::size_t bytes = 2048;
-  for (const VtuLines& p : pieces)
-    for (const std::string& l : p) bytes += l.size();
-  std::string out;
+  for (const std::string& l : lines) bytes += l.size();
+  out.clear();
   out.reserve(bytes);
   const auto u = [&](std::size_t v) {
     std::array<char, 24> buf{};
@@ -163,7 +169,7 @@ inline std::string vtu_text(double time, std::size_t n, std::span<const VtuLines
     out += "        <DataArray ";
     out += open;
     out += " format=\"ascii\">\n";
-    for (const VtuLines& p : pieces) out += p[k];
+    for (std::size_t p = 0; p < lines.size(); p += vtu_arrays) out += lines[p + k];
     out += "        </DataArray>\n";
   };
   data_array(0, "type=\"Float64\" Name=\"radius\"");
@@ -185,7 +191,6 @@ inline std::string vtu_text(double time, std::size_t n, std::span<const VtuLines
       "    </Piece>\n"
       "  </UnstructuredGrid>\n"
       "</VTKFile>\n";
-  return out;
 }
 
 /// Writes a snapshot's text (vtu_text) to `path`, composed in memory then written whole and
@@ -205,8 +210,11 @@ inline void write_vtu_text(const std::filesystem::path& path, std::string_view t
 inline void write_vtu(const std::filesystem::path& path, const SphereArrays& spheres,
                       const BodyArrays& bodies, double time) {
   check_vtu_owners(spheres, bodies);
-  const VtuLines lines = vtu_lines(spheres, bodies, 0, spheres.size());
-  write_vtu_text(path, vtu_text(time, spheres.size(), std::span<const VtuLines>(&lines, 1)));
+  std::array<std::string, vtu_arrays> lines;
+  vtu_lines(lines, spheres, bodies, 0, spheres.size());
+  std::string text;
+  vtu_text(text, time, spheres.size(), lines);
+  write_vtu_text(path, text);
 }
 
 /// A .pvd collection indexing a time series of .vtu snapshots; rewritten whole on every add(), so
