@@ -5,7 +5,22 @@
 // ranks").
 #include "tool.hpp"
 
+#if defined(__GLIBC__)  // (defined by the C library's headers, which tool.hpp includes)
+#include <malloc.h>
+#endif
+
 namespace {
+/// The run loop allocates and frees buffers of tens of MB at every output (the gathered scene,
+/// a snapshot's text, a checkpoint's state). glibc's default maps such a buffer afresh each time
+/// and returns it at its free, so every output pays a page fault per 4 KiB of it; kept in the
+/// heap (mapped only past 32 MiB, the heap's top returned past 1 GiB free) they are reused
+/// (docs/outputs.md, "Memory between outputs"). No effect on any result.
+void keep_large_buffers() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest (half its heap size, 64 MiB)
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
 /// The ranks the launcher started this program on (Open MPI's and MPICH's variables; 1 without
 /// mpirun), known before MPI is initialised.
 int launched_ranks() {
@@ -51,4 +66,7 @@ static int run_main(int argc, char** argv) {
   });
 }
 
-int main(int argc, char** argv) { return grains::io::checked_exit(program, run_main(argc, argv)); }
+int main(int argc, char** argv) {
+  keep_large_buffers();
+  return grains::io::checked_exit(program, run_main(argc, argv));
+}
