@@ -1086,11 +1086,11 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
                                                      : std::numeric_limits<double>::infinity();
   }
   // A snapshot's text is composed in pieces, each rank its share of the spheres (over ranks the
-  // scene is gathered on every rank), joined and written by the writer, whose digest is that of
-  // the text it wrote.
+  // scene is gathered on every rank), written one after the other by the writer, whose digest is
+  // that of the bytes it wrote.
   // The buffers are kept from one snapshot to the next: each is tens of MB in a large scene.
   std::vector<std::string> my_lines(grains::io::vtu_arrays), all_lines;
-  std::string text;
+  std::string tags;
   const auto snapshot = [&] {
     const std::string name = snapshot_name(L.snapshot_times.size());
     const grains::SphereArrays& spheres = sim.spheres();
@@ -1103,10 +1103,12 @@ Final run_realization(const Options& o, int k, double dt, Progress& progress, Si
     if (ranks.gather_strings) ranks.gather_strings(my_lines, all_lines);
     std::uint64_t digest = 0;
     if (writer) {
-      grains::io::vtu_text(text, sim.time(), spheres.size(),
-                           ranks.gather_strings ? all_lines : my_lines);
-      pvd->write_snapshot(sim.time(), name, text);
-      digest = grains::checkpoint::checksum(std::span<const char>(text.data(), text.size()));
+      const std::vector<std::string_view> pieces = grains::io::vtu_pieces(
+          tags, sim.time(), spheres.size(), ranks.gather_strings ? all_lines : my_lines);
+      pvd->write_snapshot(sim.time(), name, pieces);
+      grains::checkpoint::Checksum sum;
+      for (const std::string_view p : pieces) sum.update(p);
+      digest = sum.value();
     }
     L.snapshot_times.push_back(sim.time());
     L.snapshot_digests.push_back(digest);

@@ -9,6 +9,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "grains_test.hpp"
@@ -57,6 +58,13 @@ TEST_CASE("vtu: the pieces of consecutive ranges join into the whole snapshot's 
   std::string joined = "left over";
   grains::io::vtu_text(joined, 2.5e-4, n, pieces);
   CHECK(joined == text);
+  // As pieces to write (views of the tags and of the lines, none empty), the same bytes.
+  std::string tags, concatenated;
+  for (const std::string_view p : grains::io::vtu_pieces(tags, 2.5e-4, n, pieces)) {
+    CHECK_FALSE(p.empty());
+    concatenated += p;
+  }
+  CHECK(concatenated == text);
   // Each array holds one line per sphere.
   for (const std::string& lines : whole)
     CHECK(static_cast<std::size_t>(std::count(lines.begin(), lines.end(), '\n')) == n);

@@ -372,6 +372,25 @@ TEST_CASE("a Saver's count is the bytes it saves, and a file written in pieces r
   CHECK(plain.payload() == saved.payload());
   checkpoint::write_file(scratch("pieces.grains"), saved.payload());
   CHECK(checkpoint::read_file(scratch("pieces.grains")) == saved.payload());
+  // The checksum of bytes given in pieces, cut anywhere (empty pieces, pieces shorter than a
+  // word), is that of the whole.
+  const std::span<const char> bytes(saved.payload().data(), saved.payload().size());
+  const std::uint64_t whole = checkpoint::checksum(bytes);
+  for (const std::vector<std::size_t>& cuts :
+       {std::vector<std::size_t>{0, 3, 3, 5, 17, 64, 65, 1000}, {1, 2, 3, 4, 5, 6, 7, 8, 9}}) {
+    checkpoint::Checksum sum;
+    std::size_t at = 0;
+    for (std::size_t c : cuts) {
+      sum.update(bytes.subspan(at, c - at));
+      at = c;
+    }
+    sum.update(bytes.subspan(at));
+    CHECK(sum.value() == whole);
+  }
+  CHECK(checkpoint::Checksum{}.value() == checkpoint::checksum({}));
+  checkpoint::Checksum one;
+  one.update(bytes.first(bytes.size() - 1));
+  CHECK(one.value() != whole);
 }
 
 }  // namespace file_test_checkpoint

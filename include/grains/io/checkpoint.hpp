@@ -45,20 +45,52 @@ inline constexpr std::uint32_t byte_order_mark = 0x01020304u;
 /// Bytes before the payload: magic, version, byte-order mark, payload size.
 inline constexpr std::size_t header_bytes = 8 + 4 + 4 + 8;
 
-/// 64-bit FNV-1a over the payload taken as little 8-byte words (the tail zero-padded): every
-/// step (h ^ w) * P with P odd is a bijection of h, so any one changed word changes the sum.
-inline std::uint64_t checksum(std::span<const char> bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  const std::size_t words = bytes.size() / 8;
-  for (std::size_t k = 0; k < words; ++k) {
-    std::uint64_t w;
-    std::memcpy(&w, bytes.data() + 8 * k, 8);
-    h = (h ^ w) * 0x100000001b3ull;
+/// checksum() of bytes given in pieces: update() with each in order, then value() (the same
+/// value as checksum() of their concatenation, however they are cut).
+class Checksum {
+ public:
+  Checksum& update(std::span<const char> bytes) {
+    size_ += bytes.size();
+    std::size_t at = 0;
+    if (pending_ > 0) {  // complete the word a piece before left open
+      at = std::min<std::size_t>(8 - pending_, bytes.size());
+      std::memcpy(word_ + pending_, bytes.data(), at);
+      pending_ += at;
+      if (pending_ < 8) return *this;
+      mix(word_);
+      pending_ = 0;
+    }
+    const std::size_t words = (bytes.size() - at) / 8;
+    for (std::size_t k = 0; k < words; ++k) mix(bytes.data() + at + 8 * k);
+    at += 8 * words;
+    pending_ = bytes.size() - at;
+    std::memcpy(word_, bytes.data() + at, pending_);
+    return *this;
   }
-  std::uint64_t tail = 0;
-  std::memcpy(&tail, bytes.data() + 8 * words, bytes.size() - 8 * words);
-  h = (h ^ tail) * 0x100000001b3ull;
-  return (h ^ bytes.size()) * 0x100000001b3ull;
+  std::uint64_t value() const {
+    std::uint64_t tail = 0;
+    std::memcpy(&tail, word_, pending_);
+    const std::uint64_t h = (h_ ^ tail) * prime;
+    return (h ^ size_) * prime;
+  }
+
+ private:
+  static constexpr std::uint64_t prime = 0x100000001b3ull;
+  void mix(const char* p) {
+    std::uint64_t w;
+    std::memcpy(&w, p, 8);
+    h_ = (h_ ^ w) * prime;
+  }
+  std::uint64_t h_ = 0xcbf29ce484222325ull, size_ = 0;
+  char word_[8] = {};
+  std::size_t pending_ = 0;  ///< bytes of word_ given, not yet mixed
+};
+
+/// 64-bit FNV-1a over the payload taken as little 8-byte words (the tail zero-padded), then its
+/// length: every step (h ^ w) * P with P odd is a bijection of h, so any one changed word changes
+/// the sum.
+inline std::uint64_t checksum(std::span<const char> bytes) {
+  return Checksum{}.update(bytes).value();
 }
 
 namespace detail {

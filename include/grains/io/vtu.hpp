@@ -129,23 +129,30 @@ inline void vtu_lines(std::span<std::string, vtu_arrays> lines, const SphereArra
   array(7, [&](std::size_t) { *out += '1'; });
 }
 
-/// The text of a snapshot of n spheres at time `time` [s] into `out` (cleared first, its
-/// capacity kept), from the lines (vtu_lines) of P consecutive ranges of the spheres 0 .. n-1 in
-/// order: lines[vtu_arrays p + k] holds array k of piece p.
-inline void vtu_text(std::string& out, double time, std::size_t n,
-                     std::span<const std::string> lines) {
+/// A snapshot of n spheres at time `time` [s] as pieces to write one after the other (their
+/// concatenation is the file's text, vtu_text): views of `tags`, which it fills with the file's
+/// own text (its header, the arrays' tags, its end; cleared first), and of `lines`, the lines
+/// (vtu_lines) of P consecutive ranges of the spheres 0 .. n-1 in order, lines[vtu_arrays p + k]
+/// holding array k of piece p. The views are valid while `tags` and `lines` are unchanged; the
+/// lines are not copied.
+inline std::vector<std::string_view> vtu_pieces(std::string& tags, double time, std::size_t n,
+                                                std::span<const std::string> lines) {
   if (lines.size() % vtu_arrays != 0)
-    throw std::invalid_argument("grains::io::vtu_text: " + std::to_string(lines.size()) +
+    throw std::invalid_argument("grains::io::vtu_pieces: " + std::to_string(lines.size()) +
                                 " strings of lines; a piece has one per array (8)");
-  std::size_t bytes = 2048;
-  for (const std::string& l : lines) bytes += l.size();
-  out.clear();
-  out.reserve(bytes);
+  tags.clear();
+  // The file in order: runs of tags [begin, end) and, between them, strings of lines.
+  struct Part {
+    std::size_t begin = 0, end = 0;
+    const std::string* lines = nullptr;
+  };
+  std::vector<Part> parts;
+  std::size_t run = 0;  // where the run of tags being written began
   const auto u = [&](std::size_t v) {
     std::array<char, 24> buf{};
-    out.append(buf.data(), std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr);
+    tags.append(buf.data(), std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr);
   };
-  out +=
+  tags +=
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
       "header_type=\"UInt64\">\n"
@@ -153,52 +160,77 @@ inline void vtu_text(std::string& out, double time, std::size_t n,
       "    <FieldData>\n"
       "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
       "format=\"ascii\">";
-  append_double(out, time);
-  out +=
+  append_double(tags, time);
+  tags +=
       "</DataArray>\n"
       "    </FieldData>\n"
       "    <Piece NumberOfPoints=\"";
   u(n);
-  out += "\" NumberOfCells=\"";
+  tags += "\" NumberOfCells=\"";
   u(n);
-  out +=
+  tags +=
       "\">\n"
       "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
   // One DataArray: its opening tag, its lines from every piece, its end.
   const auto data_array = [&](std::size_t k, const char* open) {
-    out += "        <DataArray ";
-    out += open;
-    out += " format=\"ascii\">\n";
-    for (std::size_t p = 0; p < lines.size(); p += vtu_arrays) out += lines[p + k];
-    out += "        </DataArray>\n";
+    tags += "        <DataArray ";
+    tags += open;
+    tags += " format=\"ascii\">\n";
+    parts.push_back({run, tags.size()});
+    for (std::size_t p = 0; p < lines.size(); p += vtu_arrays)
+      parts.push_back({0, 0, &lines[p + k]});
+    run = tags.size();
+    tags += "        </DataArray>\n";
   };
   data_array(0, "type=\"Float64\" Name=\"radius\"");
   data_array(1, "type=\"Int64\" Name=\"particle_id\"");
   data_array(2, "type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\"");
   data_array(3, "type=\"Float64\" Name=\"force_magnitude\"");
-  out +=
+  tags +=
       "      </PointData>\n"
       "      <Points>\n";
   data_array(4, "type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\"");
-  out +=
+  tags +=
       "      </Points>\n"
       "      <Cells>\n";
   data_array(5, "type=\"Int64\" Name=\"connectivity\"");
   data_array(6, "type=\"Int64\" Name=\"offsets\"");
   data_array(7, "type=\"UInt8\" Name=\"types\"");
-  out +=
+  tags +=
       "      </Cells>\n"
       "    </Piece>\n"
       "  </UnstructuredGrid>\n"
       "</VTKFile>\n";
+  parts.push_back({run, tags.size()});
+  std::vector<std::string_view> pieces;
+  pieces.reserve(parts.size());
+  for (const Part& p : parts) {
+    const std::string_view v = p.lines ? std::string_view(*p.lines)
+                                       : std::string_view(tags).substr(p.begin, p.end - p.begin);
+    if (!v.empty()) pieces.push_back(v);
+  }
+  return pieces;
 }
 
-/// Writes a snapshot's text (vtu_text) to `path`, composed in memory then written whole and
-/// renamed into place (write_atomically): a file listed in a .pvd always parses, even after a full
-/// disk or a kill. Throws std::runtime_error when the file cannot be written.
-inline void write_vtu_text(const std::filesystem::path& path, std::string_view text) {
+/// The text of a snapshot (vtu_pieces joined) into `out` (cleared first, its capacity kept).
+inline void vtu_text(std::string& out, double time, std::size_t n,
+                     std::span<const std::string> lines) {
+  std::string tags;
+  const std::vector<std::string_view> pieces = vtu_pieces(tags, time, n, lines);
+  std::size_t bytes = 0;
+  for (const std::string_view p : pieces) bytes += p.size();
+  out.clear();
+  out.reserve(bytes);
+  for (const std::string_view p : pieces) out += p;
+}
+
+/// Writes a snapshot's pieces (vtu_pieces) to `path` one after the other, written whole and
+/// renamed into place (write_atomically): a file listed in a .pvd always parses, even after a
+/// full disk or a kill. Throws std::runtime_error when the file cannot be written.
+inline void write_vtu_pieces(const std::filesystem::path& path,
+                             std::span<const std::string_view> pieces) {
   try {
-    write_atomically(path, text);
+    write_atomically(path, pieces);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("grains::io::write_vtu: ") + e.what());
   }
@@ -212,9 +244,8 @@ inline void write_vtu(const std::filesystem::path& path, const SphereArrays& sph
   check_vtu_owners(spheres, bodies);
   std::array<std::string, vtu_arrays> lines;
   vtu_lines(lines, spheres, bodies, 0, spheres.size());
-  std::string text;
-  vtu_text(text, time, spheres.size(), lines);
-  write_vtu_text(path, text);
+  std::string tags;
+  write_vtu_pieces(path, vtu_pieces(tags, time, spheres.size(), lines));
 }
 
 /// A .pvd collection indexing a time series of .vtu snapshots; rewritten whole on every add(), so
@@ -240,9 +271,11 @@ class PvdWriter {
     write_vtu(path_.parent_path() / file, spheres, bodies, time);
     add(time, file);
   }
-  /// write_vtu_text(dir/file, text) and add(time, file): a snapshot composed in pieces (vtu_text).
-  void write_snapshot(double time, const std::string& file, std::string_view text) {
-    write_vtu_text(path_.parent_path() / file, text);
+  /// write_vtu_pieces(dir/file, pieces) and add(time, file): a snapshot composed in pieces
+  /// (vtu_pieces).
+  void write_snapshot(double time, const std::string& file,
+                      std::span<const std::string_view> pieces) {
+    write_vtu_pieces(path_.parent_path() / file, pieces);
     add(time, file);
   }
   std::size_t size() const noexcept { return entries_.size(); }
