@@ -2,6 +2,7 @@
 // multi-sphere bodies.
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <grains/analysis/coordination.hpp>
 #include <random>
 #include <set>
@@ -14,6 +15,41 @@
 namespace file_test_coordination {
 
 using grains::analysis::AxisBox;
+
+namespace {
+/// n triplets of the paper's shape (spheres 0.2 and 0.1 µm, bonds 0.225 µm) at random centres
+/// in [0, L)^3 with random orientations; body i's spheres stored at 3i .. 3i+2, or with
+/// `reversed` at 3(n-1-i) .. (the spheres in the reverse of their bodies' order).
+struct Scene {
+  grains::SphereArrays spheres;
+  grains::BodyArrays bodies;
+};
+Scene random_triplets(int n, double L, std::uint64_t seed, bool reversed) {
+  Scene scene;
+  grains::SphereArrays& s = scene.spheres;
+  grains::BodyArrays& bodies = scene.bodies;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double d = 0.225e-6;
+  s.resize(static_cast<std::size_t>(3 * n));
+  bodies.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d c(L * u(rng), L * u(rng), L * u(rng));
+    const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
+    bodies.set_position(static_cast<std::size_t>(i), c);
+    const Eigen::Vector3d off[3] = {
+        {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
+    for (int k = 0; k < 3; ++k) {
+      const auto at = static_cast<std::size_t>(3 * (reversed ? n - 1 - i : i) + k);
+      const Eigen::Vector3d p = c + q * off[k];
+      s.x[at] = p.x(), s.y[at] = p.y(), s.z[at] = p.z();
+      s.radius[at] = k == 0 ? 0.2e-6 : 0.1e-6;
+      s.owner[at] = static_cast<std::uint32_t>(i);
+    }
+  }
+  return scene;
+}
+}  // namespace
 
 TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact",
           "[analysis][coordination]") {
@@ -48,29 +84,9 @@ TEST_CASE("FCC lattice: z = 12 in the interior at nearest-neighbour contact",
 
 TEST_CASE("coordination and sphere contacts of random triplets equal brute force over sphere pairs",
           "[analysis][coordination]") {
-  std::mt19937_64 rng(99);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   const int n = 150;
-  const double L = 3e-6, a = 0.1e-6, bb = 0.2e-6, d = 0.225e-6;
-  grains::SphereArrays s;
-  grains::BodyArrays bodies;
-  s.resize(3 * n);
-  bodies.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d c(L * u(rng), L * u(rng), L * u(rng));
-    const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
-    bodies.set_position(i, c);
-    const Eigen::Vector3d off[3] = {
-        {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d p = c + q * off[k];
-      s.x[3 * i + k] = p.x();
-      s.y[3 * i + k] = p.y();
-      s.z[3 * i + k] = p.z();
-      s.radius[3 * i + k] = k == 0 ? bb : a;
-      s.owner[3 * i + k] = static_cast<std::uint32_t>(i);
-    }
-  }
+  const double L = 3e-6;
+  const auto [s, bodies] = random_triplets(n, L, 99, false);
   const double offset = 0.15e-6;
   std::set<std::pair<int, int>> touching;
   std::size_t sphere_pairs = 0, overlapping_pairs = 0;  // p < q, of different bodies
@@ -116,28 +132,9 @@ TEST_CASE("coordination in parts: consecutive body ranges add up to the whole, w
   // then visit the spheres body by body, not in storage order), z with walls and partners in the
   // region: the parts of any split into consecutive ranges add up to the one pass's result, and
   // each part counts its own range's bodies as the one pass does.
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   const int n = 120;
-  const double L = 2.5e-6, d = 0.225e-6;
-  grains::SphereArrays s;
-  grains::BodyArrays bodies;
-  s.resize(3 * n);
-  bodies.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d c(L * u(rng), L * u(rng), L * u(rng));
-    const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
-    bodies.set_position(i, c);
-    const Eigen::Vector3d off[3] = {
-        {0, 0, 0}, {d * 0.5, d * std::sqrt(0.75), 0}, {d * 0.5, -d * std::sqrt(0.75), 0}};
-    for (int k = 0; k < 3; ++k) {
-      const auto at = static_cast<std::size_t>(3 * (n - 1 - i) + k);
-      const Eigen::Vector3d p = c + q * off[k];
-      s.x[at] = p.x(), s.y[at] = p.y(), s.z[at] = p.z();
-      s.radius[at] = k == 0 ? 0.2e-6 : 0.1e-6;
-      s.owner[at] = static_cast<std::uint32_t>(i);
-    }
-  }
+  const double L = 2.5e-6;
+  const auto [s, bodies] = random_triplets(n, L, 5, true);
   const AxisBox box{Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L)};
   const AxisBox mid{Eigen::Vector3d::Constant(0.05 * L), Eigen::Vector3d::Constant(0.95 * L)};
   const grains::analysis::CoordinationOptions o{
