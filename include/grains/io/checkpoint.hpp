@@ -50,6 +50,7 @@ inline constexpr std::size_t header_bytes = 8 + 4 + 4 + 8;
 class Checksum {
  public:
   Checksum& update(std::span<const char> bytes) {
+    if (bytes.empty()) return *this;  // (its data() may be null, which memcpy may not read)
     size_ += bytes.size();
     std::size_t at = 0;
     if (pending_ > 0) {  // complete the word a piece before left open
