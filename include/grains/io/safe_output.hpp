@@ -87,7 +87,8 @@ inline OutputTarget output_target(const std::filesystem::path& file) {
 namespace detail {
 
 #if defined(__unix__) || defined(__APPLE__)
-/// Writes `bytes` into the device or FIFO `target` (of `file`), every write checked.
+/// Writes `pieces`, one after the other, into the device or FIFO `target` (of `file`), every
+/// write checked.
 inline void write_in_place(const std::filesystem::path& file, const std::filesystem::path& target,
                            std::span<const std::string_view> pieces) {
   auto fail = [&](const char* what, int e) {

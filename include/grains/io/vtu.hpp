@@ -74,17 +74,18 @@ inline constexpr std::size_t vtu_arrays = 8;
 /// lines[k] for array k (cleared first; their capacity is kept, so a writer that keeps them
 /// allocates once), each line ending in '\n'; check_vtu_owners has passed. The lines of
 /// consecutive ranges, joined array by array, are the whole range's: a snapshot can be composed in
-/// pieces (by several ranks) and joined by vtu_text. Appended to one string per array (to_chars,
+/// pieces (by several ranks) and written by vtu_pieces. Appended to one string per array (to_chars,
 /// no stream or temporary per number): a snapshot of a large scene is tens of MB of text.
 inline void vtu_lines(std::span<std::string, vtu_arrays> lines, const SphereArrays& spheres,
                       const BodyArrays& bodies, std::size_t first, std::size_t last) {
   const std::size_t count = last > first ? last - first : 0;
-  for (std::string& l : lines) {
-    l.clear();
-    l.reserve(24 * count);  // a number and its end of line
+  // About the bytes of a line of each array (a reserve, not a limit): a double and its separator
+  // 24 (up to 25), an index 11, a type 2.
+  constexpr std::size_t line_bytes[vtu_arrays] = {24, 11, 72, 24, 72, 11, 11, 2};
+  for (std::size_t k = 0; k < vtu_arrays; ++k) {
+    lines[k].clear();
+    lines[k].reserve(line_bytes[k] * count);
   }
-  lines[2].reserve(72 * count);  // three numbers
-  lines[4].reserve(72 * count);
   std::string* out = nullptr;
   const auto f = [&](double v) { append_double(*out, v); };
   const auto u = [&](std::size_t v) {
