@@ -36,6 +36,16 @@ void random_scene(std::size_t n, grains::BodyArrays& b, grains::SphereArrays& s)
     }
   }
 }
+/// The snapshot's text: its pieces (grains::io::vtu_pieces) one after the other, each checked
+/// non-empty.
+std::string text_of(double time, std::size_t n, std::span<const std::string> lines) {
+  std::string tags, text;
+  for (const std::string_view p : grains::io::vtu_pieces(tags, time, n, lines)) {
+    CHECK_FALSE(p.empty());
+    text += p;
+  }
+  return text;
+}
 }  // namespace
 
 TEST_CASE("vtu: the pieces of consecutive ranges join into the whole snapshot's text", "[io]") {
@@ -46,8 +56,7 @@ TEST_CASE("vtu: the pieces of consecutive ranges join into the whole snapshot's 
   constexpr std::size_t K = grains::io::vtu_arrays;
   std::vector<std::string> whole(K);
   grains::io::vtu_lines(std::span<std::string, K>(whole.data(), K), s, b, 0, n);
-  std::string text;
-  grains::io::vtu_text(text, 2.5e-4, n, whole);
+  const std::string text = text_of(2.5e-4, n, whole);
   // Uneven ranges, an empty one among them (a rank with no share), into strings that held other
   // lines before (a writer's kept buffers).
   const std::size_t cuts[] = {0, 7, 7, 64, n};
@@ -55,20 +64,12 @@ TEST_CASE("vtu: the pieces of consecutive ranges join into the whole snapshot's 
   for (std::size_t p = 0; p < 4; ++p)
     grains::io::vtu_lines(std::span<std::string, K>(pieces.data() + K * p, K), s, b, cuts[p],
                           cuts[p + 1]);
-  std::string joined = "left over";
-  grains::io::vtu_text(joined, 2.5e-4, n, pieces);
-  CHECK(joined == text);
-  // As pieces to write (views of the tags and of the lines, none empty), the same bytes.
-  std::string tags, concatenated;
-  for (const std::string_view p : grains::io::vtu_pieces(tags, 2.5e-4, n, pieces)) {
-    CHECK_FALSE(p.empty());
-    concatenated += p;
-  }
-  CHECK(concatenated == text);
+  CHECK(text_of(2.5e-4, n, pieces) == text);
   // Each array holds one line per sphere.
   for (const std::string& lines : whole)
     CHECK(static_cast<std::size_t>(std::count(lines.begin(), lines.end(), '\n')) == n);
-  CHECK_THROWS_AS(grains::io::vtu_text(joined, 0.0, n, std::span(pieces).first(K + 1)),
+  std::string tags;
+  CHECK_THROWS_AS(grains::io::vtu_pieces(tags, 0.0, n, std::span(pieces).first(K + 1)),
                   std::invalid_argument);
 
   // write_vtu writes the same bytes.

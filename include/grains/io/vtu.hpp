@@ -131,10 +131,10 @@ inline void vtu_lines(std::span<std::string, vtu_arrays> lines, const SphereArra
 }
 
 /// A snapshot of n spheres at time `time` [s] as pieces to write one after the other (their
-/// concatenation is the file's text, vtu_text): views of `tags`, which it fills with the file's
-/// own text (its header, the arrays' tags, its end; cleared first), and of `lines`, the lines
-/// (vtu_lines) of P consecutive ranges of the spheres 0 .. n-1 in order, lines[vtu_arrays p + k]
-/// holding array k of piece p. The views are valid while `tags` and `lines` are unchanged; the
+/// concatenation is the file's text, as write_vtu writes it): views of `tags`, which it fills with
+/// the file's own text (its header, the arrays' tags, its end; cleared first), and of `lines`, the
+/// lines (vtu_lines) of P consecutive ranges of the spheres 0 .. n-1 in order, lines[vtu_arrays p +
+/// k] holding array k of piece p. The views are valid while `tags` and `lines` are unchanged; the
 /// lines are not copied.
 inline std::vector<std::string_view> vtu_pieces(std::string& tags, double time, std::size_t n,
                                                 std::span<const std::string> lines) {
@@ -211,18 +211,6 @@ inline std::vector<std::string_view> vtu_pieces(std::string& tags, double time, 
     if (!v.empty()) pieces.push_back(v);
   }
   return pieces;
-}
-
-/// The text of a snapshot (vtu_pieces joined) into `out` (cleared first, its capacity kept).
-inline void vtu_text(std::string& out, double time, std::size_t n,
-                     std::span<const std::string> lines) {
-  std::string tags;
-  const std::vector<std::string_view> pieces = vtu_pieces(tags, time, n, lines);
-  std::size_t bytes = 0;
-  for (const std::string_view p : pieces) bytes += p.size();
-  out.clear();
-  out.reserve(bytes);
-  for (const std::string_view p : pieces) out += p;
 }
 
 /// Writes a snapshot's pieces (vtu_pieces) to `path` one after the other, written whole and
