@@ -139,13 +139,9 @@ struct Ranks {
       return out;
     }
     const auto [first, last] = share(n, rank, size);
-    int failed = 0;
-    try {
-      for (std::size_t b = first; b < last; ++b) out[b] = f(b);
-    } catch (const std::exception&) {
-      failed = 1;
-    }
-    if (agree_max(failed) != 0) {
+    if (any_throws([&] {
+          for (std::size_t b = first; b < last; ++b) out[b] = f(b);
+        })) {
       for (std::size_t b = 0; b < n; ++b) out[b] = f(b);
       return out;
     }
@@ -161,19 +157,26 @@ struct Ranks {
     if (!sum) return part(0, n);
     const auto [first, last] = share(n, rank, size);
     grains::analysis::CoordinationResult mine;
-    int failed = 0;
-    try {
-      mine = part(first, last);
-    } catch (const std::exception&) {
-      failed = 1;
-    }
-    if (agree_max(failed) != 0) return part(0, n);
+    if (any_throws([&] { mine = part(first, last); })) return part(0, n);
     const auto total = [&](std::size_t v) {
       return static_cast<std::size_t>(agree_sum(static_cast<double>(v)));
     };
     return grains::analysis::CoordinationResult{} +
            grains::analysis::CoordinationResult{0.0, total(mine.bodies), total(mine.partner_sum),
                                                 total(mine.wall_partner_sum)};
+  }
+  /// f() on every rank (its share of a computation), and whether it threw on any rank: then
+  /// each rank computes the whole, so that every rank throws what one process would (the ranks'
+  /// data are the same).
+  template <class F>
+  bool any_throws(F&& f) const {
+    int failed = 0;
+    try {
+      f();
+    } catch (const std::exception&) {
+      failed = 1;
+    }
+    return agree_max(failed) != 0;
   }
   int agree_max(int v) const { return max ? max(v) : v; }
   double agree_sum(double v) const { return sum ? sum(v) : v; }
