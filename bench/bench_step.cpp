@@ -49,13 +49,8 @@ using grains::bench::Layout;
 using grains::bench::load_layout;
 using grains::bench::save_layout;
 using grains::test::PaperTriplet;
-// The benchmark beds are packed under a strong gravity: impacts up to the 2 m/s the step is
-// checked for overlap 0.2 R*, past Hertz's small-strain default, accepted here explicitly.
-const grains::HertzMindlin law{.young_modulus = 1e8,
-                               .poisson_ratio = 0.3,
-                               .friction = 0.3,
-                               .restitution = 0.5,
-                               .max_overlap_ratio = 0.25};
+// The benchmark beds' law (packed_bed.hpp; bench_mpi's bed has it too).
+const grains::HertzMindlin& law = grains::bench::bed_law;
 constexpr double r_eff = 3.15e-7;
 
 double lj_epsilon_zeta10() {  // LJ force at 2 R_eff = 10 triplet weights
@@ -113,7 +108,7 @@ Layout layout(std::size_t n, double pitch, int layers = 0) {
   return L;
 }
 
-constexpr double strong_g = 2e5;  // [m/s^2] packs the bed in ~3e4 steps
+constexpr double strong_g = grains::bench::bed_gravity;  // [m/s^2]
 
 /// The scene of Sim on layout L (its contact law `contact_law`, then `extra` policies), warmed up
 /// for `warm` steps; material(i, x) sets body i's material where the law has several.
@@ -131,7 +126,7 @@ std::unique_ptr<Sim> make_with(const Law& contact_law, Material&& material, cons
     if constexpr (Sim::has_materials) sim->set_material(i, material(i, L.x[i]));
   }
   sim->accept_initial_overlaps(overlaps);
-  sim->set_expected_impact_speed(2.0);
+  sim->set_expected_impact_speed(grains::bench::bed_impact_speed);
   sim->set_time_step(sim->time_step_limit().max_dt);
   sim->run(warm);
   return sim;
@@ -150,7 +145,7 @@ using Plain = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::Lin
 using Stiff = grains::Simulation<PaperTriplet, grains::HertzMindlin, grains::ImplicitDamping,
                                  grains::LinkedCells, grains::BoxWalls, grains::Gravity>;
 
-constexpr std::size_t bed_tile = 3000;  ///< triplets in the bed that is settled
+constexpr std::size_t bed_tile = grains::bench::bed_triplets;
 
 // GRAINS_BENCH_BED=file keeps the settled bed in a file (written when missing, read when
 // present), so that alternated runs of two builds time the same bed and skip the settling; the

@@ -1,16 +1,33 @@
 // The benchmarks' settled beds kept in a file: one layout of bodies (positions, velocities,
 // orientations) and its box, read and written by bench_step (GRAINS_BENCH_BED) and read by
-// bench_mpi, so that both time the same bed; larger beds are copies of one side by side.
+// bench_mpi, so that both time the same bed under the same law; larger beds are copies of one
+// side by side.
 #pragma once
 
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
+#include <grains/contact/hertz_mindlin.hpp>
 #include <string>
 #include <vector>
 
 namespace grains::bench {
+
+/// Triplets in the bed that is settled once and kept in the file.
+inline constexpr std::size_t bed_triplets = 3000;
+/// The gravity the beds are packed and timed under [m/s^2]: it packs the bed in ~3e4 steps (the
+/// per-step cost does not depend on g).
+inline constexpr double bed_gravity = 2e5;
+/// The impact speed the beds' steps are checked for [m/s].
+inline constexpr double bed_impact_speed = 2.0;
+/// The beds' law: the paper's material, e = 0.5. Packed under the strong gravity, impacts up to
+/// bed_impact_speed reach overlap 0.2 R*, past Hertz's small-strain default, accepted explicitly.
+inline const grains::HertzMindlin bed_law{.young_modulus = 1e8,
+                                          .poisson_ratio = 0.3,
+                                          .friction = 0.3,
+                                          .restitution = 0.5,
+                                          .max_overlap_ratio = 0.25};
 
 /// Bodies' positions [m], velocities [m/s] and orientations, in the box [0, box] [m].
 struct Layout {

@@ -125,10 +125,9 @@ int run(Sim& sim, const char* scene, Add&& add, int steps, int threads, int warm
   return 0;
 }
 
-/// Rank 0 prints `message` to stderr; every rank leaves MPI; the exit status of a usage error.
+/// Rank 0 prints `message` to stderr; the exit status of a usage error.
 int refuse(int rank, const std::string& message) {
   if (rank == 0) std::fprintf(stderr, "%s\n", message.c_str());
-  MPI_Finalize();
   return 2;
 }
 
@@ -187,9 +186,8 @@ int bed(int argc, char** argv, int rank, int ranks) {
             threads = argc >= 6 ? std::atoi(argv[5]) : 1;
   if (copies < 1 || steps < 1 || threads < 1)
     return refuse(rank, "bench_mpi bed: COPIES, STEPS and THREADS must be whole numbers >= 1");
-  constexpr std::size_t tile_triplets = 3000;  // bench_step's bed_tile
   grains::bench::Layout tile;
-  if (!grains::bench::load_layout(file, tile_triplets, tile))
+  if (!grains::bench::load_layout(file, grains::bench::bed_triplets, tile))
     return refuse(rank, "bench_mpi bed: " + file +
                             " does not hold bench_step's settled bed of 3000 triplets; write it "
                             "with GRAINS_BENCH_BED=" +
@@ -197,20 +195,14 @@ int bed(int argc, char** argv, int rank, int ranks) {
   const grains::bench::Layout L =
       grains::bench::side_by_side(tile, static_cast<std::size_t>(copies));
   using namespace grains;
-  // bench_step's law and gravity for its beds (impacts up to 2 m/s accepted at overlap 0.2 R*).
-  const HertzMindlin law{.young_modulus = 1e8,
-                         .poisson_ratio = 0.3,
-                         .friction = 0.3,
-                         .restitution = 0.5,
-                         .max_overlap_ratio = 0.25};
   mpi::DistributedSimulation<test::PaperTriplet, HertzMindlin, LinkedCells, BoxWalls, Gravity> sim(
-      MPI_COMM_WORLD, law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = L.box},
-      Gravity{{0, 0, -2e5}});
+      MPI_COMM_WORLD, bench::bed_law, LinkedCells{}, BoxWalls{.lower = {0, 0, 0}, .upper = L.box},
+      Gravity{{0, 0, -bench::bed_gravity}});
   auto add = [&](auto& s) {
     for (std::size_t i = 0; i < L.x.size(); ++i)
       s.add_particle(test::PaperTriplet{}, L.x[i], L.q[i], L.v[i]);
     s.accept_initial_overlaps(true);
-    s.set_expected_impact_speed(2.0);
+    s.set_expected_impact_speed(bench::bed_impact_speed);
     s.set_time_step(s.time_step_limit().max_dt);
   };
   const std::string scene = "bench_step's packed bed x " + std::to_string(copies);
@@ -229,7 +221,6 @@ int main(int argc, char** argv) {
   try {
     rc = argc >= 2 && std::string(argv[1]) == "bed" ? bed(argc, argv, rank, ranks)
                                                     : fall(argc, argv, rank, ranks);
-    if (rc == 2) return rc;  // refused: MPI is already finalized
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_mpi: rank %d: %s\n", rank, e.what());
     rc = 1;
