@@ -1527,7 +1527,6 @@ class DistributedSimulation : grains::detail::SceneState<Particle, Policies...> 
     migrate(*layout_, owned);
     owned_block_ = std::move(owned);
     std::optional<GhostExchange> previous = std::move(exchange_);
-    exchange_.reset();
     exchange_.emplace(*layout_, owned_block_, ghost_block_, previous ? &*previous : nullptr);
     guarded([&] {
       assemble();
