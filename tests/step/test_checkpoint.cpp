@@ -3,7 +3,10 @@
 // neighbour list's rebuilds, every rotation scheme, another thread count); files that are not
 // this scene's, cut off, corrupted or from another format version are refused with a message
 // that says what is wrong.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <grains/boundary/box_walls.hpp>
@@ -27,6 +30,7 @@
 #include <iterator>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -387,7 +391,22 @@ TEST_CASE("a Saver's count is the bytes it saves, and a file written in pieces r
     sum.update(bytes.subspan(at));
     CHECK(sum.value() == whole);
   }
-  CHECK(checkpoint::Checksum{}.value() == checkpoint::checksum({}));
+  // The checkpoint format's checksum (docs/checkpoint.md), computed here from its definition:
+  // FNV-1a over little 8-byte words, the tail zero-padded, then the length. Files written before
+  // Checksum existed must still verify.
+  const auto fnv_words = [](std::span<const char> b) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (std::size_t k = 0; k < b.size(); k += 8) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, b.data() + k, std::min<std::size_t>(8, b.size() - k));
+      h = (h ^ w) * 0x100000001b3ull;
+    }
+    if (b.size() % 8 == 0) h = h * 0x100000001b3ull;  // the empty tail word (h ^ 0)
+    return (h ^ b.size()) * 0x100000001b3ull;
+  };
+  CHECK(whole == fnv_words(bytes));
+  for (std::size_t n = 0; n <= 17; ++n)
+    CHECK(checkpoint::checksum(bytes.first(n)) == fnv_words(bytes.first(n)));
   checkpoint::Checksum one;
   one.update(bytes.first(bytes.size() - 1));
   CHECK(one.value() != whole);
